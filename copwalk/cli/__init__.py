@@ -1,0 +1,32 @@
+"""The copwalk command line: a thin adapter over the analysis API, one module per command."""
+
+from __future__ import annotations
+
+import click
+
+from copwalk import __version__
+from copwalk.cli.config import config_cmd
+from copwalk.cli.plot import plot
+from copwalk.cli.poincare import poincare
+from copwalk.cli.simulate import simulate
+from copwalk.cli.sweep import sweep
+
+CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
+
+
+@click.group("copwalk", context_settings=CONTEXT_SETTINGS)
+@click.version_option(__version__, "--version", prog_name="copwalk", message="%(prog)s %(version)s")
+def main():
+    """Batch stability study of planar biped walking with feet, after Djoudi and Chevallereau.
+
+    A five-link biped follows a joint path parameterised by s while its centre of pressure (CoP) is
+    either tracked (control law 1) or monitored (law 2); copwalk computes the Poincaré return map of
+    the step and its fixed point, simulates walking from perturbed states, sweeps parameters over
+    grids and plots the stored results. Every command starts from the paper's configuration,
+    optionally a YAML file merged over it (CONFIG) and --set KEY=VALUE overrides; `copwalk config`
+    prints the resolved configuration.
+    """
+
+
+for _command in (poincare, simulate, sweep, plot, config_cmd):
+    main.add_command(_command)

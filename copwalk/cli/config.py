@@ -1,0 +1,30 @@
+"""copwalk config: print the resolved configuration."""
+
+from __future__ import annotations
+
+import click
+
+from copwalk.cli.common import config_options, load_or_exit, output_option
+
+
+@click.command("config")
+@config_options
+@output_option(help="Write the YAML to PATH instead of stdout.")
+def config_cmd(config, sets, output):
+    """Print the resolved configuration.
+
+    Loads CONFIG (default: the packaged paper configuration) with the --set overrides, validates it
+    and prints its canonical YAML, preceded by comments giving the source and the config hash. The
+    output is itself a valid CONFIG.
+    """
+    from copwalk import __version__
+    from copwalk.config import config_hash, to_yaml
+
+    cfg = load_or_exit(config, sets)
+    text = (f"# copwalk {__version__} resolved configuration\n"
+            f"# source: {cfg.source}\n"
+            f"# hash: {config_hash(cfg)}\n" + to_yaml(cfg))
+    if output is None:
+        click.echo(text, nl=False)
+    else:
+        output.write_text(text, encoding="utf-8")

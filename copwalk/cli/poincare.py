@@ -1,0 +1,94 @@
+"""copwalk poincare: the step-to-step return map of the zero dynamics, its fixed point and basin."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+
+
+def default_output(kind: str, cfg) -> Path:
+    """results/<kind>-law<L>-<hash>.h5 in the current folder."""
+    from copwalk.config import config_hash
+
+    return Path("results") / f"{kind}-law{cfg.control.law}-{config_hash(cfg)[:8]}.h5"
+
+
+def describe_profile(cfg) -> str:
+    cop = cfg.cop
+    if cop.profile == "linear":
+        return f"l^d linear {cop.start:g} -> {cop.end:g} m"
+    if cop.profile == "piecewise_constant":
+        return f"l^d piecewise constant {list(cop.values)} m at s = {list(cop.breakpoints)}"
+    return f"l^d table of {len(cop.s)} points"
+
+
+def _human(result, cfg, path: Path | None) -> str:
+    law = result.law
+    head = (f"copwalk poincare: law {law} ({'CoP tracked' if law == 1 else 'CoP monitored'}), "
+            f"{describe_profile(cfg)}, alpha = {result.alpha:g}")
+    if law == 2:
+        head += f", K_vs = {result.kvs:g}, target sdot_c = {result.target}"
+    lines = [head]
+    if result.status == "cycle":
+        stable = "stable" if abs(result.slope) < 1 else "UNSTABLE"
+        lines += [
+            f"  cyclic gait      sdot_c(1) = {result.fixed_point:.6g} 1/s",
+            f"  slope            Delta = phi'(sdot_c(1)) = {result.slope:.4g} ({stable})",
+            f"  basin            {result.basin_min:.6g} <= sdot_k(1) <= {result.basin_max:.6g} 1/s",
+            f"  cyclic step      {result.step_duration:.4g} s, {result.step_length:.4g} m, "
+            f"mean speed {result.mean_speed:.4g} m/s",
+            f"  along the cycle  min R_z {result.min_rz:.4g} N, max |R_x/R_z| {result.max_friction:.3g}, "
+            f"CoP in [{result.cop_min:.4g}, {result.cop_max:.4g}] m, max |torque| {result.max_torque:.4g} N m",
+        ]
+        if len(result.fixed_points) > 1:
+            lines.append(f"  other fixed points: {[round(float(v), 6) for v in result.fixed_points]}")
+    elif result.status == "no_cycle":
+        lines.append(f"  no cyclic gait: steps complete for {result.basin_min:.6g} <= sdot_k(1) <= "
+                     f"{result.basin_max:.6g} 1/s but phi has no fixed point there")
+    else:
+        lines.append("  no step completes for any sdot(0) scanned: the robot falls back or takes off")
+    if path is not None:
+        lines.append(f"  written          {path}")
+    return "\n".join(lines)
+
+
+@click.command("poincare")
+@config_options
+@output_option(help="HDF5 file to write (default results/poincare-law<L>-<hash>.h5).")
+@click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@json_option(help="Print one JSON object (fixed_point, slope, basin_min, basin_max, ...) instead of text.")
+def poincare(config, sets, output, no_save, as_json):
+    """Poincaré analysis of the zero dynamics (paper Sects. 3.3, 4, 5).
+
+    With the joints on the reference path q^d(s), a step maps sdot(0) to sdot(1); the impact gives
+    sdot_{k+1}(0) = sdot_k(1)/alpha. copwalk reports the return map's fixed point sdot_c(1) (the cyclic
+    gait), its slope Delta (|Delta| < 1: stable), the basin of sdot_k(1) for which the next step
+    completes, and the cyclic step's duration, length and mean speed. It stores the phase-plane
+    curves, the sampled return map and (law 2) the CoP curves in an HDF5 file for `copwalk plot`.
+
+    Examples: `copwalk poincare` (the paper, law 1); `copwalk poincare --set control.law=2
+    --set control.kvs=2`; `copwalk poincare my.yaml --json`.
+    """
+    cfg = load_or_exit(config, sets)
+    from copwalk.config import config_hash
+    from copwalk.poincare import NoCycleError, analyse
+    from copwalk.storage.poincare import write_poincare
+
+    try:
+        result = analyse(cfg)
+    except NoCycleError as exc:
+        raise click.ClickException(f"{cfg.source}: {exc}") from None
+    path = None
+    if not no_save:
+        path = output or default_output("poincare", cfg)
+        write_poincare(path, result, config_hash(cfg))
+    if as_json:
+        out = result.summary()
+        out["output"] = str(path) if path else None
+        click.echo(json.dumps(out))
+    else:
+        click.echo(_human(result, cfg, path))

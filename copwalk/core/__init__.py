@@ -1,0 +1,42 @@
+"""Jitted numerics of copwalk: plain float64 arrays in, arrays and integer status codes out.
+
+Nothing here does I/O, logging or holds mutable module state. Parameters travel as flat float64
+vectors whose offsets are named in :mod:`copwalk.core.biped` (robot) and
+:mod:`copwalk.core.zero_dynamics` (tables along the path).
+
+Numba's ``cache=True`` keys a cached kernel on the source file that defines it, not on the files it
+calls. So that an edit (or an upgrade) of any core file never reuses a stale kernel, the cache lives in
+a folder named after a hash of all core sources, unless the user sets ``NUMBA_CACHE_DIR`` themselves.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+
+def _core_source_hash() -> str:
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.name.encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _configure_numba_cache() -> None:
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    cache_dir = base / "copwalk" / "numba" / _core_source_hash()
+    try:
+        cache_dir.mkdir(parents=True, exist_ok=True)
+    except OSError:  # read-only home: fall back to numba's own default
+        return
+    os.environ["NUMBA_CACHE_DIR"] = str(cache_dir)
+    import numba.core.config
+
+    numba.core.config.CACHE_DIR = str(cache_dir)
+
+
+_configure_numba_cache()

@@ -1,0 +1,11 @@
+"""Integer outcome codes shared by every kernel; :class:`copwalk.outcomes.Outcome` mirrors them."""
+
+COMPLETED = 0  # step (or run) ended normally
+FELL_BACK = 1  # sdot reached 0: the robot falls backwards
+TOOK_OFF = 2  # normal ground reaction R_z <= 0
+COP_OUTSIDE = 3  # CoP left [-l_min, l_max]: the stance foot rotates
+SINGULAR = 4  # time-scaling denominator of eq. (22)/(29) vanished
+SCUFF = 5  # swing foot touched the ground before the end of the step
+MAX_TIME = 6  # simulated time limit reached
+GUARD_MISSED = 7  # the step ended (s >= 1 overshoot) without the impact guard being found
+NOT_FINITE = 8  # the integrator produced NaN/inf or the step size underflowed

@@ -1,0 +1,64 @@
+"""`copwalk poincare` result files (format ``copwalk-poincare``, docs/hdf5.md)."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+
+import h5py
+import numpy as np
+
+from copwalk.poincare import PoincareResult
+from copwalk.storage import atomic_h5, get, get_attr, group, put, write_header
+
+# scalar fields stored as attributes of /summary, with their units
+_SCALARS = {
+    "law": "", "kvs": "1/s", "target": "", "alpha": "", "status": "", "fixed_point": "1/s", "slope": "",
+    "basin_min": "1/s", "basin_max": "1/s", "step_duration": "s", "step_length": "m",
+    "mean_speed": "m/s", "min_rz": "N", "max_friction": "", "cop_min": "m", "cop_max": "m",
+    "max_torque": "N m",
+}
+_CURVE_COLUMNS = "s, sdot [1/s], sddot [1/s^2], cop l [m], R_z [N], R_x [N], t [s]"
+
+
+def write_poincare(path: str | os.PathLike, result: PoincareResult, config_hash: str) -> None:
+    with atomic_h5(path) as f:
+        write_header(f, "poincare", result.config_yaml, config_hash)
+        summary = f.create_group("summary")
+        for key, units in _SCALARS.items():
+            summary.attrs[key] = getattr(result, key)
+            if units:
+                summary.attrs[f"{key}_units"] = units
+        put(summary, "fixed_points", result.fixed_points, "1/s", "every fixed point of the return map")
+        put(summary, "slopes", result.slopes, "", "phi' at each fixed point")
+        put(f, "cycle", result.cycle, "", f"the cyclic step at the table points; columns: {_CURVE_COLUMNS}")
+        phase = f.create_group("phase_plane")
+        put(phase, "sdot0", result.phase_sdot0, "1/s", "initial sdot(0) of each curve")
+        put(phase, "curves", result.phase_curves, "", f"(curve, point, column); columns: {_CURVE_COLUMNS}; "
+            "NaN after the step ended")
+        put(phase, "outcomes", result.phase_outcomes, "", "copwalk.outcomes.Outcome code of each curve")
+        rmap = f.create_group("return_map")
+        put(rmap, "sdot_k", result.map_x, "1/s", "sdot_k(1)")
+        put(rmap, "sdot_k1", result.map_y, "1/s", "sdot_{k+1}(1) = phi(sdot_k(1)); NaN if the step fails")
+        put(rmap, "outcomes", result.map_outcomes, "", "Outcome code of the step")
+
+
+def read_poincare(path: str | os.PathLike) -> PoincareResult:
+    with h5py.File(path, "r") as f:
+        summary = group(f, "summary")
+        values = {key: get_attr(summary, key) for key in _SCALARS}
+        values["law"] = int(values["law"])
+        for key in _SCALARS:
+            if key not in ("law", "status", "target"):
+                values[key] = float(values[key])
+        values["status"] = str(values["status"])
+        values["target"] = str(values["target"])
+        values.update(
+            fixed_points=get(summary, "fixed_points"), slopes=get(summary, "slopes"), cycle=get(f, "cycle"),
+            phase_sdot0=get(group(f, "phase_plane"), "sdot0"), phase_curves=get(f["phase_plane"], "curves"),
+            phase_outcomes=get(f["phase_plane"], "outcomes"), map_x=get(group(f, "return_map"), "sdot_k"),
+            map_y=get(f["return_map"], "sdot_k1"), map_outcomes=get(f["return_map"], "outcomes"),
+            config_yaml=str(get_attr(f, "config")),
+        )
+    names = {fld.name for fld in dataclasses.fields(PoincareResult)}
+    return PoincareResult(**{k: v for k, v in values.items() if k in names})

@@ -1,0 +1,39 @@
+"""Shared fixtures: the paper's robot and its worked configurations (Djoudi & Chevallereau, Sect. 5)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from copwalk import load_config
+from copwalk.model import Biped
+
+# The paper's numeric vectors, in the order q = [q1, q2, q3, q4, q5] (docs/model.md for the reading).
+# Session-scoped arrays are shared: tests must not modify them in place.
+Q_END_DEG = (5.73, 185.08, 40.43, 133.33, 25.81)  # q^d(1), double support
+DQ_END_DEG = (3.57, 32.60, -61.60, 0.09, 29.50)  # dq^d(1)/ds, deg per unit s
+Q_MID_DEG = (19.97, 161.22, 42.51, 154.93, 17.72)  # q^d(0.5)
+
+
+@pytest.fixture(scope="session")
+def robot() -> Biped:
+    """The controller's nominal model of the paper's biped (the packaged default config)."""
+    return Biped.from_config(load_config())
+
+
+@pytest.fixture(scope="session")
+def q_end() -> np.ndarray:
+    """q^d(1) in rad."""
+    return np.radians(Q_END_DEG)
+
+
+@pytest.fixture(scope="session")
+def dq_end() -> np.ndarray:
+    """dq^d(1)/ds in rad per unit s."""
+    return np.radians(DQ_END_DEG)
+
+
+@pytest.fixture(scope="session")
+def q_mid() -> np.ndarray:
+    """q^d(0.5) in rad."""
+    return np.radians(Q_MID_DEG)

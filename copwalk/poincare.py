@@ -207,6 +207,9 @@ class PoincareResult:
     map_x: np.ndarray  # sdot_k(1)
     map_y: np.ndarray  # phi(sdot_k(1)), nan where the step fails
     map_outcomes: np.ndarray
+    region_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n_s,)
+    region_sdot: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n_sdot,)
+    region: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))  # (n_s, n_sdot) admissible
     config_yaml: str = ""
 
     def summary(self) -> dict:
@@ -229,6 +232,32 @@ def _jsonable(v):
     if isinstance(v, np.integer):
         return int(v)
     return v
+
+
+def admissible_region(zdyn: ZeroDynamics, sdot_max: float, n_s: int = 101, n_sdot: int = 121):
+    """Where in the (s, sdot) plane the CoP can stay on the foot with R_z > 0.
+
+    On the path, R_z(l) = (El D0 - Dl E0) / (D0 + l Dl) with E0 = A0 sdot^2 + G0, El = Al sdot^2 + Gl:
+    the numerator does not depend on l. Law 1 needs R_z(l^d(s)) > 0; law 2 needs some l in
+    ]-l_min, l_max[ with R_z(l) > 0, i.e. a denominator of the numerator's sign somewhere on the foot.
+    Returns (s (n_s,), sdot (n_sdot,), mask (n_s, n_sdot)).
+    """
+    t = zdyn.table
+    rows = np.unique(np.linspace(0, t.shape[0] - 1, n_s).round().astype(int))
+    s = t[rows, zd.C_S]
+    sdot = np.linspace(0.0, sdot_max, n_sdot)
+    sd2 = sdot[None, :] ** 2
+    col = lambda c: t[rows, c][:, None]  # noqa: E731
+    e0 = col(zd.C_A0) * sd2 + col(zd.C_G0)
+    el = col(zd.C_AL) * sd2 + col(zd.C_GL)
+    num = el * col(zd.C_D0) - col(zd.C_DL) * e0
+    if zdyn.law == 1:
+        mask = num / (col(zd.C_D0) + col(zd.C_LD) * col(zd.C_DL)) > 0.0
+    else:
+        mask = np.zeros(num.shape, bool)
+        for l in np.linspace(-zdyn.l_min, zdyn.l_max, 61)[1:-1]:
+            mask |= num / (col(zd.C_D0) + l * col(zd.C_DL)) > 0.0
+    return s, sdot, mask
 
 
 def analyse(config: "Config", zdyn: ZeroDynamics | None = None) -> PoincareResult:
@@ -267,13 +296,16 @@ def analyse(config: "Config", zdyn: ZeroDynamics | None = None) -> PoincareResul
     else:
         map_x = np.linspace(SCAN_MIN, SCAN_MAX, m)
     codes, map_y, _ = zdyn.steps(map_x / zdyn.alpha)
+    top = np.nanmax(curves[:, :, zd.R_SDOT]) if np.isfinite(curves[:, :, zd.R_SDOT]).any() else 6.0
+    region_s, region_sdot, region = admissible_region(zdyn, 1.1 * top)
     return PoincareResult(
         law=zdyn.law, kvs=zdyn.kvs, target=zdyn.target, alpha=zdyn.alpha, status=fb["status"],
         fixed_point=fb["fixed_point"], slope=fb["slope"], basin_min=fb["basin_min"],
         basin_max=fb["basin_max"], fixed_points=np.array(fb["fixed_points"], float),
         slopes=np.array(fb["slopes"], float), step_length=zdyn.reference.step_length,
         cycle=cycle, phase_sdot0=sdot0, phase_curves=curves, phase_outcomes=outcomes,
-        map_x=map_x, map_y=map_y, map_outcomes=codes, config_yaml=to_yaml(config), **metrics,
+        map_x=map_x, map_y=map_y, map_outcomes=codes, region_s=region_s, region_sdot=region_sdot,
+        region=region, config_yaml=to_yaml(config), **metrics,
     )
 
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+from copwalk.cli.common import ConfigFailure, config_options, json_option, load_or_exit, output_option
 
 
 def default_output(kind: str, cfg) -> Path:
@@ -81,7 +81,7 @@ def poincare(config, sets, output, no_save, as_json):
     try:
         result = analyse(cfg)
     except NoCycleError as exc:
-        raise click.ClickException(f"{cfg.source}: {exc}") from None
+        raise ConfigFailure(f"{cfg.source}: {exc}") from None
     path = None
     if not no_save:
         path = output or default_output("poincare", cfg)

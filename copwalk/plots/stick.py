@@ -69,3 +69,65 @@ def draw_stick(
         (post,) = ax.plot([x, x], [z, z - h_p], color=foot_color, alpha=alpha, linewidth=FOOT_WIDTH)
         artists.extend([sole, post])
     return artists
+
+
+def _config_of(source):
+    """A Config from a Config or from any result object carrying ``config_yaml``."""
+    if hasattr(source, "robot") and hasattr(source, "path"):
+        return source
+    from copwalk.plots.common import result_config
+
+    return result_config(source)
+
+
+def plot_stick_diagram(source, ax: "Axes | None" = None, *, s_values=None, title: str | None = None):
+    """Paper Fig. 4: the reference path q^d(s) drawn as stick figures at s = 0, 0.05, ..., 1.
+
+    ``source`` is a result object (its stored configuration is used) or a
+    :class:`copwalk.config.Config`. The figures overlap in the stance-ankle frame, from faint (s = 0)
+    to solid (s = 1); the hip and swing-ankle paths are drawn dotted. This evaluates the reference
+    polynomial and the kinematics only (no simulation). Returns the axes.
+    """
+    from copwalk.model import Biped
+    from copwalk.plots.common import S_LABEL  # noqa: F401  (documented label set)
+    from copwalk.plots.style import GROUND_COLOR, STICK, axes_or_new, style
+    from copwalk.reference import build_reference
+
+    config = _config_of(source)
+    biped = Biped.from_config(config)
+    ref = build_reference(config, biped, check=False)
+    s_values = np.linspace(0.0, 1.0, 21) if s_values is None else np.asarray(s_values, float)
+    with style():
+        ax = axes_or_new(ax, STICK)
+        h_p, l_min, l_max = biped.foot
+        qs = ref.q(s_values)
+        n = len(s_values)
+        for i, q in enumerate(qs):
+            alpha = 0.25 + 0.75 * (i / (n - 1) if n > 1 else 1.0)
+            draw_stick(ax, biped, q, alpha=alpha)
+        fine = ref.q(np.linspace(0.0, 1.0, 201))
+        joints = np.array([biped.joint_positions(q) for q in fine])
+        ax.plot(joints[:, 2, 0], joints[:, 2, 1], ls=":", color=TORSO_COLOR, lw=1.0, label="hip path")
+        ax.plot(joints[:, 5, 0], joints[:, 5, 1], ls=":", color=SWING_COLOR, lw=1.0, label="swing ankle path")
+        xs = joints[:, :, 0]
+        lo, hi = xs.min() - l_min - 0.05, xs.max() + l_max + 0.05
+        ax.axhline(-h_p, color=GROUND_COLOR, lw=1.0)
+        ax.set_xlim(lo, hi)
+        ax.set_ylim(-h_p - 0.05, joints[:, :, 1].max() + 0.05)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("x (m), forward from the stance ankle")
+        ax.set_ylabel("z (m)")
+        from matplotlib.lines import Line2D
+
+        handles = [
+            Line2D([], [], color=STANCE_COLOR, lw=LINK_WIDTH, label="stance leg"),
+            Line2D([], [], color=SWING_COLOR, lw=LINK_WIDTH, label="swing leg"),
+            Line2D([], [], color=TORSO_COLOR, lw=LINK_WIDTH, label="torso"),
+            *ax.get_legend_handles_labels()[0],
+        ]
+        ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                  fontsize=8)
+        step = f"{s_values[1] - s_values[0]:.2g}" if n > 2 else ""
+        ax.set_title(title if title is not None else
+                     f"reference path $q^d(s)$, s = 0 to 1 every {step} (faint to solid)")
+    return ax

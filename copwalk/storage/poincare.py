@@ -41,6 +41,11 @@ def write_poincare(path: str | os.PathLike, result: PoincareResult, config_hash:
         put(rmap, "sdot_k", result.map_x, "1/s", "sdot_k(1)")
         put(rmap, "sdot_k1", result.map_y, "1/s", "sdot_{k+1}(1) = phi(sdot_k(1)); NaN if the step fails")
         put(rmap, "outcomes", result.map_outcomes, "", "Outcome code of the step")
+        region = f.create_group("region")
+        put(region, "s", result.region_s, "", "path parameter s of the mask rows")
+        put(region, "sdot", result.region_sdot, "1/s", "sdot of the mask columns")
+        put(region, "admissible", result.region.astype(np.uint8), "",
+            "1 where the CoP can stay on the foot with R_z > 0 (law 1: at l^d(s); law 2: for some l)")
 
 
 def read_poincare(path: str | os.PathLike) -> PoincareResult:
@@ -58,7 +63,8 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
             phase_sdot0=get(group(f, "phase_plane"), "sdot0"), phase_curves=get(f["phase_plane"], "curves"),
             phase_outcomes=get(f["phase_plane"], "outcomes"), map_x=get(group(f, "return_map"), "sdot_k"),
             map_y=get(f["return_map"], "sdot_k1"), map_outcomes=get(f["return_map"], "outcomes"),
-            config_yaml=str(get_attr(f, "config")),
+            region_s=get(group(f, "region"), "s"), region_sdot=get(f["region"], "sdot"),
+            region=get(f["region"], "admissible").astype(bool), config_yaml=str(get_attr(f, "config")),
         )
     names = {fld.name for fld in dataclasses.fields(PoincareResult)}
     return PoincareResult(**{k: v for k, v in values.items() if k in names})

@@ -1,0 +1,5 @@
+"""`python -m copwalk` is the `copwalk` command."""
+
+from copwalk.cli import main
+
+main()

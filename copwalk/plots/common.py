@@ -1,0 +1,57 @@
+"""Small helpers shared by the plot modules: the stored configuration and the axis labels."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+# axis labels: quantity and unit (s is dimensionless)
+S_LABEL = "path parameter $s$ (–)"
+SDOT_LABEL = r"$\dot s$ (1/s)"
+COP_LABEL = "CoP position $l$ (m)"
+TIME_LABEL = "time $t$ (s)"
+TRUNK_ANGLE_LABEL = r"trunk absolute angle $q_5-q_1-q_2+\pi$ (deg)"
+TRUNK_RATE_LABEL = r"trunk absolute velocity (deg/s)"
+TORQUE_LABEL = r"joint torque $\Gamma$ (N m)"
+ERROR_LABEL = r"tracking error $q^d(s)-q$ (deg)"
+RZ_LABEL = "normal reaction $R_z$ (N)"
+FRICTION_LABEL = r"friction ratio $|R_x/R_z|$ (–)"
+
+
+@lru_cache(maxsize=16)
+def _config_from_yaml(text: str):
+    import yaml
+
+    from copwalk.config import config_from_dict
+
+    return config_from_dict(yaml.safe_load(text))
+
+
+def result_config(result):
+    """The resolved :class:`copwalk.config.Config` a result was computed with (from its stored YAML)."""
+    text = getattr(result, "config_yaml", "") or ""
+    if not text:
+        raise ValueError("the result carries no configuration (config_yaml is empty)")
+    return _config_from_yaml(text)
+
+
+def foot_limits(result) -> tuple[float, float]:
+    """(-l_min, l_max) in m: the heel and toe abscissae of the stance foot."""
+    foot = result_config(result).robot.foot
+    return -float(foot.heel), float(foot.toe)
+
+
+def law_label(result) -> str:
+    """'law 1' or 'law 2, K_vs = 20' for legends and titles."""
+    if int(result.law) == 2:
+        return rf"law 2, $K_{{vs}}$ = {float(result.kvs):g}"
+    return "law 1"
+
+
+def finite_rows(curve: np.ndarray) -> np.ndarray:
+    """The rows of a recorded curve before the NaN padding."""
+    curve = np.asarray(curve)
+    if curve.size == 0:
+        return curve
+    return curve[np.isfinite(curve[:, 0])]

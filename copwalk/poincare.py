@@ -195,6 +195,7 @@ class PoincareResult:
     step_duration: float
     step_length: float
     mean_speed: float  # step length / step duration
+    min_clearance: float  # swing-foot height above the impact surface on s in [0.1, 0.9], m
     min_rz: float
     max_friction: float
     cop_min: float
@@ -215,7 +216,7 @@ class PoincareResult:
     def summary(self) -> dict:
         """The JSON summary of `copwalk poincare --json`."""
         keys = ("law", "status", "fixed_point", "slope", "basin_min", "basin_max", "step_duration",
-                "step_length", "mean_speed", "min_rz", "max_friction", "cop_min", "cop_max", "max_torque")
+                "step_length", "mean_speed", "min_clearance", "min_rz", "max_friction", "cop_min", "cop_max", "max_torque")
         out = {k: _jsonable(getattr(self, k)) for k in keys}
         out["alpha"] = self.alpha
         out["fixed_points"] = [float(v) for v in self.fixed_points]
@@ -303,6 +304,7 @@ def analyse(config: "Config", zdyn: ZeroDynamics | None = None) -> PoincareResul
         fixed_point=fb["fixed_point"], slope=fb["slope"], basin_min=fb["basin_min"],
         basin_max=fb["basin_max"], fixed_points=np.array(fb["fixed_points"], float),
         slopes=np.array(fb["slopes"], float), step_length=zdyn.reference.step_length,
+        min_clearance=zdyn.reference.min_clearance,
         cycle=cycle, phase_sdot0=sdot0, phase_curves=curves, phase_outcomes=outcomes,
         map_x=map_x, map_y=map_y, map_outcomes=codes, region_s=region_s, region_sdot=region_sdot,
         region=region, config_yaml=to_yaml(config), **metrics,

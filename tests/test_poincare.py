@@ -225,3 +225,34 @@ def test_admissible_region_agrees_with_the_steps(law1_result):
     d_idx = np.clip(np.searchsorted(r.region_sdot, r.cycle[:, zd.R_SDOT]), 0, len(r.region_sdot) - 1)
     assert r.region[s_idx, d_idx].mean() > 0.98
     assert not r.region.all()  # at high sdot the foot takes off
+
+
+def test_kernels_agree_with_jit_disabled():
+    """The same step run as plain Python (NUMBA_DISABLE_JIT=1) gives the same numbers (style habit:
+    guarded divisions, no JIT-only semantics)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import json\n"
+        "from copwalk.config import load_config\n"
+        "from copwalk.poincare import zero_dynamics\n"
+        "out = {}\n"
+        "for law in (1, 2):\n"
+        "    z = zero_dynamics(load_config(overrides={'analysis.grid': 60, 'control.law': law}))\n"
+        "    st = z.step(1.9)\n"
+        "    out[law] = [int(st.outcome), st.sdot1, z.step(0.3).s_event]\n"
+        "print(json.dumps(out))\n"
+    )
+    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
+    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    plain = json.loads(res.stdout)
+    for law in (1, 2):
+        z = zero_dynamics(load_config(overrides={"analysis.grid": 60, "control.law": law}))
+        st = z.step(1.9)
+        assert plain[str(law)][0] == int(st.outcome)
+        assert plain[str(law)][1] == pytest.approx(st.sdot1, rel=1e-12)
+        assert plain[str(law)][2] == pytest.approx(z.step(0.3).s_event, rel=1e-12)

@@ -32,7 +32,8 @@ def _human(result, cfg, path: Path | None) -> str:
             f"{describe_profile(cfg)}, alpha = {result.alpha:g}")
     if law == 2:
         head += f", K_vs = {result.kvs:g}, target sdot_c = {result.target}"
-    lines = [head]
+    lines = [head, f"  path             step length {result.step_length:.4g} m, swing-foot clearance >= "
+                   f"{result.min_clearance * 1e3:.3g} mm on s in [0.1, 0.9]"]
     if result.status == "cycle":
         stable = "stable" if abs(result.slope) < 1 else "UNSTABLE"
         lines += [

@@ -15,7 +15,7 @@ from copwalk.storage import atomic_h5, get, get_attr, group, put, write_header
 _SCALARS = {
     "law": "", "kvs": "1/s", "target": "", "alpha": "", "status": "", "fixed_point": "1/s", "slope": "",
     "basin_min": "1/s", "basin_max": "1/s", "step_duration": "s", "step_length": "m",
-    "mean_speed": "m/s", "min_rz": "N", "max_friction": "", "cop_min": "m", "cop_max": "m",
+    "mean_speed": "m/s", "min_clearance": "m", "min_rz": "N", "max_friction": "", "cop_min": "m", "cop_max": "m",
     "max_torque": "N m",
 }
 _CURVE_COLUMNS = "s, sdot [1/s], sddot [1/s^2], cop l [m], R_z [N], R_x [N], t [s]"

@@ -1,15 +1,82 @@
-"""copwalk plot: figures from stored results (placeholder until its owner writes it)."""
+"""copwalk plot: figures and animations from stored result files, and the paper's Figs. 4-13."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import click
 
-from copwalk.cli.common import not_implemented, output_option
+from copwalk.plots.kinds import ANIMATION_FORMATS, FIGURE_FORMATS, KINDS
 
 
-@click.command("plot")
-@click.argument("result", required=False, type=click.Path(dir_okay=False))
-@output_option
-def plot(result, output):
-    """Plot a stored result file."""
-    not_implemented("plot")
+class PlotFailure(click.ClickException):
+    """A result file or plot request that cannot be drawn: ``Error: <message>`` on stderr, exit code 2."""
+
+    exit_code = 2
+
+
+def _kinds_epilog() -> str:
+    lines = ["\b", "Plot kinds (--kind):"]
+    lines += [f"  {name:<11} {desc}" for name, (_, desc) in KINDS.items()]
+    return "\n".join(lines)
+
+
+@click.command("plot", epilog=_kinds_epilog())
+@click.argument("results", nargs=-1, metavar="[RESULT.h5 ...]",
+                type=click.Path(dir_okay=False, path_type=Path))
+@click.option("-o", "--out-dir", "out_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+              help="Folder for the figures (default: beside the first result; with --paper, "
+                   "results/figures/paper).")
+@click.option("--kind", "kinds", multiple=True, type=click.Choice(list(KINDS)), metavar="KIND",
+              help="What to draw (repeatable; default: every kind the files support). "
+                   "Choices: " + ", ".join(KINDS) + ".")
+@click.option("--format", "fmt", type=click.Choice(FIGURE_FORMATS), default="png", show_default=True,
+              help="Image format of the figures.")
+@click.option("--animation-format", type=click.Choice(ANIMATION_FORMATS), default="gif", show_default=True,
+              help="Format of the animation (mp4 needs ffmpeg).")
+@click.option("--fps", type=click.FloatRange(min=1.0, max=60.0), default=20.0, show_default=True,
+              help="Animation frames per second.")
+@click.option("--speed", type=click.FloatRange(min=0.05, max=20.0), default=1.0, show_default=True,
+              help="Animation playback speed relative to simulated time (2: twice as fast).")
+@click.option("--paper", is_flag=True,
+              help="Run the missing analyses of the paper's configurations (results stored in DIR) and "
+                   "write its Figs. 4-13 as fig04.png ... fig13.png with an index.html of the captions.")
+def plot(results, out_dir, kinds, fmt, animation_format, fps, speed, paper):
+    """Draw stored result files: phase planes, return maps, CoP curves, walks, sweeps.
+
+    From a poincare file: the phase plane (s, sdot) with the cycle bold and the admissible region
+    shaded (Figs. 5, 8), the return map with its fixed point and basin limits (Figs. 6, 10; several
+    poincare files share one plot, e.g. K_vs = 2 and 20), the CoP l(s) of law 2 (Fig. 9). From a
+    simulate file: the trunk phase plane, l(t) and sdot(t) (Figs. 7, 11-13), tracking errors, torques,
+    reactions, the reference stick diagram (Fig. 4) and an animated walk. From a sweep file: heat
+    maps, outcome maps and multipliers. Nothing is re-simulated. The paths written are printed.
+
+    Examples: `copwalk plot results/poincare-law1-*.h5`; `copwalk plot k2.h5 k20.h5 --kind return-map`;
+    `copwalk plot --paper -o docs/figures`.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from copwalk.storage import ResultFileError
+
+    if paper:
+        if results or kinds:
+            raise PlotFailure("--paper takes no RESULT files and no --kind (it draws Figs. 4-13)")
+        from copwalk.plots.paper import make_paper_figures
+
+        target = out_dir or Path("results") / "figures" / "paper"
+        try:
+            make_paper_figures(target, fmt=fmt, echo=lambda m: click.echo(m, err=True))
+        except ResultFileError as exc:
+            raise PlotFailure(str(exc)) from None
+        click.echo(str(target / "index.html"))
+        return
+    if not results:
+        raise PlotFailure("give one or more RESULT.h5 files (or --paper)")
+    from copwalk.plots.render import PlotError, render_files
+
+    try:
+        render_files(results, kinds or None, out_dir, fmt, animation_format, echo=click.echo,
+                     animation={"fps": fps, "speed": speed})
+    except (ResultFileError, PlotError) as exc:
+        raise PlotFailure(str(exc)) from None

@@ -1,6 +1,18 @@
-"""Figures of copwalk: functions that take computed results and an ``ax`` and return their artists.
+"""Figures of copwalk, drawn from result objects only (compute, then plot; nothing is re-simulated).
 
-Nothing here simulates or creates figures on its own; :mod:`copwalk.plots.style` holds the common look
-(:func:`~copwalk.plots.style.apply_style`, the colours of the stance leg, swing leg and torso) and
-:mod:`copwalk.plots.stick` draws the biped as a stick figure (:func:`~copwalk.plots.stick.draw_stick`).
+One module per result kind, each function ``plot_xxx(result, ax=None, ...)`` drawing on ``ax`` (a new
+figure only when ``ax`` is None) and returning the axes:
+
+* :mod:`copwalk.plots.poincare` — phase plane, return map, CoP family, admissible region (Figs. 5, 6, 8-10);
+* :mod:`copwalk.plots.simulate` — trunk phase plane, l(t), sdot, tracking errors, torques, reactions
+  (Figs. 7, 11-13);
+* :mod:`copwalk.plots.sweep` — heat maps, outcome maps, multipliers;
+* :mod:`copwalk.plots.stick` — the biped as a stick figure and the reference path's stick diagram (Fig. 4);
+* :mod:`copwalk.plots.animation` — the animated walk (GIF, or MP4 with ffmpeg);
+* :mod:`copwalk.plots.paper` — the paper's Figs. 4-13 and their index page (``copwalk plot --paper``);
+* :mod:`copwalk.plots.render` — plot kinds of result files to image files (``copwalk plot``).
+
+:mod:`copwalk.plots.style` holds the one look of every figure (rc parameters, the colours of the
+stance leg, swing leg and torso, of outcomes and sweep labels, legend placements). Importing this
+package imports nothing heavy.
 """

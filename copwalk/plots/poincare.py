@@ -146,9 +146,12 @@ def _top_sdot(result) -> float:
 
 def _map_label(result, name: str | None) -> str:
     head = name or law_label(result)
+    basin = ""
+    if math.isfinite(result.basin_min) and math.isfinite(result.basin_max):
+        basin = f", basin [{result.basin_min:.3g}, {result.basin_max:.3g}] 1/s"
     if result.status == "cycle":
-        return rf"{head}: $\dot s_c(1)$ = {result.fixed_point:.3g} 1/s, $\Delta$ = {result.slope:.2g}"
-    return f"{head}: no fixed point"
+        return rf"{head}: $\dot s_c(1)$ = {result.fixed_point:.3g} 1/s, $\Delta$ = {result.slope:.2g}{basin}"
+    return f"{head}: no fixed point{basin}"
 
 
 @styled
@@ -165,7 +168,7 @@ def plot_return_map(results: "PoincareResult | Sequence[PoincareResult]", ax: "A
 
     if not isinstance(results, (list, tuple)):
         results = [results]
-    ax = axes_or_new(ax, SINGLE)
+    ax = axes_or_new(ax, (5.0, 6.2))
     colors = [c["color"] for c in _color_cycle()]
     hi = 0.0
     basin_drawn = False
@@ -190,7 +193,7 @@ def plot_return_map(results: "PoincareResult | Sequence[PoincareResult]", ax: "A
                     mew=0.8, zorder=6)
             if i == 0 or not np.isclose(res.fixed_point, results[0].fixed_point, rtol=1e-3):
                 ax.annotate(rf"$\dot s_c(1)$ = {res.fixed_point:.3g} 1/s", (res.fixed_point, res.fixed_point),
-                            xytext=(12, -16), textcoords="offset points", fontsize=8.5)
+                            xytext=(-10, 12), textcoords="offset points", ha="right", fontsize=8.5)
     hi = 1.08 * hi if hi > 0 else 1.0
     ax.plot([0.0, hi], [0.0, hi], color=IDENTITY_COLOR, ls="--", lw=1.0, label="identity")
     handles, _ = ax.get_legend_handles_labels()
@@ -203,7 +206,7 @@ def plot_return_map(results: "PoincareResult | Sequence[PoincareResult]", ax: "A
     ax.set_xlabel(r"$\dot s_k(1)$ (1/s)")
     ax.set_ylabel(r"$\dot s_{k+1}(1)=\varphi(\dot s_k(1))$ (1/s)")
     ax.set_title(title if title is not None else "Poincaré return map")
-    legend(ax, handles=handles + extra, loc="lower right", fontsize=8)
+    legend(ax, handles=handles + extra, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=1, fontsize=8)
     return ax
 
 

@@ -89,7 +89,6 @@ def plot_stick_diagram(source, ax: "Axes | None" = None, *, s_values=None, title
     polynomial and the kinematics only (no simulation). Returns the axes.
     """
     from copwalk.model import Biped
-    from copwalk.plots.common import S_LABEL  # noqa: F401  (documented label set)
     from copwalk.plots.style import GROUND_COLOR, STICK, axes_or_new, style
     from copwalk.reference import build_reference
 
@@ -103,8 +102,16 @@ def plot_stick_diagram(source, ax: "Axes | None" = None, *, s_values=None, title
         qs = ref.q(s_values)
         n = len(s_values)
         for i, q in enumerate(qs):
-            alpha = 0.25 + 0.75 * (i / (n - 1) if n > 1 else 1.0)
-            draw_stick(ax, biped, q, alpha=alpha)
+            ends = i in (0, n - 1)
+            artists = draw_stick(ax, biped, q, alpha=1.0 if ends else 0.55)
+            if not ends:  # thin, unmarked intermediate figures; the swing foot only as a thin sole
+                for line in artists:
+                    line.set_linewidth(1.1)
+                    line.set_marker("")
+                for line in artists[5:7]:  # the stance foot is the same in every figure
+                    line.set_visible(False)
+            for line in artists:
+                line.set_zorder(3 if ends else 2)
         fine = ref.q(np.linspace(0.0, 1.0, 201))
         joints = np.array([biped.joint_positions(q) for q in fine])
         ax.plot(joints[:, 2, 0], joints[:, 2, 1], ls=":", color=TORSO_COLOR, lw=1.0, label="hip path")
@@ -129,5 +136,5 @@ def plot_stick_diagram(source, ax: "Axes | None" = None, *, s_values=None, title
                   fontsize=8)
         step = f"{s_values[1] - s_values[0]:.2g}" if n > 2 else ""
         ax.set_title(title if title is not None else
-                     f"reference path $q^d(s)$, s = 0 to 1 every {step} (faint to solid)")
+                     f"reference path $q^d(s)$: s = 0 to 1 every {step} (bold: s = 0 and s = 1)")
     return ax

@@ -71,6 +71,7 @@ OUTCOME_STYLES: dict[int, tuple[str, str, str]] = {
     6: ("time limit", "#F0E442", (0, (1, 2))),
     7: ("guard missed", "#999999", (0, (2, 2))),
     8: ("numerical failure", "#000000", (0, (4, 1, 1, 1))),
+    9: ("no cycle to start from", "#999999", (0, (1, 1))),
 }
 
 CYCLE_COLOR = "#000000"  # the cyclic gait, drawn bold
@@ -141,3 +142,22 @@ def legend(ax, **kwargs):
         kwargs.setdefault("framealpha", 0.85)
         return ax.legend(**kwargs)
     return None
+
+# ---- sweep cell labels (copwalk.sweep.LABELS): one colour each -----------------------------------
+LABEL_COLORS: dict[str, str] = {
+    "cycle": "#0072B2", "completed": "#0072B2", "converged": "#0072B2",
+    "walking": "#56B4E9",
+    "no_cycle": "#E69F00",
+    "no_step": "#999999",
+    "fell_back": "#D55E00",
+    "took_off": "#CC79A7",
+    "cop_outside": "#F0E442",
+    "singular": "#009E73",
+    "scuff": "#8C564B",
+    "max_time": "#BCBD22",
+    "guard_missed": "#7F7F7F",
+    "not_finite": "#000000",
+    "invalid": "#DDDDDD",
+    "error": "#FF0000",
+    "pending": "#FFFFFF",
+}

@@ -1,15 +1,214 @@
-"""copwalk sweep: a parameter grid (placeholder until its owner writes it)."""
+"""copwalk sweep: a grid of configurations, each cell analysed (poincare, simulate or basin), resumable."""
 
 from __future__ import annotations
 
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
 import click
 
-from copwalk.cli.common import config_options, not_implemented, output_option
+from copwalk.cli.common import ConfigFailure, json_option, output_option
+
+
+def _cpu_count() -> int:
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+class _Progress:
+    """tqdm bars (validation, then computation) on a terminal; nothing otherwise."""
+
+    def __init__(self, enabled: bool, name: str):
+        self.enabled = enabled
+        self.name = name
+        self.bar = None
+        self.phase = None
+
+    def __call__(self, phase: str, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        if phase != self.phase:
+            self.close()
+            from tqdm import tqdm
+
+            self.phase = phase
+            desc = f"{self.name}: {'validating' if phase == 'validate' else 'computing'}"
+            self.bar = tqdm(total=total, desc=desc, unit="cell", dynamic_ncols=True, file=sys.stderr,
+                            smoothing=0.1)
+        self.bar.n = done
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _summary_line(result, run, output: Path, elapsed: float, where: str) -> str:
+    counts = result.counts()
+    labels = ", ".join(f"{name} {n}" for name, n in counts.items())
+    for name in ("invalid", "error"):
+        if name not in counts:
+            labels += f", {name} 0"
+    already = run.n_cells - run.n_todo if run is not None else result.n_cells
+    now = run.n_todo if run is not None else 0
+    resumed = f" ({already} already done)" if already else ""
+    return (f"copwalk sweep {result.name}: {result.n_cells} cells, {now} computed now{resumed}: {labels}; "
+            f"{elapsed:.1f} s{where} -> {output}")
 
 
 @click.command("sweep")
-@config_options
-@output_option
-def sweep(config, sets, output):
-    """Run a parameter sweep over a grid of dotted configuration keys."""
-    not_implemented("sweep")
+@click.argument("spec_path", metavar="SPEC", type=click.Path(path_type=Path))
+@output_option(help="HDF5 file to write (default results/<spec name>.h5). An existing file of the same "
+                    "spec is resumed; one of another spec is refused.")
+@click.option("--workers", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Worker processes (default: every core of this machine). 1 runs in this process.")
+@click.option("--resume", is_flag=True,
+              help="Only resume: fail if the output file does not exist (rerunning without --resume also "
+                   "resumes an existing file of the same spec).")
+@click.option("--scheduler", metavar="ADDRESS", default=None,
+              help="Send the cells to a Dask distributed scheduler (e.g. tcp://10.0.0.5:8786) instead of a "
+                   "local process pool.")
+@click.option("--chunk", "chunk_size", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Cells per chunk (default: about 0.5 s of work, at least 4 chunks per worker).")
+@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no notes (the summary line stays).")
+@json_option(help="Print the final summary as one JSON object instead of a line.")
+def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_json):
+    """Run a parameter sweep: every cell of a grid of configurations through one analysis.
+
+    SPEC is a YAML sweep file (docs/sweeps.md): a base config, axes over dotted config keys (values,
+    linspace or logspace) combined as a product or zipped, and the analysis of each cell: `poincare`
+    (fixed point, slope, basin, speed), `simulate` (outcome, steps, final sdot, CoP range) or `basin`
+    (full simulations labelled converged / walking / fell_back / took_off / ...).
+
+    Each finished chunk of cells is flushed to the HDF5 file as it arrives, so an interrupted run
+    (even killed) loses at most the chunks in flight: run the same command again to compute only the
+    missing cells. Results are assembled by cell index, so the file does not depend on --workers,
+    --chunk or --scheduler.
+
+    Examples: `copwalk sweep configs/sweeps/cop-profile.yaml`; `copwalk sweep my.yaml -o results/my.h5
+    --workers 2`; `copwalk sweep my.yaml --scheduler tcp://127.0.0.1:8786`.
+    """
+    t0 = time.perf_counter()
+    from copwalk.config import ConfigError
+    from copwalk.storage import ResultFileError
+    from copwalk.storage.sweep import SweepFileBusy, SweepWriter
+    from copwalk.sweep import SweepError, load_spec, warm
+
+    try:
+        spec = load_spec(spec_path)
+    except ConfigError as exc:
+        raise ConfigFailure(str(exc)) from None
+    if scheduler and workers is not None:
+        raise click.UsageError("--workers and --scheduler exclude each other (the cluster has its own workers)")
+    output = output or Path("results") / f"{spec.name}.h5"
+    note = (lambda text: None) if quiet else (lambda text: click.echo(f"copwalk sweep: {text}", err=True))
+    try:
+        writer = SweepWriter(output, spec, require_existing=resume)
+    except SweepFileBusy as exc:
+        raise click.ClickException(str(exc)) from None
+    except ResultFileError as exc:  # another spec's file, not a sweep file, or --resume without a file
+        raise ConfigFailure(str(exc)) from None
+    with writer:
+        if not writer.fresh:
+            note(f"resuming {output}: {writer.n_done} of {spec.n_cells} cells already done")
+        if writer.pending().size == 0:
+            result = writer.result()
+            _finish(result, None, output, time.perf_counter() - t0, "", as_json)
+            return
+        try:
+            cell_seconds = warm(spec)  # compile in this process before any worker starts (numba #4807)
+        except SweepError as exc:
+            raise ConfigFailure(str(exc)) from None
+        progress = _Progress(enabled=not quiet and sys.stdout.isatty(), name=spec.name)
+        try:
+            run, where = _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress)
+        except SweepError as exc:
+            raise ConfigFailure(str(exc)) from None
+        except SweepFileBusy as exc:
+            raise click.ClickException(str(exc)) from None
+        except KeyboardInterrupt:
+            progress.close()
+            writer.close()
+            click.echo(f"copwalk sweep: interrupted; the finished cells are in {output}: run the same command "
+                       "again to compute the rest", err=True)
+            sys.exit(130)
+        finally:
+            progress.close()
+    if run.n_invalid_new:
+        note(f"{run.n_invalid_new} cells are invalid configurations, labelled 'invalid' "
+             f"(first, {run.first_invalid})")
+    errors = [(i, m) for i, m in enumerate(run.result.message) if run.result.label(i) == "error"]
+    if errors:
+        i, m = errors[0]
+        click.echo(f"copwalk sweep: warning: {len(errors)} cells raised an exception, labelled 'error' "
+                   f"(first, cell {i}: {m})", err=True)
+    _finish(run.result, run, output, time.perf_counter() - t0, where, as_json)
+
+
+def _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress):
+    from copwalk.sweep import run_sweep
+
+    if scheduler:
+        return _run_dask(spec, writer, scheduler, chunk_size, cell_seconds, progress)
+    workers = workers or _cpu_count()
+    if workers == 1:
+        run = run_sweep(spec, writer, workers=1, chunk_size=chunk_size, cell_seconds=cell_seconds,
+                        progress=progress)
+        return run, " in 1 process"
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    from copwalk.sweep import executor_map, init_worker
+
+    # spawn: fresh interpreters that import numba after init_worker set NUMBA_NUM_THREADS=1 and load the
+    # kernels that warm() just compiled into the cache
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker,
+                             initargs=(spec.analysis,)) as pool:
+        try:
+            run = run_sweep(spec, writer, map=executor_map(pool), workers=workers, chunk_size=chunk_size,
+                            cell_seconds=cell_seconds, progress=progress)
+        except BrokenProcessPool as exc:
+            raise click.ClickException(f"a worker process died ({exc}); the finished cells are saved, run the "
+                                       "same command again to resume (with --workers 1 to see the failing cell)")
+    return run, f" on {workers} workers"
+
+
+def _run_dask(spec, writer, address, chunk_size, cell_seconds, progress):
+    from distributed import Client
+
+    from copwalk.sweep import dask_map, init_worker, run_sweep, warm
+
+    try:
+        client = Client(address, timeout="20s")
+    except (OSError, TimeoutError) as exc:
+        raise click.ClickException(f"--scheduler {address}: cannot connect ({exc})") from None
+    with client:
+        client.run(init_worker, spec.analysis)
+        names = sorted(client.nthreads())
+        for w in names:  # one worker at a time loads (or compiles) the kernels: no concurrent cache builds
+            client.run(warm, spec, workers=[w])
+        threads = sum(client.nthreads().values())
+        run = run_sweep(spec, writer, map=dask_map(client), workers=threads, chunk_size=chunk_size,
+                        cell_seconds=cell_seconds, progress=progress)
+    return run, f" on the Dask cluster {address} ({threads} threads)"
+
+
+def _finish(result, run, output, elapsed, where, as_json) -> None:
+    if as_json:
+        out = result.summary()
+        out.update(output=str(output), wall_seconds=elapsed, computed=run.n_todo if run is not None else 0)
+        if run is not None:
+            out.update(workers=run.workers, chunk_size=run.chunk_size, chunks=run.n_chunks,
+                       validate_seconds=run.validate_seconds, compute_seconds=run.compute_seconds,
+                       cell_seconds=run.cell_seconds, overhead=run.overhead if run.cell_seconds > 0 else None)
+        click.echo(json.dumps(out))
+    else:
+        click.echo(_summary_line(result, run, output, elapsed, where))

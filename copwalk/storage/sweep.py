@@ -1,0 +1,316 @@
+"""`copwalk sweep` result files (format ``copwalk-sweep``, layout and crash safety in docs/sweeps.md).
+
+The file is written so that a SIGKILL at any moment leaves it readable and resumable:
+
+1. it is created complete under a temporary name (``.<name>.<pid>.part``): every attribute, group and
+   dataset, each dataset contiguous (no chunking, no compression, never resized) and written in full
+   with its fill value (NaN, -1, 0, empty), then closed and linked into place under its real name;
+2. from then on the only writes are raw bytes inside those pre-allocated datasets: for each chunk of
+   cells, first the values, status, config hash and message, a flush, then the chunk's ``done`` flags
+   (one byte per cell) and another flush. No HDF5 metadata (object headers, B-trees, heaps, attributes)
+   changes after creation, so there is nothing that a kill could leave half-updated; HDF5 only sets and
+   clears the superblock's one-byte "open for writing" flag, which the version-0 superblock that h5py
+   writes by default does not enforce on reopening.
+
+A cell counts as done only if its ``done`` byte is 1, and that byte is written after the cell's data
+reached the operating system, so a resumed run recomputes exactly the cells whose flag is 0 and
+overwrites whatever part of them had been written. (A power cut, as opposed to a killed process, can
+lose what the kernel had not yet put on disk; the file is then still consistent up to an earlier
+flush only if the disk keeps write order, which is not promised.)
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import json
+import os
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from copwalk.storage import FORMAT_VERSION, ResultFileError, copwalk_version, get_attr
+from copwalk.sweep import PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
+
+KIND = "copwalk-sweep"
+MESSAGE_DTYPE = "S256"
+HASH_DTYPE = "S16"
+
+
+class SweepMismatchError(ResultFileError):
+    """The output file holds another sweep (different spec hash) or is not a sweep file."""
+
+
+class SweepFileBusy(ResultFileError):
+    """The output file is open for writing in another process."""
+
+
+def _part_name(path: Path, pid: int) -> Path:
+    return path.with_name(f".{path.name}.{pid}.part")
+
+
+def _remove_stale_parts(path: Path) -> None:
+    """Delete temporary files of creations that were killed (their process no longer exists)."""
+    prefix, suffix = f".{path.name}.", ".part"
+    for p in path.parent.glob(f".{path.name}.*.part"):
+        pid_text = p.name[len(prefix):-len(suffix)]
+        if not pid_text.isdigit():
+            continue
+        pid = int(pid_text)
+        if pid == os.getpid():
+            continue
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            with contextlib.suppress(FileNotFoundError):
+                p.unlink()
+        except PermissionError:  # alive, someone else's
+            pass
+
+
+def _dataset(group: h5py.Group, name: str, data: np.ndarray, units: str = "", description: str = ""):
+    """A contiguous, uncompressed dataset written in full at creation (so its storage is allocated)."""
+    ds = group.create_dataset(name, data=data)  # no chunks/compression/maxshape: contiguous, fixed size
+    ds.attrs["units"] = units
+    if description:
+        ds.attrs["description"] = description
+    return ds
+
+
+def _create(path: Path, spec: SweepSpec) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _remove_stale_parts(path)
+    tmp = _part_name(path, os.getpid())
+    empty = SweepResult.empty(spec)
+    n = spec.n_cells
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = KIND
+            f.attrs["format_version"] = FORMAT_VERSION
+            f.attrs["copwalk_version"] = copwalk_version()
+            f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+            f.attrs["config"] = empty.config_yaml
+            from copwalk.config import config_hash
+
+            f.attrs["config_hash"] = config_hash(spec.base)
+            f.attrs["spec"] = empty.spec_yaml
+            f.attrs["spec_hash"] = spec.spec_hash
+            f.attrs["spec_source"] = spec.source
+            f.attrs["name"] = spec.name
+            f.attrs["analysis"] = spec.analysis
+            f.attrs["combine"] = spec.combine
+            f.attrs["n_cells"] = n
+            f.attrs["shape"] = json.dumps(list(spec.shape))
+            f.attrs["labels"] = json.dumps(list(spec.labels))
+            axes = f.create_group("axes")
+            axes.attrs["count"] = len(spec.axes)
+            for j, axis in enumerate(spec.axes):
+                g = axes.create_group(f"{j:02d}")
+                g.attrs["keys"] = json.dumps(list(axis.keys))
+                g.attrs["values"] = json.dumps(list(axis.values))
+                num = axis.numeric()
+                if num is not None:
+                    _dataset(g, "values", num, "", f"values of {axis.name} (the config's units)")
+            cells = f.create_group("cells")
+            _dataset(cells, "coords", empty.coords, "", "(cell, axis) index of each cell's value on each axis")
+            st = _dataset(cells, "status", empty.status, "",
+                          "index of the cell's label in the root attribute 'labels'; -1: not computed")
+            st.attrs["labels"] = json.dumps(list(spec.labels))
+            _dataset(cells, "config_hash", np.zeros(n, dtype=HASH_DTYPE), "",
+                     "copwalk.config.config_hash of the cell's resolved config (empty if invalid)")
+            _dataset(cells, "message", np.zeros(n, dtype=MESSAGE_DTYPE), "",
+                     "UTF-8 message of an invalid or error cell (at most 255 bytes)")
+            _dataset(cells, "done", np.zeros(n, dtype=np.uint8), "",
+                     "1 once the cell's data is written (written last, after a flush)")
+            results = f.create_group("results")
+            for fld in spec.fields:
+                arr = empty.data[fld.name]
+                _dataset(results, fld.name, arr, fld.units, fld.description)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        try:  # link: never replaces a file that another run created meanwhile
+            os.link(tmp, path)
+            os.unlink(tmp)
+        except FileExistsError:
+            os.unlink(tmp)
+            raise SweepFileBusy(f"{path}: created by another process meanwhile") from None
+        except OSError:  # a file system without hard links
+            os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def _open(path: Path, mode: str) -> h5py.File:
+    try:
+        return h5py.File(path, mode)
+    except BlockingIOError:
+        raise SweepFileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
+                            "is another copwalk sweep writing it?") from None
+    except OSError as exc:
+        text = str(exc)
+        if "lock" in text.lower():
+            raise SweepFileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
+                                "is another copwalk sweep writing it?") from None
+        raise ResultFileError(f"{path}: not a readable HDF5 file ({exc})") from None
+
+
+def check_sweep_file(path: str | os.PathLike, spec: SweepSpec) -> np.ndarray:
+    """The ``done`` flags of an existing sweep file of ``spec``; raise SweepMismatchError otherwise."""
+    path = Path(path)
+    with _open(path, "r") as f:
+        fmt = str(f.attrs.get("format", ""))
+        if fmt != KIND:
+            what = f"a {fmt} file" if fmt.startswith("copwalk-") else "not a copwalk sweep file"
+            raise SweepMismatchError(f"{path}: exists and is {what}; refusing to overwrite it (use another -o PATH)")
+        stored = str(get_attr(f, "spec_hash"))
+        if stored != spec.spec_hash:
+            source = get_attr(f, "spec_source") if "spec_source" in f.attrs else "?"
+            raise SweepMismatchError(
+                f"{path}: holds a different sweep (spec hash {stored}, from {source}); this spec ({spec.source}) "
+                f"hashes to {spec.spec_hash}. Results are never mixed: use another -o PATH, or delete the file "
+                f"to start again")
+        if int(get_attr(f, "n_cells")) != spec.n_cells or "cells/done" not in f:
+            raise SweepMismatchError(f"{path}: inconsistent sweep file (cell count or /cells/done)")
+        stored_fields = sorted(f["results"]) if "results" in f else []
+        if stored_fields != sorted(fld.name for fld in spec.fields):
+            raise SweepMismatchError(
+                f"{path}: same spec, but written by copwalk {get_attr(f, 'copwalk_version')} with other "
+                f"datasets ({', '.join(stored_fields)}); results are never mixed: use another -o PATH")
+        return f["cells/done"][()].astype(bool)
+
+
+class SweepWriter:
+    """The sink of :func:`copwalk.sweep.run_sweep` for an HDF5 file (create, or resume the same spec).
+
+    ``pending()`` lists the cells whose ``done`` flag is 0; ``begin()`` creates the file if needed and
+    opens it for writing; ``write(chunk)`` stores a chunk's cells (data, flush, done flags, flush).
+    Use as a context manager, or call ``close()``.
+    """
+
+    def __init__(self, path: str | os.PathLike, spec: SweepSpec, require_existing: bool = False):
+        self.path = Path(path)
+        self.spec = spec
+        self._f: h5py.File | None = None
+        if self.path.exists():
+            self._done = check_sweep_file(self.path, spec)
+            self.fresh = False
+        elif require_existing:
+            raise ResultFileError(f"{self.path}: no such file, nothing to resume")
+        else:
+            self._done = np.zeros(spec.n_cells, dtype=bool)
+            self.fresh = True
+
+    def pending(self) -> np.ndarray:
+        return np.flatnonzero(~self._done)
+
+    @property
+    def n_done(self) -> int:
+        return int(self._done.sum())
+
+    def begin(self) -> None:
+        if self._f is not None:
+            return
+        if not self.path.exists():
+            _create(self.path, self.spec)
+        self._f = _open(self.path, "r+")
+        # the file may have been resumed by someone else in between: trust what is on disk
+        self._done = self._f["cells/done"][()].astype(bool)
+
+    def write(self, chunk: ChunkResult) -> None:
+        if self._f is None:
+            self.begin()
+        f = self._f
+        idx = np.asarray(chunk.indices, dtype=np.int64)
+        if idx.size == 0:
+            return
+        order = np.argsort(idx, kind="stable")
+        idx = idx[order]
+        contiguous = bool(idx[-1] - idx[0] == idx.size - 1)
+        sel = slice(int(idx[0]), int(idx[-1]) + 1) if contiguous else idx
+
+        def put(ds, values):
+            ds[sel] = np.asarray(values)[order]
+
+        results = f["results"]
+        for name, arr in chunk.values.items():
+            put(results[name], arr)
+        cells = f["cells"]
+        put(cells["status"], chunk.status)
+        put(cells["config_hash"], np.array([h.encode("ascii") for h in chunk.hashes], dtype=HASH_DTYPE))
+        put(cells["message"], np.array([m.encode("utf-8") for m in chunk.messages], dtype=MESSAGE_DTYPE))
+        f.flush()  # the data reaches the OS before any of its done flags
+        cells["done"][sel] = np.ones(idx.size, dtype=np.uint8)
+        f.flush()
+        self._done[idx] = True
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+    def result(self) -> SweepResult:
+        self.close()
+        return read_sweep(self.path)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _text(v) -> str:
+    return v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v)
+
+
+def read_sweep(path: str | os.PathLike) -> SweepResult:
+    """Read a sweep file back as a :class:`copwalk.sweep.SweepResult` (also a partial one)."""
+    from copwalk.sweep import FIELDS
+
+    path = Path(path)
+    if not path.exists():
+        raise ResultFileError(f"{path}: no such file")
+    with _open(path, "r") as f:
+        if str(f.attrs.get("format", "")) != KIND:
+            raise ResultFileError(f"{path}: not a copwalk sweep file")
+        analysis = str(get_attr(f, "analysis"))
+        labels = tuple(json.loads(get_attr(f, "labels")))
+        if analysis not in FIELDS:
+            raise ResultFileError(f"{path}: unknown analysis {analysis!r} (written by copwalk "
+                                  f"{get_attr(f, 'copwalk_version')}?)")
+        axes = []
+        for j in range(int(f["axes"].attrs["count"])):
+            g = f["axes"][f"{j:02d}"]
+            axes.append(Axis(tuple(json.loads(g.attrs["keys"])), tuple(json.loads(g.attrs["values"]))))
+        cells = f["cells"]
+        done = cells["done"][()].astype(bool)
+        # the datasets the file has, in the current schema's order first (a file of another version reads too)
+        known = [fld.name for fld in FIELDS[analysis]]
+        names = sorted(f["results"], key=lambda name: (known.index(name) if name in known else len(known), name))
+        fields: list[Field] = []
+        data = {}
+        for name in names:
+            ds = f["results"][name]
+            fields.append(Field(name, "f8" if ds.dtype.kind == "f" else "i8", _text(ds.attrs.get("units", "")),
+                                _text(ds.attrs.get("description", "")), per_step=ds.ndim == 2))
+            data[name] = ds[()]
+        # a cell whose done flag is 0 may hold part of a chunk killed before its flags: not a result
+        status = cells["status"][()].astype(np.int8)
+        status[~done] = PENDING
+        for fld in fields:
+            data[fld.name][~done] = fld.fill
+        hashes = np.array([_text(h) for h in cells["config_hash"][()]], dtype=object)
+        messages = np.array([_text(m) for m in cells["message"][()]], dtype=object)
+        hashes[~done] = ""
+        messages[~done] = ""
+        return SweepResult(
+            name=str(get_attr(f, "name")), analysis=analysis, combine=str(get_attr(f, "combine")),
+            axes=tuple(axes), shape=tuple(json.loads(get_attr(f, "shape"))), labels=labels, status=status,
+            done=done, config_hash=hashes, message=messages,
+            coords=cells["coords"][()], data=data, fields=tuple(fields), spec_yaml=str(get_attr(f, "spec")),
+            spec_hash=str(get_attr(f, "spec_hash")), config_yaml=str(get_attr(f, "config")), source=str(path),
+        )

@@ -19,6 +19,7 @@ class Outcome(IntEnum):
     MAX_TIME = _s.MAX_TIME
     GUARD_MISSED = _s.GUARD_MISSED
     NOT_FINITE = _s.NOT_FINITE
+    NO_CYCLE = _s.NO_CYCLE
 
     @property
     def label(self) -> str:
@@ -39,4 +40,5 @@ _MESSAGES = {
     Outcome.MAX_TIME: "simulated time limit reached",
     Outcome.GUARD_MISSED: "the step ended without the impact being detected",
     Outcome.NOT_FINITE: "numerical failure (non-finite state or step size underflow)",
+    Outcome.NO_CYCLE: "no cyclic gait of the reduced model to start from (sim.speed_factor scales it)",
 }

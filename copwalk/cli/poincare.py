@@ -62,7 +62,10 @@ def _human(result, cfg, path: Path | None) -> str:
 @output_option(help="HDF5 file to write (default results/poincare-law<L>-<hash>.h5).")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
 @json_option(help="Print one JSON object (fixed_point, slope, basin_min, basin_max, ...) instead of text.")
-def poincare(config, sets, output, no_save, as_json):
+@click.option("--full-order", is_flag=True,
+              help="Also find the periodic orbit of the full-order closed loop (Newton on the post-impact "
+                   "state (q, dq)) and print its Floquet multipliers beside Delta; stored under /floquet.")
+def poincare(config, sets, output, no_save, as_json, full_order):
     """Poincaré analysis of the zero dynamics (paper Sects. 3.3, 4, 5).
 
     With the joints on the reference path q^d(s), a step maps sdot(0) to sdot(1); the impact gives
@@ -83,13 +86,54 @@ def poincare(config, sets, output, no_save, as_json):
         result = analyse(cfg)
     except NoCycleError as exc:
         raise ConfigFailure(f"{cfg.source}: {exc}") from None
+    floquet_result = _full_order(cfg, result) if full_order else None
     path = None
     if not no_save:
         path = output or default_output("poincare", cfg)
         write_poincare(path, result, config_hash(cfg))
+        if floquet_result is not None:
+            from copwalk.storage.poincare import write_floquet
+
+            write_floquet(path, floquet_result)
     if as_json:
         out = result.summary()
+        if floquet_result is not None:
+            out.update(floquet_result.summary())
         out["output"] = str(path) if path else None
         click.echo(json.dumps(out))
     else:
-        click.echo(_human(result, cfg, path))
+        text = _human(result, cfg, path)
+        if floquet_result is not None:
+            lines = text.split("\n")
+            at = len(lines) - 1 if path is not None else len(lines)
+            lines[at:at] = _floquet_lines(floquet_result, result)
+            text = "\n".join(lines)
+        click.echo(text)
+
+
+def _full_order(cfg, result):
+    """The full-order cycle and its multipliers (copwalk.floquet), or None without a reduced cycle."""
+    if result.status != "cycle":
+        return None
+    from copwalk.floquet import floquet
+
+    return floquet(cfg)
+
+
+def _floquet_lines(fl, result) -> list[str]:
+    if fl is None:
+        return ["  full order       no reduced cycle to start Newton from"]
+    if not fl.converged:
+        return [f"  full order       Newton did not converge ({fl.outcome.label}, residual {fl.residual:.3g})"]
+    mult = ", ".join(f"{abs(v):.4g}" if abs(v.imag) < 1e-12 * max(1.0, abs(v)) else f"{v.real:.3g}{v.imag:+.3g}j"
+                     for v in fl.multipliers[:4])
+    dom = fl.dominant
+    rel = abs(dom.real - result.slope) / abs(result.slope) if result.slope else float("nan")
+    return [
+        f"  full order       cycle sdot_k(1) = {fl.sdot_end:.6g} 1/s, step {fl.period:.4g} s "
+        f"(Newton: {fl.newton_iterations} iterations, residual {fl.residual:.2g})",
+        f"  Floquet          dominant multiplier {dom.real:.6g} beside Delta = {result.slope:.6g} "
+        f"(relative difference {rel:.2g}); largest |multipliers| {mult}",
+        f"                   (10 on the post-impact section; halving the difference step changes DP by "
+        f"{fl.fd_change:.2g} relative, the dominant multiplier by {fl.dominant_change:.2g})",
+    ]

@@ -71,7 +71,12 @@ K_C_PHI = 15  # (a - 1) / 2, a = nu / (2 - nu)
 K_P_PHI = 16  # delta^(a - 1)
 K_C_B = 17  # (1 - nu) / 2  (exponent 2 - nu)
 K_P_B = 18  # delta^(1 - nu)
-K_SIZE = 19
+K_SER_NU = 19  # binomial coefficients C(c, k), k = 1..N_SERIES, of (1 + u)^c for c = K_C_NU ...
+K_SER_PHI = 19 + 7  # ... for c = K_C_PHI
+K_SER_B = 19 + 14  # ... for c = K_C_B
+N_SERIES = 7
+SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
+K_SIZE = 19 + 21
 
 # ---- auxiliary outputs of the right-hand side ------------------------------------------------------
 A_DDQ = 0  # plant ddq (5)
@@ -167,7 +172,9 @@ W_DDQ = W_QD + 20  # commanded ddq
 W_L = W_QD + 25  # Cholesky factor (25)
 W_Y = W_QD + 50  # (5)
 W_B = W_QD + 55  # (5)
-W_SIZE = W_QD + 60
+W_E = W_QD + 60  # tracking errors e (5) and eps de (5)
+W_Z = W_QD + 65
+W_SIZE = W_QD + 70
 
 # ---- Dormand-Prince 5(4): scipy.integrate.RK45's tableau -------------------------------------------
 _C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -234,6 +241,11 @@ def control_vector(law, epsilon, nu, kvs, impact_height, delta=1e-6, scuff_s=0.9
     c[K_P_PHI] = delta ** (a - 1.0)
     c[K_C_B] = 0.5 * (1.0 - nu)
     c[K_P_B] = delta ** (1.0 - nu)
+    for off, ce in ((K_SER_NU, c[K_C_NU]), (K_SER_PHI, c[K_C_PHI]), (K_SER_B, c[K_C_B])):
+        binom = 1.0
+        for k in range(1, N_SERIES + 1):
+            binom *= (ce - (k - 1)) / k
+            c[off + k - 1] = binom
     return c
 
 
@@ -242,8 +254,9 @@ def control_vector(law, epsilon, nu, kvs, impact_height, delta=1e-6, scuff_s=0.9
 
 
 @njit(cache=True)
-def _model_terms(p, q, dq, w, o):
-    """M, h, f, df/dq, dq^T d2f dq and the swing-foot height into ``w[o:o + TB_SIZE]``.
+def _model_terms(p, x, w, o):
+    """M, h, f, df/dq, dq^T d2f dq and the swing-foot height at q = x[X_Q:], dq = x[X_DQ:] into
+    ``w[o:o + TB_SIZE]``.
 
     The allocation-free twin of :func:`copwalk.core.biped.dynamics_terms` (same formulas, T applied
     through its column sums instead of two BLAS products); tests pin the two to round-off.
@@ -255,11 +268,11 @@ def _model_terms(p, q, dq, w, o):
     am = o + TB_A
     hb = o + TB_HB
     jb = o + TB_JB
-    b0 = q[4]
-    b1 = b0 - q[0]
-    b2 = b1 - q[1] + np.pi
-    b3 = b2 + q[3]
-    b4 = b3 + q[2]
+    b0 = x[X_Q + 4]
+    b1 = b0 - x[X_Q]
+    b2 = b1 - x[X_Q + 1] + np.pi
+    b3 = b2 + x[X_Q + 3]
+    b4 = b3 + x[X_Q + 2]
     w[sb + 0] = np.sin(b0)
     w[sb + 1] = np.sin(b1)
     w[sb + 2] = np.sin(b2)
@@ -270,11 +283,11 @@ def _model_terms(p, q, dq, w, o):
     w[cb + 2] = np.cos(b2)
     w[cb + 3] = np.cos(b3)
     w[cb + 4] = np.cos(b4)
-    w[db + 0] = dq[4]
-    w[db + 1] = dq[4] - dq[0]
-    w[db + 2] = w[db + 1] - dq[1]
-    w[db + 3] = w[db + 2] + dq[3]
-    w[db + 4] = w[db + 3] + dq[2]
+    w[db + 0] = x[X_DQ + 4]
+    w[db + 1] = x[X_DQ + 4] - x[X_DQ]
+    w[db + 2] = w[db + 1] - x[X_DQ + 1]
+    w[db + 3] = w[db + 2] + x[X_DQ + 3]
+    w[db + 4] = w[db + 3] + x[X_DQ + 2]
     g = p[biped.P_G]
     m = p[biped.P_MASS]
     px = 0.0
@@ -282,19 +295,25 @@ def _model_terms(p, q, dq, w, o):
     qx = 0.0
     qz = 0.0
     for j in range(5):
+        w[hb + j] = 0.0
+    for j in range(5):
         mu = p[biped.P_MU + j]
         sj = w[sb + j]
         cj = w[cb + j]
-        acc = -g * mu * sj
-        for k in range(5):
+        dbj2 = w[db + j] * w[db + j]
+        w[mb + 6 * j] = p[biped.P_C + 6 * j]  # cos(0) = 1, sin(0) = 0
+        # C is symmetric: each pair j < k once (cos(bj - bk) symmetric, sin(bj - bk) antisymmetric)
+        for k in range(j + 1, 5):
             cjk = p[biped.P_C + 5 * j + k]
             sk = w[sb + k]
             ck = w[cb + k]
-            dbk = w[db + k]
-            w[mb + 5 * j + k] = cjk * (cj * ck + sj * sk)
-            acc += cjk * (sj * ck - cj * sk) * dbk * dbk
-        w[hb + j] = acc
-        dbj2 = w[db + j] * w[db + j]
+            m_jk = cjk * (cj * ck + sj * sk)
+            w[mb + 5 * j + k] = m_jk
+            w[mb + 5 * k + j] = m_jk
+            t_jk = cjk * (sj * ck - cj * sk)
+            w[hb + j] += t_jk * w[db + k] * w[db + k]
+            w[hb + k] -= t_jk * dbj2
+        w[hb + j] -= g * mu * sj
         px += mu * sj
         pz += mu * cj
         w[jb + j] = mu * cj
@@ -393,12 +412,23 @@ def _path(coeffs, s, w):
 
 
 @njit(cache=True)
-def _sig(x, c, d2, dpow):
-    """sign(x) |x|^a regularised: x (x^2 + delta^2)^c with c = (a - 1) / 2, dpow = delta^(2c)."""
-    x2 = x * x
-    if x2 < 1e-8 * d2:  # first-order expansion, exact to round-off, and no pow() on the path
-        return x * dpow * (1.0 + c * x2 / d2)
-    return x * (x2 + d2) ** c
+def _series(u, ctrl, off):
+    """(1 + u)^c for 0 <= u < SERIES_U from its binomial series (coefficients ctrl[off:off + 7]),
+    evaluated by Estrin's scheme (short dependency chains)."""
+    u2 = u * u
+    lo = (ctrl[off] + ctrl[off + 1] * u) + u2 * (ctrl[off + 2] + ctrl[off + 3] * u)
+    hi = (ctrl[off + 4] + ctrl[off + 5] * u) + u2 * ctrl[off + 6]
+    return 1.0 + u * (lo + (u2 * u2) * hi)
+
+
+@njit(cache=True)
+def _sig(x, c, d2, dpow, ctrl, off):
+    """sign(x) |x|^a regularised: x (x^2 + delta^2)^c with c = (a - 1) / 2, dpow = delta^(2c);
+    for x^2 << delta^2 by the series of (1 + x^2 / delta^2)^c, exact to round-off and without pow()."""
+    u = x * x / d2
+    if u < SERIES_U:
+        return x * dpow * _series(u, ctrl, off)
+    return x * (x * x + d2) ** c
 
 
 @njit(cache=True)
@@ -457,31 +487,67 @@ def target_speed(s, tgt_s, tgt_v, tgt_d):
 # ---------------------------------------------------------------------------------------------------
 # the closed loop
 
+# The right-hand side allocates nothing, so it is compiled without numba's reference counting: with it,
+# the 13 array arguments cost an atomic increment and decrement each per call, a quarter of the time of
+# a simulation (benchmarks/bench_simulate.py). ``_nrt`` is a numba compiler flag without public
+# documentation; if a numba version rejects it the ordinary (slower, same results) kernel is used.
+# Fused multiply-adds (fastmath "contract" only: no reassociation, NaN and inf semantics kept) save
+# another 7 %; they change results at the round-off level only.
+try:
+    _rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
+except Exception:  # pragma: no cover
+    _rhs_jit = njit(cache=True, fastmath={"contract"})
 
-@njit(cache=True)
-def _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w):
+
+@_rhs_jit
+def _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w, full):
     """dx/dt and the auxiliary outputs at state x; returns a status code (SINGULAR on an exactly
-    zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject."""
+    zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
+
+    With ``full`` false (the inner Runge-Kutta stages) only dx, A_DDQ, A_TQ, A_SDD and A_POWER are
+    filled: the reaction, CoP, guards and error are skipped."""
     s = x[X_S]
     sd = x[X_SD]
     _path(coeffs, s, w)
-    q = x[X_Q : X_Q + 5]
-    dq = x[X_DQ : X_DQ + 5]
-    _model_terms(pc, q, dq, w, W_C)
+    _model_terms(pc, x, w, W_C)
     eps = ctrl[K_EPS]
     nu = ctrl[K_NU]
     d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
     inv_eps2 = 1.0 / (eps * eps)
     inv_2mnu = 1.0 / (2.0 - nu)
     err = 0.0
+    # the errors; while all of e, eps de and phi are << delta the regularised powers are linear
+    # (expansion exact to round-off), and that common case must not pay for 15 pow() calls, which
+    # LLVM would otherwise evaluate speculatively on both sides of a per-value branch
+    thr = SERIES_U * d2
+    small = True
     for i in range(5):
         e = x[X_Q + i] - w[W_QD + i]
         z = eps * (x[X_DQ + i] - w[W_QD1 + i] * sd)
-        phi = e + _sig(z, ctrl[K_C_B], d2, ctrl[K_P_B]) * inv_2mnu
-        psi = -_sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU]) - _sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI])
-        w[W_V + i] = w[W_QD2 + i] * sd * sd + psi * inv_eps2  # (20)
-        if abs(e) > err:
+        w[W_E + i] = e
+        w[W_Z + i] = z
+        if full and abs(e) > err:
             err = abs(e)
+        if e * e >= thr or z * z >= thr:
+            small = False
+    if small:
+        inv_d2 = 1.0 / d2
+        for i in range(5):  # no early exit, so that the five joints overlap in the pipeline
+            z = w[W_Z + i]
+            uz = z * z * inv_d2
+            phi = w[W_E + i] + z * ctrl[K_P_B] * _series(uz, ctrl, K_SER_B) * inv_2mnu
+            uphi = phi * phi * inv_d2
+            small = small and uphi < SERIES_U
+            psi = -z * ctrl[K_P_NU] * _series(uz, ctrl, K_SER_NU) - phi * ctrl[K_P_PHI] * _series(
+                uphi, ctrl, K_SER_PHI)
+            w[W_V + i] = w[W_QD2 + i] * sd * sd + psi * inv_eps2  # (20)
+    if not small:
+        for i in range(5):
+            z = w[W_Z + i]
+            phi = w[W_E + i] + _sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B) * inv_2mnu
+            psi = (-_sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+                   - _sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI))
+            w[W_V + i] = w[W_QD2 + i] * sd * sd + psi * inv_eps2  # (20)
     # eq. (11) with the controller's model at the actual state
     mc = pc[biped.P_MASS]
     hpc = pc[biped.P_HP]
@@ -507,14 +573,15 @@ def _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, t
             code = status.SINGULAR
         else:
             sdd = -(e0 + l_d * el) / den
-        n2 = 0.0
-        p2 = 0.0
-        for k in range(5):
-            c = w[om + 20 + k] + mc * hpc * w[oj + k] + l_d * mc * w[oj + 5 + k]
-            n2 += c * c
-            p2 += w[W_QD1 + k] * w[W_QD1 + k]
-        nrm = np.sqrt(n2 * p2)
-        aux[A_SING] = abs(den) / nrm if nrm > 0.0 else 0.0
+        if full:
+            n2 = 0.0
+            p2 = 0.0
+            for k in range(5):
+                c = w[om + 20 + k] + mc * hpc * w[oj + k] + l_d * mc * w[oj + 5 + k]
+                n2 += c * c
+                p2 += w[W_QD1 + k] * w[W_QD1 + k]
+            nrm = np.sqrt(n2 * p2)
+            aux[A_SING] = abs(den) / nrm if nrm > 0.0 else 0.0
     else:
         l_min = pc[biped.P_LMIN]
         l_max = pc[biped.P_LMAX]
@@ -530,8 +597,9 @@ def _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, t
             target = dsc * sd + ctrl[K_KVS] * (sc - sd)  # (28)
             sdd = law2_projection(target, u1, u2, den1 * den2 < 0.0)  # (31)
         aux[A_SING] = 1.0
-    rz_plan = el + dl * sdd
-    aux[A_LPLAN] = -(e0 + d0 * sdd) / rz_plan if rz_plan != 0.0 else 0.0
+    if full:
+        rz_plan = el + dl * sdd
+        aux[A_LPLAN] = -(e0 + d0 * sdd) / rz_plan if rz_plan != 0.0 else 0.0
     for i in range(5):
         w[W_DDQ + i] = w[W_QD1 + i] * sdd + w[W_V + i]
     # (23) with the controller's model
@@ -547,28 +615,29 @@ def _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, t
             aux[A_DDQ + i] = w[W_DDQ + i]
     else:
         op = W_P
-        _model_terms(pp, q, dq, w, W_P)
+        _model_terms(pp, x, w, W_P)
         for i in range(5):
             w[W_B + i] = aux[A_TQ + i] - w[W_P + TB_H + i]
         _cholesky_solve(w, W_P + TB_M, W_B, aux, A_DDQ)
-    mp = pp[biped.P_MASS]
-    jx = 0.0
-    jz = 0.0
-    for k in range(5):
-        jx += w[op + TB_J + k] * aux[A_DDQ + k]
-        jz += w[op + TB_J + 5 + k] * aux[A_DDQ + k]
-    rx = mp * (jx + w[op + TB_QUAD])  # (8)
-    rz = mp * (jz + w[op + TB_QUAD + 1]) + mp * pp[biped.P_G]
-    moment = aux[A_TQ + 4] + pp[biped.P_HP] * rx  # -l R_z by the foot balance (9)
-    tol = ctrl[K_COP_TOL]
-    aux[A_RX] = rx
-    aux[A_RZ] = rz
-    aux[A_COP] = -moment / rz if rz != 0.0 else 0.0
-    aux[A_HEEL] = (pp[biped.P_LMIN] + tol) * rz - moment
-    aux[A_TOE] = (pp[biped.P_LMAX] + tol) * rz + moment
     aux[A_SDD] = sdd
-    aux[A_SWING] = w[W_C + TB_SWING]
-    aux[A_ERR] = err
+    if full:
+        mp = pp[biped.P_MASS]
+        jx = 0.0
+        jz = 0.0
+        for k in range(5):
+            jx += w[op + TB_J + k] * aux[A_DDQ + k]
+            jz += w[op + TB_J + 5 + k] * aux[A_DDQ + k]
+        rx = mp * (jx + w[op + TB_QUAD])  # (8)
+        rz = mp * (jz + w[op + TB_QUAD + 1]) + mp * pp[biped.P_G]
+        moment = aux[A_TQ + 4] + pp[biped.P_HP] * rx  # -l R_z by the foot balance (9)
+        tol = ctrl[K_COP_TOL]
+        aux[A_RX] = rx
+        aux[A_RZ] = rz
+        aux[A_COP] = -moment / rz if rz != 0.0 else 0.0
+        aux[A_HEEL] = (pp[biped.P_LMIN] + tol) * rz - moment
+        aux[A_TOE] = (pp[biped.P_LMAX] + tol) * rz + moment
+        aux[A_SWING] = w[W_C + TB_SWING]
+        aux[A_ERR] = err
     power = 0.0
     for i in range(5):
         dx[X_Q + i] = x[X_DQ + i]
@@ -599,7 +668,7 @@ def closed_loop(x, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d):
     dx = np.empty(N_X)
     aux = np.empty(N_AUX)
     w = np.zeros(W_SIZE)
-    code = _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w)
+    code = _closed_loop(x, dx, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w, True)
     return dx, aux, code
 
 
@@ -690,25 +759,25 @@ def _update_stats(stats, aux):
 
 @njit(cache=True)
 def _record(rec, n, t, x, aux, step):
-    """Append one row; returns the (possibly reallocated) buffer."""
-    if n >= rec.shape[0]:
-        bigger = np.empty((2 * rec.shape[0] + 16, N_R))
-        bigger[:n] = rec[:n]
+    """Append point n (column n of the (N_R, capacity) buffer); returns the possibly regrown buffer."""
+    if n >= rec.shape[1]:
+        bigger = np.empty((N_R, 2 * rec.shape[1] + 16))
+        bigger[:, :n] = rec[:, :n]
         rec = bigger
-    rec[n, R_T] = t
+    rec[R_T, n] = t
     for i in range(5):
-        rec[n, R_Q + i] = x[X_Q + i]
-        rec[n, R_DQ + i] = x[X_DQ + i]
-        rec[n, R_DDQ + i] = aux[A_DDQ + i]
-        rec[n, R_TQ + i] = aux[A_TQ + i]
-    rec[n, R_COP] = aux[A_COP]
-    rec[n, R_RX] = aux[A_RX]
-    rec[n, R_RZ] = aux[A_RZ]
-    rec[n, R_S] = x[X_S]
-    rec[n, R_SD] = x[X_SD]
-    rec[n, R_SDD] = aux[A_SDD]
-    rec[n, R_STEP] = step
-    rec[n, R_W] = x[X_W]
+        rec[R_Q + i, n] = x[X_Q + i]
+        rec[R_DQ + i, n] = x[X_DQ + i]
+        rec[R_DDQ + i, n] = aux[A_DDQ + i]
+        rec[R_TQ + i, n] = aux[A_TQ + i]
+    rec[R_COP, n] = aux[A_COP]
+    rec[R_RX, n] = aux[A_RX]
+    rec[R_RZ, n] = aux[A_RZ]
+    rec[R_S, n] = x[X_S]
+    rec[R_SD, n] = x[X_SD]
+    rec[R_SDD, n] = aux[A_SDD]
+    rec[R_STEP, n] = step
+    rec[R_W, n] = x[X_W]
     return rec
 
 
@@ -736,7 +805,8 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
 
     ``ankle0``: world position of the stance ankle. Returns
     (code, t_end, step (1-based, the step in which the run ended), s_end, x_end, ankle_end,
-    table (rows, N_T), rec (points, N_R), counts = [rhs evaluations, accepted, rejected steps]).
+    table (rows, N_T), rec (N_R, points): one row per recorded quantity, counts = [rhs evaluations,
+    accepted, rejected steps]).
     ``x_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec`` is empty
     unless ``record``; it holds each step's start, every accepted point and the event points.
     """
@@ -745,7 +815,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
     t = t0
     ankle = ankle0.copy()
     table = np.full((n_steps + 1, N_T), np.nan)
-    rec = np.empty((4096 if record else 0, N_R))
+    rec = np.empty((N_R, min(1024 * n_steps, 65536) if record else 0))  # grows by doubling
     n_rec = 0
     K = np.empty((7, n_x))
     f = np.empty(n_x)
@@ -772,10 +842,9 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
     row = 0
     code = -1
     s_end = 0.0
-    m_g = pp[biped.P_MASS] * pp[biped.P_G]
     while True:
         # ---- a new step starts at (t, x) ------------------------------------------------------
-        c0 = _closed_loop(x, f, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w)
+        c0 = _closed_loop(x, f, aux, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w, True)
         n_rhs += 1
         table[row, T_STEP] = step
         table[row, T_T0] = t
@@ -826,7 +895,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
         h0 = min(h0, t_max - t)
         for i in range(n_x):
             y_st[i] = x[i] + h0 * f[i]
-        _closed_loop(y_st, f_new, aux_tmp, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w)
+        _closed_loop(y_st, f_new, aux_tmp, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w, False)
         n_rhs += 1
         for i in range(n_x):
             err_v[i] = (f_new[i] - f[i])
@@ -853,29 +922,30 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
                     t_new = t_max
                 h = t_new - t
                 h_abs = h
+                bad = False
                 for i in range(n_x):
                     K[0, i] = f[i]
-                bad = False
+                    y_st[i] = x[i] + h * (_A[1, 0] * f[i])
                 for st in range(1, 6):
-                    for i in range(n_x):
-                        acc = 0.0
-                        for j in range(st):
-                            acc += _A[st, j] * K[j, i]
-                        y_st[i] = x[i] + h * acc
                     cs = _closed_loop(y_st, f_new, aux_tmp, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s,
-                                      tgt_v, tgt_d, w)
+                                      tgt_v, tgt_d, w, False)
                     n_rhs += 1
                     if cs != status.COMPLETED:
                         bad = True
                     for i in range(n_x):
                         K[st, i] = f_new[i]
+                    if st < 5:
+                        # the next stage's argument
+                        for i in range(n_x):
+                            acc = 0.0
+                            for j in range(st + 1):
+                                acc += _A[st + 1, j] * K[j, i]
+                            y_st[i] = x[i] + h * acc
                 for i in range(n_x):
-                    acc = 0.0
-                    for j in range(6):
-                        acc += _B[j] * K[j, i]
-                    y_new[i] = x[i] + h * acc
+                    y_new[i] = x[i] + h * (_B[0] * K[0, i] + _B[2] * K[2, i] + _B[3] * K[3, i]
+                                           + _B[4] * K[4, i] + _B[5] * K[5, i])
                 cs = _closed_loop(y_new, f_new, aux_new, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s,
-                                  tgt_v, tgt_d, w)
+                                  tgt_v, tgt_d, w, True)
                 n_rhs += 1
                 if cs != status.COMPLETED:
                     bad = True
@@ -884,9 +954,8 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
                 # error norm as in scipy's RK45
                 en = 0.0
                 for i in range(n_x):
-                    acc = 0.0
-                    for j in range(7):
-                        acc += _E[j] * K[j, i]
+                    acc = (_E[0] * K[0, i] + _E[2] * K[2, i] + _E[3] * K[3, i] + _E[4] * K[4, i]
+                           + _E[5] * K[5, i] + _E[6] * K[6, i])
                     sc = atol + max(abs(x[i]), abs(y_new[i])) * rtol
                     r = acc * h / sc
                     en += r * r
@@ -936,7 +1005,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
                         c = 0.5 * (a + b)
                     _dense(x, K, h, c, y_ev)
                     _closed_loop(y_ev, f_ev, aux_ev, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v,
-                                 tgt_d, w)
+                                 tgt_d, w, True)
                     n_rhs += 1
                     _guards(y_ev, aux_ev, ctrl, g_tmp)
                     fc = g_tmp[ev]
@@ -964,7 +1033,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
                         y_ev[i] = y_new[i]
                 else:
                     _dense(x, K, h, best_theta, y_ev)
-                _closed_loop(y_ev, f_ev, aux_ev, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w)
+                _closed_loop(y_ev, f_ev, aux_ev, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tgt_v, tgt_d, w, True)
                 n_rhs += 1
                 t_ev = t + best_theta * h
                 if best_theta >= 1.0:
@@ -1043,4 +1112,4 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, ctrl, cop_s, cop_l, tgt_s, tg
         step += 1
         code = -1
     counts = np.array([n_rhs, n_acc, n_rej], dtype=np.int64)
-    return code, t, step, s_end, x, ankle, table[:row].copy(), rec[:n_rec].copy(), counts
+    return code, t, step, s_end, x, ankle, table[:row].copy(), rec[:, :n_rec].copy(), counts

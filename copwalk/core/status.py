@@ -9,3 +9,4 @@ SCUFF = 5  # swing foot touched the ground before the end of the step
 MAX_TIME = 6  # simulated time limit reached
 GUARD_MISSED = 7  # the step ended (s >= 1 overshoot) without the impact guard being found
 NOT_FINITE = 8  # the integrator produced NaN/inf or the step size underflowed
+NO_CYCLE = 9  # the reduced model has no cyclic gait to start a simulation from (sim.speed_factor)

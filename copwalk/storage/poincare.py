@@ -68,3 +68,84 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
         )
     names = {fld.name for fld in dataclasses.fields(PoincareResult)}
     return PoincareResult(**{k: v for k, v in values.items() if k in names})
+
+
+# ---------------------------------------------------------------------------------------------------
+# /floquet: the full-order multipliers of `copwalk poincare --full-order` (copwalk.floquet)
+
+_FLOQUET_SCALARS = {
+    "converged": "", "sdot_start": "1/s", "sdot_end": "1/s", "period": "s", "fd_step": "", "fd_change": "",
+    "dominant_change": "", "newton_iterations": "", "residual": "", "reduced_fixed_point": "1/s",
+    "reduced_slope": "", "law": "", "rtol": "", "atol": "",
+}
+
+
+def write_floquet(path: str | os.PathLike, result) -> None:
+    """Add (or replace) the group /floquet of an existing poincare file, atomically.
+
+    The file is copied beside itself, the group written into the copy, and the copy renamed over the
+    original, so an interruption leaves the file as it was.
+    """
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    os.close(fd)
+    try:
+        shutil.copy2(path, tmp)
+        with h5py.File(tmp, "a") as f:
+            if "floquet" in f:
+                del f["floquet"]
+            g = f.create_group("floquet")
+            g.attrs["outcome"] = int(result.outcome)
+            g.attrs["outcome_label"] = result.outcome.label
+            for key, units in _FLOQUET_SCALARS.items():
+                g.attrs[key] = getattr(result, key)
+                if units:
+                    g.attrs[f"{key}_units"] = units
+            g.attrs["section"] = "post-impact state z = (q [rad], dq [rad/s]) at s = 0, new labels"
+            put(g, "multipliers_real", np.real(result.multipliers), "", "Floquet multipliers (eigenvalues of "
+                "DP at the fixed point), by decreasing modulus: real parts")
+            put(g, "multipliers_imag", np.imag(result.multipliers), "", "imaginary parts")
+            put(g, "multipliers_half_real", np.real(result.multipliers_half), "",
+                "the same with half the finite-difference step: real parts")
+            put(g, "multipliers_half_imag", np.imag(result.multipliers_half), "", "imaginary parts")
+            put(g, "jacobian", result.jacobian, "", "DP(z*) by central differences (10 x 10)")
+            put(g, "jacobian_half", result.jacobian_half, "", "DP(z*) with half the difference step")
+            put(g, "fixed_state", result.fixed_state, "", "z* = (q [rad], dq [rad/s]) just after the impact")
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def read_floquet(path: str | os.PathLike):
+    """The :class:`copwalk.floquet.FloquetResult` stored in a poincare file, or None if there is none."""
+    from copwalk.floquet import FloquetResult
+    from copwalk.outcomes import Outcome
+
+    with h5py.File(path, "r") as f:
+        if "floquet" not in f:
+            return None
+        g = f["floquet"]
+        values = {key: get_attr(g, key) for key in _FLOQUET_SCALARS}
+        values["converged"] = bool(values["converged"])
+        values["law"] = int(values["law"])
+        values["newton_iterations"] = int(values["newton_iterations"])
+        for key in _FLOQUET_SCALARS:
+            if key not in ("converged", "law", "newton_iterations"):
+                values[key] = float(values[key])
+        values.update(
+            outcome=Outcome(int(get_attr(g, "outcome"))),
+            multipliers=get(g, "multipliers_real") + 1j * get(g, "multipliers_imag"),
+            multipliers_half=get(g, "multipliers_half_real") + 1j * get(g, "multipliers_half_imag"),
+            jacobian=get(g, "jacobian"), jacobian_half=get(g, "jacobian_half"), fixed_state=get(g, "fixed_state"),
+            config_yaml=str(get_attr(f, "config")),
+        )
+    return FloquetResult(**values)

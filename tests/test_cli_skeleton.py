@@ -42,15 +42,6 @@ def test_each_command_has_help(runner, name):
     assert f"copwalk {name}" in result.output
 
 
-@pytest.mark.parametrize("name", ["poincare", "simulate", "sweep", "plot"])
-def test_placeholders_exit_2(runner, name):
-    result = runner.invoke(main, [name])
-    if "not yet implemented" not in result.output:
-        pytest.skip(f"copwalk {name} is implemented")
-    assert result.exit_code == 2
-    assert result.stderr.strip() == f"copwalk {name}: not yet implemented"
-
-
 def test_help_does_not_import_heavy_modules():
     code = (
         "import sys\n"

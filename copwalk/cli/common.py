@@ -63,9 +63,3 @@ def json_option(f=None, *, help: str = "Print the result as JSON on stdout."):
         return click.option("--json", "as_json", is_flag=True, default=False, help=help)(g)
 
     return decorate(f) if f is not None else decorate
-
-
-def not_implemented(name: str) -> None:
-    """Placeholder body of a command that is not written yet: message on stderr, exit 2."""
-    click.echo(f"copwalk {name}: not yet implemented", err=True)
-    click.get_current_context().exit(2)

@@ -490,12 +490,21 @@ def target_speed(s, tgt_s, tgt_v, tgt_d):
 # The right-hand side allocates nothing, so it is compiled without numba's reference counting: with it,
 # the 13 array arguments cost an atomic increment and decrement each per call, a quarter of the time of
 # a simulation (benchmarks/bench_simulate.py). ``_nrt`` is a numba compiler flag without public
-# documentation; if a numba version rejects it the ordinary (slower, same results) kernel is used.
+# documentation; numba only validates options when it compiles, so the flag is used only where numba's
+# CPU target declares it, and the ordinary (slower, same results) kernel is compiled otherwise.
 # Fused multiply-adds (fastmath "contract" only: no reassociation, NaN and inf semantics kept) save
 # another 7 %; they change results at the round-off level only.
-try:
+def _has_nrt_option() -> bool:
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:  # pragma: no cover
+        return False
+    return hasattr(CPUTargetOptions, "_nrt")
+
+
+if _has_nrt_option():
     _rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
-except Exception:  # pragma: no cover
+else:  # pragma: no cover
     _rhs_jit = njit(cache=True, fastmath={"contract"})
 
 

@@ -378,3 +378,13 @@ def test_sweep_and_walk_panels_draw_on_given_axes(sweep_file):
         assert len(plt.get_fignums()) == 1
     finally:
         plt.close("all")
+
+
+def test_geometric_sweep_axes_get_a_log_scale():
+    from copwalk.plots.sweep import _edges, _geometric
+
+    assert _geometric(np.geomspace(0.2, 200, 7))
+    assert not _geometric(np.linspace(0.2, 200, 7))
+    assert not _geometric(np.array([-1.0, 1.0, 3.0]))
+    edges = _edges(np.geomspace(1.0, 100.0, 3))
+    np.testing.assert_allclose(edges, np.geomspace(10 ** -0.5, 10 ** 2.5, 4))  # midpoints in log space

@@ -85,7 +85,21 @@ def _axis_coords(axis) -> tuple[np.ndarray, list[str] | None]:
     return np.arange(len(axis), dtype=float), [str(v) for v in axis.values]
 
 
+def _geometric(x: np.ndarray) -> bool:
+    """A positive, geometrically spaced axis (e.g. a ``logspace`` sweep axis): drawn on a log scale."""
+    x = np.asarray(x, dtype=float)
+    if len(x) < 3 or not np.all(x > 0):
+        return False
+    steps = np.diff(x)
+    if np.allclose(steps, steps[0], rtol=1e-6):
+        return False
+    ratios = np.diff(np.log(x))
+    return bool(np.allclose(ratios, ratios[0], rtol=1e-6))
+
+
 def _edges(x: np.ndarray) -> np.ndarray:
+    if _geometric(x):
+        return np.exp(_edges(np.log(x)))
     if len(x) == 1:
         return np.array([x[0] - 0.5, x[0] + 0.5]) if x[0] == 0 else np.array([x[0] * 0.95, x[0] * 1.05])
     mid = 0.5 * (x[1:] + x[:-1])
@@ -125,6 +139,8 @@ def _values(result, name: str) -> np.ndarray:
 
 def _set_axis(ax, axis, which: str):
     coords, ticks = _axis_coords(axis)
+    if ticks is None and _geometric(coords):
+        getattr(ax, f"set_{which}scale")("log")
     if ticks is None and len(coords) <= 10:  # a tick at each value of a short axis
         ticks = [f"{v:g}" for v in coords]
     if ticks is not None:

@@ -196,7 +196,8 @@ class Simulation:
     def convergence_step(self, rtol: float = 1e-3) -> int | None:
         """First completed step k from which every sdot_j(1), j >= k, is within ``rtol`` of the last.
 
-        None if fewer than two steps completed.
+        None if fewer than two steps completed, or if only the last step is within ``rtol`` of itself
+        (the run ended before it settled).
         """
         v = self.sdot_end
         if len(v) < 2:
@@ -205,7 +206,7 @@ class Simulation:
         k = len(v)
         while k > 0 and close[k - 1]:
             k -= 1
-        return k + 1
+        return k + 1 if k + 1 < len(v) else None
 
     def summary(self) -> dict:
         """The JSON summary of `copwalk simulate --json`."""

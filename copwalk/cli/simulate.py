@@ -50,10 +50,12 @@ def _human(sim, cfg, path: Path | None) -> str:
     if n:
         lines.append(f"  sdot_k(1)        {_fmt_list(sim.sdot_end)} 1/s")
         conv = sim.convergence_step()
-        if conv is not None and n > 1:
-            lines.append(f"  converged        sdot_k(1) within 0.1 % of the last from step {conv}; "
-                         f"last step {sim.steps.duration[n - 1]:.4g} s, CoP in "
-                         f"[{sim.steps.cop_min[n - 1]:.4g}, {sim.steps.cop_max[n - 1]:.4g}] m")
+        last = (f"last step {sim.steps.duration[n - 1]:.4g} s, CoP in "
+                f"[{sim.steps.cop_min[n - 1]:.4g}, {sim.steps.cop_max[n - 1]:.4g}] m")
+        if conv is not None:
+            lines.append(f"  converged        sdot_k(1) within 0.1 % of the last from step {conv}; {last}")
+        elif n > 1:
+            lines.append(f"  not settled      the last two sdot_k(1) differ by more than 0.1 %; {last}")
         lines.append(f"  mean speed       {sim.mean_speed:.4g} m/s over {sim.distance:.4g} m")
     lines.append(f"  along the run    CoP in [{sim.cop_min:.4g}, {sim.cop_max:.4g}] m, min R_z {sim.min_rz:.4g} N, "
                  f"max |R_x/R_z| {sim.friction_needed:.3g}, max |torque| {sim.max_torque:.4g} N m")

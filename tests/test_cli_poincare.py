@@ -111,3 +111,12 @@ def test_law2_cyclic_target_without_cycle_is_a_clean_error(runner):
     assert res.exit_code == 2
     assert "law 1 has no cycle" in res.stderr
     assert "Traceback" not in res.output
+
+
+def test_unwritable_output_is_a_one_line_error(runner, tmp_path):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    res = runner.invoke(main, ["poincare", *SMALL, "-o", str(blocker / "p.h5")])
+    assert res.exit_code == 1
+    assert "cannot write here" in res.stderr and "Traceback" not in res.output
+    assert len(res.stderr.strip().splitlines()) == 1

@@ -10,11 +10,25 @@ from copwalk.cli.plot import plot
 from copwalk.cli.poincare import poincare
 from copwalk.cli.simulate import simulate
 from copwalk.cli.sweep import sweep
+from copwalk.errors import ResultFileError
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
 
-@click.group("copwalk", context_settings=CONTEXT_SETTINGS)
+class _Group(click.Group):
+    """Turns a result file that cannot be read or written, met by any command, into a one-line error."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except ResultFileError as exc:
+            raise click.ClickException(str(exc)) from None
+        except OSError as exc:
+            where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
+            raise click.ClickException(f"{where}{exc.strerror or exc}") from None
+
+
+@click.group("copwalk", cls=_Group, context_settings=CONTEXT_SETTINGS)
 @click.version_option(__version__, "--version", prog_name="copwalk", message="%(prog)s %(version)s")
 def main():
     """Batch stability study of planar biped walking with feet, after Djoudi and Chevallereau.

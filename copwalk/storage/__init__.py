@@ -21,8 +21,7 @@ import numpy as np
 FORMAT_VERSION = 1
 
 
-class ResultFileError(ValueError):
-    """A result file is missing, of the wrong kind, or lacks a dataset; str says which."""
+from copwalk.errors import ResultFileError  # noqa: E402  (re-exported: copwalk.storage.ResultFileError)
 
 
 def copwalk_version() -> str:
@@ -35,8 +34,11 @@ def copwalk_version() -> str:
 def atomic_h5(path: str | os.PathLike):
     """Open a temporary HDF5 file beside ``path``; rename it to ``path`` only if the block succeeds."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
+    except OSError as exc:
+        raise ResultFileError(f"{path}: cannot write here ({exc.strerror or exc})") from None
     os.close(fd)
     try:
         with h5py.File(tmp, "w") as f:

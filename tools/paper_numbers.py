@@ -79,6 +79,22 @@ def main() -> None:
           f"sdot_c(1) = sqrt(2b / (1 - a/alpha^2)) = {np.sqrt(2 * b / (1 - a / alpha**2)):.10f}, "
           f"Delta = a / alpha^2 = {a / alpha**2:.10f}")
 
+    print("\n## Full-order simulation vs the iterated reduced map (perfect model, 20 steps from 1.6x)\n")
+    from copwalk.simulate import simulate
+
+    print("| law | max relative difference of sdot_k(1), k = 1..20 |\n|---|---|")
+    for law in (1, 2):
+        c = load_config(overrides={"control.law": law})
+        sim = simulate(c, record=False)
+        zr = zero_dynamics(c)
+        x = zr.step(float(sim.sdot0)).sdot1
+        reduced = [x]
+        for _ in range(len(sim.sdot_end) - 1):
+            x = float(zr.return_map(x)[0])
+            reduced.append(x)
+        diff = np.max(np.abs(np.asarray(sim.sdot_end) / np.asarray(reduced) - 1.0))
+        print(f"| {law} | {diff:.1e} |")
+
     print("\n## Grid convergence (analysis.grid = RK4 intervals in s)\n")
     print("| grid | sdot_c(1) law 1 | Delta law 1 | Delta law 2 K_vs=2 | basin law 1 |\n|---|---|---|---|---|")
     for g in (125, 250, 500, 1000, 2000):

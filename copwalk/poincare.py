@@ -211,6 +211,7 @@ class PoincareResult:
     region_s: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n_s,)
     region_sdot: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n_sdot,)
     region: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))  # (n_s, n_sdot) admissible
+    floquet: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))  # full-order multipliers, if any
     config_yaml: str = ""
 
     def summary(self) -> dict:

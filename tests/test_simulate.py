@@ -302,6 +302,8 @@ def test_cli_poincare_full_order(runner, tmp_path):
     assert fl.converged and fl.dominant.real == pytest.approx(data["floquet_dominant"])
     from copwalk.storage.poincare import read_poincare
 
-    assert read_poincare(out).slope == data["slope"]  # the poincare content is intact
+    back = read_poincare(out)
+    assert back.slope == data["slope"]  # the poincare content is intact
+    np.testing.assert_allclose(back.floquet, fl.multipliers)  # and the multipliers come back with it
     text = runner.invoke(main, ["poincare", "--full-order", "--no-save"])
     assert text.exit_code == 0 and "dominant multiplier" in text.output and "Delta" in text.output

@@ -322,7 +322,8 @@ def _plot_poincare_multipliers(result, ax, title):
         ax.plot(mu.real, mu.imag, "o", color="#0072B2", mec="black", mew=0.5, label="full-order Floquet multipliers")
         r = max(r, 1.1 * float(np.max(np.abs(mu))))
     if math.isfinite(float(result.slope)):
-        ax.plot([result.slope], [0.0], "D", color="#D55E00", mec="black", mew=0.5,
+        # hollow and larger, so that the dominant multiplier (on top of it when they agree) stays visible
+        ax.plot([result.slope], [0.0], "D", mfc="none", mec="#D55E00", ms=11, mew=1.5,
                 label=rf"reduced map $\Delta$ = {result.slope:.3g}")
         r = max(r, 1.1 * abs(float(result.slope)))
     ax.set_xlim(-r, r)

@@ -66,6 +66,8 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
             region_s=get(group(f, "region"), "s"), region_sdot=get(f["region"], "sdot"),
             region=get(f["region"], "admissible").astype(bool), config_yaml=str(get_attr(f, "config")),
         )
+        if "floquet" in f:  # written by `copwalk poincare --full-order`
+            values["floquet"] = get(f["floquet"], "multipliers_real") + 1j * get(f["floquet"], "multipliers_imag")
     names = {fld.name for fld in dataclasses.fields(PoincareResult)}
     return PoincareResult(**{k: v for k, v in values.items() if k in names})
 

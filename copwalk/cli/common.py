@@ -63,3 +63,18 @@ def json_option(f=None, *, help: str = "Print the result as JSON on stdout."):
         return click.option("--json", "as_json", is_flag=True, default=False, help=help)(g)
 
     return decorate(f) if f is not None else decorate
+
+
+def describe_profile(cfg) -> str:
+    cop = cfg.cop
+    if cop.profile == "linear":
+        return f"l^d linear {cop.start:g} -> {cop.end:g} m"
+    if cop.profile == "piecewise_constant":
+        return f"l^d piecewise constant {list(cop.values)} m at s = {list(cop.breakpoints)}"
+    return f"l^d table of {len(cop.s)} points"
+
+
+def describe_law(cfg) -> str:
+    """'law 1 (CoP tracked), l^d linear ...': the head of every command's summary."""
+    law = cfg.control.law
+    return f"law {law} ({'CoP tracked' if law == 1 else 'CoP monitored'}), {describe_profile(cfg)}"

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import ConfigFailure, config_options, json_option, load_or_exit, output_option
+from copwalk.cli.common import (ConfigFailure, config_options, describe_law, json_option, load_or_exit,
+                                output_option)
 
 
 def default_output(kind: str, cfg) -> Path:
@@ -17,19 +18,9 @@ def default_output(kind: str, cfg) -> Path:
     return Path("results") / f"{kind}-law{cfg.control.law}-{config_hash(cfg)[:8]}.h5"
 
 
-def describe_profile(cfg) -> str:
-    cop = cfg.cop
-    if cop.profile == "linear":
-        return f"l^d linear {cop.start:g} -> {cop.end:g} m"
-    if cop.profile == "piecewise_constant":
-        return f"l^d piecewise constant {list(cop.values)} m at s = {list(cop.breakpoints)}"
-    return f"l^d table of {len(cop.s)} points"
-
-
 def _human(result, cfg, path: Path | None) -> str:
     law = result.law
-    head = (f"copwalk poincare: law {law} ({'CoP tracked' if law == 1 else 'CoP monitored'}), "
-            f"{describe_profile(cfg)}, alpha = {result.alpha:g}")
+    head = f"copwalk poincare: {describe_law(cfg)}, alpha = {result.alpha:g}"
     if law == 2:
         head += f", K_vs = {result.kvs:g}, target sdot_c = {result.target}"
     lines = [head, f"  path             step length {result.step_length:.4g} m, swing-foot clearance >= "

@@ -27,12 +27,11 @@ def _fmt_list(values, fmt="{:.5g}", head=6, tail=3) -> str:
 
 
 def _human(sim, cfg, path: Path | None) -> str:
-    from copwalk.cli.poincare import describe_profile
+    from copwalk.cli.common import describe_law
     from copwalk.outcomes import Outcome
 
     law = sim.law
-    head = (f"copwalk simulate: law {law} ({'CoP tracked' if law == 1 else 'CoP monitored'}), "
-            f"{describe_profile(cfg)}, {_plant_text(cfg)}")
+    head = f"copwalk simulate: {describe_law(cfg)}, {_plant_text(cfg)}"
     if law == 2:
         head += f", K_vs = {cfg.control.kvs:g}"
     lines = [head]

@@ -1,4 +1,10 @@
-"""Outcomes of a step, a simulation or a sweep cell: failure is data, not an exception."""
+"""The one results vocabulary: how a step, a simulation, an analysis or a sweep cell ended.
+
+Failure is data, not an exception: every result carries an :class:`Outcome`. The first codes mirror
+the integers returned by the jitted kernels (:mod:`copwalk.core.status`); the others are outcomes of
+the analyses built on them. A sweep cell type declares which outcomes it can end with, and its
+labels in the result file are those outcomes' :attr:`Outcome.label`.
+"""
 
 from __future__ import annotations
 
@@ -8,8 +14,7 @@ from copwalk.core import status as _s
 
 
 class Outcome(IntEnum):
-    """Mirror of the integer codes returned by the jitted kernels (``copwalk.core.status``)."""
-
+    # kernel outcomes (copwalk.core.status)
     COMPLETED = _s.COMPLETED
     FELL_BACK = _s.FELL_BACK
     TOOK_OFF = _s.TOOK_OFF
@@ -19,7 +24,14 @@ class Outcome(IntEnum):
     MAX_TIME = _s.MAX_TIME
     GUARD_MISSED = _s.GUARD_MISSED
     NOT_FINITE = _s.NOT_FINITE
+    # outcomes of the analyses
     NO_CYCLE = _s.NO_CYCLE
+    CYCLE = 10
+    NO_STEP = 11
+    CONVERGED = 12
+    WALKING = 13
+    INVALID = 14
+    ERROR = 15
 
     @property
     def label(self) -> str:
@@ -29,6 +41,16 @@ class Outcome(IntEnum):
     def message(self) -> str:
         return _MESSAGES[self]
 
+    @classmethod
+    def from_label(cls, label: str) -> "Outcome":
+        return cls[label.upper()]
+
+
+# the ways a walking step or run can fail (the kernels' failure codes)
+FAILURES = (Outcome.FELL_BACK, Outcome.TOOK_OFF, Outcome.COP_OUTSIDE, Outcome.SINGULAR, Outcome.SCUFF,
+            Outcome.MAX_TIME, Outcome.GUARD_MISSED, Outcome.NOT_FINITE)
+# outcomes that are not a result of the analysis (a cell that could not be run)
+NOT_RUN = (Outcome.INVALID, Outcome.ERROR)
 
 _MESSAGES = {
     Outcome.COMPLETED: "completed",
@@ -41,4 +63,17 @@ _MESSAGES = {
     Outcome.GUARD_MISSED: "the step ended without the impact being detected",
     Outcome.NOT_FINITE: "numerical failure (non-finite state or step size underflow)",
     Outcome.NO_CYCLE: "no cyclic gait of the reduced model to start from (sim.speed_factor scales it)",
+    Outcome.CYCLE: "a cyclic gait exists",
+    Outcome.NO_STEP: "no step completes for any sdot(0) scanned",
+    Outcome.CONVERGED: "walked and converged to the reduced cycle",
+    Outcome.WALKING: "walked every step without converging to the reduced cycle",
+    Outcome.INVALID: "invalid configuration",
+    Outcome.ERROR: "the analysis raised an exception",
 }
+
+
+class NoCycleError(Exception):
+    """An analysis needs the reduced model's cyclic gait (law 2's cyclic target, the start of a
+    simulation) and there is none: the outcome is :attr:`Outcome.NO_CYCLE`."""
+
+    outcome = Outcome.NO_CYCLE

@@ -500,10 +500,10 @@ def spec_from_dict(d: Mapping, source: str = "<dict>", folder: str | os.PathLike
 
 def load_spec(path: str | os.PathLike) -> SweepSpec:
     """Read and validate a sweep spec YAML file (one-line :class:`ConfigError` on any problem)."""
-    from copwalk.config import _read_file  # the config loader's YAML: 1e-9 floats, duplicate keys refused
+    from copwalk.config import read_yaml_file  # the config loader's YAML: 1e-9 floats, duplicate keys refused
 
     path = Path(path)
-    raw = _read_file(path, str(path))
+    raw = read_yaml_file(path, str(path))
     if raw is None:
         raw = {}
     return spec_from_dict(raw, str(path), path.parent, default_name=path.stem)
@@ -511,9 +511,9 @@ def load_spec(path: str | os.PathLike) -> SweepSpec:
 
 def spec_from_yaml(text: str, source: str = "<stored spec>") -> SweepSpec:
     """Read back :meth:`SweepSpec.to_yaml` (as stored in a sweep file)."""
-    from copwalk.config import _parse_yaml
+    from copwalk.config import parse_yaml
 
-    return spec_from_dict(_parse_yaml(text, source), source)
+    return spec_from_dict(parse_yaml(text, source), source)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -671,10 +671,10 @@ def init_worker(analysis: str | None = None) -> None:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     os.environ.setdefault("MKL_NUM_THREADS", "1")
     if analysis is not None:
-        import copwalk.poincare  # noqa: F401
+        import copwalk.analysis.poincare  # noqa: F401
 
         if analysis != "poincare":
-            import copwalk.simulate  # noqa: F401
+            import copwalk.analysis.simulate  # noqa: F401
 
 
 def _message(text: str) -> str:
@@ -702,6 +702,9 @@ def validate_chunk(task) -> list[tuple[int, Config | None, str, str, str]]:
     for i, overrides in cells:
         try:
             cfg = _cell_config(base, f"{source}[cell {i}]", overrides)
+            from copwalk.problem import Problem
+
+            Problem.from_config(cfg)  # the physical checks (an admissible path) make a cell valid too
             out.append((i, cfg, config_hash(cfg), "", ""))
         except ConfigError as exc:  # stored without the source, so the file does not depend on where the spec is
             out.append((i, None, "", "invalid", _message(f"{exc.key}: {exc.problem}" if exc.key else exc.problem)))
@@ -720,7 +723,8 @@ class ComputeTask:
 
 
 def _poincare_cell(cfg: Config, task: ComputeTask) -> tuple[str, dict]:
-    from copwalk.poincare import NoCycleError, analyse
+    from copwalk.analysis.poincare import analyse
+    from copwalk.outcomes import NoCycleError
 
     try:
         r = analyse(cfg)
@@ -750,8 +754,8 @@ def _simulate_values(sim, width: int, cfg: Config) -> dict:
 
 
 def _simulate_cell(cfg: Config, task: ComputeTask) -> tuple[str, dict]:
-    from copwalk.poincare import NoCycleError
-    from copwalk.simulate import simulate
+    from copwalk.analysis.simulate import simulate
+    from copwalk.outcomes import NoCycleError
 
     try:
         sim = simulate(cfg, steps=task.steps, record=True)  # the time series give the CoP saturation
@@ -766,7 +770,7 @@ _REDUCED_SIZE = 64
 
 def _reduced_cycle(cfg: Config) -> tuple[float, float]:
     """(sdot_c(1), slope) of the zero dynamics of ``cfg``; NoCycleError propagates; NaN if no cycle."""
-    from copwalk.poincare import analyse
+    from copwalk.analysis.poincare import analyse
 
     key = (cfg.robot, cfg.path, cfg.cop, cfg.control, cfg.plant_error, cfg.analysis)  # all but sim
     if key in _REDUCED:
@@ -781,9 +785,8 @@ def _reduced_cycle(cfg: Config) -> tuple[float, float]:
 
 
 def _basin_cell(cfg: Config, task: ComputeTask) -> tuple[str, dict]:
-    from copwalk.outcomes import Outcome
-    from copwalk.poincare import NoCycleError
-    from copwalk.simulate import simulate
+    from copwalk.analysis.simulate import simulate
+    from copwalk.outcomes import NoCycleError, Outcome
 
     try:
         sim = simulate(cfg, steps=task.steps, record=True)
@@ -907,9 +910,9 @@ def warm(spec: SweepSpec) -> float:
                        max(spec.step_width, 1), ())
     if spec.analysis != "poincare":
         try:
-            import copwalk.simulate  # noqa: F401
+            import copwalk.analysis.simulate  # noqa: F401
         except ImportError as exc:
-            raise SweepError(spec.source, "analysis", f"{spec.analysis} needs copwalk.simulate, which cannot be "
+            raise SweepError(spec.source, "analysis", f"{spec.analysis} needs copwalk.analysis.simulate, which cannot be "
                                                       f"imported: {exc}") from None
     cell = _CELLS[spec.analysis]
     for cfg in cells:  # first calls: compilation or cache load

@@ -34,11 +34,16 @@ def config_options(f):
 
 
 def load_or_exit(config: str | Path | None, sets=()):
-    """Load and validate the configuration, or exit with a one-line message and status 2."""
+    """Load and validate the configuration, and build its (cached) :class:`copwalk.problem.Problem`,
+    whose checks need the robot's model; or exit with a one-line message and status 2."""
     from copwalk.config import ConfigError, load_config
 
     try:
-        return load_config(config, tuple(sets))
+        cfg = load_config(config, tuple(sets))
+        from copwalk.problem import Problem
+
+        Problem.from_config(cfg)
+        return cfg
     except ConfigError as exc:
         raise ConfigFailure(str(exc)) from None
 
@@ -65,16 +70,9 @@ def json_option(f=None, *, help: str = "Print the result as JSON on stdout."):
     return decorate(f) if f is not None else decorate
 
 
-def describe_profile(cfg) -> str:
-    cop = cfg.cop
-    if cop.profile == "linear":
-        return f"l^d linear {cop.start:g} -> {cop.end:g} m"
-    if cop.profile == "piecewise_constant":
-        return f"l^d piecewise constant {list(cop.values)} m at s = {list(cop.breakpoints)}"
-    return f"l^d table of {len(cop.s)} points"
-
-
 def describe_law(cfg) -> str:
-    """'law 1 (CoP tracked), l^d linear ...': the head of every command's summary."""
-    law = cfg.control.law
-    return f"law {law} ({'CoP tracked' if law == 1 else 'CoP monitored'}), {describe_profile(cfg)}"
+    """'law 1 (CoP tracked), l^d linear ...': the head of every command's summary (from the registries)."""
+    from copwalk.problem.laws import law_of
+    from copwalk.problem.profiles import profile_of
+
+    return f"{law_of(cfg.control.law).label}, {profile_of(cfg.cop).describe(cfg.cop)}"

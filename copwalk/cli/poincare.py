@@ -70,7 +70,8 @@ def poincare(config, sets, output, no_save, as_json, full_order):
     """
     cfg = load_or_exit(config, sets)
     from copwalk.config import config_hash
-    from copwalk.poincare import NoCycleError, analyse
+    from copwalk.analysis.poincare import analyse
+    from copwalk.outcomes import NoCycleError
     from copwalk.storage.poincare import write_poincare
 
     try:
@@ -103,10 +104,10 @@ def poincare(config, sets, output, no_save, as_json, full_order):
 
 
 def _full_order(cfg, result):
-    """The full-order cycle and its multipliers (copwalk.floquet), or None without a reduced cycle."""
+    """The full-order cycle and its multipliers (copwalk.analysis.floquet), or None without a reduced cycle."""
     if result.status != "cycle":
         return None
-    from copwalk.floquet import floquet
+    from copwalk.analysis.floquet import floquet
 
     return floquet(cfg)
 

@@ -90,14 +90,10 @@ def simulate(config, sets, steps, output, no_save, as_json):
         sets = tuple(sets) + (f"sim.steps={steps}",)
     cfg = load_or_exit(config, sets)
     from copwalk.config import config_hash
-    from copwalk.reference import PathError
-    from copwalk.simulate import simulate as run_simulation
+    from copwalk.analysis.simulate import simulate as run_simulation
     from copwalk.storage.simulate import write_simulation
 
-    try:
-        sim = run_simulation(cfg)
-    except PathError as exc:
-        raise ConfigFailure(f"{cfg.source}: {exc}") from None
+    sim = run_simulation(cfg)
     path = None
     if not no_save:
         from copwalk.cli.poincare import default_output

@@ -10,14 +10,21 @@ Because every centre of mass is a constant combination of the u(b_j), the kineti
 K = 1/2 sum_jk C_jk cos(b_j - b_k) db_j db_k (+ rotor terms), which gives M, h and every CoM term in a
 few dozen flops with no symbolic algebra. Positive rotation is forward (clockwise in the x-z plane).
 
-Robot parameters are one flat float64 vector; its offsets are the ``P_*`` constants below and it is
-built by :func:`copwalk.model.pack_robot`.
+One kernel, :func:`model_terms`, evaluates every single-support term into a block of a flat buffer
+(layout ``TB_*``); everything else here is a thin allocating wrapper around it, or kinematics.
+Kernels are dtype-generic (float64, or complex128 for complex-step derivatives).
+
+Robot parameters are one flat vector; its offsets are the ``P_*`` constants below and it is
+built by :func:`copwalk.problem.model.pack_robot`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from copwalk.core.linalg import cholesky_solve
+from copwalk.core.path import PT_SIZE, path_into
 
 # ---- layout of the robot parameter vector --------------------------------------------------------
 P_G = 0  # gravity, m/s^2
@@ -36,6 +43,22 @@ P_A = 56  # 5x5 a_ij: centre of mass of link i = sum_j a_ij u(b_j)
 P_SIZE = 81
 
 N_LINKS = 5
+
+# ---- one block of model terms (model_terms writes w[o:o + TB_SIZE]) --------------------------------
+TB_M = 0  # M (25, row major)
+TB_H = 25  # h (5)
+TB_F = 30  # centre of mass f (2)
+TB_J = 32  # df/dq (2 x 5, row major)
+TB_QUAD = 42  # dq^T d2f/dq2 dq (2)
+TB_SWING = 44  # swing-foot height above the stance sole
+TB_SB = 45  # scratch: sin b, cos b, db, Mb, Mb T, hb, jb
+TB_CB = 50
+TB_DB = 55
+TB_MB = 60
+TB_A = 85
+TB_HB = 110
+TB_JB = 115
+TB_SIZE = 125
 
 # b = T q + c
 T_MATRIX = np.array(
@@ -62,13 +85,14 @@ E_MATRIX = np.array(
 
 
 def derived_parameters(raw: np.ndarray) -> np.ndarray:
-    """Fill C, mu and a of a parameter vector whose raw entries (up to P_C) are set. Plain numpy."""
+    """Fill C, mu and a of a parameter vector whose raw entries (up to P_C) are set. Plain numpy,
+    dtype-generic (a complex vector gives complex derived entries)."""
     p = raw.copy()
     L = p[P_LEN : P_LEN + 5]
     m = p[P_LINK_MASS : P_LINK_MASS + 5]
     d = p[P_COM : P_COM + 5]
     inertia_joint = p[P_INERTIA : P_INERTIA + 5]
-    a = np.zeros((5, 5))
+    a = np.zeros((5, 5), dtype=p.dtype)
     a[0, 0] = L[0] - d[0]  # stance shank: CoM d from the knee, the far end from the ankle
     a[1, 0], a[1, 1] = L[0], L[1] - d[1]
     a[2, 0], a[2, 1], a[2, 2] = L[0], L[1], d[2]
@@ -83,40 +107,54 @@ def derived_parameters(raw: np.ndarray) -> np.ndarray:
     return p
 
 
+# ---------------------------------------------------------------------------------------------------
+# kinematics
+
+
+@njit(cache=True, inline='always')
+def link_angles_into(src, so, b, bo):
+    """Absolute link directions b = T q + c of q = src[so:so + 5] into b[bo:bo + 5] (radians)."""
+    b[bo] = src[so + 4]
+    b[bo + 1] = src[so + 4] - src[so]
+    b[bo + 2] = b[bo + 1] - src[so + 1] + np.pi
+    b[bo + 3] = b[bo + 2] + src[so + 3]
+    b[bo + 4] = b[bo + 3] + src[so + 2]
+
+
+@njit(cache=True, inline='always')
+def link_rates_into(src, so, db, dbo):
+    """Absolute link angular velocities db = T dq of dq = src[so:so + 5] into db[dbo:dbo + 5]."""
+    db[dbo] = src[so + 4]
+    db[dbo + 1] = src[so + 4] - src[so]
+    db[dbo + 2] = db[dbo + 1] - src[so + 1]
+    db[dbo + 3] = db[dbo + 2] + src[so + 3]
+    db[dbo + 4] = db[dbo + 3] + src[so + 2]
+
+
+@njit(cache=True, inline='always')
+def transpose_t_into(v, vo, out, oo, scale):
+    """out[oo:oo + 5] = scale * T^T v[vo:vo + 5]: absolute-angle forces to joint-space forces."""
+    out[oo] = -(v[vo + 1] + v[vo + 2] + v[vo + 3] + v[vo + 4]) * scale
+    out[oo + 1] = -(v[vo + 2] + v[vo + 3] + v[vo + 4]) * scale
+    out[oo + 2] = v[vo + 4] * scale
+    out[oo + 3] = (v[vo + 3] + v[vo + 4]) * scale
+    out[oo + 4] = (v[vo] + v[vo + 1] + v[vo + 2] + v[vo + 3] + v[vo + 4]) * scale
+
+
 @njit(cache=True)
 def link_angles(q):
     """Absolute link directions b = T q + c (radians)."""
-    b = np.empty(5)
-    b[0] = q[4]
-    b[1] = q[4] - q[0]
-    b[2] = b[1] - q[1] + np.pi
-    b[3] = b[2] + q[3]
-    b[4] = b[3] + q[2]
+    b = np.empty(5, dtype=q.dtype)
+    link_angles_into(q, 0, b, 0)
     return b
 
 
 @njit(cache=True)
 def link_rates(dq):
     """Absolute link angular velocities db = T dq."""
-    db = np.empty(5)
-    db[0] = dq[4]
-    db[1] = dq[4] - dq[0]
-    db[2] = db[1] - dq[1]
-    db[3] = db[2] + dq[3]
-    db[4] = db[3] + dq[2]
+    db = np.empty(5, dtype=dq.dtype)
+    link_rates_into(dq, 0, db, 0)
     return db
-
-
-@njit(cache=True)
-def _transpose_t(v):
-    """T^T v for the fixed T above: maps absolute-angle forces to joint-space forces."""
-    out = np.empty(5)
-    out[0] = -v[1] - v[2] - v[3] - v[4]
-    out[1] = -v[2] - v[3] - v[4]
-    out[2] = v[4]
-    out[3] = v[3] + v[4]
-    out[4] = v[0] + v[1] + v[2] + v[3] + v[4]
-    return out
 
 
 @njit(cache=True)
@@ -124,7 +162,7 @@ def joint_positions(p, q):
     """(6, 2) array: stance ankle, stance knee, hip, head, swing knee, swing ankle (x, z)."""
     b = link_angles(q)
     L = p[P_LEN : P_LEN + 5]
-    out = np.zeros((6, 2))
+    out = np.zeros((6, 2), dtype=p.dtype)
     out[1, 0] = L[0] * np.sin(b[0])
     out[1, 1] = L[0] * np.cos(b[0])
     out[2, 0] = out[1, 0] + L[1] * np.sin(b[1])
@@ -143,10 +181,10 @@ def swing_ankle(p, q, dq):
     """Swing ankle position (2,), velocity (2,), Jacobian (2, 5) and dJ/dt dq (2,)."""
     b = link_angles(q)
     db = link_rates(dq)
-    pos = np.zeros(2)
-    vel = np.zeros(2)
-    acc = np.zeros(2)
-    jb = np.zeros((2, 5))  # Jacobian with respect to b
+    pos = np.zeros(2, dtype=p.dtype)
+    vel = np.zeros(2, dtype=p.dtype)
+    acc = np.zeros(2, dtype=p.dtype)
+    jb = np.zeros((2, 5), dtype=p.dtype)  # Jacobian with respect to b
     for j in (0, 1, 3, 4):
         L = p[P_LEN + j]
         s = np.sin(b[j])
@@ -159,175 +197,194 @@ def swing_ankle(p, q, dq):
         vel[1] -= L * s * db[j]
         acc[0] -= L * s * db[j] * db[j]
         acc[1] -= L * c * db[j] * db[j]
-    jac = jb @ T_MATRIX
+    jac = np.empty((2, 5), dtype=p.dtype)
+    for r in range(2):
+        transpose_t_into(jb[r], 0, jac[r], 0, 1.0)
     return pos, vel, jac, acc
 
 
-@njit(cache=True)
-def swing_foot_height(p, q):
-    """Height of the swing sole above the ground (the sole is h_p below the ankle, like the stance one)."""
-    b = link_angles(q)
-    z = 0.0
-    for j in (0, 1, 3, 4):
-        z += p[P_LEN + j] * np.cos(b[j])
-    return z
+# ---------------------------------------------------------------------------------------------------
+# the single-support terms
 
 
 @njit(cache=True)
-def com_position(p, q):
-    """Centre of mass f(q) of eq. (6), relative to the stance ankle."""
-    b = link_angles(q)
-    m = p[P_MASS]
-    out = np.zeros(2)
+def model_terms(p, src, so, w, o):
+    """M (eq. 2), h, f (eq. 6), df/dq, dq^T d2f dq (eq. 8) and the swing-foot height at
+    q = src[so:so + 5], dq = src[so + 5:so + 10], into the block ``w[o:o + TB_SIZE]`` (``TB_*``).
+
+    M = T^T (C o cos(b_j - b_k)) T + rotor inertias, applied through T's column sums; the Coriolis
+    part of h vanishes in absolute angles, leaving centrifugal and gravity terms.
+    """
+    sb = o + TB_SB
+    cb = o + TB_CB
+    db = o + TB_DB
+    mb = o + TB_MB
+    am = o + TB_A
+    hb = o + TB_HB
+    jb = o + TB_JB
+    link_angles_into(src, so, w, sb)  # b, then replaced by its sines
     for j in range(5):
-        out[0] += p[P_MU + j] * np.sin(b[j])
-        out[1] += p[P_MU + j] * np.cos(b[j])
-    return out / m
+        bj = w[sb + j]
+        w[sb + j] = np.sin(bj)
+        w[cb + j] = np.cos(bj)
+    link_rates_into(src, so + 5, w, db)
+    g = p[P_G]
+    m = p[P_MASS]
+    px = 0.0 * w[sb]  # zeros of the buffer's dtype
+    pz = px
+    qx = px
+    qz = px
+    for j in range(5):
+        w[hb + j] = px
+    for j in range(5):
+        mu = p[P_MU + j]
+        sj = w[sb + j]
+        cj = w[cb + j]
+        dbj2 = w[db + j] * w[db + j]
+        w[mb + 6 * j] = p[P_C + 6 * j]  # cos(0) = 1, sin(0) = 0
+        # C is symmetric: each pair j < k once (cos(bj - bk) symmetric, sin(bj - bk) antisymmetric)
+        for k in range(j + 1, 5):
+            cjk = p[P_C + 5 * j + k]
+            sk = w[sb + k]
+            ck = w[cb + k]
+            m_jk = cjk * (cj * ck + sj * sk)
+            w[mb + 5 * j + k] = m_jk
+            w[mb + 5 * k + j] = m_jk
+            t_jk = cjk * (sj * ck - cj * sk)
+            w[hb + j] += t_jk * w[db + k] * w[db + k]
+            w[hb + k] -= t_jk * dbj2
+        w[hb + j] -= g * mu * sj
+        px += mu * sj
+        pz += mu * cj
+        w[jb + j] = mu * cj
+        w[jb + 5 + j] = -mu * sj
+        qx -= mu * sj * dbj2
+        qz -= mu * cj * dbj2
+    # A = Mb T: row i of A is T^T (row i of Mb)
+    for i in range(5):
+        transpose_t_into(w, mb + 5 * i, w, am + 5 * i, 1.0)
+    # M = T^T A: column k of M is T^T (column k of A)
+    om = o + TB_M
+    for k in range(5):
+        c0 = w[am + k]
+        c1 = w[am + 5 + k]
+        c2 = w[am + 10 + k]
+        c3 = w[am + 15 + k]
+        c4 = w[am + 20 + k]
+        w[om + 20 + k] = c0 + c1 + c2 + c3 + c4
+        w[om + 15 + k] = c3 + c4
+        w[om + 10 + k] = c4
+        w[om + 5 + k] = -(c2 + c3 + c4)
+        w[om + k] = w[om + 5 + k] - c1
+    rotor = p[P_ROTOR]
+    for i in range(4):
+        w[om + 6 * i] += rotor
+    transpose_t_into(w, hb, w, o + TB_H, 1.0)
+    inv_m = 1.0 / m
+    w[o + TB_F] = px * inv_m
+    w[o + TB_F + 1] = pz * inv_m
+    transpose_t_into(w, jb, w, o + TB_J, inv_m)
+    transpose_t_into(w, jb + 5, w, o + TB_J + 5, inv_m)
+    w[o + TB_QUAD] = qx * inv_m
+    w[o + TB_QUAD + 1] = qz * inv_m
+    L = P_LEN
+    w[o + TB_SWING] = p[L] * w[cb] + p[L + 1] * w[cb + 1] + p[L + 3] * w[cb + 3] + p[L + 4] * w[cb + 4]
+
+
+@njit(cache=True, inline='always')
+def cop_coefficients_into(p, w, o, out, oo):
+    """N0 (5), Nl (5), h0, hl of eq. (11) from the model block ``w[o:]`` into ``out[oo:oo + 12]``."""
+    m = p[P_MASS]
+    hp = p[P_HP]
+    for k in range(5):
+        out[oo + k] = w[o + TB_M + 20 + k] + m * hp * w[o + TB_J + k]
+        out[oo + 5 + k] = m * w[o + TB_J + 5 + k]
+    out[oo + 10] = w[o + TB_H + 4] + m * hp * w[o + TB_QUAD]  # h[4] = dN/dt dq - m g x_g
+    out[oo + 11] = m * w[o + TB_QUAD + 1] + m * p[P_G]
 
 
 @njit(cache=True)
-def com_terms(p, q, dq):
-    """CoM position f (2,), Jacobian df/dq (2, 5) and dq^T (d2f/dq2) dq (2,) of eq. (8)."""
-    b = link_angles(q)
-    db = link_rates(dq)
-    m = p[P_MASS]
-    pos = np.zeros(2)
-    jb = np.zeros((2, 5))
-    quad = np.zeros(2)
-    for j in range(5):
-        mu = p[P_MU + j] / m
-        s = np.sin(b[j])
-        c = np.cos(b[j])
-        pos[0] += mu * s
-        pos[1] += mu * c
-        jb[0, j] = mu * c
-        jb[1, j] = -mu * s
-        quad[0] -= mu * s * db[j] * db[j]
-        quad[1] -= mu * c * db[j] * db[j]
-    return pos, jb @ T_MATRIX, quad
+def _terms_block(p, q, dq):
+    x = np.empty(10, dtype=p.dtype)
+    for i in range(5):
+        x[i] = q[i]
+        x[5 + i] = dq[i]
+    w = np.empty(TB_SIZE, dtype=p.dtype)
+    model_terms(p, x, 0, w, 0)
+    return w
+
+
+@njit(cache=True)
+def dynamics_terms(p, q, dq):
+    """All single-support terms at once: M (5, 5), h (5,), com f (2,), df/dq (2, 5), dq^T d2f dq (2,)."""
+    w = _terms_block(p, q, dq)
+    return (w[TB_M : TB_M + 25].copy().reshape(5, 5), w[TB_H : TB_H + 5].copy(), w[TB_F : TB_F + 2].copy(),
+            w[TB_J : TB_J + 10].copy().reshape(2, 5), w[TB_QUAD : TB_QUAD + 2].copy())
 
 
 @njit(cache=True)
 def mass_matrix(p, q):
-    """M(q_c) of eq. (2): T^T (C o cos(b_j - b_k)) T plus the hip and knee rotor inertias."""
-    b = link_angles(q)
-    Mb = np.empty((5, 5))
-    for j in range(5):
-        for k in range(5):
-            Mb[j, k] = p[P_C + 5 * j + k] * np.cos(b[j] - b[k])
-    M = T_MATRIX.T @ Mb @ T_MATRIX
-    for i in range(4):
-        M[i, i] += p[P_ROTOR]
-    return M
+    """M(q_c) of eq. (2)."""
+    return dynamics_terms(p, q, np.zeros(5, dtype=p.dtype))[0]
 
 
 @njit(cache=True)
 def bias_forces(p, q, dq):
-    """h(q, dq) of eq. (2): centrifugal and gravity forces (the Coriolis part vanishes in b)."""
-    b = link_angles(q)
-    db = link_rates(dq)
-    g = p[P_G]
-    hb = np.empty(5)
-    for j in range(5):
-        acc = -g * p[P_MU + j] * np.sin(b[j])
-        for k in range(5):
-            acc += p[P_C + 5 * j + k] * np.sin(b[j] - b[k]) * db[k] * db[k]
-        hb[j] = acc
-    return _transpose_t(hb)
+    """h(q, dq) of eq. (2): centrifugal and gravity forces."""
+    return dynamics_terms(p, q, dq)[1]
 
 
 @njit(cache=True)
 def gravity_forces(p, q):
     """dP/dq: the part of h(q, dq) that remains at rest."""
-    b = link_angles(q)
-    hb = np.empty(5)
-    for j in range(5):
-        hb[j] = -p[P_G] * p[P_MU + j] * np.sin(b[j])
-    return _transpose_t(hb)
+    return dynamics_terms(p, q, np.zeros(5, dtype=p.dtype))[1]
 
 
 @njit(cache=True)
-def dynamics_terms(p, q, dq):
-    """All single-support terms at once, sharing the trigonometry.
+def com_position(p, q):
+    """Centre of mass f(q) of eq. (6), relative to the stance ankle."""
+    return dynamics_terms(p, q, np.zeros(5, dtype=p.dtype))[2]
 
-    Returns M (5, 5), h (5,), com f (2,), df/dq (2, 5) and dq^T d2f dq (2,).
-    """
-    b = link_angles(q)
-    db = link_rates(dq)
-    g = p[P_G]
-    m = p[P_MASS]
-    sb = np.sin(b)
-    cb = np.cos(b)
-    Mb = np.empty((5, 5))
-    hb = np.empty(5)
-    pos = np.zeros(2)
-    jb = np.zeros((2, 5))
-    quad = np.zeros(2)
-    for j in range(5):
-        mu = p[P_MU + j]
-        acc = -g * mu * sb[j]
-        for k in range(5):
-            cjk = p[P_C + 5 * j + k]
-            # cos(bj - bk), sin(bj - bk) from the sines and cosines already computed
-            cos_jk = cb[j] * cb[k] + sb[j] * sb[k]
-            sin_jk = sb[j] * cb[k] - cb[j] * sb[k]
-            Mb[j, k] = cjk * cos_jk
-            acc += cjk * sin_jk * db[k] * db[k]
-        hb[j] = acc
-        pos[0] += mu * sb[j]
-        pos[1] += mu * cb[j]
-        jb[0, j] = mu * cb[j]
-        jb[1, j] = -mu * sb[j]
-        quad[0] -= mu * sb[j] * db[j] * db[j]
-        quad[1] -= mu * cb[j] * db[j] * db[j]
-    M = T_MATRIX.T @ Mb @ T_MATRIX
-    for i in range(4):
-        M[i, i] += p[P_ROTOR]
-    return M, _transpose_t(hb), pos / m, (jb @ T_MATRIX) / m, quad / m
+
+@njit(cache=True)
+def com_terms(p, q, dq):
+    """CoM position f (2,), Jacobian df/dq (2, 5) and dq^T (d2f/dq2) dq (2,) of eq. (8)."""
+    _, _, f, jac, quad = dynamics_terms(p, q, dq)
+    return f, jac, quad
+
+
+@njit(cache=True)
+def swing_foot_height(p, q):
+    """Height of the swing sole above the ground (the sole is h_p below the ankle, like the stance one)."""
+    return _terms_block(p, q, np.zeros(5, dtype=p.dtype))[TB_SWING]
+
+
+@njit(cache=True)
+def swing_heights(p, coeffs, s_values, heights):
+    """Swing-foot height at q^d(s) for each s of ``s_values`` into ``heights`` (path admissibility)."""
+    pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
+    w = np.empty(TB_SIZE, dtype=p.dtype)
+    for i in range(s_values.shape[0]):
+        path_into(coeffs, s_values[i], pt, 0)
+        model_terms(p, pt, 0, w, 0)
+        heights[i] = w[TB_SWING]
 
 
 @njit(cache=True)
 def cop_coefficients(p, M, h, jac, quad):
     """N0, Nl (5,) and h0, hl of eq. (11) from the terms of :func:`dynamics_terms`."""
-    m = p[P_MASS]
-    hp = p[P_HP]
-    N0 = M[4, :] + m * hp * jac[0, :]
-    Nl = m * jac[1, :]
-    h0 = h[4] + m * hp * quad[0]  # h[4] = dN/dt dq - m g x_g, the fifth line of (2)
-    hl = m * quad[1] + m * p[P_G]
-    return N0, Nl, h0, hl
-
-
-@njit(cache=True)
-def cholesky_solve(A, rhs):
-    """Solve A x = rhs for a small symmetric positive-definite A (here 5x5).
-
-    Hand-written because LAPACK's call overhead dominates at this size (benchmarks/bench_model.py).
-    """
-    n = A.shape[0]
-    L = np.zeros((n, n))
-    for i in range(n):
-        for j in range(i + 1):
-            acc = A[i, j]
-            for k in range(j):
-                acc -= L[i, k] * L[j, k]
-            if i == j:
-                L[i, i] = np.sqrt(acc)
-            else:
-                L[i, j] = acc / L[j, j]
-    y = np.empty(n)
-    for i in range(n):
-        acc = rhs[i]
-        for k in range(i):
-            acc -= L[i, k] * y[k]
-        y[i] = acc / L[i, i]
-    x = np.empty(n)
-    for i in range(n - 1, -1, -1):
-        acc = y[i]
-        for k in range(i + 1, n):
-            acc -= L[k, i] * x[k]
-        x[i] = acc / L[i, i]
-    return x
+    w = np.zeros(TB_SIZE, dtype=p.dtype)
+    for i in range(5):
+        w[TB_H + i] = h[i]
+        for k in range(5):
+            w[TB_M + 5 * i + k] = M[i, k]
+            if i < 2:
+                w[TB_J + 5 * i + k] = jac[i, k]
+    w[TB_QUAD] = quad[0]
+    w[TB_QUAD + 1] = quad[1]
+    out = np.empty(12, dtype=p.dtype)
+    cop_coefficients_into(p, w, 0, out, 0)
+    return out[0:5].copy(), out[5:10].copy(), out[10], out[11]
 
 
 @njit(cache=True)
@@ -341,7 +398,7 @@ def forward_dynamics(p, q, dq, torque):
 def ground_reaction(p, jac, quad, ddq):
     """R of eqs. (7)-(8): m (d2 f/dt2) + m g e_z."""
     m = p[P_MASS]
-    R = np.empty(2)
+    R = np.empty(2, dtype=p.dtype)
     R[0] = m * (jac[0, :] @ ddq + quad[0])
     R[1] = m * (jac[1, :] @ ddq + quad[1]) + m * p[P_G]
     return R
@@ -369,58 +426,7 @@ def cop_position(p, q, dq, ddq):
 @njit(cache=True)
 def mechanical_energy(p, q, dq):
     """Kinetic (including rotors) and potential energy; the potential is m g z_g."""
-    M = mass_matrix(p, q)
+    M, _, f, _, _ = dynamics_terms(p, q, dq)
     kinetic = 0.5 * dq @ (M @ dq)
-    potential = p[P_G] * p[P_MASS] * com_position(p, q)[1]
+    potential = p[P_G] * p[P_MASS] * f[1]
     return kinetic, potential
-
-
-@njit(cache=True)
-def impact_solve(p, q, dq_minus):
-    """Flat-foot impact of the swing foot with take-off of the stance foot (eqs. 12-13), before E.
-
-    The 7-DOF model adds the stance-ankle position r_A; the impulse I_R2 acts at the swing ankle (a
-    massless foot transmits no impulsive moment through its ankle). With K = 1/2 dq^T M dq
-    + m v_A^T Jg dq + 1/2 m |v_A|^2 the impact equations are
-        M (dq+ - dq-) + m Jg^T v_A+ = J2^T I,   m Jg (dq+ - dq-) + m v_A+ = I,   J2 dq+ + v_A+ = 0.
-    Eliminating v_A+ = -J2 dq+ and I leaves the inertia matrix about the landing ankle,
-        [M - m Jg^T Jg + m (J2 - Jg)^T (J2 - Jg)] dq+ = (M - m J2^T Jg) dq-,
-    symmetric positive definite, so a 5x5 Cholesky solve replaces a 9x9 LU (and compiles 5x faster).
-    Returns dq+ (5,) in the old labels, the impulse I_R2 (2,) and the old stance ankle velocity (2,).
-    """
-    m = p[P_MASS]
-    M, _, _, jg, _ = dynamics_terms(p, q, dq_minus)
-    _, _, j2, _ = swing_ankle(p, q, dq_minus)
-    d = j2 - jg
-    A = M - m * (jg.T @ jg) + m * (d.T @ d)
-    rhs = M @ dq_minus - m * (j2.T @ (jg @ dq_minus))
-    dq_plus = cholesky_solve(A, rhs)
-    v_old = -(j2 @ dq_plus)
-    impulse = m * (jg @ (dq_plus - dq_minus)) + m * v_old
-    return dq_plus, impulse, v_old
-
-
-@njit(cache=True)
-def impact_matrix(p, q):
-    """Delta(q) of eq. (12) (old labels): dq+ = Delta dq-."""
-    D = np.empty((5, 5))
-    e = np.zeros(5)
-    for k in range(5):
-        e[:] = 0.0
-        e[k] = 1.0
-        dq_plus, _, _ = impact_solve(p, q, e)
-        D[:, k] = dq_plus
-    return D
-
-
-@njit(cache=True)
-def relabel(q):
-    """Leg exchange E of eq. (12), for positions and velocities alike."""
-    return E_MATRIX @ q
-
-
-@njit(cache=True)
-def impact_map(p, q, dq_minus):
-    """q+ = E q, dq+ = E Delta(q) dq-, and the impulse I_R2 and old-stance-ankle take-off velocity."""
-    dq_plus, impulse, old_ankle_velocity = impact_solve(p, q, dq_minus)
-    return relabel(q), relabel(dq_plus), impulse, old_ankle_velocity

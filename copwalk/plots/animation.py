@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
-    from copwalk.simulate import Simulation
+    from copwalk.analysis.simulate import Simulation
 
 FPS = 20
 VIEW_HALF_WIDTH = 1.1  # m either side of the hip
@@ -77,7 +77,7 @@ def animate_walk(sim: "Simulation", path: str | os.PathLike, *, fps: float = FPS
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
 
-    from copwalk.model import Biped
+    from copwalk.problem.model import Biped
     from copwalk.plots.common import result_config
     from copwalk.plots.stick import draw_stick
     from copwalk.plots.style import GROUND_COLOR, style

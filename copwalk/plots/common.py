@@ -36,6 +36,13 @@ def result_config(result):
     return _config_from_yaml(text)
 
 
+def result_problem(result):
+    """The :class:`copwalk.problem.Problem` of a result's stored configuration (cached by its hash)."""
+    from copwalk.problem import Problem
+
+    return Problem.from_config(result_config(result))
+
+
 def foot_limits(result) -> tuple[float, float]:
     """(-l_min, l_max) in m: the heel and toe abscissae of the stance foot."""
     foot = result_config(result).robot.foot

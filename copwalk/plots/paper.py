@@ -148,12 +148,12 @@ def _run(analysis: Analysis, cfg, path: Path) -> None:
     from copwalk.config import config_hash
 
     if analysis.kind == "poincare":
-        from copwalk.poincare import analyse
+        from copwalk.analysis.poincare import analyse
         from copwalk.storage.poincare import write_poincare
 
         write_poincare(path, analyse(cfg), config_hash(cfg))
     else:
-        from copwalk.simulate import simulate
+        from copwalk.analysis.simulate import simulate
         from copwalk.storage.simulate import write_simulation
 
         write_simulation(path, simulate(cfg), config_hash(cfg))
@@ -248,10 +248,9 @@ def figure_facts(number: int, results: dict[str, object]) -> str:
                 f"[{_fmt(r.cop_min)}, {_fmt(r.cop_max)}] m, mean speed {_fmt(r.mean_speed)} m/s, "
                 f"max |Γ| = {_fmt(r.max_torque)} N m")
     if what == "stick":
-        from copwalk.plots.common import result_config
-        from copwalk.reference import build_reference
+        from copwalk.plots.common import result_problem
 
-        ref = build_reference(result_config(r), check=False)
+        ref = result_problem(r).reference
         return f"step length {_fmt(ref.step_length)} m, α = {_fmt(ref.alpha)}, min swing-foot clearance " \
                f"{_fmt(100 * ref.min_clearance)} cm"
     return ""

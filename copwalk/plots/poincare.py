@@ -1,4 +1,4 @@
-"""Figures of a Poincaré analysis (:class:`copwalk.poincare.PoincareResult`): paper Figs. 5, 6, 8, 9, 10.
+"""Figures of a Poincaré analysis (:class:`copwalk.analysis.poincare.PoincareResult`): paper Figs. 5, 6, 8, 9, 10.
 
 Every function takes the result (read back by :func:`copwalk.storage.read_result`), draws on ``ax``
 (a new figure when None) and returns the axes; nothing is recomputed.
@@ -44,7 +44,7 @@ from copwalk.plots.style import (
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
-    from copwalk.poincare import PoincareResult
+    from copwalk.analysis.poincare import PoincareResult
 
 REGION_LABEL = "admissible: CoP on the foot, $R_z>0$"
 INADMISSIBLE_LABEL = "inadmissible: $R_z \\leq 0$ or CoP off the foot"

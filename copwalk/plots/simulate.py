@@ -1,4 +1,4 @@
-"""Figures of a full-order walking simulation (:class:`copwalk.simulate.Simulation`): Figs. 7, 11-13.
+"""Figures of a full-order walking simulation (:class:`copwalk.analysis.simulate.Simulation`): Figs. 7, 11-13.
 
 Every function takes the simulation (as read back by :func:`copwalk.storage.read_result`), draws on
 ``ax`` (a new figure when None) and returns the axes; only the stored time series are used (the
@@ -47,7 +47,7 @@ from copwalk.plots.style import (
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
-    from copwalk.simulate import Simulation
+    from copwalk.analysis.simulate import Simulation
 
 TORQUE_LIMIT = 150.0  # N m, the actuators' limit (paper Sect. 5.1)
 # joint names in the order of q (docs/model.md)
@@ -234,9 +234,9 @@ def plot_sdot_time(sim: "Simulation", ax: "Axes | None" = None, *, versus: str =
 
 def tracking_errors(sim: "Simulation") -> np.ndarray:
     """(n, 5) q^d(s) - q in rad along the run (eq. 17), q^d from the stored configuration."""
-    from copwalk.reference import build_reference
+    from copwalk.plots.common import result_problem
 
-    ref = build_reference(result_config(sim), check=False)
+    ref = result_problem(sim).reference
     if len(sim.t) == 0:
         return np.zeros((0, 5))
     return ref.q(np.asarray(sim.s)) - np.asarray(sim.q)

@@ -12,7 +12,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
     from matplotlib.lines import Line2D
 
-    from copwalk.model import Biped
+    from copwalk.problem.model import Biped
 
 # (first joint, second joint, part) in the rows of Biped.joint_positions:
 # 0 stance ankle, 1 stance knee, 2 hip, 3 head, 4 swing knee, 5 swing ankle
@@ -34,7 +34,7 @@ def draw_stick(
     Parameters
     ----------
     ax : matplotlib Axes to draw on (required; no figure is created).
-    biped : :class:`copwalk.model.Biped` whose link lengths and foot size are used.
+    biped : :class:`copwalk.problem.model.Biped` whose link lengths and foot size are used.
     q : configuration [q1, ..., q5] in rad.
     color : one colour for the whole robot; ``None`` colours stance leg, swing leg and torso apart.
     alpha : opacity of every artist.
@@ -88,13 +88,14 @@ def plot_stick_diagram(source, ax: "Axes | None" = None, *, s_values=None, title
     to solid (s = 1); the hip and swing-ankle paths are drawn dotted. This evaluates the reference
     polynomial and the kinematics only (no simulation). Returns the axes.
     """
-    from copwalk.model import Biped
     from copwalk.plots.style import GROUND_COLOR, STICK, axes_or_new, style
-    from copwalk.reference import build_reference
+    from copwalk.problem import Problem
+    from copwalk.problem.model import Biped
 
     config = _config_of(source)
-    biped = Biped.from_config(config)
-    ref = build_reference(config, biped, check=False)
+    problem = Problem.from_config(config)
+    biped = Biped(problem.pc)
+    ref = problem.reference
     s_values = np.linspace(0.0, 1.0, 21) if s_values is None else np.asarray(s_values, float)
     with style():
         ax = axes_or_new(ax, STICK)

@@ -8,7 +8,8 @@ import os
 import h5py
 import numpy as np
 
-from copwalk.poincare import PoincareResult
+from copwalk.analysis.poincare import PoincareResult
+from copwalk.outcomes import Outcome
 from copwalk.storage import atomic_h5, get, get_attr, group, put, write_header
 
 # scalar fields stored as attributes of /summary, with their units
@@ -56,7 +57,7 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
         for key in _SCALARS:
             if key not in ("law", "status", "target"):
                 values[key] = float(values[key])
-        values["status"] = str(values["status"])
+        values["outcome"] = Outcome.from_label(str(values.pop("status")))
         values["target"] = str(values["target"])
         values.update(
             fixed_points=get(summary, "fixed_points"), slopes=get(summary, "slopes"), cycle=get(f, "cycle"),
@@ -73,7 +74,7 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
 
 
 # ---------------------------------------------------------------------------------------------------
-# /floquet: the full-order multipliers of `copwalk poincare --full-order` (copwalk.floquet)
+# /floquet: the full-order multipliers of `copwalk poincare --full-order` (copwalk.analysis.floquet)
 
 _FLOQUET_SCALARS = {
     "converged": "", "sdot_start": "1/s", "sdot_end": "1/s", "period": "s", "fd_step": "", "fd_change": "",
@@ -128,8 +129,8 @@ def write_floquet(path: str | os.PathLike, result) -> None:
 
 
 def read_floquet(path: str | os.PathLike):
-    """The :class:`copwalk.floquet.FloquetResult` stored in a poincare file, or None if there is none."""
-    from copwalk.floquet import FloquetResult
+    """The :class:`copwalk.analysis.floquet.FloquetResult` stored in a poincare file, or None if there is none."""
+    from copwalk.analysis.floquet import FloquetResult
     from copwalk.outcomes import Outcome
 
     with h5py.File(path, "r") as f:

@@ -6,7 +6,7 @@
                        cycle_sdot_end, rhs_evaluations, accepted_steps, rejected_steps, and the derived
                        mean_speed, cop_min, cop_max, max_torque, friction_needed, min_rz (for h5ls);
                        datasets sdot_end (per completed step) and final_state
-    /steps/<field>     one dataset per column of the per-step table (copwalk.simulate.STEP_FIELDS)
+    /steps/<field>     one dataset per column of the per-step table (copwalk.analysis.simulate.STEP_FIELDS)
     /series/<name>     time series t, q, dq, ddq, torque, cop, reaction, s, ds, step, work
 """
 
@@ -19,7 +19,7 @@ import h5py
 import numpy as np
 
 from copwalk.outcomes import Outcome
-from copwalk.simulate import STEP_FIELDS, Simulation, StepTable
+from copwalk.analysis.simulate import STEP_FIELDS, Simulation, StepTable
 from copwalk.storage import ResultFileError, atomic_h5, get, get_attr, group, put, write_header
 
 _SUMMARY = {  # attribute: (units, type)
@@ -73,7 +73,7 @@ def write_simulation(path: str | os.PathLike, sim: Simulation, config_hash: str)
 
 
 def read_simulation(path: str | os.PathLike) -> Simulation:
-    """Read a ``copwalk-simulate`` file back as the :class:`~copwalk.simulate.Simulation`."""
+    """Read a ``copwalk-simulate`` file back as the :class:`~copwalk.analysis.simulate.Simulation`."""
     with h5py.File(path, "r") as f:
         fmt = str(get_attr(f, "format"))
         if fmt != "copwalk-simulate":

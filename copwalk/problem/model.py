@@ -1,7 +1,7 @@
 """The biped's dynamic and impact models (paper Sect. 2) as a small Python API over the jitted core.
 
 >>> from copwalk import load_config
->>> from copwalk.model import Biped
+>>> from copwalk.problem.model import Biped
 >>> robot = Biped.from_config(load_config())
 >>> robot.mass_matrix(q)            # M(q) of eq. (2)
 >>> robot.impact(q, dq_minus)       # relabelled dq+ of eq. (12), impulse I_R2 of eq. (13)
@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from copwalk.core import biped as core
+from copwalk.core import impact as core_impact
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import Config, PlantErrorConfig, RobotConfig
@@ -28,12 +29,13 @@ _LINK_KEYS = ("shank", "thigh", "torso", "thigh", "shank")
 
 
 def pack_robot(robot: "RobotConfig", plant_error: "PlantErrorConfig | None" = None) -> np.ndarray:
-    """Flat float64 parameter vector of the core (offsets ``copwalk.core.biped.P_*``).
+    """Flat parameter vector of the core (offsets ``copwalk.core.biped.P_*``), float64, or complex128
+    when a value of the sections is complex (complex-step derivatives).
 
     With ``plant_error``, each link's mass is scaled by (1 + mass error) and its inertia about the
     joint by (1 + inertia error): the simulated robot of Sect. 6.
     """
-    p = np.zeros(core.P_SIZE)
+    p = np.zeros(core.P_SIZE, dtype=value_dtype(robot, plant_error))
     p[core.P_G] = robot.gravity
     p[core.P_HP] = robot.foot.height
     p[core.P_LMIN] = robot.foot.heel
@@ -53,9 +55,19 @@ def pack_robot(robot: "RobotConfig", plant_error: "PlantErrorConfig | None" = No
     return core.derived_parameters(p)
 
 
-def swing_ankle_height(robot: "RobotConfig", q_rad: np.ndarray) -> float:
-    """Swing ankle height above the stance ankle (= swing sole above the ground) at configuration q."""
-    return float(core.swing_foot_height(pack_robot(robot), np.asarray(q_rad, dtype=np.float64)))
+def value_dtype(*sections) -> np.dtype:
+    """complex128 if any number in the (nested) config sections is complex, else float64."""
+
+    def has_complex(obj) -> bool:
+        if isinstance(obj, complex):
+            return True
+        if isinstance(obj, tuple):
+            return any(has_complex(v) for v in obj)
+        if hasattr(obj, "__dataclass_fields__"):
+            return any(has_complex(getattr(obj, f)) for f in obj.__dataclass_fields__)
+        return False
+
+    return np.dtype(np.complex128 if any(has_complex(s) for s in sections if s is not None) else np.float64)
 
 
 @dataclass(frozen=True)
@@ -157,14 +169,14 @@ class Biped:
 
     def impact_matrix(self, q) -> np.ndarray:
         """Delta(q) of eq. (12) before relabelling."""
-        return core.impact_matrix(self.params, self._vec(q))
+        return core_impact.impact_matrix(self.params, self._vec(q))
 
     def impact(self, q, dq_minus) -> ImpactResult:
         """Impact (12)-(13) followed by the leg exchange E."""
-        q_plus, dq_plus, impulse, v_old = core.impact_map(self.params, self._vec(q), self._vec(dq_minus))
+        q_plus, dq_plus, impulse, v_old = core_impact.impact_map(self.params, self._vec(q), self._vec(dq_minus))
         return ImpactResult(q_plus, dq_plus, impulse, v_old)
 
     @staticmethod
     def relabel(q) -> np.ndarray:
         """Leg exchange E."""
-        return core.relabel(np.ascontiguousarray(q, dtype=np.float64))
+        return core_impact.relabel(np.ascontiguousarray(q, dtype=np.float64))

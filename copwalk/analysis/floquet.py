@@ -10,7 +10,7 @@ surface (its q is E q- with q- on the guard), DP has rank at most 9 and one mult
 tracking errors die out within a step (finite-time controller), so with a perfect model the
 remaining ones are ~0 too and the dominant multiplier is the slope Delta of the reduced return map.
 
->>> from copwalk.floquet import floquet
+>>> from copwalk.analysis.floquet import floquet
 >>> fl = floquet(load_config())
 >>> fl.multipliers[0], fl.reduced_slope
 """
@@ -23,12 +23,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from copwalk.config import to_yaml
+from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
 from copwalk.outcomes import Outcome
+from copwalk.problem import Problem
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import Config
-    from copwalk.simulate import SimulationSetup
 
 RTOL = 1e-12  # integrator tolerances of the one-step map (tighter than sim.rtol for differences)
 ATOL = 1e-12
@@ -88,16 +90,16 @@ def _num(v):
     return v if math.isfinite(v) else None
 
 
-def step_map(setup: "SimulationSetup", z: np.ndarray, rtol: float = RTOL, atol: float = ATOL):
+def step_map(problem: Problem, z: np.ndarray, rtol: float = RTOL, atol: float = ATOL):
     """One step of the full-order loop from the post-impact state z = (q, dq).
 
     Returns (outcome, P(z) (10,), duration, sdot_k(1)); P(z) is NaN if the step failed.
     """
     z = np.asarray(z, dtype=np.float64)
-    x0 = setup.state(z[:5], z[5:10], 0.0)
+    x0 = problem.state(z[:5], z[5:10], 0.0)
     code, t, _, _, x_end, _, table, _, _ = hy.simulate_steps(
-        x0, 0.0, np.zeros(2), setup.pc, setup.pp, setup.coeffs, setup.ctrl, setup.cop_s, setup.cop_l,
-        setup.tgt_s, setup.tgt_v, setup.tgt_d, 1, rtol, atol, setup.max_time, False,
+        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
+        problem.ctrl, 1, rtol, atol, problem.config.sim.max_time, False,
     )
     outcome = Outcome(int(code))
     if outcome != Outcome.COMPLETED:
@@ -105,7 +107,7 @@ def step_map(setup: "SimulationSetup", z: np.ndarray, rtol: float = RTOL, atol: 
     return outcome, x_end[:10].copy(), float(t), float(table[0, hy.T_SD1])
 
 
-def jacobian(setup: "SimulationSetup", z: np.ndarray, step: float = FD_STEP, rtol: float = RTOL,
+def jacobian(problem: Problem, z: np.ndarray, step: float = FD_STEP, rtol: float = RTOL,
              atol: float = ATOL):
     """DP(z) by central differences with steps ``step * max(1, |z_j|)``; returns (J, outcome)."""
     n = len(z)
@@ -116,8 +118,8 @@ def jacobian(setup: "SimulationSetup", z: np.ndarray, step: float = FD_STEP, rto
         zm = z.copy()
         zp[j] += h
         zm[j] -= h
-        op, fp, _, _ = step_map(setup, zp, rtol, atol)
-        om, fm, _, _ = step_map(setup, zm, rtol, atol)
+        op, fp, _, _ = step_map(problem, zp, rtol, atol)
+        om, fm, _, _ = step_map(problem, zm, rtol, atol)
         if op != Outcome.COMPLETED:
             return None, op
         if om != Outcome.COMPLETED:
@@ -131,28 +133,30 @@ def _sorted_eig(J: np.ndarray) -> np.ndarray:
     return ev[np.argsort(-np.abs(ev), kind="stable")]
 
 
-def floquet(cfg: "Config", setup: "SimulationSetup | None" = None, fd_step: float = FD_STEP,
+def floquet(cfg: "Config | Problem", fd_step: float = FD_STEP,
             rtol: float = RTOL, atol: float = ATOL, tol: float = NEWTON_TOL,
             max_iter: int = NEWTON_MAXITER) -> FloquetResult:
     """Newton on z = P(z) from the reduced cycle, then the multipliers of DP at the fixed point.
 
-    Raises :class:`copwalk.simulate.NoCycle` (or ``NoCycleError``) when the reduced model has no
-    cycle to start from, :class:`copwalk.reference.PathError` for an inadmissible path.
+    Raises :class:`copwalk.outcomes.NoCycleError` when the reduced model has no cycle to start from,
+    :class:`copwalk.problem.ProblemError` for an inadmissible path.
     """
-    from copwalk.config import to_yaml
-    from copwalk.simulate import prepare, reduced_cycle
+    problem = cfg if isinstance(cfg, Problem) else Problem.from_config(cfg)
+    cycle = problem.cycle
+    fixed_point, slope = cycle.fixed_point, cycle.slope
+    if not math.isfinite(fixed_point):
+        from copwalk.outcomes import NoCycleError
 
-    setup = setup or prepare(cfg, steps=1)
-    fixed_point, slope = reduced_cycle(setup.reduced)
-    q0, d1, _ = setup.reduced.reference.point(0.0)
-    z = np.concatenate([q0, d1 * fixed_point / setup.alpha])
+        raise NoCycleError("the reduced return map has no fixed point to start Newton from")
+    q0, d1, _ = problem.reference.point(0.0)
+    z = np.concatenate([q0, d1 * fixed_point / problem.alpha])
     outcome = Outcome.COMPLETED
     converged = False
     residual = math.nan
     iterations = 0
     J = None
     for iterations in range(max_iter + 1):
-        outcome, pz, _, _ = step_map(setup, z, rtol, atol)
+        outcome, pz, _, _ = step_map(problem, z, rtol, atol)
         if outcome != Outcome.COMPLETED:
             break
         r = pz - z
@@ -162,7 +166,7 @@ def floquet(cfg: "Config", setup: "SimulationSetup | None" = None, fd_step: floa
             break
         if iterations == max_iter:
             break
-        J, outcome = jacobian(setup, z, fd_step, rtol, atol)
+        J, outcome = jacobian(problem, z, fd_step, rtol, atol)
         if J is None:
             break
         try:
@@ -177,19 +181,19 @@ def floquet(cfg: "Config", setup: "SimulationSetup | None" = None, fd_step: floa
         period=math.nan, multipliers=nan10.astype(complex), multipliers_half=nan10.astype(complex),
         jacobian=nan_mat, jacobian_half=nan_mat, fd_step=fd_step, fd_change=math.nan,
         dominant_change=math.nan, newton_iterations=iterations, residual=residual,
-        reduced_fixed_point=float(fixed_point), reduced_slope=float(slope), law=setup.law, rtol=rtol,
-        atol=atol, config_yaml=to_yaml(cfg),
+        reduced_fixed_point=float(fixed_point), reduced_slope=float(slope), law=problem.law.code, rtol=rtol,
+        atol=atol, config_yaml=to_yaml(problem.config),
     )
     if converged:
-        outcome, _, period, sdot_end = step_map(setup, z, rtol, atol)
-        J, outcome = jacobian(setup, z, fd_step, rtol, atol)
-        Jh, outcome_h = jacobian(setup, z, 0.5 * fd_step, rtol, atol)
+        outcome, _, period, sdot_end = step_map(problem, z, rtol, atol)
+        J, outcome = jacobian(problem, z, fd_step, rtol, atol)
+        Jh, outcome_h = jacobian(problem, z, 0.5 * fd_step, rtol, atol)
         if J is not None and Jh is not None:
             ev = _sorted_eig(J)
             evh = _sorted_eig(Jh)
-            x0 = setup.state(z[:5], z[5:10], 0.0)
+            x0 = problem.state(z[:5], z[5:10], 0.0)
             result.update(
-                sdot_start=float(x0[hy.X_SD]), sdot_end=sdot_end, period=period, multipliers=ev,
+                sdot_start=float(x0[cl.X_SD]), sdot_end=sdot_end, period=period, multipliers=ev,
                 multipliers_half=evh, jacobian=J, jacobian_half=Jh,
                 fd_change=float(np.max(np.abs(J - Jh)) / max(np.max(np.abs(J)), 1e-300)),
                 dominant_change=float(abs(ev[0] - evh[0])),

@@ -1,0 +1,252 @@
+"""YAML in, validated :class:`copwalk.config.schema.Config` out: reading, merging over the packaged
+``paper.yaml``, dotted overrides, and the canonical YAML and hash.
+
+YAML is read with a ``yaml.SafeLoader`` subclass (no Python object tags, exactly as safe as
+``yaml.safe_load``) that adds two fixes: exponent floats without a dot (``1e-9``, a string in YAML 1.1)
+are floats, and duplicate keys are an error instead of silently keeping the last one.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+import hashlib
+import re
+from collections.abc import Iterable, Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from copwalk.config.schema import _SCHEMA, PACKAGED_SOURCE, Config, related_keys
+from copwalk.config.validate import _describe, _Invalid, _join, _unknown_key, build
+from copwalk.errors import ConfigError
+
+# ---------------------------------------------------------------------------------------------------
+# YAML
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader + YAML 1.2 exponent floats (``1e-9``) + duplicate keys rejected."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen = set()
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=True)
+                try:
+                    duplicate = key in seen
+                    seen.add(key)
+                except TypeError:  # unhashable key: let SafeLoader report it
+                    continue
+                if duplicate:
+                    raise yaml.constructor.ConstructorError(
+                        "while constructing a mapping", node.start_mark,
+                        f"found duplicate key {key!r}", key_node.start_mark,
+                    )
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?[0-9][0-9_]*(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def _yaml_problem(exc: yaml.YAMLError) -> tuple[str, str]:
+    """(where, what) of a PyYAML error, e.g. ("line 3, column 7", "mapping values are not allowed")."""
+    mark = getattr(exc, "problem_mark", None)
+    where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+    what = getattr(exc, "problem", None) or (str(exc).splitlines() or ["invalid YAML"])[0]
+    return where, what
+
+
+def parse_yaml(text: str, source: str):
+    """Parse YAML with copwalk's loader (1e-9 floats, duplicate keys refused); one-line ConfigError."""
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        where, what = _yaml_problem(exc)
+        raise ConfigError(source, where, f"YAML syntax error: {what}") from None
+
+
+def read_yaml_file(path: str | Path, source: str):
+    """Read and parse a YAML file with copwalk's loader; one-line ConfigError on any problem."""
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError:
+        raise ConfigError(source, "", "cannot read file: not UTF-8 text") from None
+    except OSError as exc:
+        raise ConfigError(source, "", f"cannot read file: {exc.strerror or exc}") from None
+    return parse_yaml(text, source)
+
+
+@functools.lru_cache(maxsize=1)
+def _packaged_text() -> str:
+    return resources.files("copwalk").joinpath("data/paper.yaml").read_text(encoding="utf-8")
+
+
+@functools.lru_cache(maxsize=1)
+def _packaged_defaults() -> dict:
+    raw = parse_yaml(_packaged_text(), PACKAGED_SOURCE)
+    if not isinstance(raw, dict):
+        raise ConfigError(PACKAGED_SOURCE, "", "expected a mapping at the top level")
+    return raw
+
+
+# ---------------------------------------------------------------------------------------------------
+# merge and overrides (on raw nested dicts)
+
+
+def _merge(base: dict, over, prefix: str, schema: dict) -> dict:
+    """Deep-merge ``over`` into ``base`` (in place). Unknown keys are copied (validation rejects them)."""
+    if over is None:
+        return base
+    if not isinstance(over, Mapping):
+        what = f"section {prefix!r}" if prefix else "the top level"
+        keys = ", ".join(schema)
+        raise _Invalid(prefix, f"expected a mapping for {what} (keys {keys}), got {_describe(over)}")
+    for k, v in over.items():
+        sub = schema.get(k) if isinstance(k, str) else None
+        if sub is not None:
+            if not isinstance(base.get(k), dict):
+                base[k] = {}
+            _merge(base[k], v, _join(prefix, k), sub)
+        else:
+            base[k] = copy.deepcopy(v)
+    return base
+
+
+_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[\s*(-?[0-9]+)\s*\])?$")
+
+
+def _parse_overrides(overrides) -> list[tuple[str, Any, str]]:
+    """[(dotted key, value, text for messages)] from strings ``key=value`` or a mapping."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, str):
+        overrides = [overrides]
+    if isinstance(overrides, Mapping):
+        return [(str(k).strip(), v, f"{k}={v!r}") for k, v in overrides.items()]
+    out = []
+    for item in overrides:
+        if not isinstance(item, str):
+            raise _Invalid("(override)", f"expected a 'KEY=VALUE' string, got {_describe(item)}")
+        text = item.strip()
+        key, eq, value_text = text.partition("=")
+        key = key.strip()
+        if not eq:
+            raise _Invalid(key or "(override)",
+                           f"malformed override: expected KEY=VALUE, e.g. control.kvs=2 [override: {text}]")
+        if not key:
+            raise _Invalid("(override)", f"malformed override: the key before '=' is empty [override: {text}]")
+        try:
+            value = yaml.load(value_text, Loader=_Loader)  # noqa: S506
+        except yaml.YAMLError as exc:
+            raise _Invalid(key, f"cannot parse the value {value_text.strip()!r} as YAML: "
+                                f"{_yaml_problem(exc)[1]} [override: {text}]") from None
+        out.append((key, value, text))
+    return out
+
+
+def _apply_override(raw: dict, dotted: str, value) -> None:
+    parts = dotted.split(".")
+    node: dict | None = _SCHEMA
+    target = raw
+    prefix = ""
+    for i, part in enumerate(parts):
+        m = _PART.match(part.strip())
+        if m is None:
+            raise _Invalid(dotted, "malformed key: expected dotted names such as control.kvs, "
+                                   "optionally indexed on the last one (sim.joint_offset[0])")
+        name, index = m.groups()
+        key = _join(prefix, name)
+        if node is None:
+            raise _Invalid(prefix, f"is a value, not a section: cannot set {dotted!r}")
+        if name not in node:
+            raise _unknown_key(key, name, node)
+        sub = node[name]
+        last = i == len(parts) - 1
+        if index is not None and (not last or sub is not None):
+            raise _Invalid(key, "only a list value can be indexed, as the last key component")
+        if not last:
+            if sub is not None and not isinstance(target.get(name), dict):
+                target[name] = {}
+            target = target.get(name) if sub is not None else None
+            node, prefix = sub, key
+            continue
+        if sub is not None:  # a whole section given as a mapping: merge into it
+            if not isinstance(target.get(name), dict):
+                target[name] = {}
+            _merge(target[name], value, key, sub)
+        elif index is None:
+            target[name] = value
+        else:
+            current = target.get(name)
+            if not isinstance(current, (list, tuple)):
+                raise _Invalid(key, f"cannot index {_describe(current)}: it is not a list")
+            j = int(index)
+            if not -len(current) <= j < len(current):
+                raise _Invalid(f"{key}[{index}]", f"index out of range (the list has {len(current)} items)")
+            current = list(current)
+            current[j] = value
+            target[name] = current
+
+
+def _resolve(user, source: str, overrides=()) -> Config:
+    """Merge ``user`` over the packaged defaults, apply overrides, validate."""
+    provenance: list[tuple[str, str]] = []
+    try:
+        raw = _merge(copy.deepcopy(_packaged_defaults()), user, "", _SCHEMA)
+        for key, value, text in _parse_overrides(overrides):
+            try:
+                _apply_override(raw, key, value)
+            except _Invalid as exc:
+                raise _Invalid(exc.key, f"{exc.problem} [override: {text}]") from None
+            provenance.append((key, text))
+        return build(raw, source, tuple(provenance))
+    except _Invalid as exc:
+        problem = exc.problem
+        for key, text in reversed(provenance):
+            if related_keys(exc.key, key):
+                problem = f"{problem} [override: {text}]"
+                break
+        raise ConfigError(source, exc.key, problem) from None
+
+
+# ---------------------------------------------------------------------------------------------------
+# public API
+
+
+def load_config(path: str | Path | None = None,
+                overrides: Iterable[str] | Mapping[str, object] = ()) -> Config:
+    """Load ``path`` (None: the packaged paper.yaml) merged over the paper's values, apply overrides."""
+    if path is None:
+        return _resolve({}, PACKAGED_SOURCE, overrides)
+    source = str(path)
+    return _resolve(read_yaml_file(path, source), source, overrides)
+
+
+def config_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> Config:
+    """Validate a (possibly partial) nested mapping, merged over the paper's values."""
+    return _resolve(d, source)
+
+
+def with_overrides(cfg: Config, overrides: Iterable[str] | Mapping[str, object]) -> Config:
+    """A new, re-validated Config: ``cfg`` with dotted-key overrides applied (same ``source``)."""
+    return _resolve(cfg.to_dict(), cfg.source, overrides)
+
+
+def to_yaml(cfg: Config) -> str:
+    """Canonical YAML: schema order, flow-style lists, no comments, no ``source``."""
+    return yaml.safe_dump(cfg.to_dict(), sort_keys=False, default_flow_style=None, width=1000,
+                          allow_unicode=True)
+
+
+def config_hash(cfg: Config) -> str:
+    """First 16 hex digits of the sha256 of :func:`to_yaml` (provenance; ignores ``source``)."""
+    return hashlib.sha256(to_yaml(cfg).encode("utf-8")).hexdigest()[:16]

@@ -1,0 +1,186 @@
+"""The configuration schema: frozen, typed dataclasses, one per YAML section (validated by
+:mod:`copwalk.config.validate`, read by :mod:`copwalk.config.loader`).
+
+Units are the file's: angles in degrees (``PathConfig.*_rad`` give radians), lengths in m, masses in
+kg, inertias in kg m^2 about the link's proximal joint, times in s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import typing
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+PACKAGED_SOURCE = "<packaged paper.yaml>"
+COP_PROFILES = ("linear", "piecewise_constant", "table")
+
+
+@dataclass(frozen=True, slots=True)
+class LinkParams:
+    length: float  # m
+    mass: float  # kg
+    com: float  # m, from the proximal joint (hip for torso and thigh, knee for shank)
+    inertia: float  # kg m^2, about the proximal joint
+
+
+@dataclass(frozen=True, slots=True)
+class FootParams:
+    height: float  # h_p, ankle above the sole, m
+    heel: float  # l_min, heel at x = -heel from the ankle, m
+    toe: float  # l_max, toe at x = +toe, m
+
+
+@dataclass(frozen=True, slots=True)
+class RobotConfig:
+    gravity: float  # m/s^2
+    rotor_inertia: float  # kg m^2, hip and knee motors
+    foot: FootParams
+    torso: LinkParams
+    thigh: LinkParams
+    shank: LinkParams
+
+
+@dataclass(frozen=True, slots=True)
+class PathConfig:
+    q_end: tuple[float, ...]  # q^d(1), deg
+    dq_end: tuple[float, ...]  # dq^d(1)/ds, deg per unit s
+    q_mid: tuple[float, ...]  # q^d(0.5), deg
+    alpha: float  # eq. (15)
+
+    @property
+    def q_end_rad(self) -> np.ndarray:
+        return np.asarray(self.q_end) * (np.pi / 180.0)  # = np.radians, which refuses complex
+
+    @property
+    def dq_end_rad(self) -> np.ndarray:
+        return np.asarray(self.dq_end) * (np.pi / 180.0)  # = np.radians, which refuses complex
+
+    @property
+    def q_mid_rad(self) -> np.ndarray:
+        return np.asarray(self.q_mid) * (np.pi / 180.0)  # = np.radians, which refuses complex
+
+
+@dataclass(frozen=True, slots=True)
+class CopConfig:
+    """Desired CoP l^d(s), m from the stance ankle.
+
+    ``linear``: from ``start`` at s = 0 to ``end`` at s = 1. ``piecewise_constant``: ``values[i]`` on
+    the i-th of the intervals cut by the interior ``breakpoints``. ``table``: linear interpolation of
+    ``l`` over the knots ``s`` (0 to 1).
+    """
+
+    profile: str
+    start: float = 0.0
+    end: float = 0.0
+    breakpoints: tuple[float, ...] = ()
+    values: tuple[float, ...] = ()
+    s: tuple[float, ...] = ()
+    l: tuple[float, ...] = ()  # noqa: E741 (the paper's symbol)
+
+
+@dataclass(frozen=True, slots=True)
+class ControlConfig:
+    law: int  # 1: CoP tracked (eqs. 17-23); 2: CoP monitored (eqs. 27-31)
+    kvs: float  # K_vs of eq. (28)
+    target: str | float  # law 2's sdot_c: "cyclic" or a constant, 1/s
+    nu: float  # eq. (19), 0 < nu < 1
+    epsilon: float  # eq. (18), s
+
+
+@dataclass(frozen=True, slots=True)
+class LinkError:
+    mass: float  # relative: plant mass = (1 + mass) * model mass
+    inertia: float  # relative: plant joint inertia = (1 + inertia) * model joint inertia
+
+
+@dataclass(frozen=True, slots=True)
+class PlantErrorConfig:
+    torso: LinkError
+    thigh: LinkError
+    shank: LinkError
+
+
+@dataclass(frozen=True, slots=True)
+class SimConfig:
+    steps: int
+    speed_factor: float
+    joint_offset: tuple[float, ...]  # deg
+    velocity_error: tuple[float, ...]  # deg/s
+    rtol: float
+    atol: float
+    max_time: float  # s
+
+
+@dataclass(frozen=True, slots=True)
+class AnalysisConfig:
+    grid: int
+    phase_curves: int
+    map_samples: int
+
+
+@dataclass(frozen=True, slots=True)
+class Config:
+    robot: RobotConfig
+    path: PathConfig
+    cop: CopConfig
+    control: ControlConfig
+    plant_error: PlantErrorConfig
+    sim: SimConfig
+    analysis: AnalysisConfig
+    source: str = field(default="<dict>", compare=False)
+    # the overrides applied, as (dotted key, "key=value"), so that a later check can name them
+    overrides: tuple = field(default=(), compare=False, repr=False)
+
+    def error(self, key: str, problem: str):
+        """A :class:`copwalk.errors.ConfigError` about this config: its source, the dotted key and,
+        where an override set that key, the override (the same line the loader gives)."""
+        from copwalk.errors import ConfigError
+
+        for okey, text in reversed(self.overrides):
+            if related_keys(key, okey):
+                problem = f"{problem} [override: {text}]"
+                break
+        return ConfigError(self.source, key, problem)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``."""
+        return _as_plain(self)
+
+
+def _as_plain(obj) -> dict[str, Any]:
+    out = {}
+    for f in dataclasses.fields(obj):
+        if f.name in ("source", "overrides"):
+            continue
+        v = getattr(obj, f.name)
+        if dataclasses.is_dataclass(v):
+            v = _as_plain(v)
+        elif isinstance(v, tuple):
+            v = list(v)
+        out[f.name] = v
+    return out
+
+
+def _schema_of(cls) -> dict[str, Any]:
+    """{key: sub-schema for a section, None for a value}, in field order."""
+    hints = typing.get_type_hints(cls)
+    tree = {}
+    for f in dataclasses.fields(cls):
+        if f.name in ("source", "overrides"):
+            continue
+        t = hints[f.name]
+        tree[f.name] = _schema_of(t) if dataclasses.is_dataclass(t) else None
+    return tree
+
+
+_SCHEMA = _schema_of(Config)
+
+
+
+def related_keys(error_key: str, override_key: str) -> bool:
+    """Whether one dotted key is the other or lies inside it (``path`` and ``path.q_end[0]``)."""
+    a, b = error_key.replace(" ", ""), override_key.replace(" ", "")
+    return any(x == y or x.startswith(y + ".") or x.startswith(y + "[") for x, y in ((a, b), (b, a)))

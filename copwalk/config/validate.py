@@ -1,0 +1,323 @@
+"""Validation of the raw, merged configuration mapping into the frozen :mod:`copwalk.config.schema`.
+
+Every problem raises :class:`_Invalid` (dotted key, problem); :mod:`copwalk.config.loader` attaches
+the source and the override that caused it. Only what a config can say about itself is checked here
+(types, ranges, the CoP on the foot); what needs the robot's model (a double support at q^d(1), the
+swing foot above the ground, a valid impact) is checked when the :class:`copwalk.problem.Problem` is
+built.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import numbers
+from collections.abc import Iterable, Mapping
+
+import numpy as np
+
+from copwalk.config.schema import (COP_PROFILES, AnalysisConfig, Config, ControlConfig, CopConfig, FootParams,
+                                   LinkError, LinkParams, PathConfig, PlantErrorConfig, RobotConfig, SimConfig)
+
+_FOOT_TOL = 1e-12  # m, so that a CoP exactly on the heel or toe is accepted despite rounding
+
+
+class _Invalid(Exception):
+    """Raised by the validators; turned into a ConfigError with the source attached."""
+
+    def __init__(self, key: str, problem: str):
+        super().__init__(key, problem)
+        self.key = key
+        self.problem = problem
+
+
+def _join(prefix: str, name) -> str:
+    return f"{prefix}.{name}" if prefix else str(name)
+
+
+def _unknown_key(key: str, name, valid: Iterable[str]) -> _Invalid:
+    valid = list(valid)
+    match = difflib.get_close_matches(str(name), valid, n=1, cutoff=0.6)
+    hint = f"did you mean {match[0]!r}?" if match else "valid keys: " + ", ".join(valid)
+    return _Invalid(key, f"unknown key ({hint})")
+
+
+def _describe(v) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, (bool, np.bool_)):
+        return f"a boolean ({str(bool(v)).lower()})"
+    if isinstance(v, str):
+        return f"the string {v!r}"
+    if isinstance(v, Mapping):
+        return "a mapping"
+    if isinstance(v, (list, tuple)):
+        return f"a list of {len(v)}"
+    if isinstance(v, numbers.Number):
+        return f"{v!r}"
+    return f"a {type(v).__name__}"
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+# ---------------------------------------------------------------------------------------------------
+# typed access
+
+
+def _section(raw, key: str, cls) -> Mapping:
+    if raw is None:
+        raw = {}
+    if not isinstance(raw, Mapping):
+        raise _Invalid(key, f"expected a mapping, got {_describe(raw)}")
+    valid = [f.name for f in dataclasses.fields(cls) if f.name != "source"]
+    for k in raw:
+        if k not in valid:
+            raise _unknown_key(_join(key, k), k, valid)
+    return raw
+
+
+_MISSING = object()
+
+
+def _get(sec: Mapping, name: str, key: str, default=_MISSING):
+    if name in sec:
+        return sec[name]
+    if default is _MISSING:
+        raise _Invalid(_join(key, name), "missing key")
+    return default
+
+
+def _is_real(v) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+
+
+def _real(v, key: str) -> float:
+    if not _is_real(v):
+        raise _Invalid(key, f"expected a number, got {_describe(v)}")
+    x = float(v)
+    if not math.isfinite(x):
+        raise _Invalid(key, f"expected a finite number, got {x}")
+    return x
+
+
+def _integer(v, key: str) -> int:
+    if not isinstance(v, numbers.Integral) or isinstance(v, (bool, np.bool_)):
+        raise _Invalid(key, f"expected an integer, got {_describe(v)}")
+    return int(v)
+
+
+def _text(v, key: str) -> str:
+    if not isinstance(v, str):
+        raise _Invalid(key, f"expected a string, got {_describe(v)}")
+    return v
+
+
+def _reals(v, key: str, n: int | None = None) -> tuple[float, ...]:
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    if not isinstance(v, (list, tuple)):
+        want = f"a list of {n} numbers" if n is not None else "a list of numbers"
+        raise _Invalid(key, f"expected {want}, got {_describe(v)}")
+    if n is not None and len(v) != n:
+        raise _Invalid(key, f"expected a list of exactly {n} numbers, got {len(v)}")
+    return tuple(_real(x, f"{key}[{i}]") for i, x in enumerate(v))
+
+
+def _require(ok: bool, key: str, problem: str) -> None:
+    if not ok:
+        raise _Invalid(key, problem)
+
+
+# ---------------------------------------------------------------------------------------------------
+# sections
+
+
+def _build_link(raw, key: str) -> LinkParams:
+    sec = _section(raw, key, LinkParams)
+    length = _real(_get(sec, "length", key), f"{key}.length")
+    mass = _real(_get(sec, "mass", key), f"{key}.mass")
+    com = _real(_get(sec, "com", key), f"{key}.com")
+    inertia = _real(_get(sec, "inertia", key), f"{key}.inertia")
+    _require(length > 0, f"{key}.length", f"{_fmt(length)} m: a link length must be > 0")
+    _require(mass > 0, f"{key}.mass", f"{_fmt(mass)} kg: a link mass must be > 0")
+    _require(0 <= com <= length, f"{key}.com",
+             f"{_fmt(com)} m: the centre of mass must lie on the link, 0 <= com <= length ({_fmt(length)} m)")
+    _require(inertia > 0, f"{key}.inertia", f"{_fmt(inertia)} kg m^2: an inertia must be > 0")
+    mc2 = mass * com**2
+    _require(inertia >= mc2, f"{key}.inertia",
+             f"{_fmt(inertia)} kg m^2 about the joint is less than mass*com^2 = {mc2:.3g} kg m^2 "
+             f"(the inertia about the centre of mass would be negative)")
+    return LinkParams(length, mass, com, inertia)
+
+
+def _build_foot(raw, key: str) -> FootParams:
+    sec = _section(raw, key, FootParams)
+    height = _real(_get(sec, "height", key), f"{key}.height")
+    heel = _real(_get(sec, "heel", key), f"{key}.heel")
+    toe = _real(_get(sec, "toe", key), f"{key}.toe")
+    _require(height > 0, f"{key}.height", f"{_fmt(height)} m: the ankle height h_p must be > 0")
+    _require(heel >= 0, f"{key}.heel",
+             f"{_fmt(heel)} m: heel is the distance l_min behind the ankle (heel at x = -heel), must be >= 0")
+    _require(toe > 0, f"{key}.toe", f"{_fmt(toe)} m: toe is l_max in front of the ankle, must be > 0")
+    # heel >= 0 and toe > 0 already make the CoP interval [-heel, toe] non-empty (length heel + toe > 0)
+    return FootParams(height, heel, toe)
+
+
+def _build_robot(raw) -> RobotConfig:
+    sec = _section(raw, "robot", RobotConfig)
+    gravity = _real(_get(sec, "gravity", "robot"), "robot.gravity")
+    rotor = _real(_get(sec, "rotor_inertia", "robot"), "robot.rotor_inertia")
+    _require(gravity > 0, "robot.gravity", f"{_fmt(gravity)} m/s^2: gravity must be > 0")
+    _require(rotor >= 0, "robot.rotor_inertia", f"must be >= 0, got {_fmt(rotor)} kg m^2")
+    foot = _build_foot(_get(sec, "foot", "robot"), "robot.foot")
+    links = {name: _build_link(_get(sec, name, "robot"), f"robot.{name}") for name in ("torso", "thigh", "shank")}
+    return RobotConfig(gravity, rotor, foot, **links)
+
+
+def _build_path(raw) -> PathConfig:
+    sec = _section(raw, "path", PathConfig)
+    vecs = {name: _reals(_get(sec, name, "path"), f"path.{name}", 5) for name in ("q_end", "dq_end", "q_mid")}
+    alpha = _real(_get(sec, "alpha", "path"), "path.alpha")
+    _require(alpha > 0, "path.alpha", f"{_fmt(alpha)}: alpha of eq. (15) must be > 0")
+    return PathConfig(alpha=alpha, **vecs)
+
+
+def _on_foot(x: float, key: str, foot: FootParams) -> None:
+    _require(x >= -foot.heel - _FOOT_TOL, key, f"{_fmt(x)} m is behind the heel ({_fmt(-foot.heel)} m)")
+    _require(x <= foot.toe + _FOOT_TOL, key, f"{_fmt(x)} m is beyond the toe ({_fmt(foot.toe)} m)")
+
+
+def _increasing(xs: tuple[float, ...], key: str, what: str) -> None:
+    for i in range(1, len(xs)):
+        _require(xs[i] > xs[i - 1], f"{key}[{i}]",
+                 f"{_fmt(xs[i])} is not greater than the previous {what} {_fmt(xs[i - 1])}: "
+                 f"{key} must be strictly increasing")
+
+
+def _build_cop(raw, foot: FootParams) -> CopConfig:
+    sec = _section(raw, "cop", CopConfig)
+    profile = _text(_get(sec, "profile", "cop"), "cop.profile")
+    if profile not in COP_PROFILES:
+        match = difflib.get_close_matches(profile, COP_PROFILES, n=1, cutoff=0.6)
+        hint = f"did you mean {match[0]!r}? " if match else ""
+        raise _Invalid("cop.profile",
+                       f"unknown profile {profile!r} ({hint}expected one of {', '.join(COP_PROFILES)})")
+    start = _real(_get(sec, "start", "cop", 0.0), "cop.start")
+    end = _real(_get(sec, "end", "cop", 0.0), "cop.end")
+    lists = {name: _reals(_get(sec, name, "cop", ()), f"cop.{name}") for name in ("breakpoints", "values", "s", "l")}
+    if profile == "linear":
+        # l^d is linear in s, so both ends on the foot means all of it is
+        _on_foot(start, "cop.start", foot)
+        _on_foot(end, "cop.end", foot)
+        return CopConfig(profile, start=start, end=end)
+    if profile == "piecewise_constant":
+        bps, vals = lists["breakpoints"], lists["values"]
+        for i, b in enumerate(bps):
+            _require(0 < b < 1, f"cop.breakpoints[{i}]", f"{_fmt(b)} is not strictly inside (0, 1)")
+        _increasing(bps, "cop.breakpoints", "breakpoint")
+        _require(len(vals) == len(bps) + 1, "cop.values",
+                 f"expected {len(bps) + 1} values (one more than the {len(bps)} breakpoints), got {len(vals)}")
+        for i, x in enumerate(vals):
+            _on_foot(x, f"cop.values[{i}]", foot)
+        return CopConfig(profile, breakpoints=bps, values=vals)
+    s, l = lists["s"], lists["l"]  # noqa: E741
+    _require(len(s) >= 2, "cop.s", f"expected at least 2 knots, got {len(s)}")
+    _require(s[0] == 0.0, "cop.s[0]", f"the table must start at s = 0, got {_fmt(s[0])}")
+    _require(s[-1] == 1.0, f"cop.s[{len(s) - 1}]", f"the table must end at s = 1, got {_fmt(s[-1])}")
+    _increasing(s, "cop.s", "knot")
+    _require(len(l) == len(s), "cop.l", f"expected {len(s)} values (one per knot of cop.s), got {len(l)}")
+    for i, x in enumerate(l):
+        _on_foot(x, f"cop.l[{i}]", foot)
+    return CopConfig(profile, s=s, l=l)
+
+
+def _build_control(raw) -> ControlConfig:
+    sec = _section(raw, "control", ControlConfig)
+    law = _integer(_get(sec, "law", "control"), "control.law")
+    _require(law in (1, 2), "control.law", f"{law} is not a control law: expected 1 (CoP tracked) or 2 (CoP monitored)")
+    kvs = _real(_get(sec, "kvs", "control"), "control.kvs")
+    _require(kvs >= 0, "control.kvs", f"{_fmt(kvs)}: K_vs must be >= 0")
+    target = _get(sec, "target", "control")
+    if isinstance(target, str):
+        _require(target == "cyclic", "control.target", f"expected 'cyclic' or a positive number, got {target!r}")
+    else:
+        if not _is_real(target):
+            raise _Invalid("control.target", f"expected 'cyclic' or a positive number, got {_describe(target)}")
+        target = _real(target, "control.target")
+        _require(target > 0, "control.target", f"{_fmt(target)} 1/s: a target sdot_c must be > 0")
+    nu = _real(_get(sec, "nu", "control"), "control.nu")
+    _require(0 < nu < 1, "control.nu", f"{_fmt(nu)}: nu of eq. (19) must satisfy 0 < nu < 1")
+    epsilon = _real(_get(sec, "epsilon", "control"), "control.epsilon")
+    _require(epsilon > 0, "control.epsilon", f"{_fmt(epsilon)} s: epsilon of eq. (18) must be > 0")
+    return ControlConfig(law, kvs, target, nu, epsilon)
+
+
+def _build_plant_error(raw, robot: RobotConfig) -> PlantErrorConfig:
+    sec = _section(raw, "plant_error", PlantErrorConfig)
+    errors = {}
+    for name in ("torso", "thigh", "shank"):
+        key = f"plant_error.{name}"
+        sub = _section(_get(sec, name, "plant_error"), key, LinkError)
+        e_m = _real(_get(sub, "mass", key), f"{key}.mass")
+        e_i = _real(_get(sub, "inertia", key), f"{key}.inertia")
+        _require(e_m > -1, f"{key}.mass", f"{_fmt(e_m)}: a relative error must be > -1 (plant mass (1{e_m:+g})*m <= 0)")
+        _require(e_i > -1, f"{key}.inertia", f"{_fmt(e_i)}: a relative error must be > -1 (plant inertia <= 0)")
+        link = getattr(robot, name)
+        inertia, mc2 = (1 + e_i) * link.inertia, (1 + e_m) * link.mass * link.com**2
+        if inertia < mc2:
+            need = mc2 / link.inertia - 1
+            raise _Invalid(
+                f"{key}.inertia",
+                f"the plant's {name} inertia about the joint (1{e_i:+g})*{_fmt(link.inertia)} = {inertia:.3g} kg m^2 "
+                f"is less than its mass*com^2 = (1{e_m:+g})*{_fmt(link.mass)}*{_fmt(link.com)}^2 = {mc2:.3g} kg m^2 "
+                f"(negative inertia about the centre of mass); with mass error {e_m:g} the inertia error "
+                f"must be >= {need:.4g}",
+            )
+        errors[name] = LinkError(e_m, e_i)
+    return PlantErrorConfig(**errors)
+
+
+def _build_sim(raw) -> SimConfig:
+    sec = _section(raw, "sim", SimConfig)
+    steps = _integer(_get(sec, "steps", "sim"), "sim.steps")
+    _require(steps >= 1, "sim.steps", f"must be >= 1 (at least one step), got {steps}")
+    speed = _real(_get(sec, "speed_factor", "sim"), "sim.speed_factor")
+    _require(speed > 0, "sim.speed_factor", f"must be > 0, got {_fmt(speed)}")
+    offset = _reals(_get(sec, "joint_offset", "sim"), "sim.joint_offset", 5)
+    verr = _reals(_get(sec, "velocity_error", "sim"), "sim.velocity_error", 5)
+    tols = {}
+    for name in ("rtol", "atol", "max_time"):
+        x = _real(_get(sec, name, "sim"), f"sim.{name}")
+        _require(x > 0, f"sim.{name}", f"must be > 0, got {_fmt(x)}")
+        tols[name] = x
+    return SimConfig(steps, speed, offset, verr, **tols)
+
+
+def _build_analysis(raw) -> AnalysisConfig:
+    sec = _section(raw, "analysis", AnalysisConfig)
+    out = {}
+    for name, least in (("grid", 50), ("phase_curves", 1), ("map_samples", 2)):
+        n = _integer(_get(sec, name, "analysis"), f"analysis.{name}")
+        _require(n >= least, f"analysis.{name}", f"must be >= {least}, got {n}")
+        out[name] = n
+    return AnalysisConfig(**out)
+
+
+def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
+    top = _section(raw, "", Config)
+    robot = _build_robot(_get(top, "robot", ""))
+    cfg = Config(
+        robot=robot,
+        path=_build_path(_get(top, "path", "")),
+        cop=_build_cop(_get(top, "cop", ""), robot.foot),
+        control=_build_control(_get(top, "control", "")),
+        plant_error=_build_plant_error(_get(top, "plant_error", ""), robot),
+        sim=_build_sim(_get(top, "sim", "")),
+        analysis=_build_analysis(_get(top, "analysis", "")),
+        source=source,
+        overrides=overrides,
+    )
+    return cfg

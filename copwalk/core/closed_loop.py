@@ -1,0 +1,358 @@
+"""Right-hand side of the full-order closed loop (paper Sects. 3.2, 4), and its guards.
+
+State ``x`` (``N_X`` = 13, offsets ``X_*``): q (5), dq (5), s, sdot and W, the work of the torques
+since the step began (an extra state so that the energy balance can be checked).
+
+At every evaluation, with the controller's model ``pc`` and the plant ``pp``:
+
+* reference q^d(s), q'(s), q''(s); tracking error e = q - q^d, de = dq - q' sdot;
+* finite-time term (Bhat and Bernstein) psi = -sig(eps de, nu) - sig(phi, nu / (2 - nu)),
+  phi = e + sig(eps de, 2 - nu) / (2 - nu), so that d2e/dt2 = psi / eps^2 (eq. 18 applied to
+  e = q - q^d: the printed e_q = q^d - q makes (18) destabilising). sig(x, a) = sign(x) |x|^a is
+  regularised as x (x^2 + delta^2)^((a - 1) / 2), smooth and exact for |x| >> delta;
+* v = q'' sdot^2 + psi / eps^2 (eq. 20); sddot from the law (:func:`copwalk.core.laws.law_sddot`,
+  shared with the zero dynamics), with N0, Nl, h0, hl of eq. (11) of the controller's model at the
+  actual state;
+* Gamma = M_c (q' sddot + v) + h_c (eq. 23); the plant's ddq = M_p^-1 (Gamma - h_p) (eq. 2), its
+  reaction R (eqs. 7-8) and its CoP l = -(Gamma_5 + h_p R_x) / R_z from the foot balance (9).
+
+Guards (``E_*``; each crosses from positive to non-positive, SciPy's ``direction = -1``):
+R_z (took off), R_z (l + l_min + tol) and R_z (l_max + tol - l) (CoP outside; multiplied by R_z so
+they stay smooth as R_z -> 0), sdot (fell back), |D| / (|N0 + l Nl| |q'|) - sing_tol (law 1 singular
+denominator of (22)), swing-foot height minus the impact height (armed once the foot has been above
+it; before s = scuff_s it is a scuff, else the impact) and s_missed - s (guard missed).
+
+Everything here works on flat arrays; offsets are the module constants; nothing allocates in the
+right-hand side (a workspace ``w`` of ``W_SIZE`` floats is passed down).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from copwalk.core import status
+from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
+                                cop_coefficients_into, model_terms)
+from copwalk.core.cop import cop_at
+from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
+from copwalk.core.linalg import spd_solve_into
+from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
+
+# ---- state -------------------------------------------------------------------------------------
+X_Q = 0
+X_DQ = 5
+X_S = 10
+X_SD = 11
+X_W = 12
+N_X = 13
+
+# ---- control vector (built by control_vector) ----------------------------------------------------
+K_EPS = 0  # epsilon of (18), s
+K_NU = 1  # nu of (19)
+K_DELTA = 2  # regularisation of sign(x)|x|^a, rad
+K_IMPACT_H = 3  # swing-foot height of the impact surface, m
+K_SCUFF_S = 4  # a touch-down before this s is a scuff
+K_MISSED_S = 5  # s beyond which the impact is declared missed
+K_COP_TOL = 6  # CoP may exceed the foot by this much before COP_OUTSIDE, m
+K_SING_TOL = 7  # relative denominator of (22) below which the run is SINGULAR
+K_NOMINAL = 8  # 1 if the plant vector equals the controller's (skips the plant's solve)
+K_MAX_STEPS = 9  # integrator steps (accepted + rejected) before NOT_FINITE
+K_C_NU = 10  # (nu - 1) / 2
+K_P_NU = 11  # delta^(nu - 1)
+K_C_PHI = 12  # (a - 1) / 2, a = nu / (2 - nu)
+K_P_PHI = 13  # delta^(a - 1)
+K_C_B = 14  # (1 - nu) / 2  (exponent 2 - nu)
+K_P_B = 15  # delta^(1 - nu)
+N_SERIES = 7
+K_SER_NU = 16  # binomial coefficients C(c, k), k = 1..N_SERIES, of (1 + u)^c for c = K_C_NU ...
+K_SER_PHI = K_SER_NU + N_SERIES  # ... for c = K_C_PHI
+K_SER_B = K_SER_PHI + N_SERIES  # ... for c = K_C_B
+K_SIZE = K_SER_B + N_SERIES
+SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
+
+# ---- auxiliary outputs of the right-hand side ------------------------------------------------------
+A_DDQ = 0  # plant ddq (5)
+A_TQ = 5  # torques Gamma (5), N m
+A_COP = 10  # plant CoP l, m
+A_RX = 11  # plant reaction, N
+A_RZ = 12
+A_SDD = 13  # sddot
+A_SING = 14  # |D| / (|N0 + l Nl| |q'|) of (22) (law 1), 1 for law 2
+A_HEEL = 15  # R_z (l + l_min + tol)
+A_TOE = 16  # R_z (l_max + tol - l)
+A_SWING = 17  # swing-foot height, m
+A_POWER = 18  # Gamma . dq, W
+A_LPLAN = 19  # the controller's CoP (its model), m
+A_ERR = 20  # max_i |q_i - q^d_i(s)|, rad
+N_AUX = 21
+
+# ---- guards ----------------------------------------------------------------------------------------
+E_TOOK_OFF = 0
+E_HEEL = 1
+E_TOE = 2
+E_FELL = 3
+E_SING = 4
+E_IMPACT = 5
+E_MISSED = 6
+N_EV = 7
+
+# outcome of each guard
+EVENT_CODE = np.array(
+    [status.TOOK_OFF, status.COP_OUTSIDE, status.COP_OUTSIDE, status.FELL_BACK, status.SINGULAR,
+     status.COMPLETED, status.GUARD_MISSED],
+    dtype=np.int64,
+)
+
+# ---- workspace -------------------------------------------------------------------------------------
+W_C = 0  # controller's model block (copwalk.core.biped.TB_*)
+W_P = TB_SIZE  # plant's model block
+W_QD = 2 * TB_SIZE  # path point (copwalk.core.path.PT_*)
+W_V = W_QD + PT_SIZE  # v of (20) (5)
+W_DDQ = W_V + 5  # commanded ddq (5)
+W_L = W_DDQ + 5  # Cholesky factor (25)
+W_B = W_L + 25  # right-hand side of the plant's solve (5)
+W_E = W_B + 5  # tracking errors e (5)
+W_Z = W_E + 5  # eps de (5)
+W_N = W_Z + 5  # N0, Nl, h0, hl of (11) (12)
+W_SIZE = W_N + 12
+
+
+def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol, sing_tol, nominal,
+                   max_steps):
+    """The control vector ``ctrl`` (offsets ``K_*``). Plain numpy, built once per problem."""
+    c = np.zeros(K_SIZE)
+    a = nu / (2.0 - nu)
+    c[K_EPS] = epsilon
+    c[K_NU] = nu
+    c[K_DELTA] = delta
+    c[K_IMPACT_H] = impact_height
+    c[K_SCUFF_S] = scuff_s
+    c[K_MISSED_S] = missed_s
+    c[K_COP_TOL] = cop_tol
+    c[K_SING_TOL] = sing_tol
+    c[K_NOMINAL] = 1.0 if nominal else 0.0
+    c[K_MAX_STEPS] = max_steps
+    c[K_C_NU] = 0.5 * (nu - 1.0)
+    c[K_P_NU] = delta ** (nu - 1.0)
+    c[K_C_PHI] = 0.5 * (a - 1.0)
+    c[K_P_PHI] = delta ** (a - 1.0)
+    c[K_C_B] = 0.5 * (1.0 - nu)
+    c[K_P_B] = delta ** (1.0 - nu)
+    for off, ce in ((K_SER_NU, c[K_C_NU]), (K_SER_PHI, c[K_C_PHI]), (K_SER_B, c[K_C_B])):
+        binom = 1.0
+        for k in range(1, N_SERIES + 1):
+            binom *= (ce - (k - 1)) / k
+            c[off + k - 1] = binom
+    return c
+
+
+# ---------------------------------------------------------------------------------------------------
+# the regularised powers of the finite-time controller
+
+
+@njit(cache=True)
+def series(u, ctrl, off):
+    """(1 + u)^c for 0 <= u < SERIES_U from its binomial series (coefficients ctrl[off:off + 7]),
+    evaluated by Estrin's scheme (short dependency chains)."""
+    u2 = u * u
+    lo = (ctrl[off] + ctrl[off + 1] * u) + u2 * (ctrl[off + 2] + ctrl[off + 3] * u)
+    hi = (ctrl[off + 4] + ctrl[off + 5] * u) + u2 * ctrl[off + 6]
+    return 1.0 + u * (lo + (u2 * u2) * hi)
+
+
+@njit(cache=True)
+def sig(x, c, d2, dpow, ctrl, off):
+    """sign(x) |x|^a regularised: x (x^2 + delta^2)^c with c = (a - 1) / 2, dpow = delta^(2c);
+    for x^2 << delta^2 by the series of (1 + x^2 / delta^2)^c, exact to round-off and without pow()."""
+    u = x * x / d2
+    if u < SERIES_U:
+        return x * dpow * series(u, ctrl, off)
+    return x * (x * x + d2) ** c
+
+
+# ---------------------------------------------------------------------------------------------------
+# the closed loop
+
+# The right-hand side allocates nothing, so it is compiled without numba's reference counting: with it,
+# the array arguments cost an atomic increment and decrement each per call, a quarter of the time of
+# a simulation (benchmarks/bench_simulate.py). ``_nrt`` is a numba compiler flag without public
+# documentation; numba only validates options when it compiles, so the flag is used only where numba's
+# CPU target declares it, and the ordinary (slower, same results) kernel is compiled otherwise.
+# Fused multiply-adds (fastmath "contract" only: no reassociation, NaN and inf semantics kept) save
+# another 7 %; they change results at the round-off level only.
+def _has_nrt_option() -> bool:
+    try:
+        from numba.core.cpu import CPUTargetOptions
+    except ImportError:  # pragma: no cover
+        return False
+    return hasattr(CPUTargetOptions, "_nrt")
+
+
+if _has_nrt_option():
+    _rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
+else:  # pragma: no cover
+    _rhs_jit = njit(cache=True, fastmath={"contract"})
+
+
+@_rhs_jit
+def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full):
+    """dx/dt and the auxiliary outputs at state x; returns a status code (SINGULAR on an exactly
+    zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
+
+    With ``full`` false (the inner Runge-Kutta stages) only dx, A_DDQ, A_TQ, A_SDD and A_POWER are
+    filled: the reaction, CoP, guards and error are skipped."""
+    s = x[X_S]
+    sd = x[X_SD]
+    path_into(coeffs, s, w, W_QD)
+    model_terms(pc, x, X_Q, w, W_C)
+    eps = ctrl[K_EPS]
+    nu = ctrl[K_NU]
+    d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
+    inv_eps2 = 1.0 / (eps * eps)
+    inv_2mnu = 1.0 / (2.0 - nu)
+    err = 0.0
+    # the errors; while all of e, eps de and phi are << delta the regularised powers are linear
+    # (expansion exact to round-off), and that common case must not pay for 15 pow() calls, which
+    # LLVM would otherwise evaluate speculatively on both sides of a per-value branch
+    thr = SERIES_U * d2
+    small = True
+    for i in range(5):
+        e = x[X_Q + i] - w[W_QD + PT_Q + i]
+        z = eps * (x[X_DQ + i] - w[W_QD + PT_D1 + i] * sd)
+        w[W_E + i] = e
+        w[W_Z + i] = z
+        if full and abs(e) > err:
+            err = abs(e)
+        if e * e >= thr or z * z >= thr:
+            small = False
+    if small:
+        inv_d2 = 1.0 / d2
+        for i in range(5):  # no early exit, so that the five joints overlap in the pipeline
+            z = w[W_Z + i]
+            uz = z * z * inv_d2
+            phi = w[W_E + i] + z * ctrl[K_P_B] * series(uz, ctrl, K_SER_B) * inv_2mnu
+            uphi = phi * phi * inv_d2
+            small = small and uphi < SERIES_U
+            psi = -z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU) - phi * ctrl[K_P_PHI] * series(
+                uphi, ctrl, K_SER_PHI)
+            w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
+    if not small:
+        for i in range(5):
+            z = w[W_Z + i]
+            phi = w[W_E + i] + sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B) * inv_2mnu
+            psi = (-sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+                   - sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI))
+            w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
+    # eq. (11) with the controller's model at the actual state
+    cop_coefficients_into(pc, w, W_C, w, W_N)
+    d0 = 0.0
+    dl = 0.0
+    e0 = w[W_N + 10]
+    el = w[W_N + 11]
+    for k in range(5):
+        n0 = w[W_N + k]
+        nl = w[W_N + 5 + k]
+        d0 += n0 * w[W_QD + PT_D1 + k]
+        dl += nl * w[W_QD + PT_D1 + k]
+        e0 += n0 * w[W_V + k]
+        el += nl * w[W_V + k]
+    code = status.COMPLETED
+    law = int(lp[LP_CODE])
+    l_d, _ = cop_at(cop, s, 0)
+    sc, dsc, _ = target_speed(lp, s)
+    sdd, ok = law_sddot(law, lp[LP_KVS], sc, dsc, sd, d0, dl, e0, el, l_d, pc[P_LMIN], pc[P_LMAX])
+    if not ok:
+        code = status.SINGULAR
+    if full:
+        if law == LAW_TRACK:
+            n2 = 0.0
+            p2 = 0.0
+            for k in range(5):
+                c = w[W_N + k] + l_d * w[W_N + 5 + k]
+                n2 += c * c
+                p2 += w[W_QD + PT_D1 + k] * w[W_QD + PT_D1 + k]
+            nrm = np.sqrt(n2 * p2)
+            aux[A_SING] = abs(d0 + l_d * dl) / nrm if nrm > 0.0 else 0.0
+        else:
+            aux[A_SING] = 1.0
+        rz_plan = el + dl * sdd
+        aux[A_LPLAN] = -(e0 + d0 * sdd) / rz_plan if rz_plan != 0.0 else 0.0
+    for i in range(5):
+        w[W_DDQ + i] = w[W_QD + PT_D1 + i] * sdd + w[W_V + i]
+    # (23) with the controller's model
+    for i in range(5):
+        acc = w[W_C + TB_H + i]
+        for k in range(5):
+            acc += w[W_C + TB_M + 5 * i + k] * w[W_DDQ + k]
+        aux[A_TQ + i] = acc
+    # the plant
+    if ctrl[K_NOMINAL] == 1.0:
+        op = W_C
+        for i in range(5):
+            aux[A_DDQ + i] = w[W_DDQ + i]
+    else:
+        op = W_P
+        model_terms(pp, x, X_Q, w, W_P)
+        for i in range(5):
+            w[W_B + i] = aux[A_TQ + i] - w[W_P + TB_H + i]
+        spd_solve_into(5, w, W_P + TB_M, w, W_B, aux, A_DDQ, w, W_L)
+    aux[A_SDD] = sdd
+    if full:
+        mp = pp[P_MASS]
+        jx = 0.0
+        jz = 0.0
+        for k in range(5):
+            jx += w[op + TB_J + k] * aux[A_DDQ + k]
+            jz += w[op + TB_J + 5 + k] * aux[A_DDQ + k]
+        rx = mp * (jx + w[op + TB_QUAD])  # (8)
+        rz = mp * (jz + w[op + TB_QUAD + 1]) + mp * pp[P_G]
+        moment = aux[A_TQ + 4] + pp[P_HP] * rx  # -l R_z by the foot balance (9)
+        tol = ctrl[K_COP_TOL]
+        aux[A_RX] = rx
+        aux[A_RZ] = rz
+        aux[A_COP] = -moment / rz if rz != 0.0 else 0.0
+        aux[A_HEEL] = (pp[P_LMIN] + tol) * rz - moment
+        aux[A_TOE] = (pp[P_LMAX] + tol) * rz + moment
+        aux[A_SWING] = w[W_C + TB_SWING]
+        aux[A_ERR] = err
+    power = 0.0
+    for i in range(5):
+        dx[X_Q + i] = x[X_DQ + i]
+        dx[X_DQ + i] = aux[A_DDQ + i]
+        power += aux[A_TQ + i] * x[X_DQ + i]
+    aux[A_POWER] = power
+    dx[X_S] = sd
+    dx[X_SD] = sdd
+    dx[X_W] = power
+    return code
+
+
+@njit(cache=True)
+def guards_into(x, aux, ctrl, g):
+    """Guard values (``E_*``); an event is a crossing from > 0 to <= 0."""
+    g[E_TOOK_OFF] = aux[A_RZ]
+    g[E_HEEL] = aux[A_HEEL]
+    g[E_TOE] = aux[A_TOE]
+    g[E_FELL] = x[X_SD]
+    g[E_SING] = aux[A_SING] - ctrl[K_SING_TOL]
+    g[E_IMPACT] = aux[A_SWING] - ctrl[K_IMPACT_H]
+    g[E_MISSED] = ctrl[K_MISSED_S] - x[X_S]
+
+
+@njit(cache=True)
+def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl):
+    """(dx/dt, aux, code) at one state, allocating: for Python callers and the SciPy cross-check."""
+    dx = np.empty(N_X)
+    aux = np.empty(N_AUX)
+    w = np.zeros(W_SIZE)
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True)
+    return dx, aux, code
+
+
+@njit(cache=True)
+def guards(x, aux, ctrl):
+    """Guard values at a state and its aux (see :func:`closed_loop`)."""
+    g = np.empty(N_EV)
+    guards_into(x, aux, ctrl, g)
+    return g

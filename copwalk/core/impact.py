@@ -1,0 +1,71 @@
+"""The flat-foot impact of the swing foot (paper eqs. 12-13) and the leg exchange E."""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from copwalk.core.biped import E_MATRIX, P_MASS, dynamics_terms, joint_positions, mechanical_energy, swing_ankle
+from copwalk.core.linalg import cholesky_solve
+
+
+@njit(cache=True)
+def impact_solve(p, q, dq_minus):
+    """Flat-foot impact of the swing foot with take-off of the stance foot (eqs. 12-13), before E.
+
+    The 7-DOF model adds the stance-ankle position r_A; the impulse I_R2 acts at the swing ankle (a
+    massless foot transmits no impulsive moment through its ankle). With K = 1/2 dq^T M dq
+    + m v_A^T Jg dq + 1/2 m |v_A|^2 the impact equations are
+        M (dq+ - dq-) + m Jg^T v_A+ = J2^T I,   m Jg (dq+ - dq-) + m v_A+ = I,   J2 dq+ + v_A+ = 0.
+    Eliminating v_A+ = -J2 dq+ and I leaves the inertia matrix about the landing ankle,
+        [M - m Jg^T Jg + m (J2 - Jg)^T (J2 - Jg)] dq+ = (M - m J2^T Jg) dq-,
+    symmetric positive definite, so a 5x5 Cholesky solve replaces a 9x9 LU (and compiles 5x faster).
+    Returns dq+ (5,) in the old labels, the impulse I_R2 (2,) and the old stance ankle velocity (2,).
+    """
+    m = p[P_MASS]
+    M, _, _, jg, _ = dynamics_terms(p, q, dq_minus)
+    _, _, j2, _ = swing_ankle(p, q, dq_minus)
+    d = j2 - jg
+    A = M - m * (jg.T @ jg) + m * (d.T @ d)
+    rhs = M @ dq_minus - m * (j2.T @ (jg @ dq_minus))
+    dq_plus = cholesky_solve(A, rhs)
+    v_old = -(j2 @ dq_plus)
+    impulse = m * (jg @ (dq_plus - dq_minus)) + m * v_old
+    return dq_plus, impulse, v_old
+
+
+@njit(cache=True)
+def impact_matrix(p, q):
+    """Delta(q) of eq. (12) (old labels): dq+ = Delta dq-."""
+    D = np.empty((5, 5), dtype=p.dtype)
+    e = np.zeros(5, dtype=p.dtype)
+    for k in range(5):
+        e[:] = 0.0
+        e[k] = 1.0
+        dq_plus, _, _ = impact_solve(p, q, e)
+        D[:, k] = dq_plus
+    return D
+
+
+@njit(cache=True)
+def relabel(q):
+    """Leg exchange E of eq. (12), for positions and velocities alike."""
+    return E_MATRIX @ q
+
+
+@njit(cache=True)
+def impact_map(p, q, dq_minus):
+    """q+ = E q, dq+ = E Delta(q) dq-, and the impulse I_R2 and old-stance-ankle take-off velocity."""
+    dq_plus, impulse, old_ankle_velocity = impact_solve(p, q, dq_minus)
+    return relabel(q), relabel(dq_plus), impulse, old_ankle_velocity
+
+
+@njit(cache=True)
+def impact_report(p, q, dq_minus):
+    """The impact with its bookkeeping: (q+, dq+ relabelled, I_R2, old-ankle velocity, kinetic energy
+    lost, swing-ankle position before the impact = the new stance ankle relative to the old)."""
+    k_minus, _ = mechanical_energy(p, q, dq_minus)
+    q_plus, dq_plus, impulse, v_old = impact_map(p, q, dq_minus)
+    k_plus, _ = mechanical_energy(p, q_plus, dq_plus)
+    ankle = joint_positions(p, q)[5].copy()
+    return q_plus, dq_plus, impulse, v_old, k_minus - k_plus, ankle

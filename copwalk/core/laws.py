@@ -1,0 +1,154 @@
+"""The control laws' time-scaling acceleration sddot, written once for the zero dynamics and the closed loop.
+
+Both layers reduce the CoP relation (11) along the path to
+
+    (d0 + l dl) sddot + e0 + l el = 0,
+
+the zero dynamics with d0 = N_s0, dl = N_sl, e0 = A0 sdot^2 + G0, el = Al sdot^2 + Gl (eqs. 25-26),
+the closed loop with d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl at the actual state
+(eqs. 22, 29). Each law turns (d0, dl, e0, el) into sddot here; :func:`law_sddot` dispatches on the
+law code, and an unknown code is an error (``ok`` false), never law 2.
+
+Packed law parameters (``lp``, built by :mod:`copwalk.problem.laws`):
+
+    lp[LP_CODE]  LAW_TRACK (1, CoP tracked, eq. 22) or LAW_MONITOR (2, CoP monitored, eqs. 28-31)
+    lp[LP_KVS]   K_vs of eq. (28)
+    lp[LP_NSEG]  number of segments of law 2's target sdot_c(s) (0 for law 1)
+    lp[LP_SEG:]  the segments, each [s_a, s_b, n, value (n), d/ds (n), d2/ds2 (n)]: Chebyshev
+                 coefficients on [s_a, s_b] of sdot_c and of its first two s-derivatives
+
+The target is one smooth function of s, evaluated by :func:`target_speed` wherever law 2 needs it
+(the zero-dynamics tables and the closed loop alike); outside its segments it continues linearly.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+LAW_TRACK = 1  # law 1: l = l^d(s)
+LAW_MONITOR = 2  # law 2: l in ]-l_min, l_max[
+
+LP_CODE = 0
+LP_KVS = 1
+LP_NSEG = 2
+LP_SEG = 3
+SEG_HEAD = 3  # s_a, s_b, n
+
+
+@njit(cache=True)
+def sddot_at_cop(d0, dl, e0, el, l):
+    """sddot with the CoP at l, eqs. (22), (29)-(30); returns (sddot, ok) with ok false on a zero
+    denominator (the singular time scaling)."""
+    den = d0 + l * dl
+    if den == 0.0:
+        return 0.0 * den, False
+    return -(e0 + l * el) / den, True
+
+
+@njit(cache=True)
+def law2_projection(target, u1, u2, pole_inside):
+    """Eq. (31), corrected: project sddot^d onto the sddot reachable with l in ]-l_min, l_max[.
+
+    u1, u2 are sddot at the heel and the toe (30). The Moebius map l -> sddot of (29) sends the foot
+    onto [min(u1,u2), max(u1,u2)] when its pole lies outside the foot and onto the complement of that
+    interval when the pole lies inside (then a target inside the gap goes to the nearer end, split at
+    u12 = (u1 + u2) / 2; the paper's second case must read u12 < sddot^d < max(u1, u2)).
+    """
+    lo = u1 if u1.real <= u2.real else u2
+    hi = u2 if u1.real <= u2.real else u1
+    t = target.real
+    if not pole_inside:
+        if t < lo.real:
+            return lo
+        if t > hi.real:
+            return hi
+        return target
+    mid = 0.5 * (lo + hi)
+    if lo.real < t <= mid.real:
+        return lo
+    if mid.real < t < hi.real:
+        return hi
+    return target
+
+
+@njit(cache=True)
+def law2_sddot(d0, dl, e0, el, l_min, l_max, target):
+    """sddot of law 2, eqs. (28)-(31): the target projected on what the foot allows; (sddot, ok).
+
+    (29) as used here is sddot(l) = -(e0 + l el) / (d0 + l dl) (the printed "+l(N_l v - h_l)"
+    contradicts (22)); u1 = sddot(-l_min), u2 = sddot(l_max) (30).
+    """
+    den1 = d0 - l_min * dl
+    den2 = d0 + l_max * dl
+    if den1 == 0.0 or den2 == 0.0:
+        return 0.0 * den1, False
+    u1 = -(e0 - l_min * el) / den1
+    u2 = -(e0 + l_max * el) / den2
+    return law2_projection(target, u1, u2, (den1 * den2).real < 0.0), True
+
+
+@njit(cache=True)
+def target_speed(lp, s):
+    """Law 2's sdot_c(s), d sdot_c/ds and d2 sdot_c/ds2 (zeros without a target)."""
+    nseg = int(lp[LP_NSEG].real)
+    zero = 0.0 * lp[LP_KVS]
+    if nseg == 0:
+        return zero, zero, zero
+    # the segment that holds s (the first or last one outside them)
+    o = LP_SEG
+    for _ in range(nseg - 1):
+        n = int(lp[o + 2].real)
+        if s.real <= lp[o + 1].real:
+            break
+        o += SEG_HEAD + 3 * n
+    n = int(lp[o + 2].real)
+    sa = lp[o]
+    sb = lp[o + 1]
+    if s.real < sa.real or s.real > sb.real:
+        edge = sa if s.real < sa.real else sb
+        v, d, _ = _chebyshev3(lp, o, n, edge)
+        return v + d * (s - edge), d, zero
+    return _chebyshev3(lp, o, n, s)
+
+
+@njit(cache=True)
+def _chebyshev3(lp, o, n, s):
+    """The three series of segment ``o`` at s, by Clenshaw's recurrence."""
+    sa = lp[o]
+    sb = lp[o + 1]
+    x = (2.0 * s - (sa + sb)) / (sb - sa)
+    out0 = _clenshaw(lp, o + SEG_HEAD, n, x)
+    out1 = _clenshaw(lp, o + SEG_HEAD + n, n, x)
+    out2 = _clenshaw(lp, o + SEG_HEAD + 2 * n, n, x)
+    return out0, out1, out2
+
+
+@njit(cache=True)
+def _clenshaw(c, o, n, x):
+    b1 = 0.0 * c[o]
+    b2 = b1
+    for k in range(n - 1, 0, -1):
+        b0 = 2.0 * x * b1 - b2 + c[o + k]
+        b2 = b1
+        b1 = b0
+    return x * b1 - b2 + c[o]
+
+
+@njit(cache=True)
+def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max):
+    """sddot of law ``code`` at speed sdot from the CoP relation's coefficients; (sddot, ok).
+
+    Law 1 tracks ``l_d`` = l^d(s); law 2 aims at sddot^d = sdot_c' sdot + K_vs (sdot_c - sdot) (28),
+    with sc, dsc = sdot_c(s), d sdot_c/ds from :func:`target_speed`, within the foot [-l_min, l_max].
+    """
+    if code == LAW_TRACK:
+        return sddot_at_cop(d0, dl, e0, el, l_d)
+    if code == LAW_MONITOR:
+        target = dsc * sd + kvs * (sc - sd)  # (28)
+        return law2_sddot(d0, dl, e0, el, l_min, l_max, target)
+    return 0.0 * d0, False
+
+
+def law_code(lp: np.ndarray) -> int:
+    return int(np.real(lp[LP_CODE]))

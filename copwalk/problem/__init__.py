@@ -1,0 +1,188 @@
+"""A walking problem: one :class:`Problem` per configuration, built once and shared by every analysis.
+
+>>> from copwalk import load_config
+>>> from copwalk.problem import Problem
+>>> problem = Problem.from_config(load_config())     # cached by the config's hash
+>>> problem.pc, problem.pp                            # controller's model and plant (copwalk.core.biped.P_*)
+>>> problem.reference.coeffs, problem.cop, problem.lp # path, packed CoP profile, packed law
+>>> problem.zero_dynamics().step(1.9)                 # the reduced model on analysis.grid
+>>> problem.initial_state()                           # where a full-order simulation starts
+
+The Problem is the boundary between the configuration and the numerics: it packs every array the
+kernels read (layouts in :mod:`copwalk.core`), asks the registries of control laws
+(:mod:`copwalk.problem.laws`) and CoP profiles (:mod:`copwalk.problem.profiles`), and runs the physical
+admissibility checks that need the robot's model (double support at q^d(1), the swing foot above the
+ground, a valid impact), raising :class:`ProblemError`, a one-line :class:`copwalk.errors.ConfigError`.
+The closed loop's fixed choices that are not configuration keys are the constants below.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from copwalk.config import Config, config_hash
+from copwalk.core import closed_loop as cl
+from copwalk.core.path import path_point
+from copwalk.errors import ConfigError
+from copwalk.outcomes import NoCycleError
+from copwalk.problem.laws import ControlLaw, law_of
+from copwalk.problem.model import pack_robot
+from copwalk.problem.profiles import CopProfile, profile_of
+from copwalk.problem.reduced import CycleSearch, ZeroDynamics, search_cycle, tabulate
+from copwalk.problem.reference import PathError, ReferencePath, build_reference
+
+# choices of the closed loop that are not configuration keys (docs/simulation.md)
+DELTA = 1e-4  # rad: sign(x)|x|^a regularised as x (x^2 + DELTA^2)^((a-1)/2)
+SCUFF_S = 0.9  # a touch-down of the swing foot before this s is a scuff
+MISSED_S = 1.2  # no impact by this s: guard missed
+COP_TOL = 1e-6  # m: the CoP may exceed the foot by this much (law 2 puts it exactly on the edge)
+SING_TOL = 1e-6  # |D| / (|N0 + l Nl| |q'|) of eq. (22) below which law 1 is singular
+MAX_STEPS = 5_000_000  # integrator steps per run before giving up (NOT_FINITE)
+CACHE_SIZE = 64  # problems kept by Problem.from_config
+
+
+class ProblemError(ConfigError):
+    """A configuration that validates but is not a walking problem (``str``: one line naming the key)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Everything the kernels need for one configuration, packed once."""
+
+    config: Config
+    pc: np.ndarray  # the controller's model (copwalk.core.biped.P_*)
+    pp: np.ndarray  # the plant: the model with plant_error applied
+    reference: ReferencePath
+    cop: np.ndarray  # packed l^d(s) (copwalk.core.cop)
+    profile: CopProfile
+    law: ControlLaw
+    ctrl: np.ndarray  # control vector (copwalk.core.closed_loop.K_*)
+
+    # ---- building ------------------------------------------------------------------------------
+    @classmethod
+    def from_config(cls, cfg: Config) -> "Problem":
+        """The problem of ``cfg``, from the cache when a config of the same hash was built before."""
+        key = config_hash(cfg)
+        hit = _CACHE.get(key)
+        if hit is not None:
+            _CACHE.move_to_end(key)
+            return hit
+        problem = cls.build(cfg)
+        _CACHE[key] = problem
+        if len(_CACHE) > CACHE_SIZE:
+            _CACHE.popitem(last=False)
+        return problem
+
+    @classmethod
+    def build(cls, cfg: Config, check: bool = True) -> "Problem":
+        """Pack ``cfg`` (uncached; a config with a complex value gives complex arrays)."""
+        pc = pack_robot(cfg.robot)
+        pp = pack_robot(cfg.robot, cfg.plant_error)
+        profile = profile_of(cfg.cop)
+        cop = profile.pack(cfg.cop)
+        try:
+            reference = build_reference(pc, cfg.path, cop, check=check)
+        except PathError as exc:
+            err = cfg.error(exc.key, exc.problem)
+            raise ProblemError(err.source, err.key, err.problem) from None
+        law = law_of(cfg.control.law)
+        nominal = bool(np.array_equal(pc, pp))
+        ctrl = cl.control_vector(cfg.control.epsilon, cfg.control.nu, DELTA, float(np.real(reference.impact_height)),
+                                 SCUFF_S, MISSED_S, COP_TOL, SING_TOL, nominal, MAX_STEPS)
+        return cls(cfg, pc, pp, reference, cop, profile, law, ctrl)
+
+    def sibling(self, law: int) -> "Problem":
+        """The same problem under another control law."""
+        if law == self.law.code:
+            return self
+        # every law reads a subset of the control keys, so the config stays valid
+        cfg = dataclasses.replace(self.config, control=dataclasses.replace(self.config.control, law=law))
+        if self.pc.dtype.kind == "c":  # complex-step runs are never cached
+            return type(self).build(cfg, check=False)
+        return type(self).from_config(cfg)
+
+    def with_ctrl(self, **values) -> "Problem":
+        """A copy with control-vector entries changed, e.g. ``with_ctrl(K_IMPACT_H=-0.05)``."""
+        ctrl = self.ctrl.copy()
+        for key, value in values.items():
+            ctrl[getattr(cl, key)] = value
+        return dataclasses.replace(self, ctrl=ctrl)
+
+    # ---- the control law -----------------------------------------------------------------------
+    @cached_property
+    def _packed_law(self) -> tuple[np.ndarray, str, float]:
+        return self.law.pack(self)
+
+    @property
+    def lp(self) -> np.ndarray:
+        """Packed law parameters (copwalk.core.laws); raises NoCycleError for law 2's cyclic target
+        when law 1 has no cycle."""
+        return self._packed_law[0]
+
+    @property
+    def target(self) -> str:
+        """Law 2's target: 'cyclic', a constant, or 'none'."""
+        return self._packed_law[1]
+
+    @property
+    def target_fit_error(self) -> float:
+        """Largest relative error of law 2's smooth cyclic target at the law-1 cycle it fits."""
+        return self._packed_law[2]
+
+    # ---- the reduced model -----------------------------------------------------------------------
+    @property
+    def alpha(self) -> float:
+        return float(np.real(self.reference.alpha))
+
+    @property
+    def nominal(self) -> bool:
+        return bool(self.ctrl[cl.K_NOMINAL] == 1.0)
+
+    def zero_dynamics(self, grid: int | None = None) -> ZeroDynamics:
+        """The tabulated zero dynamics of this problem's law (default grid: analysis.grid)."""
+        grid = int(grid or self.config.analysis.grid)
+        cache = self.__dict__.setdefault("_tables", {})
+        if grid not in cache:
+            cache[grid] = tabulate(self.pc, self.reference, self.cop, self.lp, grid, self.target)
+        return cache[grid]
+
+    @cached_property
+    def cycle(self) -> CycleSearch:
+        """The reduced cycle (no basin) of this problem's law on analysis.grid."""
+        return search_cycle(self.zero_dynamics(), basin=False)
+
+    # ---- the full-order start ----------------------------------------------------------------------
+    def state(self, q, dq, s: float = 0.0) -> np.ndarray:
+        """A full state (q, dq, s, sdot) with sdot the least-squares projection of dq on q'(s)."""
+        x = np.zeros(cl.N_X)
+        x[cl.X_Q : cl.X_Q + 5] = q
+        x[cl.X_DQ : cl.X_DQ + 5] = dq
+        x[cl.X_S] = s
+        _, d1, _ = path_point(self.reference.coeffs, float(s))
+        x[cl.X_SD] = float(d1 @ np.asarray(dq, float) / (d1 @ d1))
+        return x
+
+    def initial_state(self) -> np.ndarray:
+        """On the path at s = 0 with sdot(0) = sim.speed_factor x the reduced cycle's sdot(0), plus
+        sim.joint_offset and sim.velocity_error. Raises NoCycleError without a reduced cycle."""
+        fixed_point = self.cycle.fixed_point
+        if not math.isfinite(fixed_point):
+            raise NoCycleError(f"law {self.law.code}: the reduced return map has no fixed point, so the initial "
+                               "sdot(0) = sim.speed_factor x cyclic sdot(0) is undefined")
+        sim = self.config.sim
+        sdot0 = sim.speed_factor * fixed_point / self.alpha
+        q0, d1, _ = self.reference.point(0.0)
+        x0 = np.zeros(cl.N_X)
+        x0[cl.X_Q : cl.X_Q + 5] = q0 + np.radians(sim.joint_offset)
+        x0[cl.X_DQ : cl.X_DQ + 5] = d1 * sdot0 + np.radians(sim.velocity_error)
+        x0[cl.X_SD] = sdot0
+        return x0
+
+
+_CACHE: "OrderedDict[str, Problem]" = OrderedDict()

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from copwalk import load_config
-from copwalk.model import Biped
+from copwalk.problem.model import Biped
 
 # The paper's numeric vectors, in the order q = [q1, q2, q3, q4, q5] (docs/model.md for the reading).
 # Session-scoped arrays are shared: tests must not modify them in place.

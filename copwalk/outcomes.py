@@ -49,6 +49,8 @@ class Outcome(IntEnum):
 # the ways a walking step or run can fail (the kernels' failure codes)
 FAILURES = (Outcome.FELL_BACK, Outcome.TOOK_OFF, Outcome.COP_OUTSIDE, Outcome.SINGULAR, Outcome.SCUFF,
             Outcome.MAX_TIME, Outcome.GUARD_MISSED, Outcome.NOT_FINITE)
+# how a full-order simulation can end
+SIMULATION = (Outcome.COMPLETED, *FAILURES, Outcome.NO_CYCLE)
 # outcomes that are not a result of the analysis (a cell that could not be run)
 NOT_RUN = (Outcome.INVALID, Outcome.ERROR)
 

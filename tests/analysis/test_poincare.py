@@ -7,12 +7,16 @@ import math
 import numpy as np
 import pytest
 
+from copwalk.analysis.poincare import analyse, law1_step_quadrature
 from copwalk.config import load_config
+from copwalk.core import laws
 from copwalk.core import zero_dynamics as zd
-from copwalk.model import Biped
-from copwalk.outcomes import Outcome
-from copwalk.poincare import analyse, law1_step_quadrature, zero_dynamics
-from copwalk.reference import build_reference
+from copwalk.outcomes import NoCycleError, Outcome
+from copwalk.problem import Problem
+
+
+def zero_dynamics(cfg):
+    return Problem.from_config(cfg).zero_dynamics()
 
 
 @pytest.fixture(scope="module")
@@ -35,9 +39,9 @@ def law2(kvs: float, target="cyclic"):
 def test_table_reproduces_eq11_on_the_path(s, robot):
     """With q = q^d(s), dq = q' sdot, ddq = q' sddot + q'' sdot^2 and sddot from (25), the model's own
     CoP (11) is l^d(s), and the tabulated R_z and torques equal the model's."""
-    cfg = load_config()
-    ref = build_reference(cfg, robot)
-    row = zd.build_table(robot.params, ref.coeffs, np.array([s]), np.array([float(ref.cop(s))]))[0]
+    problem = Problem.from_config(load_config())
+    ref = problem.reference
+    row = zd.build_table(robot.params, ref.coeffs, problem.cop, problem.lp, np.array([s, s, s]))[0]
     q, dq_ds, ddq_ds = ref.point(s)
     sdot = 2.7
     l = row[zd.C_LD]
@@ -132,7 +136,7 @@ def test_singular_denominator_is_an_outcome(law1):
     rows = table.shape[0]
     table[rows // 2:, zd.C_D0] = 0.0
     table[rows // 2:, zd.C_DL] = 0.0
-    code, s_event, *_ = zd.run_step(table, 1, 2.0, law1.sdot_c, law1.dsdot_c, 0.0, 0.06, 0.2, False)
+    code, s_event, *_ = zd.run_step(table, law1.lp, 2.0, 0.06, 0.2, False)
     assert code == Outcome.SINGULAR
     assert s_event == pytest.approx(0.5, abs=0.01)
 
@@ -144,19 +148,19 @@ def test_zero_initial_speed_falls_back_at_once(law1):
 # ---- law 2 --------------------------------------------------------------------------------------
 
 def test_projection_with_the_pole_outside_the_foot_clips():
-    assert zd.law2_projection(5.0, -1.0, 2.0, False) == 2.0
-    assert zd.law2_projection(-5.0, 2.0, -1.0, False) == -1.0
-    assert zd.law2_projection(0.5, -1.0, 2.0, False) == 0.5
+    assert laws.law2_projection(5.0, -1.0, 2.0, False) == 2.0
+    assert laws.law2_projection(-5.0, 2.0, -1.0, False) == -1.0
+    assert laws.law2_projection(0.5, -1.0, 2.0, False) == 0.5
 
 
 def test_projection_with_the_pole_inside_the_foot_avoids_the_gap():
     """Corrected second case of (31): the reachable set is the complement of ]lo, hi[."""
     lo, hi = -1.0, 3.0  # u12 = 1
-    assert zd.law2_projection(0.5, lo, hi, True) == lo
-    assert zd.law2_projection(1.0, lo, hi, True) == lo
-    assert zd.law2_projection(1.5, lo, hi, True) == hi
-    assert zd.law2_projection(7.0, lo, hi, True) == 7.0
-    assert zd.law2_projection(-7.0, lo, hi, True) == -7.0
+    assert laws.law2_projection(0.5, lo, hi, True) == lo
+    assert laws.law2_projection(1.0, lo, hi, True) == lo
+    assert laws.law2_projection(1.5, lo, hi, True) == hi
+    assert laws.law2_projection(7.0, lo, hi, True) == 7.0
+    assert laws.law2_projection(-7.0, lo, hi, True) == -7.0
 
 
 @pytest.mark.parametrize("kvs", [2.0, 20.0])
@@ -165,12 +169,12 @@ def test_law2_cop_stays_on_the_foot_and_saturates_far_from_the_cycle(kvs):
     for sdot0 in np.linspace(1.0, 3.4, 9):
         step = zdyn.step(float(sdot0), record=True)
         assert step.outcome == Outcome.COMPLETED
-        cop = step.curve[:, zd.R_COP]
+        cop = step.curve[:, zd.RC_COP]
         cop = cop[np.isfinite(cop)]
         assert cop.min() >= -0.06 - 1e-9 and cop.max() <= 0.2 + 1e-9
-    slow = zdyn.step(1.0, record=True).curve[:, zd.R_COP]
+    slow = zdyn.step(1.0, record=True).curve[:, zd.RC_COP]
     assert np.nanmin(slow) == pytest.approx(-0.06, abs=1e-9)  # too slow: CoP on the heel to speed up
-    fast = zdyn.step(3.4, record=True).curve[:, zd.R_COP]
+    fast = zdyn.step(3.4, record=True).curve[:, zd.RC_COP]
     assert np.nanmax(fast) == pytest.approx(0.2, abs=1e-9)  # too fast: CoP on the toe to slow down
 
 
@@ -184,13 +188,14 @@ def test_law2_has_law1s_fixed_point_and_a_smaller_slope(law1_result):
 def test_law2_on_its_target_stays_on_it():
     """With sdot(0) on the cycle, sddot^d of (28) is the cycle's own sddot, which is admissible."""
     zdyn = law2(20.0)
-    step = zdyn.step(float(zdyn.sdot_c[0]), record=True)
-    np.testing.assert_allclose(step.curve[:, zd.R_SDOT], zdyn.sdot_c, rtol=1e-9)
+    sdot_c = zdyn.table[:, zd.C_SC]
+    step = zdyn.step(float(sdot_c[0]), record=True)
+    np.testing.assert_allclose(step.curve[:, zd.RC_SDOT], sdot_c, rtol=1e-9)
 
 
 def test_law2_high_gain_converges_in_one_step():
     zdyn = law2(20.0)
-    target = zdyn.sdot_c[-1]
+    target = zdyn.table[-1, zd.C_SC]
     for sdot0 in (1.4, 2.0, 2.8):
         assert zdyn.step(sdot0).sdot1 == pytest.approx(target, rel=0.01)
 
@@ -203,8 +208,6 @@ def test_law2_constant_target():
 
 
 def test_law2_cyclic_target_without_a_law1_cycle_is_a_clear_error():
-    from copwalk.poincare import NoCycleError
-
     cfg = load_config(overrides={"control.law": 2, "cop.start": 0.19, "cop.end": 0.2})
     with pytest.raises(NoCycleError, match="law 1 has no cycle"):
         zero_dynamics(cfg)
@@ -221,8 +224,8 @@ def test_no_cycle_when_the_cop_is_far_forward():
 def test_admissible_region_agrees_with_the_steps(law1_result):
     """Every point the cyclic step visits lies in the shaded region."""
     r = law1_result
-    s_idx = np.clip(np.searchsorted(r.region_s, r.cycle[:, zd.R_S]), 0, len(r.region_s) - 1)
-    d_idx = np.clip(np.searchsorted(r.region_sdot, r.cycle[:, zd.R_SDOT]), 0, len(r.region_sdot) - 1)
+    s_idx = np.clip(np.searchsorted(r.region_s, r.cycle[:, zd.RC_S]), 0, len(r.region_s) - 1)
+    d_idx = np.clip(np.searchsorted(r.region_sdot, r.cycle[:, zd.RC_SDOT]), 0, len(r.region_sdot) - 1)
     assert r.region[s_idx, d_idx].mean() > 0.98
     assert not r.region.all()  # at high sdot the foot takes off
 
@@ -238,10 +241,10 @@ def test_kernels_agree_with_jit_disabled():
     code = (
         "import json\n"
         "from copwalk.config import load_config\n"
-        "from copwalk.poincare import zero_dynamics\n"
+        "from copwalk.problem import Problem\n"
         "out = {}\n"
         "for law in (1, 2):\n"
-        "    z = zero_dynamics(load_config(overrides={'analysis.grid': 60, 'control.law': law}))\n"
+        "    z = Problem.from_config(load_config(overrides={'analysis.grid': 60, 'control.law': law})).zero_dynamics()\n"
         "    st = z.step(1.9)\n"
         "    out[law] = [int(st.outcome), st.sdot1, z.step(0.3).s_event]\n"
         "print(json.dumps(out))\n"

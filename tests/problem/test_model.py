@@ -1,4 +1,4 @@
-"""Physics of the single-support and impact models of Sect. 2 (copwalk.model over copwalk.core.biped).
+"""Physics of the single-support and impact models of Sect. 2 (copwalk.problem.model over copwalk.core.biped).
 
 Where a quantity can be computed a second way, the test computes it from the documented convention
 (docs/model.md) written out again here, link by link, with velocities by complex-step differentiation,
@@ -15,7 +15,8 @@ from scipy.integrate import solve_ivp
 from scipy.linalg import null_space
 
 from copwalk.core import biped as core
-from copwalk.model import Biped
+from copwalk.core.linalg import cholesky_solve
+from copwalk.problem.model import Biped
 
 SETTINGS = settings(max_examples=40, deadline=None)
 
@@ -403,4 +404,4 @@ def test_cholesky_solve_matches_numpy(robot, seed, q):
     B = rng.normal(size=(5, 5))
     rhs = rng.normal(size=5)
     for A in (B @ B.T + 0.1 * np.eye(5), robot.mass_matrix(q)):
-        np.testing.assert_allclose(core.cholesky_solve(A, rhs), np.linalg.solve(A, rhs), rtol=1e-8, atol=1e-10)
+        np.testing.assert_allclose(cholesky_solve(A, rhs), np.linalg.solve(A, rhs), rtol=1e-8, atol=1e-10)

@@ -1,4 +1,4 @@
-"""copwalk.simulate, copwalk.floquet, their storage and CLI: the full-order closed loop against the
+"""copwalk.analysis.simulate, copwalk.analysis.floquet, their storage and CLI: the full-order closed loop against the
 reduced model (Sects. 3.3, 4), the energy balance, every outcome label provoked, the paper's
 experiments of Figs. 7, 11-13, Floquet multipliers against Delta, and the commands."""
 
@@ -13,9 +13,10 @@ from click.testing import CliRunner
 
 from copwalk.cli import main
 from copwalk.config import config_hash, load_config
-from copwalk.model import Biped
+from copwalk.analysis.simulate import Simulation, simulate
 from copwalk.outcomes import Outcome
-from copwalk.simulate import Simulation, prepare, simulate
+from copwalk.problem import Problem
+from copwalk.problem.model import Biped
 
 MODEL_ERROR = "configs/paper-model-error.yaml"
 
@@ -47,11 +48,15 @@ def _reduced_iteration(zdyn, sdot0: float, n: int) -> np.ndarray:
 def test_nominal_run_is_the_reduced_return_map(law, nominal, nominal2):
     sim = nominal if law == 1 else nominal2
     assert sim.outcome == Outcome.COMPLETED and sim.steps_completed == 20
-    zdyn = prepare(load_config(None, [f"control.law={law}"])).reduced
+    zdyn = Problem.from_config(load_config(None, [f"control.law={law}"])).zero_dynamics()
     expected = _reduced_iteration(zdyn, sim.sdot0, 20)
     np.testing.assert_allclose(sim.sdot_end, expected, rtol=1e-6)
     assert np.all(sim.steps.error_end < 1e-9)  # perfect tracking all along
     np.testing.assert_allclose(sim.steps.s_end, 1.0, atol=1e-9)  # the impacts happen at s = 1
+    if law == 2:
+        # law 2 lands on the cycle itself, so the comparison is at the integrator's accuracy: at the
+        # default rtol = 1e-9 its error on sdot_k(1) is itself ~1e-8; 1e-10 resolves the 1e-8 below
+        sim = simulate(load_config(None, ["control.law=2", "sim.rtol=1e-10", "sim.atol=1e-10"]), record=False)
     np.testing.assert_allclose(sim.sdot_end[-1], sim.cycle_sdot_end, rtol=2e-3 if law == 1 else 1e-8)
 
 
@@ -63,7 +68,7 @@ def test_initial_tracking_error_converges_within_the_first_step(law):
     assert sim.outcome == Outcome.COMPLETED
     assert sim.steps.error_start[0] == pytest.approx(np.radians(2.0))
     assert sim.steps.error_end[0] < 1e-9 and np.all(sim.steps.error_start[1:] < 1e-9)
-    zdyn = prepare(cfg).reduced
+    zdyn = Problem.from_config(cfg).zero_dynamics()
     expected = [sim.sdot_end[0]]
     for _ in range(5):
         expected.append(float(zdyn.return_map(expected[-1])[0]))
@@ -158,8 +163,10 @@ def test_outcome_is_provoked(outcome):
 
 def test_every_outcome_label_is_covered():
     """The ones not in OUTCOME_CASES are provoked with crafted kernel inputs in test_hybrid.py."""
+    from copwalk.outcomes import SIMULATION
+
     crafted = {Outcome.SINGULAR, Outcome.GUARD_MISSED, Outcome.NOT_FINITE}
-    assert set(OUTCOME_CASES) | crafted == set(Outcome)
+    assert set(OUTCOME_CASES) | crafted == set(SIMULATION)
 
 
 def test_the_low_clearance_path_completes_without_model_error():
@@ -210,7 +217,7 @@ def test_fig12_13_model_error(law, nominal, nominal2):
 
 
 def test_floquet_dominant_multiplier_is_delta():
-    from copwalk.floquet import floquet
+    from copwalk.analysis.floquet import floquet
 
     fl = floquet(load_config())
     assert fl.converged and fl.residual < 1e-9

@@ -82,7 +82,7 @@ def test_packaged_default_is_the_paper(paper):
 def test_packaged_copy_in_configs_is_identical():
     from pathlib import Path
 
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     repo_copy = root / "configs" / "paper.yaml"
     if not repo_copy.exists():
         pytest.skip("no configs/paper.yaml in this tree")
@@ -637,17 +637,13 @@ def test_paper_q_end_is_double_support_by_independent_kinematics(paper):
     assert z_mid > 0.04  # swing foot lifted at mid-step
 
 
-def _fake_model(monkeypatch):
-    fake = types.ModuleType("copwalk.model")
-    fake.swing_ankle_height = lambda robot, q: float(swing_ankle(robot, q)[1])
-    monkeypatch.setitem(sys.modules, "copwalk.model", fake)
+def test_double_support_check_rejects_a_lifted_foot():
+    """The check needs the model, so it runs when the Problem is built (config stays a leaf)."""
+    from copwalk.problem import Problem
 
-
-def test_double_support_hook_rejects_a_lifted_foot(monkeypatch):
-    _fake_model(monkeypatch)
     assert load_config().path.q_end == PAPER_Q_END
     with pytest.raises(ConfigError) as info:
-        load_config(None, ["path.q_end[0]=10"])
+        Problem.from_config(load_config(None, ["path.q_end[0]=10"]))
     msg = str(info.value)
     assert msg.startswith(f"{PACKAGED_SOURCE}: path.q_end: not a double-support configuration: swing ankle is ")
     assert "mm off the ground" in msg and "limit 1 mm" in msg
@@ -655,20 +651,29 @@ def test_double_support_hook_rejects_a_lifted_foot(monkeypatch):
     assert f"{expected_mm:.3g} mm" in msg
 
 
-def test_double_support_hook_is_skipped_without_the_model(monkeypatch):
-    monkeypatch.setitem(sys.modules, "copwalk.model", None)  # makes the import raise ImportError
-    assert load_config(None, ["path.q_end[0]=10"]).path.q_end[0] == 10.0
+def test_config_alone_does_not_need_the_model():
+    """Loading a config imports nothing of the model: the physical checks belong to the Problem."""
+    import subprocess
+
+    code = ("import sys; from copwalk.config import load_config\n"
+            "assert load_config(None, ['path.q_end[0]=10']).path.q_end[0] == 10.0\n"
+            "assert not any(m.startswith(('copwalk.core', 'copwalk.problem', 'numba')) for m in sys.modules)")
+    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 def test_model_swing_ankle_height_matches_independent_kinematics(paper):
-    model = pytest.importorskip("copwalk.model")
+    from copwalk.core.biped import swing_foot_height
+    from copwalk.problem import Problem
+    from copwalk.problem.model import pack_robot
+
     rng = np.random.default_rng(0)
     qs = [paper.path.q_end_rad, paper.path.q_mid_rad] + [
         paper.path.q_end_rad + rng.uniform(-0.3, 0.3, 5) for _ in range(20)]
+    p = pack_robot(paper.robot)
     for q in qs:
-        assert model.swing_ankle_height(paper.robot, q) == pytest.approx(swing_ankle(paper.robot, q)[1], abs=1e-12)
+        assert swing_foot_height(p, q) == pytest.approx(swing_ankle(paper.robot, q)[1], abs=1e-12)
     with pytest.raises(ConfigError, match=r"path\.q_end: not a double-support configuration"):
-        load_config(None, ["path.q_end[0]=10"])
+        Problem.from_config(load_config(None, ["path.q_end[0]=10"]))
 
 
 def test_package_re_exports_load_config_lazily():

@@ -6,13 +6,27 @@ import numpy as np
 import pytest
 
 from copwalk.config import ConfigError, load_config
-from copwalk.core import biped as core
-from copwalk.reference import CopProfile, PathError, build_reference, check_reference
+from copwalk.core import zero_dynamics as zd
+from copwalk.core.cop import cop_at
+from copwalk.core.impact import relabel
+from copwalk.problem import Problem
+from copwalk.problem.profiles import profile_of
+from copwalk.problem.reference import PathError, check_reference
 
 
 @pytest.fixture(scope="module")
 def ref(robot):
-    return build_reference(load_config(), robot)
+    return Problem.from_config(load_config()).reference
+
+
+def _problem(overrides):
+    return Problem.from_config(load_config(overrides=overrides))
+
+
+def _profile(overrides):
+    """l^d(s, side) of a config's CoP profile, through the one evaluator of the kernels."""
+    cop = profile_of(load_config(overrides=overrides).cop).pack(load_config(overrides=overrides).cop)
+    return lambda s, side="right": cop_at(cop, float(s), 0 if side == "right" else 1)[0]
 
 
 def test_path_passes_through_the_papers_configurations(ref, q_end, dq_end, q_mid):
@@ -20,7 +34,7 @@ def test_path_passes_through_the_papers_configurations(ref, q_end, dq_end, q_mid
     np.testing.assert_allclose(q1, q_end, atol=1e-13)
     np.testing.assert_allclose(dq1, dq_end, atol=1e-12)
     np.testing.assert_allclose(ref.point(0.5)[0], q_mid, atol=1e-13)
-    np.testing.assert_allclose(ref.point(0.0)[0], core.relabel(q_end), atol=1e-13)
+    np.testing.assert_allclose(ref.point(0.0)[0], relabel(q_end), atol=1e-13)
 
 
 def test_perfectly_tracked_impact_lands_on_the_path_with_sdot_over_alpha(ref, robot, q_end):
@@ -46,7 +60,7 @@ def test_impact_of_the_path_is_admissible(ref):
 
 def test_a_path_that_hits_the_ground_is_a_config_error():
     with pytest.raises(ConfigError, match=r"path: the swing foot touches the ground"):
-        load_config(overrides={"path.alpha": 142.0})
+        _problem({"path.alpha": 142.0})
 
 
 def test_an_inadmissible_impact_is_refused(ref, robot):
@@ -55,29 +69,27 @@ def test_an_inadmissible_impact_is_refused(ref, robot):
     s = np.linspace(0.0, 1.0, 11)
     heights = np.full(11, 1.0)
     heights[-1] = ref.impact_height
+    cop = Problem.from_config(load_config()).cop
     with pytest.raises(PathError, match="impulse is not upward"):
-        check_reference(ref, robot, heights, s, (np.array([1.0, -2.0]), np.array([0.0, 0.1])))
+        check_reference(ref, robot.params, heights, s, (np.array([1.0, -2.0]), np.array([0.0, 0.1])), cop)
     with pytest.raises(PathError, match="does not take off"):
-        check_reference(ref, robot, heights, s, (np.array([1.0, 2.0]), np.array([0.0, -0.1])))
-    check_reference(ref, robot, heights, s, (np.array([1.0, 2.0]), np.array([0.0, 0.1])))
+        check_reference(ref, robot.params, heights, s, (np.array([1.0, 2.0]), np.array([0.0, -0.1])), cop)
+    check_reference(ref, robot.params, heights, s, (np.array([1.0, 2.0]), np.array([0.0, 0.1])), cop)
 
 
 def test_reversed_final_velocity_is_refused():
     with pytest.raises(ConfigError, match=r"path: the swing foot touches the ground"):
-        load_config(overrides={"path.dq_end": [-3.57, -32.60, 61.60, -0.09, -29.50]})
+        _problem({"path.dq_end": [-3.57, -32.60, 61.60, -0.09, -29.50]})
 
 
 def test_cop_profiles():
-    cfg = load_config()
-    lin = CopProfile.from_config(cfg.cop)
+    lin = _profile({})
     assert lin(0.0) == pytest.approx(-0.06) and lin(1.0) == pytest.approx(0.18)
     assert lin(0.5) == pytest.approx(0.06)
-    pc = CopProfile.from_config(load_config(overrides={
-        "cop.profile": "piecewise_constant", "cop.breakpoints": [0.5], "cop.values": [0.0, 0.1]}).cop)
+    pc = _profile({"cop.profile": "piecewise_constant", "cop.breakpoints": [0.5], "cop.values": [0.0, 0.1]})
     assert pc(0.25) == 0.0 and pc(0.75) == 0.1
     assert pc(0.5, "left") == 0.0 and pc(0.5, "right") == 0.1
-    tab = CopProfile.from_config(load_config(overrides={
-        "cop.profile": "table", "cop.s": [0.0, 0.5, 1.0], "cop.l": [0.0, 0.1, 0.0]}).cop)
+    tab = _profile({"cop.profile": "table", "cop.s": [0.0, 0.5, 1.0], "cop.l": [0.0, 0.1, 0.0]})
     assert tab(0.25) == pytest.approx(0.05)
 
 
@@ -87,9 +99,9 @@ def test_cop_profile_beyond_the_toe_is_a_config_error():
 
 
 def test_grid_puts_jumps_on_interval_boundaries():
-    cfg = load_config(overrides={"cop.profile": "piecewise_constant", "cop.breakpoints": [0.3337],
-                                 "cop.values": [0.0, 0.1]})
-    s, l = build_reference(cfg).grid(10)
+    problem = _problem({"cop.profile": "piecewise_constant", "cop.breakpoints": [0.3337], "cop.values": [0.0, 0.1]})
+    zdyn = problem.zero_dynamics(10)
+    s, l = zdyn.table[:, zd.C_S], zdyn.table[:, zd.C_LD]  # the grid and l^d at it, as the tables hold them
     s3, l3 = s.reshape(-1, 3), l.reshape(-1, 3)
     assert np.any(np.isclose(s3[:, 2], 0.3337))
     left = np.isclose(s3[:, 2], 0.3337)

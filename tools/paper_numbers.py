@@ -13,9 +13,14 @@ import dataclasses
 
 import numpy as np
 
-from copwalk import poincare as pc
+from copwalk.analysis.poincare import analyse, law1_step_quadrature
 from copwalk.config import load_config
-from copwalk.poincare import analyse, law1_step_quadrature, zero_dynamics
+from copwalk.core import zero_dynamics as zd
+from copwalk.problem import Problem
+
+
+def zero_dynamics(cfg):
+    return Problem.from_config(cfg).zero_dynamics()
 
 
 def fmt(r) -> str:
@@ -36,14 +41,7 @@ def row(name, overrides=None, cfg=None):
 
 def unchecked(cfg):
     """Analyse a config whose path would fail the admissibility checks (sensitivity study only)."""
-    import copwalk.reference as ref_mod
-
-    original = ref_mod.build_reference
-    try:
-        pc.build_reference = lambda c, b=None, check=True: original(c, b, False)
-        return analyse(cfg)
-    finally:
-        pc.build_reference = original
+    return analyse(Problem.build(cfg, check=False))
 
 
 def main() -> None:
@@ -57,7 +55,7 @@ def main() -> None:
 
     print("\n## Law 2, K_vs = 20: one step from sdot(0) (paper: cycle reached in one step for 1.4-2.8)\n")
     z = zero_dynamics(load_config(overrides={"control.law": 2, "control.kvs": 20.0}))
-    target = z.sdot_c[-1]
+    target = z.table[-1, zd.C_SC]
     print("| sdot(0) [1/s] | sdot(1) [1/s] | relative distance to sdot_c(1) |\n|---|---|---|")
     for s0 in (1.0, 1.4, 2.0, 2.8, 3.2):
         st = z.step(s0)
@@ -80,7 +78,7 @@ def main() -> None:
           f"Delta = a / alpha^2 = {a / alpha**2:.10f}")
 
     print("\n## Full-order simulation vs the iterated reduced map (perfect model, 20 steps from 1.6x)\n")
-    from copwalk.simulate import simulate
+    from copwalk.analysis.simulate import simulate
 
     print("| law | max relative difference of sdot_k(1), k = 1..20 |\n|---|---|")
     for law in (1, 2):

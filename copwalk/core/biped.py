@@ -318,8 +318,14 @@ def _terms_block(p, q, dq):
 def dynamics_terms(p, q, dq):
     """All single-support terms at once: M (5, 5), h (5,), com f (2,), df/dq (2, 5), dq^T d2f dq (2,)."""
     w = _terms_block(p, q, dq)
-    return (w[TB_M : TB_M + 25].copy().reshape(5, 5), w[TB_H : TB_H + 5].copy(), w[TB_F : TB_F + 2].copy(),
-            w[TB_J : TB_J + 10].copy().reshape(2, 5), w[TB_QUAD : TB_QUAD + 2].copy())
+    M = np.empty((5, 5), dtype=p.dtype)
+    jac = np.empty((2, 5), dtype=p.dtype)
+    for i in range(5):
+        for k in range(5):
+            M[i, k] = w[TB_M + 5 * i + k]
+        jac[0, i] = w[TB_J + i]
+        jac[1, i] = w[TB_J + 5 + i]
+    return M, w[TB_H : TB_H + 5].copy(), w[TB_F : TB_F + 2].copy(), jac, w[TB_QUAD : TB_QUAD + 2].copy()
 
 
 @njit(cache=True)
@@ -399,8 +405,12 @@ def ground_reaction(p, jac, quad, ddq):
     """R of eqs. (7)-(8): m (d2 f/dt2) + m g e_z."""
     m = p[P_MASS]
     R = np.empty(2, dtype=p.dtype)
-    R[0] = m * (jac[0, :] @ ddq + quad[0])
-    R[1] = m * (jac[1, :] @ ddq + quad[1]) + m * p[P_G]
+    for r in range(2):
+        acc = quad[r]
+        for k in range(5):
+            acc += jac[r, k] * ddq[k]
+        R[r] = m * acc
+    R[1] += m * p[P_G]
     return R
 
 
@@ -415,18 +425,26 @@ def cop_from_foot_balance(p, ankle_torque, R):
 @njit(cache=True)
 def cop_position(p, q, dq, ddq):
     """Horizontal CoP l given by the dynamics through eq. (11); returns (l, denominator Nl ddq + hl)."""
-    M, h, _, jac, quad = dynamics_terms(p, q, dq)
-    N0, Nl, h0, hl = cop_coefficients(p, M, h, jac, quad)
-    den = Nl @ ddq + hl  # = R_z: zero only when the foot is about to take off
+    w = _terms_block(p, q, dq)
+    c = np.empty(12, dtype=p.dtype)
+    cop_coefficients_into(p, w, 0, c, 0)
+    num = c[10]
+    den = c[11]  # Nl ddq + hl = R_z: zero only when the foot is about to take off
+    for k in range(5):
+        num += c[k] * ddq[k]
+        den += c[5 + k] * ddq[k]
     if den == 0.0:
         return np.nan, den
-    return -(N0 @ ddq + h0) / den, den
+    return -num / den, den
 
 
 @njit(cache=True)
 def mechanical_energy(p, q, dq):
     """Kinetic (including rotors) and potential energy; the potential is m g z_g."""
-    M, _, f, _, _ = dynamics_terms(p, q, dq)
-    kinetic = 0.5 * dq @ (M @ dq)
-    potential = p[P_G] * p[P_MASS] * f[1]
+    w = _terms_block(p, q, dq)
+    kinetic = 0.0 * w[0]
+    for i in range(5):
+        for k in range(5):
+            kinetic += 0.5 * dq[i] * w[TB_M + 5 * i + k] * dq[k]
+    potential = p[P_G] * p[P_MASS] * w[TB_F + 1]
     return kinetic, potential

@@ -101,7 +101,9 @@ def _record(rec, n, t, x, aux, step):
     """Append point n (column n of the (N_TS, capacity) buffer); returns the possibly regrown buffer."""
     if n >= rec.shape[1]:
         bigger = np.empty((N_TS, 2 * rec.shape[1] + 16))
-        bigger[:, :n] = rec[:, :n]
+        for r in range(N_TS):
+            for j in range(n):
+                bigger[r, j] = rec[r, j]
         rec = bigger
     rec[TS_T, n] = t
     for i in range(5):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from copwalk.core.biped import E_MATRIX, P_MASS, dynamics_terms, joint_positions, mechanical_energy, swing_ankle
+from copwalk.core.biped import P_MASS, dynamics_terms, joint_positions, mechanical_energy, swing_ankle
 from copwalk.core.linalg import cholesky_solve
 
 
@@ -25,12 +25,28 @@ def impact_solve(p, q, dq_minus):
     m = p[P_MASS]
     M, _, _, jg, _ = dynamics_terms(p, q, dq_minus)
     _, _, j2, _ = swing_ankle(p, q, dq_minus)
-    d = j2 - jg
-    A = M - m * (jg.T @ jg) + m * (d.T @ d)
-    rhs = M @ dq_minus - m * (j2.T @ (jg @ dq_minus))
+    A = np.empty((5, 5), dtype=p.dtype)
+    rhs = np.empty(5, dtype=p.dtype)
+    jg_dq = np.zeros(2, dtype=p.dtype)
+    for r in range(2):
+        for k in range(5):
+            jg_dq[r] += jg[r, k] * dq_minus[k]
+    for i in range(5):
+        acc = 0.0 * M[i, 0]
+        for j in range(5):
+            d_i0, d_j0 = j2[0, i] - jg[0, i], j2[0, j] - jg[0, j]
+            d_i1, d_j1 = j2[1, i] - jg[1, i], j2[1, j] - jg[1, j]
+            A[i, j] = M[i, j] - m * (jg[0, i] * jg[0, j] + jg[1, i] * jg[1, j]) + m * (d_i0 * d_j0 + d_i1 * d_j1)
+            acc += M[i, j] * dq_minus[j]
+        rhs[i] = acc - m * (j2[0, i] * jg_dq[0] + j2[1, i] * jg_dq[1])
     dq_plus = cholesky_solve(A, rhs)
-    v_old = -(j2 @ dq_plus)
-    impulse = m * (jg @ (dq_plus - dq_minus)) + m * v_old
+    v_old = np.zeros(2, dtype=p.dtype)
+    impulse = np.zeros(2, dtype=p.dtype)
+    for r in range(2):
+        for k in range(5):
+            v_old[r] -= j2[r, k] * dq_plus[k]
+            impulse[r] += m * jg[r, k] * (dq_plus[k] - dq_minus[k])
+        impulse[r] += m * v_old[r]
     return dq_plus, impulse, v_old
 
 
@@ -40,17 +56,25 @@ def impact_matrix(p, q):
     D = np.empty((5, 5), dtype=p.dtype)
     e = np.zeros(5, dtype=p.dtype)
     for k in range(5):
-        e[:] = 0.0
-        e[k] = 1.0
+        for i in range(5):
+            e[i] = 1.0 if i == k else 0.0
         dq_plus, _, _ = impact_solve(p, q, e)
-        D[:, k] = dq_plus
+        for i in range(5):
+            D[i, k] = dq_plus[i]
     return D
 
 
 @njit(cache=True)
 def relabel(q):
-    """Leg exchange E of eq. (12), for positions and velocities alike."""
-    return E_MATRIX @ q
+    """Leg exchange E of eq. (12), for positions and velocities alike: E(q) = [q3, q4, q1, q2,
+    q5 - q1 - q2 + q3 + q4] (``copwalk.core.biped.E_MATRIX``)."""
+    out = np.empty(5, dtype=q.dtype)
+    out[0] = q[2]
+    out[1] = q[3]
+    out[2] = q[0]
+    out[3] = q[1]
+    out[4] = q[4] - q[0] - q[1] + q[2] + q[3]
+    return out
 
 
 @njit(cache=True)

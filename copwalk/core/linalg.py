@@ -44,8 +44,11 @@ def spd_solve_into(n, A, ao, b, bo, x, xo, L, lo):
 def cholesky_solve(A, rhs):
     """Solve A x = rhs for a small symmetric positive-definite A (2-D), allocating the result."""
     n = A.shape[0]
-    flat = np.ascontiguousarray(A).reshape(n * n)
-    x = np.empty(n, dtype=A.dtype)  # A carries the widest dtype (complex in complex-step runs)
+    flat = np.empty(n * n, dtype=A.dtype)  # A carries the widest dtype (complex in complex-step runs)
+    for i in range(n):
+        for j in range(n):
+            flat[n * i + j] = A[i, j]
+    x = np.empty(n, dtype=A.dtype)
     L = np.zeros(n * n, dtype=A.dtype)
     spd_solve_into(n, flat, 0, rhs, 0, x, 0, L, 0)
     return x

@@ -10,7 +10,7 @@ import pytest
 from click.testing import CliRunner
 
 from copwalk.cli import main
-from copwalk.poincare import analyse
+from copwalk.analysis.poincare import analyse
 from copwalk.config import load_config
 from copwalk.storage import ResultFileError, read_result
 

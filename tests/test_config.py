@@ -646,8 +646,10 @@ def _fake_model(monkeypatch):
 def test_double_support_hook_rejects_a_lifted_foot(monkeypatch):
     _fake_model(monkeypatch)
     assert load_config().path.q_end == PAPER_Q_END
+    from copwalk.problem import Problem  # the double-support check needs the model: it is the Problem's
+
     with pytest.raises(ConfigError) as info:
-        load_config(None, ["path.q_end[0]=10"])
+        Problem.from_config(load_config(None, ["path.q_end[0]=10"]))
     msg = str(info.value)
     assert msg.startswith(f"{PACKAGED_SOURCE}: path.q_end: not a double-support configuration: swing ankle is ")
     assert "mm off the ground" in msg and "limit 1 mm" in msg
@@ -661,14 +663,17 @@ def test_double_support_hook_is_skipped_without_the_model(monkeypatch):
 
 
 def test_model_swing_ankle_height_matches_independent_kinematics(paper):
-    model = pytest.importorskip("copwalk.model")
+    from copwalk.problem import Problem
+    from copwalk.problem.model import Biped
+
+    biped = Biped.from_config(paper)
     rng = np.random.default_rng(0)
     qs = [paper.path.q_end_rad, paper.path.q_mid_rad] + [
         paper.path.q_end_rad + rng.uniform(-0.3, 0.3, 5) for _ in range(20)]
     for q in qs:
-        assert model.swing_ankle_height(paper.robot, q) == pytest.approx(swing_ankle(paper.robot, q)[1], abs=1e-12)
+        assert biped.swing_foot_height(q) == pytest.approx(swing_ankle(paper.robot, q)[1], abs=1e-12)
     with pytest.raises(ConfigError, match=r"path\.q_end: not a double-support configuration"):
-        load_config(None, ["path.q_end[0]=10"])
+        Problem.from_config(load_config(None, ["path.q_end[0]=10"]))
 
 
 def test_package_re_exports_load_config_lazily():

@@ -59,7 +59,7 @@ def files(tmp_path_factory, runner):
         out[name] = path
     if HAVE_SIM_STORAGE:
         from copwalk.config import config_hash, load_config, with_overrides
-        from copwalk.simulate import simulate
+        from copwalk.analysis.simulate import simulate
         from copwalk.storage.simulate import write_simulation
 
         cfg = with_overrides(load_config(), {"analysis.grid": 100, "sim.steps": 2, "control.law": 2})

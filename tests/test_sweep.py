@@ -194,7 +194,7 @@ def test_cells_are_labelled_and_assembled_by_index(spec7, serial7):
     for i in (0, 4, 10):  # each cell is exactly the analysis of its own config
         cfg = spec7.cell_config(i)
         assert r.config_hash[i] == config_hash(cfg)
-        from copwalk.poincare import analyse
+        from copwalk.analysis.poincare import analyse
 
         ref = analyse(cfg)
         assert r.label(i) == ref.status

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from copwalk.core.zero_dynamics import R_COP, R_S, R_SDOT
+from copwalk.core.zero_dynamics import RC_COP, RC_S, RC_SDOT
 from copwalk.plots.common import (
     COP_LABEL,
     S_LABEL,
@@ -52,7 +52,7 @@ INADMISSIBLE_LABEL = "inadmissible: $R_z \\leq 0$ or CoP off the foot"
 
 def _end_marker(ax, curve, color):
     """An x where a failing curve stops."""
-    ax.plot(curve[-1, R_S], curve[-1, R_SDOT], "x", color=color, markersize=6, mew=1.5)
+    ax.plot(curve[-1, RC_S], curve[-1, RC_SDOT], "x", color=color, markersize=6, mew=1.5)
 
 
 @styled
@@ -109,14 +109,14 @@ def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, regi
         if len(rows) == 0:
             continue
         _, color, ls = outcome_style(code)
-        ax.plot(rows[:, R_S], rows[:, R_SDOT], color=color, ls=ls, lw=1.1)
+        ax.plot(rows[:, RC_S], rows[:, RC_SDOT], color=color, ls=ls, lw=1.1)
         if int(code) != 0:
             _end_marker(ax, rows, color)
         if int(code) not in seen:
             seen.append(int(code))
     cycle = finite_rows(result.cycle)
     if len(cycle):
-        ax.plot(cycle[:, R_S], cycle[:, R_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5)
+        ax.plot(cycle[:, RC_S], cycle[:, RC_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5)
     handles = []
     if len(cycle):
         handles.append(Line2D([], [], color=CYCLE_COLOR, lw=CYCLE_WIDTH,
@@ -139,7 +139,7 @@ def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, regi
 
 
 def _top_sdot(result) -> float:
-    values = [np.nanmax(finite_rows(c)[:, R_SDOT]) for c in result.phase_curves if len(finite_rows(c))]
+    values = [np.nanmax(finite_rows(c)[:, RC_SDOT]) for c in result.phase_curves if len(finite_rows(c))]
     top = max(values) if values else 1.0
     return 1.05 * top
 
@@ -238,14 +238,14 @@ def plot_cop_family(result: "PoincareResult", ax: "Axes | None" = None, *, color
             continue
         color = cmap(norm(v)) if norm is not None else "C0"
         ls = outcome_style(code)[2]
-        ax.plot(rows[:, R_S], rows[:, R_COP], color=color, ls=ls, lw=1.1)
+        ax.plot(rows[:, RC_S], rows[:, RC_COP], color=color, ls=ls, lw=1.1)
         if int(code) != 0:
-            ax.plot(rows[-1, R_S], rows[-1, R_COP], "x", color=color, markersize=6, mew=1.5)
+            ax.plot(rows[-1, RC_S], rows[-1, RC_COP], "x", color=color, markersize=6, mew=1.5)
         seen.add(int(code))
     cycle = finite_rows(result.cycle)
     handles = []
     if len(cycle):
-        (line,) = ax.plot(cycle[:, R_S], cycle[:, R_COP], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5,
+        (line,) = ax.plot(cycle[:, RC_S], cycle[:, RC_COP], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5,
                           label="cycle")
         handles.append(line)
     heel, toe = foot_limits(result)
@@ -281,7 +281,7 @@ def plot_admissible_region(result: "PoincareResult", ax: "Axes | None" = None, *
     handles = [region_handle(), inadmissible_handle()]
     cycle = finite_rows(result.cycle)
     if len(cycle):
-        (line,) = ax.plot(cycle[:, R_S], cycle[:, R_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, label="cycle")
+        (line,) = ax.plot(cycle[:, RC_S], cycle[:, RC_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, label="cycle")
         handles.append(line)
     if np.asarray(result.region).size:
         ax.set_ylim(0.0, float(np.max(result.region_sdot)))

@@ -212,16 +212,18 @@ def test_chunk_size_and_sink_do_not_change_the_datasets(spec7, serial7, tmp_path
 
 
 def test_a_cell_that_raises_is_recorded_and_the_sweep_goes_on(spec7, serial7, monkeypatch):
-    import copwalk.sweep as sweep_module
+    import dataclasses
 
-    real = sweep_module._CELLS["poincare"]
+    from copwalk.sweep import CELLS
+
+    real = CELLS["poincare"]
 
     def buggy(cfg, task):
         if cfg.cop.start > 0.05:
             raise ZeroDivisionError("a bug")
-        return real(cfg, task)
+        return real.run(cfg, task)
 
-    monkeypatch.setitem(sweep_module._CELLS, "poincare", buggy)
+    monkeypatch.setitem(CELLS, "poincare", dataclasses.replace(real, run=buggy))
     r = run_sweep(spec7, chunk_size=3).result
     bad = np.array([spec7.overrides(i)["cop.start"] > 0.05 and spec7.overrides(i)["cop.end"] <= 0.2
                     for i in range(r.n_cells)])

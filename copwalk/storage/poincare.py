@@ -10,14 +10,15 @@ import numpy as np
 
 from copwalk.analysis.poincare import PoincareResult
 from copwalk.outcomes import Outcome
-from copwalk.storage import atomic_h5, get, get_attr, group, put, write_header
+from copwalk.storage import atomic_h5, get, get_attr, group, put, put_attrs, read_attrs, write_header
 
-# scalar fields stored as attributes of /summary, with their units
+# scalar fields stored as attributes of /summary: (units, type)
 _SCALARS = {
-    "law": "", "kvs": "1/s", "target": "", "alpha": "", "status": "", "fixed_point": "1/s", "slope": "",
-    "basin_min": "1/s", "basin_max": "1/s", "step_duration": "s", "step_length": "m",
-    "mean_speed": "m/s", "min_clearance": "m", "min_rz": "N", "max_friction": "", "cop_min": "m", "cop_max": "m",
-    "max_torque": "N m",
+    "law": ("", int), "kvs": ("1/s", float), "target": ("", str), "alpha": ("", float), "status": ("", str),
+    "fixed_point": ("1/s", float), "slope": ("", float), "basin_min": ("1/s", float), "basin_max": ("1/s", float),
+    "step_duration": ("s", float), "step_length": ("m", float), "mean_speed": ("m/s", float),
+    "min_clearance": ("m", float), "min_rz": ("N", float), "max_friction": ("", float), "cop_min": ("m", float),
+    "cop_max": ("m", float), "max_torque": ("N m", float),
 }
 _CURVE_COLUMNS = "s, sdot [1/s], sddot [1/s^2], cop l [m], R_z [N], R_x [N], t [s]"
 
@@ -26,10 +27,7 @@ def write_poincare(path: str | os.PathLike, result: PoincareResult, config_hash:
     with atomic_h5(path) as f:
         write_header(f, "poincare", result.config_yaml, config_hash)
         summary = f.create_group("summary")
-        for key, units in _SCALARS.items():
-            summary.attrs[key] = getattr(result, key)
-            if units:
-                summary.attrs[f"{key}_units"] = units
+        put_attrs(summary, {key: getattr(result, key) for key in _SCALARS}, _SCALARS)
         put(summary, "fixed_points", result.fixed_points, "1/s", "every fixed point of the return map")
         put(summary, "slopes", result.slopes, "", "phi' at each fixed point")
         put(f, "cycle", result.cycle, "", f"the cyclic step at the table points; columns: {_CURVE_COLUMNS}")
@@ -52,13 +50,8 @@ def write_poincare(path: str | os.PathLike, result: PoincareResult, config_hash:
 def read_poincare(path: str | os.PathLike) -> PoincareResult:
     with h5py.File(path, "r") as f:
         summary = group(f, "summary")
-        values = {key: get_attr(summary, key) for key in _SCALARS}
-        values["law"] = int(values["law"])
-        for key in _SCALARS:
-            if key not in ("law", "status", "target"):
-                values[key] = float(values[key])
-        values["outcome"] = Outcome.from_label(str(values.pop("status")))
-        values["target"] = str(values["target"])
+        values = read_attrs(summary, _SCALARS)
+        values["outcome"] = Outcome.from_label(values.pop("status"))
         values.update(
             fixed_points=get(summary, "fixed_points"), slopes=get(summary, "slopes"), cycle=get(f, "cycle"),
             phase_sdot0=get(group(f, "phase_plane"), "sdot0"), phase_curves=get(f["phase_plane"], "curves"),
@@ -76,74 +69,45 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
 # ---------------------------------------------------------------------------------------------------
 # /floquet: the full-order multipliers of `copwalk poincare --full-order` (copwalk.analysis.floquet)
 
-_FLOQUET_SCALARS = {
-    "converged": "", "sdot_start": "1/s", "sdot_end": "1/s", "period": "s", "fd_step": "", "fd_change": "",
-    "dominant_change": "", "newton_iterations": "", "residual": "", "reduced_fixed_point": "1/s",
-    "reduced_slope": "", "law": "", "rtol": "", "atol": "",
+_FLOQUET_SCALARS = {  # attributes of /floquet: (units, type)
+    "converged": ("", bool), "sdot_start": ("1/s", float), "sdot_end": ("1/s", float), "period": ("s", float),
+    "fd_step": ("", float), "fd_change": ("", float), "dominant_change": ("", float),
+    "newton_iterations": ("", int), "residual": ("", float), "reduced_fixed_point": ("1/s", float),
+    "reduced_slope": ("", float), "law": ("", int), "rtol": ("", float), "atol": ("", float),
 }
 
 
 def write_floquet(path: str | os.PathLike, result) -> None:
-    """Add (or replace) the group /floquet of an existing poincare file, atomically.
-
-    The file is copied beside itself, the group written into the copy, and the copy renamed over the
-    original, so an interruption leaves the file as it was.
-    """
-    import shutil
-    import tempfile
-    from pathlib import Path
-
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent)
-    os.close(fd)
-    try:
-        shutil.copy2(path, tmp)
-        with h5py.File(tmp, "a") as f:
-            if "floquet" in f:
-                del f["floquet"]
-            g = f.create_group("floquet")
-            g.attrs["outcome"] = int(result.outcome)
-            g.attrs["outcome_label"] = result.outcome.label
-            for key, units in _FLOQUET_SCALARS.items():
-                g.attrs[key] = getattr(result, key)
-                if units:
-                    g.attrs[f"{key}_units"] = units
-            g.attrs["section"] = "post-impact state z = (q [rad], dq [rad/s]) at s = 0, new labels"
-            put(g, "multipliers_real", np.real(result.multipliers), "", "Floquet multipliers (eigenvalues of "
-                "DP at the fixed point), by decreasing modulus: real parts")
-            put(g, "multipliers_imag", np.imag(result.multipliers), "", "imaginary parts")
-            put(g, "multipliers_half_real", np.real(result.multipliers_half), "",
-                "the same with half the finite-difference step: real parts")
-            put(g, "multipliers_half_imag", np.imag(result.multipliers_half), "", "imaginary parts")
-            put(g, "jacobian", result.jacobian, "", "DP(z*) by central differences (10 x 10)")
-            put(g, "jacobian_half", result.jacobian_half, "", "DP(z*) with half the difference step")
-            put(g, "fixed_state", result.fixed_state, "", "z* = (q [rad], dq [rad/s]) just after the impact")
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    """Add (or replace) the group /floquet of an existing poincare file, atomically (on a copy of the
+    file renamed over the original, so an interruption leaves the file as it was)."""
+    with atomic_h5(path, update=True) as f:
+        if "floquet" in f:
+            del f["floquet"]
+        g = f.create_group("floquet")
+        g.attrs["outcome"] = int(result.outcome)
+        g.attrs["outcome_label"] = result.outcome.label
+        put_attrs(g, {key: getattr(result, key) for key in _FLOQUET_SCALARS}, _FLOQUET_SCALARS)
+        g.attrs["section"] = "post-impact state z = (q [rad], dq [rad/s]) at s = 0, new labels"
+        put(g, "multipliers_real", np.real(result.multipliers), "", "Floquet multipliers (eigenvalues of "
+            "DP at the fixed point), by decreasing modulus: real parts")
+        put(g, "multipliers_imag", np.imag(result.multipliers), "", "imaginary parts")
+        put(g, "multipliers_half_real", np.real(result.multipliers_half), "",
+            "the same with half the finite-difference step: real parts")
+        put(g, "multipliers_half_imag", np.imag(result.multipliers_half), "", "imaginary parts")
+        put(g, "jacobian", result.jacobian, "", "DP(z*) by central differences (10 x 10)")
+        put(g, "jacobian_half", result.jacobian_half, "", "DP(z*) with half the difference step")
+        put(g, "fixed_state", result.fixed_state, "", "z* = (q [rad], dq [rad/s]) just after the impact")
 
 
 def read_floquet(path: str | os.PathLike):
     """The :class:`copwalk.analysis.floquet.FloquetResult` stored in a poincare file, or None if there is none."""
     from copwalk.analysis.floquet import FloquetResult
-    from copwalk.outcomes import Outcome
 
     with h5py.File(path, "r") as f:
         if "floquet" not in f:
             return None
         g = f["floquet"]
-        values = {key: get_attr(g, key) for key in _FLOQUET_SCALARS}
-        values["converged"] = bool(values["converged"])
-        values["law"] = int(values["law"])
-        values["newton_iterations"] = int(values["newton_iterations"])
-        for key in _FLOQUET_SCALARS:
-            if key not in ("converged", "law", "newton_iterations"):
-                values[key] = float(values[key])
+        values = read_attrs(g, _FLOQUET_SCALARS)
         values.update(
             outcome=Outcome(int(get_attr(g, "outcome"))),
             multipliers=get(g, "multipliers_real") + 1j * get(g, "multipliers_imag"),

@@ -20,7 +20,7 @@ import numpy as np
 
 from copwalk.outcomes import Outcome
 from copwalk.analysis.simulate import STEP_FIELDS, Simulation, StepTable
-from copwalk.storage import ResultFileError, atomic_h5, get, get_attr, group, put, write_header
+from copwalk.storage import ResultFileError, atomic_h5, get, get_attr, group, put, put_attrs, read_attrs, write_header
 
 _SUMMARY = {  # attribute: (units, type)
     "outcome_time": ("s", float), "outcome_step": ("", int), "outcome_s": ("", float),
@@ -28,8 +28,8 @@ _SUMMARY = {  # attribute: (units, type)
     "sdot0": ("1/s", float), "cycle_sdot_end": ("1/s", float), "rhs_evaluations": ("", int),
     "accepted_steps": ("", int), "rejected_steps": ("", int),
 }
-_DERIVED = {"mean_speed": "m/s", "cop_min": "m", "cop_max": "m", "max_torque": "N m",
-            "friction_needed": "", "min_rz": "N"}
+_DERIVED = {"mean_speed": ("m/s", float), "cop_min": ("m", float), "cop_max": ("m", float),
+            "max_torque": ("N m", float), "friction_needed": ("", float), "min_rz": ("N", float)}
 _SERIES = {  # name: (units, description)
     "t": ("s", "time of each recorded point (an impact gives two rows at the same t)"),
     "q": ("rad", "joint angles q1..q5 (stance knee, stance hip, swing knee, swing hip, stance shank)"),
@@ -53,14 +53,8 @@ def write_simulation(path: str | os.PathLike, sim: Simulation, config_hash: str)
         summary.attrs["outcome"] = int(sim.outcome)
         summary.attrs["outcome_label"] = sim.outcome.label
         summary.attrs["outcome_message"] = sim.outcome.message
-        for key, (units, _) in _SUMMARY.items():
-            summary.attrs[key] = getattr(sim, key)
-            if units:
-                summary.attrs[f"{key}_units"] = units
-        for key, units in _DERIVED.items():
-            summary.attrs[key] = float(getattr(sim, key))
-            if units:
-                summary.attrs[f"{key}_units"] = units
+        put_attrs(summary, {key: getattr(sim, key) for key in _SUMMARY}, _SUMMARY)
+        put_attrs(summary, {key: float(getattr(sim, key)) for key in _DERIVED}, _DERIVED)
         put(summary, "sdot_end", sim.sdot_end, "1/s", "sdot_k(1), just before each completed step's impact")
         put(summary, "final_state", sim.final_state, "", "q [rad], dq [rad/s], s, sdot [1/s], W [J] at the end "
             "(just after the last impact if completed)")
@@ -79,7 +73,7 @@ def read_simulation(path: str | os.PathLike) -> Simulation:
         if fmt != "copwalk-simulate":
             raise ResultFileError(f"{path}: not a copwalk simulate file (format {fmt!r})")
         summary = group(f, "summary")
-        values = {key: kind(get_attr(summary, key)) for key, (_, kind) in _SUMMARY.items()}
+        values = read_attrs(summary, _SUMMARY)
         values["outcome"] = Outcome(int(get_attr(summary, "outcome")))
         values["sdot_end"] = get(summary, "sdot_end")
         values["final_state"] = get(summary, "final_state")

@@ -2,9 +2,10 @@
 
 The file is written so that a SIGKILL at any moment leaves it readable and resumable:
 
-1. it is created complete under a temporary name (``.<name>.<pid>.part``): every attribute, group and
-   dataset, each dataset contiguous (no chunking, no compression, never resized) and written in full
-   with its fill value (NaN, -1, 0, empty), then closed and linked into place under its real name;
+1. it is created complete under a temporary name (``.<name>.<pid>.<random>.part``, by
+   :func:`copwalk.storage.atomic_h5`): every attribute, group and dataset, each dataset contiguous
+   (no chunking, no compression, never resized) and written in full with its fill value (NaN, -1, 0,
+   empty), then closed and linked into place under its real name (never over another file);
 2. from then on the only writes are raw bytes inside those pre-allocated datasets: for each chunk of
    cells, first the values, status, config hash and message, a flush, then the chunk's ``done`` flags
    (one byte per cell) and another flush. No HDF5 metadata (object headers, B-trees, heaps, attributes)
@@ -21,8 +22,6 @@ flush only if the disk keeps write order, which is not promised.)
 
 from __future__ import annotations
 
-import contextlib
-import datetime as _dt
 import json
 import os
 from pathlib import Path
@@ -30,8 +29,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from copwalk.storage import FORMAT_VERSION, ResultFileError, copwalk_version, get_attr
-from copwalk.sweep import PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
+from copwalk.storage import ResultFileError, atomic_h5, get_attr, put, write_header
+from copwalk.sweep import CELLS, PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
 
 KIND = "copwalk-sweep"
 MESSAGE_DTYPE = "S256"
@@ -46,54 +45,14 @@ class SweepFileBusy(ResultFileError):
     """The output file is open for writing in another process."""
 
 
-def _part_name(path: Path, pid: int) -> Path:
-    return path.with_name(f".{path.name}.{pid}.part")
-
-
-def _remove_stale_parts(path: Path) -> None:
-    """Delete temporary files of creations that were killed (their process no longer exists)."""
-    prefix, suffix = f".{path.name}.", ".part"
-    for p in path.parent.glob(f".{path.name}.*.part"):
-        pid_text = p.name[len(prefix):-len(suffix)]
-        if not pid_text.isdigit():
-            continue
-        pid = int(pid_text)
-        if pid == os.getpid():
-            continue
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            with contextlib.suppress(FileNotFoundError):
-                p.unlink()
-        except PermissionError:  # alive, someone else's
-            pass
-
-
-def _dataset(group: h5py.Group, name: str, data: np.ndarray, units: str = "", description: str = ""):
-    """A contiguous, uncompressed dataset written in full at creation (so its storage is allocated)."""
-    ds = group.create_dataset(name, data=data)  # no chunks/compression/maxshape: contiguous, fixed size
-    ds.attrs["units"] = units
-    if description:
-        ds.attrs["description"] = description
-    return ds
-
-
 def _create(path: Path, spec: SweepSpec) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    _remove_stale_parts(path)
-    tmp = _part_name(path, os.getpid())
+    from copwalk.config import config_hash
+
     empty = SweepResult.empty(spec)
     n = spec.n_cells
     try:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["format"] = KIND
-            f.attrs["format_version"] = FORMAT_VERSION
-            f.attrs["copwalk_version"] = copwalk_version()
-            f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
-            f.attrs["config"] = empty.config_yaml
-            from copwalk.config import config_hash
-
-            f.attrs["config_hash"] = config_hash(spec.base)
+        with atomic_h5(path, exclusive=True) as f:
+            write_header(f, "sweep", empty.config_yaml, config_hash(spec.base))
             f.attrs["spec"] = empty.spec_yaml
             f.attrs["spec_hash"] = spec.spec_hash
             f.attrs["spec_source"] = spec.source
@@ -125,23 +84,14 @@ def _create(path: Path, spec: SweepSpec) -> None:
                      "1 once the cell's data is written (written last, after a flush)")
             results = f.create_group("results")
             for fld in spec.fields:
-                arr = empty.data[fld.name]
-                _dataset(results, fld.name, arr, fld.units, fld.description)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        try:  # link: never replaces a file that another run created meanwhile
-            os.link(tmp, path)
-            os.unlink(tmp)
-        except FileExistsError:
-            os.unlink(tmp)
-            raise SweepFileBusy(f"{path}: created by another process meanwhile") from None
-        except OSError:  # a file system without hard links
-            os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+                _dataset(results, fld.name, empty.data[fld.name], fld.units, fld.description)
+    except FileExistsError:
+        raise SweepFileBusy(f"{path}: created by another process meanwhile") from None
+
+
+def _dataset(group: h5py.Group, name: str, data: np.ndarray, units: str = "", description: str = ""):
+    """A contiguous, uncompressed dataset written in full at creation (so its storage is allocated)."""
+    return put(group, name, data, units, description, compress=False)
 
 
 def _open(path: Path, mode: str) -> h5py.File:
@@ -269,8 +219,6 @@ def _text(v) -> str:
 
 def read_sweep(path: str | os.PathLike) -> SweepResult:
     """Read a sweep file back as a :class:`copwalk.sweep.SweepResult` (also a partial one)."""
-    from copwalk.sweep import FIELDS
-
     path = Path(path)
     if not path.exists():
         raise ResultFileError(f"{path}: no such file")
@@ -279,7 +227,7 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
             raise ResultFileError(f"{path}: not a copwalk sweep file")
         analysis = str(get_attr(f, "analysis"))
         labels = tuple(json.loads(get_attr(f, "labels")))
-        if analysis not in FIELDS:
+        if analysis not in CELLS:
             raise ResultFileError(f"{path}: unknown analysis {analysis!r} (written by copwalk "
                                   f"{get_attr(f, 'copwalk_version')}?)")
         axes = []
@@ -289,7 +237,7 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
         cells = f["cells"]
         done = cells["done"][()].astype(bool)
         # the datasets the file has, in the current schema's order first (a file of another version reads too)
-        known = [fld.name for fld in FIELDS[analysis]]
+        known = [fld.name for fld in CELLS[analysis].fields]
         names = sorted(f["results"], key=lambda name: (known.index(name) if name in known else len(known), name))
         fields: list[Field] = []
         data = {}

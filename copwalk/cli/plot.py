@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from copwalk.plots.kinds import ANIMATION_FORMATS, FIGURE_FORMATS, KINDS
+from copwalk.plots.registry import ANIMATION_FORMATS, FIGURE_FORMATS
 
 
 class PlotFailure(click.ClickException):
@@ -15,21 +15,50 @@ class PlotFailure(click.ClickException):
     exit_code = 2
 
 
-def _kinds_epilog() -> str:
-    lines = ["\b", "Plot kinds (--kind):"]
-    lines += [f"  {name:<11} {desc}" for name, (_, desc) in KINDS.items()]
-    return "\n".join(lines)
+def _kinds():
+    from copwalk.plots.registry import figure_kinds
+
+    return figure_kinds()
 
 
-@click.command("plot", epilog=_kinds_epilog())
+class _KindChoice(click.Choice):
+    """``click.Choice`` over the registered figure kinds, looked up when a command line is parsed (so
+    that building the command imports no plot module)."""
+
+    def __init__(self):
+        super().__init__(())
+
+    @property
+    def choices(self):
+        return tuple(_kinds())
+
+    @choices.setter
+    def choices(self, _value):
+        pass
+
+
+class _PlotCommand(click.Command):
+    """The help lists the figure kinds of the registry (filled in when the help is shown)."""
+
+    def format_help(self, ctx, formatter):
+        kinds = _kinds()
+        for param in self.params:
+            if param.name == "kinds":
+                param.help = ("What to draw (repeatable; default: every kind the files support). "
+                              "Choices: " + ", ".join(kinds) + ".")
+        lines = ["\b", "Plot kinds (--kind):"] + [f"  {k.name:<11} {k.help}" for k in kinds.values()]
+        self.epilog = "\n".join(lines)
+        super().format_help(ctx, formatter)
+
+
+@click.command("plot", cls=_PlotCommand)
 @click.argument("results", nargs=-1, metavar="[RESULT.h5 ...]",
                 type=click.Path(dir_okay=False, path_type=Path))
 @click.option("-o", "--out-dir", "out_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Folder for the figures (default: beside the first result; with --paper, "
                    "results/figures/paper).")
-@click.option("--kind", "kinds", multiple=True, type=click.Choice(list(KINDS)), metavar="KIND",
-              help="What to draw (repeatable; default: every kind the files support). "
-                   "Choices: " + ", ".join(KINDS) + ".")
+@click.option("--kind", "kinds", multiple=True, type=_KindChoice(), metavar="KIND",
+              help="What to draw (repeatable; default: every kind the files support).")
 @click.option("--format", "fmt", type=click.Choice(FIGURE_FORMATS), default="png", show_default=True,
               help="Image format of the figures.")
 @click.option("--animation-format", type=click.Choice(ANIMATION_FORMATS), default="gif", show_default=True,
@@ -62,7 +91,7 @@ def plot(results, out_dir, kinds, fmt, animation_format, fps, speed, paper):
     if paper:
         if results or kinds:
             raise PlotFailure("--paper takes no RESULT files and no --kind (it draws Figs. 4-13)")
-        from copwalk.plots.paper import make_paper_figures
+        from copwalk.paper import make_paper_figures
 
         target = out_dir or Path("results") / "figures" / "paper"
         try:

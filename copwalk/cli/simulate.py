@@ -7,7 +7,7 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import ConfigFailure, config_options, json_option, load_or_exit, output_option
+from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
 
 
 def _plant_text(cfg) -> str:

@@ -19,6 +19,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from copwalk.plots.registry import figure_kind
+
+
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.analysis.simulate import Simulation
 
@@ -66,6 +69,8 @@ def _stance_ankles(sim, biped) -> dict[int, np.ndarray]:
     return out
 
 
+@figure_kind("animation", reads=("simulate",), animated=True, default=lambda item: len(item.result.t) > 0,
+             help="animated walk (GIF; MP4 with --animation-format mp4 where ffmpeg exists)")
 def animate_walk(sim: "Simulation", path: str | os.PathLike, *, fps: float = FPS, speed: float = 1.0,
                  max_frames: int | None = None, dpi: int = 72, figsize: tuple[float, float] = (5.6, 4.4)) -> int:
     """Write an animation of ``sim`` to ``path`` (``.gif``: Pillow; ``.mp4``: ffmpeg); return the frame count.

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 from functools import lru_cache
 
 import numpy as np
@@ -17,6 +18,17 @@ TORQUE_LABEL = r"joint torque $\Gamma$ (N m)"
 ERROR_LABEL = r"tracking error $q^d(s)-q$ (deg)"
 RZ_LABEL = "normal reaction $R_z$ (N)"
 FRICTION_LABEL = r"friction ratio $|R_x/R_z|$ (–)"
+
+
+class lazy_module:  # noqa: N801 (reads like a module)
+    """A module imported on first attribute access (plot modules name numerics without importing numba,
+    so that listing the figure kinds stays instant)."""
+
+    def __init__(self, name: str):
+        self._name = name
+
+    def __getattr__(self, attr: str):
+        return getattr(importlib.import_module(self._name), attr)
 
 
 @lru_cache(maxsize=16)

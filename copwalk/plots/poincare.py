@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from copwalk.core.zero_dynamics import RC_COP, RC_S, RC_SDOT
 from copwalk.plots.common import (
     COP_LABEL,
     S_LABEL,
@@ -19,7 +18,9 @@ from copwalk.plots.common import (
     finite_rows,
     foot_limits,
     law_label,
+    lazy_module,
 )
+from copwalk.plots.registry import figure_kind
 from copwalk.plots.style import (
     CYCLE_COLOR,
     CYCLE_WIDTH,
@@ -41,6 +42,8 @@ from copwalk.plots.style import (
     styled,
 )
 
+zd = lazy_module("copwalk.core.zero_dynamics")  # the curves' columns RC_*, imported when first drawn
+
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
 
@@ -52,7 +55,7 @@ INADMISSIBLE_LABEL = "inadmissible: $R_z \\leq 0$ or CoP off the foot"
 
 def _end_marker(ax, curve, color):
     """An x where a failing curve stops."""
-    ax.plot(curve[-1, RC_S], curve[-1, RC_SDOT], "x", color=color, markersize=6, mew=1.5)
+    ax.plot(curve[-1, zd.RC_S], curve[-1, zd.RC_SDOT], "x", color=color, markersize=6, mew=1.5)
 
 
 @styled
@@ -89,6 +92,8 @@ def inadmissible_handle(label: str = INADMISSIBLE_LABEL):
     return Patch(facecolor=INADMISSIBLE_COLOR, alpha=REGION_ALPHA * 2, label=label)
 
 
+@figure_kind("phase", reads=("poincare",),
+             help="phase plane sdot(s) of the stored family, cycle bold, admissible region shaded (Figs. 5, 8)")
 @styled
 def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, region: bool = True,
                      show_legend: bool = True, title: str | None = None) -> "Axes":
@@ -109,14 +114,14 @@ def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, regi
         if len(rows) == 0:
             continue
         _, color, ls = outcome_style(code)
-        ax.plot(rows[:, RC_S], rows[:, RC_SDOT], color=color, ls=ls, lw=1.1)
+        ax.plot(rows[:, zd.RC_S], rows[:, zd.RC_SDOT], color=color, ls=ls, lw=1.1)
         if int(code) != 0:
             _end_marker(ax, rows, color)
         if int(code) not in seen:
             seen.append(int(code))
     cycle = finite_rows(result.cycle)
     if len(cycle):
-        ax.plot(cycle[:, RC_S], cycle[:, RC_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5)
+        ax.plot(cycle[:, zd.RC_S], cycle[:, zd.RC_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5)
     handles = []
     if len(cycle):
         handles.append(Line2D([], [], color=CYCLE_COLOR, lw=CYCLE_WIDTH,
@@ -139,7 +144,7 @@ def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, regi
 
 
 def _top_sdot(result) -> float:
-    values = [np.nanmax(finite_rows(c)[:, RC_SDOT]) for c in result.phase_curves if len(finite_rows(c))]
+    values = [np.nanmax(finite_rows(c)[:, zd.RC_SDOT]) for c in result.phase_curves if len(finite_rows(c))]
     top = max(values) if values else 1.0
     return 1.05 * top
 
@@ -154,6 +159,9 @@ def _map_label(result, name: str | None) -> str:
     return f"{head}: no fixed point{basin}"
 
 
+@figure_kind("return-map", reads=("poincare",), combine=True,
+             help="return map vs identity, fixed point and basin limits; all poincare files on one plot (Figs. 6, "
+                  "10)")
 @styled
 def plot_return_map(results: "PoincareResult | Sequence[PoincareResult]", ax: "Axes | None" = None, *,
                     labels: Sequence[str] | None = None, title: str | None = None) -> "Axes":
@@ -216,6 +224,8 @@ def _color_cycle():
     return list(mpl.rcParams["axes.prop_cycle"])
 
 
+@figure_kind("cop", reads=("poincare",), default=lambda item: int(item.result.law) == 2,
+             help="CoP l(s) along each curve with the foot limits (Fig. 9, law 2)")
 @styled
 def plot_cop_family(result: "PoincareResult", ax: "Axes | None" = None, *, colorbar: bool = True,
                     title: str | None = None) -> "Axes":
@@ -238,14 +248,14 @@ def plot_cop_family(result: "PoincareResult", ax: "Axes | None" = None, *, color
             continue
         color = cmap(norm(v)) if norm is not None else "C0"
         ls = outcome_style(code)[2]
-        ax.plot(rows[:, RC_S], rows[:, RC_COP], color=color, ls=ls, lw=1.1)
+        ax.plot(rows[:, zd.RC_S], rows[:, zd.RC_COP], color=color, ls=ls, lw=1.1)
         if int(code) != 0:
-            ax.plot(rows[-1, RC_S], rows[-1, RC_COP], "x", color=color, markersize=6, mew=1.5)
+            ax.plot(rows[-1, zd.RC_S], rows[-1, zd.RC_COP], "x", color=color, markersize=6, mew=1.5)
         seen.add(int(code))
     cycle = finite_rows(result.cycle)
     handles = []
     if len(cycle):
-        (line,) = ax.plot(cycle[:, RC_S], cycle[:, RC_COP], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5,
+        (line,) = ax.plot(cycle[:, zd.RC_S], cycle[:, zd.RC_COP], color=CYCLE_COLOR, lw=CYCLE_WIDTH, zorder=5,
                           label="cycle")
         handles.append(line)
     heel, toe = foot_limits(result)
@@ -272,6 +282,8 @@ def plot_cop_family(result: "PoincareResult", ax: "Axes | None" = None, *, color
     return ax
 
 
+@figure_kind("region", reads=("poincare",),
+             help="admissible region of the (s, sdot) plane (CoP on the foot, R_z > 0) with the cycle")
 @styled
 def plot_admissible_region(result: "PoincareResult", ax: "Axes | None" = None, *,
                            title: str | None = None) -> "Axes":
@@ -281,7 +293,7 @@ def plot_admissible_region(result: "PoincareResult", ax: "Axes | None" = None, *
     handles = [region_handle(), inadmissible_handle()]
     cycle = finite_rows(result.cycle)
     if len(cycle):
-        (line,) = ax.plot(cycle[:, RC_S], cycle[:, RC_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, label="cycle")
+        (line,) = ax.plot(cycle[:, zd.RC_S], cycle[:, zd.RC_SDOT], color=CYCLE_COLOR, lw=CYCLE_WIDTH, label="cycle")
         handles.append(line)
     if np.asarray(result.region).size:
         ax.set_ylim(0.0, float(np.max(result.region_sdot)))

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
-from copwalk.plots.kinds import ANIMATION_FORMATS, DEFAULT_KINDS, FIGURE_FORMATS, KINDS
+from copwalk.plots.registry import ANIMATION_FORMATS, FIGURE_FORMATS, FigureKind, figure_kinds
 
 
 class PlotError(ValueError):
@@ -35,9 +35,7 @@ class Loaded:
 
 def load_results(paths: Sequence[str | os.PathLike]) -> list[Loaded]:
     """Read every file (``ResultFileError`` naming the file and the missing dataset on failure)."""
-    from copwalk.storage import read_result, result_kind
-
-    from copwalk.storage import ResultFileError
+    from copwalk.storage import ResultFileError, read_result, result_kind
 
     out = []
     for p in paths:
@@ -53,15 +51,8 @@ def load_results(paths: Sequence[str | os.PathLike]) -> list[Loaded]:
 
 
 def default_kinds(item: Loaded) -> tuple[str, ...]:
-    kinds = DEFAULT_KINDS.get(item.kind, ())
-    if item.kind == "poincare":
-        if int(getattr(item.result, "law", 1)) != 2:
-            kinds = tuple(k for k in kinds if k != "cop")
-        if getattr(item.result, "floquet", None) is not None and len(item.result.floquet):
-            kinds = kinds + ("floquet",)
-    if item.kind == "simulate" and len(getattr(item.result, "t", ())) == 0:
-        kinds = tuple(k for k in kinds if k != "animation")  # nothing to animate (e.g. no cycle to start)
-    return kinds
+    """The kinds drawn for ``item`` when no --kind is given."""
+    return tuple(name for name, k in figure_kinds().items() if k.is_default(item))
 
 
 def _figure_of(drawn):
@@ -85,32 +76,42 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def _draw_one(kind: str, item: Loaded):
-    """The figure of one kind for one result (matplotlib Figure)."""
-    r = item.result
-    if kind in ("phase", "return-map", "cop", "region"):
-        from copwalk.plots import poincare as pp
+def _unknown(name: str) -> PlotError:
+    return PlotError(f"unknown plot kind {name!r} (known: {', '.join(figure_kinds())})")
 
-        fn: Callable = {"phase": pp.plot_phase_plane, "return-map": pp.plot_return_map,
-                        "cop": pp.plot_cop_family, "region": pp.plot_admissible_region}[kind]
-        return _figure_of(fn(r))
-    if kind == "stick":
-        from copwalk.plots.stick import plot_stick_diagram
 
-        return _figure_of(plot_stick_diagram(r))
-    if kind in ("walk", "trunk", "cop-time", "sdot", "tracking", "torque", "reaction"):
-        from copwalk.plots import simulate as ps
+def _plan(items: Sequence[Loaded], kinds: Sequence[str] | None) -> list[tuple[FigureKind, list[Loaded]]]:
+    """(kind, the results it draws) in the order of the registry (default) or of ``kinds``."""
+    registry = figure_kinds()
+    if not kinds:
+        plan = [(k, [it for it in items if k.is_default(it)]) for k in registry.values()]
+        return [(k, takers) for k, takers in plan if takers]
+    unknown = [k for k in kinds if k not in registry]
+    if unknown:
+        raise _unknown(unknown[0])
+    plan = []
+    for name in dict.fromkeys(kinds):
+        kind = registry[name]
+        takers = [it for it in items if it.kind in kind.reads]
+        if not takers:
+            need = " or ".join(kind.reads)
+            have = ", ".join(f"{it.path.name} ({it.kind})" for it in items)
+            raise PlotError(f"--kind {name} needs a {need} file; given {have}")
+        plan.append((kind, takers))
+    return plan
 
-        fn = {"walk": ps.plot_walk, "trunk": ps.plot_trunk_phase, "cop-time": ps.plot_cop_time,
-              "sdot": ps.plot_sdot_time, "tracking": ps.plot_tracking_errors, "torque": ps.plot_torques,
-              "reaction": ps.plot_reactions}[kind]
-        return _figure_of(fn(r))
-    if kind in ("heatmap", "outcomes", "floquet"):
-        from copwalk.plots import sweep as psw
 
-        fn = {"heatmap": psw.plot_heatmaps, "outcomes": psw.plot_outcome_map, "floquet": psw.plot_floquet}[kind]
-        return _figure_of(fn(r))
-    raise PlotError(f"unknown plot kind {kind!r} (known: {', '.join(KINDS)})")
+def _draw(kind: FigureKind, takers: list[Loaded], out: Path, fmt: str, animation_format: str,
+          animation: dict | None) -> Path:
+    """Draw one figure (of every taker if the kind combines them, else of the one taker) to its file."""
+    stem = "+".join(it.stem for it in takers)
+    if kind.animated:
+        path = out / f"{stem}-{kind.name}.{animation_format}"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        kind.draw(takers[0].result, path, **(animation or {}))
+        return path
+    drawn = kind.draw([it.result for it in takers] if kind.combine else takers[0].result)
+    return _save(_figure_of(drawn), out / f"{stem}-{kind.name}.{fmt}")
 
 
 def render(items: Sequence[Loaded], kinds: Sequence[str] | None = None, out_dir: str | os.PathLike | None = None,
@@ -118,9 +119,10 @@ def render(items: Sequence[Loaded], kinds: Sequence[str] | None = None, out_dir:
            echo: Callable[[str], None] | None = None, animation: dict | None = None) -> list[Path]:
     """Draw ``kinds`` (default: every kind each file supports) of the loaded results; return the paths.
 
-    Several poincare files give one return map with a line each; every other kind is one file per
-    result, ``<out_dir>/<result stem>-<kind>.<fmt>`` (default ``out_dir``: beside the first result).
-    ``animation``: keyword arguments of :func:`copwalk.plots.animation.animate_walk` (fps, speed, dpi).
+    A kind that combines (the return map) draws every file it reads on one figure, named after all
+    their stems; every other kind is one file per result, ``<out_dir>/<result stem>-<kind>.<fmt>``
+    (default ``out_dir``: beside the first result). ``animation``: keyword arguments of
+    :func:`copwalk.plots.animation.animate_walk` (fps, speed, dpi).
     """
     if fmt not in FIGURE_FORMATS:
         raise PlotError(f"--format {fmt!r}: expected one of {', '.join(FIGURE_FORMATS)}")
@@ -129,51 +131,18 @@ def render(items: Sequence[Loaded], kinds: Sequence[str] | None = None, out_dir:
     if not items:
         raise PlotError("no result file given")
     out = Path(out_dir) if out_dir is not None else items[0].path.parent
-    if kinds:
-        unknown = [k for k in kinds if k not in KINDS]
-        if unknown:
-            raise PlotError(f"unknown plot kind {unknown[0]!r} (known: {', '.join(KINDS)})")
-        plan = []
-        for k in dict.fromkeys(kinds):
-            takers = [it for it in items if it.kind in KINDS[k][0]]
-            if not takers:
-                need = " or ".join(KINDS[k][0])
-                have = ", ".join(f"{it.path.name} ({it.kind})" for it in items)
-                raise PlotError(f"--kind {k} needs a {need} file; given {have}")
-            plan.append((k, takers))
-    else:
-        plan = []
-        for k in KINDS:
-            takers = [it for it in items if k in default_kinds(it)]
-            if takers:
-                plan.append((k, takers))
     written: list[Path] = []
     say = echo or (lambda _m: None)
-    for kind, takers in plan:
-        if kind == "return-map":
-            from copwalk.plots.poincare import plot_return_map
-
-            stem = "+".join(it.stem for it in takers)
-            fig = _figure_of(plot_return_map([it.result for it in takers]))
-            written.append(_save(fig, out / f"{stem}-return-map.{fmt}"))
-            say(str(written[-1]))
-            continue
-        for it in takers:
+    for kind, takers in _plan(items, kinds):
+        for group in [takers] if kind.combine else [[it] for it in takers]:
             try:
-                if kind == "animation":
-                    from copwalk.plots.animation import animate_walk
-
-                    path = out / f"{it.stem}-animation.{animation_format}"
-                    path.parent.mkdir(parents=True, exist_ok=True)
-                    animate_walk(it.result, path, **(animation or {}))
-                    written.append(path)
-                else:
-                    written.append(_save(_draw_one(kind, it), out / f"{it.stem}-{kind}.{fmt}"))
+                written.append(_draw(kind, group, out, fmt, animation_format, animation))
             except (ValueError, RuntimeError) as exc:  # a result this kind cannot show (no series, ...)
                 import matplotlib.pyplot as plt
 
                 plt.close("all")
-                raise PlotError(f"{it.path}: cannot draw {kind}: {exc}") from None
+                where = ", ".join(str(it.path) for it in group)
+                raise PlotError(f"{where}: cannot draw {kind.name}: {exc}") from None
             say(str(written[-1]))
     return written
 

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+
 from copwalk.plots.common import (
     COP_LABEL,
     ERROR_LABEL,
@@ -30,6 +31,7 @@ from copwalk.plots.common import (
     foot_limits,
     result_config,
 )
+from copwalk.plots.registry import figure_kind
 from copwalk.plots.style import (
     BELOW,
     CYCLE_COLOR,
@@ -128,6 +130,32 @@ def _empty(ax, sim=None):
             color=LIMIT_COLOR, fontsize=8)
 
 
+@figure_kind("walk", reads=("simulate",),
+             help="three panels as in the paper: (a) trunk phase plane, (b) l(t), (c) sdot(t) (Figs. 7, 11-13)")
+@styled
+def plot_walk(sim: "Simulation", ax: "Sequence[Axes] | None" = None, *, sdot_versus: str = "t",
+              suptitle: str | None = None) -> np.ndarray:
+    """The paper's three panels: (a) trunk phase plane, (b) l(t), (c) sdot(t) or sdot(s).
+
+    ``ax``: three axes, or None for a new figure. Returns the three axes.
+    """
+    axes = ax
+    if axes is None:
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(1, 3, figsize=PANELS_3, layout="constrained",
+                                 gridspec_kw={"width_ratios": [1.0, 1.25, 1.0 if sdot_versus == "s" else 1.25]})
+        fig.suptitle(suptitle if suptitle is not None else _title(sim, f"walking simulation, {_outcome_note(sim)}"))
+    axes = np.asarray(axes, dtype=object).ravel()
+    plot_trunk_phase(sim, axes[0], title="(a) trunk phase plane")
+    plot_cop_time(sim, axes[1], title="(b) CoP position $l(t)$")
+    plot_sdot_time(sim, axes[2], versus=sdot_versus,
+                   title=r"(c) $\dot s(t)$" if sdot_versus == "t" else r"(c) $\dot s(s)$")
+    return axes
+
+
+@figure_kind("trunk", reads=("simulate",),
+             help="trunk absolute angle against its velocity (Figs. 7a, 11a, 12a, 13a)")
 @styled
 def plot_trunk_phase(sim: "Simulation", ax: "Axes | None" = None, *, colorbar: bool = True,
                      title: str | None = None) -> "Axes":
@@ -158,6 +186,7 @@ def plot_trunk_phase(sim: "Simulation", ax: "Axes | None" = None, *, colorbar: b
     return ax
 
 
+@figure_kind("cop-time", reads=("simulate",), help="CoP l(t) with the foot limits (Figs. 7b, 11b, 12b, 13b)")
 @styled
 def plot_cop_time(sim: "Simulation", ax: "Axes | None" = None, *, title: str | None = None) -> "Axes":
     """Figs. 7b, 11b, 12b, 13b: the plant's horizontal CoP position l(t) with the foot limits.
@@ -190,6 +219,7 @@ def _impact_lines(ax, sim):
         ax.axvline(t, color=LIMIT_COLOR, lw=0.4, alpha=0.4, zorder=0)
 
 
+@figure_kind("sdot", reads=("simulate",), help="sdot(t) with the impacts (Figs. 7c, 11c, 12c, 13c)")
 @styled
 def plot_sdot_time(sim: "Simulation", ax: "Axes | None" = None, *, versus: str = "t",
                    colorbar: bool = True, title: str | None = None) -> "Axes":
@@ -242,6 +272,7 @@ def tracking_errors(sim: "Simulation") -> np.ndarray:
     return ref.q(np.asarray(sim.s)) - np.asarray(sim.q)
 
 
+@figure_kind("tracking", reads=("simulate",), help="joint tracking errors q^d(s) - q against time")
 @styled
 def plot_tracking_errors(sim: "Simulation", ax: "Axes | None" = None, *, title: str | None = None) -> "Axes":
     """The joint tracking errors e_q = q^d(s) - q (eq. 17) of the five joints against time, in deg.
@@ -262,6 +293,7 @@ def plot_tracking_errors(sim: "Simulation", ax: "Axes | None" = None, *, title: 
     return ax
 
 
+@figure_kind("torque", reads=("simulate",), help="joint torques against the 150 N m actuator limit")
 @styled
 def plot_torques(sim: "Simulation", ax: "Axes | None" = None, *, limit: float = TORQUE_LIMIT,
                  title: str | None = None) -> "Axes":
@@ -288,6 +320,7 @@ def plot_torques(sim: "Simulation", ax: "Axes | None" = None, *, limit: float = 
     return ax
 
 
+@figure_kind("reaction", reads=("simulate",), help="normal reaction R_z and friction ratio |R_x/R_z| against time")
 @styled
 def plot_reactions(sim: "Simulation", ax: "Sequence[Axes] | None" = None, *,
                    title: str | None = None) -> np.ndarray:
@@ -319,26 +352,4 @@ def plot_reactions(sim: "Simulation", ax: "Sequence[Axes] | None" = None, *,
     axes[1].set_xlabel(TIME_LABEL)
     for a in axes:
         _impact_lines(a, sim)
-    return axes
-
-
-@styled
-def plot_walk(sim: "Simulation", ax: "Sequence[Axes] | None" = None, *, sdot_versus: str = "t",
-              suptitle: str | None = None) -> np.ndarray:
-    """The paper's three panels: (a) trunk phase plane, (b) l(t), (c) sdot(t) or sdot(s).
-
-    ``ax``: three axes, or None for a new figure. Returns the three axes.
-    """
-    axes = ax
-    if axes is None:
-        import matplotlib.pyplot as plt
-
-        fig, axes = plt.subplots(1, 3, figsize=PANELS_3, layout="constrained",
-                                 gridspec_kw={"width_ratios": [1.0, 1.25, 1.0 if sdot_versus == "s" else 1.25]})
-        fig.suptitle(suptitle if suptitle is not None else _title(sim, f"walking simulation, {_outcome_note(sim)}"))
-    axes = np.asarray(axes, dtype=object).ravel()
-    plot_trunk_phase(sim, axes[0], title="(a) trunk phase plane")
-    plot_cop_time(sim, axes[1], title="(b) CoP position $l(t)$")
-    plot_sdot_time(sim, axes[2], versus=sdot_versus,
-                   title=r"(c) $\dot s(t)$" if sdot_versus == "t" else r"(c) $\dot s(s)$")
     return axes

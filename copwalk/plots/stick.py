@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+
+from copwalk.plots.registry import figure_kind
 from copwalk.plots.style import FOOT_WIDTH, LINK_WIDTH, STANCE_COLOR, SWING_COLOR, TORSO_COLOR
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -80,6 +82,8 @@ def _config_of(source):
     return result_config(source)
 
 
+@figure_kind("stick", reads=("simulate", "poincare", "sweep"), default=lambda item: item.kind == "simulate",
+             help="stick diagram of the reference path q^d(s), s = 0, 0.05, ..., 1 (Fig. 4)")
 def plot_stick_diagram(source, ax: "Axes | None" = None, *, s_values=None, title: str | None = None):
     """Paper Fig. 4: the reference path q^d(s) drawn as stick figures at s = 0, 0.05, ..., 1.
 

@@ -1,4 +1,5 @@
-"""One matplotlib look for every copwalk figure; imports no backend, so it is safe under Agg.
+"""One matplotlib look for every copwalk figure; imports no backend, so it is safe under Agg (and not
+matplotlib itself until a figure is styled, so that listing the figure kinds stays instant).
 
 >>> from copwalk.plots.style import apply_style, style
 >>> apply_style()                 # once, for a script
@@ -11,8 +12,8 @@ from __future__ import annotations
 from contextlib import contextmanager
 from typing import Iterator
 
-import matplotlib as mpl
 import numpy as np
+from cycler import cycler
 
 # Colours of the biped's parts (colour-blind safe, Okabe-Ito).
 STANCE_COLOR = "#0072B2"  # stance leg: blue
@@ -38,7 +39,7 @@ RC: dict[str, object] = {
     "grid.linewidth": 0.6,
     "axes.spines.top": False,
     "axes.spines.right": False,
-    "axes.prop_cycle": mpl.cycler(
+    "axes.prop_cycle": cycler(
         color=["#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#404040"]
     ),
     "figure.dpi": 100,
@@ -49,12 +50,16 @@ RC: dict[str, object] = {
 
 def apply_style() -> None:
     """Set copwalk's rc parameters globally (for scripts)."""
+    import matplotlib as mpl
+
     mpl.rcParams.update(RC)
 
 
 @contextmanager
 def style() -> Iterator[None]:
     """copwalk's rc parameters inside a ``with`` block only (for library code)."""
+    import matplotlib as mpl
+
     with mpl.rc_context(RC):
         yield
 

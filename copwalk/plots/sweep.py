@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
+
+from copwalk.plots.registry import figure_kind
 from copwalk.plots.style import LABEL_COLORS, SINGLE, axes_or_new, family_cmap, legend, styled
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -20,12 +22,15 @@ if TYPE_CHECKING:  # pragma: no cover
 
     from copwalk.sweep import SweepResult
 
-# the quantities of the heat maps, per analysis, in order of preference
-HEAT_FIELDS = {
-    "poincare": ("fixed_point", "mean_speed", "slope"),
-    "simulate": ("sdot_final", "mean_speed", "steps_completed"),
-    "basin": ("sdot_final", "steps_to_converge", "cycle_slope"),
-}
+
+def heatmap_fields(analysis: str) -> tuple[str, ...]:
+    """The quantities of the heat maps of a sweep's cell type, in order of preference
+    (:attr:`copwalk.sweep.CellType.heatmap`; none for a cell type this copwalk does not know)."""
+    from copwalk.sweep import CELLS
+
+    return CELLS[analysis].heatmap if analysis in CELLS else ()
+
+
 _FIELD_NAMES = {
     "fixed_point": r"fixed point $\dot s_c(1)$",
     "slope": r"slope $\Delta$",
@@ -206,26 +211,27 @@ def plot_heatmap(result: "SweepResult", name: str, ax: "Axes | None" = None, *, 
 def heat_fields(result: "SweepResult") -> tuple[str, ...]:
     """The quantities :func:`plot_heatmaps` draws for this sweep's analysis."""
     present = set(result.data)
-    return tuple(n for n in HEAT_FIELDS.get(result.analysis, ()) if n in present)
+    return tuple(n for n in heatmap_fields(result.analysis) if n in present)
 
 
+@figure_kind("heatmap", reads=("sweep",), help="heat maps of fixed point, mean speed and slope over the sweep axes")
 @styled
 def plot_heatmaps(result: "SweepResult", ax: "Sequence[Axes] | None" = None, *,
                   fields: Sequence[str] | None = None) -> np.ndarray:
-    """Heat maps (or curves) of the fixed point, mean speed and slope (per analysis: :data:`HEAT_FIELDS`).
+    """Heat maps (or curves) of the fixed point, mean speed and slope (per analysis: :func:`heatmap_fields`).
 
     ``ax``: one axes per field, or None for a new row of panels. Returns the axes.
     """
     axes = ax
     names = tuple(fields) if fields is not None else heat_fields(result)
     if not names:
-        raise ValueError(f"the {result.analysis} sweep has none of the fields {HEAT_FIELDS.get(result.analysis)}")
+        raise ValueError(f"the {result.analysis} sweep has none of the fields {heatmap_fields(result.analysis)}")
     if axes is None:
         import matplotlib.pyplot as plt
 
         fig, axes = plt.subplots(1, len(names), figsize=(4.6 * len(names), 3.9), layout="constrained",
                                  squeeze=False)
-        missing = [n for n in HEAT_FIELDS.get(result.analysis, ()) if n not in result.data] if fields is None else []
+        missing = [n for n in heatmap_fields(result.analysis) if n not in result.data] if fields is None else []
         note = f"; not in the file: {', '.join(missing)}" if missing else ""
         fig.suptitle(f"sweep {result.name} ({result.analysis}, {result.n_cells} cells){note}")
     axes = np.asarray(axes, dtype=object).ravel()
@@ -234,6 +240,7 @@ def plot_heatmaps(result: "SweepResult", ax: "Sequence[Axes] | None" = None, *,
     return axes
 
 
+@figure_kind("outcomes", reads=("sweep",), help="categorical map of the outcome labels, one colour per outcome")
 @styled
 def plot_outcome_map(result: "SweepResult", ax: "Axes | None" = None, *, title: str | None = None) -> "Axes":
     """The outcome label of every cell (cycle, no_cycle, fell_back, ...), one colour per label, legend.
@@ -336,6 +343,10 @@ def _plot_poincare_multipliers(result, ax, title):
     return ax
 
 
+@figure_kind("floquet", reads=("sweep", "poincare"),
+             default=lambda item: item.kind == "sweep" or len(getattr(item.result, "floquet", ())) > 0,
+             help="Floquet multipliers in the unit circle (sweep cells; a poincare file's full-order multipliers "
+                  "and Delta)")
 @styled
 def plot_floquet(result: "SweepResult", ax: "Axes | None" = None, *, title: str | None = None) -> "Axes":
     """Multipliers in the complex plane with the unit circle (inside: stable).

@@ -1,6 +1,6 @@
 """The paper's Figs. 4-13 in one call (``copwalk plot --paper``), with an index page of the captions.
 
->>> from copwalk.plots.paper import make_paper_figures
+>>> from copwalk.paper import make_paper_figures
 >>> make_paper_figures("results/figures/paper")      # runs what is missing, then draws
 
 The analyses are run through the Python APIs from the shipped configurations (the packaged

@@ -37,3 +37,25 @@ def dq_end() -> np.ndarray:
 def q_mid() -> np.ndarray:
     """q^d(0.5) in rad."""
     return np.radians(Q_MID_DEG)
+
+
+# ---- sweeps (tests/sweep, tests/storage, tests/cli) -----------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def spec7(tmp_path_factory):
+    """A 7 x 3 law-1 CoP grid (21 cells, 7 of them invalid)."""
+    from copwalk.sweep import load_spec, warm
+    from tests.helpers import POINCARE_SPEC, write_spec
+
+    path = write_spec(tmp_path_factory.mktemp("spec"), POINCARE_SPEC % 7)
+    spec = load_spec(path)
+    warm(spec)
+    return spec
+
+
+@pytest.fixture(scope="module")
+def serial7(spec7):
+    from copwalk.sweep import run_sweep
+
+    return run_sweep(spec7, chunk_size=1).result

@@ -1,0 +1,122 @@
+"""`copwalk poincare`: text and JSON output, the HDF5 round trip and bad input."""
+
+from __future__ import annotations
+
+import json
+
+import h5py
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from copwalk.cli import main
+from copwalk.analysis.poincare import analyse
+from copwalk.config import load_config
+from copwalk.storage import ResultFileError, read_result
+
+SMALL = ["--set", "analysis.grid=200", "--set", "analysis.phase_curves=3", "--set", "analysis.map_samples=10"]
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+def test_json_summary_has_the_documented_fields(runner, tmp_path):
+    out = tmp_path / "p.h5"
+    res = runner.invoke(main, ["poincare", *SMALL, "-o", str(out), "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    for key in ("law", "fixed_point", "slope", "basin_min", "basin_max", "step_duration", "step_length",
+                "mean_speed", "status"):
+        assert key in data
+    assert data["law"] == 1 and data["status"] == "cycle"
+    assert data["output"] == str(out)
+    ref = analyse(load_config(overrides={"analysis.grid": 200, "analysis.phase_curves": 3,
+                                         "analysis.map_samples": 10}))
+    assert data["fixed_point"] == pytest.approx(ref.fixed_point, rel=1e-12)
+
+
+def test_law2_json_has_kvs(runner, tmp_path):
+    res = runner.invoke(main, ["poincare", *SMALL, "--set", "control.law=2", "--set", "control.kvs=2",
+                               "--no-save", "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["law"] == 2 and data["kvs"] == 2.0 and data["output"] is None
+
+
+def test_hdf5_round_trip(runner, tmp_path):
+    out = tmp_path / "p.h5"
+    res = runner.invoke(main, ["poincare", *SMALL, "--set", "control.law=2", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "sdot_c(1)" in res.output and str(out) in res.output
+    back = read_result(out)
+    fresh = analyse(load_config(overrides={"control.law": 2, "analysis.grid": 200, "analysis.phase_curves": 3,
+                                           "analysis.map_samples": 10}))
+    assert back.fixed_point == fresh.fixed_point and back.law == 2 and back.target == "cyclic"
+    np.testing.assert_array_equal(back.phase_curves, fresh.phase_curves)
+    np.testing.assert_array_equal(back.map_y, fresh.map_y)
+    np.testing.assert_array_equal(back.region, fresh.region)
+    with h5py.File(out) as f:
+        assert f.attrs["format"] == "copwalk-poincare"
+        assert "law: 2" in f.attrs["config"]
+        assert f["return_map/sdot_k"].attrs["units"] == "1/s"
+    assert load_config(overrides={"control.law": 2}).control.law == 2
+    assert not list(tmp_path.glob(".*part"))  # no temporary left behind
+
+
+def test_missing_dataset_is_named(runner, tmp_path):
+    out = tmp_path / "p.h5"
+    runner.invoke(main, ["poincare", *SMALL, "-o", str(out)])
+    with h5py.File(out, "a") as f:
+        del f["return_map/sdot_k1"]
+    with pytest.raises(ResultFileError, match="return_map/sdot_k1"):
+        read_result(out)
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["--set", "control.kvz=2"], "control.kvz: unknown key (did you mean 'kvs'?)"),
+    (["--set", "cop.end=0.3"], "cop.end"),
+    (["--set", "robot.thigh.mass=-1"], "robot.thigh.mass"),
+    (["--set", "path.alpha=142"], "path: the swing foot touches the ground"),
+])
+def test_bad_input_exits_2_with_one_line(runner, tmp_path, args, needle):
+    res = runner.invoke(main, ["poincare", *args, "-o", str(tmp_path / "x.h5")])
+    assert res.exit_code == 2
+    assert needle in res.stderr
+    assert "Traceback" not in res.output
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "x.h5").exists()
+
+
+def test_yaml_typo_names_the_file_and_key(runner, tmp_path):
+    cfg = tmp_path / "mine.yaml"
+    cfg.write_text("control:\n  lwa: 2\n")
+    res = runner.invoke(main, ["poincare", str(cfg), "--no-save"])
+    assert res.exit_code == 2
+    assert "mine.yaml" in res.stderr and "control.lwa" in res.stderr
+
+
+def test_no_cycle_is_reported_not_raised(runner):
+    res = runner.invoke(main, ["poincare", *SMALL, "--set", "cop.start=0.19", "--set", "cop.end=0.2",
+                               "--no-save", "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["status"] in ("no_cycle", "no_step") and data["fixed_point"] is None
+
+
+def test_law2_cyclic_target_without_cycle_is_a_clean_error(runner):
+    res = runner.invoke(main, ["poincare", "--set", "control.law=2", "--set", "cop.start=0.19",
+                               "--set", "cop.end=0.2", "--no-save"])
+    assert res.exit_code == 2
+    assert "law 1 has no cycle" in res.stderr
+    assert "Traceback" not in res.output
+
+
+def test_unwritable_output_is_a_one_line_error(runner, tmp_path):
+    blocker = tmp_path / "not-a-folder"
+    blocker.write_text("")
+    res = runner.invoke(main, ["poincare", *SMALL, "-o", str(blocker / "p.h5")])
+    assert res.exit_code == 1
+    assert "cannot write here" in res.stderr and "Traceback" not in res.output
+    assert len(res.stderr.strip().splitlines()) == 1

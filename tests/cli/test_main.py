@@ -56,6 +56,24 @@ def test_help_does_not_import_heavy_modules():
     assert out.stdout.strip() == ""
 
 
+def test_plot_help_lists_the_kinds_without_matplotlib_or_numba():
+    """The figure kinds come from the plot modules' decorators, which import neither (nor any numerics)."""
+    import os
+
+    code = (
+        "import sys\n"
+        "from click.testing import CliRunner\n"
+        "from copwalk.cli import main\n"
+        "r = CliRunner().invoke(main, ['plot', '--help'])\n"
+        "assert r.exit_code == 0 and 'return-map' in r.output, r.output\n"
+        "heavy = [m for m in ('numba', 'h5py', 'matplotlib', 'scipy', 'copwalk.core') if m in sys.modules]\n"
+        "print(','.join(heavy))\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+    assert out.stdout.strip() == ""
+
+
 # ---------------------------------------------------------------------------------------------------
 # copwalk config
 

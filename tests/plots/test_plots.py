@@ -326,3 +326,51 @@ def test_geometric_sweep_axes_get_a_log_scale():
     assert not _geometric(np.array([-1.0, 1.0, 3.0]))
     edges = _edges(np.geomspace(1.0, 100.0, 3))
     np.testing.assert_allclose(edges, np.geomspace(10 ** -0.5, 10 ** 2.5, 4))  # midpoints in log space
+
+
+# ---------------------------------------------------------------------------------------------------
+# the registry of figure kinds
+
+
+def test_every_kind_is_registered_once_with_its_function():
+    from copwalk.plots import registry
+
+    assert list(KINDS) == ["phase", "return-map", "cop", "region", "walk", "trunk", "cop-time", "sdot", "tracking",
+                           "torque", "reaction", "animation", "stick", "heatmap", "outcomes", "floquet"]
+    for name, kind in KINDS.items():
+        assert kind.name == name and callable(kind.draw) and kind.help
+        assert set(kind.reads) <= {"poincare", "simulate", "sweep"}
+        assert kind.draw.__module__ in registry.MODULES
+    with pytest.raises(ValueError, match="registered twice"):
+        registry.figure_kind("phase", reads=("poincare",), help="again")(lambda r: None)
+
+
+def test_default_kinds_come_from_the_registry(files, sweep_file):
+    from copwalk.plots.render import default_kinds, load_results
+
+    law2, law1, sweep = load_results([files["law2"], files["law1"], sweep_file])
+    assert default_kinds(law2) == DEFAULT_KINDS["poincare"]
+    assert default_kinds(law1) == tuple(k for k in DEFAULT_KINDS["poincare"] if k != "cop")
+    assert default_kinds(sweep) == DEFAULT_KINDS["sweep"]
+    if HAVE_SIM_STORAGE:
+        (sim,) = load_results([files["sim"]])
+        assert sorted(default_kinds(sim)) == sorted(DEFAULT_KINDS["simulate"])
+
+
+def test_a_new_kind_is_one_decorator(runner, files, tmp_path, monkeypatch):
+    from copwalk.plots import registry
+
+    monkeypatch.setattr(registry, "KINDS", dict(registry.KINDS))  # the toy kind is gone after the test
+
+    @registry.figure_kind("toy-map", reads=("poincare",), default=False, help="the sampled return map, bare")
+    def plot_toy(result, ax=None):
+        fig, ax = plt.subplots()
+        ax.plot(result.map_x, result.map_y, "o-")
+        return ax
+
+    help_text = runner.invoke(main, ["plot", "--help"]).output
+    assert "toy-map" in help_text and "the sampled return map, bare" in help_text
+    written = _plot(runner, tmp_path, files["law1"], "--kind", "toy-map")
+    assert written == [str(tmp_path / "poincare-law1-toy-map.png")]
+    not_blank(written[0])
+    assert not any("toy-map" in w for w in _plot(runner, tmp_path / "all", files["law1"]))  # not a default

@@ -149,3 +149,29 @@ def test_sigkill_at_any_moment_then_resume_equals_an_uninterrupted_run(tmp_path)
     assert proc.wait(120) == 0, proc.stderr.read().decode()
     assert datasets(out) == datasets(reference)
     assert not list(tmp_path.glob(".*.part"))  # the killed creation's temporary file was removed
+
+
+def test_a_large_sweep_file_is_contiguous_and_carries_the_header(tmp_path):
+    """Above 1024 cells too, every dataset is contiguous and uncompressed (written in place on
+    resume); the root attributes are those of every result file, with the base config's hash."""
+    from copwalk.config import config_hash
+    from copwalk.storage import FORMAT_VERSION
+    from copwalk.sweep import spec_from_dict
+
+    spec = spec_from_dict({"analysis": "simulate", "steps": 2, "axes": [
+        {"key": "cop.start", "linspace": [-0.06, 0.0, 40]}, {"key": "cop.end", "linspace": [0.1, 0.18, 30]}]})
+    path = tmp_path / "big.h5"
+    SweepWriter(path, spec).begin()
+    with h5py.File(path, "r") as f:
+        assert f.attrs["format"] == "copwalk-sweep" and f.attrs["format_version"] == FORMAT_VERSION
+        assert f.attrs["config_hash"] == config_hash(spec.base) and "robot:" in f.attrs["config"]
+        assert {"copwalk_version", "created", "spec", "spec_hash", "labels"} <= set(f.attrs)
+        sizes = []
+
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                assert obj.chunks is None and obj.compression is None, name
+                sizes.append(obj.size)
+
+        f.visititems(visit)
+    assert max(sizes) == 1200 * 2

@@ -19,13 +19,15 @@ def default_output(kind: str, cfg) -> Path:
 
 
 def _human(result, cfg, path: Path | None) -> str:
+    from copwalk.outcomes import Outcome
+
     law = result.law
     head = f"copwalk poincare: {describe_law(cfg)}, alpha = {result.alpha:g}"
     if law == 2:
         head += f", K_vs = {result.kvs:g}, target sdot_c = {result.target}"
     lines = [head, f"  path             step length {result.step_length:.4g} m, swing-foot clearance >= "
                    f"{result.min_clearance * 1e3:.3g} mm on s in [0.1, 0.9]"]
-    if result.status == "cycle":
+    if result.outcome == Outcome.CYCLE:
         stable = "stable" if abs(result.slope) < 1 else "UNSTABLE"
         lines += [
             f"  cyclic gait      sdot_c(1) = {result.fixed_point:.6g} 1/s",
@@ -38,7 +40,7 @@ def _human(result, cfg, path: Path | None) -> str:
         ]
         if len(result.fixed_points) > 1:
             lines.append(f"  other fixed points: {[round(float(v), 6) for v in result.fixed_points]}")
-    elif result.status == "no_cycle":
+    elif result.outcome == Outcome.NO_CYCLE:
         lines.append(f"  no cyclic gait: steps complete for {result.basin_min:.6g} <= sdot_k(1) <= "
                      f"{result.basin_max:.6g} 1/s but phi has no fixed point there")
     else:
@@ -105,9 +107,11 @@ def poincare(config, sets, output, no_save, as_json, full_order):
 
 def _full_order(cfg, result):
     """The full-order cycle and its multipliers (copwalk.analysis.floquet), or None without a reduced cycle."""
-    if result.status != "cycle":
-        return None
     from copwalk.analysis.floquet import floquet
+    from copwalk.outcomes import Outcome
+
+    if result.outcome != Outcome.CYCLE:
+        return None
 
     return floquet(cfg)
 

@@ -50,9 +50,11 @@ class _Progress:
 
 
 def _summary_line(result, run, output: Path, elapsed: float, where: str) -> str:
+    from copwalk.outcomes import NOT_RUN
+
     counts = result.counts()
     labels = ", ".join(f"{name} {n}" for name, n in counts.items())
-    for name in ("invalid", "error"):
+    for name in (o.label for o in NOT_RUN):  # always shown, 0 included
         if name not in counts:
             labels += f", {name} 0"
     already = run.n_cells - run.n_todo if run is not None else result.n_cells
@@ -143,7 +145,9 @@ def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_j
     if run.n_invalid_new:
         note(f"{run.n_invalid_new} cells are invalid configurations, labelled 'invalid' "
              f"(first, {run.first_invalid})")
-    errors = [(i, m) for i, m in enumerate(run.result.message) if run.result.label(i) == "error"]
+    from copwalk.outcomes import Outcome
+
+    errors = [(i, m) for i, m in enumerate(run.result.message) if run.result.label(i) == Outcome.ERROR.label]
     if errors:
         i, m = errors[0]
         click.echo(f"copwalk sweep: warning: {len(errors)} cells raised an exception, labelled 'error' "

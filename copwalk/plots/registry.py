@@ -15,6 +15,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+from copwalk.registry import Registry
+
 FIGURE_FORMATS = ("png", "pdf", "svg")
 ANIMATION_FORMATS = ("gif", "mp4")
 # the modules whose functions are figure kinds, in the order of `copwalk plot`'s output
@@ -41,7 +43,7 @@ class FigureKind:
         return self.default(item) if callable(self.default) else bool(self.default)
 
 
-KINDS: dict[str, FigureKind] = {}
+KINDS: Registry = Registry("figure kind")  # {name: FigureKind}
 
 
 def figure_kind(name: str, *, reads: tuple[str, ...], help: str, default: bool | Callable[[Any], bool] = True,
@@ -49,15 +51,13 @@ def figure_kind(name: str, *, reads: tuple[str, ...], help: str, default: bool |
     """Register the decorated plot function as the figure kind ``name``."""
 
     def register(draw: Callable) -> Callable:
-        if name in KINDS and KINDS[name].draw is not draw:
-            raise ValueError(f"figure kind {name!r} is registered twice")
-        KINDS[name] = FigureKind(name, tuple(reads), draw, help, default, combine, animated)
+        KINDS.register(name, FigureKind(name, tuple(reads), draw, help, default, combine, animated))
         return draw
 
     return register
 
 
-def figure_kinds() -> dict[str, FigureKind]:
+def figure_kinds() -> Registry:
     """Every registered figure kind, by name (importing the plot modules)."""
     for module in MODULES:
         importlib.import_module(module)

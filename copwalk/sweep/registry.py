@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from copwalk.outcomes import NOT_RUN, Outcome
+from copwalk.registry import Registry
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import Config
@@ -98,14 +99,11 @@ class CellType:
         return next((o for o in self.options if o.name == name), None)
 
 
-CELLS: dict[str, CellType] = {}
+CELLS: Registry = Registry("sweep cell type")  # {name: CellType}
 
 
 def register(cell: CellType) -> CellType:
-    if cell.name in CELLS:
-        raise ValueError(f"sweep cell type {cell.name!r} is registered twice")
-    CELLS[cell.name] = cell
-    return cell
+    return CELLS.register(cell.name, cell)
 
 
 def cell_type(name: str) -> CellType:

@@ -357,10 +357,10 @@ def test_default_kinds_come_from_the_registry(files, sweep_file):
         assert sorted(default_kinds(sim)) == sorted(DEFAULT_KINDS["simulate"])
 
 
-def test_a_new_kind_is_one_decorator(runner, files, tmp_path, monkeypatch):
+def test_a_new_kind_is_one_decorator(runner, files, tmp_path, request):
     from copwalk.plots import registry
 
-    monkeypatch.setattr(registry, "KINDS", dict(registry.KINDS))  # the toy kind is gone after the test
+    request.addfinalizer(lambda: registry.KINDS.pop("toy-map", None))  # the toy kind is gone after the test
 
     @registry.figure_kind("toy-map", reads=("poincare",), default=False, help="the sampled return map, bare")
     def plot_toy(result, ax=None):

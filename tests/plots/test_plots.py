@@ -14,32 +14,31 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 from click.testing import CliRunner  # noqa: E402
 
 from copwalk.cli import main  # noqa: E402
-from copwalk.plots.kinds import DEFAULT_KINDS, KINDS  # noqa: E402
+from copwalk.plots.registry import figure_kinds  # noqa: E402
+from tests.helpers import not_blank  # noqa: E402
+
+KINDS = figure_kinds()
+# the kinds `copwalk plot` draws without --kind, per result kind (as in 0.1; "cop" only for law 2
+# poincare files, "floquet" only for poincare files with full-order multipliers, "animation" only for
+# simulations with time series): test_default_kinds_come_from_the_registry pins the registry to them
+DEFAULT_KINDS = {
+    "poincare": ("phase", "return-map", "cop", "region"),
+    "simulate": ("walk", "trunk", "cop-time", "sdot", "tracking", "torque", "reaction", "stick", "animation"),
+    "sweep": ("heatmap", "outcomes", "floquet"),
+}
 
 SMALL = ("--set", "analysis.grid=100", "--set", "analysis.phase_curves=4", "--set", "analysis.map_samples=20")
 LAW2 = ("--set", "control.law=2", "--set", "control.kvs=20")
-MIN_VARIANCE = 1e-3  # grey-level variance (0..1 scale) of a figure that shows something
+
 
 HAVE_SIM_STORAGE = importlib.util.find_spec("copwalk.storage.simulate") is not None
 needs_sim_storage = pytest.mark.skipif(not HAVE_SIM_STORAGE, reason="copwalk.storage.simulate not written yet")
-
-
-def not_blank(path) -> float:
-    """The grey-level variance of an image file (asserting it is above MIN_VARIANCE)."""
-    img = mpimg.imread(str(path))
-    grey = img[..., :3].mean(axis=-1) if img.ndim == 3 else img
-    if grey.dtype.kind in "ui":
-        grey = grey / 255.0
-    var = float(np.var(grey))
-    assert var > MIN_VARIANCE, f"{path} looks blank (variance {var:.2e})"
-    return var
 
 
 @pytest.fixture(scope="module")
@@ -59,7 +58,7 @@ def files(tmp_path_factory, runner):
         out[name] = path
     if HAVE_SIM_STORAGE:
         from copwalk.config import config_hash, load_config, with_overrides
-        from copwalk.simulate import simulate
+        from copwalk.analysis.simulate import simulate
         from copwalk.storage.simulate import write_simulation
 
         cfg = with_overrides(load_config(), {"analysis.grid": 100, "sim.steps": 2, "control.law": 2})
@@ -75,10 +74,6 @@ def _plot(runner, tmp_path, *args):
     written = [line for line in r.output.splitlines() if line.strip()]
     assert written, r.output
     return written
-
-
-# ---------------------------------------------------------------------------------------------------
-# poincare files
 
 
 @pytest.mark.parametrize("kind", ["phase", "return-map", "cop", "region", "stick"])
@@ -140,10 +135,6 @@ def test_plot_functions_draw_on_the_given_axes(files):
         plt.close("all")
 
 
-# ---------------------------------------------------------------------------------------------------
-# errors: exit 2, one line, no traceback
-
-
 @pytest.mark.parametrize("which, dataset", [
     ("law1", "return_map/sdot_k1"),
     ("law1", "region/admissible"),
@@ -191,10 +182,6 @@ def test_help_lists_every_kind(runner):
     assert r.exit_code == 0
     for kind in KINDS:
         assert kind in r.output
-
-
-# ---------------------------------------------------------------------------------------------------
-# simulate files
 
 
 SIM_KINDS = [k for k in DEFAULT_KINDS["simulate"] if k != "animation"]
@@ -258,10 +245,6 @@ def test_simulation_plot_functions_take_ax(files):
         plt.close("all")
 
 
-# ---------------------------------------------------------------------------------------------------
-# sweep files
-
-
 @pytest.fixture(scope="module")
 def sweep_file(tmp_path_factory, runner):
     d = tmp_path_factory.mktemp("sweep")
@@ -306,51 +289,6 @@ def test_key_units():
     assert key_unit("sim.joint_offset[2]") == "deg"
 
 
-# ---------------------------------------------------------------------------------------------------
-# the paper driver
-
-
-def test_every_paper_figure_has_a_caption_and_an_analysis():
-    from copwalk.plots import paper
-
-    assert sorted(paper.FIGURES) == list(range(4, 14))
-    names = {a.name for a in paper.ANALYSES}
-    for number, (needs, _) in paper.FIGURES.items():
-        assert number in paper.CAPTIONS
-        assert set(needs) <= names
-
-
-def test_paper_takes_no_files(runner, files):
-    r = runner.invoke(main, ["plot", "--paper", str(files["law1"])])
-    assert r.exit_code == 2
-
-
-@needs_sim_storage
-def test_paper_driver_writes_ten_figures_and_the_index(tmp_path, monkeypatch):
-    """--paper end to end on small settings (coarse tables, 2 steps); a second run only draws."""
-    from copwalk.config import with_overrides
-    from copwalk.plots import paper
-
-    full = paper.analysis_config
-    small = {"analysis.grid": 100, "analysis.phase_curves": 4, "analysis.map_samples": 20, "sim.steps": 2}
-    monkeypatch.setattr(paper, "analysis_config", lambda a: with_overrides(full(a), small))
-    lines: list[str] = []
-    files = paper.make_paper_figures(tmp_path, echo=lines.append)
-    assert sorted(files) == list(range(4, 14))
-    for number, path in files.items():
-        assert path.name == f"fig{number:02d}.png"
-        not_blank(path)
-    index = (tmp_path / "index.html").read_text(encoding="utf-8")
-    for number in range(4, 14):
-        assert f'src="fig{number:02d}.png"' in index
-    assert "The Poincaré map" in index  # the paper's caption of Fig. 6
-    assert sum(line.startswith("ran ") for line in lines) == len(paper.ANALYSES)
-    lines.clear()
-    paper.make_paper_figures(tmp_path, echo=lines.append)
-    assert not any(line.startswith("ran ") for line in lines)
-    assert sum(line.startswith("reusing ") for line in lines) == len(paper.ANALYSES)
-
-
 def test_every_plot_function_takes_ax_and_is_documented():
     import inspect
 
@@ -388,3 +326,51 @@ def test_geometric_sweep_axes_get_a_log_scale():
     assert not _geometric(np.array([-1.0, 1.0, 3.0]))
     edges = _edges(np.geomspace(1.0, 100.0, 3))
     np.testing.assert_allclose(edges, np.geomspace(10 ** -0.5, 10 ** 2.5, 4))  # midpoints in log space
+
+
+# ---------------------------------------------------------------------------------------------------
+# the registry of figure kinds
+
+
+def test_every_kind_is_registered_once_with_its_function():
+    from copwalk.plots import registry
+
+    assert list(KINDS) == ["phase", "return-map", "cop", "region", "walk", "trunk", "cop-time", "sdot", "tracking",
+                           "torque", "reaction", "animation", "stick", "heatmap", "outcomes", "floquet"]
+    for name, kind in KINDS.items():
+        assert kind.name == name and callable(kind.draw) and kind.help
+        assert set(kind.reads) <= {"poincare", "simulate", "sweep"}
+        assert kind.draw.__module__ in registry.MODULES
+    with pytest.raises(ValueError, match="registered twice"):
+        registry.figure_kind("phase", reads=("poincare",), help="again")(lambda r: None)
+
+
+def test_default_kinds_come_from_the_registry(files, sweep_file):
+    from copwalk.plots.render import default_kinds, load_results
+
+    law2, law1, sweep = load_results([files["law2"], files["law1"], sweep_file])
+    assert default_kinds(law2) == DEFAULT_KINDS["poincare"]
+    assert default_kinds(law1) == tuple(k for k in DEFAULT_KINDS["poincare"] if k != "cop")
+    assert default_kinds(sweep) == DEFAULT_KINDS["sweep"]
+    if HAVE_SIM_STORAGE:
+        (sim,) = load_results([files["sim"]])
+        assert sorted(default_kinds(sim)) == sorted(DEFAULT_KINDS["simulate"])
+
+
+def test_a_new_kind_is_one_decorator(runner, files, tmp_path, request):
+    from copwalk.plots import registry
+
+    request.addfinalizer(lambda: registry.KINDS.pop("toy-map", None))  # the toy kind is gone after the test
+
+    @registry.figure_kind("toy-map", reads=("poincare",), default=False, help="the sampled return map, bare")
+    def plot_toy(result, ax=None):
+        fig, ax = plt.subplots()
+        ax.plot(result.map_x, result.map_y, "o-")
+        return ax
+
+    help_text = runner.invoke(main, ["plot", "--help"]).output
+    assert "toy-map" in help_text and "the sampled return map, bare" in help_text
+    written = _plot(runner, tmp_path, files["law1"], "--kind", "toy-map")
+    assert written == [str(tmp_path / "poincare-law1-toy-map.png")]
+    not_blank(written[0])
+    assert not any("toy-map" in w for w in _plot(runner, tmp_path / "all", files["law1"]))  # not a default

@@ -8,6 +8,7 @@ from scipy.integrate import solve_ivp
 
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
+from copwalk.core.laws import MODE_NATURAL
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
@@ -26,7 +27,7 @@ def simulate_scipy(problem: Problem, steps: int | None = None, method: str = "RK
     rtol = sim.rtol if rtol is None else rtol
     atol = sim.atol if atol is None else atol
     n_steps = int(sim.steps if steps is None else steps)
-    args = (problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp, problem.ctrl)
+    args = (problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp, problem.ctrl, MODE_NATURAL)
     ctrl = problem.ctrl
     closed_loop = cl.closed_loop
     guards = cl.guards

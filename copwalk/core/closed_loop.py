@@ -20,7 +20,10 @@ Guards (``E_*``; each crosses from positive to non-positive, SciPy's ``direction
 R_z (took off), R_z (l + l_min + tol) and R_z (l_max + tol - l) (CoP outside; multiplied by R_z so
 they stay smooth as R_z -> 0), sdot (fell back), |D| / (|N0 + l Nl| |q'|) - sing_tol (law 1 singular
 denominator of (22)), swing-foot height minus the impact height (armed once the foot has been above
-it; before s = scuff_s it is a scuff, else the impact) and s_missed - s (guard missed).
+it; before s = scuff_s it is a scuff, else the impact), s_missed - s (guard missed) and law 2's switch
+value (:func:`copwalk.core.laws.law2_switch`: the branch of (31) in use stops being the natural one;
+not the end of a step but a switch of branch, located like the others so that no integrator step
+straddles the kink).
 
 Everything here works on flat arrays; offsets are the module constants; nothing allocates in the
 right-hand side (a workspace ``w`` of ``W_SIZE`` floats is passed down).
@@ -85,7 +88,9 @@ A_SWING = 17  # swing-foot height, m
 A_POWER = 18  # Gamma . dq, W
 A_LPLAN = 19  # the controller's CoP (its model), m
 A_ERR = 20  # max_i |q_i - q^d_i(s)|, rad
-N_AUX = 21
+A_MODE = 21  # law 2: the branch of (31) the target falls in at this state (copwalk.core.laws.MODE_*)
+A_GMODE = 22  # law 2: switch value of the branch in use (> 0 while it is the natural one)
+N_AUX = 23
 
 # ---- guards ----------------------------------------------------------------------------------------
 E_TOOK_OFF = 0
@@ -95,12 +100,13 @@ E_FELL = 3
 E_SING = 4
 E_IMPACT = 5
 E_MISSED = 6
-N_EV = 7
+E_MODE = 7  # law 2 leaves the branch of (31) in use: not an end of the step, a switch
+N_EV = 8
 
 # outcome of each guard
 EVENT_CODE = np.array(
     [status.TOOK_OFF, status.COP_OUTSIDE, status.COP_OUTSIDE, status.FELL_BACK, status.SINGULAR,
-     status.COMPLETED, status.GUARD_MISSED],
+     status.COMPLETED, status.GUARD_MISSED, status.COMPLETED],
     dtype=np.int64,
 )
 
@@ -191,13 +197,16 @@ def _has_nrt_option() -> bool:
 
 if _has_nrt_option():
     _rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
+    nrt_free_jit = njit(cache=True, _nrt=False)
 else:  # pragma: no cover
     _rhs_jit = njit(cache=True, fastmath={"contract"})
+    nrt_free_jit = njit(cache=True)
 
 
 @_rhs_jit
-def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full):
-    """dx/dt and the auxiliary outputs at state x; returns a status code (SINGULAR on an exactly
+def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
+    """dx/dt and the auxiliary outputs at state x with law 2 in branch ``mode`` of (31)
+    (MODE_NATURAL: the branch the target falls in); returns a status code (SINGULAR on an exactly
     zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
 
     With ``full`` false (the inner Runge-Kutta stages) only dx, A_DDQ, A_TQ, A_SDD and A_POWER are
@@ -261,9 +270,12 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full):
     law = int(lp[LP_CODE])
     l_d, _ = cop_at(cop, s, 0)
     sc, dsc, _ = target_speed(lp, s)
-    sdd, ok = law_sddot(law, lp[LP_KVS], sc, dsc, sd, d0, dl, e0, el, l_d, pc[P_LMIN], pc[P_LMAX])
+    sdd, ok, natural, g_mode = law_sddot(law, lp[LP_KVS], sc, dsc, sd, d0, dl, e0, el, l_d, pc[P_LMIN],
+                                         pc[P_LMAX], mode)
     if not ok:
         code = status.SINGULAR
+    aux[A_MODE] = natural
+    aux[A_GMODE] = g_mode
     if full:
         if law == LAW_TRACK:
             n2 = 0.0
@@ -338,15 +350,17 @@ def guards_into(x, aux, ctrl, g):
     g[E_SING] = aux[A_SING] - ctrl[K_SING_TOL]
     g[E_IMPACT] = aux[A_SWING] - ctrl[K_IMPACT_H]
     g[E_MISSED] = ctrl[K_MISSED_S] - x[X_S]
+    g[E_MODE] = aux[A_GMODE]
 
 
 @njit(cache=True)
-def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl):
-    """(dx/dt, aux, code) at one state, allocating: for Python callers and the SciPy cross-check."""
+def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
+    """(dx/dt, aux, code) at one state in law 2's branch ``mode``, allocating: for Python callers and
+    the SciPy cross-check."""
     dx = np.empty(N_X)
     aux = np.empty(N_AUX)
     w = np.zeros(W_SIZE)
-    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True)
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
     return dx, aux, code
 
 

@@ -69,7 +69,7 @@ def dense_into(y_old, K, h, theta, out):
 
 
 @njit(cache=True)
-def initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, t_span):
+def initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, t_span, mode):
     """SciPy's ``select_initial_step`` for order 4 (one extra right-hand side evaluation)."""
     n = x.shape[0]
     d0n = rms_scaled(x, x, rtol, atol)
@@ -78,7 +78,7 @@ def initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
     h0 = min(h0, t_span)
     for i in range(n):
         y_st[i] = x[i] + h0 * f[i]
-    rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False)
+    rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode)
     for i in range(n):
         y_st[i] = f_new[i] - f[i]
     d2n = rms_scaled(y_st, x, rtol, atol) / h0
@@ -93,7 +93,7 @@ def initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
 
 
 @njit(cache=True)
-def attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol):
+def attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, mode):
     """One DOPRI5 step of size h from (x, f = dx/dt): y_new, K (f_new = K[6] at y_new, with its full
     aux in ``aux_new``) and the scaled error norm (inf if a stage failed or is not finite)."""
     n = x.shape[0]
@@ -102,7 +102,7 @@ def attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
         K[0, i] = f[i]
         y_st[i] = x[i] + h * (A[1, 0] * f[i])
     for st in range(1, 6):
-        cs = rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False)
+        cs = rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode)
         if cs != status.COMPLETED:
             bad = True
         for i in range(n):
@@ -116,7 +116,7 @@ def attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
     for i in range(n):
         y_new[i] = x[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
                                + B[5] * K[5, i])
-    cs = rhs(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True)
+    cs = rhs(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
     if cs != status.COMPLETED:
         bad = True
     for i in range(n):

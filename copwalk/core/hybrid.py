@@ -22,10 +22,11 @@ from numba import njit
 from copwalk.core import status
 from copwalk.core.biped import P_G, P_MASS, mechanical_energy
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_RX, A_RZ, A_SDD, A_TQ, E_IMPACT, EVENT_CODE,
-                                      K_MAX_STEPS, K_SCUFF_S, N_AUX, N_EV, N_X, W_SIZE, X_DQ, X_Q, X_S, X_SD,
+                                      E_MODE, K_MAX_STEPS, K_SCUFF_S, N_AUX, N_EV, N_X, W_SIZE, X_DQ, X_Q, X_S, X_SD,
                                       X_W, guards_into, rhs)
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor
 from copwalk.core.impact import impact_report
+from copwalk.core.laws import MODE_NATURAL
 
 # ---- per-step table (one row per step begun) -------------------------------------------------------
 T_STEP = 0  # step number, 1-based
@@ -162,7 +163,7 @@ def impact_restart(pp, coeffs, x):
 
 
 @njit(cache=True)
-def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs, cop, lp, ctrl, w):
+def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs, cop, lp, ctrl, w, mode):
     """Root of guard ``ev`` on the accepted step's dense output, by the Illinois method; returns
     (theta in [0, 1], right-hand side evaluations)."""
     a = 0.0
@@ -178,7 +179,7 @@ def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs
         if not (a < c < b):
             c = 0.5 * (a + b)
         dense_into(x, K, h, c, y_ev)
-        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True)
+        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
         n_rhs += 1
         guards_into(y_ev, aux_ev, ctrl, g_tmp)
         fc = g_tmp[ev]
@@ -249,13 +250,14 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     n_acc = 0
     n_rej = 0
     max_steps = int(ctrl[K_MAX_STEPS])
+    mode = MODE_NATURAL  # law 2's branch of (31) (the projection, until mode events are located)
     step = 1
     row = 0
     code = -1
     s_end = 0.0
     while True:
         # ---- a new step starts at (t, x) ------------------------------------------------------
-        c0 = rhs(x, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True)
+        c0 = rhs(x, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
         n_rhs += 1
         table[row, T_STEP] = step
         table[row, T_T0] = t
@@ -280,7 +282,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             code = c0
         else:
             for i in range(N_EV):
-                if i != E_IMPACT and g_old[i] <= 0.0:
+                if i != E_IMPACT and i != E_MODE and g_old[i] <= 0.0:
                     code = EVENT_CODE[i]
                     break
         if code == -1 and t >= t_max:
@@ -295,7 +297,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             break
         armed = g_old[E_IMPACT] > 0.0
         h_abs = initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol,
-                             t_max - t)
+                             t_max - t, mode)
         n_rhs += 1
         # ---- steps of the integrator until an event ----------------------------------------------
         while True:
@@ -313,7 +315,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 h = t_new - t
                 h_abs = h
                 en = attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w,
-                             rtol, atol)
+                             rtol, atol, mode)
                 n_rhs += 6
                 h_abs *= step_factor(en, rejected)
                 if en < 1.0:
@@ -331,12 +333,12 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             best = -1
             best_theta = 2.0
             for ev in range(N_EV):
-                if ev == E_IMPACT and not armed:
+                if (ev == E_IMPACT and not armed) or ev == E_MODE:
                     continue
                 if not (g_old[ev] > 0.0 and g_new[ev] <= 0.0):
                     continue
                 theta, n_loc = _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs,
-                                       cop, lp, ctrl, w)
+                                       cop, lp, ctrl, w, mode)
                 n_rhs += n_loc
                 if theta < best_theta - TIE:
                     best = ev
@@ -348,7 +350,7 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                         y_ev[i] = y_new[i]
                 else:
                     dense_into(x, K, h, best_theta, y_ev)
-                rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True)
+                rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
                 n_rhs += 1
                 t_ev = t + best_theta * h
                 if best_theta >= 1.0:

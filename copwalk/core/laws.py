@@ -29,6 +29,12 @@ from numba import njit
 LAW_TRACK = 1  # law 1: l = l^d(s)
 LAW_MONITOR = 2  # law 2: l in ]-l_min, l_max[
 
+# law 2's branches of eq. (31); MODE_NATURAL asks for the branch the target falls in
+MODE_NATURAL = -1
+MODE_FREE = 0
+MODE_HEEL = 1
+MODE_TOE = 2
+
 LP_CODE = 0
 LP_KVS = 1
 LP_NSEG = 2
@@ -47,34 +53,68 @@ def sddot_at_cop(d0, dl, e0, el, l):
 
 
 @njit(cache=True)
-def law2_projection(target, u1, u2, pole_inside):
-    """Eq. (31), corrected: project sddot^d onto the sddot reachable with l in ]-l_min, l_max[.
+def law2_mode(target, u1, u2, pole_inside):
+    """The branch of eq. (31), corrected, that sddot^d = ``target`` falls in: MODE_FREE (sddot = target),
+    MODE_HEEL (sddot = u1, the CoP on the heel) or MODE_TOE (sddot = u2).
 
     u1, u2 are sddot at the heel and the toe (30). The Moebius map l -> sddot of (29) sends the foot
     onto [min(u1,u2), max(u1,u2)] when its pole lies outside the foot and onto the complement of that
     interval when the pole lies inside (then a target inside the gap goes to the nearer end, split at
     u12 = (u1 + u2) / 2; the paper's second case must read u12 < sddot^d < max(u1, u2)).
     """
-    lo = u1 if u1.real <= u2.real else u2
-    hi = u2 if u1.real <= u2.real else u1
+    heel_is_lo = u1.real <= u2.real
+    lo = u1.real if heel_is_lo else u2.real
+    hi = u2.real if heel_is_lo else u1.real
     t = target.real
     if not pole_inside:
-        if t < lo.real:
-            return lo
-        if t > hi.real:
-            return hi
-        return target
+        if t < lo:
+            return MODE_HEEL if heel_is_lo else MODE_TOE
+        if t > hi:
+            return MODE_TOE if heel_is_lo else MODE_HEEL
+        return MODE_FREE
     mid = 0.5 * (lo + hi)
-    if lo.real < t <= mid.real:
-        return lo
-    if mid.real < t < hi.real:
-        return hi
+    if lo < t <= mid:
+        return MODE_HEEL if heel_is_lo else MODE_TOE
+    if mid < t < hi:
+        return MODE_TOE if heel_is_lo else MODE_HEEL
+    return MODE_FREE
+
+
+@njit(cache=True)
+def law2_switch(mode, target, u1, u2, pole_inside):
+    """How far the state is from leaving ``mode``: positive while ``mode`` is the branch of (31) that
+    ``target`` falls in, zero on the switch. Continuous in the state, so that a switch is an event
+    located on the integrator's dense output."""
+    heel_is_lo = u1.real <= u2.real
+    lo = u1.real if heel_is_lo else u2.real
+    hi = u2.real if heel_is_lo else u1.real
+    t = target.real
+    clamped_lo = (mode == MODE_HEEL) == heel_is_lo
+    if not pole_inside:
+        if mode == MODE_FREE:
+            return min(t - lo, hi - t)
+        return lo - t if clamped_lo else t - hi
+    mid = 0.5 * (lo + hi)
+    if mode == MODE_FREE:
+        return max(lo - t, t - hi)
+    return min(t - lo, mid - t) if clamped_lo else min(t - mid, hi - t)
+
+
+@njit(cache=True)
+def law2_projection(target, u1, u2, pole_inside):
+    """Eq. (31), corrected: sddot^d projected onto the sddot reachable with l in ]-l_min, l_max[."""
+    mode = law2_mode(target, u1, u2, pole_inside)
+    if mode == MODE_HEEL:
+        return u1
+    if mode == MODE_TOE:
+        return u2
     return target
 
 
 @njit(cache=True)
-def law2_sddot(d0, dl, e0, el, l_min, l_max, target):
-    """sddot of law 2, eqs. (28)-(31): the target projected on what the foot allows; (sddot, ok).
+def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
+    """sddot of law 2, eqs. (28)-(31), in ``mode`` (MODE_NATURAL: the branch the target falls in);
+    returns (sddot, ok, natural mode, switch value of the mode used).
 
     (29) as used here is sddot(l) = -(e0 + l el) / (d0 + l dl) (the printed "+l(N_l v - h_l)"
     contradicts (22)); u1 = sddot(-l_min), u2 = sddot(l_max) (30).
@@ -82,10 +122,18 @@ def law2_sddot(d0, dl, e0, el, l_min, l_max, target):
     den1 = d0 - l_min * dl
     den2 = d0 + l_max * dl
     if den1 == 0.0 or den2 == 0.0:
-        return 0.0 * den1, False
+        return 0.0 * den1, False, MODE_FREE, 0.0
     u1 = -(e0 - l_min * el) / den1
     u2 = -(e0 + l_max * el) / den2
-    return law2_projection(target, u1, u2, (den1 * den2).real < 0.0), True
+    pole_inside = (den1 * den2).real < 0.0
+    natural = law2_mode(target, u1, u2, pole_inside)
+    m = natural if mode == MODE_NATURAL else mode
+    g = law2_switch(m, target, u1, u2, pole_inside)
+    if m == MODE_HEEL:
+        return u1, True, natural, g
+    if m == MODE_TOE:
+        return u2, True, natural, g
+    return target, True, natural, g
 
 
 @njit(cache=True)
@@ -136,18 +184,21 @@ def _clenshaw(c, o, n, x):
 
 
 @njit(cache=True)
-def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max):
-    """sddot of law ``code`` at speed sdot from the CoP relation's coefficients; (sddot, ok).
+def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
+    """sddot of law ``code`` at speed sdot from the CoP relation's coefficients, in ``mode``;
+    returns (sddot, ok, natural mode, switch value).
 
-    Law 1 tracks ``l_d`` = l^d(s); law 2 aims at sddot^d = sdot_c' sdot + K_vs (sdot_c - sdot) (28),
-    with sc, dsc = sdot_c(s), d sdot_c/ds from :func:`target_speed`, within the foot [-l_min, l_max].
+    Law 1 tracks ``l_d`` = l^d(s) and has one mode; law 2 aims at sddot^d = sdot_c' sdot
+    + K_vs (sdot_c - sdot) (28), with sc, dsc = sdot_c(s), d sdot_c/ds from :func:`target_speed`,
+    within the foot [-l_min, l_max] (:func:`law2_sddot`).
     """
     if code == LAW_TRACK:
-        return sddot_at_cop(d0, dl, e0, el, l_d)
+        sdd, ok = sddot_at_cop(d0, dl, e0, el, l_d)
+        return sdd, ok, MODE_FREE, 1.0
     if code == LAW_MONITOR:
         target = dsc * sd + kvs * (sc - sd)  # (28)
-        return law2_sddot(d0, dl, e0, el, l_min, l_max, target)
-    return 0.0 * d0, False
+        return law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode)
+    return 0.0 * d0, False, MODE_FREE, 0.0
 
 
 def law_code(lp: np.ndarray) -> int:

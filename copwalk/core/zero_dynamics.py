@@ -21,9 +21,10 @@ import numpy as np
 from numba import njit
 
 from copwalk.core import status
+from copwalk.core.closed_loop import nrt_free_jit
 from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
+from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_NATURAL, law_sddot, target_speed
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
 C_S = 0  # s
@@ -52,6 +53,16 @@ RC_RZ = 4
 RC_RX = 5
 RC_TIME = 6
 N_RC = 7
+
+# The step's inner functions allocate nothing and take arrays: compiled without numba's reference
+# counting (see copwalk.core.closed_loop), a call costs no atomic increments and decrements per array.
+_kernel = nrt_free_jit
+
+# law 2's switches of branch inside an interval (located on the interpolant of the trial RK4 step)
+MAX_SWITCHES = 8  # per interval; past that the interval is finished on the (continuous) projection
+SWITCH_MAXITER = 100
+SWITCH_STOL = 1e-14  # in s
+SWITCH_PROBE = 1e-7  # in s: where the branch after a switch is read
 
 
 @njit(cache=True)
@@ -129,39 +140,214 @@ def build_table(p, coeffs, cop, lp, s_points):
     return table
 
 
-@njit(cache=True)
-def _sddot(table, r, zeta, lp, l_min, l_max):
-    """sddot at table row r for zeta = sdot^2/2 > 0; returns (sddot, l, R_z, ok)."""
+@_kernel
+def _row_value(R, r, zeta, lp, law, l_min, l_max, mode):
+    """law_sddot at row r of R for zeta = sdot^2/2: (sddot, ok, natural mode, switch value)."""
     sd2 = 2.0 * zeta
-    code = int(lp[LP_CODE].real)
-    d0 = table[r, C_D0]
-    dl = table[r, C_DL]
-    e0 = table[r, C_A0] * sd2 + table[r, C_G0]
-    el = table[r, C_AL] * sd2 + table[r, C_GL]
-    sd = np.sqrt(sd2) if code == LAW_MONITOR else 0.0 * zeta
-    sdd, ok = law_sddot(code, lp[LP_KVS], table[r, C_SC], table[r, C_DSC], sd, d0, dl, e0, el,
-                        table[r, C_LD], l_min, l_max)
+    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
+    el = R[r, C_AL] * sd2 + R[r, C_GL]
+    sd = np.sqrt(sd2) if law == LAW_MONITOR else 0.0 * zeta
+    return law_sddot(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el, R[r, C_LD],
+                     l_min, l_max, mode)
+
+
+@_kernel
+def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
+    """sddot at row r of R for zeta = sdot^2/2 > 0 in ``mode``; returns (sddot, l, R_z, ok, natural
+    mode, switch value)."""
+    sdd, ok, natural, g = _row_value(R, r, zeta, lp, law, l_min, l_max, mode)
     if not ok:
-        return sdd, sdd, sdd, False
-    rz = dl * sdd + el
-    if code == LAW_TRACK:
-        return sdd, table[r, C_LD], rz, True
-    l = -(d0 * sdd + e0) / rz if rz != 0.0 else 0.0 * rz
-    return sdd, l, rz, True
+        return sdd, sdd, sdd, False, natural, g
+    sd2 = 2.0 * zeta
+    el = R[r, C_AL] * sd2 + R[r, C_GL]
+    rz = R[r, C_DL] * sdd + el
+    if law == LAW_TRACK:
+        return sdd, R[r, C_LD], rz, True, natural, g
+    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
+    l = -(R[r, C_D0] * sdd + e0) / rz if rz != 0.0 else 0.0 * rz
+    return sdd, l, rz, True, natural, g
+
+
+@_kernel
+def _rk4(R, r0, zeta, lp, law, l_min, l_max, mode):
+    """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
+
+    Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start, R_z at the middle) with code -1
+    when the step went through; zeta_m is the cubic Hermite interpolant's value at the middle.
+    """
+    h = R[r0 + 2, C_S] - R[r0, C_S]
+    s_a = R[r0, C_S].real
+    k0, _, _, ok0, _, _ = _sddot(R, r0, zeta, lp, law, l_min, l_max, mode)
+    z1 = zeta + 0.5 * h * k0
+    zero = 0.0 * zeta
+    if not ok0:
+        return status.SINGULAR, s_a, zeta, zeta, k0, k0, zero, zero
+    if z1.real <= 0.0:
+        return status.FELL_BACK, s_a, zeta, zeta, k0, k0, zero, zero
+    k1, _, _, ok1, _, _ = _sddot(R, r0 + 1, z1, lp, law, l_min, l_max, mode)
+    z2 = zeta + 0.5 * h * k1
+    if z2.real <= 0.0:
+        return status.FELL_BACK, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero
+    k2, _, _, _, _, _ = _sddot(R, r0 + 1, z2, lp, law, l_min, l_max, mode)
+    z3 = zeta + h * k2
+    if z3.real <= 0.0:
+        return status.FELL_BACK, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero
+    k3, _, _, ok3, _, _ = _sddot(R, r0 + 2, z3, lp, law, l_min, l_max, mode)
+    if not (ok1 and ok3):
+        return status.SINGULAR, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero
+    zeta_b = zeta + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0
+    if not np.isfinite(zeta_b):
+        return status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero
+    zeta_m = 0.5 * (zeta + zeta_b) + h * (k0 - k3) / 8.0
+    if zeta_b.real <= 0.0 or zeta_m.real <= 0.0:
+        lowest = min(zeta_b.real, zeta_m.real)
+        s_ev = s_a + h.real * zeta.real / max(zeta.real - lowest, 1e-300)
+        return status.FELL_BACK, min(s_ev, R[r0 + 2, C_S].real), zeta, zeta, k0, k0, zero, zero
+    # take-off: R_z at the start (exact zeta) and the middle (first RK4 stage estimate); cheap
+    # because the stage evaluations already gave it
+    rz_a = R[r0, C_DL] * k0 + R[r0, C_AL] * 2.0 * zeta + R[r0, C_GL]
+    rz_m = R[r0 + 1, C_DL] * k1 + R[r0 + 1, C_AL] * 2.0 * z1 + R[r0 + 1, C_GL]
+    return -1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m
+
+
+@_kernel
+def _hermite(za, zb, k0, k3, h, u):
+    """The step's cubic Hermite interpolant of zeta at the fraction u of the step."""
+    u2 = u * u
+    u3 = u2 * u
+    return ((2 * u3 - 3 * u2 + 1) * za + (u3 - 2 * u2 + u) * h * k0 + (-2 * u3 + 3 * u2) * zb
+            + (u3 - u2) * h * k3)
+
+
+@_kernel
+def _natural_mode(R, r, zeta, lp, law, l_min, l_max):
+    return _sddot(R, r, zeta, lp, law, l_min, l_max, MODE_NATURAL)[4]
 
 
 @njit(cache=True)
-def integrate_step(table, lp, zeta0, l_min, l_max, record):
+def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w):
+    """Where ``mode`` stops being the natural branch on the trial step R[0] -> R[2] (its interpolant):
+    the first root of the switch value, by the Illinois method on rows computed at each s."""
+    sa = R[0, C_S].real
+    h = (R[2, C_S] - R[0, C_S]).real
+    a = 0.0
+    fa = _sddot(R, 0, zeta, lp, law, l_min, l_max, mode)[5]
+    g_mid = _sddot(R, 1, zm, lp, law, l_min, l_max, mode)[5]
+    if g_mid <= 0.0:  # the first switch is in the first half
+        b, fb = 0.5, g_mid
+    else:
+        a, fa = 0.5, g_mid
+        b, fb = 1.0, _sddot(R, 2, zb, lp, law, l_min, l_max, mode)[5]
+    side = 0
+    for _ in range(SWITCH_MAXITER):
+        if (b - a) * h <= SWITCH_STOL or fb == 0.0:
+            break
+        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not (a < c < b):
+            c = 0.5 * (a + b)
+        table_row(p, coeffs, cop, lp, sa + c * h, 0, pt, w, row[0])
+        fc = _row_value(row, 0, _hermite(zeta, zb, k0, k3, h, c), lp, law, l_min, l_max, mode)[3]
+        if fc > 0.0:
+            a, fa = c, fc
+            if side == 1:
+                fb *= 0.5
+            side = 1
+        else:
+            b, fb = c, fc
+            if side == -1:
+                fa *= 0.5
+            side = -1
+    return sa + b * h
+
+
+@_kernel
+def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w):
+    """Integrate interval [s_a, s_b] of the table from zeta(s_a); law 2's switches between the branches
+    of (31) located inside it, so that each RK4 sub-step sees one smooth branch.
+
+    Returns (code, s_event, zeta(s_b), zeta at the table's middle point, duration, min R_z over the
+    stage estimates) with code -1 when the interval went through.
+    """
+    code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(table, ra, zeta, lp, law, l_min, l_max, MODE_FREE if law != LAW_MONITOR
+                                                  else _natural_mode(table, ra, zeta, lp, law, l_min, l_max))
+    h = table[ra + 2, C_S] - table[ra, C_S]
+    if code != -1:
+        return code, s_ev, zeta, zeta, 0.0 * zeta, np.inf
+    if law != LAW_MONITOR or (_natural_mode(table, ra + 1, zm, lp, law, l_min, l_max) == _natural_mode(
+            table, ra, zeta, lp, law, l_min, l_max) == _natural_mode(table, ra + 2, zb, lp, law, l_min, l_max)):
+        dt = h / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
+        return -1, table[ra + 2, C_S].real, zb, zm, dt, min(rz_a.real, rz_m.real)
+    # a switch inside: sub-steps in R (row 0 start, 1 middle, 2 end) between located switch points
+    s_b = table[ra + 2, C_S].real
+    s_mid = table[ra + 1, C_S].real
+    for c in range(N_COLS):
+        R[0, c] = table[ra, c]
+        R[1, c] = table[ra + 1, c]
+        R[2, c] = table[ra + 2, c]
+    mode = _natural_mode(R, 0, zeta, lp, law, l_min, l_max)
+    dt = 0.0 * zeta
+    rz_min = np.inf
+    zeta_mid = zm
+    z = zeta
+    for _ in range(MAX_SWITCHES):
+        code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+        if code != -1:
+            return code, s_ev, z, zeta_mid, dt, rz_min
+        switch = (_natural_mode(R, 1, zm, lp, law, l_min, l_max) != mode
+                  or _natural_mode(R, 2, zb, lp, law, l_min, l_max) != mode)
+        s_star = s_b
+        if switch:
+            s_star = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w)
+            if s_star - R[0, C_S].real > SWITCH_STOL:  # the sub-step [s_cur, s_star] in the old branch
+                table_row(p, coeffs, cop, lp, 0.5 * (R[0, C_S].real + s_star), 0, pt, w, R[1])
+                table_row(p, coeffs, cop, lp, s_star, 0, pt, w, R[2])
+                code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+                if code != -1:
+                    return code, s_ev, z, zeta_mid, dt, rz_min
+        h = (R[2, C_S] - R[0, C_S]).real
+        if h > SWITCH_STOL:
+            rz_min = min(rz_min, rz_a.real, rz_m.real)
+            dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
+            if R[0, C_S].real <= s_mid <= R[2, C_S].real:
+                zeta_mid = _hermite(z, zb, k0, k3, h, (s_mid - R[0, C_S].real) / h)
+            z = zb
+        if not switch:
+            return -1, s_b, z, zeta_mid, dt, rz_min
+        # the new branch: the natural one a little past the switch (the branches' fields agree on it,
+        # so zeta there is z + probe x the old branch's slope at s_star, to second order)
+        table_row(p, coeffs, cop, lp, s_star, 0, pt, w, R[0])
+        slope = _sddot(R, 0, z, lp, law, l_min, l_max, mode)[0]
+        probe = min(SWITCH_PROBE, 0.5 * (s_b - s_star))
+        table_row(p, coeffs, cop, lp, s_star + probe, 0, pt, w, row[0])
+        mode = _row_value(row, 0, z + probe * slope, lp, law, l_min, l_max, MODE_NATURAL)[2]
+        table_row(p, coeffs, cop, lp, 0.5 * (s_star + s_b), 0, pt, w, R[1])
+        for c in range(N_COLS):
+            R[2, c] = table[ra + 2, c]
+    # too many switches inside one interval: finish it on the projection (continuous, lower order)
+    code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(R, 0, z, lp, law, l_min, l_max, MODE_NATURAL)
+    if code != -1:
+        return code, s_ev, z, zeta_mid, dt, rz_min
+    h = (R[2, C_S] - R[0, C_S]).real
+    dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
+    return -1, s_b, zb, zeta_mid, dt, min(rz_min, rz_a.real, rz_m.real)
+
+
+@njit(cache=True)
+def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
     """One single-support step of the zero dynamics from s = 0 with zeta(0) = zeta0.
 
-    Returns (status, s_event, zeta(1), duration, min R_z, max |R_x / R_z|, max |Gamma|, l min, l max)
-    and, when ``record`` is true, a (rows, N_RC) array of the step at every table point reached
-    (NaN-filled past the end). The metrics (friction, torque, CoP range) are evaluated only when
-    ``record`` is true; the outcome checks (sdot > 0, R_z > 0, finite denominator) always are.
+    ``p``, ``coeffs``, ``cop`` (the robot, path and CoP profile the table was built from) give the
+    rows between table points where law 2 switches branch. Returns (status, s_event, zeta(1), duration,
+    min R_z, max |R_x / R_z|, max |Gamma|, l min, l max) and, when ``record`` is true, a (rows, N_RC)
+    array of the step at every table point reached (NaN-filled past the end). The metrics (friction,
+    torque, CoP range) are evaluated only when ``record`` is true; the outcome checks (sdot > 0,
+    R_z > 0, finite denominator) always are. Dtype-generic: a complex zeta0 or table carries the
+    complex-step derivative of the whole step (branches decided on the real parts).
     """
     n_rows = table.shape[0]
     n_int = n_rows // 3
-    rec = np.full((n_rows if record else 0, N_RC), np.nan, dtype=table.dtype)
+    wide = 0.0 * zeta0 * table[0, C_S]  # zero of the widest dtype of zeta0 and the table
+    rec = np.full((n_rows if record else 0, N_RC), np.nan + wide)
     zeta = zeta0
     t = 0.0 * zeta0
     min_rz = np.inf
@@ -171,39 +357,17 @@ def integrate_step(table, lp, zeta0, l_min, l_max, record):
     l_hi = -np.inf
     if zeta0.real <= 0.0:
         return status.FELL_BACK, 0.0, zeta0, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-    zp = np.empty(3, dtype=table.dtype)
+    R = np.empty((3, N_COLS), dtype=table.dtype)
+    row = np.empty((1, N_COLS), dtype=table.dtype)
+    pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
+    w = np.empty(TB_SIZE + 12, dtype=p.dtype)
+    zp = np.full(3, wide)
     for i in range(n_int):
         ra = 3 * i
-        h = table[ra + 2, C_S] - table[ra, C_S]
-        s_a = table[ra, C_S].real
-        # classical RK4 with the stage points a (start), m (middle, twice) and b (end)
-        k0, _, _, ok0 = _sddot(table, ra, zeta, lp, l_min, l_max)
-        z1 = zeta + 0.5 * h * k0
-        if not ok0:
-            return status.SINGULAR, s_a, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        if z1.real <= 0.0:
-            return status.FELL_BACK, s_a, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        k1, _, _, ok1 = _sddot(table, ra + 1, z1, lp, l_min, l_max)
-        z2 = zeta + 0.5 * h * k1
-        if z2.real <= 0.0:
-            return status.FELL_BACK, table[ra + 1, C_S].real, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        k2, _, _, _ = _sddot(table, ra + 1, z2, lp, l_min, l_max)
-        z3 = zeta + h * k2
-        if z3.real <= 0.0:
-            return status.FELL_BACK, table[ra + 1, C_S].real, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        k3, _, _, ok3 = _sddot(table, ra + 2, z3, lp, l_min, l_max)
-        if not (ok1 and ok3):
-            return status.SINGULAR, table[ra + 1, C_S].real, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        zeta_b = zeta + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0
-        if not np.isfinite(zeta_b):
-            return status.NOT_FINITE, s_a, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        # zeta at the middle from the cubic Hermite interpolant of the accepted step
-        zeta_m = 0.5 * (zeta + zeta_b) + h * (k0 - k3) / 8.0
-        if zeta_b.real <= 0.0 or zeta_m.real <= 0.0:
-            lowest = min(zeta_b.real, zeta_m.real)
-            s_ev = s_a + h.real * zeta.real / max(zeta.real - lowest, 1e-300)
-            return (status.FELL_BACK, min(s_ev, table[ra + 2, C_S].real), zeta, t, min_rz, max_fric, max_tq,
-                    l_lo, l_hi, rec)
+        code, s_ev, zeta_b, zeta_m, dt, rz_here = _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop,
+                                                            R, row, pt, w)
+        if code != -1:
+            return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
         if record:
             zp[0] = zeta
             zp[1] = zeta_m
@@ -211,7 +375,7 @@ def integrate_step(table, lp, zeta0, l_min, l_max, record):
             for j in range(3):
                 r = ra + j
                 z = zp[j]
-                sdd, l, rz, _ = _sddot(table, r, z, lp, l_min, l_max)
+                sdd, l, rz, _, _, _ = _sddot(table, r, z, lp, law, l_min, l_max, MODE_NATURAL)
                 rx = table[r, C_RX1] * sdd + table[r, C_RX2] * 2.0 * z
                 rzr = rz.real
                 if rzr < min_rz:
@@ -235,54 +399,56 @@ def integrate_step(table, lp, zeta0, l_min, l_max, record):
                 rec[r, RC_COP] = l
                 rec[r, RC_RZ] = rz
                 rec[r, RC_RX] = rx
-        # take-off: R_z at the start (exact zeta) and the middle (first RK4 stage estimate) of every
-        # interval, and at s = 1; cheap because the stage evaluations already gave it
-        rz_a = (table[ra, C_DL] * k0 + table[ra, C_AL] * 2.0 * zeta + table[ra, C_GL]).real
-        rz_m = (table[ra + 1, C_DL] * k1 + table[ra + 1, C_AL] * 2.0 * z1 + table[ra + 1, C_GL]).real
-        rz_min_here = min(rz_a, rz_m)
+        rz_min_here = rz_here
         if i == n_int - 1:
-            _, _, rz_b, _ = _sddot(table, ra + 2, zeta_b, lp, l_min, l_max)
+            rz_b = _sddot(table, ra + 2, zeta_b, lp, law, l_min, l_max, MODE_NATURAL)[2]
             rz_min_here = min(rz_min_here, rz_b.real)
         if rz_min_here < min_rz:
             min_rz = rz_min_here
         if rz_min_here <= 0.0:
-            if rz_a <= 0.0:
-                s_ev = s_a
-            elif rz_m <= 0.0:
-                s_ev = table[ra + 1, C_S].real
-            else:
-                s_ev = table[ra + 2, C_S].real
-            return status.TOOK_OFF, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
-        # duration by Simpson's rule on 1/sdot
-        t_a = t
-        t += h / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zeta_m) + 1.0 / np.sqrt(2.0 * zeta_b))
+            return status.TOOK_OFF, table[ra, C_S].real, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
         if record:
-            rec[ra, RC_TIME] = t_a
+            rec[ra, RC_TIME] = t
             # time at the middle: trapezoid on the first half (plotting only)
-            rec[ra + 1, RC_TIME] = t_a + 0.25 * h * (1.0 / np.sqrt(2.0 * zeta) + 1.0 / np.sqrt(2.0 * zeta_m))
-            rec[ra + 2, RC_TIME] = t
+            rec[ra + 1, RC_TIME] = t + 0.25 * (table[ra + 2, C_S] - table[ra, C_S]) * (
+                1.0 / np.sqrt(2.0 * zeta) + 1.0 / np.sqrt(2.0 * zeta_m))
+            rec[ra + 2, RC_TIME] = t + dt
+        t += dt
         zeta = zeta_b
     return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
 
 
 @njit(cache=True)
-def run_step(table, lp, zeta0, l_min, l_max, record):
-    """:func:`integrate_step`, one jitted entry point for every law (the law is read from ``lp``)."""
-    return integrate_step(table, lp, zeta0, l_min, l_max, record)
+def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
+    """:func:`integrate_step` for the law of ``lp``, passed as a constant, so that each law gets its own
+    machine code (a runtime law costs several times more: its branches block inlining)."""
+    law = int(lp[LP_CODE].real)
+    if law == LAW_TRACK:
+        return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, p, coeffs, cop)
+    return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, p, coeffs, cop)
 
 
 @njit(cache=True)
-def step_batch(table, lp, zeta0s, l_min, l_max):
+def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    for i in range(zeta0s.shape[0]):
+        code, s_event, zeta1, t, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, False,
+                                                                   p, coeffs, cop)
+        codes[i] = code
+        s_ev[i] = s_event
+        z1[i] = zeta1
+        dur[i] = t
+
+
+@njit(cache=True)
+def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
     """:func:`integrate_step` for many zeta(0) at once; returns (codes, s_events, zeta1s, durations)."""
     n = zeta0s.shape[0]
     codes = np.empty(n, dtype=np.int64)
     s_ev = np.empty(n)
     z1 = np.empty(n, dtype=table.dtype)
     dur = np.empty(n, dtype=table.dtype)
-    for i in range(n):
-        code, s_event, zeta1, t, _, _, _, _, _, _ = integrate_step(table, lp, zeta0s[i], l_min, l_max, False)
-        codes[i] = code
-        s_ev[i] = s_event
-        z1[i] = zeta1
-        dur[i] = t
+    if int(lp[LP_CODE].real) == LAW_TRACK:
+        _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    else:
+        _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
     return codes, s_ev, z1, dur

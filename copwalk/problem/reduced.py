@@ -51,6 +51,8 @@ class ZeroDynamics:
 
     table: np.ndarray
     lp: np.ndarray  # packed law parameters (copwalk.core.laws)
+    p: np.ndarray  # the robot the table was built on (rows between table points, at law 2's switches)
+    cop: np.ndarray  # packed l^d(s)
     l_min: float
     l_max: float
     alpha: float
@@ -67,7 +69,8 @@ class ZeroDynamics:
 
     def step(self, sdot0: float, record: bool = False) -> Step:
         code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec = zd.run_step(
-            self.table, self.lp, 0.5 * sdot0 * sdot0, self.l_min, self.l_max, record)
+            self.table, self.lp, 0.5 * sdot0 * sdot0, self.l_min, self.l_max, record, self.p,
+            self.reference.coeffs, self.cop)
         outcome = Outcome(code)
         sdot1 = math.sqrt(2.0 * zeta1) if outcome == Outcome.COMPLETED else math.nan
         return Step(outcome, s_ev, sdot0, sdot1, t, min_rz, fric, tq, lo, hi, rec if record else None)
@@ -75,7 +78,8 @@ class ZeroDynamics:
     def steps(self, sdot0s: np.ndarray):
         """Outcome codes and sdot(1) for many sdot(0) (one jitted call)."""
         z0 = 0.5 * np.asarray(sdot0s, float) ** 2
-        codes, _, z1, dur = zd.step_batch(self.table, self.lp, z0, self.l_min, self.l_max)
+        codes, _, z1, dur = zd.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
+                                          self.reference.coeffs, self.cop)
         sdot1 = np.where(codes == 0, np.sqrt(np.abs(2.0 * z1)), np.nan)
         return codes, sdot1, dur
 
@@ -90,7 +94,7 @@ def tabulate(p: np.ndarray, reference: ReferencePath, cop: np.ndarray, lp: np.nd
     """The zero dynamics of robot ``p`` on ``reference`` with the packed profile and law, on ``grid``
     intervals of s."""
     table = zd.build_table(p, reference.coeffs, cop, lp, reference.grid(grid))
-    return ZeroDynamics(table, lp, float(np.real(p[P_LMIN])), float(np.real(p[P_LMAX])),
+    return ZeroDynamics(table, lp, p, cop, float(np.real(p[P_LMIN])), float(np.real(p[P_LMAX])),
                         float(np.real(reference.alpha)), reference, target)
 
 

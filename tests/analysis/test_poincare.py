@@ -136,7 +136,7 @@ def test_singular_denominator_is_an_outcome(law1):
     rows = table.shape[0]
     table[rows // 2:, zd.C_D0] = 0.0
     table[rows // 2:, zd.C_DL] = 0.0
-    code, s_event, *_ = zd.run_step(table, law1.lp, 2.0, 0.06, 0.2, False)
+    code, s_event, *_ = zd.run_step(table, law1.lp, 2.0, 0.06, 0.2, False, law1.p, law1.reference.coeffs, law1.cop)
     assert code == Outcome.SINGULAR
     assert s_event == pytest.approx(0.5, abs=0.01)
 

@@ -35,7 +35,7 @@ def setup2():
 
 def _rhs(problem, x, ctrl=None):
     return cl.closed_loop(np.ascontiguousarray(x, float), problem.pc, problem.pp, problem.reference.coeffs,
-                          problem.cop, problem.lp, problem.ctrl if ctrl is None else ctrl)
+                          problem.cop, problem.lp, problem.ctrl if ctrl is None else ctrl, laws.MODE_NATURAL)
 
 
 def _on_path(problem, s, sdot):
@@ -154,8 +154,8 @@ def test_on_path_the_full_loop_is_the_zero_dynamics(setup1, setup2, law):
             e0 = table[r, zdk.C_A0] * sd2 + table[r, zdk.C_G0]
             el = table[r, zdk.C_AL] * sd2 + table[r, zdk.C_GL]
             target = table[r, zdk.C_DSC] * sdot + zdyn.kvs * (table[r, zdk.C_SC] - sdot)
-            expected, ok = laws.law2_sddot(table[r, zdk.C_D0], table[r, zdk.C_DL], e0, el, zdyn.l_min,
-                                           zdyn.l_max, target)
+            expected, ok, _, _ = laws.law2_sddot(table[r, zdk.C_D0], table[r, zdk.C_DL], e0, el, zdyn.l_min,
+                                                 zdyn.l_max, target, laws.MODE_NATURAL)
             assert ok
             assert -0.06 - 1e-9 <= aux[cl.A_COP] <= 0.2 + 1e-9
         assert dx[cl.X_SD] == pytest.approx(expected, rel=1e-11, abs=1e-11)
@@ -298,7 +298,7 @@ def test_hybrid_integrator_agrees_with_jit_disabled():
         "                                               'sim.rtol=1e-6', 'sim.atol=1e-6']))\n"
         "    sim = run(p, steps=1, record=False)\n"
         "    out[law] = [int(sim.outcome), float(sim.sdot_end[0]), float(sim.steps.t_impact[0]),\n"
-        "                int(sim.rhs_evaluations)]\n"
+        "                int(sim.accepted_steps), int(sim.rejected_steps)]\n"
         "print(json.dumps(out))\n"
     )
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
@@ -312,4 +312,6 @@ def test_hybrid_integrator_agrees_with_jit_disabled():
         assert plain[str(law)][0] == int(sim.outcome) == Outcome.COMPLETED
         assert plain[str(law)][1] == pytest.approx(sim.sdot_end[0], rel=1e-11)
         assert plain[str(law)][2] == pytest.approx(sim.steps.t_impact[0], rel=1e-11)
-        assert plain[str(law)][3] == sim.rhs_evaluations  # the same steps, accepted and rejected
+        # the same integrator steps, accepted and rejected (the event search may differ by an iteration:
+        # the jitted right-hand side fuses multiply-adds)
+        assert plain[str(law)][3:] == [sim.accepted_steps, sim.rejected_steps]

@@ -28,6 +28,7 @@ from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
+from copwalk.analysis.simulate import no_push
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import Config
@@ -97,9 +98,9 @@ def step_map(problem: Problem, z: np.ndarray, rtol: float = RTOL, atol: float = 
     """
     z = np.asarray(z, dtype=np.float64)
     x0 = problem.state(z[:5], z[5:10], 0.0)
-    code, t, _, _, x_end, _, table, _, _ = hy.simulate_steps(
+    code, t, _, _, x_end, _, table, _, _, _, _, _ = hy.simulate_steps(
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
-        problem.ctrl, 1, rtol, atol, problem.config.sim.max_time, False,
+        problem.ctrl, 1, rtol, atol, problem.config.sim.max_time, False, 0, np.zeros(1), problem.restart, no_push(),
     )
     outcome = Outcome(int(code))
     if outcome != Outcome.COMPLETED:

@@ -7,7 +7,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from copwalk.core import closed_loop as cl
-from copwalk.core import hybrid as hy
+from copwalk.core.resets import impact_restart
 from copwalk.core.laws import MODE_NATURAL
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
@@ -18,7 +18,7 @@ def simulate_scipy(problem: Problem, steps: int | None = None, method: str = "RK
     """The hybrid loop of :func:`run` with ``scipy.integrate.solve_ivp`` as integrator.
 
     Same right-hand side (:func:`copwalk.core.closed_loop.closed_loop`), same guards (one event function
-    each, direction -1, terminal), same impact and restart (:func:`copwalk.core.hybrid.impact_restart`).
+    each, direction -1, terminal), same impact and restart (:func:`copwalk.core.resets.impact_restart`).
     The impact guard is armed by a first, upward, lift-off event. Returns a dict with ``outcome``,
     ``t``, ``sdot_end`` (per completed step), ``t_impact``, ``x_impact`` (pre-impact states),
     ``nfev`` and ``solutions`` (the solve_ivp results of each phase).
@@ -87,7 +87,7 @@ def simulate_scipy(problem: Problem, steps: int | None = None, method: str = "RK
         out["sdot_end"].append(x[cl.X_SD])
         out["t_impact"].append(t)
         out["x_impact"].append(x.copy())
-        x = hy.impact_restart(problem.pp, problem.reference.coeffs, x)[0]
+        x = impact_restart(problem.pp, problem.reference.coeffs, x, problem.restart)[0]
     out["t"] = t
     out["x_end"] = x
     out["sdot_end"] = np.array(out["sdot_end"])

@@ -233,15 +233,27 @@ def _num(v):
 # running
 
 
-def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.ndarray | None = None) -> Simulation:
+def no_push() -> np.ndarray:
+    """The push array of a run without a push (copwalk.core.hybrid.PU_*)."""
+    push = np.zeros(hy.N_PU)
+    push[hy.PU_COL] = 1e9  # no tangent column receives an impulse response
+    return push
+
+
+def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.ndarray | None = None,
+        ground: np.ndarray | None = None, push: np.ndarray | None = None) -> Simulation:
     """Run the kernel on ``problem`` from ``x0`` (default: its initial state) for ``steps`` steps
-    (default sim.steps). Raises NoCycleError when x0 is not given and there is no reduced cycle."""
+    (default sim.steps), on flat ground unless ``ground`` gives each landing's height (m), with an
+    optional ``push`` (copwalk.core.hybrid.PU_*). Raises NoCycleError when x0 is not given and
+    there is no reduced cycle."""
     sim = problem.config.sim
     x0 = problem.initial_state() if x0 is None else np.ascontiguousarray(x0, dtype=np.float64)
     n = int(sim.steps if steps is None else steps)
-    code, t, step, s_end, x_end, _, table, rec, counts = hy.simulate_steps(
+    ground = np.zeros(n) if ground is None else np.ascontiguousarray(ground, dtype=np.float64)
+    push = no_push() if push is None else np.ascontiguousarray(push, dtype=np.float64)
+    code, t, step, s_end, x_end, _, table, rec, counts, _, _, _ = hy.simulate_steps(
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
-        problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, bool(record),
+        problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, bool(record), 0, ground, problem.restart, push,
     )
     outcome = Outcome(int(code))
     steps_table = StepTable.from_array(table)
@@ -255,7 +267,7 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
         reaction=cols[hy.TS_RX : hy.TS_RZ + 1].T, s=cols[hy.TS_S], ds=cols[hy.TS_SD],
         step=cols[hy.TS_STEP].astype(np.int64), work=cols[hy.TS_W], law=problem.law.code,
         alpha=problem.alpha, sdot0=float(x0[cl.X_SD]), cycle_sdot_end=float(problem.cycle.fixed_point),
-        final_state=x_end.copy(), rhs_evaluations=int(counts[0]), accepted_steps=int(counts[1]),
+        final_state=x_end[: cl.N_X].copy(), rhs_evaluations=int(counts[0]), accepted_steps=int(counts[1]),
         rejected_steps=int(counts[2]), config_yaml=to_yaml(problem.config),
     )
 

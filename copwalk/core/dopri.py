@@ -12,7 +12,8 @@ import numpy as np
 from numba import njit
 
 from copwalk.core import status
-from copwalk.core.closed_loop import rhs
+from copwalk.core.closed_loop import N_X, rhs
+from copwalk.core.variational import field
 
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
 A = np.array(
@@ -45,13 +46,14 @@ EPS = 2.220446049250313e-16
 
 
 @njit(cache=True)
-def rms_scaled(v, y, rtol, atol):
+def rms_scaled(v, y, rtol, atol, n):
+    """SciPy's scaled RMS norm of v[:n] against the scale of y[:n]."""
     acc = 0.0
-    for i in range(v.shape[0]):
+    for i in range(n):
         sc = atol + abs(y[i]) * rtol
         r = v[i] / sc
         acc += r * r
-    return np.sqrt(acc / v.shape[0])
+    return np.sqrt(acc / n)
 
 
 @njit(cache=True)
@@ -69,19 +71,20 @@ def dense_into(y_old, K, h, theta, out):
 
 
 @njit(cache=True)
-def initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, t_span, mode):
-    """SciPy's ``select_initial_step`` for order 4 (one extra right-hand side evaluation)."""
-    n = x.shape[0]
-    d0n = rms_scaled(x, x, rtol, atol)
-    d1n = rms_scaled(f, x, rtol, atol)
+def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, t_span, mode):
+    """SciPy's ``select_initial_step`` for order 4 on the closed loop's own state (one extra
+    right-hand side evaluation; tangent columns do not take part)."""
+    n = N_X
+    d0n = rms_scaled(y, y, rtol, atol, n)
+    d1n = rms_scaled(f, y, rtol, atol, n)
     h0 = 1e-6 if (d0n < 1e-5 or d1n < 1e-5) else 0.01 * d0n / d1n
     h0 = min(h0, t_span)
     for i in range(n):
-        y_st[i] = x[i] + h0 * f[i]
+        y_st[i] = y[i] + h0 * f[i]
     rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode)
     for i in range(n):
         y_st[i] = f_new[i] - f[i]
-    d2n = rms_scaled(y_st, x, rtol, atol) / h0
+    d2n = rms_scaled(y_st, y, rtol, atol, n) / h0
     if d1n <= 1e-15 and d2n <= 1e-15:
         h1 = max(1e-6, h0 * 1e-3)
     else:
@@ -93,16 +96,19 @@ def initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
 
 
 @njit(cache=True)
-def attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, mode):
-    """One DOPRI5 step of size h from (x, f = dx/dt): y_new, K (f_new = K[6] at y_new, with its full
-    aux in ``aux_new``) and the scaled error norm (inf if a stage failed or is not finite)."""
-    n = x.shape[0]
+def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, mode,
+            ncol, jac, grads):
+    """One DOPRI5 step of size h from (y, f = dy/dt) of the augmented state (copwalk.core.variational):
+    y_new, K (f_new = K[6] at y_new, with its full aux in ``aux_new``) and the scaled error norm of the
+    closed loop's own state (inf if a stage failed or is not finite). Tangent columns ride along on the
+    same steps: they are linear, and their error is estimated apart (:func:`tangent_error`)."""
+    n = y.shape[0]
     bad = False
     for i in range(n):
         K[0, i] = f[i]
-        y_st[i] = x[i] + h * (A[1, 0] * f[i])
+        y_st[i] = y[i] + h * (A[1, 0] * f[i])
     for st in range(1, 6):
-        cs = rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode)
+        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode, ncol, jac, grads)
         if cs != status.COMPLETED:
             bad = True
         for i in range(n):
@@ -112,26 +118,38 @@ def attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
                 acc = 0.0
                 for j in range(st + 1):
                     acc += A[st + 1, j] * K[j, i]
-                y_st[i] = x[i] + h * acc
+                y_st[i] = y[i] + h * acc
     for i in range(n):
-        y_new[i] = x[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
+        y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
                                + B[5] * K[5, i])
-    cs = rhs(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+    cs = field(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
     if cs != status.COMPLETED:
         bad = True
     for i in range(n):
         K[6, i] = f_new[i]
     en = 0.0
-    for i in range(n):  # error norm as in scipy's RK45
+    for i in range(N_X):  # error norm as in scipy's RK45, on the closed loop's own state
         acc = (E[0] * K[0, i] + E[2] * K[2, i] + E[3] * K[3, i] + E[4] * K[4, i] + E[5] * K[5, i]
                + E[6] * K[6, i])
-        sc = atol + max(abs(x[i]), abs(y_new[i])) * rtol
+        sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
         r = acc * h / sc
         en += r * r
-    en = np.sqrt(en / n)
+    en = np.sqrt(en / N_X)
     if bad or not np.isfinite(en):
         en = np.inf
     return en
+
+
+@njit(cache=True)
+def tangent_error(K, h, n0, n):
+    """Max-norm of DOPRI5's embedded local error estimate over the tangent entries y[n0:n] of an
+    accepted step (accumulated into the accuracy estimate of the state-transition matrix)."""
+    worst = 0.0
+    for i in range(n0, n):
+        acc = (E[0] * K[0, i] + E[2] * K[2, i] + E[3] * K[3, i] + E[4] * K[4, i] + E[5] * K[5, i]
+               + E[6] * K[6, i])
+        worst = max(worst, abs(acc * h))
+    return worst
 
 
 @njit(cache=True)

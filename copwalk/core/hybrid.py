@@ -1,4 +1,5 @@
-"""The hybrid system: steps of the closed loop (:mod:`copwalk.core.closed_loop`) separated by impacts.
+"""The hybrid system: steps of the closed loop (:mod:`copwalk.core.closed_loop`) separated by impacts,
+with the state-transition matrix of :mod:`copwalk.core.variational` carried along on request.
 
 The integrator is SciPy's RK45 (:mod:`copwalk.core.dopri`: Dormand-Prince 5(4), same tableau, error
 norm and step-size control). Events follow SciPy's semantics: every guard has the direction -1
@@ -7,9 +8,14 @@ that step's quartic dense output by the Illinois method; the earliest root wins 
 guard index). A guard already violated when a step starts ends the run there; the impact guard is
 armed only once the swing foot has been above the impact surface.
 
-At an impact the plant's impact map (12) is applied, s restarts at 0 and sdot at the least-squares
-projection of the relabelled dq+ onto q'(0): with perfect tracking dq+ = q'(0) sdot_k(1) / alpha
-exactly (eq. 15), so the projection is sdot_k(1) / alpha.
+Two events do not end a step. Law 2's switch of branch of (31) (``E_MODE``): the integration restarts
+at the switch in the new branch, so that no step straddles the kink of sddot and the tangents see
+each branch's own Jacobian (and the saltation matrix where sddot jumps). A push (``E_PHASE``, at a
+given s of a given step): an impulse on the hip or the torso (:mod:`copwalk.core.resets`).
+
+At an impact the plant's impact map (12) is applied on the ground of that step (``ground``: the next
+foothold's height above the stance sole), s restarts at 0 and sdot by the restart rule of
+:func:`copwalk.core.resets.impact_restart`.
 
 Per-step table (``T_*``) and recorded time series (``TS_*``) are flat float arrays.
 """
@@ -21,12 +27,13 @@ from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import P_G, P_MASS, mechanical_energy
-from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_RX, A_RZ, A_SDD, A_TQ, E_IMPACT, EVENT_CODE,
-                                      E_MODE, K_MAX_STEPS, K_SCUFF_S, N_AUX, N_EV, N_X, W_SIZE, X_DQ, X_Q, X_S, X_SD,
-                                      X_W, guards_into, rhs)
-from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor
-from copwalk.core.impact import impact_report
-from copwalk.core.laws import MODE_NATURAL
+from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_MODE, A_RX, A_RZ, A_SDD, A_TQ, E_IMPACT, E_MODE,
+                                      EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX, N_EV, N_X, W_SIZE,
+                                      X_DQ, X_Q, X_S, X_SD, X_W, guards_into, rhs)
+from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
+from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
+from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
+from copwalk.core.variational import N_GRAD, N_JAC, N_V, field
 
 # ---- per-step table (one row per step begun) -------------------------------------------------------
 T_STEP = 0  # step number, 1-based
@@ -53,7 +60,31 @@ T_ERR1 = 20  # just before the impact, rad
 T_ANKLE_X = 21  # stance ankle position in the world during the step, m
 T_ANKLE_Z = 22
 T_LENGTH = 23  # swing-ankle x at the impact (step length), m
-N_T = 24
+T_SWITCHES = 24  # switches of law 2's branch of (31) during the step
+T_LIMIT_TIME = 25  # time with law 2's CoP on a limit of the foot (branch HEEL or TOE), s
+N_T = 26
+
+# ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
+PU_STEP = 0  # 1-based step of the push (0: none)
+PU_S = 1  # the phase s at which it is applied
+PU_IX = 2  # impulse, N s (forward positive)
+PU_IZ = 3  # impulse, N s (upward positive)
+PU_POINT = 4  # copwalk.core.resets.PUSH_HIP or PUSH_TORSO
+PU_COL = 5  # first tangent column that receives the unit-impulse responses (x, z); ncol: none
+N_PU = 6
+
+E_PHASE = N_EV  # the push's guard s_push - s, beside the closed loop's own
+N_G = N_EV + 1
+
+# ---- linearisation at each impact (lin[step, L_*, column]; the last column: a unit ground rise) ---
+L_TIME = 0  # impact time
+L_SDOT = 1  # sdot_k(1)
+L_LENGTH = 2  # step length
+N_L = 3
+
+RESTART_PROJECT = 0.0  # sdot+ = least-squares projection of dq+ on q'(0) (any other value: sdot-/alpha)
+PROBE_T = 1e-7  # s: the branch of law 2 after a switch (or at a step's start) is read this far ahead
+MAX_SWITCHES = 10000  # branch switches per run before law 2 is left to the (continuous) projection
 
 # ---- recorded time series (one row per quantity, one column per point) ----------------------------
 TS_T = 0
@@ -139,31 +170,17 @@ def _finite(v):
 
 
 @njit(cache=True)
-def impact_restart(pp, coeffs, x):
-    """The plant's impact (12) at state x, relabelled, with s = 0 and sdot projected on q'(0).
-
-    Returns (x+ (N_X,), impulse I_R2 (2,), velocity of the leaving ankle (2,), kinetic energy lost,
-    swing-ankle position before the impact (2,) = the new stance ankle relative to the old).
-    """
-    q_plus, dq_plus, impulse, v_old, loss, ankle = impact_report(pp, x[X_Q : X_Q + 5].copy(),
-                                                                 x[X_DQ : X_DQ + 5].copy())
-    num = 0.0
-    den = 0.0
-    for i in range(5):
-        d = coeffs[i, 1]  # q'(0)
-        num += d * dq_plus[i]
-        den += d * d
-    out = np.zeros(N_X)
-    out[X_Q : X_Q + 5] = q_plus
-    out[X_DQ : X_DQ + 5] = dq_plus
-    out[X_S] = 0.0
-    out[X_SD] = num / den  # least-squares sdot
-    out[X_W] = 0.0
-    return out, impulse, v_old, loss, ankle
+def _guards(y, aux, ctrl, g, ground, s_push):
+    """Every guard value: the closed loop's, the impact surface raised by the ground of the step, and
+    the push's."""
+    guards_into(y, aux, ctrl, g)
+    g[E_IMPACT] -= ground
+    g[E_PHASE] = s_push - y[X_S]
 
 
 @njit(cache=True)
-def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs, cop, lp, ctrl, w, mode):
+def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs, cop, lp, ctrl, w, mode,
+            ground, s_push):
     """Root of guard ``ev`` on the accepted step's dense output, by the Illinois method; returns
     (theta in [0, 1], right-hand side evaluations)."""
     a = 0.0
@@ -181,7 +198,7 @@ def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs
         dense_into(x, K, h, c, y_ev)
         rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
         n_rhs += 1
-        guards_into(y_ev, aux_ev, ctrl, g_tmp)
+        _guards(y_ev, aux_ev, ctrl, g_tmp, ground, s_push)
         fc = g_tmp[ev]
         if not np.isfinite(fc):
             fc = -1.0  # treat a failed evaluation as past the guard
@@ -201,6 +218,18 @@ def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs
 
 
 @njit(cache=True)
+def _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2):
+    """Law 2's branch of (31) for the motion from (t, y) on, read PROBE_T ahead on dy/dt = f (a state
+    on a switch is ambiguous); MODE_FREE for law 1."""
+    if not law2:
+        return MODE_FREE
+    for i in range(N_X):
+        y_st[i] = y[i] + PROBE_T * f[i]
+    rhs(y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, MODE_NATURAL)
+    return int(aux_tmp[A_MODE])
+
+
+@njit(cache=True)
 def _end_step(table, row, t, x, aux, stats):
     table[row, T_DURATION] = t - table[row, T_T0]
     table[row, T_MINRZ] = stats[0]
@@ -213,59 +242,80 @@ def _end_step(table, row, t, x, aux, stats):
 
 
 @njit(cache=True)
-def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record):
-    """Integrate the hybrid closed loop from (t0, x0) for up to ``n_steps`` impacts.
+def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record,
+                   ncol, ground, restart, push):
+    """Integrate the hybrid closed loop from (t0, y0) for up to ``n_steps`` impacts.
 
-    ``ankle0``: world position of the stance ankle. Returns
-    (code, t_end, step (1-based, the step in which the run ended), s_end, x_end, ankle_end,
+    ``y0``: the state x (N_X) followed by ``ncol`` tangent columns (copwalk.core.variational; ncol = 0
+    for a plain run). ``ankle0``: world position of the stance ankle. ``ground`` (n_steps,): height of
+    each step's landing above its stance sole. ``restart``: RESTART_PROJECT or alpha (resets).
+    ``push`` (N_PU,): the push, if any. Returns
+    (code, t_end, step (1-based, the step in which the run ended), s_end, y_end, ankle_end,
     table (rows, N_T), rec (N_TS, points): one row per recorded quantity, counts = [rhs evaluations,
-    accepted, rejected steps]).
-    ``x_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec`` is empty
+    accepted, rejected steps, branch switches], lin (n_steps, N_L, ncol + 1), gcol (n_steps, N_V),
+    tangent error: the sum of the tangent columns' local error estimates, max-norm).
+    ``y_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec`` is empty
     unless ``record``; it holds each step's start, every accepted point and the event points.
     """
-    n_x = N_X
-    x = x0.copy()
+    n = N_X + N_V * ncol
+    y = y0.copy()
     t = t0
     ankle = ankle0.copy()
     table = np.full((n_steps + 1, N_T), np.nan)
+    lin = np.full((n_steps, N_L, ncol + 1), np.nan)
+    gcol = np.full((n_steps, N_V), np.nan)
     rec = np.empty((N_TS, min(1024 * n_steps, 65536) if record else 0))  # grows by doubling
     n_rec = 0
-    K = np.empty((7, n_x))
-    f = np.empty(n_x)
-    f_new = np.empty(n_x)
-    y_new = np.empty(n_x)
-    y_st = np.empty(n_x)
-    y_ev = np.empty(n_x)
-    f_ev = np.empty(n_x)
+    K = np.empty((7, n))
+    f = np.empty(n)
+    f_new = np.empty(n)
+    f_tmp = np.empty(n)
+    y_new = np.empty(n)
+    y_st = np.empty(n)
+    y_ev = np.empty(n)
+    f_ev = np.empty(n)
     aux = np.empty(N_AUX)
     aux_new = np.empty(N_AUX)
     aux_ev = np.empty(N_AUX)
     aux_tmp = np.empty(N_AUX)
-    g_old = np.empty(N_EV)
-    g_new = np.empty(N_EV)
-    g_tmp = np.empty(N_EV)
+    g_old = np.empty(N_G)
+    g_new = np.empty(N_G)
+    g_tmp = np.empty(N_G)
     stats = np.empty(5)
     w = np.zeros(W_SIZE)
+    jac = np.zeros(N_JAC)
+    grads = np.zeros(N_GRAD)
     n_rhs = 0
     n_acc = 0
     n_rej = 0
+    n_switch = 0
+    tan_err = 0.0
     max_steps = int(ctrl[K_MAX_STEPS])
-    mode = MODE_NATURAL  # law 2's branch of (31) (the projection, until mode events are located)
+    law2 = int(lp[LP_CODE]) == LAW_MONITOR
     step = 1
     row = 0
     code = -1
     s_end = 0.0
     while True:
-        # ---- a new step starts at (t, x) ------------------------------------------------------
-        c0 = rhs(x, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+        # ---- a new step starts at (t, y) ------------------------------------------------------
+        ground_k = ground[step - 1] if step - 1 < ground.shape[0] else 0.0
+        s_push = push[PU_S] if int(push[PU_STEP]) == step else 2.0  # 2: beyond any step
+        c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, MODE_NATURAL)
         n_rhs += 1
+        mode = _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
+        if law2 or ncol > 0:  # the field in the branch in use, with the tangents
+            c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+            c0 = c1 if c0 == status.COMPLETED else c0
+            n_rhs += 2 if law2 else 1
         table[row, T_STEP] = step
         table[row, T_T0] = t
-        table[row, T_SD0] = x[X_SD]
+        table[row, T_SD0] = y[X_SD]
         table[row, T_ERR0] = aux[A_ERR]
         table[row, T_ANKLE_X] = ankle[0]
         table[row, T_ANKLE_Z] = ankle[1]
-        table[row, T_E0] = _energy(pp, x, ankle[1])
+        table[row, T_E0] = _energy(pp, y, ankle[1])
+        table[row, T_SWITCHES] = 0.0
+        table[row, T_LIMIT_TIME] = 0.0
         stats[0] = np.inf
         stats[1] = 0.0
         stats[2] = np.inf
@@ -273,10 +323,10 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         stats[4] = 0.0
         _update_stats(stats, aux)
         if record:
-            rec = _record(rec, n_rec, t, x, aux, step)
+            rec = _record(rec, n_rec, t, y, aux, step)
             n_rec += 1
-        guards_into(x, aux, ctrl, g_old)
-        if not (_finite(x) and _finite(f)):
+        _guards(y, aux, ctrl, g_old, ground_k, s_push)
+        if not (_finite(y) and _finite(f)):
             code = status.NOT_FINITE
         elif c0 != status.COMPLETED:
             code = c0
@@ -289,17 +339,20 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             code = status.MAX_TIME
         if code != -1:
             # a guard is already violated when the step starts: the run ends here
-            s_end = x[X_S]
-            _end_step(table, row, t, x, aux, stats)
+            s_end = y[X_S]
+            _end_step(table, row, t, y, aux, stats)
             table[row, T_DURATION] = 0.0
             table[row, T_WORK] = 0.0
             row += 1
             break
         armed = g_old[E_IMPACT] > 0.0
-        h_abs = initial_step(x, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol,
+        mode_events = law2 and n_switch < MAX_SWITCHES
+        if law2 and not mode_events:
+            mode = MODE_NATURAL
+        h_abs = initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol,
                              t_max - t, mode)
         n_rhs += 1
-        # ---- steps of the integrator until an event ----------------------------------------------
+        # ---- steps of the integrator until an event that ends the step ------------------------------
         while True:
             min_step = 10.0 * EPS * max(abs(t), 1e-300)
             rejected = False
@@ -314,8 +367,8 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                     t_new = t_max
                 h = t_new - t
                 h_abs = h
-                en = attempt(x, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w,
-                             rtol, atol, mode)
+                en = attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w,
+                             rtol, atol, mode, ncol, jac, grads)
                 n_rhs += 6
                 h_abs *= step_factor(en, rejected)
                 if en < 1.0:
@@ -325,20 +378,20 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                     n_rej += 1
             if not accepted:
                 code = status.NOT_FINITE
-                s_end = x[X_S]
+                s_end = y[X_S]
                 break
             n_acc += 1
-            guards_into(y_new, aux_new, ctrl, g_new)
+            _guards(y_new, aux_new, ctrl, g_new, ground_k, s_push)
             # ---- events on the accepted step [t, t_new] ---------------------------------------
             best = -1
             best_theta = 2.0
-            for ev in range(N_EV):
-                if (ev == E_IMPACT and not armed) or ev == E_MODE:
+            for ev in range(N_G):
+                if (ev == E_IMPACT and not armed) or (ev == E_MODE and not mode_events):
                     continue
                 if not (g_old[ev] > 0.0 and g_new[ev] <= 0.0):
                     continue
-                theta, n_loc = _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs,
-                                       cop, lp, ctrl, w, mode)
+                theta, n_loc = _locate(ev, y, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs,
+                                       cop, lp, ctrl, w, mode, ground_k, s_push)
                 n_rhs += n_loc
                 if theta < best_theta - TIE:
                     best = ev
@@ -346,60 +399,110 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             if best >= 0:
                 # the event state on the dense output
                 if best_theta >= 1.0:
-                    for i in range(n_x):
+                    for i in range(n):
                         y_ev[i] = y_new[i]
                 else:
-                    dense_into(x, K, h, best_theta, y_ev)
-                rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+                    dense_into(y, K, h, best_theta, y_ev)
+                code_ev = field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
                 n_rhs += 1
-                t_ev = t + best_theta * h
-                if best_theta >= 1.0:
-                    t_ev = t_new
+                t_ev = t_new if best_theta >= 1.0 else t + best_theta * h
+                if ncol > 0:
+                    tan_err += tangent_error(K, h * best_theta, N_X, n)
+                if mode == MODE_HEEL or mode == MODE_TOE:
+                    table[row, T_LIMIT_TIME] += t_ev - t
                 _update_stats(stats, aux_ev)
                 if record:
                     rec = _record(rec, n_rec, t_ev, y_ev, aux_ev, step)
                     n_rec += 1
                 t = t_ev
-                for i in range(n_x):
-                    x[i] = y_ev[i]
+                for i in range(n):
+                    y[i] = y_ev[i]
                 for i in range(N_AUX):
                     aux[i] = aux_ev[i]
+                if best == E_MODE or best == E_PHASE:
+                    # not the end of the step: restart the integration at the event
+                    if best == E_PHASE:
+                        ok, _, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), ncol,
+                                              int(push[PU_COL]))
+                        s_push = 2.0
+                        if not ok:  # the stance foot cannot take the impulse flat on the ground
+                            code = status.TOOK_OFF
+                            s_end = y[X_S]
+                            break
+                        rhs(y, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+                    new_mode = _branch(y, f_ev, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
+                    if best == E_MODE:
+                        n_switch += 1
+                        table[row, T_SWITCHES] += 1.0
+                        if n_switch >= MAX_SWITCHES:
+                            mode_events = False
+                            new_mode = MODE_NATURAL
+                    mode = new_mode
+                    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+                    n_rhs += 2
+                    if best == E_MODE and ncol > 0:
+                        # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
+                        switch_saltation(y, f_ev, f, grads, ncol)
+                        field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+                    if not (_finite(y) and _finite(f)):
+                        code = status.NOT_FINITE
+                        s_end = y[X_S]
+                        break
+                    _guards(y, aux, ctrl, g_old, ground_k, s_push)
+                    if best == E_PHASE:
+                        for i in range(N_EV):  # the push may end the step at once (fell back, CoP out, ...)
+                            if i != E_IMPACT and i != E_MODE and g_old[i] <= 0.0:
+                                code = EVENT_CODE[i]
+                                break
+                        if code != -1:
+                            s_end = y[X_S]
+                            break
+                    h_abs = max(h_abs, 1e3 * min_step)
+                    continue
                 if best == E_IMPACT:
                     code = status.SCUFF if y_ev[X_S] < ctrl[K_SCUFF_S] else -2  # -2: the impact
                 else:
                     code = EVENT_CODE[best]
+                for i in range(n):
+                    f[i] = f_ev[i]
                 s_end = y_ev[X_S]
                 break
             # ---- no event: advance ---------------------------------------------------------------
+            if ncol > 0:
+                tan_err += tangent_error(K, h, N_X, n)
+            if mode == MODE_HEEL or mode == MODE_TOE:
+                table[row, T_LIMIT_TIME] += t_new - t
             t = t_new
-            for i in range(n_x):
-                x[i] = y_new[i]
+            for i in range(n):
+                y[i] = y_new[i]
                 f[i] = K[6, i]
             for i in range(N_AUX):
                 aux[i] = aux_new[i]
-            for i in range(N_EV):
+            for i in range(N_G):
                 g_old[i] = g_new[i]
             if not armed and g_new[E_IMPACT] > 0.0:
                 armed = True
             _update_stats(stats, aux)
             if record:
-                rec = _record(rec, n_rec, t, x, aux, step)
+                rec = _record(rec, n_rec, t, y, aux, step)
                 n_rec += 1
             if t >= t_max:
                 code = status.MAX_TIME
-                s_end = x[X_S]
+                s_end = y[X_S]
                 break
         # ---- the step ended -------------------------------------------------------------------------
-        _end_step(table, row, t, x, aux, stats)
+        _end_step(table, row, t, y, aux, stats)
         if code != -2:
             # the run ends inside this step
             row += 1
             break
-        table[row, T_S1] = x[X_S]
-        table[row, T_SD1] = x[X_SD]
+        table[row, T_S1] = y[X_S]
+        table[row, T_SD1] = y[X_SD]
         table[row, T_TIMPACT] = t
-        table[row, T_E1] = _energy(pp, x, ankle[1])
-        x_plus, impulse, v_old, loss, pos = impact_restart(pp, coeffs, x)
+        table[row, T_E1] = _energy(pp, y, ankle[1])
+        if ncol > 0:
+            impact_tangents(pp, coeffs, y, f, y, ncol, restart, lin[step - 1], gcol[step - 1])
+        x_plus, impulse, v_old, loss, pos = impact_restart(pp, coeffs, y, restart)
         table[row, T_IX] = impulse[0]
         table[row, T_IZ] = impulse[1]
         table[row, T_VOLD] = v_old[1]
@@ -407,8 +510,8 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         table[row, T_LENGTH] = pos[0]
         ankle[0] += pos[0]
         ankle[1] += pos[1]
-        for i in range(n_x):
-            x[i] = x_plus[i]
+        for i in range(N_X):
+            y[i] = x_plus[i]
         row += 1
         if step >= n_steps:
             code = status.COMPLETED
@@ -416,5 +519,6 @@ def simulate_steps(x0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             break
         step += 1
         code = -1
-    counts = np.array([n_rhs, n_acc, n_rej], dtype=np.int64)
-    return code, t, step, s_end, x, ankle, table[:row].copy(), rec[:, :n_rec].copy(), counts
+    counts = np.array([n_rhs, n_acc, n_rej, n_switch], dtype=np.int64)
+    return (code, t, step, s_end, y, ankle, table[:row].copy(), rec[:, :n_rec].copy(), counts, lin[:max(row, 1)],
+            gcol[:max(row, 1)], tan_err)

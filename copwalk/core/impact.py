@@ -93,3 +93,24 @@ def impact_report(p, q, dq_minus):
     k_plus, _ = mechanical_energy(p, q_plus, dq_plus)
     ankle = joint_positions(p, q)[5].copy()
     return q_plus, dq_plus, impulse, v_old, k_minus - k_plus, ankle
+
+
+@njit(cache=True)
+def impact_jacobian(p, q, dq_minus):
+    """The impact map's Jacobian before relabelling: (d dq+/d q (5, 5), Delta(q) = d dq+/d dq- (5, 5)).
+
+    dq+ solves A(q) dq+ = B(q) dq-, analytic in q, so its q-derivative comes by complex steps through
+    :func:`impact_solve` itself, exact to round-off (no subtraction, so the step can be tiny).
+    """
+    h = 1e-30
+    pc = p.astype(np.complex128)
+    qc = q.astype(np.complex128)
+    dqc = dq_minus.astype(np.complex128)
+    Dq = np.empty((5, 5))
+    for k in range(5):
+        qc[k] = q[k] + 1j * h
+        dq_plus, _, _ = impact_solve(pc, qc, dqc)
+        qc[k] = q[k]
+        for i in range(5):
+            Dq[i, k] = dq_plus[i].imag / h
+    return Dq, impact_matrix(p, q)

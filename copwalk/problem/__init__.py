@@ -141,6 +141,12 @@ class Problem:
         return float(np.real(self.reference.alpha))
 
     @property
+    def restart(self) -> float:
+        """The impact's restart rule for the kernels: 0 (RESTART_PROJECT, the documented projection of
+        dq+ on q'(0)) or alpha (the paper's sdot+ = sdot-/alpha)."""
+        return 0.0
+
+    @property
     def nominal(self) -> bool:
         return bool(self.ctrl[cl.K_NOMINAL] == 1.0)
 

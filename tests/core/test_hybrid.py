@@ -18,6 +18,7 @@ from copwalk.core import hybrid as hy
 from copwalk.core import laws
 from copwalk.core import zero_dynamics as zdk
 from copwalk.core.cop import cop_at
+from copwalk.core.resets import impact_restart
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 from copwalk.problem.laws import chebyshev_segments
@@ -205,7 +206,7 @@ def test_impact_restart_on_the_path_gives_sdot_over_alpha(setup1):
     least-squares restart gives sdot_{k+1}(0) = sdot_k(1) / alpha and the state is on the path."""
     for sdot in (2.0, 3.72, 5.5):
         x = _on_path(setup1, 1.0, sdot)
-        x_plus, impulse, v_old, loss, ankle = hy.impact_restart(setup1.pp, setup1.reference.coeffs, x)
+        x_plus, impulse, v_old, loss, ankle = impact_restart(setup1.pp, setup1.reference.coeffs, x, 0.0)
         q0, d1, _ = setup1.reference.point(0.0)
         assert x_plus[cl.X_SD] == pytest.approx(sdot / setup1.alpha, rel=1e-12)
         np.testing.assert_allclose(x_plus[:5], q0, atol=1e-12)

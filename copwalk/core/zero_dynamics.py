@@ -59,10 +59,12 @@ N_RC = 7
 _kernel = nrt_free_jit
 
 # law 2's switches of branch inside an interval (located on the interpolant of the trial RK4 step)
-MAX_SWITCHES = 8  # per interval; past that the interval is finished on the (continuous) projection
 SWITCH_MAXITER = 100
 SWITCH_STOL = 1e-14  # in s
 SWITCH_PROBE = 1e-7  # in s: where the branch after a switch is read
+MAX_SUBSTEPS = 64  # sub-steps of one interval (switches and shortenings)
+HALVE = -3  # _rk4: a stage value left zeta > 0 under law 2; shorten the step
+RZ_SAFE = 0.05  # R_z above this fraction of m g: the stages' estimates of R_z suffice
 
 
 @njit(cache=True)
@@ -172,42 +174,102 @@ def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
 def _rk4(R, r0, zeta, lp, law, l_min, l_max, mode):
     """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
 
-    Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start, R_z at the middle) with code -1
-    when the step went through; zeta_m is the cubic Hermite interpolant's value at the middle.
+    Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start, middle and end, natural branch
+    at the middle and the end), code -1 when the step went through and HALVE when a stage value left
+    zeta > 0 under law 2 (whose sddot needs sqrt(2 zeta)): the step must be shortened, not failed,
+    since RK4's stage values are not the solution. zeta_m is the cubic Hermite interpolant's value at
+    the middle. The step falls back where that interpolant (4th-order accurate) reaches zero.
     """
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
-    k0, _, _, ok0, _, _ = _sddot(R, r0, zeta, lp, law, l_min, l_max, mode)
-    z1 = zeta + 0.5 * h * k0
     zero = 0.0 * zeta
+    k0, _, rz_a, ok0, _, _ = _sddot(R, r0, zeta, lp, law, l_min, l_max, mode)
     if not ok0:
-        return status.SINGULAR, s_a, zeta, zeta, k0, k0, zero, zero
-    if z1.real <= 0.0:
-        return status.FELL_BACK, s_a, zeta, zeta, k0, k0, zero, zero
+        return status.SINGULAR, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
+    z1 = zeta + 0.5 * h * k0
+    if law == LAW_MONITOR and z1.real <= 0.0:
+        return HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
     k1, _, _, ok1, _, _ = _sddot(R, r0 + 1, z1, lp, law, l_min, l_max, mode)
     z2 = zeta + 0.5 * h * k1
-    if z2.real <= 0.0:
-        return status.FELL_BACK, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero
+    if law == LAW_MONITOR and z2.real <= 0.0:
+        return HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
     k2, _, _, _, _, _ = _sddot(R, r0 + 1, z2, lp, law, l_min, l_max, mode)
     z3 = zeta + h * k2
-    if z3.real <= 0.0:
-        return status.FELL_BACK, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero
+    if law == LAW_MONITOR and z3.real <= 0.0:
+        return HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
     k3, _, _, ok3, _, _ = _sddot(R, r0 + 2, z3, lp, law, l_min, l_max, mode)
     if not (ok1 and ok3):
-        return status.SINGULAR, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero
+        return status.SINGULAR, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
     zeta_b = zeta + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0
     if not np.isfinite(zeta_b):
-        return status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero
+        return status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
+    u_zero = _hermite_zero(zeta.real, zeta_b.real, (h * k0).real, (h * k3).real)
+    if u_zero >= 0.0:
+        return status.FELL_BACK, s_a + u_zero * h.real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
     zeta_m = 0.5 * (zeta + zeta_b) + h * (k0 - k3) / 8.0
-    if zeta_b.real <= 0.0 or zeta_m.real <= 0.0:
-        lowest = min(zeta_b.real, zeta_m.real)
-        s_ev = s_a + h.real * zeta.real / max(zeta.real - lowest, 1e-300)
-        return status.FELL_BACK, min(s_ev, R[r0 + 2, C_S].real), zeta, zeta, k0, k0, zero, zero
-    # take-off: R_z at the start (exact zeta) and the middle (first RK4 stage estimate); cheap
-    # because the stage evaluations already gave it
-    rz_a = R[r0, C_DL] * k0 + R[r0, C_AL] * 2.0 * zeta + R[r0, C_GL]
+    # R_z at the middle and the end: the stages' estimates (O(h^2) off) while the foot presses well on
+    # the ground, the accepted values near take-off (law 2 needs them anyway: the branch there)
     rz_m = R[r0 + 1, C_DL] * k1 + R[r0 + 1, C_AL] * 2.0 * z1 + R[r0 + 1, C_GL]
-    return -1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m
+    rz_b = R[r0 + 2, C_DL] * k3 + R[r0 + 2, C_AL] * 2.0 * z3 + R[r0 + 2, C_GL]
+    nat_m = mode
+    nat_b = mode
+    if law == LAW_MONITOR or min(rz_a.real, rz_m.real, rz_b.real) < RZ_SAFE * R[r0, C_GL].real:
+        _, _, rz_m, _, nat_m, _ = _sddot(R, r0 + 1, zeta_m, lp, law, l_min, l_max, mode)
+        _, _, rz_b, _, nat_b, _ = _sddot(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode)
+    return -1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b
+
+
+@_kernel
+def _hermite_zero(za, zb, dza, dzb):
+    """First u in [0, 1] where the cubic Hermite interpolant (values za, zb, derivatives dza, dzb per
+    unit u) reaches zero, or -1 if it stays positive: its minimum from the roots of its derivative."""
+    if zb <= 0.0:
+        lo, hi = 0.0, 1.0
+    else:
+        a = 6.0 * za + 3.0 * dza - 6.0 * zb + 3.0 * dzb
+        b = -6.0 * za - 4.0 * dza + 6.0 * zb - 2.0 * dzb
+        c = dza
+        u_min = -1.0
+        if a != 0.0:
+            disc = b * b - 4.0 * a * c
+            if disc >= 0.0:
+                sq = np.sqrt(disc)
+                for u in ((-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a)):
+                    if 0.0 < u < 1.0 and (u_min < 0.0 or _hermite(za, zb, dza, dzb, 1.0, u)
+                                          < _hermite(za, zb, dza, dzb, 1.0, u_min)):
+                        u_min = u
+        elif b != 0.0 and 0.0 < -c / b < 1.0:
+            u_min = -c / b
+        if u_min < 0.0 or _hermite(za, zb, dza, dzb, 1.0, u_min) > 0.0:
+            return -1.0
+        lo, hi = 0.0, u_min
+    for _ in range(60):  # bisection for the first zero in [lo, hi]
+        mid = 0.5 * (lo + hi)
+        if _hermite(za, zb, dza, dzb, 1.0, mid) > 0.0:
+            lo = mid
+        else:
+            hi = mid
+    return hi
+
+
+@_kernel
+def _quadratic_min(ra, rm, rb):
+    """(minimum, its fraction u of the step) of the parabola through (0, ra), (1/2, rm), (1, rb): the
+    smallest normal reaction on the step, between its samples too."""
+    best, u_best = ra, 0.0
+    if rm < best:
+        best, u_best = rm, 0.5
+    if rb < best:
+        best, u_best = rb, 1.0
+    a = 2.0 * ra - 4.0 * rm + 2.0 * rb
+    b = -3.0 * ra + 4.0 * rm - rb
+    if a > 0.0:
+        u = -b / (2.0 * a)
+        if 0.0 < u < 1.0:
+            v = ra + u * (b + a * u)
+            if v < best:
+                best, u_best = v, u
+    return best, u_best
 
 
 @_kernel
@@ -224,7 +286,7 @@ def _natural_mode(R, r, zeta, lp, law, l_min, l_max):
     return _sddot(R, r, zeta, lp, law, l_min, l_max, MODE_NATURAL)[4]
 
 
-@njit(cache=True)
+@_kernel
 def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w):
     """Where ``mode`` stops being the natural branch on the trial step R[0] -> R[2] (its interpolant):
     the first root of the switch value, by the Illinois method on rows computed at each s."""
@@ -261,75 +323,114 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
 
 
 @_kernel
-def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w):
-    """Integrate interval [s_a, s_b] of the table from zeta(s_a); law 2's switches between the branches
-    of (31) located inside it, so that each RK4 sub-step sees one smooth branch.
+def _sub_rows(R, s_a, s_b, table, rb, p, coeffs, cop, lp, pt, w):
+    """Rows of a sub-step [s_a, s_b] into R (its end from the table row ``rb`` when it is the
+    interval's own end, rb < 0 otherwise)."""
+    table_row(p, coeffs, cop, lp, s_a, 0, pt, w, R[0])
+    table_row(p, coeffs, cop, lp, 0.5 * (s_a + s_b), 0, pt, w, R[1])
+    if rb >= 0:
+        for c in range(N_COLS):
+            R[2, c] = table[rb, c]
+    else:
+        table_row(p, coeffs, cop, lp, s_b, 0, pt, w, R[2])
 
-    Returns (code, s_event, zeta(s_b), zeta at the table's middle point, duration, min R_z over the
-    stage estimates) with code -1 when the interval went through.
+
+@_kernel
+def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode_in):
+    """Integrate interval [s_a, s_b] of the table from zeta(s_a), in law 2's branch ``mode_in`` at s_a
+    (MODE_NATURAL: to be read there).
+
+    On the table's own rows when nothing happens inside the interval; otherwise by sub-steps on rows
+    computed between the points where law 2 switches branch of (31) (located, so that each RK4
+    sub-step sees one smooth branch) or where a sub-step had to be shortened (a stage value past
+    zeta = 0). Returns (code, s_event, zeta(s_b), zeta at the table's middle point, duration, min R_z
+    (interpolated between samples), s of that minimum, natural branch at s_b), code -1 when the
+    interval went through.
     """
-    code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(table, ra, zeta, lp, law, l_min, l_max, MODE_FREE if law != LAW_MONITOR
-                                                  else _natural_mode(table, ra, zeta, lp, law, l_min, l_max))
-    h = table[ra + 2, C_S] - table[ra, C_S]
-    if code != -1:
-        return code, s_ev, zeta, zeta, 0.0 * zeta, np.inf
-    if law != LAW_MONITOR or (_natural_mode(table, ra + 1, zm, lp, law, l_min, l_max) == _natural_mode(
-            table, ra, zeta, lp, law, l_min, l_max) == _natural_mode(table, ra + 2, zb, lp, law, l_min, l_max)):
-        dt = h / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
-        return -1, table[ra + 2, C_S].real, zb, zm, dt, min(rz_a.real, rz_m.real)
-    # a switch inside: sub-steps in R (row 0 start, 1 middle, 2 end) between located switch points
+    zero = 0.0 * zeta
+    s_a = table[ra, C_S].real
     s_b = table[ra + 2, C_S].real
     s_mid = table[ra + 1, C_S].real
+    mode = MODE_FREE
+    if law == LAW_MONITOR:
+        mode = mode_in if mode_in != MODE_NATURAL else _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
+    code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b = _rk4(table, ra, zeta, lp, law, l_min, l_max, mode)
+    if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
+        h = s_b - s_a
+        dt = (table[ra + 2, C_S] - table[ra, C_S]) / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zm)
+                                                            + 1.0 / np.sqrt(2.0 * zb))
+        rz_min, u_min = _quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+        return -1, s_b, zb, zm, dt, rz_min, s_a + u_min * h, nat_b
+    if code != -1 and code != HALVE:
+        return code, s_ev, zeta, zeta, zero, np.inf, s_a, mode
+    # sub-steps in R (row 0 start, 1 middle, 2 end)
     for c in range(N_COLS):
         R[0, c] = table[ra, c]
         R[1, c] = table[ra + 1, c]
         R[2, c] = table[ra + 2, c]
-    mode = _natural_mode(R, 0, zeta, lp, law, l_min, l_max)
-    dt = 0.0 * zeta
-    rz_min = np.inf
+    dt = zero
+    rz_min, s_rz = np.inf, s_a
     zeta_mid = zm
     z = zeta
-    for _ in range(MAX_SWITCHES):
-        code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+    s_cur = s_a
+    s_end = s_b
+    for _ in range(MAX_SUBSTEPS):
+        code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+        if code == HALVE:
+            if s_end - s_cur <= SWITCH_STOL:  # zeta is at 0 to round-off: the robot falls back here
+                return status.FELL_BACK, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode
+            s_end = 0.5 * (s_cur + s_end)
+            _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
+            continue
         if code != -1:
-            return code, s_ev, z, zeta_mid, dt, rz_min
-        switch = (_natural_mode(R, 1, zm, lp, law, l_min, l_max) != mode
-                  or _natural_mode(R, 2, zb, lp, law, l_min, l_max) != mode)
-        s_star = s_b
+            return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode
+        switch = law == LAW_MONITOR and (nat_m != mode or nat_b != mode)
         if switch:
             s_star = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w)
-            if s_star - R[0, C_S].real > SWITCH_STOL:  # the sub-step [s_cur, s_star] in the old branch
-                table_row(p, coeffs, cop, lp, 0.5 * (R[0, C_S].real + s_star), 0, pt, w, R[1])
-                table_row(p, coeffs, cop, lp, s_star, 0, pt, w, R[2])
-                code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
-                if code != -1:
-                    return code, s_ev, z, zeta_mid, dt, rz_min
-        h = (R[2, C_S] - R[0, C_S]).real
-        if h > SWITCH_STOL:
-            rz_min = min(rz_min, rz_a.real, rz_m.real)
-            dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
-            if R[0, C_S].real <= s_mid <= R[2, C_S].real:
-                zeta_mid = _hermite(z, zb, k0, k3, h, (s_mid - R[0, C_S].real) / h)
-            z = zb
-        if not switch:
-            return -1, s_b, z, zeta_mid, dt, rz_min
-        # the new branch: the natural one a little past the switch (the branches' fields agree on it,
-        # so zeta there is z + probe x the old branch's slope at s_star, to second order)
-        table_row(p, coeffs, cop, lp, s_star, 0, pt, w, R[0])
-        slope = _sddot(R, 0, z, lp, law, l_min, l_max, mode)[0]
-        probe = min(SWITCH_PROBE, 0.5 * (s_b - s_star))
-        table_row(p, coeffs, cop, lp, s_star + probe, 0, pt, w, row[0])
-        mode = _row_value(row, 0, z + probe * slope, lp, law, l_min, l_max, MODE_NATURAL)[2]
-        table_row(p, coeffs, cop, lp, 0.5 * (s_star + s_b), 0, pt, w, R[1])
-        for c in range(N_COLS):
-            R[2, c] = table[ra + 2, c]
-    # too many switches inside one interval: finish it on the projection (continuous, lower order)
-    code, s_ev, zb, zm, k0, k3, rz_a, rz_m = _rk4(R, 0, z, lp, law, l_min, l_max, MODE_NATURAL)
-    if code != -1:
-        return code, s_ev, z, zeta_mid, dt, rz_min
-    h = (R[2, C_S] - R[0, C_S]).real
-    dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
-    return -1, s_b, zb, zeta_mid, dt, min(rz_min, rz_a.real, rz_m.real)
+            if s_star - s_cur <= SWITCH_STOL:  # the switch is at the start: change branch, integrate nothing
+                table_row(p, coeffs, cop, lp, s_cur, 0, pt, w, R[0])
+                mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
+                _sub_rows(R, s_cur, s_end, table, ra + 2 if s_end == s_b else -1, p, coeffs, cop, lp, pt, w)
+                continue
+            s_end = s_star
+            _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
+            code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+            if code == HALVE:
+                s_end = 0.5 * (s_cur + s_end)
+                _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
+                continue
+            if code != -1:
+                return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode
+        h = s_end - s_cur
+        sub_min, u_min = _quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+        if sub_min < rz_min:
+            rz_min, s_rz = sub_min, s_cur + u_min * h
+        dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
+        if s_cur <= s_mid <= s_end:
+            zeta_mid = _hermite(z, zb, k0, k3, h, (s_mid - s_cur) / h)
+        z = zb
+        s_cur = s_end
+        if s_cur >= s_b:
+            return -1, s_b, z, zeta_mid, dt, rz_min, s_rz, nat_b
+        # on to the interval's end, in the branch that holds from here on
+        if switch:
+            table_row(p, coeffs, cop, lp, s_cur, 0, pt, w, R[0])
+            mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
+        elif law == LAW_MONITOR:
+            mode = nat_b
+        s_end = s_b
+        _sub_rows(R, s_cur, s_end, table, ra + 2, p, coeffs, cop, lp, pt, w)
+    return status.NOT_FINITE, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode
+
+
+@_kernel
+def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop, row, pt, w):
+    """The branch just past a switch at s_star (R[0] is its row): the natural one a little further on
+    (the branches' fields agree at the switch, so zeta there is z + probe x the old branch's slope)."""
+    slope = _sddot(R, 0, z, lp, law, l_min, l_max, mode)[0]
+    probe = min(SWITCH_PROBE, 0.5 * (s_b - s_star))
+    table_row(p, coeffs, cop, lp, s_star + probe, 0, pt, w, row[0])
+    return _row_value(row, 0, z + probe * slope, lp, law, l_min, l_max, MODE_NATURAL)[2]
 
 
 @njit(cache=True)
@@ -362,10 +463,11 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     w = np.empty(TB_SIZE + 12, dtype=p.dtype)
     zp = np.full(3, wide)
+    mode = MODE_NATURAL
     for i in range(n_int):
         ra = 3 * i
-        code, s_ev, zeta_b, zeta_m, dt, rz_here = _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop,
-                                                            R, row, pt, w)
+        code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode = _interval(table, ra, zeta, lp, law, l_min, l_max, p,
+                                                                        coeffs, cop, R, row, pt, w, mode)
         if code != -1:
             return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
         if record:
@@ -399,14 +501,10 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
                 rec[r, RC_COP] = l
                 rec[r, RC_RZ] = rz
                 rec[r, RC_RX] = rx
-        rz_min_here = rz_here
-        if i == n_int - 1:
-            rz_b = _sddot(table, ra + 2, zeta_b, lp, law, l_min, l_max, MODE_NATURAL)[2]
-            rz_min_here = min(rz_min_here, rz_b.real)
-        if rz_min_here < min_rz:
-            min_rz = rz_min_here
-        if rz_min_here <= 0.0:
-            return status.TOOK_OFF, table[ra, C_S].real, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
+        if rz_here < min_rz:
+            min_rz = rz_here
+        if rz_here <= 0.0:
+            return status.TOOK_OFF, s_rz, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
         if record:
             rec[ra, RC_TIME] = t
             # time at the middle: trapezoid on the first half (plotting only)

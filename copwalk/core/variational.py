@@ -59,25 +59,32 @@ def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, jac, g
 # ---- development stand-in: central differences of rhs (replaced by the analytic Jacobian) --------
 
 @njit(cache=True)
-def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
-    xp = np.empty(N_X)
-    xm = np.empty(N_X)
+def _fd_column(x, k, h, pc, pp, coeffs, cop, lp, ctrl, mode, col):
+    xp = x[:N_X].copy()
+    xm = x[:N_X].copy()
     fp = np.empty(N_X)
     fm = np.empty(N_X)
     ap = np.empty(N_AUX)
     ww = np.zeros(W_SIZE)
+    xp[k] += h
+    xm[k] -= h
+    rhs(xp, fp, ap, pc, pp, coeffs, cop, lp, ctrl, ww, False, mode)
+    rhs(xm, fm, ap, pc, pp, coeffs, cop, lp, ctrl, ww, False, mode)
+    for r in range(5):
+        col[r] = (fp[X_DQ + r] - fm[X_DQ + r]) / (2 * h)
+    col[5] = (fp[X_SD] - fm[X_SD]) / (2 * h)
+
+
+@njit(cache=True)
+def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
+    c1 = np.empty(6)
+    c2 = np.empty(6)
     for c in range(N_V):
         k = c if c < 10 else (X_S if c == 10 else X_SD)
-        h = 1e-6 * max(1.0, abs(x[k]))
-        for i in range(N_X):
-            xp[i] = x[i]
-            xm[i] = x[i]
-        xp[k] += h
-        xm[k] -= h
-        rhs(xp, fp, ap, pc, pp, coeffs, cop, lp, ctrl, ww, False, mode)
-        rhs(xm, fm, ap, pc, pp, coeffs, cop, lp, ctrl, ww, False, mode)
-        for r in range(5):
-            jac[N_V * r + c] = (fp[X_DQ + r] - fm[X_DQ + r]) / (2 * h)
-        jac[N_V * 5 + c] = (fp[X_SD] - fm[X_SD]) / (2 * h)
+        h = 1e-7 * max(1.0, abs(x[k]))
+        _fd_column(x, k, h, pc, pp, coeffs, cop, lp, ctrl, mode, c1)
+        _fd_column(x, k, 0.5 * h, pc, pp, coeffs, cop, lp, ctrl, mode, c2)
+        for r in range(6):
+            jac[N_V * r + c] = (4.0 * c2[r] - c1[r]) / 3.0
     for i in range(N_GRAD):
         grads[i] = 0.0

@@ -32,7 +32,7 @@ from copwalk.core.path import path_point
 from copwalk.errors import ConfigError
 from copwalk.outcomes import NoCycleError
 from copwalk.problem.laws import ControlLaw, law_of
-from copwalk.problem.model import pack_robot
+from copwalk.problem.model import pack_robot, value_dtype
 from copwalk.problem.profiles import CopProfile, profile_of
 from copwalk.problem.reduced import CycleSearch, ZeroDynamics, search_cycle, tabulate
 from copwalk.problem.reference import PathError, ReferencePath, build_reference
@@ -82,10 +82,13 @@ class Problem:
     @classmethod
     def build(cls, cfg: Config, check: bool = True) -> "Problem":
         """Pack ``cfg`` (uncached; a config with a complex value gives complex arrays)."""
-        pc = pack_robot(cfg.robot)
-        pp = pack_robot(cfg.robot, cfg.plant_error)
+        # one dtype for every array: complex128 when a value of the config is complex (complex-step
+        # derivatives, copwalk.analysis.sensitivity), so that the kernels never mix the two
+        dtype = value_dtype(cfg.robot, cfg.plant_error, cfg.path, cfg.cop, cfg.control)
+        pc = pack_robot(cfg.robot).astype(dtype)
+        pp = pack_robot(cfg.robot, cfg.plant_error).astype(dtype)
         profile = profile_of(cfg.cop)
-        cop = profile.pack(cfg.cop)
+        cop = profile.pack(cfg.cop).astype(dtype)
         try:
             reference = build_reference(pc, cfg.path, cop, check=check)
         except PathError as exc:

@@ -96,16 +96,17 @@ def chebyshev_segments(s: np.ndarray, v: np.ndarray, breaks: np.ndarray) -> tupl
 def _pack_monitored(problem: "Problem") -> tuple[np.ndarray, str, float]:
     control = problem.config.control
     if isinstance(control.target, str):  # "cyclic": law 1's cycle for the same path and profile
-        from copwalk.problem.reduced import search_cycle
+        from copwalk.problem.reduced import complex_fixed_point, search_cycle
 
         law1 = problem.sibling(LAW_TRACK).zero_dynamics()
-        cycle = search_cycle(law1, basin=False)
+        cycle = search_cycle(law1.real(), basin=False)
         if cycle.outcome != Outcome.CYCLE:
             raise NoCycleError("control.target: law 2's target is law 1's cycle, but law 1 has no cycle "
                                "for this path and CoP profile; give a constant target instead")
-        curve = law1.step(cycle.fixed_point / law1.alpha, record=True).curve
+        fixed_point = complex_fixed_point(law1) if law1.is_complex else cycle.fixed_point
+        curve = law1.step(fixed_point / law1.alpha, record=True).curve
         ends = curve[2::3]  # the interval ends: RK4's own values, not interpolated ones
-        s = np.concatenate([curve[:1, RC_S], ends[:, RC_S]]).real
+        s = np.real(np.concatenate([curve[:1, RC_S], ends[:, RC_S]]))
         v = np.concatenate([curve[:1, RC_SDOT], ends[:, RC_SDOT]])
         records, nseg, err = chebyshev_segments(s, v, problem.reference.breaks)
         return np.array(_header(LAW_MONITOR, control.kvs, nseg) + records, dtype=problem.pc.dtype), "cyclic", err

@@ -72,8 +72,25 @@ class ZeroDynamics:
             self.table, self.lp, 0.5 * sdot0 * sdot0, self.l_min, self.l_max, record, self.p,
             self.reference.coeffs, self.cop)
         outcome = Outcome(code)
-        sdot1 = math.sqrt(2.0 * zeta1) if outcome == Outcome.COMPLETED else math.nan
+        sdot1 = np.sqrt(2.0 * zeta1) if outcome == Outcome.COMPLETED else math.nan
+        if not isinstance(sdot1, complex) and not np.iscomplexobj(sdot1):
+            sdot1 = float(sdot1)
         return Step(outcome, s_ev, sdot0, sdot1, t, min_rz, fric, tq, lo, hi, rec if record else None)
+
+    @property
+    def is_complex(self) -> bool:
+        return self.table.dtype.kind == "c"
+
+    def real(self) -> "ZeroDynamics":
+        """The same zero dynamics with the real parts of a complex-step one (its value)."""
+        if not self.is_complex:
+            return self
+        import dataclasses
+
+        reference = dataclasses.replace(self.reference, coeffs=np.ascontiguousarray(self.reference.coeffs.real))
+        return ZeroDynamics(np.ascontiguousarray(self.table.real), np.ascontiguousarray(self.lp.real),
+                            np.ascontiguousarray(self.p.real), np.ascontiguousarray(self.cop.real), self.l_min,
+                            self.l_max, self.alpha, reference, self.target)
 
     def steps(self, sdot0s: np.ndarray):
         """Outcome codes and sdot(1) for many sdot(0) (one jitted call)."""
@@ -152,6 +169,20 @@ def _bisect_outcome(zdyn: ZeroDynamics, ok_x: float, bad_x: float, iterations: i
         else:
             bad_x = mid
     return ok_x
+
+
+def complex_fixed_point(zdyn: ZeroDynamics) -> complex:
+    """The fixed point of a complex-step zero dynamics (complex parameters): the real one, then one
+    Newton step in complex arithmetic, x + (phi(x) - x) / (1 - Delta), which carries the derivative
+    of the fixed point (the implicit function theorem) in its imaginary part. Raises NoCycleError."""
+    from copwalk.outcomes import NoCycleError
+
+    cycle = search_cycle(zdyn.real(), basin=False)
+    if cycle.outcome != Outcome.CYCLE:
+        raise NoCycleError("the zero dynamics has no cycle")
+    x = cycle.fixed_point
+    step = zdyn.step(x / zdyn.alpha)
+    return x + (step.sdot1 - x) / (1.0 - cycle.slope)
 
 
 def law1_basin(zdyn: ZeroDynamics, x_ref: float) -> tuple[float, float]:

@@ -124,10 +124,10 @@ def analyse(source: "Config | Problem", grid: int | None = None) -> PoincareResu
     nan = math.nan
     metrics = dict(step_duration=nan, mean_speed=nan, min_rz=nan, max_friction=nan, cop_min=nan,
                    cop_max=nan, max_torque=nan)
-    cycle = np.zeros((0, zd.N_RC))
+    cycle = np.zeros((0, zd.N_RC_CURVE))
     if fb.outcome == Outcome.CYCLE:
         st = zdyn.step(fb.fixed_point / zdyn.alpha, record=True)
-        cycle = st.curve
+        cycle = st.curve[:, : zd.N_RC_CURVE].copy()
         metrics.update(step_duration=st.duration, mean_speed=float(problem.reference.step_length) / st.duration,
                        min_rz=st.min_rz, max_friction=st.max_friction, cop_min=st.cop_min,
                        cop_max=st.cop_max, max_torque=st.max_torque)
@@ -138,11 +138,11 @@ def analyse(source: "Config | Problem", grid: int | None = None) -> PoincareResu
         sdot0 = np.linspace(max(0.6 * lo0, 0.05), 1.15 * hi0, n)
     else:
         sdot0 = np.linspace(0.2, 6.0, n)
-    curves = np.full((n, rows, zd.N_RC), np.nan)
+    curves = np.full((n, rows, zd.N_RC_CURVE), np.nan)
     outcomes = np.zeros(n, dtype=np.int64)
     for i, v in enumerate(sdot0):
         st = zdyn.step(float(v), record=True)
-        curves[i] = st.curve
+        curves[i] = st.curve[:, : zd.N_RC_CURVE]
         outcomes[i] = int(st.outcome)
     m = config.analysis.map_samples
     if math.isfinite(fb.basin_min):

@@ -24,7 +24,8 @@ from copwalk.core import status
 from copwalk.core.closed_loop import nrt_free_jit
 from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_NATURAL, law_sddot, target_speed
+from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, law_sddot,
+                               target_speed)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
 C_S = 0  # s
@@ -52,7 +53,11 @@ RC_COP = 3
 RC_RZ = 4
 RC_RX = 5
 RC_TIME = 6
-N_RC = 7
+RC_DZETA = 7  # d zeta / d zeta(0): the variational equation of the zero dynamics
+RC_DRZ = 8  # d R_z / d zeta(0)
+RC_DSDD = 9  # d sddot / d zeta, the variational equation's coefficient (its slope in s: RC_DSDD x RC_DZETA)
+N_RC = 10
+N_RC_CURVE = 7  # the columns a stored curve keeps (s .. t; the variational ones serve the analyses)
 
 # The step's inner functions allocate nothing and take arrays: compiled without numba's reference
 # counting (see copwalk.core.closed_loop), a call costs no atomic increments and decrements per array.
@@ -171,11 +176,30 @@ def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
 
 
 @_kernel
-def _rk4(R, r0, zeta, lp, law, l_min, l_max, mode):
+def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
+    """d sddot / d zeta at row r in the branch used (``mode``, or ``natural`` for MODE_NATURAL): for a CoP
+    held at l (law 1's l^d, law 2's heel or toe) -(2 A0 + 2 l Al) / (D0 + l Dl); for law 2's free
+    branch (sdot_c' - K_vs) / sdot."""
+    m = natural if mode == MODE_NATURAL else mode
+    if law == LAW_MONITOR and m == MODE_FREE:
+        return (R[r, C_DSC] - lp[LP_KVS]) / np.sqrt(2.0 * zeta)
+    if law == LAW_TRACK:
+        l = R[r, C_LD]
+    elif m == MODE_HEEL:
+        l = -l_min + 0.0 * R[r, C_LD]
+    else:
+        l = l_max + 0.0 * R[r, C_LD]
+    return -2.0 * (R[r, C_A0] + l * R[r, C_AL]) / (R[r, C_D0] + l * R[r, C_DL])
+
+
+@_kernel
+def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode):
     """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
 
-    Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start, middle and end, natural branch
-    at the middle and the end), code -1 when the step went through and HALVE when a stage value left
+    ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages (the variational
+    equation, so the result is the exact derivative of the step). Returns (code, s_event, zeta_b,
+    zeta_m, k0, k3, R_z at the start, middle and end, natural branch at the middle and the end, zt_b,
+    zt_m, dR_z at the start, middle and end), code -1 when the step went through and HALVE when a stage value left
     zeta > 0 under law 2 (whose sddot needs sqrt(2 zeta)): the step must be shortened, not failed,
     since RK4's stage values are not the solution. zeta_m is the cubic Hermite interpolant's value at
     the middle. The step falls back where that interpolant (4th-order accurate) reaches zero.
@@ -183,30 +207,43 @@ def _rk4(R, r0, zeta, lp, law, l_min, l_max, mode):
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
     zero = 0.0 * zeta
-    k0, _, rz_a, ok0, _, _ = _sddot(R, r0, zeta, lp, law, l_min, l_max, mode)
+    k0, _, rz_a, ok0, n0, _ = _sddot(R, r0, zeta, lp, law, l_min, l_max, mode)
     if not ok0:
-        return status.SINGULAR, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
+        return (status.SINGULAR, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
     z1 = zeta + 0.5 * h * k0
     if law == LAW_MONITOR and z1.real <= 0.0:
-        return HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
-    k1, _, _, ok1, _, _ = _sddot(R, r0 + 1, z1, lp, law, l_min, l_max, mode)
+        return (HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
+    j0 = _dsdd(R, r0, zeta, lp, law, l_min, l_max, mode, n0)
+    t1 = zt + 0.5 * h * j0 * zt
+    k1, _, _, ok1, n1, _ = _sddot(R, r0 + 1, z1, lp, law, l_min, l_max, mode)
     z2 = zeta + 0.5 * h * k1
     if law == LAW_MONITOR and z2.real <= 0.0:
-        return HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
-    k2, _, _, _, _, _ = _sddot(R, r0 + 1, z2, lp, law, l_min, l_max, mode)
+        return (HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
+    j1 = _dsdd(R, r0 + 1, z1, lp, law, l_min, l_max, mode, n1)
+    t2 = zt + 0.5 * h * j1 * t1
+    k2, _, _, _, n2, _ = _sddot(R, r0 + 1, z2, lp, law, l_min, l_max, mode)
     z3 = zeta + h * k2
     if law == LAW_MONITOR and z3.real <= 0.0:
-        return HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
-    k3, _, _, ok3, _, _ = _sddot(R, r0 + 2, z3, lp, law, l_min, l_max, mode)
+        return (HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
+    j2 = _dsdd(R, r0 + 1, z2, lp, law, l_min, l_max, mode, n2)
+    t3 = zt + h * j2 * t2
+    k3, _, _, ok3, n3, _ = _sddot(R, r0 + 2, z3, lp, law, l_min, l_max, mode)
     if not (ok1 and ok3):
-        return status.SINGULAR, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
+        return (status.SINGULAR, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt,
+                zero, zero, zero)
+    j3 = _dsdd(R, r0 + 2, z3, lp, law, l_min, l_max, mode, n3)
     zeta_b = zeta + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0
+    kt0 = j0 * zt
+    kt3 = j3 * t3
+    zt_b = zt + h * (kt0 + 2.0 * j1 * t1 + 2.0 * j2 * t2 + kt3) / 6.0
     if not np.isfinite(zeta_b):
-        return status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
+        return (status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
     u_zero = _hermite_zero(zeta.real, zeta_b.real, (h * k0).real, (h * k3).real)
     if u_zero >= 0.0:
-        return status.FELL_BACK, s_a + u_zero * h.real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode
+        return (status.FELL_BACK, s_a + u_zero * h.real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt,
+                zero, zero, zero)
     zeta_m = 0.5 * (zeta + zeta_b) + h * (k0 - k3) / 8.0
+    zt_m = 0.5 * (zt + zt_b) + h * (kt0 - kt3) / 8.0
     # R_z at the middle and the end: the stages' estimates (O(h^2) off) while the foot presses well on
     # the ground, the accepted values near take-off (law 2 needs them anyway: the branch there)
     rz_m = R[r0 + 1, C_DL] * k1 + R[r0 + 1, C_AL] * 2.0 * z1 + R[r0 + 1, C_GL]
@@ -216,7 +253,13 @@ def _rk4(R, r0, zeta, lp, law, l_min, l_max, mode):
     if law == LAW_MONITOR or min(rz_a.real, rz_m.real, rz_b.real) < RZ_SAFE * R[r0, C_GL].real:
         _, _, rz_m, _, nat_m, _ = _sddot(R, r0 + 1, zeta_m, lp, law, l_min, l_max, mode)
         _, _, rz_b, _, nat_b, _ = _sddot(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode)
-    return -1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b
+    # dR_z / d zeta(0) = (Dl d sddot / d zeta + 2 Al) d zeta / d zeta(0)
+    drz_a = (R[r0, C_DL] * j0 + 2.0 * R[r0, C_AL]) * zt
+    drz_m = (R[r0 + 1, C_DL] * _dsdd(R, r0 + 1, zeta_m, lp, law, l_min, l_max, mode, nat_m)
+             + 2.0 * R[r0 + 1, C_AL]) * zt_m
+    drz_b = (R[r0 + 2, C_DL] * _dsdd(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode, nat_b)
+             + 2.0 * R[r0 + 2, C_AL]) * zt_b
+    return (-1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, drz_a, drz_m, drz_b)
 
 
 @_kernel
@@ -270,6 +313,26 @@ def _quadratic_min(ra, rm, rb):
             if v < best:
                 best, u_best = v, u
     return best, u_best
+
+
+@_kernel
+def _rz_refined(rz_min, u_min, samples_min, s_a, h, z, zb, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop,
+                row, pt, w, mg):
+    """Near take-off, the smallest R_z of a step from the model's coefficients computed at the
+    parabola's vertex (zeta there from the step's interpolant), not from the parabola, so that the
+    outcome's boundary is the continuous one's; far from it (R_z above RZ_SAFE m g) the parabola's
+    vertex. ``samples_min``: the smallest of the three samples."""
+    if rz_min >= RZ_SAFE * mg or not 0.0 < u_min < 1.0:
+        return rz_min
+    table_row(p, coeffs, cop, lp, s_a + u_min * h, 0, pt, w, row[0])
+    zv = _hermite(z, zb, k0, k3, h, u_min)
+    return min(samples_min, _sddot(row, 0, zv, lp, law, l_min, l_max, mode)[2].real)
+
+
+@_kernel
+def _quadratic_at(ra, rm, rb, u):
+    """The parabola through (0, ra), (1/2, rm), (1, rb) at u."""
+    return ra + u * ((-3.0 * ra + 4.0 * rm - rb) + u * (2.0 * ra - 4.0 * rm + 2.0 * rb))
 
 
 @_kernel
@@ -336,7 +399,7 @@ def _sub_rows(R, s_a, s_b, table, rb, p, coeffs, cop, lp, pt, w):
 
 
 @_kernel
-def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode_in):
+def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode_in):
     """Integrate interval [s_a, s_b] of the table from zeta(s_a), in law 2's branch ``mode_in`` at s_a
     (MODE_NATURAL: to be read there).
 
@@ -348,21 +411,25 @@ def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt
     interval went through.
     """
     zero = 0.0 * zeta
+    zt_start = zt
     s_a = table[ra, C_S].real
     s_b = table[ra + 2, C_S].real
     s_mid = table[ra + 1, C_S].real
     mode = MODE_FREE
     if law == LAW_MONITOR:
         mode = mode_in if mode_in != MODE_NATURAL else _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
-    code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b = _rk4(table, ra, zeta, lp, law, l_min, l_max, mode)
+    (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
+     drb) = _rk4(table, ra, zeta, zt, lp, law, l_min, l_max, mode)
     if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
         h = s_b - s_a
         dt = (table[ra + 2, C_S] - table[ra, C_S]) / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zm)
                                                             + 1.0 / np.sqrt(2.0 * zb))
         rz_min, u_min = _quadratic_min(rz_a.real, rz_m.real, rz_b.real)
-        return -1, s_b, zb, zm, dt, rz_min, s_a + u_min * h, nat_b
+        rz_min = _rz_refined(rz_min, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zb, k0, k3, lp, law,
+                             l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
+        return -1, s_b, zb, zm, dt, rz_min, s_a + u_min * h, nat_b, ztb, ztm, _quadratic_at(dra, drm, drb, u_min)
     if code != -1 and code != HALVE:
-        return code, s_ev, zeta, zeta, zero, np.inf, s_a, mode
+        return code, s_ev, zeta, zeta, zero, np.inf, s_a, mode, zt, zt, zero
     # sub-steps in R (row 0 start, 1 middle, 2 end)
     for c in range(N_COLS):
         R[0, c] = table[ra, c]
@@ -370,20 +437,24 @@ def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt
         R[2, c] = table[ra + 2, c]
     dt = zero
     rz_min, s_rz = np.inf, s_a
+    drz_min = zero
     zeta_mid = zm
+    zt_mid = ztm
     z = zeta
+    zt = zt_start
     s_cur = s_a
     s_end = s_b
     for _ in range(MAX_SUBSTEPS):
-        code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+        (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
+         drb) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode)
         if code == HALVE:
             if s_end - s_cur <= SWITCH_STOL:  # zeta is at 0 to round-off: the robot falls back here
-                return status.FELL_BACK, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode
+                return status.FELL_BACK, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
             s_end = 0.5 * (s_cur + s_end)
             _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
             continue
         if code != -1:
-            return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode
+            return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
         switch = law == LAW_MONITOR and (nat_m != mode or nat_b != mode)
         if switch:
             s_star = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w)
@@ -394,24 +465,30 @@ def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt
                 continue
             s_end = s_star
             _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
-            code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b = _rk4(R, 0, z, lp, law, l_min, l_max, mode)
+            (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
+             drb) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode)
             if code == HALVE:
                 s_end = 0.5 * (s_cur + s_end)
                 _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
                 continue
             if code != -1:
-                return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode
+                return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
         h = s_end - s_cur
         sub_min, u_min = _quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+        sub_min = _rz_refined(sub_min, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_cur, h, z, zb, k0, k3, lp, law,
+                              l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
         if sub_min < rz_min:
             rz_min, s_rz = sub_min, s_cur + u_min * h
+            drz_min = _quadratic_at(dra, drm, drb, u_min)
         dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
         if s_cur <= s_mid <= s_end:
             zeta_mid = _hermite(z, zb, k0, k3, h, (s_mid - s_cur) / h)
+            zt_mid = ztm if s_mid == s_cur + 0.5 * h else zt + (ztb - zt) * (s_mid - s_cur) / h  # (records only)
         z = zb
+        zt = ztb
         s_cur = s_end
         if s_cur >= s_b:
-            return -1, s_b, z, zeta_mid, dt, rz_min, s_rz, nat_b
+            return -1, s_b, z, zeta_mid, dt, rz_min, s_rz, nat_b, zt, zt_mid, drz_min
         # on to the interval's end, in the branch that holds from here on
         if switch:
             table_row(p, coeffs, cop, lp, s_cur, 0, pt, w, R[0])
@@ -420,7 +497,7 @@ def _interval(table, ra, zeta, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt
             mode = nat_b
         s_end = s_b
         _sub_rows(R, s_cur, s_end, table, ra + 2, p, coeffs, cop, lp, pt, w)
-    return status.NOT_FINITE, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode
+    return status.NOT_FINITE, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
 
 
 @_kernel
@@ -457,27 +534,36 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
     l_lo = np.inf
     l_hi = -np.inf
     if zeta0.real <= 0.0:
-        return status.FELL_BACK, 0.0, zeta0, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
+        return status.FELL_BACK, 0.0, zeta0, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, 1.0 + wide, wide
     R = np.empty((3, N_COLS), dtype=table.dtype)
     row = np.empty((1, N_COLS), dtype=table.dtype)
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     w = np.empty(TB_SIZE + 12, dtype=p.dtype)
     zp = np.full(3, wide)
     mode = MODE_NATURAL
+    zt = 1.0 + wide  # d zeta / d zeta(0)
+    zt_p = np.full(3, wide)
     for i in range(n_int):
         ra = 3 * i
-        code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode = _interval(table, ra, zeta, lp, law, l_min, l_max, p,
-                                                                        coeffs, cop, R, row, pt, w, mode)
+        (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
+         drz_here) = _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode)
         if code != -1:
-            return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
+            return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, drz_here
         if record:
             zp[0] = zeta
             zp[1] = zeta_m
             zp[2] = zeta_b
+            zt_p[0] = zt
+            zt_p[1] = zt_m
+            zt_p[2] = zt_b
             for j in range(3):
                 r = ra + j
                 z = zp[j]
-                sdd, l, rz, _, _, _ = _sddot(table, r, z, lp, law, l_min, l_max, MODE_NATURAL)
+                sdd, l, rz, _, natural, _ = _sddot(table, r, z, lp, law, l_min, l_max, MODE_NATURAL)
+                jz = _dsdd(table, r, z, lp, law, l_min, l_max, MODE_NATURAL, natural)
+                rec[r, RC_DZETA] = zt_p[j]
+                rec[r, RC_DSDD] = jz
+                rec[r, RC_DRZ] = (table[r, C_DL] * jz + 2.0 * table[r, C_AL]) * zt_p[j]
                 rx = table[r, C_RX1] * sdd + table[r, C_RX2] * 2.0 * z
                 rzr = rz.real
                 if rzr < min_rz:
@@ -504,7 +590,7 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
         if rz_here < min_rz:
             min_rz = rz_here
         if rz_here <= 0.0:
-            return status.TOOK_OFF, s_rz, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
+            return status.TOOK_OFF, s_rz, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, drz_here
         if record:
             rec[ra, RC_TIME] = t
             # time at the middle: trapezoid on the first half (plotting only)
@@ -513,7 +599,8 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
             rec[ra + 2, RC_TIME] = t + dt
         t += dt
         zeta = zeta_b
-    return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec
+        zt = zt_b
+    return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, 0.0 * wide
 
 
 @njit(cache=True)
@@ -529,7 +616,7 @@ def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
 @njit(cache=True)
 def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
     for i in range(zeta0s.shape[0]):
-        code, s_event, zeta1, t, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, False,
+        code, s_event, zeta1, t, _, _, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, False,
                                                                    p, coeffs, cop)
         codes[i] = code
         s_ev[i] = s_event
@@ -550,3 +637,25 @@ def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
     else:
         _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
     return codes, s_ev, z1, dur
+
+
+@njit(cache=True)
+def _one_row(row):
+    R = np.empty((1, N_COLS), dtype=row.dtype)
+    for c in range(N_COLS):
+        R[0, c] = row[c]
+    return R
+
+
+@njit(cache=True)
+def sddot_at_row(row, zeta, lp, l_min, l_max):
+    """(sddot, l, R_z, ok, natural branch, switch value) at one table row (from Python)."""
+    law = int(lp[LP_CODE].real)
+    return _sddot(_one_row(row), 0, zeta, lp, law, l_min, l_max, MODE_NATURAL)
+
+
+@njit(cache=True)
+def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
+    """d sddot / d zeta at one table row in branch ``natural`` (from Python)."""
+    law = int(lp[LP_CODE].real)
+    return _dsdd(_one_row(row), 0, zeta, lp, law, l_min, l_max, MODE_NATURAL, natural)

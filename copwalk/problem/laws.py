@@ -23,9 +23,10 @@ from copwalk.outcomes import NoCycleError, Outcome
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.problem import Problem
 
-# law 2's cyclic target: Chebyshev degrees tried, and the fit error (relative) that ends the search
-TARGET_DEGREES = (16, 24, 32, 48, 64, 96)
-TARGET_FIT_RTOL = 1e-13
+# law 2's cyclic target: the Chebyshev degree of each segment. Fixed (not searched) so that the target
+# is a smooth function of the configuration (the fit error, ~3e-15 on the paper's cycle at 32 and
+# above, is reported as Problem.target_fit_error)
+TARGET_DEGREE = 40
 
 
 @dataclass(frozen=True)
@@ -76,16 +77,8 @@ def chebyshev_segments(s: np.ndarray, v: np.ndarray, breaks: np.ndarray) -> tupl
     for sa, sb in zip(edges[:-1], edges[1:]):
         inside = (s >= sa - 1e-12) & (s <= sb + 1e-12)
         xs, ys = s[inside], v[inside]
-        best = None
-        for deg in TARGET_DEGREES:
-            deg = min(deg, len(xs) - 1)
-            series = chebyshev.Chebyshev.fit(xs, ys, deg, domain=[sa, sb])
-            err = float(np.max(np.abs(series(xs) - ys))) / scale
-            if best is None or err < best[1]:
-                best = (series, err)
-            if err <= TARGET_FIT_RTOL or deg == len(xs) - 1:
-                break
-        series, err = best
+        series = chebyshev.Chebyshev.fit(xs, ys, min(TARGET_DEGREE, len(xs) - 1), domain=[sa, sb])
+        err = float(np.max(np.abs(series(xs) - ys))) / scale
         worst = max(worst, err)
         n = len(series.coef)
         pad = lambda c: np.concatenate([c, np.zeros(n - len(c), dtype=c.dtype)])  # noqa: E731
@@ -104,7 +97,7 @@ def _pack_monitored(problem: "Problem") -> tuple[np.ndarray, str, float]:
             raise NoCycleError("control.target: law 2's target is law 1's cycle, but law 1 has no cycle "
                                "for this path and CoP profile; give a constant target instead")
         fixed_point = complex_fixed_point(law1) if law1.is_complex else cycle.fixed_point
-        curve = law1.step(fixed_point / law1.alpha, record=True).curve
+        curve = law1.step(fixed_point / law1.alpha_value, record=True).curve
         ends = curve[2::3]  # the interval ends: RK4's own values, not interpolated ones
         s = np.real(np.concatenate([curve[:1, RC_S], ends[:, RC_S]]))
         v = np.concatenate([curve[:1, RC_SDOT], ends[:, RC_SDOT]])

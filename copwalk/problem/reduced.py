@@ -68,7 +68,7 @@ class ZeroDynamics:
         return float(np.real(self.lp[LP_KVS]))
 
     def step(self, sdot0: float, record: bool = False) -> Step:
-        code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec = zd.run_step(
+        code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec, _, _ = zd.run_step(
             self.table, self.lp, 0.5 * sdot0 * sdot0, self.l_min, self.l_max, record, self.p,
             self.reference.coeffs, self.cop)
         outcome = Outcome(code)
@@ -76,6 +76,11 @@ class ZeroDynamics:
         if not isinstance(sdot1, complex) and not np.iscomplexobj(sdot1):
             sdot1 = float(sdot1)
         return Step(outcome, s_ev, sdot0, sdot1, t, min_rz, fric, tq, lo, hi, rec if record else None)
+
+    @property
+    def alpha_value(self):
+        """alpha of eq. (15) as the kernels saw it (complex in a complex-step run)."""
+        return self.reference.alpha
 
     @property
     def is_complex(self) -> bool:
@@ -87,7 +92,11 @@ class ZeroDynamics:
             return self
         import dataclasses
 
-        reference = dataclasses.replace(self.reference, coeffs=np.ascontiguousarray(self.reference.coeffs.real))
+        ref = self.reference
+        reference = dataclasses.replace(ref, coeffs=np.ascontiguousarray(ref.coeffs.real), alpha=float(np.real(ref.alpha)),
+                                        step_length=float(np.real(ref.step_length)),
+                                        impact_height=float(np.real(ref.impact_height)),
+                                        impulse_direction=np.real(ref.impulse_direction))
         return ZeroDynamics(np.ascontiguousarray(self.table.real), np.ascontiguousarray(self.lp.real),
                             np.ascontiguousarray(self.p.real), np.ascontiguousarray(self.cop.real), self.l_min,
                             self.l_max, self.alpha, reference, self.target)
@@ -128,17 +137,22 @@ class CycleSearch:
     slopes: tuple[float, ...] = ()
 
 
-def return_map_and_slope(zdyn: ZeroDynamics, x: float) -> tuple[float, float]:
-    """(phi(x), phi'(x)) exactly: the step run once in complex arithmetic from sdot_k(1) = x + i h,
-    which carries the derivative of every operation of the RK4 step (its law-2 switches located),
-    with no subtraction and so no step-size error (complex-step differentiation). NaNs if it fails."""
-    zeta0 = 0.5 * ((x + 1j * COMPLEX_STEP) / zdyn.alpha) ** 2
-    code, _, zeta1, *_ = zd.run_step(zdyn.table, zdyn.lp, zeta0, zdyn.l_min, zdyn.l_max, False, zdyn.p,
-                                     zdyn.reference.coeffs, zdyn.cop)
+def return_map_and_slope(zdyn: ZeroDynamics, x):
+    """(phi(x), phi'(x)), the slope exact: the variational equation of the zero dynamics, d zeta /
+    d zeta(0), integrated through the same RK4 stages as the step (so it is the derivative of the map
+    as computed, with law 2's switches located), then phi' = d zeta(1)/d zeta(0) x / (alpha^2 phi).
+    Dtype-generic: a complex x or zero dynamics (complex parameters) gives complex results whose
+    imaginary parts are complex-step derivatives. NaNs if the step fails."""
+    alpha = zdyn.alpha_value
+    code, _, zeta1, *rest = zd.run_step(zdyn.table, zdyn.lp, 0.5 * (x / alpha) ** 2, zdyn.l_min, zdyn.l_max, False,
+                                        zdyn.p, zdyn.reference.coeffs, zdyn.cop)
     if code != 0:
         return math.nan, math.nan
     sdot1 = np.sqrt(2.0 * zeta1)
-    return float(sdot1.real), float(sdot1.imag / COMPLEX_STEP)
+    slope_ = rest[-2] * x / (alpha * alpha * sdot1)
+    if np.iscomplexobj(sdot1) or isinstance(sdot1, complex):
+        return complex(sdot1), complex(slope_)
+    return float(sdot1), float(slope_)
 
 
 def slope(zdyn: ZeroDynamics, x: float) -> float:
@@ -181,78 +195,130 @@ def complex_fixed_point(zdyn: ZeroDynamics) -> complex:
     if cycle.outcome != Outcome.CYCLE:
         raise NoCycleError("the zero dynamics has no cycle")
     x = cycle.fixed_point
-    step = zdyn.step(x / zdyn.alpha)
+    step = zdyn.step(x / zdyn.alpha_value)
     return x + (step.sdot1 - x) / (1.0 - cycle.slope)
+
+
+class _Curve:
+    """A recorded step with its variational columns, interpolated continuously in s: zeta and
+    d zeta/d zeta(0) by cubic Hermite through the table's interval ends (values and slopes in s,
+    4th order), R_z from the model's coefficients computed at s. Real or complex (complex-step)."""
+
+    def __init__(self, zdyn: ZeroDynamics, x: float):
+        self.zdyn = zdyn
+        self.z0 = 0.5 * (x / zdyn.alpha_value) ** 2
+        out = zd.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
+                          zdyn.cop)
+        self.code, rec = out[0], out[9]
+        self.s = np.real(rec[:, zd.RC_S])
+        self.zeta = 0.5 * rec[:, zd.RC_SDOT] ** 2
+        self.dzeta_ds = rec[:, zd.RC_SDDOT]
+        self.tangent = rec[:, zd.RC_DZETA]  # d zeta / d zeta(0)
+        self.dtangent_ds = rec[:, zd.RC_DSDD] * self.tangent
+        self.rz = rec[:, zd.RC_RZ]
+        self.drz = rec[:, zd.RC_DRZ]  # d R_z / d zeta(0)
+        self.n_int = len(self.s) // 3
+
+    def interval(self, s: float) -> int:
+        return int(min(max(np.searchsorted(self.s[2::3], s), 0), self.n_int - 1))
+
+    def _hermite(self, i, s, values, slopes):
+        a, b = 3 * i, 3 * i + 2
+        h = self.s[b] - self.s[a]
+        return _hermite(values[a], values[b], slopes[a] * h, slopes[b] * h, (s - self.s[a]) / h)
+
+    def at(self, quantity: str, s: float):
+        """(value, d value / d zeta(0)) of "zeta" or "rz" at s."""
+        i = self.interval(s)
+        z = self._hermite(i, s, self.zeta, self.dzeta_ds)
+        dz = self._hermite(i, s, self.tangent, self.dtangent_ds)
+        if quantity == "zeta":
+            return z, dz
+        zdyn = self.zdyn
+        row = zd.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
+        sdd, _, rz, _, natural, _ = zd.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
+        drz = (row[zd.C_DL] * zd.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
+               + 2.0 * row[zd.C_AL]) * dz
+        return rz, drz
+
+    def binding(self, quantity: str, side: str):
+        """The s where the bound on zeta(0) that ``quantity`` > 0 sets is tightest on ``side`` ("lower"
+        or "upper"): the recorded point, refined by Brent's method on the interpolants. Returns
+        (s, bound) or (nan, nan) if the quantity sets no bound on that side."""
+        from scipy.optimize import minimize_scalar
+
+        values, slopes = (self.zeta, self.tangent) if quantity == "zeta" else (self.rz, self.drz)
+        d = np.real(slopes)
+        b = np.real(self.z0) - np.real(values) / np.where(d != 0.0, d, np.nan)
+        mask = d > 0.0 if side == "lower" else d < 0.0
+        if not mask.any():
+            return math.nan, math.nan
+        r0 = int(np.nanargmax(np.where(mask, b, -np.inf)) if side == "lower" else np.nanargmin(np.where(mask, b, np.inf)))
+        sign = -1.0 if side == "lower" else 1.0
+        best_s, best = self.s[r0], b[r0]
+        for i in sorted({min(max(r0 // 3 + k, 0), self.n_int - 1) for k in (-1, 0, 1)}):
+            def f(s):
+                v, dv = self.at(quantity, s)
+                dv = float(np.real(dv))
+                return sign * (float(np.real(self.z0)) - float(np.real(v)) / dv) if dv * -sign > 0 else math.inf
+            res = minimize_scalar(f, bounds=(self.s[3 * i], self.s[3 * i + 2]), method="bounded",
+                                  options={"xatol": 1e-12})
+            candidate = sign * res.fun  # the bound at the refined s
+            if (candidate > best) if side == "lower" else (candidate < best):
+                best_s, best = float(res.x), candidate
+        return best_s, best
 
 
 def law1_basin(zdyn: ZeroDynamics, x_ref: float) -> tuple[float, float]:
     """Law 1's basin (sdot_k(1) whose next step completes) from conditions along s linear in zeta(0).
 
-    zeta(s) = A(s) zeta0 + B(s) (law 1 is affine) must stay positive (else the robot falls back) and
-    R_z(s), affine in zeta(s), too (else the foot takes off): each s bounds zeta0 on one side, and
-    the basin is the intersection. A, B and R_z come exactly from one complex-step run at a completing
-    ``x_ref``; the binding s is found on the grid and refined continuously (Brent's method): zeta(s)
-    on the cubic Hermite interpolant through the nodes' values and slopes (4th order), R_z from the
-    model's coefficients computed at that s. Returns (basin_min, basin_max) in sdot_k(1), NaNs if
-    ``x_ref`` does not complete.
+    zeta(s) = A(s) zeta0 + B(s) (law 1 is affine: A is the variational equation's d zeta / d zeta(0))
+    must stay positive (else the robot falls back) and R_z(s), affine in zeta(s), too (else the foot
+    takes off): each s bounds zeta0 on one side, and the basin is the intersection. The binding s is
+    found on the grid and refined continuously (:class:`_Curve`). Returns (basin_min, basin_max) in
+    sdot_k(1), NaNs if ``x_ref`` does not complete.
     """
-    from scipy.optimize import minimize_scalar
-
-    z_ref = 0.5 * (x_ref / zdyn.alpha) ** 2
-    code, *_, rec = zd.run_step(zdyn.table, zdyn.lp, z_ref + 1j * COMPLEX_STEP, zdyn.l_min, zdyn.l_max, True,
-                                zdyn.p, zdyn.reference.coeffs, zdyn.cop)
-    if code != 0:
+    curve = _Curve(zdyn, x_ref)
+    if curve.code != 0:
         return math.nan, math.nan
-    s_rows = rec[:, zd.RC_S].real
-    zeta = 0.5 * rec[:, zd.RC_SDOT] ** 2  # complex: value at z_ref + i h dzeta/dzeta0
-    slope_s = rec[:, zd.RC_SDDOT]  # d zeta / ds = sddot, affine in zeta0 too
-    rz = rec[:, zd.RC_RZ]
-
-    def bound(value: complex) -> tuple[float, float]:
-        """(zeta0 where an affine quantity vanishes, its slope d/dzeta0)."""
-        d = value.imag / COMPLEX_STEP
-        return (z_ref - value.real / d if d != 0.0 else math.copysign(math.inf, -value.real)), d
-
-    def on_interval(i: int, s: float) -> complex:
-        """zeta(s) in interval i (rows 3i .. 3i + 2), complex as the nodes."""
-        a, b = 3 * i, 3 * i + 2
-        h = s_rows[b] - s_rows[a]
-        return _hermite(zeta[a], zeta[b], slope_s[a] * h, slope_s[b] * h, (s - s_rows[a]) / h)
-
-    def rz_at(i: int, s: float) -> complex:
-        row = zd.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
-        z = on_interval(i, s)
-        sd2 = 2.0 * z
-        sdd = -((row[zd.C_A0] + row[zd.C_LD] * row[zd.C_AL]) * sd2 + row[zd.C_G0] + row[zd.C_LD] * row[zd.C_GL]) / (
-            row[zd.C_D0] + row[zd.C_LD] * row[zd.C_DL])
-        return row[zd.C_DL] * sdd + row[zd.C_AL] * sd2 + row[zd.C_GL]
-
     lo, hi = 0.0, math.inf
-    n_int = len(s_rows) // 3
     for quantity in ("zeta", "rz"):
-        values = zeta if quantity == "zeta" else rz
-        bounds = [bound(v) for v in values]
-        lower = [(b, r) for r, (b, d) in enumerate(bounds) if d > 0.0]
-        upper = [(b, r) for r, (b, d) in enumerate(bounds) if d < 0.0]
-        for side, items in (("lower", lower), ("upper", upper)):
-            if not items:
-                continue
-            b0, r0 = max(items) if side == "lower" else min(items)
-            best = b0
-            for i in sorted({min(max(r0 // 3 + k, 0), n_int - 1) for k in (-1, 0, 1)}):  # the row's intervals
-                f = on_interval if quantity == "zeta" else rz_at
-                sign = -1.0 if side == "lower" else 1.0
-                res = minimize_scalar(lambda s: sign * bound(f(i, s))[0], bounds=(s_rows[3 * i], s_rows[3 * i + 2]),
-                                      method="bounded", options={"xatol": 1e-12})
-                value = sign * res.fun
-                best = max(best, value) if side == "lower" else min(best, value)
-            if side == "lower":
-                lo = max(lo, best)
-            else:
-                hi = min(hi, best)
+        for side in ("lower", "upper"):
+            _, bound = curve.binding(quantity, side)
+            if math.isfinite(bound):
+                lo, hi = (max(lo, bound), hi) if side == "lower" else (lo, min(hi, bound))
     if not lo < hi:
         return math.nan, math.nan
     return zdyn.alpha * math.sqrt(2.0 * lo), zdyn.alpha * math.sqrt(2.0 * hi)
+
+
+EDGE_INSETS = (1e-6, 1e-10)  # relative: where each Newton step on a basin edge's condition starts
+
+
+def edge_newton(zdyn: ZeroDynamics, x_edge: float, side: str):
+    """A basin edge on the continuous zero dynamics: Newton on the condition that fails there (the
+    minimum over s of zeta, or of R_z, is zero), from just inside the bracketing edge ``x_edge``
+    (bisection on the step's outcome), the minimum located on the interpolants (:class:`_Curve`).
+    On a complex-step zero dynamics the result is complex and its imaginary part carries the
+    derivative of the edge (the implicit function theorem). ``side``: "lower" or "upper"."""
+    real = zdyn.real()
+    sign = 1.0 if side == "lower" else -1.0
+    x_out = x_edge * (1.0 - sign * 1e-9)
+    failure = Outcome(int(real.steps(np.array([x_out / real.alpha]))[0][0]))
+    quantity = "rz" if failure == Outcome.TOOK_OFF else "zeta"
+    x = x_edge
+    for inset in EDGE_INSETS:  # each Newton step starts a little inside the basin, where the step completes
+        x = x + sign * inset * float(np.real(x))
+        inside = _Curve(real, float(np.real(x)))
+        if inside.code != 0:
+            return x
+        s_bind, _ = inside.binding(quantity, side)
+        curve = _Curve(zdyn, x) if zdyn.is_complex or np.iscomplexobj(x) else inside
+        if not math.isfinite(s_bind) or curve.code != 0:
+            return x
+        value, dvalue = curve.at(quantity, s_bind)
+        x = x - value / (dvalue * x / zdyn.alpha_value ** 2)  # d/dx = d/dzeta(0) x / alpha^2
+    return x
 
 
 def _hermite(za, zb, dza, dzb, u):
@@ -306,6 +372,9 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
                 hi += 1
             basin_min = float(_bisect_outcome(zdyn, x[lo], x[lo - 1]) if lo > 0 else x[lo])
             basin_max = float(_bisect_outcome(zdyn, x[hi], x[hi + 1]) if hi < len(x) - 1 else x[hi])
+            # the bisected edges refined on the continuous zero dynamics
+            basin_min = float(np.real(edge_newton(zdyn, basin_min, "lower"))) if lo > 0 else basin_min
+            basin_max = float(np.real(edge_newton(zdyn, basin_max, "upper"))) if hi < len(x) - 1 else basin_max
     if anchor is None:
         return CycleSearch(Outcome.NO_CYCLE, nan, nan, basin_min, basin_max, tuple(fixed), tuple(slopes))
     return CycleSearch(Outcome.CYCLE, float(anchor), float(slopes[fixed.index(anchor)]), basin_min, basin_max,

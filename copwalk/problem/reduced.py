@@ -316,9 +316,35 @@ def edge_newton(zdyn: ZeroDynamics, x_edge: float, side: str):
         curve = _Curve(zdyn, x) if zdyn.is_complex or np.iscomplexobj(x) else inside
         if not math.isfinite(s_bind) or curve.code != 0:
             return x
-        value, dvalue = curve.at(quantity, s_bind)
+        _, dvalue = curve.at(quantity, s_bind)
+        value = _minimum_value(curve, quantity, s_bind)
         x = x - value / (dvalue * x / zdyn.alpha_value ** 2)  # d/dx = d/dzeta(0) x / alpha^2
     return x
+
+
+VERTEX_H = 1e-5  # the half-width in s of the parabola through the minimum (see _minimum_value)
+
+
+def _minimum_value(curve: _Curve, quantity: str, s_bind: float):
+    """The minimum over s of ``quantity`` near ``s_bind``, as the vertex of the parabola through
+    s_bind - h, s_bind, s_bind + h.
+
+    The value at s_bind alone would do for the real edge (s_bind is the minimiser to ~1e-9, and the
+    value is stationary there), but not for its derivative: d/dtheta of the value at a fixed s is off by
+    (d2 value / ds dtheta) (s_bind - s*), 2e-6 relative on law 1's upper edge. The vertex carries the
+    motion of the minimiser, so the complex step differentiates the minimum itself. Where the minimum
+    sits on an end of the step (no parabola), the end's value is the minimum and is differentiated as is.
+    """
+    h = VERTEX_H
+    v0, _ = curve.at(quantity, s_bind)
+    if not (curve.s[0] < s_bind - h and s_bind + h < curve.s[-1]):
+        return v0
+    vm, _ = curve.at(quantity, s_bind - h)
+    vp, _ = curve.at(quantity, s_bind + h)
+    curvature = vp - 2.0 * v0 + vm
+    if not np.real(curvature) > 0.0:
+        return v0
+    return v0 - (vp - vm) ** 2 / (8.0 * curvature)
 
 
 def _hermite(za, zb, dza, dzb, u):

@@ -32,6 +32,7 @@ class Outcome(IntEnum):
     WALKING = 13
     INVALID = 14
     ERROR = 15
+    UNSTABLE = 16
 
     @property
     def label(self) -> str:
@@ -71,6 +72,7 @@ _MESSAGES = {
     Outcome.WALKING: "walked every step without converging to the reduced cycle",
     Outcome.INVALID: "invalid configuration",
     Outcome.ERROR: "the analysis raised an exception",
+    Outcome.UNSTABLE: "the cycle is unstable (a multiplier of modulus >= 1): no stationary response",
 }
 
 

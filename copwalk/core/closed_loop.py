@@ -36,11 +36,14 @@ from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
-                                cop_coefficients_into, model_terms)
+                                cop_coefficients_into, link_rates_into, model_terms)
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
+from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE,
+                               law_sddot, target_speed)
 from copwalk.core.linalg import spd_solve_into
-from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
+from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, CG_SIZE, cop_gradients_into,
+                                         gamma_jacobian_b_into, t_congruence_into)
+from copwalk.core.path import PT_D1, PT_D2, PT_D3, PT_Q, PT_SIZE, path_into
 
 # ---- state -------------------------------------------------------------------------------------
 X_Q = 0
@@ -121,7 +124,37 @@ W_B = W_L + 25  # right-hand side of the plant's solve (5)
 W_E = W_B + 5  # tracking errors e (5)
 W_Z = W_E + 5  # eps de (5)
 W_N = W_Z + 5  # N0, Nl, h0, hl of (11) (12)
-W_SIZE = W_N + 12
+# what rhs leaves for rhs_jacobian
+W_PHI = W_N + 12  # phi of the finite-time term (5)
+W_SIG = W_PHI + 5  # sig(eps de, 2 - nu), sig(eps de, nu), sig(phi, a) (3 x 5; only when W_SMALL is 0)
+W_SMALL = W_SIG + 15  # 1 when every regularised power was evaluated by its series
+W_LAW = W_SMALL + 1  # d0, dl, e0, el, l^d, dl^d/ds, sdot_c, sdot_c', sdot_c'' (LW_*)
+LW_D0 = 0
+LW_DL = 1
+LW_E0 = 2
+LW_EL = 3
+LW_LD = 4
+LW_DLD = 5
+LW_SC = 6
+LW_DSC = 7
+LW_D2SC = 8
+W_JS = W_LAW + 9  # scratch of rhs_jacobian (JS_*)
+JS_DVQ = 0  # dv_i/dq_i, dv_i/d dq_i, dv_i/ds, dv_i/d sdot (4 x 5)
+JS_DVD = 5
+JS_DVS = 10
+JS_DVSD = 15
+JS_CG = 20  # CoP gradients (copwalk.core.model_jacobian.CG_*, 30)
+JS_TMP = JS_CG + CG_SIZE  # scratch (35)
+JS_G = JS_TMP + 35  # gradients over (q, dq, s, sdot) of d0, dl, e0, el (4 x 12)
+JS_SDD = JS_G + 48  # gradient of sddot (12)
+JS_GR = JS_SDD + 12  # law 2: gradients of the target, u1, u2 (3 x 12)
+JS_DC = JS_GR + 36  # d(commanded ddq)/d(q, dq, s, sdot) (5 x 12)
+JS_UB = JS_DC + 60  # T ddq commanded, T ddq plant (2 x 5)
+JS_XQ = JS_UB + 10  # b-space d(Gamma - M_p ddq - h_p)/db, d(.)/d db (2 x 25)
+JS_XD = JS_XQ + 25
+JS_R = JS_XD + 25  # right-hand side, then solution, of the plant's solve (5 x 12)
+JS_SIZE = JS_R + 60
+W_SIZE = W_JS + JS_SIZE
 
 
 def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol, sing_tol, nominal,
@@ -245,14 +278,22 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
             small = small and uphi < SERIES_U
             psi = -z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU) - phi * ctrl[K_P_PHI] * series(
                 uphi, ctrl, K_SER_PHI)
+            w[W_PHI + i] = phi
             w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
     if not small:
         for i in range(5):
             z = w[W_Z + i]
-            phi = w[W_E + i] + sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B) * inv_2mnu
-            psi = (-sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
-                   - sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI))
+            sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
+            phi = w[W_E + i] + sig_b * inv_2mnu
+            sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+            sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
+            psi = -sig_nu - sig_phi
+            w[W_PHI + i] = phi
+            w[W_SIG + i] = sig_b
+            w[W_SIG + 5 + i] = sig_nu
+            w[W_SIG + 10 + i] = sig_phi
             w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
+    w[W_SMALL] = 1.0 if small else 0.0
     # eq. (11) with the controller's model at the actual state
     cop_coefficients_into(pc, w, W_C, w, W_N)
     d0 = 0.0
@@ -268,8 +309,17 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         el += nl * w[W_V + k]
     code = status.COMPLETED
     law = int(lp[LP_CODE])
-    l_d, _ = cop_at(cop, s, 0)
-    sc, dsc, _ = target_speed(lp, s)
+    l_d, dl_d = cop_at(cop, s, 0)
+    sc, dsc, d2sc = target_speed(lp, s)
+    w[W_LAW + LW_D0] = d0
+    w[W_LAW + LW_DL] = dl
+    w[W_LAW + LW_E0] = e0
+    w[W_LAW + LW_EL] = el
+    w[W_LAW + LW_LD] = l_d
+    w[W_LAW + LW_DLD] = dl_d
+    w[W_LAW + LW_SC] = sc
+    w[W_LAW + LW_DSC] = dsc
+    w[W_LAW + LW_D2SC] = d2sc
     sdd, ok, natural, g_mode = law_sddot(law, lp[LP_KVS], sc, dsc, sd, d0, dl, e0, el, l_d, pc[P_LMIN],
                                          pc[P_LMAX], mode)
     if not ok:
@@ -340,6 +390,210 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     return code
 
 
+# ---------------------------------------------------------------------------------------------------
+# the Jacobian of the closed loop
+
+
+@njit(cache=True, inline='always')
+def dsig(x, sval, c, d2, dpow, ctrl, off, series_only):
+    """d sig(x)/dx for sig = x r, r = (x^2 + delta^2)^c: r (1 + (2c + 1) u) / (1 + u), u = x^2 / delta^2,
+    with r from the series where :func:`sig` used it (``series_only``, or u < SERIES_U; then this is
+    the series' own derivative to round-off) and else r = sval / x from sval = sig(x) (no pow())."""
+    u = x * x / d2
+    if series_only or u < SERIES_U:
+        r = dpow * series(u, ctrl, off)
+    else:
+        r = sval / x
+    return r * (1.0 + (2.0 * c + 1.0) * u) / (1.0 + u)
+
+
+@njit(cache=True, inline='always')
+def _ratio_gradient(w, g, lam, val, inv_den, out, oo):
+    """Gradient of val = -(e0 + lam el) / (d0 + lam dl) for a constant lam, from the gradients of d0,
+    dl, e0, el at w[g:g + 48] (rows of 12), into out[oo:oo + 12]."""
+    for k in range(12):
+        out[oo + k] = -(w[g + 24 + k] + lam * w[g + 36 + k] + val * (w[g + k] + lam * w[g + 12 + k])) * inv_den
+
+
+@_rhs_jit
+def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
+    """Exact Jacobian of the closed loop at x, to be called right after ``rhs(x, ..., w, full, mode)`` at
+    the same x, ``mode`` and arrays (it reads what rhs left in ``w`` and ``aux``); returns a status code
+    (SINGULAR on a zero denominator of the law, else COMPLETED).
+
+    jac (6 x 12): rows 0-4 d ddq / d(q, dq, s, sdot), row 5 d sddot / d(q, dq, s, sdot) (the other
+    rows of the state's Jacobian are [0 I 0 0] and [0 0 0 1]; W is left out). grads (3 x 12): law 2's
+    gradients of its target sddot^d (28), u1 and u2 (30), whatever the mode (zeros for law 1). The
+    row of sddot is the formula of the branch in use: law 1's (22), law 2's target, u1 or u2 for
+    MODE_FREE, MODE_HEEL, MODE_TOE, and for MODE_NATURAL the branch aux[A_MODE] reports.
+
+    d ddq_cmd = q' d sddot + dv (+ q'' sddot ds); nominal plant: d ddq = d ddq_cmd; else
+    d ddq = M_p^-1 (M_c d ddq_cmd + d(M_c) ddq_cmd + d h_c - d(M_p) ddq - d h_p), with the Cholesky
+    factor of M_p that rhs left in w.
+    """
+    sd = x[X_SD]
+    eps = ctrl[K_EPS]
+    d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
+    inv_eps = 1.0 / eps
+    inv_eps2 = inv_eps * inv_eps
+    inv_2mnu = 1.0 / (2.0 - ctrl[K_NU])
+    only = w[W_SMALL] == 1.0
+    js = W_JS
+    # v of (20), joint by joint: psi_i depends on e_i and z_i = eps (dq_i - q'_i sdot) only
+    for i in range(5):
+        z = w[W_Z + i]
+        dsb = dsig(z, w[W_SIG + i], ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B, only)
+        dsn = dsig(z, w[W_SIG + 5 + i], ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU, only)
+        dsp = dsig(w[W_PHI + i], w[W_SIG + 10 + i], ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI, only)
+        pe = -dsp  # d psi / d e
+        pz = -dsn - dsp * dsb * inv_2mnu  # d psi / d z
+        q1 = w[W_QD + PT_D1 + i]
+        q2 = w[W_QD + PT_D2 + i]
+        w[js + JS_DVQ + i] = pe * inv_eps2
+        w[js + JS_DVD + i] = pz * inv_eps
+        w[js + JS_DVS + i] = w[W_QD + PT_D3 + i] * sd * sd - (pe * q1 + pz * eps * q2 * sd) * inv_eps2
+        w[js + JS_DVSD + i] = 2.0 * q2 * sd - pz * q1 * inv_eps
+    # gradients of d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl (rows of 12)
+    cop_gradients_into(pc, w, W_C, w, W_QD + PT_D1, w, W_V, w, js + JS_CG, w, js + JS_TMP)
+    g = js + JS_G
+    cg = js + JS_CG
+    n0q2 = 0.0
+    nlq2 = 0.0
+    e0s = 0.0
+    e0sd = 0.0
+    els = 0.0
+    elsd = 0.0
+    for k in range(5):
+        n0 = w[W_N + k]
+        nl = w[W_N + 5 + k]
+        q2 = w[W_QD + PT_D2 + k]
+        dvq = w[js + JS_DVQ + k]
+        dvd = w[js + JS_DVD + k]
+        w[g + k] = w[cg + CG_D0 + k]
+        w[g + 5 + k] = 0.0
+        w[g + 12 + k] = w[cg + CG_DL + k]
+        w[g + 17 + k] = 0.0
+        w[g + 24 + k] = w[cg + CG_E0Q + k] + n0 * dvq
+        w[g + 29 + k] = w[cg + CG_E0D + k] + n0 * dvd
+        w[g + 36 + k] = w[cg + CG_ELQ + k] + nl * dvq
+        w[g + 41 + k] = w[cg + CG_ELD + k] + nl * dvd
+        n0q2 += n0 * q2
+        nlq2 += nl * q2
+        e0s += n0 * w[js + JS_DVS + k]
+        e0sd += n0 * w[js + JS_DVSD + k]
+        els += nl * w[js + JS_DVS + k]
+        elsd += nl * w[js + JS_DVSD + k]
+    w[g + 10] = n0q2
+    w[g + 11] = 0.0
+    w[g + 22] = nlq2
+    w[g + 23] = 0.0
+    w[g + 34] = e0s
+    w[g + 35] = e0sd
+    w[g + 46] = els
+    w[g + 47] = elsd
+    # the law
+    code = status.COMPLETED
+    law = int(lp[LP_CODE])
+    d0 = w[W_LAW + LW_D0]
+    dl = w[W_LAW + LW_DL]
+    e0 = w[W_LAW + LW_E0]
+    el = w[W_LAW + LW_EL]
+    gs = js + JS_SDD
+    gr = js + JS_GR
+    for k in range(36):
+        w[gr + k] = 0.0
+    for k in range(12):
+        w[gs + k] = 0.0
+    if law == LAW_TRACK:  # (22) with l = l^d(s)
+        lam = w[W_LAW + LW_LD]
+        den = d0 + lam * dl
+        if den == 0.0:
+            code = status.SINGULAR
+        else:
+            val = -(e0 + lam * el) / den
+            _ratio_gradient(w, g, lam, val, 1.0 / den, w, gs)
+            w[gs + 10] -= (el + val * dl) * w[W_LAW + LW_DLD] / den
+    elif law == LAW_MONITOR:
+        kvs = lp[LP_KVS]
+        dsc = w[W_LAW + LW_DSC]
+        w[gr + 10] = w[W_LAW + LW_D2SC] * sd + kvs * dsc  # (28)
+        w[gr + 11] = dsc - kvs
+        lmin = pc[P_LMIN]
+        lmax = pc[P_LMAX]
+        den1 = d0 - lmin * dl
+        den2 = d0 + lmax * dl
+        if den1 == 0.0 or den2 == 0.0:
+            code = status.SINGULAR
+        else:  # (30)
+            _ratio_gradient(w, g, -lmin, -(e0 - lmin * el) / den1, 1.0 / den1, w, gr + 12)
+            _ratio_gradient(w, g, lmax, -(e0 + lmax * el) / den2, 1.0 / den2, w, gr + 24)
+        m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
+        if m == MODE_HEEL or m == MODE_TOE or m == MODE_FREE:
+            for k in range(12):
+                w[gs + k] = w[gr + 12 * m + k]
+    else:
+        code = status.SINGULAR
+    for r in range(3):
+        for k in range(12):
+            grads[r, k] = w[gr + 12 * r + k]
+    # the commanded ddq = q' sddot + v
+    sdd = aux[A_SDD]
+    dc = js + JS_DC
+    for i in range(5):
+        q1 = w[W_QD + PT_D1 + i]
+        for k in range(12):
+            w[dc + 12 * i + k] = q1 * w[gs + k]
+        w[dc + 12 * i + i] += w[js + JS_DVQ + i]
+        w[dc + 12 * i + 5 + i] += w[js + JS_DVD + i]
+        w[dc + 12 * i + 10] += w[js + JS_DVS + i] + w[W_QD + PT_D2 + i] * sdd
+        w[dc + 12 * i + 11] += w[js + JS_DVSD + i]
+    for k in range(12):
+        jac[5, k] = w[gs + k]
+    if ctrl[K_NOMINAL] == 1.0:
+        for i in range(5):
+            for k in range(12):
+                jac[i, k] = w[dc + 12 * i + k]
+        return code
+    # the plant: M_p d ddq = M_c d ddq_cmd + d(M_c ddq_cmd + h_c - M_p ddq - h_p)
+    ub = js + JS_UB
+    link_rates_into(w, W_DDQ, w, ub)
+    link_rates_into(aux, A_DDQ, w, ub + 5)
+    for k in range(25):
+        w[js + JS_XQ + k] = 0.0
+        w[js + JS_XD + k] = 0.0
+    gamma_jacobian_b_into(pc, w, W_C, w, ub, 1.0, w, js + JS_XQ, w, js + JS_XD)
+    gamma_jacobian_b_into(pp, w, W_P, w, ub + 5, -1.0, w, js + JS_XQ, w, js + JS_XD)
+    r = js + JS_R
+    t_congruence_into(w, js + JS_XQ, w, js + JS_TMP, w, r, 12)
+    t_congruence_into(w, js + JS_XD, w, js + JS_TMP, w, r + 5, 12)
+    for i in range(5):
+        w[r + 12 * i + 10] = 0.0
+        w[r + 12 * i + 11] = 0.0
+        for k in range(5):
+            mik = w[W_C + TB_M + 5 * i + k]
+            for j in range(12):
+                w[r + 12 * i + j] += mik * w[dc + 12 * k + j]
+    # M_p = L L^T (the factor rhs left at W_L), all twelve columns at once
+    for i in range(5):
+        for k in range(i):
+            lik = w[W_L + 5 * i + k]
+            for j in range(12):
+                w[r + 12 * i + j] -= lik * w[r + 12 * k + j]
+        inv = 1.0 / w[W_L + 6 * i]
+        for j in range(12):
+            w[r + 12 * i + j] *= inv
+    for i in range(4, -1, -1):
+        for k in range(i + 1, 5):
+            lki = w[W_L + 5 * k + i]
+            for j in range(12):
+                w[r + 12 * i + j] -= lki * w[r + 12 * k + j]
+        inv = 1.0 / w[W_L + 6 * i]
+        for j in range(12):
+            jac[i, j] = w[r + 12 * i + j] * inv
+            w[r + 12 * i + j] = jac[i, j]
+    return code
+
+
 @njit(cache=True)
 def guards_into(x, aux, ctrl, g):
     """Guard values (``E_*``); an event is a crossing from > 0 to <= 0."""
@@ -362,6 +616,20 @@ def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     w = np.zeros(W_SIZE)
     code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
     return dx, aux, code
+
+
+@njit(cache=True)
+def closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode):
+    """(jac (6, 12), grads (3, 12), code) of :func:`rhs_jacobian` at one state, allocating: for tests
+    and Python callers."""
+    dx = np.empty(N_X)
+    aux = np.empty(N_AUX)
+    w = np.zeros(W_SIZE)
+    jac = np.empty((6, 12))
+    grads = np.empty((3, 12))
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+    c2 = rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
+    return jac, grads, code if code != status.COMPLETED else c2
 
 
 @njit(cache=True)

@@ -27,6 +27,11 @@ straddles the kink).
 
 Everything here works on flat arrays; offsets are the module constants; nothing allocates in the
 right-hand side (a workspace ``w`` of ``W_SIZE`` floats is passed down).
+
+:func:`rhs_jacobian`, called right after :func:`rhs` at the same state, differentiates it exactly
+(d ddq and d sddot with respect to q, dq, s, sdot) from what rhs left in ``w`` (``W_PHI``, ``W_SIG``,
+``W_LAW``, the model blocks, the path point, v, the plant's Cholesky factor) and in ``aux``; the model
+terms' derivatives are in :mod:`copwalk.core.model_jacobian`; its scratch is ``w[W_JS:]``.
 """
 
 from __future__ import annotations
@@ -42,7 +47,7 @@ from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FRE
                                law_sddot, target_speed)
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, CG_SIZE, cop_gradients_into,
-                                         gamma_jacobian_b_into, t_congruence_into)
+                                         gamma_difference_b_into, t_congruence_into)
 from copwalk.core.path import PT_D1, PT_D2, PT_D3, PT_Q, PT_SIZE, path_into
 
 # ---- state -------------------------------------------------------------------------------------
@@ -126,9 +131,8 @@ W_Z = W_E + 5  # eps de (5)
 W_N = W_Z + 5  # N0, Nl, h0, hl of (11) (12)
 # what rhs leaves for rhs_jacobian
 W_PHI = W_N + 12  # phi of the finite-time term (5)
-W_SIG = W_PHI + 5  # sig(eps de, 2 - nu), sig(eps de, nu), sig(phi, a) (3 x 5; only when W_SMALL is 0)
-W_SMALL = W_SIG + 15  # 1 when every regularised power was evaluated by its series
-W_LAW = W_SMALL + 1  # d0, dl, e0, el, l^d, dl^d/ds, sdot_c, sdot_c', sdot_c'' (LW_*)
+W_SIG = W_PHI + 5  # sig(eps de, 2 - nu), sig(eps de, nu), sig(phi, a) (3 x 5)
+W_LAW = W_SIG + 15  # d0, dl, e0, el, l^d, dl^d/ds, sdot_c, sdot_c', sdot_c'' (LW_*)
 LW_D0 = 0
 LW_DL = 1
 LW_E0 = 2
@@ -148,11 +152,10 @@ JS_TMP = JS_CG + CG_SIZE  # scratch (35)
 JS_G = JS_TMP + 35  # gradients over (q, dq, s, sdot) of d0, dl, e0, el (4 x 12)
 JS_SDD = JS_G + 48  # gradient of sddot (12)
 JS_GR = JS_SDD + 12  # law 2: gradients of the target, u1, u2 (3 x 12)
-JS_DC = JS_GR + 36  # d(commanded ddq)/d(q, dq, s, sdot) (5 x 12)
-JS_UB = JS_DC + 60  # T ddq commanded, T ddq plant (2 x 5)
-JS_XQ = JS_UB + 10  # b-space d(Gamma - M_p ddq - h_p)/db, d(.)/d db (2 x 25)
+JS_UB = JS_GR + 36  # T ddq commanded, T ddq plant (2 x 5)
+JS_XQ = JS_UB + 10  # b-space d(Gamma - M_p ddq - h_p)/db, d(h_c - h_p)/d db (2 x 25)
 JS_XD = JS_XQ + 25
-JS_R = JS_XD + 25  # right-hand side, then solution, of the plant's solve (5 x 12)
+JS_R = JS_XD + 25  # right-hand side of the plant's solve (5 x 12)
 JS_SIZE = JS_R + 60
 W_SIZE = W_JS + JS_SIZE
 
@@ -273,12 +276,17 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         for i in range(5):  # no early exit, so that the five joints overlap in the pipeline
             z = w[W_Z + i]
             uz = z * z * inv_d2
-            phi = w[W_E + i] + z * ctrl[K_P_B] * series(uz, ctrl, K_SER_B) * inv_2mnu
+            sig_b = z * ctrl[K_P_B] * series(uz, ctrl, K_SER_B)
+            phi = w[W_E + i] + sig_b * inv_2mnu
             uphi = phi * phi * inv_d2
             small = small and uphi < SERIES_U
-            psi = -z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU) - phi * ctrl[K_P_PHI] * series(
-                uphi, ctrl, K_SER_PHI)
+            sig_nu = z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU)
+            sig_phi = phi * ctrl[K_P_PHI] * series(uphi, ctrl, K_SER_PHI)
+            psi = -sig_nu - sig_phi
             w[W_PHI + i] = phi
+            w[W_SIG + i] = sig_b
+            w[W_SIG + 5 + i] = sig_nu
+            w[W_SIG + 10 + i] = sig_phi
             w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
     if not small:
         for i in range(5):
@@ -293,7 +301,6 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
             w[W_SIG + 5 + i] = sig_nu
             w[W_SIG + 10 + i] = sig_phi
             w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
-    w[W_SMALL] = 1.0 if small else 0.0
     # eq. (11) with the controller's model at the actual state
     cop_coefficients_into(pc, w, W_C, w, W_N)
     d0 = 0.0
@@ -395,16 +402,15 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
 
 
 @njit(cache=True, inline='always')
-def dsig(x, sval, c, d2, dpow, ctrl, off, series_only):
-    """d sig(x)/dx for sig = x r, r = (x^2 + delta^2)^c: r (1 + (2c + 1) u) / (1 + u), u = x^2 / delta^2,
-    with r from the series where :func:`sig` used it (``series_only``, or u < SERIES_U; then this is
-    the series' own derivative to round-off) and else r = sval / x from sval = sig(x) (no pow())."""
-    u = x * x / d2
-    if series_only or u < SERIES_U:
-        r = dpow * series(u, ctrl, off)
-    else:
-        r = sval / x
-    return r * (1.0 + (2.0 * c + 1.0) * u) / (1.0 + u)
+def dsig(x, sval, a, inv_d2, dpow):
+    """d sig(x)/dx from sval = sig(x) = x (x^2 + delta^2)^c, c = (a - 1) / 2, without pow() or the
+    series: sig' = (x^2 + delta^2)^c (1 + a u) / (1 + u) = sval (1 + a u) / (x (1 + u)), u = x^2 / delta^2
+    (the derivative of whichever evaluation sig used, to round-off); delta^(a - 1) = dpow at u < 1e-17,
+    where (1 + u)^c and (1 + a u) / (1 + u) are 1 to round-off (and x may be 0)."""
+    u = x * x * inv_d2
+    if u < 1e-17:
+        return dpow
+    return sval * (1.0 + a * u) / (x * (1.0 + u))
 
 
 @njit(cache=True, inline='always')
@@ -436,15 +442,18 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
     inv_eps = 1.0 / eps
     inv_eps2 = inv_eps * inv_eps
-    inv_2mnu = 1.0 / (2.0 - ctrl[K_NU])
-    only = w[W_SMALL] == 1.0
+    nu = ctrl[K_NU]
+    inv_2mnu = 1.0 / (2.0 - nu)
+    inv_d2 = 1.0 / d2
+    a_b = 2.0 - nu  # the exponents of the three powers
+    a_phi = nu * inv_2mnu
     js = W_JS
     # v of (20), joint by joint: psi_i depends on e_i and z_i = eps (dq_i - q'_i sdot) only
     for i in range(5):
         z = w[W_Z + i]
-        dsb = dsig(z, w[W_SIG + i], ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B, only)
-        dsn = dsig(z, w[W_SIG + 5 + i], ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU, only)
-        dsp = dsig(w[W_PHI + i], w[W_SIG + 10 + i], ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI, only)
+        dsb = dsig(z, w[W_SIG + i], a_b, inv_d2, ctrl[K_P_B])
+        dsn = dsig(z, w[W_SIG + 5 + i], nu, inv_d2, ctrl[K_P_NU])
+        dsp = dsig(w[W_PHI + i], w[W_SIG + 10 + i], a_phi, inv_d2, ctrl[K_P_PHI])
         pe = -dsp  # d psi / d e
         pz = -dsn - dsp * dsb * inv_2mnu  # d psi / d z
         q1 = w[W_QD + PT_D1 + i]
@@ -533,64 +542,79 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
                 w[gs + k] = w[gr + 12 * m + k]
     else:
         code = status.SINGULAR
-    for r in range(3):
+    for row in range(3):
         for k in range(12):
-            grads[r, k] = w[gr + 12 * r + k]
-    # the commanded ddq = q' sddot + v
+            grads[row, k] = w[gr + 12 * row + k]
     sdd = aux[A_SDD]
-    dc = js + JS_DC
-    for i in range(5):
-        q1 = w[W_QD + PT_D1 + i]
-        for k in range(12):
-            w[dc + 12 * i + k] = q1 * w[gs + k]
-        w[dc + 12 * i + i] += w[js + JS_DVQ + i]
-        w[dc + 12 * i + 5 + i] += w[js + JS_DVD + i]
-        w[dc + 12 * i + 10] += w[js + JS_DVS + i] + w[W_QD + PT_D2 + i] * sdd
-        w[dc + 12 * i + 11] += w[js + JS_DVSD + i]
     for k in range(12):
         jac[5, k] = w[gs + k]
-    if ctrl[K_NOMINAL] == 1.0:
+    if ctrl[K_NOMINAL] == 1.0:  # ddq = the commanded q' sddot + v
         for i in range(5):
+            q1 = w[W_QD + PT_D1 + i]
             for k in range(12):
-                jac[i, k] = w[dc + 12 * i + k]
+                jac[i, k] = q1 * w[gs + k]
+            jac[i, i] += w[js + JS_DVQ + i]
+            jac[i, 5 + i] += w[js + JS_DVD + i]
+            jac[i, 10] += w[js + JS_DVS + i] + w[W_QD + PT_D2 + i] * sdd
+            jac[i, 11] += w[js + JS_DVSD + i]
         return code
     # the plant: M_p d ddq = M_c d ddq_cmd + d(M_c ddq_cmd + h_c - M_p ddq - h_p)
     ub = js + JS_UB
     link_rates_into(w, W_DDQ, w, ub)
     link_rates_into(aux, A_DDQ, w, ub + 5)
-    for k in range(25):
-        w[js + JS_XQ + k] = 0.0
-        w[js + JS_XD + k] = 0.0
-    gamma_jacobian_b_into(pc, w, W_C, w, ub, 1.0, w, js + JS_XQ, w, js + JS_XD)
-    gamma_jacobian_b_into(pp, w, W_P, w, ub + 5, -1.0, w, js + JS_XQ, w, js + JS_XD)
+    gamma_difference_b_into(pc, w, W_C, ub, pp, W_P, ub + 5, w, js + JS_XQ, w, js + JS_XD)
     r = js + JS_R
     t_congruence_into(w, js + JS_XQ, w, js + JS_TMP, w, r, 12)
     t_congruence_into(w, js + JS_XD, w, js + JS_TMP, w, r + 5, 12)
+    # M_c d ddq_cmd = (M_c q') (d sddot)^T + M_c (the sparse part of dv, and q'' sddot ds)
+    mc = W_C + TB_M
     for i in range(5):
-        w[r + 12 * i + 10] = 0.0
-        w[r + 12 * i + 11] = 0.0
+        mq = 0.0
+        ms = 0.0
+        msd = 0.0
         for k in range(5):
-            mik = w[W_C + TB_M + 5 * i + k]
-            for j in range(12):
-                w[r + 12 * i + j] += mik * w[dc + 12 * k + j]
-    # M_p = L L^T (the factor rhs left at W_L), all twelve columns at once
-    for i in range(5):
-        for k in range(i):
-            lik = w[W_L + 5 * i + k]
-            for j in range(12):
-                w[r + 12 * i + j] -= lik * w[r + 12 * k + j]
-        inv = 1.0 / w[W_L + 6 * i]
+            mik = w[mc + 5 * i + k]
+            mq += mik * w[W_QD + PT_D1 + k]
+            ms += mik * (w[js + JS_DVS + k] + w[W_QD + PT_D2 + k] * sdd)
+            msd += mik * w[js + JS_DVSD + k]
+            w[r + 12 * i + k] += mik * w[js + JS_DVQ + k]
+            w[r + 12 * i + 5 + k] += mik * w[js + JS_DVD + k]
+        w[r + 12 * i + 10] = ms
+        w[r + 12 * i + 11] = msd
         for j in range(12):
-            w[r + 12 * i + j] *= inv
-    for i in range(4, -1, -1):
-        for k in range(i + 1, 5):
-            lki = w[W_L + 5 * k + i]
-            for j in range(12):
-                w[r + 12 * i + j] -= lki * w[r + 12 * k + j]
-        inv = 1.0 / w[W_L + 6 * i]
-        for j in range(12):
-            jac[i, j] = w[r + 12 * i + j] * inv
-            w[r + 12 * i + j] = jac[i, j]
+            w[r + 12 * i + j] += mq * w[gs + j]
+    # M_p = L L^T (the factor rhs left at W_L), column by column in registers
+    lo = W_L
+    i0 = 1.0 / w[lo]
+    i1 = 1.0 / w[lo + 6]
+    i2 = 1.0 / w[lo + 12]
+    i3 = 1.0 / w[lo + 18]
+    i4 = 1.0 / w[lo + 24]
+    l10 = w[lo + 5]
+    l20 = w[lo + 10]
+    l21 = w[lo + 11]
+    l30 = w[lo + 15]
+    l31 = w[lo + 16]
+    l32 = w[lo + 17]
+    l40 = w[lo + 20]
+    l41 = w[lo + 21]
+    l42 = w[lo + 22]
+    l43 = w[lo + 23]
+    for j in range(12):
+        y0 = w[r + j] * i0
+        y1 = (w[r + 12 + j] - l10 * y0) * i1
+        y2 = (w[r + 24 + j] - l20 * y0 - l21 * y1) * i2
+        y3 = (w[r + 36 + j] - l30 * y0 - l31 * y1 - l32 * y2) * i3
+        y4 = (w[r + 48 + j] - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3) * i4
+        y4 = y4 * i4
+        y3 = (y3 - l43 * y4) * i3
+        y2 = (y2 - l32 * y3 - l42 * y4) * i2
+        y1 = (y1 - l21 * y2 - l31 * y3 - l41 * y4) * i1
+        jac[0, j] = (y0 - l10 * y1 - l20 * y2 - l30 * y3 - l40 * y4) * i0
+        jac[1, j] = y1
+        jac[2, j] = y2
+        jac[3, j] = y3
+        jac[4, j] = y4
     return code
 
 

@@ -153,6 +153,48 @@ def gamma_jacobian_b_into(p, w, o, u, uo, scale, X, xo, XD, xdo):
 
 
 @_jac_jit
+def gamma_difference_b_into(pc, w, oc, uc, pp, op, up, X, xo, XD, xdo):
+    """:func:`gamma_jacobian_b_into` of the controller's model (parameters pc, block w[oc:], b-space
+    vector w[uc:uc + 5]) minus that of the plant (pp, w[op:], w[up:up + 5]) in one pass, written (not
+    accumulated) into X[xo:xo + 25] and XD[xdo:xdo + 25]: d(Gamma - M_p ddq - h_p)/db with
+    Gamma = M_c ddq_cmd + h_c, and d(h_c - h_p)/d db (both blocks hold the same b and db)."""
+    sb = oc + TB_SB
+    cb = oc + TB_CB
+    db = oc + TB_DB
+    mc = oc + TB_MB
+    mp = op + TB_MB
+    g = pc[P_G]
+    for j in range(5):
+        X[xo + 6 * j] = -g * (pc[P_MU + j] - pp[P_MU + j]) * w[cb + j]
+        XD[xdo + 6 * j] = 0.0
+    for j in range(5):
+        sj = w[sb + j]
+        cj = w[cb + j]
+        dbj = w[db + j]
+        dj2 = dbj * dbj
+        ucj = w[uc + j]
+        upj = w[up + j]
+        dsum = 0.0
+        for k in range(j + 1, 5):
+            sin_jk = sj * w[cb + k] - cj * w[sb + k]
+            tc = pc[P_C + 5 * j + k] * sin_jk
+            tp = pp[P_C + 5 * j + k] * sin_jk
+            dm = w[mc + 5 * j + k] - w[mp + 5 * j + k]
+            dbk = w[db + k]
+            dk2 = dbk * dbk
+            guk = tc * w[uc + k] - tp * w[up + k]
+            guj = tc * ucj - tp * upj
+            X[xo + 5 * j + k] = guk - dm * dk2
+            X[xo + 5 * k + j] = -guj - dm * dj2
+            dsum += dm * dk2 - guk
+            X[xo + 6 * k] += dm * dj2 + guj
+            dt2 = 2.0 * (tc - tp)
+            XD[xdo + 5 * j + k] = dt2 * dbk
+            XD[xdo + 5 * k + j] = -dt2 * dbj
+        X[xo + 6 * j] += dsum
+
+
+@_jac_jit
 def t_congruence_into(X, xo, tmp, to, out, oo, stride):
     """out = T^T X T for the b-space 5 x 5 X[xo:xo + 25] (row major), row i of the result at
     out[oo + stride * i:oo + stride * i + 5]; tmp[to:to + 25] is scratch (X T)."""

@@ -181,7 +181,7 @@ def test_rhs_jacobian_equals_finite_differences(case):
 
 
 def test_series_and_pow_regimes_are_exercised():
-    """The state kinds reach both evaluations of rhs: all-series (W_SMALL = 1) and per-value, with
+    """The state kinds reach both evaluations of rhs: all-series (its first branch) and per-value, with
     pow() for some arguments and the series for others."""
     problem = _problem()
     rng = np.random.default_rng(7)
@@ -191,11 +191,11 @@ def test_series_and_pow_regimes_are_exercised():
         for x in _states(problem, rng, kind, N_STATES):
             w = np.zeros(cl.W_SIZE)
             cl.rhs(x, np.empty(cl.N_X), np.empty(cl.N_AUX), *_args(problem), w, True, laws.MODE_NATURAL)
-            if w[cl.W_SMALL] == 1.0:
+            u = np.concatenate([w[cl.W_E:cl.W_E + 5], w[cl.W_Z:cl.W_Z + 5], w[cl.W_PHI:cl.W_PHI + 5]])**2 / delta**2
+            if np.all(u < cl.SERIES_U):
                 seen.add("all-series")
-                continue
-            u = np.concatenate([w[cl.W_Z:cl.W_Z + 5], w[cl.W_PHI:cl.W_PHI + 5]]) ** 2 / delta**2
-            seen.update("series" if ui < cl.SERIES_U else "pow" for ui in u)
+            else:
+                seen.update("series" if ui < cl.SERIES_U else "pow" for ui in u[5:])
     assert seen == {"all-series", "series", "pow"}
 
 
@@ -296,3 +296,24 @@ def test_model_term_derivatives_equal_finite_differences(plant):
             fd, _ = fd_jacobian(fun, at.copy(), steps)
             scale = np.max(np.abs(exact))
             np.testing.assert_allclose(exact, fd, rtol=0, atol=1e-10 * scale, err_msg=str(i))
+
+
+def test_fused_difference_equals_the_two_model_jacobians():
+    """gamma_difference_b_into (the plant-error path of rhs_jacobian) = gamma_jacobian_b_into of the
+    controller's model minus that of the plant."""
+    pc, pp = _problem().pc, _problem(ERROR).pp
+    rng = np.random.default_rng(9)
+    for _ in range(5):
+        q, dq, uc, up, _ = _model_states(rng)
+        x = np.concatenate([q, dq])
+        w = np.zeros(2 * core.TB_SIZE + 10)
+        core.model_terms(pc, x, 0, w, 0)
+        core.model_terms(pp, x, 0, w, core.TB_SIZE)
+        w[2 * core.TB_SIZE:] = np.concatenate([uc, up])
+        X, XD = np.full(25, np.nan), np.full(25, np.nan)
+        mj.gamma_difference_b_into(pc, w, 0, 2 * core.TB_SIZE, pp, core.TB_SIZE, 2 * core.TB_SIZE + 5, X, 0, XD, 0)
+        Y, YD = np.zeros(25), np.zeros(25)
+        mj.gamma_jacobian_b_into(pc, w, 0, w, 2 * core.TB_SIZE, 1.0, Y, 0, YD, 0)
+        mj.gamma_jacobian_b_into(pp, w, core.TB_SIZE, w, 2 * core.TB_SIZE + 5, -1.0, Y, 0, YD, 0)
+        np.testing.assert_allclose(X, Y, rtol=1e-12, atol=1e-12 * np.abs(Y).max())
+        np.testing.assert_allclose(XD, YD, rtol=1e-12, atol=1e-12 * np.abs(YD).max())

@@ -246,7 +246,8 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
 
     With ``full`` false (the inner Runge-Kutta stages) only dx, A_DDQ, A_TQ, A_SDD and A_POWER are
-    filled: the reaction, CoP, guards and error are skipped."""
+    filled: the reaction, CoP, guards and error are skipped. Either way ``w`` is left as
+    :func:`rhs_jacobian` reads it (with A_MODE, A_SDD and A_DDQ of ``aux``)."""
     s = x[X_S]
     sd = x[X_SD]
     path_into(coeffs, s, w, W_QD)

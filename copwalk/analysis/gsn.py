@@ -19,7 +19,11 @@ Disturbances (columns of B and D, each per unit; all exact tangents of the hybri
 * ``ground``: the landing surface of the step's impact a unit higher (m): the guard's saltation
   (copwalk.core.resets.impact_tangents);
 * ``push_x``, ``push_z``: an impulse at the hip (N s, forward and upward) at phase s = PUSH_PHASE,
-  the velocity jump M^-1 J^T located as an event (copwalk.core.resets.apply_push).
+  the velocity jump M^-1 J^T located as an event (copwalk.core.resets.apply_push);
+* ``ankle_torque``: a constant offset of the plant's stance-ankle torque over the step (N m), which
+  the controller does not know of; by the foot's balance (9) it moves the CoP by -1/R_z per N m
+  (about -2.5 mm for this robot): the CoP offset. Its column is forced by df/dp
+  (copwalk.core.variational.field).
 
 Indicators (rows of C and D): the step length (m), the step time (s) and sdot_k(1) (1/s), from the
 linearisation at each impact (copwalk.core.hybrid L_*). The norms are given per disturbance (over the
@@ -44,8 +48,8 @@ from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
 PUSH_PHASE = 0.5
-DISTURBANCES = ("ground", "push_x", "push_z")
-DISTURBANCE_UNITS = {"ground": "m", "push_x": "N s", "push_z": "N s"}
+DISTURBANCES = ("ground", "push_x", "push_z", "ankle_torque")
+DISTURBANCE_UNITS = {"ground": "m", "push_x": "N s", "push_z": "N s", "ankle_torque": "N m"}
 INDICATORS = ("step_length", "step_time", "sdot_end")
 INDICATOR_UNITS = {"step_length": "m", "step_time": "s", "sdot_end": "1/s"}
 _LIN_ROW = {"step_length": hy.L_LENGTH, "step_time": hy.L_TIME, "sdot_end": hy.L_SDOT}
@@ -80,23 +84,24 @@ class GaitSensitivity:
 
 
 def linearised_step(problem: Problem, z: np.ndarray, rtol: float = RTOL, atol: float = ATOL):
-    """(outcome, A (10, 10), B (10, 3), C (3, 10), D (3, 3)) of the step from the section state z, the
+    """(outcome, A (10, 10), B (10, 4), C (3, 10), D (3, 4)) of the step from the section state z, the
     disturbances and indicators in the order of DISTURBANCES and INDICATORS."""
-    columns = np.zeros((N_V, N_SECTION + 2))
+    columns = np.zeros((N_V, N_SECTION + 3))
     columns[:, :N_SECTION] = section_embedding(problem)
     push = np.zeros(hy.N_PU)
     push[hy.PU_STEP] = 1.0
     push[hy.PU_S] = PUSH_PHASE
     push[hy.PU_POINT] = PUSH_HIP
     push[hy.PU_COL] = N_SECTION  # the zero impulse's unit responses land in columns 10 (x) and 11 (z)
+    push[hy.PU_FORCED] = N_SECTION + 2  # column 12: the ankle-torque offset
     outcome, _, tangents, _, _, lin, gcol, _ = one_step(problem, z, columns, rtol, atol, push)
     if outcome != Outcome.COMPLETED:
         return outcome, None, None, None, None
     A = tangents[:N_SECTION, :N_SECTION]
-    B = np.column_stack([gcol[:N_SECTION], tangents[:N_SECTION, N_SECTION], tangents[:N_SECTION, N_SECTION + 1]])
+    B = np.column_stack([gcol[:N_SECTION], tangents[:N_SECTION, N_SECTION:N_SECTION + 3]])
     rows = [_LIN_ROW[i] for i in INDICATORS]
     C = lin[rows, :N_SECTION]
-    D = np.column_stack([lin[rows, -1], lin[rows, N_SECTION], lin[rows, N_SECTION + 1]])
+    D = np.column_stack([lin[rows, -1], lin[rows, N_SECTION:N_SECTION + 3]])
     return outcome, A, B, C, D
 
 

@@ -237,6 +237,7 @@ def no_push() -> np.ndarray:
     """The push array of a run without a push (copwalk.core.hybrid.PU_*)."""
     push = np.zeros(hy.N_PU)
     push[hy.PU_COL] = 1e9  # no tangent column receives an impulse response
+    push[hy.PU_FORCED] = 1e9  # nor the forcing of an ankle-torque offset
     return push
 
 

@@ -79,12 +79,13 @@ N_SERIES = 7
 K_SER_NU = 16  # binomial coefficients C(c, k), k = 1..N_SERIES, of (1 + u)^c for c = K_C_NU ...
 K_SER_PHI = K_SER_NU + N_SERIES  # ... for c = K_C_PHI
 K_SER_B = K_SER_PHI + N_SERIES  # ... for c = K_C_B
-K_SIZE = K_SER_B + N_SERIES
+K_ANKLE_BIAS = K_SER_B + N_SERIES  # a constant offset added to the plant's stance-ankle torque, N m
+K_SIZE = K_ANKLE_BIAS + 1
 SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
 
 # ---- auxiliary outputs of the right-hand side ------------------------------------------------------
 A_DDQ = 0  # plant ddq (5)
-A_TQ = 5  # torques Gamma (5), N m
+A_TQ = 5  # torques Gamma applied to the plant (5): (23) plus the ankle offset K_ANKLE_BIAS, N m
 A_COP = 10  # plant CoP l, m
 A_RX = 11  # plant reaction, N
 A_RZ = 12
@@ -161,8 +162,9 @@ W_SIZE = W_JS + JS_SIZE
 
 
 def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol, sing_tol, nominal,
-                   max_steps):
-    """The control vector ``ctrl`` (offsets ``K_*``). Plain numpy, built once per problem."""
+                   max_steps, ankle_bias=0.0):
+    """The control vector ``ctrl`` (offsets ``K_*``). Plain numpy, built once per problem. An ankle
+    offset makes the plant differ from the controller's model (K_NOMINAL 0: the plant's own solve)."""
     c = np.zeros(K_SIZE)
     a = nu / (2.0 - nu)
     c[K_EPS] = epsilon
@@ -173,7 +175,8 @@ def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol
     c[K_MISSED_S] = missed_s
     c[K_COP_TOL] = cop_tol
     c[K_SING_TOL] = sing_tol
-    c[K_NOMINAL] = 1.0 if nominal else 0.0
+    c[K_NOMINAL] = 1.0 if nominal and ankle_bias == 0.0 else 0.0
+    c[K_ANKLE_BIAS] = ankle_bias
     c[K_MAX_STEPS] = max_steps
     c[K_C_NU] = 0.5 * (nu - 1.0)
     c[K_P_NU] = delta ** (nu - 1.0)
@@ -356,6 +359,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         for k in range(5):
             acc += w[W_C + TB_M + 5 * i + k] * w[W_DDQ + k]
         aux[A_TQ + i] = acc
+    aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
     # the plant
     if ctrl[K_NOMINAL] == 1.0:
         op = W_C

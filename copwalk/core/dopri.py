@@ -97,18 +97,19 @@ def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
 
 @njit(cache=True)
 def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, mode,
-            ncol, jac, grads):
+            ncol, forced, jac, grads):
     """One DOPRI5 step of size h from (y, f = dy/dt) of the augmented state (copwalk.core.variational):
     y_new, K (f_new = K[6] at y_new, with its full aux in ``aux_new``) and the scaled error norm of the
     closed loop's own state (inf if a stage failed or is not finite). Tangent columns ride along on the
-    same steps: they are linear, and their error is estimated apart (:func:`tangent_error`)."""
+    same steps, and the step is accepted only if both the state's and the tangents' error norms are
+    below 1 (:func:`tangent_error` keeps the accumulated local error of the tangents)."""
     n = y.shape[0]
     bad = False
     for i in range(n):
         K[0, i] = f[i]
         y_st[i] = y[i] + h * (A[1, 0] * f[i])
     for st in range(1, 6):
-        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode, ncol, jac, grads)
+        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode, ncol, forced, jac, grads)
         if cs != status.COMPLETED:
             bad = True
         for i in range(n):
@@ -122,22 +123,33 @@ def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
     for i in range(n):
         y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
                                + B[5] * K[5, i])
-    cs = field(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+    cs = field(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
     if cs != status.COMPLETED:
         bad = True
     for i in range(n):
         K[6, i] = f_new[i]
+    # scipy's RK45 error norm, on the closed loop's own state and, apart, on the tangent columns: the
+    # state-transition matrix needs steps of its own where the finite-time term's Jacobian is steep
+    # (|e| ~ delta), which the state's error alone does not see (4e-4 in the monodromy without this)
+    en = _scaled_error(K, h, y, y_new, rtol, atol, 0, N_X)
+    if n > N_X:
+        en = max(en, _scaled_error(K, h, y, y_new, rtol, atol, N_X, n))
+    if bad or not np.isfinite(en):
+        en = np.inf
+    return en
+
+
+@njit(cache=True)
+def _scaled_error(K, h, y, y_new, rtol, atol, i0, i1):
+    """scipy's scaled RMS norm of the embedded error estimate over y[i0:i1]."""
     en = 0.0
-    for i in range(N_X):  # error norm as in scipy's RK45, on the closed loop's own state
+    for i in range(i0, i1):
         acc = (E[0] * K[0, i] + E[2] * K[2, i] + E[3] * K[3, i] + E[4] * K[4, i] + E[5] * K[5, i]
                + E[6] * K[6, i])
         sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
         r = acc * h / sc
         en += r * r
-    en = np.sqrt(en / N_X)
-    if bad or not np.isfinite(en):
-        en = np.inf
-    return en
+    return np.sqrt(en / (i1 - i0))
 
 
 @njit(cache=True)

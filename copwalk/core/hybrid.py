@@ -33,7 +33,7 @@ from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_MODE, A_RX, A_RZ, A
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
 from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
-from copwalk.core.variational import N_GRAD, N_JAC, N_V, field
+from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
 
 # ---- per-step table (one row per step begun) -------------------------------------------------------
 T_STEP = 0  # step number, 1-based
@@ -71,7 +71,8 @@ PU_IX = 2  # impulse, N s (forward positive)
 PU_IZ = 3  # impulse, N s (upward positive)
 PU_POINT = 4  # copwalk.core.resets.PUSH_HIP or PUSH_TORSO
 PU_COL = 5  # first tangent column that receives the unit-impulse responses (x, z); ncol: none
-N_PU = 6
+PU_FORCED = 6  # tangent column forced by a unit offset of the stance-ankle torque (variational.field); ncol: none
+N_PU = 7
 
 E_PHASE = N_EV  # the push's guard s_push - s, beside the closed loop's own
 N_G = N_EV + 1
@@ -283,14 +284,15 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     g_tmp = np.empty(N_G)
     stats = np.empty(5)
     w = np.zeros(W_SIZE)
-    jac = np.zeros(N_JAC)
-    grads = np.zeros(N_GRAD)
+    jac = np.zeros(JAC_SHAPE)
+    grads = np.zeros(GRAD_SHAPE)
     n_rhs = 0
     n_acc = 0
     n_rej = 0
     n_switch = 0
     tan_err = 0.0
     max_steps = int(ctrl[K_MAX_STEPS])
+    forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
     law2 = int(lp[LP_CODE]) == LAW_MONITOR
     step = 1
     row = 0
@@ -304,7 +306,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         n_rhs += 1
         mode = _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
         if law2 or ncol > 0:  # the field in the branch in use, with the tangents
-            c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+            c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
             c0 = c1 if c0 == status.COMPLETED else c0
             n_rhs += 2 if law2 else 1
         table[row, T_STEP] = step
@@ -368,7 +370,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 h = t_new - t
                 h_abs = h
                 en = attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w,
-                             rtol, atol, mode, ncol, jac, grads)
+                             rtol, atol, mode, ncol, forced, jac, grads)
                 n_rhs += 6
                 h_abs *= step_factor(en, rejected)
                 if en < 1.0:
@@ -403,7 +405,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                         y_ev[i] = y_new[i]
                 else:
                     dense_into(y, K, h, best_theta, y_ev)
-                code_ev = field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+                code_ev = field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
                 n_rhs += 1
                 t_ev = t_new if best_theta >= 1.0 else t + best_theta * h
                 if ncol > 0:
@@ -438,12 +440,12 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                             mode_events = False
                             new_mode = MODE_NATURAL
                     mode = new_mode
-                    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+                    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
                     n_rhs += 2
                     if best == E_MODE and ncol > 0:
                         # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
                         switch_saltation(y, f_ev, f, grads, ncol)
-                        field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, jac, grads)
+                        field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
                     if not (_finite(y) and _finite(f)):
                         code = status.NOT_FINITE
                         s_end = y[X_S]

@@ -143,7 +143,7 @@ def switch_saltation(y, f_minus, f_plus, grads, ncol):
         return
     grad = np.empty(N_V)
     for c in range(N_V):
-        grad[c] = grads[c] - 0.5 * (grads[N_V + c] + grads[2 * N_V + c])
+        grad[c] = grads[0, c] - 0.5 * (grads[1, c] + grads[2, c])
     den = 0.0
     for c in range(N_V):
         k = c if c < 10 else (X_S if c == V_S else X_SD)

@@ -8,6 +8,7 @@ from copwalk import __version__
 from copwalk.cli.config import config_cmd
 from copwalk.cli.plot import plot
 from copwalk.cli.poincare import poincare
+from copwalk.cli.robot import robot
 from copwalk.cli.simulate import simulate
 from copwalk.cli.sweep import sweep
 from copwalk.errors import ResultFileError
@@ -44,3 +45,4 @@ def main():
 
 for _command in (poincare, simulate, sweep, plot, config_cmd):
     main.add_command(_command)
+main.add_command(robot)

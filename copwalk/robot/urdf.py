@@ -1,0 +1,616 @@
+"""A planar five-link walker from a URDF, as copwalk's ``robot:`` configuration section.
+
+:func:`import_urdf` reads the file with the standard library (``xml.etree``), finds the paper's topology
+(torso -> two hips -> thigh -> knee -> shank -> ankle -> massless foot, rooted at the torso, optionally
+below a massless floating or planar base), checks that every joint turns about the root link's y axis
+and that both legs are the same, and maps the links' masses, centres of mass and inertias onto
+:class:`copwalk.config.schema.RobotConfig`. What a URDF cannot say (torso length, foot, rotor inertia,
+gravity) comes from options, a ``<copwalk>`` extension element, the links' collision geometry or, for
+the rotor, Drake-style transmissions. docs/urdf.md states every rule; anything that does not fit is a
+one-line :class:`UrdfError` naming the element.
+
+Everything is evaluated at the zero configuration, in the root link's frame: x forward, z up (REP 103),
+the walking plane x-z. Fixed joints merge their child link into the parent (mass, centre of mass and the
+inertia about the y axis through the merged centre of mass).
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from copwalk.errors import ConfigError
+
+DIGITS = 12  # imported values are rounded to 12 significant digits (docs/urdf.md: why this is exact)
+TOLERANCE = 1e-6  # default: m (positions), rad (axes), relative (left vs right)
+DEFAULT_GRAVITY = 9.81  # m/s^2, as configs/paper.yaml (a URDF has no gravity)
+EXTENSION_KEYS = ("torso_length", "rotor_inertia", "gravity")
+_MOVABLE = ("revolute", "continuous", "prismatic", "planar", "floating")
+_TURNING = ("revolute", "continuous")
+_EY = np.array([0.0, 1.0, 0.0])
+
+
+class UrdfError(ConfigError):
+    """A URDF that copwalk cannot read as its walker; ``str``: ``<file>: <element>: <problem>``."""
+
+
+# ---------------------------------------------------------------------------------------------------
+# the file, as plain records
+
+
+@dataclass
+class _Shape:
+    kind: str  # box, cylinder, sphere, mesh, ...
+    rot: np.ndarray  # in the link frame
+    pos: np.ndarray
+    size: tuple[float, ...]  # box (x, y, z); cylinder (radius, length); sphere (radius,)
+    where: str
+
+
+@dataclass
+class _Link:
+    name: str
+    mass: float = 0.0
+    com: np.ndarray = field(default_factory=lambda: np.zeros(3))  # link frame
+    inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))  # about the com, link axes
+    has_inertial: bool = False
+    collisions: list[_Shape] = field(default_factory=list)
+    visuals: list[_Shape] = field(default_factory=list)
+
+
+@dataclass
+class _Joint:
+    name: str
+    type: str
+    parent: str
+    child: str
+    rot: np.ndarray
+    pos: np.ndarray
+    axis: np.ndarray
+
+
+def _rpy(r: float, p: float, y: float) -> np.ndarray:
+    """URDF's fixed-axis roll, pitch, yaw: R = Rz(y) Ry(p) Rx(r)."""
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+class _Reader:
+    def __init__(self, source: str):
+        self.source = source
+
+    def error(self, where: str, problem: str) -> UrdfError:
+        return UrdfError(self.source, where, problem)
+
+    def numbers(self, elem, attr: str, n: int, where: str, default: str | None = None) -> tuple[float, ...]:
+        text = elem.get(attr, default) if elem is not None else default
+        if text is None:
+            raise self.error(where, f"missing attribute {attr!r}")
+        try:
+            values = tuple(float(v) for v in text.split())
+        except ValueError:
+            raise self.error(where, f"{attr}={text!r}: expected {n} number(s)") from None
+        if len(values) != n or not all(math.isfinite(v) for v in values):
+            raise self.error(where, f"{attr}={text!r}: expected {n} finite number(s)")
+        return values
+
+    def origin(self, elem, where: str) -> tuple[np.ndarray, np.ndarray]:
+        o = elem.find("origin") if elem is not None else None
+        if o is None:
+            return np.eye(3), np.zeros(3)
+        xyz = self.numbers(o, "xyz", 3, f"{where} <origin>", "0 0 0")
+        rpy = self.numbers(o, "rpy", 3, f"{where} <origin>", "0 0 0")
+        return _rpy(*rpy), np.array(xyz)
+
+    def shape(self, elem, where: str) -> _Shape | None:
+        geom = elem.find("geometry")
+        if geom is None or len(geom) == 0:
+            return None
+        g = geom[0]
+        rot, pos = self.origin(elem, where)
+        if g.tag == "box":
+            size = self.numbers(g, "size", 3, f"{where} <box>")
+        elif g.tag == "cylinder":
+            size = self.numbers(g, "radius", 1, f"{where} <cylinder>") + self.numbers(g, "length", 1, f"{where} <cylinder>")
+        elif g.tag == "sphere":
+            size = self.numbers(g, "radius", 1, f"{where} <sphere>")
+        else:
+            size = ()
+        return _Shape(g.tag, rot, pos, size, f"{where} <{g.tag}>")
+
+    def link(self, elem) -> _Link:
+        name = elem.get("name")
+        where = f"link {name!r}"
+        link = _Link(name)
+        inertial = elem.find("inertial")
+        if inertial is not None:
+            w = f"{where} <inertial>"
+            rot, pos = self.origin(inertial, w)
+            mass_elem = inertial.find("mass")
+            if mass_elem is None:
+                raise self.error(w, "no <mass>")
+            (mass,) = self.numbers(mass_elem, "value", 1, f"{w} <mass>")
+            if mass < 0:
+                raise self.error(f"{w} <mass>", f"value {mass:g} kg is negative")
+            ie = inertial.find("inertia")
+            if ie is None:
+                if mass > 0:
+                    raise self.error(w, "no <inertia>")
+                tensor = np.zeros((3, 3))
+            else:
+                v = {k: self.numbers(ie, k, 1, f"{w} <inertia>", "0")[0] for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+                tensor = np.array([[v["ixx"], v["ixy"], v["ixz"]],
+                                   [v["ixy"], v["iyy"], v["iyz"]],
+                                   [v["ixz"], v["iyz"], v["izz"]]])
+            link.mass, link.com, link.inertia, link.has_inertial = mass, pos, rot @ tensor @ rot.T, True
+        for kind, target in (("collision", link.collisions), ("visual", link.visuals)):
+            for i, e in enumerate(elem.findall(kind)):
+                s = self.shape(e, f"{where} <{kind}>" + (f"[{i}]" if i else ""))
+                if s is not None:
+                    target.append(s)
+        return link
+
+    def joint(self, elem, links: dict) -> _Joint:
+        name = elem.get("name")
+        where = f"joint {name!r}"
+        jtype = elem.get("type")
+        if jtype not in _MOVABLE + ("fixed",):
+            raise self.error(where, f"type {jtype!r} is not a URDF joint type")
+        ends = []
+        for tag in ("parent", "child"):
+            e = elem.find(tag)
+            if e is None or e.get("link") is None:
+                raise self.error(where, f"no <{tag} link=...>")
+            if e.get("link") not in links:
+                raise self.error(f"{where} <{tag}>", f"link {e.get('link')!r} is not defined")
+            ends.append(e.get("link"))
+        rot, pos = self.origin(elem, where)
+        axis = np.array(self.numbers(elem.find("axis"), "xyz", 3, f"{where} <axis>", "1 0 0"))
+        norm = float(np.linalg.norm(axis))
+        if jtype != "fixed" and norm == 0.0:
+            raise self.error(f"{where} <axis>", "the axis is zero")
+        return _Joint(name, jtype, ends[0], ends[1], rot, pos, axis / norm if norm else axis)
+
+
+# ---------------------------------------------------------------------------------------------------
+# the walker
+
+
+@dataclass(frozen=True)
+class UrdfImport:
+    """The outcome of :func:`import_urdf`: the ``robot:`` section and where each part came from."""
+
+    source: str
+    robot: dict  # the robot section, schema order, rounded to DIGITS significant digits
+    names: dict  # role -> URDF names: torso, base, hip, knee, ankle, foot (lists of two per leg role)
+    origins: dict  # value -> where it was read ("--rotor-inertia", "<copwalk rotor_inertia>", ...)
+    notes: tuple[str, ...] = ()
+
+    def to_yaml(self) -> str:
+        """A copwalk CONFIG holding only the robot section (merged over the paper's configuration)."""
+        import yaml
+
+        n = self.names
+        head = [
+            f"# copwalk robot section read from {Path(self.source).name} by `copwalk robot from-urdf` (docs/urdf.md)",
+            f"# torso {n['torso']!r}; legs: hips {n['hip']}, knees {n['knee']}, ankles {n['ankle']}, feet {n['foot']}",
+        ]
+        if n["base"]:
+            head.append(f"# base joints above the torso (ignored): {n['base']}")
+        head += [f"# {key}: {where}" for key, where in self.origins.items()]
+        head += [f"# note: {note}" for note in self.notes]
+        body = yaml.safe_dump({"robot": self.robot}, sort_keys=False, default_flow_style=False, width=1000)
+        return "\n".join(head) + "\n" + body
+
+
+def _round(x: float) -> float:
+    return float(f"{float(x):.{DIGITS}g}") + 0.0  # + 0.0: no -0.0
+
+
+def _close(a: float, b: float, tol: float) -> bool:
+    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def import_urdf(path: str | Path, *, rotor_inertia: float | None = None, torso_length: float | None = None,
+                gravity: float | None = None, foot: tuple[float, float, float] | None = None,
+                tolerance: float = TOLERANCE) -> UrdfImport:
+    """Read the walker of the URDF at ``path`` (docs/urdf.md); options override what the file says.
+
+    ``foot`` is (height, heel, toe) in m; ``tolerance`` bounds, in m, rad or relative, the centre of
+    mass off the link line, the hips apart, an axis off y, a tilted sole and left minus right.
+    Raises :class:`UrdfError` (one line naming the element) when the file does not fit.
+    """
+    source = str(path)
+    rd = _Reader(source)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise rd.error("", f"not well-formed XML: {exc}") from None
+    except OSError as exc:
+        raise rd.error("", f"cannot read file: {exc.strerror or exc}") from None
+    if root.tag != "robot":
+        raise rd.error(f"<{root.tag}>", "the top element must be <robot>")
+    links: dict[str, _Link] = {}
+    for e in root.findall("link"):
+        if not e.get("name"):
+            raise rd.error("<link>", "a link without a name")
+        if e.get("name") in links:
+            raise rd.error(f"link {e.get('name')!r}", "defined twice")
+        links[e.get("name")] = rd.link(e)
+    joints: dict[str, _Joint] = {}
+    for e in root.findall("joint"):
+        if not e.get("name"):
+            raise rd.error("<joint>", "a joint without a name")
+        if e.get("name") in joints:
+            raise rd.error(f"joint {e.get('name')!r}", "defined twice")
+        joints[e.get("name")] = rd.joint(e, links)
+    return _Walker(rd, root, links, joints, tolerance).read(rotor_inertia, torso_length, gravity, foot)
+
+
+class _Walker:
+    """The tree of a parsed URDF at its zero configuration, in the root link's frame."""
+
+    def __init__(self, rd: _Reader, root, links: dict, joints: dict, tol: float):
+        self.rd, self.xml, self.links, self.joints, self.tol = rd, root, links, joints, tol
+        parent_of: dict[str, _Joint] = {}
+        for j in joints.values():
+            if j.child in parent_of:
+                raise rd.error(f"joint {j.name!r}", f"link {j.child!r} is already the child of joint "
+                                                    f"{parent_of[j.child].name!r}")
+            parent_of[j.child] = j
+        roots = [name for name in links if name not in parent_of]
+        if len(roots) != 1:
+            raise rd.error("<robot>", f"expected one root link, found {len(roots)} ({', '.join(roots[:4]) or 'a cycle'})")
+        self.root = roots[0]
+        self.children: dict[str, list[_Joint]] = {name: [] for name in links}
+        for j in joints.values():
+            self.children[j.parent].append(j)
+        # world placements at the zero configuration, and the fixed-joint groups ("bodies")
+        self.rot = {self.root: np.eye(3)}
+        self.pos = {self.root: np.zeros(3)}
+        self.body_of = {self.root: self.root}
+        order = [self.root]
+        for name in order:
+            for j in self.children[name]:
+                self.rot[j.child] = self.rot[name] @ j.rot
+                self.pos[j.child] = self.pos[name] + self.rot[name] @ j.pos
+                self.body_of[j.child] = self.body_of[name] if j.type == "fixed" else j.child
+                order.append(j.child)
+        if len(order) != len(links):
+            raise rd.error("<robot>", "the joints do not form a tree")
+        self.members: dict[str, list[str]] = {}
+        for name in order:
+            self.members.setdefault(self.body_of[name], []).append(name)
+
+    # ---- bodies ----
+    def movable(self, body: str) -> list[_Joint]:
+        return [j for m in self.members[body] for j in self.children[m] if j.type != "fixed"]
+
+    def mass_properties(self, body: str) -> tuple[float, np.ndarray, float]:
+        """(mass, centre of mass (3,), inertia about the y axis through it) of a body, root frame."""
+        mass, first = 0.0, np.zeros(3)
+        for m in self.members[body]:
+            link = self.links[m]
+            mass += link.mass
+            first += link.mass * (self.pos[m] + self.rot[m] @ link.com)
+        if mass == 0.0:
+            return 0.0, self.pos[body].copy(), 0.0
+        com = first / mass
+        iyy = 0.0
+        for m in self.members[body]:
+            link = self.links[m]
+            c = self.pos[m] + self.rot[m] @ link.com
+            iyy += _EY @ self.rot[m] @ link.inertia @ self.rot[m].T @ _EY + link.mass * ((c[0] - com[0]) ** 2 + (c[2] - com[2]) ** 2)
+        return mass, com, iyy
+
+    def shapes(self, body: str) -> list[_Shape]:
+        """Collision shapes of the body's links, or their visuals where a link has no collision."""
+        out = []
+        for m in self.members[body]:
+            link = self.links[m]
+            for s in link.collisions or link.visuals:
+                out.append(_Shape(s.kind, self.rot[m] @ s.rot, self.pos[m] + self.rot[m] @ s.pos, s.size, s.where))
+        return out
+
+    def axis(self, j: _Joint) -> np.ndarray:
+        return self.rot[j.child] @ j.axis
+
+    def check_axis(self, j: _Joint, parallel: bool = True) -> None:
+        a = self.axis(j)
+        off = float(np.linalg.norm(np.cross(a, _EY))) if parallel else abs(float(a @ _EY))
+        if off > self.tol:
+            want = "parallel to" if parallel else "perpendicular to"
+            ax = " ".join(f"{v:.4g}" + "" for v in a)
+            raise self.rd.error(f"joint {j.name!r} <axis>", f"({ax}) in the root link's frame is not {want} its y axis "
+                                f"(off by {off:.3g} rad, tolerance {self.tol:g}): copwalk reads planar walkers whose "
+                                f"joints all turn about the root's y axis (x forward, z up)")
+
+    def one_child(self, body: str, role: str, expect: str, above: _Joint, above_role: str) -> _Joint:
+        kids = self.movable(body)
+        if len(kids) != 1:
+            names = ", ".join(repr(j.name) for j in kids) or "none"
+            raise self.rd.error(f"link {body!r}", f"{len(kids)} movable child joints ({names}) on the {role} below "
+                                                  f"the {above_role} {above.name!r}: expected one, the {expect}")
+        j = kids[0]
+        if j.type not in _TURNING:
+            raise self.rd.error(f"joint {j.name!r}", f"type {j.type!r}: the {expect} must be revolute")
+        return j
+
+    # ---- the walker ----
+    def read(self, rotor_inertia, torso_length, gravity, foot) -> UrdfImport:
+        rd, tol = self.rd, self.tol
+        # base: massless bodies with one movable child, above the torso
+        body, base = self.root, []
+        while self.mass_properties(body)[0] == 0.0 and len(self.movable(body)) == 1:
+            j = self.movable(body)[0]
+            if j.type in _TURNING or j.type == "planar":
+                self.check_axis(j)
+            elif j.type == "prismatic":
+                self.check_axis(j, parallel=False)
+            base.append(j.name)
+            body = j.child
+        torso = body
+        hips = self.movable(torso)
+        if len(hips) != 2:
+            names = ", ".join(repr(j.name) for j in hips) or "none"
+            raise rd.error(f"link {torso!r}", f"{len(hips)} movable child joints ({names}): expected the torso with "
+                                              f"two hips (copwalk reads walkers rooted at the torso, optionally "
+                                              f"below a massless floating or planar base)")
+        for j in hips:
+            if j.type not in _TURNING:
+                raise rd.error(f"joint {j.name!r}", f"type {j.type!r}: a hip must be revolute")
+        legs = []
+        for hip in hips:
+            knee = self.one_child(hip.child, "thigh", "knee", hip, "hip")
+            ankle = self.one_child(knee.child, "shank", "ankle", knee, "knee")
+            extra = self.movable(ankle.child)
+            if extra:
+                raise rd.error(f"joint {extra[0].name!r}", f"a movable joint below the ankle {ankle.name!r}: "
+                                                           f"copwalk's foot is one rigid, massless link")
+            legs.append((hip, knee, ankle))
+        for leg in legs:
+            for j in leg:
+                self.check_axis(j)
+        torso_m, torso_c, torso_i = self.mass_properties(torso)
+        if torso_m <= 0.0:
+            raise rd.error(f"link {torso!r}", "no <inertial> with a positive mass: copwalk needs the torso's mass, "
+                                              "centre of mass and inertia")
+        hip_xz = [self.pos[leg[0].child][[0, 2]] for leg in legs]
+        gap = float(np.linalg.norm(hip_xz[1] - hip_xz[0]))
+        if gap > tol:
+            raise rd.error(f"joint {legs[1][0].name!r} <origin>",
+                           f"the hip is {gap:.3g} m from joint {legs[0][0].name!r} in the x-z plane (tolerance "
+                           f"{tol:g} m): copwalk's hips share one axis")
+        hip = 0.5 * (hip_xz[0] + hip_xz[1])
+        per_leg = [self.leg(leg, foot) for leg in legs]
+        self.same_legs(legs, per_leg)
+        thigh = {k: 0.5 * (per_leg[0]["thigh"][k] + per_leg[1]["thigh"][k]) for k in per_leg[0]["thigh"]}
+        shank = {k: 0.5 * (per_leg[0]["shank"][k] + per_leg[1]["shank"][k]) for k in per_leg[0]["shank"]}
+        feet = tuple(0.5 * (a + b) for a, b in zip(per_leg[0]["foot"], per_leg[1]["foot"]))
+        origins: dict[str, str] = {}
+        if per_leg[0]["foot_from"] == "boxes":
+            feet_names = " and ".join(repr(leg[2].child) for leg in legs)
+            origins["foot"] = (f"the boxes of links {feet_names} (sole: the bottom face; heel, toe: the back and "
+                               f"front faces, x forward)")
+        else:
+            origins["foot"] = per_leg[0]["foot_from"]
+        # torso: its line runs from the hip through its centre of mass
+        offset = torso_c[[0, 2]] - hip
+        d = float(np.linalg.norm(offset))
+        if d <= tol:
+            d, u = 0.0, None
+        else:
+            u = offset / d
+        if torso_i < -tol * max(1.0, torso_m * d * d):
+            raise rd.error(f"link {torso!r} <inertial>", f"inertia about y {torso_i:.6g} kg m^2 is negative")
+        ext = self.extension()
+        length, origins["torso_length"] = self.torso_length(torso, torso_length, ext, hip, u, d)
+        rotor, origins["rotor_inertia"] = self.rotor(rotor_inertia, ext, legs)
+        if gravity is not None:
+            g, origins["gravity"] = float(gravity), "--gravity"
+        elif "gravity" in ext:
+            g, origins["gravity"] = ext["gravity"], "<copwalk gravity>"
+        else:
+            g, origins["gravity"] = DEFAULT_GRAVITY, f"default {DEFAULT_GRAVITY} m/s^2 (a URDF has no gravity)"
+        if not g > 0:
+            raise rd.error("gravity", f"{_fmt(g)} m/s^2: gravity must be > 0")
+        if not 0.0 <= d <= length:
+            raise rd.error(f"link {torso!r} <inertial>", f"the centre of mass is {_fmt(d)} m from the hip, beyond the "
+                                                         f"torso length {_fmt(length)} m ({origins['torso_length']})")
+        robot = {
+            "gravity": _round(g),
+            "rotor_inertia": _round(rotor),
+            "foot": {"height": _round(feet[0]), "heel": _round(feet[1]), "toe": _round(feet[2])},
+            "torso": {"length": _round(length), "mass": _round(torso_m), "com": _round(d),
+                      "inertia": _round(max(torso_i, 0.0) + torso_m * d * d)},
+            "thigh": {k: _round(v) for k, v in thigh.items()},
+            "shank": {k: _round(v) for k, v in shank.items()},
+        }
+        names = {"torso": torso, "base": base, "hip": [leg[0].name for leg in legs],
+                 "knee": [leg[1].name for leg in legs], "ankle": [leg[2].name for leg in legs],
+                 "foot": [leg[2].child for leg in legs]}
+        return UrdfImport(rd.source, robot, names, origins)
+
+    def leg(self, leg, foot) -> dict:
+        """Thigh and shank parameters (length, mass, com, inertia about the proximal joint) and the foot."""
+        rd, tol = self.rd, self.tol
+        hip, knee, ankle = leg
+        points = [self.pos[j.child][[0, 2]] for j in leg]
+        out = {}
+        for key, joint, body, a, b in (("thigh", knee, hip.child, points[0], points[1]),
+                                       ("shank", ankle, knee.child, points[1], points[2])):
+            length = float(np.linalg.norm(b - a))
+            if length <= tol:
+                raise rd.error(f"joint {joint.name!r} <origin>", f"at the proximal joint: a {key} of length 0")
+            u = (b - a) / length
+            mass, com, iyy = self.mass_properties(body)
+            if mass <= 0.0:
+                raise rd.error(f"link {body!r}", f"no <inertial> with a positive mass: copwalk needs the {key}'s "
+                                                 f"mass, centre of mass and inertia")
+            r = com[[0, 2]] - a
+            along = float(r @ u)
+            off = abs(float(r[0] * u[1] - r[1] * u[0]))
+            where = f"link {body!r} <inertial>"
+            if off > tol:
+                raise rd.error(where, f"the centre of mass is {off:.3g} m off the {key}'s line from joint "
+                                      f"{(hip if key == 'thigh' else knee).name!r} to {joint.name!r} "
+                                      f"(tolerance {tol:g} m)")
+            if not -tol <= along <= length + tol:
+                raise rd.error(where, f"the centre of mass is {_fmt(along)} m along the {key}, outside its "
+                                      f"length {_fmt(length)} m")
+            along = min(max(along, 0.0), length)
+            if iyy < -tol * max(1.0, mass * along * along):
+                raise rd.error(where, f"inertia about y {iyy:.6g} kg m^2 is negative")
+            out[key] = {"length": length, "mass": mass, "com": along, "inertia": max(iyy, 0.0) + mass * along * along}
+        foot_body = ankle.child
+        for m in self.members[foot_body]:
+            if self.links[m].mass > 0.0:
+                raise rd.error(f"link {m!r} <inertial>", f"mass {self.links[m].mass:g} kg: copwalk's feet are massless")
+        if foot is not None:
+            out["foot"], out["foot_from"] = tuple(float(v) for v in foot), "--foot"
+        else:
+            out["foot"], out["foot_from"] = self.sole(foot_body, self.pos[ankle.child][[0, 2]]), "boxes"
+        h, heel, toe = out["foot"]
+        if not (h > 0 and heel >= 0 and toe > 0):
+            raise rd.error(f"link {foot_body!r}", f"foot height {_fmt(h)}, heel {_fmt(heel)}, toe {_fmt(toe)} m: "
+                                                  f"the sole must lie below the ankle, the toe in front of it")
+        return out
+
+    def sole(self, body: str, ankle: np.ndarray) -> tuple[float, float, float]:
+        """(h_p, l_min, l_max) from the foot's boxes at the zero configuration."""
+        rd, tol = self.rd, self.tol
+        boxes = [s for s in self.shapes(body) if s.kind == "box"]
+        if not boxes:
+            raise rd.error(f"link {body!r}", "no <collision> or <visual> box to read the sole from: add one, or pass "
+                                             "--foot HEIGHT HEEL TOE")
+        xs, zs = [], []
+        for s in boxes:
+            for c in s.rot.T:
+                if min(np.linalg.norm(c - e) for e in np.vstack([np.eye(3), -np.eye(3)])) > tol:
+                    raise rd.error(s.where, "tilted in the root link's frame at the zero configuration: copwalk reads "
+                                            "the sole as the box's bottom face, horizontal when every joint is at 0 "
+                                            "(or pass --foot HEIGHT HEEL TOE)")
+            half = 0.5 * np.array(s.size)
+            for sx in (-1, 1):
+                for sy in (-1, 1):
+                    for sz in (-1, 1):
+                        corner = s.pos + s.rot @ (half * np.array([sx, sy, sz]))
+                        xs.append(corner[0])
+                        zs.append(corner[2])
+        return float(ankle[1] - min(zs)), float(ankle[0] - min(xs)), float(max(xs) - ankle[0])
+
+    def same_legs(self, legs, per_leg) -> None:
+        (a, b), tol = per_leg, self.tol
+        for key, joint_ix, body_ix in (("thigh", 1, 0), ("shank", 2, 1)):
+            for k, unit in (("length", "m"), ("mass", "kg"), ("com", "m"), ("inertia", "kg m^2")):
+                va, vb = a[key][k], b[key][k]
+                if not _close(va, vb, tol):
+                    if k == "length":
+                        where = f"joint {legs[1][joint_ix].name!r} <origin>"
+                        other = f"joint {legs[0][joint_ix].name!r}"
+                    else:
+                        where = f"link {legs[1][body_ix].child!r} <inertial>"
+                        other = f"link {legs[0][body_ix].child!r}"
+                    raise self.rd.error(where, f"{key} {k} {_fmt(vb)} {unit} differs from {_fmt(va)} {unit} at {other} "
+                                               f"(tolerance {tol:g}): copwalk's two legs are the same")
+        for k, va, vb in zip(("height", "heel", "toe"), a["foot"], b["foot"]):
+            if not _close(va, vb, tol):
+                raise self.rd.error(f"link {legs[1][2].child!r}", f"foot {k} {_fmt(vb)} m differs from {_fmt(va)} m at "
+                                                                  f"link {legs[0][2].child!r}: copwalk's two feet are "
+                                                                  f"the same")
+
+    def extension(self) -> dict[str, float]:
+        """The attributes of ``<copwalk .../>`` under <robot> (docs/urdf.md)."""
+        elems = self.xml.findall("copwalk")
+        if not elems:
+            return {}
+        if len(elems) > 1:
+            raise self.rd.error("<copwalk>", "given more than once")
+        out = {}
+        for key, text in elems[0].attrib.items():
+            if key not in EXTENSION_KEYS:
+                match = difflib.get_close_matches(key, EXTENSION_KEYS, n=1, cutoff=0.6)
+                hint = f"did you mean {match[0]!r}?" if match else "valid: " + ", ".join(EXTENSION_KEYS)
+                raise self.rd.error(f"<copwalk {key}>", f"unknown attribute ({hint})")
+            out[key] = self.rd.numbers(elems[0], key, 1, f"<copwalk {key}>")[0]
+        return out
+
+    def torso_length(self, torso: str, option, ext, hip, u, d) -> tuple[float, str]:
+        if option is not None:
+            return float(option), "--torso-length"
+        if "torso_length" in ext:
+            return ext["torso_length"], "<copwalk torso_length>"
+        shapes = [s for s in self.shapes(torso) if s.kind in ("box", "cylinder", "sphere")]
+        if not shapes:
+            raise self.rd.error(f"link {torso!r}", "no torso length: no box, cylinder or sphere in its <collision> or "
+                                                   "<visual>; pass --torso-length or add <copwalk torso_length=...>")
+        if u is None:
+            raise self.rd.error(f"link {torso!r} <inertial>", "the centre of mass is at the hip, so the torso's line is "
+                                                             "undefined; pass --torso-length or add "
+                                                             "<copwalk torso_length=...>")
+        best = -math.inf
+        u3 = np.array([u[0], 0.0, u[1]])
+        h3 = np.array([hip[0], 0.0, hip[1]])
+        for s in shapes:
+            c = float((s.pos - h3) @ u3)
+            if s.kind == "box":
+                half = 0.5 * np.array(s.size)
+                reach = float(np.abs(s.rot.T @ u3) @ half)
+            elif s.kind == "cylinder":
+                cos = abs(float(s.rot[:, 2] @ u3))
+                reach = 0.5 * s.size[1] * cos + s.size[0] * math.sqrt(max(0.0, 1.0 - cos * cos))
+            else:
+                reach = s.size[0]
+            best = max(best, c + reach)
+        where = ", ".join(dict.fromkeys(s.where for s in shapes))
+        return best, f"farthest point of {where} along the torso's line (hip -> centre of mass)"
+
+    def rotor(self, option, ext, legs) -> tuple[float, str]:
+        if option is not None:
+            return float(option), "--rotor-inertia"
+        if "rotor_inertia" in ext:
+            return ext["rotor_inertia"], "<copwalk rotor_inertia>"
+        joints = [leg[i].name for leg in legs for i in (0, 1)]  # hips and knees: q1..q4
+        found = {}
+        for t in self.xml.iter("transmission"):
+            je = t.find("joint")
+            act = t.find("actuator")
+            if je is None or act is None or je.get("name") not in joints:
+                continue
+            values = {}
+            for e in act:
+                local = e.tag.rsplit("}", 1)[-1].split(":")[-1]
+                if local in ("rotor_inertia", "gear_ratio"):
+                    values[local] = self.rd.numbers(e, "value", 1, f"<transmission {t.get('name')!r}> <{local}>")[0]
+            if "rotor_inertia" in values:
+                found[je.get("name")] = (values["rotor_inertia"] * values.get("gear_ratio", 1.0) ** 2, t.get("name"))
+        if not found:
+            raise self.rd.error("<robot>", "no rotor inertia (no <copwalk rotor_inertia=...>, no <transmission> with "
+                                           "<actuator><drake:rotor_inertia>): pass --rotor-inertia VALUE (kg m^2 at "
+                                           "the joint, 0 for none)")
+        for name in joints:
+            if name not in found:
+                raise self.rd.error(f"joint {name!r}", f"no <transmission> with a rotor inertia, while "
+                                                       f"{', '.join(repr(n) for n in found)} have one: copwalk gives "
+                                                       f"every hip and knee motor the same")
+        first = joints[0]
+        for name in joints[1:]:
+            if not _close(found[name][0], found[first][0], self.tol):
+                raise self.rd.error(f"<transmission {found[name][1]!r}>",
+                                    f"reflected rotor inertia {_fmt(found[name][0])} kg m^2 differs from "
+                                    f"{_fmt(found[first][0])} at joint {first!r}: copwalk gives every hip and knee "
+                                    f"motor the same")
+        return found[first][0], "<transmission> rotor_inertia x gear_ratio^2 of the hips and knees"

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from copwalk import load_config
 from copwalk.problem.model import Biped
+
+# no cold-cache compile notice in the command outputs that tests read (tests/test_compile.py turns it on)
+os.environ.setdefault("COPWALK_COMPILE_NOTICE", "0")
 
 # The paper's numeric vectors, in the order q = [q1, q2, q3, q4, q5] (docs/model.md for the reading).
 # Session-scoped arrays are shared: tests must not modify them in place.

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from copwalk import __version__
+from copwalk.cli.compile import compile_cmd, install_compile_notice
 from copwalk.cli.config import config_cmd
 from copwalk.cli.plot import plot
 from copwalk.cli.poincare import poincare
@@ -46,3 +47,5 @@ def main():
 for _command in (poincare, simulate, sweep, plot, config_cmd):
     main.add_command(_command)
 main.add_command(robot)
+main.add_command(compile_cmd)
+install_compile_notice(main)  # last: the cold-cache notice in every command that compiles

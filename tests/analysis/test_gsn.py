@@ -19,7 +19,7 @@ from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
 STEPS = 70  # law 1: Delta^70 ~ 3e-12
-EPS = {"ground": 1e-6, "push_x": 1e-5, "push_z": 1e-5}
+EPS = {"ground": 1e-7, "push_x": 1e-4, "push_z": 1e-4, "ankle_torque": 1e-4}  # response ~ eps, run noise ~ 1e-12
 
 
 def indicators(sim):
@@ -69,7 +69,7 @@ def test_gsn_equals_the_nonlinear_impulse_response(sets, disturbance):
     j = DISTURBANCES.index(disturbance)
     measured = impulse_response_norms(problem, fl.fixed_state, disturbance)
     for i, name in enumerate(INDICATORS):
-        # differences of runs at 1e-12 over eps: ~1e-6 of the norm; below 1e-6 of the column's largest, noise
+        # differences of runs at 1e-12 over eps: ~1e-5 of the norm; below 1e-5 of the column's largest, noise
         floor = 1e-5 * np.max(g.pair[:, j])
         assert abs(g.pair[i, j] - measured[i]) <= max(1e-4 * measured[i], floor), (name, g.pair[i, j], measured[i])
     assert g.error[j] < 1e-4 * g.norm[j]
@@ -113,3 +113,35 @@ def test_an_unstable_cycle_has_no_norm(monkeypatch):
     assert g.outcome == Outcome.UNSTABLE and g.spectral_radius == pytest.approx(2.0)
     assert np.all(np.isinf(g.norm))
     assert scipy.linalg is not None
+
+
+@pytest.mark.parametrize("law", [1, 2])
+def test_ankle_torque_column_equals_differences_of_one_step(law):
+    """The forced column (df/dp = M_p^-1 e_5) against one step of the nonlinear loop with the plant's
+    ankle torque offset (the controller unaware of it). The cycle starts with the CoP on the heel
+    (law 1: l^d(0) = -l_min; law 2: clamped there), so a positive offset tips the foot at once: the
+    differences are one-sided, on the negative side, Richardson-extrapolated."""
+    cfg = load_config(None, [f"control.law={law}", "control.kvs=2", "sim.rtol=1e-12", "sim.atol=1e-12"])
+    problem = Problem.from_config(cfg)
+    fl = floquet(problem)
+    g = gait_sensitivity(problem, fl)
+    j = DISTURBANCES.index("ankle_torque")
+    x0 = problem.state(fl.fixed_state[:5], fl.fixed_state[5:10], 0.0)
+
+    def step(bias):
+        sim = run(problem.with_ctrl(K_ANKLE_BIAS=bias, K_NOMINAL=0.0), 1, record=False, x0=x0)
+        if sim.outcome != Outcome.COMPLETED:
+            return sim.outcome, None
+        return sim.outcome, np.concatenate([sim.final_state[:10], indicators(sim)[0]])
+
+    assert step(1e-3)[0] == Outcome.COP_OUTSIDE  # the heel edge
+    f0 = step(0.0)[1]
+    # Law 1: Richardson on one-sided differences, 2e-8 of the response. Law 2 responds 1e3 times less
+    # (its s does not see the robot away from the CoP limits), and its runs differ by ~2e-10 from one
+    # offset to the next (the located switches of branch), so its differences agree to ~1e-4 only.
+    h = 0.05
+    d = [(f0 - step(-e)[1]) / e for e in (h, h / 2)]
+    exact = np.concatenate([g.B[:, j], g.D[:, j]])
+    ref, tol = (2 * d[1] - d[0], 1e-6) if law == 1 else (d[1], 5e-4)
+    assert np.max(np.abs(ref - exact)) <= tol * np.max(np.abs(exact)), np.max(np.abs(ref - exact))
+    assert np.max(np.abs(g.B[:, j])) > (1e-3 if law == 1 else 1e-5)  # the offset does move the gait

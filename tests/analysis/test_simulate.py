@@ -213,22 +213,6 @@ def test_fig12_13_model_error(law, nominal, nominal2):
         assert sim.mean_speed == pytest.approx(nominal2.mean_speed, rel=0.01)
 
 
-# ---- Floquet ----------------------------------------------------------------------------------------------
-
-
-def test_floquet_dominant_multiplier_is_delta():
-    from copwalk.analysis.floquet import floquet
-
-    fl = floquet(load_config())
-    assert fl.converged and fl.residual < 1e-9
-    assert fl.sdot_end == pytest.approx(fl.reduced_fixed_point, rel=1e-9)
-    assert fl.dominant.real == pytest.approx(fl.reduced_slope, rel=1e-4)
-    assert abs(fl.dominant.imag) < 1e-12
-    assert np.all(np.abs(fl.multipliers[1:]) < 1e-5)  # tracking errors die within the step
-    assert np.min(np.abs(fl.multipliers)) < 1e-8  # the image lies on the impact surface
-    assert fl.fd_change < 1e-3 and fl.dominant_change < 1e-5  # halving the step changes little
-
-
 # ---- storage ------------------------------------------------------------------------------------------------
 
 

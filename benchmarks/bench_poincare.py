@@ -18,7 +18,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from copwalk.config import load_config
-from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_table as zt
 from copwalk.model import Biped
 from copwalk.poincare import _fixed_point_and_basin, analyse, zero_dynamics
 from copwalk.reference import build_reference
@@ -60,10 +60,10 @@ def main() -> None:
 
     def rhs(s, y):
         counter["n"] += 1
-        row = zd.build_table(biped.params, ref.coeffs, np.array([s]), np.array([float(ref.cop(s))]))[0]
-        l = row[zd.C_LD]
-        return [-((row[zd.C_A0] + l * row[zd.C_AL]) * 2 * y[0] + row[zd.C_G0] + l * row[zd.C_GL])
-                / (row[zd.C_D0] + l * row[zd.C_DL])]
+        row = zt.build_table(biped.params, ref.coeffs, np.array([s]), np.array([float(ref.cop(s))]))[0]
+        l = row[zt.C_LD]
+        return [-((row[zt.C_A0] + l * row[zt.C_AL]) * 2 * y[0] + row[zt.C_G0] + l * row[zt.C_GL])
+                / (row[zt.C_D0] + l * row[zt.C_DL])]
 
     zeta0 = 0.5 * 1.88**2
     sol = solve_ivp(rhs, (0.0, 1.0), [zeta0], rtol=1e-10, atol=1e-12)

@@ -15,7 +15,7 @@ import numpy as np
 
 from copwalk.analysis.poincare import analyse, law1_step_quadrature
 from copwalk.config import load_config
-from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_table as zt
 from copwalk.problem import Problem
 
 
@@ -55,7 +55,7 @@ def main() -> None:
 
     print("\n## Law 2, K_vs = 20: one step from sdot(0) (paper: cycle reached in one step for 1.4-2.8)\n")
     z = zero_dynamics(load_config(overrides={"control.law": 2, "control.kvs": 20.0}))
-    target = z.table[-1, zd.C_SC]
+    target = z.table[-1, zt.C_SC]
     print("| sdot(0) [1/s] | sdot(1) [1/s] | relative distance to sdot_c(1) |\n|---|---|---|")
     for s0 in (1.0, 1.4, 2.0, 2.8, 3.2):
         st = z.step(s0)

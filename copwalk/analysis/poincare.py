@@ -15,6 +15,7 @@ from scipy import integrate
 
 from copwalk.config import Config, to_yaml
 from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_table as zt
 from copwalk.core.laws import LAW_TRACK
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
@@ -95,19 +96,19 @@ def admissible_region(zdyn: ZeroDynamics, sdot_max: float, n_s: int = 101, n_sdo
     """
     t = np.real(zdyn.table)
     rows = np.unique(np.linspace(0, t.shape[0] - 1, n_s).round().astype(int))
-    s = t[rows, zd.C_S]
+    s = t[rows, zt.C_S]
     sdot = np.linspace(0.0, sdot_max, n_sdot)
     sd2 = sdot[None, :] ** 2
     col = lambda c: t[rows, c][:, None]  # noqa: E731
-    e0 = col(zd.C_A0) * sd2 + col(zd.C_G0)
-    el = col(zd.C_AL) * sd2 + col(zd.C_GL)
-    num = el * col(zd.C_D0) - col(zd.C_DL) * e0
+    e0 = col(zt.C_A0) * sd2 + col(zt.C_G0)
+    el = col(zt.C_AL) * sd2 + col(zt.C_GL)
+    num = el * col(zt.C_D0) - col(zt.C_DL) * e0
     if zdyn.law == LAW_TRACK:
-        mask = num / (col(zd.C_D0) + col(zd.C_LD) * col(zd.C_DL)) > 0.0
+        mask = num / (col(zt.C_D0) + col(zt.C_LD) * col(zt.C_DL)) > 0.0
     else:
         mask = np.zeros(num.shape, bool)
         for l in np.linspace(-zdyn.l_min, zdyn.l_max, 61)[1:-1]:
-            mask |= num / (col(zd.C_D0) + l * col(zd.C_DL)) > 0.0
+            mask |= num / (col(zt.C_D0) + l * col(zt.C_DL)) > 0.0
     return s, sdot, mask
 
 
@@ -177,10 +178,10 @@ def law1_step_quadrature(config: "Config", zeta0: float, epsabs: float = 1e-13) 
     lp = problem.sibling(LAW_TRACK).lp
 
     def coeffs(s: float):
-        row = zd.build_table(problem.pc, ref.coeffs, problem.cop, lp, np.array([s, s, s]))[0]
-        l = row[zd.C_LD]
-        den = row[zd.C_D0] + l * row[zd.C_DL]
-        return 2.0 * (row[zd.C_A0] + l * row[zd.C_AL]) / den, (row[zd.C_G0] + l * row[zd.C_GL]) / den
+        row = zt.build_table(problem.pc, ref.coeffs, problem.cop, lp, np.array([s, s, s]))[0]
+        l = row[zt.C_LD]
+        den = row[zt.C_D0] + l * row[zt.C_DL]
+        return 2.0 * (row[zt.C_A0] + l * row[zt.C_AL]) / den, (row[zt.C_G0] + l * row[zt.C_GL]) / den
 
     def big_i(s: float) -> float:
         inner = [p for p in points if p < s]

@@ -33,8 +33,7 @@ from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.problem import Problem
 from copwalk.problem.laws import law_of
 from copwalk.problem.profiles import profile_of
-from copwalk.problem.reduced import (ZeroDynamics, complex_fixed_point, edge_newton, law1_basin,
-                                     return_map_and_slope, search_cycle)
+from copwalk.problem.reduced import (ZeroDynamics, complex_fixed_point, edge_newton, return_map_and_slope, search_cycle)
 
 H = 1e-30  # the imaginary step
 QUANTITIES = ("fixed_point", "slope", "mean_speed", "step_duration", "basin_min", "basin_max")

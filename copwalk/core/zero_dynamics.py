@@ -1,18 +1,10 @@
 """Zero dynamics (25)-(26) and law 2's monitored CoP (27)-(31) in the path coordinate s.
 
-On the path q = q^d(s), dq = q' sdot, ddq = q' sddot + q'' sdot^2, every term of eq. (11) is
-(function of s) x sdot^2 or (function of s) alone, so the CoP relation reads
-
-    (D0 + l Dl) sddot + (A0 + l Al) sdot^2 + G0 + l Gl = 0,
-
-with D0 = N_s0, Dl = N_sl of (26). Everything that depends on s only is tabulated once per path
-(:func:`build_table`) at the three RK4 stage points of every interval of a grid in s; a step is then a
-fixed-step RK4 in s on zeta = sdot^2 / 2 (d zeta / ds = sddot) that touches no 5x5 algebra. The
-sddot of each law comes from :func:`copwalk.core.laws.law_sddot`, shared with the closed loop.
-
-Table columns are the ``C_*`` offsets below; rows come in triples (interval start, middle, end),
-so a jump of l^d(s) placed on an interval boundary is integrated exactly. A recorded step has the
-columns ``RC_*`` (reduced curve).
+Everything on the path that depends on s only is tabulated once per path
+(:mod:`copwalk.core.zd_table`); a step is then a fixed-step RK4 in s on zeta = sdot^2 / 2
+(d zeta / ds = sddot) that touches no 5x5 algebra, law 2's switches of branch located inside each
+interval, the variational equation d zeta / d zeta(0) carried through the same stages. A recorded
+step has the columns ``RC_*`` (reduced curve).
 """
 
 from __future__ import annotations
@@ -21,29 +13,13 @@ import numpy as np
 from numba import njit
 
 from copwalk.core import status
+from copwalk.core.biped import TB_SIZE
 from copwalk.core.closed_loop import nrt_free_jit
-from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
-from copwalk.core.cop import cop_at
-from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, law_sddot,
-                               target_speed)
-from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
+from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL
+from copwalk.core.path import PT_SIZE
+from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, _dsdd, _natural_mode,
+                                   _row_value, _sddot, table_row)
 
-C_S = 0  # s
-C_LD = 1  # l^d(s)
-C_D0 = 2  # N_s0 of (26)
-C_DL = 3  # N_sl
-C_A0 = 4  # sdot^2 coefficient of h_s0
-C_AL = 5  # sdot^2 coefficient of h_sl
-C_G0 = 6  # -m g x_g
-C_GL = 7  # m g
-C_RX1 = 8  # R_x = RX1 sddot + RX2 sdot^2
-C_RX2 = 9
-C_TQ1 = 10  # Gamma = TQ1 sddot + TQ2 sdot^2 + TQ0 (5 columns each)
-C_TQ2 = 15
-C_TQ0 = 20
-C_SC = 25  # law 2's target sdot_c(s) (0 for law 1)
-C_DSC = 26  # d sdot_c / ds
-N_COLS = 27
 
 # columns of a recorded step (one row per table point)
 RC_S = 0
@@ -70,126 +46,6 @@ SWITCH_PROBE = 1e-7  # in s: where the branch after a switch is read
 MAX_SUBSTEPS = 64  # sub-steps of one interval (switches and shortenings)
 HALVE = -3  # _rk4: a stage value left zeta > 0 under law 2; shorten the step
 RZ_SAFE = 0.05  # R_z above this fraction of m g: the stages' estimates of R_z suffice
-
-
-@njit(cache=True)
-def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
-    """One row of the table at s into ``row`` (``side`` picks the limit of l^d at a jump);
-    ``pt`` (PT_SIZE) and ``w`` (TB_SIZE + 12) are scratch."""
-    m = p[P_MASS]
-    g = p[P_G]
-    path_into(coeffs, s, pt, 0)
-    # quadratic parts from the terms at dq = q' (sdot = 1) minus those at rest
-    model_terms(p, pt, 0, w, 0)
-    cop_coefficients_into(p, w, 0, w, TB_SIZE)
-    n0 = TB_SIZE
-    nl = TB_SIZE + 5
-    zero = 0.0 * w[0]
-    d0 = zero
-    dl = zero
-    a0 = w[TB_SIZE + 10]
-    al = w[TB_SIZE + 11]
-    rx1 = zero
-    rx2 = w[TB_QUAD]
-    for k in range(5):
-        d0 += w[n0 + k] * pt[PT_D1 + k]
-        dl += w[nl + k] * pt[PT_D1 + k]
-        a0 += w[n0 + k] * pt[PT_D2 + k]
-        al += w[nl + k] * pt[PT_D2 + k]
-        rx1 += w[TB_J + k] * pt[PT_D1 + k]
-        rx2 += w[TB_J + k] * pt[PT_D2 + k]
-    for i in range(5):
-        mdq = zero
-        mddq = zero
-        for k in range(5):
-            mdq += w[TB_M + 5 * i + k] * pt[PT_D1 + k]
-            mddq += w[TB_M + 5 * i + k] * pt[PT_D2 + k]
-        row[C_TQ1 + i] = mdq
-        row[C_TQ2 + i] = mddq + w[TB_H + i]  # h at dq = q' has no gravity left once TQ0 is removed
-    # the gravity parts, from the same model at rest (dq = 0)
-    for k in range(5):
-        pt[5 + k] = zero
-    model_terms(p, pt, 0, w, 0)
-    for i in range(5):
-        row[C_TQ0 + i] = w[TB_H + i]
-        row[C_TQ2 + i] -= w[TB_H + i]
-    g0 = w[TB_H + 4]
-    gl = m * g
-    row[C_S] = s
-    row[C_LD] = cop_at(cop, s, side)[0]
-    row[C_D0] = d0
-    row[C_DL] = dl
-    row[C_A0] = a0 - g0
-    row[C_AL] = al - gl
-    row[C_G0] = g0
-    row[C_GL] = gl
-    row[C_RX1] = m * rx1
-    row[C_RX2] = m * rx2
-    sc, dsc, _ = target_speed(lp, s)
-    row[C_SC] = sc
-    row[C_DSC] = dsc
-
-
-@njit(cache=True)
-def build_table(p, coeffs, cop, lp, s_points):
-    """Tabulate the s-only coefficients at ``s_points`` (3 per interval: start, middle, end; an end
-    takes the limit of l^d from the left, the others from the right)."""
-    n = s_points.shape[0]
-    table = np.zeros((n, N_COLS), dtype=p.dtype)
-    pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
-    w = np.empty(TB_SIZE + 12, dtype=p.dtype)
-    for r in range(n):
-        side = 1 if r % 3 == 2 else 0
-        if r > 0 and s_points[r] == s_points[r - 1] and cop_at(cop, s_points[r], side)[0] == table[r - 1, C_LD]:
-            table[r] = table[r - 1]  # interval ends repeat the next start
-            continue
-        table_row(p, coeffs, cop, lp, s_points[r], side, pt, w, table[r])
-    return table
-
-
-@_kernel
-def _row_value(R, r, zeta, lp, law, l_min, l_max, mode):
-    """law_sddot at row r of R for zeta = sdot^2/2: (sddot, ok, natural mode, switch value)."""
-    sd2 = 2.0 * zeta
-    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
-    el = R[r, C_AL] * sd2 + R[r, C_GL]
-    sd = np.sqrt(sd2) if law == LAW_MONITOR else 0.0 * zeta
-    return law_sddot(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el, R[r, C_LD],
-                     l_min, l_max, mode)
-
-
-@_kernel
-def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
-    """sddot at row r of R for zeta = sdot^2/2 > 0 in ``mode``; returns (sddot, l, R_z, ok, natural
-    mode, switch value)."""
-    sdd, ok, natural, g = _row_value(R, r, zeta, lp, law, l_min, l_max, mode)
-    if not ok:
-        return sdd, sdd, sdd, False, natural, g
-    sd2 = 2.0 * zeta
-    el = R[r, C_AL] * sd2 + R[r, C_GL]
-    rz = R[r, C_DL] * sdd + el
-    if law == LAW_TRACK:
-        return sdd, R[r, C_LD], rz, True, natural, g
-    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
-    l = -(R[r, C_D0] * sdd + e0) / rz if rz != 0.0 else 0.0 * rz
-    return sdd, l, rz, True, natural, g
-
-
-@_kernel
-def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
-    """d sddot / d zeta at row r in the branch used (``mode``, or ``natural`` for MODE_NATURAL): for a CoP
-    held at l (law 1's l^d, law 2's heel or toe) -(2 A0 + 2 l Al) / (D0 + l Dl); for law 2's free
-    branch (sdot_c' - K_vs) / sdot."""
-    m = natural if mode == MODE_NATURAL else mode
-    if law == LAW_MONITOR and m == MODE_FREE:
-        return (R[r, C_DSC] - lp[LP_KVS]) / np.sqrt(2.0 * zeta)
-    if law == LAW_TRACK:
-        l = R[r, C_LD]
-    elif m == MODE_HEEL:
-        l = -l_min + 0.0 * R[r, C_LD]
-    else:
-        l = l_max + 0.0 * R[r, C_LD]
-    return -2.0 * (R[r, C_A0] + l * R[r, C_AL]) / (R[r, C_D0] + l * R[r, C_DL])
 
 
 @_kernel
@@ -342,11 +198,6 @@ def _hermite(za, zb, k0, k3, h, u):
     u3 = u2 * u
     return ((2 * u3 - 3 * u2 + 1) * za + (u3 - 2 * u2 + u) * h * k0 + (-2 * u3 + 3 * u2) * zb
             + (u3 - u2) * h * k3)
-
-
-@_kernel
-def _natural_mode(R, r, zeta, lp, law, l_min, l_max):
-    return _sddot(R, r, zeta, lp, law, l_min, l_max, MODE_NATURAL)[4]
 
 
 @_kernel
@@ -639,23 +490,3 @@ def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
     return codes, s_ev, z1, dur
 
 
-@njit(cache=True)
-def _one_row(row):
-    R = np.empty((1, N_COLS), dtype=row.dtype)
-    for c in range(N_COLS):
-        R[0, c] = row[c]
-    return R
-
-
-@njit(cache=True)
-def sddot_at_row(row, zeta, lp, l_min, l_max):
-    """(sddot, l, R_z, ok, natural branch, switch value) at one table row (from Python)."""
-    law = int(lp[LP_CODE].real)
-    return _sddot(_one_row(row), 0, zeta, lp, law, l_min, l_max, MODE_NATURAL)
-
-
-@njit(cache=True)
-def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
-    """d sddot / d zeta at one table row in branch ``natural`` (from Python)."""
-    law = int(lp[LP_CODE].real)
-    return _dsdd(_one_row(row), 0, zeta, lp, law, l_min, l_max, MODE_NATURAL, natural)

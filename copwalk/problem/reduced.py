@@ -16,6 +16,8 @@ import numpy as np
 from scipy import optimize
 
 from copwalk.core import zero_dynamics as zd
+
+from copwalk.core import zd_table as zt
 from copwalk.core.biped import P_LMAX, P_LMIN
 from copwalk.core.laws import LAW_TRACK, LP_KVS, law_code
 from copwalk.outcomes import Outcome
@@ -119,7 +121,7 @@ def tabulate(p: np.ndarray, reference: ReferencePath, cop: np.ndarray, lp: np.nd
              target: str = "none") -> ZeroDynamics:
     """The zero dynamics of robot ``p`` on ``reference`` with the packed profile and law, on ``grid``
     intervals of s."""
-    table = zd.build_table(p, reference.coeffs, cop, lp, reference.grid(grid))
+    table = zt.build_table(p, reference.coeffs, cop, lp, reference.grid(grid))
     return ZeroDynamics(table, lp, p, cop, float(np.real(p[P_LMIN])), float(np.real(p[P_LMAX])),
                         float(np.real(reference.alpha)), reference, target)
 
@@ -235,10 +237,10 @@ class _Curve:
         if quantity == "zeta":
             return z, dz
         zdyn = self.zdyn
-        row = zd.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
-        sdd, _, rz, _, natural, _ = zd.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
-        drz = (row[zd.C_DL] * zd.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
-               + 2.0 * row[zd.C_AL]) * dz
+        row = zt.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
+        sdd, _, rz, _, natural, _ = zt.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
+        drz = (row[zt.C_DL] * zt.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
+               + 2.0 * row[zt.C_AL]) * dz
         return rz, drz
 
     def binding(self, quantity: str, side: str):

@@ -11,6 +11,7 @@ from copwalk.analysis.poincare import analyse, law1_step_quadrature
 from copwalk.config import load_config
 from copwalk.core import laws
 from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_table as zt
 from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.problem import Problem
 
@@ -41,20 +42,20 @@ def test_table_reproduces_eq11_on_the_path(s, robot):
     CoP (11) is l^d(s), and the tabulated R_z and torques equal the model's."""
     problem = Problem.from_config(load_config())
     ref = problem.reference
-    row = zd.build_table(robot.params, ref.coeffs, problem.cop, problem.lp, np.array([s, s, s]))[0]
+    row = zt.build_table(robot.params, ref.coeffs, problem.cop, problem.lp, np.array([s, s, s]))[0]
     q, dq_ds, ddq_ds = ref.point(s)
     sdot = 2.7
-    l = row[zd.C_LD]
-    sddot = -((row[zd.C_A0] + l * row[zd.C_AL]) * sdot**2 + row[zd.C_G0] + l * row[zd.C_GL]) / (
-        row[zd.C_D0] + l * row[zd.C_DL])
+    l = row[zt.C_LD]
+    sddot = -((row[zt.C_A0] + l * row[zt.C_AL]) * sdot**2 + row[zt.C_G0] + l * row[zt.C_GL]) / (
+        row[zt.C_D0] + l * row[zt.C_DL])
     dq = dq_ds * sdot
     ddq = dq_ds * sddot + ddq_ds * sdot**2
     assert robot.cop(q, dq, ddq) == pytest.approx(l, abs=1e-12)
     R = robot.ground_reaction(q, dq, ddq)
-    assert row[zd.C_DL] * sddot + row[zd.C_AL] * sdot**2 + row[zd.C_GL] == pytest.approx(R[1], rel=1e-12)
-    assert row[zd.C_RX1] * sddot + row[zd.C_RX2] * sdot**2 == pytest.approx(R[0], rel=1e-10, abs=1e-9)
+    assert row[zt.C_DL] * sddot + row[zt.C_AL] * sdot**2 + row[zt.C_GL] == pytest.approx(R[1], rel=1e-12)
+    assert row[zt.C_RX1] * sddot + row[zt.C_RX2] * sdot**2 == pytest.approx(R[0], rel=1e-10, abs=1e-9)
     torque = robot.inverse_dynamics(q, dq, ddq)
-    tab = row[zd.C_TQ1:zd.C_TQ1 + 5] * sddot + row[zd.C_TQ2:zd.C_TQ2 + 5] * sdot**2 + row[zd.C_TQ0:zd.C_TQ0 + 5]
+    tab = row[zt.C_TQ1:zt.C_TQ1 + 5] * sddot + row[zt.C_TQ2:zt.C_TQ2 + 5] * sdot**2 + row[zt.C_TQ0:zt.C_TQ0 + 5]
     np.testing.assert_allclose(tab, torque, rtol=1e-11, atol=1e-9)
 
 
@@ -134,8 +135,8 @@ def test_singular_denominator_is_an_outcome(law1):
     the pole of (22) never enters the foot)."""
     table = law1.table.copy()
     rows = table.shape[0]
-    table[rows // 2:, zd.C_D0] = 0.0
-    table[rows // 2:, zd.C_DL] = 0.0
+    table[rows // 2:, zt.C_D0] = 0.0
+    table[rows // 2:, zt.C_DL] = 0.0
     code, s_event, *_ = zd.run_step(table, law1.lp, 2.0, 0.06, 0.2, False, law1.p, law1.reference.coeffs, law1.cop)
     assert code == Outcome.SINGULAR
     assert s_event == pytest.approx(0.5, abs=0.01)
@@ -188,14 +189,14 @@ def test_law2_has_law1s_fixed_point_and_a_smaller_slope(law1_result):
 def test_law2_on_its_target_stays_on_it():
     """With sdot(0) on the cycle, sddot^d of (28) is the cycle's own sddot, which is admissible."""
     zdyn = law2(20.0)
-    sdot_c = zdyn.table[:, zd.C_SC]
+    sdot_c = zdyn.table[:, zt.C_SC]
     step = zdyn.step(float(sdot_c[0]), record=True)
     np.testing.assert_allclose(step.curve[:, zd.RC_SDOT], sdot_c, rtol=1e-9)
 
 
 def test_law2_high_gain_converges_in_one_step():
     zdyn = law2(20.0)
-    target = zdyn.table[-1, zd.C_SC]
+    target = zdyn.table[-1, zt.C_SC]
     for sdot0 in (1.4, 2.0, 2.8):
         assert zdyn.step(sdot0).sdot1 == pytest.approx(target, rel=0.01)
 

@@ -14,9 +14,8 @@ from copwalk.analysis.simulate import run
 from copwalk.config import load_config
 from copwalk.core import biped as core
 from copwalk.core import closed_loop as cl
-from copwalk.core import hybrid as hy
 from copwalk.core import laws
-from copwalk.core import zero_dynamics as zdk
+from copwalk.core import zd_table as zt
 from copwalk.core.cop import cop_at
 from copwalk.core.resets import impact_restart
 from copwalk.outcomes import Outcome
@@ -140,22 +139,22 @@ def test_on_path_the_full_loop_is_the_zero_dynamics(setup1, setup2, law):
     table = zdyn.table
     n = table.shape[0]
     for r in (0, n // 20 + 1, n // 4, n // 2 - 1, 3 * n // 4, n - 1):
-        s = table[r, zdk.C_S]
+        s = table[r, zt.C_S]
         sdot = 3.4 + 0.3 * math.sin(7 * s)
         x = _on_path(setup, s, sdot)
         dx, aux, code = _rhs(setup, x)
         assert code == 0
         sd2 = sdot * sdot
         if law == 1:
-            ld = table[r, zdk.C_LD]
-            expected = -((table[r, zdk.C_A0] + ld * table[r, zdk.C_AL]) * sd2 + table[r, zdk.C_G0]
-                         + ld * table[r, zdk.C_GL]) / (table[r, zdk.C_D0] + ld * table[r, zdk.C_DL])
+            ld = table[r, zt.C_LD]
+            expected = -((table[r, zt.C_A0] + ld * table[r, zt.C_AL]) * sd2 + table[r, zt.C_G0]
+                         + ld * table[r, zt.C_GL]) / (table[r, zt.C_D0] + ld * table[r, zt.C_DL])
             assert aux[cl.A_COP] == pytest.approx(ld, abs=1e-12)
         else:
-            e0 = table[r, zdk.C_A0] * sd2 + table[r, zdk.C_G0]
-            el = table[r, zdk.C_AL] * sd2 + table[r, zdk.C_GL]
-            target = table[r, zdk.C_DSC] * sdot + zdyn.kvs * (table[r, zdk.C_SC] - sdot)
-            expected, ok, _, _ = laws.law2_sddot(table[r, zdk.C_D0], table[r, zdk.C_DL], e0, el, zdyn.l_min,
+            e0 = table[r, zt.C_A0] * sd2 + table[r, zt.C_G0]
+            el = table[r, zt.C_AL] * sd2 + table[r, zt.C_GL]
+            target = table[r, zt.C_DSC] * sdot + zdyn.kvs * (table[r, zt.C_SC] - sdot)
+            expected, ok, _, _ = laws.law2_sddot(table[r, zt.C_D0], table[r, zt.C_DL], e0, el, zdyn.l_min,
                                                  zdyn.l_max, target, laws.MODE_NATURAL)
             assert ok
             assert -0.06 - 1e-9 <= aux[cl.A_COP] <= 0.2 + 1e-9

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from copwalk.config import ConfigError, load_config
-from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_table as zt
 from copwalk.core.cop import cop_at
 from copwalk.core.impact import relabel
 from copwalk.problem import Problem
@@ -101,7 +101,7 @@ def test_cop_profile_beyond_the_toe_is_a_config_error():
 def test_grid_puts_jumps_on_interval_boundaries():
     problem = _problem({"cop.profile": "piecewise_constant", "cop.breakpoints": [0.3337], "cop.values": [0.0, 0.1]})
     zdyn = problem.zero_dynamics(10)
-    s, l = zdyn.table[:, zd.C_S], zdyn.table[:, zd.C_LD]  # the grid and l^d at it, as the tables hold them
+    s, l = zdyn.table[:, zt.C_S], zdyn.table[:, zt.C_LD]  # the grid and l^d at it, as the tables hold them
     s3, l3 = s.reshape(-1, 3), l.reshape(-1, 3)
     assert np.any(np.isclose(s3[:, 2], 0.3337))
     left = np.isclose(s3[:, 2], 0.3337)

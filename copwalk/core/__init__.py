@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 
@@ -34,9 +35,10 @@ def _configure_numba_cache() -> None:
     except OSError:  # read-only home: fall back to numba's own default
         return
     os.environ["NUMBA_CACHE_DIR"] = str(cache_dir)
-    import numba.core.config
+    if "numba" in sys.modules:  # imported before copwalk: it has read its environment already
+        import numba.core.config
 
-    numba.core.config.CACHE_DIR = str(cache_dir)
+        numba.core.config.CACHE_DIR = str(cache_dir)
 
 
 _configure_numba_cache()

@@ -19,6 +19,7 @@ from numpy.polynomial import chebyshev
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK
 from copwalk.core.zero_dynamics import RC_S, RC_SDOT
 from copwalk.outcomes import NoCycleError, Outcome
+from copwalk.registry import Registry
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.problem import Problem
@@ -44,14 +45,11 @@ class ControlLaw:
         return f"law {self.code} ({self.title})"
 
 
-LAWS: dict[int, ControlLaw] = {}
+LAWS: Registry = Registry("control law")  # code -> ControlLaw
 
 
 def register(law: ControlLaw) -> ControlLaw:
-    if law.code in LAWS:
-        raise ValueError(f"control law {law.code} is registered twice")
-    LAWS[law.code] = law
-    return law
+    return LAWS.register(law.code, law)
 
 
 def law_of(code: int) -> ControlLaw:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from copwalk.core.cop import MODE_CONSTANT, MODE_LINEAR
+from copwalk.registry import Registry
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import CopConfig
@@ -36,14 +37,11 @@ class CopProfile:
         return np.array(items, dtype=dtype)
 
 
-PROFILES: dict[str, CopProfile] = {}
+PROFILES: Registry = Registry("CoP profile")  # name -> CopProfile
 
 
 def register(profile: CopProfile) -> CopProfile:
-    if profile.name in PROFILES:
-        raise ValueError(f"CoP profile {profile.name!r} is registered twice")
-    PROFILES[profile.name] = profile
-    return profile
+    return PROFILES.register(profile.name, profile)
 
 
 def profile_of(cop: "CopConfig") -> CopProfile:

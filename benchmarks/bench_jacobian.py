@@ -1,4 +1,4 @@
-"""Cost of the closed loop's exact Jacobian (copwalk.core.closed_loop.rhs_jacobian) against its right-hand side.
+"""Cost of the closed loop's exact Jacobian (copwalk.core.closed_loop_jacobian.rhs_jacobian) against its right-hand side.
 
     python benchmarks/bench_jacobian.py [--n 500] [--repeat 40] [--skip-compile]
 
@@ -34,13 +34,14 @@ import numpy as np
 from copwalk.config import load_config
 from copwalk.problem import Problem
 from copwalk.core import closed_loop as cl
+from copwalk.core import closed_loop_jacobian as clj
 p = Problem.from_config(load_config("configs/paper-model-error.yaml"))
 q, d1, _ = p.reference.point(0.3)
 x = np.zeros(cl.N_X); x[:5] = q; x[5:10] = d1; x[10] = 0.3; x[11] = 1.0
 a = (p.pc, p.pp, p.reference.coeffs, p.cop, p.lp, p.ctrl, -1)
 out = {}
 t = time.perf_counter(); cl.closed_loop(x, *a); out["closed_loop (rhs)"] = time.perf_counter() - t
-t = time.perf_counter(); cl.closed_loop_jacobian(x, *a)
+t = time.perf_counter(); clj.closed_loop_jacobian(x, *a)
 out["closed_loop_jacobian (rhs_jacobian + model_jacobian)"] = time.perf_counter() - t
 print(json.dumps(out))
 """
@@ -54,7 +55,8 @@ def first_call_times(cache_dir: str) -> dict[str, float]:
 
 
 def _kernels():
-    from copwalk.core.closed_loop import N_AUX, N_X, W_SIZE, rhs, rhs_jacobian
+    from copwalk.core.closed_loop import N_AUX, N_X, W_SIZE, rhs
+    from copwalk.core.closed_loop_jacobian import rhs_jacobian
 
     @njit
     def loop_rhs(X, n, full, pc, pp, coeffs, cop, lp, ctrl, mode):

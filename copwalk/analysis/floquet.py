@@ -35,6 +35,7 @@ from copwalk.analysis.simulate import no_push
 from copwalk.config import to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
+from copwalk.core import step_table as st
 from copwalk.core.variational import N_V
 from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.problem import Problem
@@ -140,7 +141,7 @@ def one_step(problem: Problem, z: np.ndarray, columns: np.ndarray | None = None,
         nan = math.nan
         return outcome, np.full(10, nan), np.full((N_V, k), nan), nan, nan, lin[0], gcol[0], nan
     tangents = y_end[cl.N_X:].reshape(k, N_V).T.copy()
-    return (outcome, y_end[:10].copy(), tangents, float(t), float(table[0, hy.T_SD1]), lin[0], gcol[0],
+    return (outcome, y_end[:10].copy(), tangents, float(t), float(table[0, st.T_SD1]), lin[0], gcol[0],
             float(tan_err))
 
 

@@ -26,35 +26,36 @@ import numpy as np
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
+from copwalk.core import step_table as st
 from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.problem import Problem
 
 # per-step table: (field, column of copwalk.core.hybrid, units, description)
 STEP_FIELDS = (
-    ("number", hy.T_STEP, "", "step number, 1-based"),
-    ("t_start", hy.T_T0, "s", "time the step began"),
-    ("sdot_start", hy.T_SD0, "1/s", "sdot at the start of the step (s = 0)"),
-    ("t_impact", hy.T_TIMPACT, "s", "impact time (NaN if the step did not complete)"),
-    ("duration", hy.T_DURATION, "s", "step duration (until the impact or the end of the run)"),
-    ("sdot_end", hy.T_SD1, "1/s", "sdot_k(1): sdot just before the impact"),
-    ("s_end", hy.T_S1, "", "s at the impact"),
-    ("impulse_x", hy.T_IX, "N s", "impact impulse I_R2 on the new stance foot, x"),
-    ("impulse_z", hy.T_IZ, "N s", "impact impulse I_R2, z (> 0 for a valid impact)"),
-    ("takeoff_velocity", hy.T_VOLD, "m/s", "vertical velocity of the leaving ankle just after the impact"),
-    ("min_rz", hy.T_MINRZ, "N", "minimum normal reaction R_z"),
-    ("max_friction", hy.T_MAXFRIC, "", "maximum |R_x / R_z| (friction coefficient needed)"),
-    ("cop_min", hy.T_COPMIN, "m", "minimum CoP l (plant) during the step"),
-    ("cop_max", hy.T_COPMAX, "m", "maximum CoP l (plant) during the step"),
-    ("max_torque", hy.T_MAXTQ, "N m", "maximum |Gamma_i| over the joints"),
-    ("work", hy.T_WORK, "J", "work of the torques over the step (integral of Gamma . dq)"),
-    ("impact_loss", hy.T_LOSS, "J", "kinetic energy lost at the impact"),
-    ("energy_start", hy.T_E0, "J", "mechanical energy at the start (potential from the ground)"),
-    ("energy_end", hy.T_E1, "J", "mechanical energy just before the impact"),
-    ("error_start", hy.T_ERR0, "rad", "max |q - q^d(s)| at the start of the step"),
-    ("error_end", hy.T_ERR1, "rad", "max |q - q^d(s)| just before the impact (or at the end)"),
-    ("ankle_x", hy.T_ANKLE_X, "m", "world x of the stance ankle during the step"),
-    ("ankle_z", hy.T_ANKLE_Z, "m", "world z of the stance ankle during the step"),
-    ("step_length", hy.T_LENGTH, "m", "swing-ankle x relative to the stance ankle at the impact"),
+    ("number", st.T_STEP, "", "step number, 1-based"),
+    ("t_start", st.T_T0, "s", "time the step began"),
+    ("sdot_start", st.T_SD0, "1/s", "sdot at the start of the step (s = 0)"),
+    ("t_impact", st.T_TIMPACT, "s", "impact time (NaN if the step did not complete)"),
+    ("duration", st.T_DURATION, "s", "step duration (until the impact or the end of the run)"),
+    ("sdot_end", st.T_SD1, "1/s", "sdot_k(1): sdot just before the impact"),
+    ("s_end", st.T_S1, "", "s at the impact"),
+    ("impulse_x", st.T_IX, "N s", "impact impulse I_R2 on the new stance foot, x"),
+    ("impulse_z", st.T_IZ, "N s", "impact impulse I_R2, z (> 0 for a valid impact)"),
+    ("takeoff_velocity", st.T_VOLD, "m/s", "vertical velocity of the leaving ankle just after the impact"),
+    ("min_rz", st.T_MINRZ, "N", "minimum normal reaction R_z"),
+    ("max_friction", st.T_MAXFRIC, "", "maximum |R_x / R_z| (friction coefficient needed)"),
+    ("cop_min", st.T_COPMIN, "m", "minimum CoP l (plant) during the step"),
+    ("cop_max", st.T_COPMAX, "m", "maximum CoP l (plant) during the step"),
+    ("max_torque", st.T_MAXTQ, "N m", "maximum |Gamma_i| over the joints"),
+    ("work", st.T_WORK, "J", "work of the torques over the step (integral of Gamma . dq)"),
+    ("impact_loss", st.T_LOSS, "J", "kinetic energy lost at the impact"),
+    ("energy_start", st.T_E0, "J", "mechanical energy at the start (potential from the ground)"),
+    ("energy_end", st.T_E1, "J", "mechanical energy just before the impact"),
+    ("error_start", st.T_ERR0, "rad", "max |q - q^d(s)| at the start of the step"),
+    ("error_end", st.T_ERR1, "rad", "max |q - q^d(s)| just before the impact (or at the end)"),
+    ("ankle_x", st.T_ANKLE_X, "m", "world x of the stance ankle during the step"),
+    ("ankle_z", st.T_ANKLE_Z, "m", "world z of the stance ankle during the step"),
+    ("step_length", st.T_LENGTH, "m", "swing-ankle x relative to the stance ankle at the impact"),
 )
 
 
@@ -263,10 +264,10 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
     return Simulation(
         outcome=outcome, outcome_time=float(t), outcome_step=int(step), outcome_s=float(s_end),
         steps_requested=n, steps_completed=done, sdot_end=steps_table.sdot_end[:done].copy(),
-        steps=steps_table, t=cols[hy.TS_T], q=cols[hy.TS_Q : hy.TS_Q + 5].T, dq=cols[hy.TS_DQ : hy.TS_DQ + 5].T,
-        ddq=cols[hy.TS_DDQ : hy.TS_DDQ + 5].T, torque=cols[hy.TS_TQ : hy.TS_TQ + 5].T, cop=cols[hy.TS_COP],
-        reaction=cols[hy.TS_RX : hy.TS_RZ + 1].T, s=cols[hy.TS_S], ds=cols[hy.TS_SD],
-        step=cols[hy.TS_STEP].astype(np.int64), work=cols[hy.TS_W], law=problem.law.code,
+        steps=steps_table, t=cols[st.TS_T], q=cols[st.TS_Q : st.TS_Q + 5].T, dq=cols[st.TS_DQ : st.TS_DQ + 5].T,
+        ddq=cols[st.TS_DDQ : st.TS_DDQ + 5].T, torque=cols[st.TS_TQ : st.TS_TQ + 5].T, cop=cols[st.TS_COP],
+        reaction=cols[st.TS_RX : st.TS_RZ + 1].T, s=cols[st.TS_S], ds=cols[st.TS_SD],
+        step=cols[st.TS_STEP].astype(np.int64), work=cols[st.TS_W], law=problem.law.code,
         alpha=problem.alpha, sdot0=float(x0[cl.X_SD]), cycle_sdot_end=float(problem.cycle.fixed_point),
         final_state=x_end[: cl.N_X].copy(), rhs_evaluations=int(counts[0]), accepted_steps=int(counts[1]),
         rejected_steps=int(counts[2]), config_yaml=to_yaml(problem.config),
@@ -275,7 +276,7 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
 
 def _no_cycle_result(cfg: "Config", steps: int | None) -> Simulation:
     empty = np.zeros(0)
-    table = StepTable.from_array(np.zeros((0, hy.N_T)))
+    table = StepTable.from_array(np.zeros((0, st.N_T)))
     return Simulation(
         outcome=Outcome.NO_CYCLE, outcome_time=0.0, outcome_step=1, outcome_s=0.0,
         steps_requested=int(steps or cfg.sim.steps), steps_completed=0, sdot_end=empty, steps=table,

@@ -28,10 +28,8 @@ straddles the kink).
 Everything here works on flat arrays; offsets are the module constants; nothing allocates in the
 right-hand side (a workspace ``w`` of ``W_SIZE`` floats is passed down).
 
-:func:`rhs_jacobian`, called right after :func:`rhs` at the same state, differentiates it exactly
-(d ddq and d sddot with respect to q, dq, s, sdot) from what rhs left in ``w`` (``W_PHI``, ``W_SIG``,
-``W_LAW``, the model blocks, the path point, v, the plant's Cholesky factor) and in ``aux``; the model
-terms' derivatives are in :mod:`copwalk.core.model_jacobian`; its scratch is ``w[W_JS:]``.
+:func:`copwalk.core.closed_loop_jacobian.rhs_jacobian`, called right after :func:`rhs` at the same
+state, differentiates it exactly; its scratch is ``w[W_JS:]`` (layout ``JS_*`` below).
 """
 
 from __future__ import annotations
@@ -41,14 +39,12 @@ from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
-                                cop_coefficients_into, link_rates_into, model_terms)
+                                cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE,
-                               law_sddot, target_speed)
+from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
-from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, CG_SIZE, cop_gradients_into,
-                                         gamma_difference_b_into, t_congruence_into)
-from copwalk.core.path import PT_D1, PT_D2, PT_D3, PT_Q, PT_SIZE, path_into
+from copwalk.core.model_jacobian import CG_SIZE
+from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
 
 # ---- state -------------------------------------------------------------------------------------
 X_Q = 0
@@ -235,14 +231,14 @@ def _has_nrt_option() -> bool:
 
 
 if _has_nrt_option():
-    _rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
+    rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
     nrt_free_jit = njit(cache=True, _nrt=False)
 else:  # pragma: no cover
-    _rhs_jit = njit(cache=True, fastmath={"contract"})
+    rhs_jit = njit(cache=True, fastmath={"contract"})
     nrt_free_jit = njit(cache=True)
 
 
-@_rhs_jit
+@rhs_jit
 def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     """dx/dt and the auxiliary outputs at state x with law 2 in branch ``mode`` of (31)
     (MODE_NATURAL: the branch the target falls in); returns a status code (SINGULAR on an exactly
@@ -402,227 +398,6 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     return code
 
 
-# ---------------------------------------------------------------------------------------------------
-# the Jacobian of the closed loop
-
-
-@njit(cache=True, inline='always')
-def dsig(x, sval, a, inv_d2, dpow):
-    """d sig(x)/dx from sval = sig(x) = x (x^2 + delta^2)^c, c = (a - 1) / 2, without pow() or the
-    series: sig' = (x^2 + delta^2)^c (1 + a u) / (1 + u) = sval (1 + a u) / (x (1 + u)), u = x^2 / delta^2
-    (the derivative of whichever evaluation sig used, to round-off); delta^(a - 1) = dpow at u < 1e-17,
-    where (1 + u)^c and (1 + a u) / (1 + u) are 1 to round-off (and x may be 0)."""
-    u = x * x * inv_d2
-    if u < 1e-17:
-        return dpow
-    return sval * (1.0 + a * u) / (x * (1.0 + u))
-
-
-@njit(cache=True, inline='always')
-def _ratio_gradient(w, g, lam, val, inv_den, out, oo):
-    """Gradient of val = -(e0 + lam el) / (d0 + lam dl) for a constant lam, from the gradients of d0,
-    dl, e0, el at w[g:g + 48] (rows of 12), into out[oo:oo + 12]."""
-    for k in range(12):
-        out[oo + k] = -(w[g + 24 + k] + lam * w[g + 36 + k] + val * (w[g + k] + lam * w[g + 12 + k])) * inv_den
-
-
-@_rhs_jit
-def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
-    """Exact Jacobian of the closed loop at x, to be called right after ``rhs(x, ..., w, full, mode)`` at
-    the same x, ``mode`` and arrays (it reads what rhs left in ``w`` and ``aux``); returns a status code
-    (SINGULAR on a zero denominator of the law, else COMPLETED).
-
-    jac (6 x 12): rows 0-4 d ddq / d(q, dq, s, sdot), row 5 d sddot / d(q, dq, s, sdot) (the other
-    rows of the state's Jacobian are [0 I 0 0] and [0 0 0 1]; W is left out). grads (3 x 12): law 2's
-    gradients of its target sddot^d (28), u1 and u2 (30), whatever the mode (zeros for law 1). The
-    row of sddot is the formula of the branch in use: law 1's (22), law 2's target, u1 or u2 for
-    MODE_FREE, MODE_HEEL, MODE_TOE, and for MODE_NATURAL the branch aux[A_MODE] reports.
-
-    d ddq_cmd = q' d sddot + dv (+ q'' sddot ds); nominal plant: d ddq = d ddq_cmd; else
-    d ddq = M_p^-1 (M_c d ddq_cmd + d(M_c) ddq_cmd + d h_c - d(M_p) ddq - d h_p), with the Cholesky
-    factor of M_p that rhs left in w.
-    """
-    sd = x[X_SD]
-    eps = ctrl[K_EPS]
-    d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
-    inv_eps = 1.0 / eps
-    inv_eps2 = inv_eps * inv_eps
-    nu = ctrl[K_NU]
-    inv_2mnu = 1.0 / (2.0 - nu)
-    inv_d2 = 1.0 / d2
-    a_b = 2.0 - nu  # the exponents of the three powers
-    a_phi = nu * inv_2mnu
-    js = W_JS
-    # v of (20), joint by joint: psi_i depends on e_i and z_i = eps (dq_i - q'_i sdot) only
-    for i in range(5):
-        z = w[W_Z + i]
-        dsb = dsig(z, w[W_SIG + i], a_b, inv_d2, ctrl[K_P_B])
-        dsn = dsig(z, w[W_SIG + 5 + i], nu, inv_d2, ctrl[K_P_NU])
-        dsp = dsig(w[W_PHI + i], w[W_SIG + 10 + i], a_phi, inv_d2, ctrl[K_P_PHI])
-        pe = -dsp  # d psi / d e
-        pz = -dsn - dsp * dsb * inv_2mnu  # d psi / d z
-        q1 = w[W_QD + PT_D1 + i]
-        q2 = w[W_QD + PT_D2 + i]
-        w[js + JS_DVQ + i] = pe * inv_eps2
-        w[js + JS_DVD + i] = pz * inv_eps
-        w[js + JS_DVS + i] = w[W_QD + PT_D3 + i] * sd * sd - (pe * q1 + pz * eps * q2 * sd) * inv_eps2
-        w[js + JS_DVSD + i] = 2.0 * q2 * sd - pz * q1 * inv_eps
-    # gradients of d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl (rows of 12)
-    cop_gradients_into(pc, w, W_C, w, W_QD + PT_D1, w, W_V, w, js + JS_CG, w, js + JS_TMP)
-    g = js + JS_G
-    cg = js + JS_CG
-    n0q2 = 0.0
-    nlq2 = 0.0
-    e0s = 0.0
-    e0sd = 0.0
-    els = 0.0
-    elsd = 0.0
-    for k in range(5):
-        n0 = w[W_N + k]
-        nl = w[W_N + 5 + k]
-        q2 = w[W_QD + PT_D2 + k]
-        dvq = w[js + JS_DVQ + k]
-        dvd = w[js + JS_DVD + k]
-        w[g + k] = w[cg + CG_D0 + k]
-        w[g + 5 + k] = 0.0
-        w[g + 12 + k] = w[cg + CG_DL + k]
-        w[g + 17 + k] = 0.0
-        w[g + 24 + k] = w[cg + CG_E0Q + k] + n0 * dvq
-        w[g + 29 + k] = w[cg + CG_E0D + k] + n0 * dvd
-        w[g + 36 + k] = w[cg + CG_ELQ + k] + nl * dvq
-        w[g + 41 + k] = w[cg + CG_ELD + k] + nl * dvd
-        n0q2 += n0 * q2
-        nlq2 += nl * q2
-        e0s += n0 * w[js + JS_DVS + k]
-        e0sd += n0 * w[js + JS_DVSD + k]
-        els += nl * w[js + JS_DVS + k]
-        elsd += nl * w[js + JS_DVSD + k]
-    w[g + 10] = n0q2
-    w[g + 11] = 0.0
-    w[g + 22] = nlq2
-    w[g + 23] = 0.0
-    w[g + 34] = e0s
-    w[g + 35] = e0sd
-    w[g + 46] = els
-    w[g + 47] = elsd
-    # the law
-    code = status.COMPLETED
-    law = int(lp[LP_CODE])
-    d0 = w[W_LAW + LW_D0]
-    dl = w[W_LAW + LW_DL]
-    e0 = w[W_LAW + LW_E0]
-    el = w[W_LAW + LW_EL]
-    gs = js + JS_SDD
-    gr = js + JS_GR
-    for k in range(36):
-        w[gr + k] = 0.0
-    for k in range(12):
-        w[gs + k] = 0.0
-    if law == LAW_TRACK:  # (22) with l = l^d(s)
-        lam = w[W_LAW + LW_LD]
-        den = d0 + lam * dl
-        if den == 0.0:
-            code = status.SINGULAR
-        else:
-            val = -(e0 + lam * el) / den
-            _ratio_gradient(w, g, lam, val, 1.0 / den, w, gs)
-            w[gs + 10] -= (el + val * dl) * w[W_LAW + LW_DLD] / den
-    elif law == LAW_MONITOR:
-        kvs = lp[LP_KVS]
-        dsc = w[W_LAW + LW_DSC]
-        w[gr + 10] = w[W_LAW + LW_D2SC] * sd + kvs * dsc  # (28)
-        w[gr + 11] = dsc - kvs
-        lmin = pc[P_LMIN]
-        lmax = pc[P_LMAX]
-        den1 = d0 - lmin * dl
-        den2 = d0 + lmax * dl
-        if den1 == 0.0 or den2 == 0.0:
-            code = status.SINGULAR
-        else:  # (30)
-            _ratio_gradient(w, g, -lmin, -(e0 - lmin * el) / den1, 1.0 / den1, w, gr + 12)
-            _ratio_gradient(w, g, lmax, -(e0 + lmax * el) / den2, 1.0 / den2, w, gr + 24)
-        m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
-        if m == MODE_HEEL or m == MODE_TOE or m == MODE_FREE:
-            for k in range(12):
-                w[gs + k] = w[gr + 12 * m + k]
-    else:
-        code = status.SINGULAR
-    for row in range(3):
-        for k in range(12):
-            grads[row, k] = w[gr + 12 * row + k]
-    sdd = aux[A_SDD]
-    for k in range(12):
-        jac[5, k] = w[gs + k]
-    if ctrl[K_NOMINAL] == 1.0:  # ddq = the commanded q' sddot + v
-        for i in range(5):
-            q1 = w[W_QD + PT_D1 + i]
-            for k in range(12):
-                jac[i, k] = q1 * w[gs + k]
-            jac[i, i] += w[js + JS_DVQ + i]
-            jac[i, 5 + i] += w[js + JS_DVD + i]
-            jac[i, 10] += w[js + JS_DVS + i] + w[W_QD + PT_D2 + i] * sdd
-            jac[i, 11] += w[js + JS_DVSD + i]
-        return code
-    # the plant: M_p d ddq = M_c d ddq_cmd + d(M_c ddq_cmd + h_c - M_p ddq - h_p)
-    ub = js + JS_UB
-    link_rates_into(w, W_DDQ, w, ub)
-    link_rates_into(aux, A_DDQ, w, ub + 5)
-    gamma_difference_b_into(pc, w, W_C, ub, pp, W_P, ub + 5, w, js + JS_XQ, w, js + JS_XD)
-    r = js + JS_R
-    t_congruence_into(w, js + JS_XQ, w, js + JS_TMP, w, r, 12)
-    t_congruence_into(w, js + JS_XD, w, js + JS_TMP, w, r + 5, 12)
-    # M_c d ddq_cmd = (M_c q') (d sddot)^T + M_c (the sparse part of dv, and q'' sddot ds)
-    mc = W_C + TB_M
-    for i in range(5):
-        mq = 0.0
-        ms = 0.0
-        msd = 0.0
-        for k in range(5):
-            mik = w[mc + 5 * i + k]
-            mq += mik * w[W_QD + PT_D1 + k]
-            ms += mik * (w[js + JS_DVS + k] + w[W_QD + PT_D2 + k] * sdd)
-            msd += mik * w[js + JS_DVSD + k]
-            w[r + 12 * i + k] += mik * w[js + JS_DVQ + k]
-            w[r + 12 * i + 5 + k] += mik * w[js + JS_DVD + k]
-        w[r + 12 * i + 10] = ms
-        w[r + 12 * i + 11] = msd
-        for j in range(12):
-            w[r + 12 * i + j] += mq * w[gs + j]
-    # M_p = L L^T (the factor rhs left at W_L), column by column in registers
-    lo = W_L
-    i0 = 1.0 / w[lo]
-    i1 = 1.0 / w[lo + 6]
-    i2 = 1.0 / w[lo + 12]
-    i3 = 1.0 / w[lo + 18]
-    i4 = 1.0 / w[lo + 24]
-    l10 = w[lo + 5]
-    l20 = w[lo + 10]
-    l21 = w[lo + 11]
-    l30 = w[lo + 15]
-    l31 = w[lo + 16]
-    l32 = w[lo + 17]
-    l40 = w[lo + 20]
-    l41 = w[lo + 21]
-    l42 = w[lo + 22]
-    l43 = w[lo + 23]
-    for j in range(12):
-        y0 = w[r + j] * i0
-        y1 = (w[r + 12 + j] - l10 * y0) * i1
-        y2 = (w[r + 24 + j] - l20 * y0 - l21 * y1) * i2
-        y3 = (w[r + 36 + j] - l30 * y0 - l31 * y1 - l32 * y2) * i3
-        y4 = (w[r + 48 + j] - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3) * i4
-        y4 = y4 * i4
-        y3 = (y3 - l43 * y4) * i3
-        y2 = (y2 - l32 * y3 - l42 * y4) * i2
-        y1 = (y1 - l21 * y2 - l31 * y3 - l41 * y4) * i1
-        jac[0, j] = (y0 - l10 * y1 - l20 * y2 - l30 * y3 - l40 * y4) * i0
-        jac[1, j] = y1
-        jac[2, j] = y2
-        jac[3, j] = y3
-        jac[4, j] = y4
-    return code
-
-
 @njit(cache=True)
 def guards_into(x, aux, ctrl, g):
     """Guard values (``E_*``); an event is a crossing from > 0 to <= 0."""
@@ -645,20 +420,6 @@ def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     w = np.zeros(W_SIZE)
     code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
     return dx, aux, code
-
-
-@njit(cache=True)
-def closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode):
-    """(jac (6, 12), grads (3, 12), code) of :func:`rhs_jacobian` at one state, allocating: for tests
-    and Python callers."""
-    dx = np.empty(N_X)
-    aux = np.empty(N_AUX)
-    w = np.zeros(W_SIZE)
-    jac = np.empty((6, 12))
-    grads = np.empty((3, 12))
-    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
-    c2 = rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
-    return jac, grads, code if code != status.COMPLETED else c2
 
 
 @njit(cache=True)

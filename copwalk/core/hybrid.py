@@ -17,7 +17,7 @@ At an impact the plant's impact map (12) is applied on the ground of that step (
 foothold's height above the stance sole), s restarts at 0 and sdot by the restart rule of
 :func:`copwalk.core.resets.impact_restart`.
 
-Per-step table (``T_*``) and recorded time series (``TS_*``) are flat float arrays.
+Per-step table (``T_*``) and recorded time series (``TS_*``): :mod:`copwalk.core.step_table`.
 """
 
 from __future__ import annotations
@@ -26,43 +26,16 @@ import numpy as np
 from numba import njit
 
 from copwalk.core import status
-from copwalk.core.biped import P_G, P_MASS, mechanical_energy
-from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_MODE, A_RX, A_RZ, A_SDD, A_TQ, E_IMPACT, E_MODE,
-                                      EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX, N_EV, N_X, W_SIZE,
-                                      X_DQ, X_Q, X_S, X_SD, X_W, guards_into, rhs)
+from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
+                                      N_EV, N_X, W_SIZE, X_S, X_SD, guards_into, rhs)
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
 from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
+from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
+                                     T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SD0, T_SD1, T_STEP, T_SWITCHES, T_T0,
+                                     T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point, step_energy,
+                                     update_stats)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
-
-# ---- per-step table (one row per step begun) -------------------------------------------------------
-T_STEP = 0  # step number, 1-based
-T_T0 = 1  # start time, s
-T_SD0 = 2  # sdot at the start
-T_TIMPACT = 3  # impact time (nan if the step did not complete)
-T_DURATION = 4  # until the impact or the end of the run, s
-T_SD1 = 5  # sdot_k(1): sdot just before the impact
-T_S1 = 6  # s at the impact
-T_IX = 7  # impulse I_R2, N s
-T_IZ = 8
-T_VOLD = 9  # vertical velocity of the leaving foot just after the impact, m/s
-T_MINRZ = 10  # min R_z, N
-T_MAXFRIC = 11  # max |R_x / R_z|
-T_COPMIN = 12  # plant CoP range, m
-T_COPMAX = 13
-T_MAXTQ = 14  # max |Gamma_i|, N m
-T_WORK = 15  # work of the torques over the step, J
-T_LOSS = 16  # kinetic energy lost at the impact, J
-T_E0 = 17  # mechanical energy at the start (potential from the ground), J
-T_E1 = 18  # just before the impact, J
-T_ERR0 = 19  # max |q - q^d(s)| at the start, rad
-T_ERR1 = 20  # just before the impact, rad
-T_ANKLE_X = 21  # stance ankle position in the world during the step, m
-T_ANKLE_Z = 22
-T_LENGTH = 23  # swing-ankle x at the impact (step length), m
-T_SWITCHES = 24  # switches of law 2's branch of (31) during the step
-T_LIMIT_TIME = 25  # time with law 2's CoP on a limit of the foot (branch HEEL or TOE), s
-N_T = 26
 
 # ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
 PU_STEP = 0  # 1-based step of the push (0: none)
@@ -87,87 +60,9 @@ RESTART_PROJECT = 0.0  # sdot+ = least-squares projection of dq+ on q'(0) (any o
 PROBE_T = 1e-7  # s: the branch of law 2 after a switch (or at a step's start) is read this far ahead
 MAX_SWITCHES = 10000  # branch switches per run before law 2 is left to the (continuous) projection
 
-# ---- recorded time series (one row per quantity, one column per point) ----------------------------
-TS_T = 0
-TS_Q = 1
-TS_DQ = 6
-TS_DDQ = 11
-TS_TQ = 16
-TS_COP = 21
-TS_RX = 22
-TS_RZ = 23
-TS_S = 24
-TS_SD = 25
-TS_SDD = 26
-TS_STEP = 27
-TS_W = 28
-N_TS = 29
-
 ROOT_XTOL = 1e-12  # event root tolerance, in fractions of the accepted step
 ROOT_MAXITER = 200
 TIE = 1e-10  # roots closer than this (fraction of the step) are simultaneous: lower guard index wins
-
-
-@njit(cache=True)
-def _update_stats(stats, aux):
-    """stats = (min R_z, max |R_x/R_z|, CoP min, CoP max, max |Gamma|) at one point."""
-    rz = aux[A_RZ]
-    if rz < stats[0]:
-        stats[0] = rz
-    if rz > 0.0:
-        fr = abs(aux[A_RX] / rz)
-        if fr > stats[1]:
-            stats[1] = fr
-        l = aux[A_COP]
-        if l < stats[2]:
-            stats[2] = l
-        if l > stats[3]:
-            stats[3] = l
-    for i in range(5):
-        tq = abs(aux[A_TQ + i])
-        if tq > stats[4]:
-            stats[4] = tq
-
-
-@njit(cache=True)
-def _record(rec, n, t, x, aux, step):
-    """Append point n (column n of the (N_TS, capacity) buffer); returns the possibly regrown buffer."""
-    if n >= rec.shape[1]:
-        bigger = np.empty((N_TS, 2 * rec.shape[1] + 16))
-        for r in range(N_TS):
-            for j in range(n):
-                bigger[r, j] = rec[r, j]
-        rec = bigger
-    rec[TS_T, n] = t
-    for i in range(5):
-        rec[TS_Q + i, n] = x[X_Q + i]
-        rec[TS_DQ + i, n] = x[X_DQ + i]
-        rec[TS_DDQ + i, n] = aux[A_DDQ + i]
-        rec[TS_TQ + i, n] = aux[A_TQ + i]
-    rec[TS_COP, n] = aux[A_COP]
-    rec[TS_RX, n] = aux[A_RX]
-    rec[TS_RZ, n] = aux[A_RZ]
-    rec[TS_S, n] = x[X_S]
-    rec[TS_SD, n] = x[X_SD]
-    rec[TS_SDD, n] = aux[A_SDD]
-    rec[TS_STEP, n] = step
-    rec[TS_W, n] = x[X_W]
-    return rec
-
-
-@njit(cache=True)
-def _energy(pp, x, ankle_z):
-    """Mechanical energy with the potential measured from the ground (stance ankle at ankle_z)."""
-    k, u = mechanical_energy(pp, x[X_Q : X_Q + 5].copy(), x[X_DQ : X_DQ + 5].copy())
-    return k + u + pp[P_MASS] * pp[P_G] * ankle_z
-
-
-@njit(cache=True)
-def _finite(v):
-    for i in range(v.shape[0]):
-        if not np.isfinite(v[i]):
-            return False
-    return True
 
 
 @njit(cache=True)
@@ -228,18 +123,6 @@ def _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2):
         y_st[i] = y[i] + PROBE_T * f[i]
     rhs(y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, MODE_NATURAL)
     return int(aux_tmp[A_MODE])
-
-
-@njit(cache=True)
-def _end_step(table, row, t, x, aux, stats):
-    table[row, T_DURATION] = t - table[row, T_T0]
-    table[row, T_MINRZ] = stats[0]
-    table[row, T_MAXFRIC] = stats[1]
-    table[row, T_COPMIN] = stats[2]
-    table[row, T_COPMAX] = stats[3]
-    table[row, T_MAXTQ] = stats[4]
-    table[row, T_WORK] = x[X_W]
-    table[row, T_ERR1] = aux[A_ERR]
 
 
 @njit(cache=True)
@@ -315,7 +198,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         table[row, T_ERR0] = aux[A_ERR]
         table[row, T_ANKLE_X] = ankle[0]
         table[row, T_ANKLE_Z] = ankle[1]
-        table[row, T_E0] = _energy(pp, y, ankle[1])
+        table[row, T_E0] = step_energy(pp, y, ankle[1])
         table[row, T_SWITCHES] = 0.0
         table[row, T_LIMIT_TIME] = 0.0
         stats[0] = np.inf
@@ -323,12 +206,12 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         stats[2] = np.inf
         stats[3] = -np.inf
         stats[4] = 0.0
-        _update_stats(stats, aux)
+        update_stats(stats, aux)
         if record:
-            rec = _record(rec, n_rec, t, y, aux, step)
+            rec = record_point(rec, n_rec, t, y, aux, step)
             n_rec += 1
         _guards(y, aux, ctrl, g_old, ground_k, s_push)
-        if not (_finite(y) and _finite(f)):
+        if not (all_finite(y) and all_finite(f)):
             code = status.NOT_FINITE
         elif c0 != status.COMPLETED:
             code = c0
@@ -342,7 +225,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         if code != -1:
             # a guard is already violated when the step starts: the run ends here
             s_end = y[X_S]
-            _end_step(table, row, t, y, aux, stats)
+            end_step(table, row, t, y, aux, stats)
             table[row, T_DURATION] = 0.0
             table[row, T_WORK] = 0.0
             row += 1
@@ -405,16 +288,16 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                         y_ev[i] = y_new[i]
                 else:
                     dense_into(y, K, h, best_theta, y_ev)
-                code_ev = field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
+                field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
                 n_rhs += 1
                 t_ev = t_new if best_theta >= 1.0 else t + best_theta * h
                 if ncol > 0:
                     tan_err += tangent_error(K, h * best_theta, N_X, n)
                 if mode == MODE_HEEL or mode == MODE_TOE:
                     table[row, T_LIMIT_TIME] += t_ev - t
-                _update_stats(stats, aux_ev)
+                update_stats(stats, aux_ev)
                 if record:
-                    rec = _record(rec, n_rec, t_ev, y_ev, aux_ev, step)
+                    rec = record_point(rec, n_rec, t_ev, y_ev, aux_ev, step)
                     n_rec += 1
                 t = t_ev
                 for i in range(n):
@@ -446,7 +329,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                         # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
                         switch_saltation(y, f_ev, f, grads, ncol)
                         field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
-                    if not (_finite(y) and _finite(f)):
+                    if not (all_finite(y) and all_finite(f)):
                         code = status.NOT_FINITE
                         s_end = y[X_S]
                         break
@@ -484,16 +367,16 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 g_old[i] = g_new[i]
             if not armed and g_new[E_IMPACT] > 0.0:
                 armed = True
-            _update_stats(stats, aux)
+            update_stats(stats, aux)
             if record:
-                rec = _record(rec, n_rec, t, y, aux, step)
+                rec = record_point(rec, n_rec, t, y, aux, step)
                 n_rec += 1
             if t >= t_max:
                 code = status.MAX_TIME
                 s_end = y[X_S]
                 break
         # ---- the step ended -------------------------------------------------------------------------
-        _end_step(table, row, t, y, aux, stats)
+        end_step(table, row, t, y, aux, stats)
         if code != -2:
             # the run ends inside this step
             row += 1
@@ -501,7 +384,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         table[row, T_S1] = y[X_S]
         table[row, T_SD1] = y[X_SD]
         table[row, T_TIMPACT] = t
-        table[row, T_E1] = _energy(pp, y, ankle[1])
+        table[row, T_E1] = step_energy(pp, y, ankle[1])
         if ncol > 0:
             impact_tangents(pp, coeffs, y, f, y, ncol, restart, lin[step - 1], gcol[step - 1])
         x_plus, impulse, v_old, loss, pos = impact_restart(pp, coeffs, y, restart)

@@ -132,7 +132,7 @@ def switch_saltation(y, f_minus, f_plus, grads, ncol):
     """S = I + (f+ - f-) grad(g)^T / (grad(g) . f-) on the tangent columns, for a switch of law 2's
     branch; a no-op where sddot is continuous (f+ = f-). The only discontinuous switch is at the
     middle of the gap (pole of (29) inside the foot), g = sddot^d - (u1 + u2) / 2, whose gradient
-    comes from ``grads`` (target, u1, u2; copwalk.core.closed_loop.rhs_jacobian)."""
+    comes from ``grads`` (target, u1, u2; copwalk.core.closed_loop_jacobian.rhs_jacobian)."""
     jump = 0.0
     scale = 1.0
     for i in range(N_V):

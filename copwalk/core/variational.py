@@ -11,13 +11,14 @@ torque disturbance of the gait sensitivity norm (an ankle-torque offset moves th
 N m, eq. 9).
 
 J has six non-trivial rows (ddq and sddot); the others are dq/dt = dq and ds/dt = sdot
-(:func:`copwalk.core.closed_loop.rhs_jacobian` gives the six rows).
+(:func:`copwalk.core.closed_loop_jacobian.rhs_jacobian` gives the six rows).
 """
 
 from __future__ import annotations
 
 from copwalk.core.biped import TB_M
-from copwalk.core.closed_loop import K_NOMINAL, N_X, W_C, W_JS, W_P, nrt_free_jit, rhs, rhs_jacobian
+from copwalk.core.closed_loop import K_NOMINAL, N_X, W_C, W_JS, W_P, nrt_free_jit, rhs
+from copwalk.core.closed_loop_jacobian import rhs_jacobian
 from copwalk.core.linalg import spd_solve_into
 
 N_V = 12  # tangent coordinates: q (5), dq (5), s, sdot

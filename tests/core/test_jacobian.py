@@ -12,6 +12,7 @@ import pytest
 from copwalk.config import load_config
 from copwalk.core import biped as core
 from copwalk.core import closed_loop as cl
+from copwalk.core import closed_loop_jacobian as clj
 from copwalk.core import laws
 from copwalk.core import model_jacobian as mj
 from copwalk.problem import Problem
@@ -140,7 +141,7 @@ def _agreement(exact, fd, floor):
 
 def jacobian_agreement(problem, x, mode):
     """(relative agreement, below-floor agreement, jac, grads) of rhs_jacobian at one state."""
-    jac, grads, code = cl.closed_loop_jacobian(x, *_args(problem), mode)
+    jac, grads, code = clj.closed_loop_jacobian(x, *_args(problem), mode)
     assert code == 0
     fd, floor = fd_jacobian(lambda y: _f(problem, y, mode), x, fd_steps(problem, x))
     rel, ok = _agreement(jac, fd, floor)
@@ -210,7 +211,7 @@ def test_law2_gradients_of_target_u1_u2(case):
         for x in _states(problem, rng, kind, 2):
             rows = {}
             for mode in (laws.MODE_FREE, laws.MODE_HEEL, laws.MODE_TOE):
-                jac, grads, _ = cl.closed_loop_jacobian(x, *_args(problem), mode)
+                jac, grads, _ = clj.closed_loop_jacobian(x, *_args(problem), mode)
                 rows[mode] = (jac, grads)
                 fd, floor = fd_jacobian(lambda y: _f(problem, y, mode)[-1:], x, fd_steps(problem, x))
                 rel, ok = _agreement(grads[mode][None, :], fd, floor)
@@ -219,7 +220,7 @@ def test_law2_gradients_of_target_u1_u2(case):
             for mode in (laws.MODE_HEEL, laws.MODE_TOE):
                 np.testing.assert_array_equal(rows[mode][1], rows[laws.MODE_FREE][1])
             natural = int(cl.closed_loop(x, *_args(problem), laws.MODE_NATURAL)[1][cl.A_MODE])
-            jac, grads, _ = cl.closed_loop_jacobian(x, *_args(problem), laws.MODE_NATURAL)
+            jac, grads, _ = clj.closed_loop_jacobian(x, *_args(problem), laws.MODE_NATURAL)
             np.testing.assert_array_equal(jac, rows[natural][0])
             # the target (28) depends on s and sdot only
             assert not grads[0, :10].any()
@@ -228,7 +229,7 @@ def test_law2_gradients_of_target_u1_u2(case):
 def test_law1_has_no_law2_gradients():
     problem = _problem()
     x = _states(problem, np.random.default_rng(0), "pow", 1)[0]
-    _, grads, code = cl.closed_loop_jacobian(x, *_args(problem), laws.MODE_NATURAL)
+    _, grads, code = clj.closed_loop_jacobian(x, *_args(problem), laws.MODE_NATURAL)
     assert code == 0 and not grads.any()
 
 
@@ -238,18 +239,18 @@ def test_jacobian_reads_only_what_rhs_left():
     problem = _problem(ERROR, ["control.law=2"])
     rng = np.random.default_rng(11)
     x, y = _states(problem, rng, "pow", 1)[0], _states(problem, rng, "series", 1)[0]
-    ref, _, _ = cl.closed_loop_jacobian(x, *_args(problem), laws.MODE_NATURAL)
+    ref, _, _ = clj.closed_loop_jacobian(x, *_args(problem), laws.MODE_NATURAL)
     for fill in (y, None):
         w = np.full(cl.W_SIZE, np.nan)
         aux = np.empty(cl.N_AUX)
         if fill is not None:
             cl.rhs(fill, np.empty(cl.N_X), aux, *_args(problem), w, True, laws.MODE_NATURAL)
             jac, grads = np.empty((6, 12)), np.empty((3, 12))
-            cl.rhs_jacobian(fill, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads)
+            clj.rhs_jacobian(fill, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads)
         for full in (True, False):
             cl.rhs(x, np.empty(cl.N_X), aux, *_args(problem), w, full, laws.MODE_NATURAL)
             jac, grads = np.full((6, 12), np.nan), np.full((3, 12), np.nan)
-            assert cl.rhs_jacobian(x, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads) == 0
+            assert clj.rhs_jacobian(x, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads) == 0
             np.testing.assert_array_equal(jac, ref)
 
 

@@ -17,3 +17,26 @@ class ConfigError(Exception):
 
 class ResultFileError(ValueError):
     """A result file is missing, of the wrong kind, lacks a dataset, or cannot be written; str says which."""
+
+    exit_code = 1
+
+
+class OutputRefused(ResultFileError):
+    """An output that would be wrong to write: under a file, a folder, or an existing result not ours
+    to replace (exit code 2, nothing written)."""
+
+    exit_code = 2
+
+
+class WriteFailure(ResultFileError):
+    """The environment refused a write: no space, file-size limit, permission (exit code 1); nothing
+    is left behind."""
+
+    exit_code = 1
+
+
+class LimitError(ValueError):
+    """A request above a documented limit (cells, memory, disk); str gives the estimate and the option
+    that raises the limit (exit code 2)."""
+
+    exit_code = 2

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import io
 import os
-import shutil
-import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -34,76 +33,35 @@ def copwalk_version() -> str:
     return __version__
 
 
-PART_SUFFIX = ".part"
-
-
-def _part_pid(path: Path, part: Path) -> int | None:
-    """The pid in a temporary name ``.<name>.<pid>.<random>.part`` beside ``path`` (None if another)."""
-    middle = part.name[len(f".{path.name}."):-len(PART_SUFFIX)]
-    pid = middle.split(".", 1)[0]
-    return int(pid) if pid.isdigit() else None
-
-
-def remove_stale_parts(path: Path) -> None:
-    """Delete the temporary files of writes of ``path`` that were killed (their process no longer exists)."""
-    for part in path.parent.glob(f".{path.name}.*{PART_SUFFIX}"):
-        pid = _part_pid(path, part)
-        if pid is None or pid == os.getpid():
-            continue
-        try:
-            os.kill(pid, 0)
-        except ProcessLookupError:
-            with contextlib.suppress(FileNotFoundError):
-                part.unlink()
-        except PermissionError:  # alive, someone else's
-            pass
-
-
-def _publish(tmp: str, path: Path, exclusive: bool) -> None:
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o666 & ~umask)  # mkstemp's 0600 would make results private to their writer
-    if not exclusive:
-        os.replace(tmp, path)
-        return
-    try:  # link: never replaces a file that another process created meanwhile (FileExistsError)
-        os.link(tmp, path)
-    except FileExistsError:
-        raise
-    except OSError:  # a file system without hard links
-        os.replace(tmp, path)
-        return
-    os.unlink(tmp)
+from copwalk.storage.safety import PART_SUFFIX, remove_stale_parts, write_bytes  # noqa: E402,F401
 
 
 @contextlib.contextmanager
 def atomic_h5(path: str | os.PathLike, *, update: bool = False, exclusive: bool = False):
-    """Open a temporary HDF5 file beside ``path``; move it to ``path`` only if the block succeeds.
+    """Build an HDF5 file in memory; write it to ``path`` only if the block succeeds.
 
-    The temporary name is ``.<name>.<pid>.<random>.part``, so that a later write removes those of
-    killed processes. ``update``: the block starts from a copy of the existing file (a group added
-    to a finished result leaves the original as it was if interrupted). ``exclusive``: never replace
-    a file that appeared at ``path`` meanwhile (``FileExistsError``). The one writer of every
-    result file.
+    The image is written by :func:`copwalk.storage.safety.write_bytes`: free space checked, a
+    temporary ``.<name>.<pid>.<random>.part`` (those of killed processes are removed), fsync, rename,
+    so that a failure (no space, a file-size limit, no permission) is one
+    :class:`~copwalk.errors.WriteFailure` line and leaves no file. HDF5 itself never meets a failing
+    disk. ``update``: the block starts from a copy of the existing file (a group added to a finished
+    result leaves the original as it was if interrupted). ``exclusive``: never replace a file that
+    appeared at ``path`` meanwhile (``FileExistsError``). The one writer of every result file.
     """
     path = Path(path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        remove_stale_parts(path)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.{os.getpid()}.", suffix=PART_SUFFIX, dir=path.parent)
-    except OSError as exc:
-        raise ResultFileError(f"{path}: cannot write here ({exc.strerror or exc})") from None
-    os.close(fd)
-    try:
-        if update:
-            shutil.copy2(path, tmp)
-        with h5py.File(tmp, "a" if update else "w") as f:
-            yield f
-        _publish(tmp, path, exclusive)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    from copwalk.storage.safety import check_output_path
+
+    check_output_path(path)
+    buf = io.BytesIO()
+    if update:
+        try:
+            buf.write(path.read_bytes())
+        except OSError as exc:
+            raise ResultFileError(f"{path}: cannot read ({exc.strerror or exc})") from None
+        buf.seek(0)
+    with h5py.File(buf, "r+" if update else "w") as f:
+        yield f
+    write_bytes(path, buf.getbuffer(), exclusive=exclusive)
 
 
 def write_header(f: h5py.File, kind: str, config_yaml: str, config_hash: str) -> None:
@@ -164,18 +122,64 @@ def get_attr(obj, name: str):
     return value.decode() if isinstance(value, bytes) else value
 
 
-def result_kind(path: str | os.PathLike) -> str:
-    """'poincare', 'simulate' or 'sweep' from the file's ``format`` attribute."""
+class FileBusy(ResultFileError):
+    """The file is open for writing in another process (HDF5 file lock)."""
+
+
+def h5_open_error(path: str | os.PathLike, exc: OSError) -> ResultFileError:
+    """The one-line diagnosis of an HDF5 file that does not open: truncated, locked or not HDF5."""
+    text = " ".join(str(exc).split())
+    low = text.lower()
+    if isinstance(exc, BlockingIOError) or "unable to lock file" in low or "errno = 11" in low:
+        return FileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
+                        "is another copwalk command writing it?")
+    if "truncated file" in low:
+        return ResultFileError(f"{path}: truncated or damaged HDF5 file (it is shorter than its header says); "
+                               "delete it and run again")
+    if "file signature not found" in low:
+        return ResultFileError(f"{path}: not an HDF5 file (no HDF5 signature)")
+    if getattr(exc, "errno", None) is not None:
+        from copwalk.storage.safety import cause
+
+        return ResultFileError(f"{path}: cannot open: {cause(exc)}")
+    return ResultFileError(f"{path}: damaged HDF5 file ({text[:200]})")
+
+
+def open_h5(path: str | os.PathLike, mode: str = "r") -> h5py.File:
+    """Open an HDF5 file, any failure turned into one ResultFileError line (:func:`h5_open_error`)."""
     path = Path(path)
     if not path.exists():
         raise ResultFileError(f"{path}: no such file")
+    if path.is_dir():
+        raise ResultFileError(f"{path}: is a folder, not a result file")
     try:
-        with h5py.File(path, "r") as f:
-            fmt = str(f.attrs.get("format", ""))
+        return h5py.File(path, mode)
     except OSError as exc:
-        raise ResultFileError(f"{path}: not an HDF5 file ({exc})") from None
-    if not fmt.startswith("copwalk-"):
-        raise ResultFileError(f"{path}: not a copwalk result file (no 'format' attribute)")
+        raise h5_open_error(path, exc) from None
+
+
+def check_version(f: h5py.File, path) -> int:
+    """The file's ``format_version``; refuse one newer than this copwalk reads (naming both)."""
+    raw = f.attrs.get("format_version", 0)
+    try:
+        version = int(raw)
+    except (TypeError, ValueError):
+        raise ResultFileError(f"{path}: format_version {raw!r} is not a number") from None
+    if version > FORMAT_VERSION:
+        raise ResultFileError(f"{path}: written in format version {version}, newer than the version "
+                              f"{FORMAT_VERSION} this copwalk {copwalk_version()} reads; upgrade copwalk")
+    return version
+
+
+def result_kind(path: str | os.PathLike) -> str:
+    """'poincare', 'simulate' or 'sweep' from the file's ``format`` attribute (its version checked)."""
+    path = Path(path)
+    with open_h5(path) as f:
+        fmt = f.attrs.get("format", "")
+        fmt = fmt.decode("utf-8", "replace") if isinstance(fmt, bytes) else str(fmt)
+        if not fmt.startswith("copwalk-"):
+            raise ResultFileError(f"{path}: not a copwalk result file (no 'format' attribute)")
+        check_version(f, path)
     return fmt.removeprefix("copwalk-")
 
 
@@ -194,4 +198,10 @@ def read_result(path: str | os.PathLike):
     if kind not in _READERS:
         raise ResultFileError(f"{path}: unknown result format 'copwalk-{kind}'")
     module, name = _READERS[kind]
-    return getattr(importlib.import_module(module), name)(path)
+    try:
+        return getattr(importlib.import_module(module), name)(path)
+    except ResultFileError:
+        raise
+    except (KeyError, ValueError, TypeError, IndexError, OSError) as exc:  # contents that do not parse
+        text = " ".join(str(exc).strip("\"'").split())[:200]
+        raise ResultFileError(f"{path}: damaged {kind} file ({type(exc).__name__}: {text})") from None

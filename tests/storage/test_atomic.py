@@ -21,7 +21,7 @@ def test_a_failed_write_leaves_nothing(tmp_path):
     path = tmp_path / "sub" / "r.h5"
     with pytest.raises(RuntimeError), atomic_h5(path) as f:
         f["x"] = [1.0, 2.0]
-        assert parts(path.parent) and not path.exists()  # written under a temporary name
+        assert not path.exists()  # built in memory: nothing on disk before the block ends
         raise RuntimeError("interrupted")
     assert not path.exists() and parts(path.parent) == []
 
@@ -78,10 +78,10 @@ def test_temporaries_of_dead_processes_are_removed(tmp_path):
     assert alive.exists() and other.exists()
 
 
-def test_an_unwritable_folder_is_a_result_file_error(tmp_path):
+def test_an_output_under_a_regular_file_is_a_result_file_error(tmp_path):
     from copwalk.errors import ResultFileError
 
     blocker = tmp_path / "file"
     blocker.write_text("")
-    with pytest.raises(ResultFileError, match="cannot write here"), atomic_h5(blocker / "r.h5"):
+    with pytest.raises(ResultFileError, match="is a file, not a folder"), atomic_h5(blocker / "r.h5"):
         pass

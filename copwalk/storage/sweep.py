@@ -29,7 +29,9 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from copwalk.storage import ResultFileError, atomic_h5, get_attr, put, write_header
+from copwalk.errors import WriteFailure
+from copwalk.storage import (FileBusy, ResultFileError, atomic_h5, check_version, get_attr, h5_open_error, put,
+                             write_header)
 from copwalk.sweep import CELLS, PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
 
 KIND = "copwalk-sweep"
@@ -41,7 +43,7 @@ class SweepMismatchError(ResultFileError):
     """The output file holds another sweep (different spec hash) or is not a sweep file."""
 
 
-class SweepFileBusy(ResultFileError):
+class SweepFileBusy(FileBusy):
     """The output file is open for writing in another process."""
 
 
@@ -96,16 +98,29 @@ def _dataset(group: h5py.Group, name: str, data: np.ndarray, units: str = "", de
 
 def _open(path: Path, mode: str) -> h5py.File:
     try:
-        return h5py.File(path, mode)
-    except BlockingIOError:
-        raise SweepFileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
-                            "is another copwalk sweep writing it?") from None
+        f = h5py.File(path, mode)
     except OSError as exc:
-        text = str(exc)
-        if "lock" in text.lower():
+        err = h5_open_error(path, exc)
+        if isinstance(err, FileBusy):
             raise SweepFileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
                                 "is another copwalk sweep writing it?") from None
-        raise ResultFileError(f"{path}: not a readable HDF5 file ({exc})") from None
+        raise err from None
+    try:
+        check_version(f, path)
+    except ResultFileError:
+        f.close()
+        raise
+    return f
+
+
+def file_size(spec: SweepSpec) -> int:
+    """Bytes of the pre-allocated sweep file of ``spec`` (its datasets; the metadata is a few kB)."""
+    n = spec.n_cells
+    per_cell = len(spec.axes) * 4 + 1 + 16 + 256 + 1  # coords, status, config hash, message, done
+    width = max(spec.step_width, 1)
+    for fld in spec.fields:
+        per_cell += 8 * (width if fld.per_step else 1)
+    return n * per_cell + 64 * 1024 + 8 * sum(len(a) for a in spec.axes)
 
 
 def check_sweep_file(path: str | os.PathLike, spec: SweepSpec) -> np.ndarray:
@@ -141,9 +156,11 @@ class SweepWriter:
     Use as a context manager, or call ``close()``.
     """
 
-    def __init__(self, path: str | os.PathLike, spec: SweepSpec, require_existing: bool = False):
+    def __init__(self, path: str | os.PathLike, spec: SweepSpec, require_existing: bool = False,
+                 fsync: bool = True):
         self.path = Path(path)
         self.spec = spec
+        self.fsync = fsync
         self._f: h5py.File | None = None
         if self.path.exists():
             self._done = check_sweep_file(self.path, spec)
@@ -192,10 +209,23 @@ class SweepWriter:
         put(cells["status"], chunk.status)
         put(cells["config_hash"], np.array([h.encode("ascii") for h in chunk.hashes], dtype=HASH_DTYPE))
         put(cells["message"], np.array([m.encode("utf-8") for m in chunk.messages], dtype=MESSAGE_DTYPE))
-        f.flush()  # the data reaches the OS before any of its done flags
-        cells["done"][sel] = np.ones(idx.size, dtype=np.uint8)
-        f.flush()
+        try:
+            self._sync()  # the data reaches the disk before any of its done flags
+            cells["done"][sel] = np.ones(idx.size, dtype=np.uint8)
+            self._sync()
+        except OSError as exc:  # the data written so far is not flagged done: the cells are recomputed
+            from copwalk.storage.safety import cause
+
+            raise WriteFailure(f"{self.path}: cannot write: {cause(exc)}; the cells already done are kept, "
+                               "run the same command again to resume") from None
         self._done[idx] = True
+
+    def _sync(self) -> None:
+        """Flush HDF5's buffers to the OS and, unless ``fsync=False``, the OS's to the disk (a power
+        cut then loses at most the chunk being written; benchmarks/bench_fsync.py measures the cost)."""
+        self._f.flush()
+        if self.fsync:
+            os.fsync(self._f.id.get_vfd_handle())
 
     def close(self) -> None:
         if self._f is not None:
@@ -217,6 +247,13 @@ def _text(v) -> str:
     return v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v)
 
 
+def _json_attr(f, name: str, path):
+    try:
+        return json.loads(get_attr(f, name))
+    except (json.JSONDecodeError, TypeError):
+        raise ResultFileError(f"{path}: damaged sweep file: attribute '{name}' is not valid JSON") from None
+
+
 def read_sweep(path: str | os.PathLike) -> SweepResult:
     """Read a sweep file back as a :class:`copwalk.sweep.SweepResult` (also a partial one)."""
     path = Path(path)
@@ -226,14 +263,17 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
         if str(f.attrs.get("format", "")) != KIND:
             raise ResultFileError(f"{path}: not a copwalk sweep file")
         analysis = str(get_attr(f, "analysis"))
-        labels = tuple(json.loads(get_attr(f, "labels")))
+        labels = _json_attr(f, "labels", path)
+        if not isinstance(labels, list) or not all(isinstance(x, str) for x in labels):
+            raise ResultFileError(f"{path}: attribute 'labels' is not a JSON list of names")
+        labels = tuple(labels)
         if analysis not in CELLS:
             raise ResultFileError(f"{path}: unknown analysis {analysis!r} (written by copwalk "
                                   f"{get_attr(f, 'copwalk_version')}?)")
         axes = []
         for j in range(int(f["axes"].attrs["count"])):
             g = f["axes"][f"{j:02d}"]
-            axes.append(Axis(tuple(json.loads(g.attrs["keys"])), tuple(json.loads(g.attrs["values"]))))
+            axes.append(Axis(tuple(_json_attr(g, "keys", path)), tuple(_json_attr(g, "values", path))))
         cells = f["cells"]
         done = cells["done"][()].astype(bool)
         # the datasets the file has, in the current schema's order first (a file of another version reads too)
@@ -245,10 +285,23 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
             ds = f["results"][name]
             fields.append(Field(name, "f8" if ds.dtype.kind == "f" else "i8", _text(ds.attrs.get("units", "")),
                                 _text(ds.attrs.get("description", "")), per_step=ds.ndim == 2))
-            data[name] = ds[()]
+            data[name] = ds
+        n = int(get_attr(f, "n_cells"))
+        for name, ds in [*((f"cells/{k}", cells[k]) for k in ("status", "done", "config_hash", "message",
+                                                              "coords") if k in cells),
+                         *((f"results/{k}", ds) for k, ds in data.items())]:
+            if ds.shape[:1] != (n,):
+                raise ResultFileError(f"{path}: dataset '{name}' has shape {ds.shape}, expected {n} cells")
+        raw = cells["status"][()]
+        bad = (raw < PENDING) | (raw >= len(labels))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ResultFileError(f"{path}: damaged sweep file: cells/status[{i}] = {int(raw[i])} is not a code "
+                                  f"of its {len(labels)} labels (-1 to {len(labels) - 1})")
         # a cell whose done flag is 0 may hold part of a chunk killed before its flags: not a result
-        status = cells["status"][()].astype(np.int8)
+        status = raw.astype(np.int8)
         status[~done] = PENDING
+        data = {name: ds[()] for name, ds in data.items()}
         for fld in fields:
             data[fld.name][~done] = fld.fill
         hashes = np.array([_text(h) for h in cells["config_hash"][()]], dtype=object)
@@ -257,7 +310,7 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
         messages[~done] = ""
         return SweepResult(
             name=str(get_attr(f, "name")), analysis=analysis, combine=str(get_attr(f, "combine")),
-            axes=tuple(axes), shape=tuple(json.loads(get_attr(f, "shape"))), labels=labels, status=status,
+            axes=tuple(axes), shape=tuple(_json_attr(f, "shape", path)), labels=labels, status=status,
             done=done, config_hash=hashes, message=messages,
             coords=cells["coords"][()], data=data, fields=tuple(fields), spec_yaml=str(get_attr(f, "spec")),
             spec_hash=str(get_attr(f, "spec_hash")), config_yaml=str(get_attr(f, "config")), source=str(path),

@@ -12,7 +12,7 @@ from copwalk.cli.poincare import poincare
 from copwalk.cli.robot import robot
 from copwalk.cli.simulate import simulate
 from copwalk.cli.sweep import sweep
-from copwalk.errors import ResultFileError
+from copwalk.errors import LimitError, ResultFileError
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
@@ -23,11 +23,17 @@ class _Group(click.Group):
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
-        except ResultFileError as exc:
-            raise click.ClickException(str(exc)) from None
+        except (ResultFileError, LimitError) as exc:  # exit 2: bad input; 1: the environment
+            raise _failure(str(exc), getattr(exc, "exit_code", 1)) from None
         except OSError as exc:
             where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
             raise click.ClickException(f"{where}{exc.strerror or exc}") from None
+
+
+def _failure(message: str, code: int) -> click.ClickException:
+    exc = click.ClickException(" ".join(message.split()))
+    exc.exit_code = code
+    return exc
 
 
 @click.group("copwalk", cls=_Group, context_settings=CONTEXT_SETTINGS)

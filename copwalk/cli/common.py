@@ -76,3 +76,74 @@ def describe_law(cfg) -> str:
     from copwalk.problem.profiles import profile_of
 
     return f"{law_of(cfg.control.law).label}, {profile_of(cfg.cop).describe(cfg.cop)}"
+
+
+# ---- conventions of every command (docs/reliability.md, issue 13): -q/-v, --force, limits ---------
+
+
+class Size(click.ParamType):
+    """A byte count: 4000000, 4M, 4G, 500k (powers of 1000), 2GiB (powers of 1024)."""
+
+    name = "SIZE"
+    _UNITS = {"": 1, "k": 10**3, "m": 10**6, "g": 10**9, "t": 10**12,
+              "ki": 2**10, "mi": 2**20, "gi": 2**30, "ti": 2**40}
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, int):
+            return value
+        import re
+
+        m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:e[0-9]+)?)\s*([kmgt]i?)?b?\s*", str(value).lower())
+        if m is None:
+            self.fail(f"{value!r} is not a size (e.g. 500M, 4G, 2GiB)", param, ctx)
+        return int(float(m.group(1)) * self._UNITS[m.group(2) or ""])
+
+
+def verbosity_options(f):
+    """``-q/--quiet`` (no notes, no progress: only the result) and ``-v/--verbose`` (more notes), on
+    stderr; results go to stdout."""
+    f = click.option("-v", "--verbose", is_flag=True, help="More notes on stderr (what is checked, timings).")(f)
+    f = click.option("-q", "--quiet", is_flag=True, help="No notes and no progress bar on stderr; only the result.")(f)
+    return f
+
+
+def force_option(f):
+    return click.option("--force", is_flag=True,
+                        help="Replace an existing -o file even if it is not a rerun of this command and "
+                             "config (without it, such a file is refused and left unchanged).")(f)
+
+
+def max_memory_option(f):
+    return click.option("--max-memory", type=Size(), default=None, metavar="SIZE",
+                        help="Refuse a run whose estimated memory is above SIZE (default 4G; "
+                             "docs/reliability.md).")(f)
+
+
+def notes(quiet: bool, verbose: bool = False):
+    """(note, detail): functions that print a note (unless --quiet) or a detail (with --verbose) on stderr."""
+    def note(text: str) -> None:
+        if not quiet:
+            click.echo(text, err=True)
+
+    def detail(text: str) -> None:
+        if verbose and not quiet:
+            click.echo(text, err=True)
+
+    return note, detail
+
+
+def guard_output(path: Path, kind: str, cfg_hash: str, force: bool, disk: int) -> None:
+    """Before any work: the output path can be a file, an existing file is ours to replace (a rerun of
+    ``kind`` with this config hash, or ``--force``), and the disk has room for about ``disk`` bytes."""
+    from copwalk.storage.safety import check_free_space, check_output_path, check_overwrite
+
+    check_output_path(path)
+    check_overwrite(path, kind, cfg_hash, force)
+    check_free_space(path, disk)
+
+
+def check_limits(estimate, max_memory) -> None:
+    """Refuse (exit 2, one line with the estimate) a run above ``--max-memory``."""
+    from copwalk.analysis.limits import check
+
+    check(estimate, max_memory)

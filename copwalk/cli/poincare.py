@@ -7,8 +7,9 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import (ConfigFailure, config_options, describe_law, json_option, load_or_exit,
-                                output_option)
+from copwalk.cli.common import (ConfigFailure, check_limits, config_options, describe_law, force_option,
+                                guard_output, json_option, load_or_exit, max_memory_option, notes, output_option,
+                                verbosity_options)
 
 
 def default_output(kind: str, cfg) -> Path:
@@ -52,13 +53,17 @@ def _human(result, cfg, path: Path | None) -> str:
 
 @click.command("poincare")
 @config_options
-@output_option(help="HDF5 file to write (default results/poincare-law<L>-<hash>.h5).")
+@output_option(help="HDF5 file to write (default results/poincare-law<L>-<hash>.h5). An existing file is "
+                    "replaced only by a rerun (same command and config) or with --force.")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@force_option
+@max_memory_option
 @json_option(help="Print one JSON object (fixed_point, slope, basin_min, basin_max, ...) instead of text.")
 @click.option("--full-order", is_flag=True,
               help="Also find the periodic orbit of the full-order closed loop (Newton on the post-impact "
                    "state (q, dq)) and print its Floquet multipliers beside Delta; stored under /floquet.")
-def poincare(config, sets, output, no_save, as_json, full_order):
+@verbosity_options
+def poincare(config, sets, output, no_save, force, max_memory, as_json, full_order, quiet, verbose):
     """Poincaré analysis of the zero dynamics (paper Sects. 3.3, 4, 5).
 
     With the joints on the reference path q^d(s), a step maps sdot(0) to sdot(1); the impact gives
@@ -71,11 +76,19 @@ def poincare(config, sets, output, no_save, as_json, full_order):
     --set control.kvs=2`; `copwalk poincare my.yaml --json`.
     """
     cfg = load_or_exit(config, sets)
+    from copwalk.analysis import limits
     from copwalk.config import config_hash
     from copwalk.analysis.poincare import analyse
     from copwalk.outcomes import NoCycleError
     from copwalk.storage.poincare import write_poincare
 
+    _, detail = notes(quiet, verbose)
+    estimate = limits.poincare(cfg)
+    check_limits(estimate, max_memory)
+    detail(f"copwalk poincare: estimated {estimate.memory / 1e6:.3g} MB of memory, a file of at most "
+           f"{estimate.disk / 1e6:.3g} MB")
+    if not no_save:
+        guard_output(output or default_output("poincare", cfg), "poincare", config_hash(cfg), force, estimate.disk)
     try:
         result = analyse(cfg)
     except NoCycleError as exc:

@@ -7,7 +7,8 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+from copwalk.cli.common import (check_limits, config_options, force_option, guard_output, json_option, load_or_exit,
+                                max_memory_option, notes, output_option, verbosity_options)
 
 
 def _plant_text(cfg) -> str:
@@ -66,12 +67,18 @@ def _human(sim, cfg, path: Path | None) -> str:
 @click.command("simulate")
 @config_options
 @click.option("--steps", type=click.IntRange(min=1), default=None, metavar="N",
-              help="Number of steps to walk (overrides sim.steps; default 20, the paper's).")
-@output_option(help="HDF5 file to write (default results/simulate-law<L>-<hash>.h5).")
+              help="Number of steps to walk (overrides sim.steps; default 20, the paper's). The run ends "
+                   "earlier at sim.max_time seconds of simulated time (default 30; --set sim.max_time=T), or "
+                   "with a fall, a take-off or the CoP leaving the foot: the outcome says which.")
+@output_option(help="HDF5 file to write (default results/simulate-law<L>-<hash>.h5). An existing file is "
+                    "replaced only by a rerun (same command and config) or with --force.")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@force_option
+@max_memory_option
 @json_option(help="Print one JSON object (outcome, steps, sdot_end, mean_speed, cop_min, cop_max, "
                   "max_torque, friction_needed, ...) instead of text.")
-def simulate(config, sets, steps, output, no_save, as_json):
+@verbosity_options
+def simulate(config, sets, steps, output, no_save, force, max_memory, as_json, quiet, verbose):
     """Simulate walking with the full-order closed loop (paper Sects. 5.2, 5.3, 6).
 
     The joints track the path q^d(s) with the finite-time controller (18)-(19) while sddot is given
@@ -89,15 +96,23 @@ def simulate(config, sets, steps, output, no_save, as_json):
     if steps is not None:
         sets = tuple(sets) + (f"sim.steps={steps}",)
     cfg = load_or_exit(config, sets)
+    from copwalk.analysis import limits
+    from copwalk.cli.poincare import default_output
     from copwalk.config import config_hash
     from copwalk.analysis.simulate import simulate as run_simulation
     from copwalk.storage.simulate import write_simulation
 
+    _, detail = notes(quiet, verbose)
+    estimate = limits.simulate(cfg)
+    check_limits(estimate, max_memory)
+    detail(f"copwalk simulate: estimated {estimate.memory / 1e6:.3g} MB of memory, a file of at most "
+           f"{estimate.disk / 1e6:.3g} MB")
+    if not no_save:
+        guard_output(output or default_output("simulate", cfg), "simulate", config_hash(cfg), force, estimate.disk)
+
     sim = run_simulation(cfg)
     path = None
     if not no_save:
-        from copwalk.cli.poincare import default_output
-
         path = output or default_output("simulate", cfg)
         write_simulation(path, sim, config_hash(cfg))
     if as_json:

@@ -10,7 +10,24 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import ConfigFailure, json_option, output_option
+from copwalk.cli.common import (ConfigFailure, config_options, force_option, json_option, load_or_exit,
+                                max_memory_option, notes, output_option, verbosity_options)
+
+SCHEDULER_SCHEMES = ("tcp", "tls", "ucx", "ws", "wss", "inproc")
+
+
+def check_scheduler(address: str) -> str:
+    """A Dask scheduler address ``[tcp://]HOST:PORT`` (or another scheme of distributed), or exit 2."""
+    import re
+
+    m = re.fullmatch(r"(?:([a-z]+)://)?(\[[0-9a-fA-F:]+\]|[A-Za-z0-9_.-]+)(?::([0-9]{1,5}))?/?", address.strip())
+    ok = m is not None and (m.group(1) in (None, *SCHEDULER_SCHEMES)) and (m.group(1) or m.group(3))
+    if ok and m.group(3) is not None and not 0 < int(m.group(3)) < 65536:
+        ok = False
+    if not ok:
+        raise ConfigFailure(f"--scheduler {address}: not a scheduler address; expected SCHEME://HOST:PORT with "
+                            f"SCHEME one of {', '.join(SCHEDULER_SCHEMES)}, e.g. tcp://10.0.0.5:8786")
+    return address.strip()
 
 
 def _cpu_count() -> int:
@@ -66,8 +83,9 @@ def _summary_line(result, run, output: Path, elapsed: float, where: str) -> str:
 
 @click.command("sweep")
 @click.argument("spec_path", metavar="SPEC", type=click.Path(path_type=Path))
+@config_options
 @output_option(help="HDF5 file to write (default results/<spec name>.h5). An existing file of the same "
-                    "spec is resumed; one of another spec is refused.")
+                    "spec is resumed; anything else is refused unless --force.")
 @click.option("--workers", type=click.IntRange(min=1), default=None, metavar="N",
               help="Worker processes (default: every core of this machine). 1 runs in this process.")
 @click.option("--resume", is_flag=True,
@@ -75,12 +93,17 @@ def _summary_line(result, run, output: Path, elapsed: float, where: str) -> str:
                    "resumes an existing file of the same spec).")
 @click.option("--scheduler", metavar="ADDRESS", default=None,
               help="Send the cells to a Dask distributed scheduler (e.g. tcp://10.0.0.5:8786) instead of a "
-                   "local process pool.")
+                   "local process pool. Its workers need copwalk installed in their environment.")
 @click.option("--chunk", "chunk_size", type=click.IntRange(min=1), default=None, metavar="N",
               help="Cells per chunk (default: about 0.5 s of work, at least 4 chunks per worker).")
-@click.option("--quiet", "-q", is_flag=True, help="No progress bar and no notes (the summary line stays).")
+@click.option("--max-cells", type=click.IntRange(min=1), default=None, metavar="N",
+              help="Refuse a spec of more than N cells (default 1000000; docs/reliability.md).")
+@max_memory_option
+@force_option
+@verbosity_options
 @json_option(help="Print the final summary as one JSON object instead of a line.")
-def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_json):
+def sweep(spec_path, config, sets, output, workers, resume, scheduler, chunk_size, max_cells, max_memory, force,
+          quiet, verbose, as_json):
     """Run a parameter sweep: every cell of a grid of configurations through one analysis.
 
     SPEC is a YAML sweep file (docs/sweeps.md): a base config, axes over dotted config keys (values,
@@ -93,29 +116,55 @@ def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_j
     missing cells. Results are assembled by cell index, so the file does not depend on --workers,
     --chunk or --scheduler.
 
+    CONFIG and --set KEY=VALUE (optional) give the config the spec's `base` mapping is merged over
+    (default: the packaged paper.yaml). The run stops at --max-cells and --max-memory (estimated from
+    the spec before anything is allocated).
+
     Examples: `copwalk sweep configs/sweeps/cop-profile.yaml`; `copwalk sweep my.yaml -o results/my.h5
     --workers 2`; `copwalk sweep my.yaml --scheduler tcp://127.0.0.1:8786`.
     """
     t0 = time.perf_counter()
+    from copwalk.analysis import limits
     from copwalk.config import ConfigError
     from copwalk.storage import ResultFileError
-    from copwalk.storage.sweep import SweepFileBusy, SweepWriter
+    from copwalk.storage.safety import check_free_space, check_output_path
+    from copwalk.storage.sweep import SweepFileBusy, SweepWriter, file_size
     from copwalk.sweep import SweepError, load_spec, warm
 
-    try:
-        spec = load_spec(spec_path)
-    except ConfigError as exc:
-        raise ConfigFailure(str(exc)) from None
+    if scheduler:
+        scheduler = check_scheduler(scheduler)
     if scheduler and workers is not None:
         raise click.UsageError("--workers and --scheduler exclude each other (the cluster has its own workers)")
+    under = load_or_exit(config, sets) if (config is not None or sets) else None
+    max_cells = limits.DEFAULT_MAX_CELLS if max_cells is None else max_cells
+    try:
+        spec = load_spec(spec_path, under=under, max_values=max_cells)
+    except ConfigError as exc:
+        raise ConfigFailure(str(exc)) from None
+    limits.check_cells(spec.n_cells, max_cells, spec.shape)
     output = output or Path("results") / f"{spec.name}.h5"
-    note = (lambda text: None) if quiet else (lambda text: click.echo(f"copwalk sweep: {text}", err=True))
+    note, detail = notes(quiet, verbose)
+    note = (lambda text: None) if quiet else (lambda text: click.echo(f"copwalk sweep: {text}", err=True))  # noqa: E731
+    check_output_path(output)
+    size = file_size(spec)
+    estimate = _estimate(spec, size, workers or (1 if scheduler else _cpu_count()))
+    limits.check(estimate, max_memory)
+    detail(f"copwalk sweep: {spec.n_cells} cells, a file of {size / 1e6:.3g} MB, about "
+           f"{estimate.memory / 1e6:.3g} MB of memory")
+    if force and output.exists():
+        try:
+            SweepWriter(output, spec)
+        except ResultFileError:  # not this spec's file: --force replaces it
+            note(f"--force: replacing {output}")
+            output.unlink()
     try:
         writer = SweepWriter(output, spec, require_existing=resume)
     except SweepFileBusy as exc:
         raise click.ClickException(str(exc)) from None
     except ResultFileError as exc:  # another spec's file, not a sweep file, or --resume without a file
         raise ConfigFailure(str(exc)) from None
+    if writer.fresh:
+        check_free_space(output, size)
     with writer:
         if not writer.fresh:
             note(f"resuming {output}: {writer.n_done} of {spec.n_cells} cells already done")
@@ -127,7 +176,7 @@ def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_j
             cell_seconds = warm(spec)  # compile in this process before any worker starts (numba #4807)
         except SweepError as exc:
             raise ConfigFailure(str(exc)) from None
-        progress = _Progress(enabled=not quiet and sys.stdout.isatty(), name=spec.name)
+        progress = _Progress(enabled=not quiet and sys.stderr.isatty(), name=spec.name)
         try:
             run, where = _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress)
         except SweepError as exc:
@@ -137,8 +186,14 @@ def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_j
         except KeyboardInterrupt:
             progress.close()
             writer.close()
-            click.echo(f"copwalk sweep: interrupted; the finished cells are in {output}: run the same command "
-                       "again to compute the rest", err=True)
+            if output.exists() and writer.n_done:
+                text = (f"interrupted; the {writer.n_done} finished cells are in {output}: run the same command "
+                        "again to compute the rest")
+            elif output.exists():
+                text = f"interrupted before any cell was computed; {output} holds no result yet"
+            else:
+                text = "interrupted while checking the cells, before anything was written; nothing saved"
+            click.echo(f"copwalk sweep: {text}", err=True)
             sys.exit(130)
         finally:
             progress.close()
@@ -153,6 +208,17 @@ def sweep(spec_path, output, workers, resume, scheduler, chunk_size, quiet, as_j
         click.echo(f"copwalk sweep: warning: {len(errors)} cells raised an exception, labelled 'error' "
                    f"(first, cell {i}: {m})", err=True)
     _finish(run.result, run, output, time.perf_counter() - t0, where, as_json)
+
+
+def _estimate(spec, size: int, workers: int):
+    """Memory of a sweep: the file image built in memory and the empty result (about 3 x the file),
+    plus one cell's analysis in each worker."""
+    from copwalk.analysis import limits
+
+    cell = limits.poincare(spec.base) if spec.analysis == "poincare" else limits.simulate(
+        spec.base, steps=max(spec.step_width, 1), record=False)
+    return limits.Estimate(3 * size + workers * cell.memory, size,
+                           f"{spec.n_cells} cells, {workers} workers, per cell {cell.what}")
 
 
 def _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress):
@@ -175,7 +241,7 @@ def _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress):
     # kernels that warm() just compiled into the cache
     context = multiprocessing.get_context("spawn")
     with ProcessPoolExecutor(workers, mp_context=context, initializer=init_worker,
-                             initargs=(spec.analysis,)) as pool:
+                             initargs=(spec.analysis, os.getpid())) as pool:
         try:
             run = run_sweep(spec, writer, map=executor_map(pool), workers=workers, chunk_size=chunk_size,
                             cell_seconds=cell_seconds, progress=progress)
@@ -192,8 +258,8 @@ def _run_dask(spec, writer, address, chunk_size, cell_seconds, progress):
 
     try:
         client = Client(address, timeout="20s")
-    except (OSError, TimeoutError) as exc:
-        raise click.ClickException(f"--scheduler {address}: cannot connect ({exc})") from None
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise click.ClickException(f"--scheduler {address}: cannot connect ({' '.join(str(exc).split())})") from None
     with client:
         client.run(init_worker, spec.analysis)
         names = sorted(client.nthreads())

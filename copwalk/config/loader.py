@@ -197,11 +197,11 @@ def _apply_override(raw: dict, dotted: str, value) -> None:
             target[name] = current
 
 
-def _resolve(user, source: str, overrides=()) -> Config:
-    """Merge ``user`` over the packaged defaults, apply overrides, validate."""
+def _resolve(user, source: str, overrides=(), under: dict | None = None) -> Config:
+    """Merge ``user`` over the packaged defaults (or ``under``), apply overrides, validate."""
     provenance: list[tuple[str, str]] = []
     try:
-        raw = _merge(copy.deepcopy(_packaged_defaults()), user, "", _SCHEMA)
+        raw = _merge(copy.deepcopy(_packaged_defaults() if under is None else under), user, "", _SCHEMA)
         for key, value, text in _parse_overrides(overrides):
             try:
                 _apply_override(raw, key, value)
@@ -231,9 +231,9 @@ def load_config(path: str | Path | None = None,
     return _resolve(read_yaml_file(path, source), source, overrides)
 
 
-def config_from_dict(d: Mapping[str, Any], source: str = "<dict>") -> Config:
-    """Validate a (possibly partial) nested mapping, merged over the paper's values."""
-    return _resolve(d, source)
+def config_from_dict(d: Mapping[str, Any], source: str = "<dict>", under: Config | None = None) -> Config:
+    """Validate a (possibly partial) nested mapping, merged over the paper's values (or over ``under``)."""
+    return _resolve(d, source, (), None if under is None else under.to_dict())
 
 
 def with_overrides(cfg: Config, overrides: Iterable[str] | Mapping[str, object]) -> Config:

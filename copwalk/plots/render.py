@@ -64,15 +64,34 @@ def _figure_of(drawn):
     return _figure_of(list(getattr(drawn, "flat", drawn))[0])
 
 
-def _save(fig, path: Path) -> Path:
+def _temporary(path: Path) -> Path:
+    """A hidden name beside ``path`` with its suffix (matplotlib picks the writer by it)."""
+    return path.with_name(f".{path.stem}.{os.getpid()}.tmp{path.suffix}")
+
+
+def _replace(tmp: Path, path: Path) -> None:
+    """Move a complete figure into place (fsynced first), or remove it."""
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+def _save(fig, path: Path, dpi: float | None = None) -> Path:
+    """Write ``fig`` to a temporary file beside ``path``, renamed into place when complete: a failure
+    never leaves a partial figure under the name."""
     import matplotlib.pyplot as plt
 
     from copwalk.plots.style import style
 
     path.parent.mkdir(parents=True, exist_ok=True)
-    with style():
-        fig.savefig(path, format=path.suffix.lstrip("."))
-    plt.close(fig)
+    tmp = _temporary(path)
+    try:
+        with style():
+            fig.savefig(tmp, format=path.suffix.lstrip("."), **({"dpi": dpi} if dpi else {}))
+        _replace(tmp, path)
+    finally:
+        plt.close(fig)
+        tmp.unlink(missing_ok=True)
     return path
 
 
@@ -101,22 +120,46 @@ def _plan(items: Sequence[Loaded], kinds: Sequence[str] | None) -> list[tuple[Fi
     return plan
 
 
-def _draw(kind: FigureKind, takers: list[Loaded], out: Path, fmt: str, animation_format: str,
-          animation: dict | None) -> Path:
-    """Draw one figure (of every taker if the kind combines them, else of the one taker) to its file."""
+NAME_BYTES = 200  # a figure's stem stays under this many bytes (file names are limited to 255)
+
+
+def figure_stem(takers: Sequence[Loaded], name: str | None = None) -> str:
+    """The stem of a figure's file: ``name`` if given, else the results' stems joined by '+', or, if
+    that would be too long for a file name, the first stem, the count of the others and a hash."""
+    if name:
+        return name
     stem = "+".join(it.stem for it in takers)
+    if len(stem.encode()) <= NAME_BYTES:
+        return stem
+    import hashlib
+
+    digest = hashlib.sha256(stem.encode()).hexdigest()[:8]
+    head = takers[0].stem.encode()[: NAME_BYTES - 40].decode("utf-8", "ignore")
+    return f"{head}+{len(takers) - 1}-more-{digest}"
+
+
+def _draw(kind: FigureKind, takers: list[Loaded], out: Path, fmt: str, animation_format: str,
+          animation: dict | None, name: str | None = None, dpi: float | None = None) -> Path:
+    """Draw one figure (of every taker if the kind combines them, else of the one taker) to its file."""
+    stem = figure_stem(takers, name if kind.combine else None)
     if kind.animated:
         path = out / f"{stem}-{kind.name}.{animation_format}"
         path.parent.mkdir(parents=True, exist_ok=True)
-        kind.draw(takers[0].result, path, **(animation or {}))
+        tmp = _temporary(path)
+        try:
+            kind.draw(takers[0].result, tmp, **(animation or {}))
+            _replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
         return path
     drawn = kind.draw([it.result for it in takers] if kind.combine else takers[0].result)
-    return _save(_figure_of(drawn), out / f"{stem}-{kind.name}.{fmt}")
+    return _save(_figure_of(drawn), out / f"{stem}-{kind.name}.{fmt}", dpi)
 
 
 def render(items: Sequence[Loaded], kinds: Sequence[str] | None = None, out_dir: str | os.PathLike | None = None,
            fmt: str = "png", animation_format: str = "gif",
-           echo: Callable[[str], None] | None = None, animation: dict | None = None) -> list[Path]:
+           echo: Callable[[str], None] | None = None, animation: dict | None = None,
+           name: str | None = None, dpi: float | None = None) -> list[Path]:
     """Draw ``kinds`` (default: every kind each file supports) of the loaded results; return the paths.
 
     A kind that combines (the return map) draws every file it reads on one figure, named after all
@@ -136,7 +179,7 @@ def render(items: Sequence[Loaded], kinds: Sequence[str] | None = None, out_dir:
     for kind, takers in _plan(items, kinds):
         for group in [takers] if kind.combine else [[it] for it in takers]:
             try:
-                written.append(_draw(kind, group, out, fmt, animation_format, animation))
+                written.append(_draw(kind, group, out, fmt, animation_format, animation, name, dpi))
             except (ValueError, RuntimeError) as exc:  # a result this kind cannot show (no series, ...)
                 import matplotlib.pyplot as plt
 
@@ -149,6 +192,8 @@ def render(items: Sequence[Loaded], kinds: Sequence[str] | None = None, out_dir:
 
 def render_files(paths: Sequence[str | os.PathLike], kinds: Sequence[str] | None = None,
                  out_dir: str | os.PathLike | None = None, fmt: str = "png", animation_format: str = "gif",
-                 echo: Callable[[str], None] | None = None, animation: dict | None = None) -> list[Path]:
-    """:func:`load_results` then :func:`render`."""
-    return render(load_results(paths), kinds, out_dir, fmt, animation_format, echo, animation)
+                 echo: Callable[[str], None] | None = None, animation: dict | None = None,
+                 name: str | None = None, dpi: float | None = None) -> list[Path]:
+    """:func:`load_results` then :func:`render` (``name``: the stem of figures drawn from several
+    files; ``dpi``: raster resolution)."""
+    return render(load_results(paths), kinds, out_dir, fmt, animation_format, echo, animation, name, dpi)

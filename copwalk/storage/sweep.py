@@ -130,21 +130,21 @@ def check_sweep_file(path: str | os.PathLike, spec: SweepSpec) -> np.ndarray:
         fmt = str(f.attrs.get("format", ""))
         if fmt != KIND:
             what = f"a {fmt} file" if fmt.startswith("copwalk-") else "not a copwalk sweep file"
-            raise SweepMismatchError(f"{path}: exists and is {what}; refusing to overwrite it (use another -o PATH)")
+            raise SweepMismatchError(f"{path}: exists and is {what}; refusing to overwrite it (use another -o PATH, or --force)")
         stored = str(get_attr(f, "spec_hash"))
         if stored != spec.spec_hash:
             source = get_attr(f, "spec_source") if "spec_source" in f.attrs else "?"
             raise SweepMismatchError(
                 f"{path}: holds a different sweep (spec hash {stored}, from {source}); this spec ({spec.source}) "
-                f"hashes to {spec.spec_hash}. Results are never mixed: use another -o PATH, or delete the file "
-                f"to start again")
+                f"hashes to {spec.spec_hash}. Results are never mixed: use another -o PATH, or --force to "
+                f"start again")
         if int(get_attr(f, "n_cells")) != spec.n_cells or "cells/done" not in f:
             raise SweepMismatchError(f"{path}: inconsistent sweep file (cell count or /cells/done)")
         stored_fields = sorted(f["results"]) if "results" in f else []
         if stored_fields != sorted(fld.name for fld in spec.fields):
             raise SweepMismatchError(
                 f"{path}: same spec, but written by copwalk {get_attr(f, 'copwalk_version')} with other "
-                f"datasets ({', '.join(stored_fields)}); results are never mixed: use another -o PATH")
+                f"datasets ({', '.join(stored_fields)}); results are never mixed: use another -o PATH, or --force")
         return f["cells/done"][()].astype(bool)
 
 

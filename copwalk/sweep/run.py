@@ -39,9 +39,39 @@ from copwalk.sweep.spec import SweepError, SweepSpec, apply_overrides
 MESSAGE_BYTES = 255  # a cell's message is cut to this many UTF-8 bytes (the file stores S256)
 
 
-def init_worker(analysis: str | None = None) -> None:
-    """Pool initializer: one numba (and BLAS) thread per worker, set before numba is imported in the
-    process; then import the modules of ``analysis`` so that the first chunk does not pay for it."""
+def end_with_parent(parent: int, poll: float = 0.5) -> None:
+    """Make this process end when process ``parent`` dies, even by SIGKILL: on Linux the kernel sends
+    SIGTERM (prctl PR_SET_PDEATHSIG); everywhere a daemon thread checks ``getppid()`` every ``poll`` s."""
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+            import signal
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(1, int(signal.SIGTERM), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):  # pragma: no cover (no libc prctl)
+            pass
+    if os.getppid() != parent:  # the parent died before the signal was armed
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(poll)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, name="copwalk-parent-watch", daemon=True).start()
+
+
+def init_worker(analysis: str | None = None, parent: int | None = None) -> None:
+    """Pool initializer: end with the ``parent`` process (pid) if given (no orphans after a kill -9 of
+    the sweep); one numba (and BLAS) thread per worker, set before numba is imported in the process;
+    then import the modules of ``analysis`` so that the first chunk does not pay for it."""
+    if parent is not None:
+        end_with_parent(parent)
     os.environ["NUMBA_NUM_THREADS"] = "1"
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")

@@ -203,7 +203,7 @@ def _plain(v):
     return v
 
 
-def _spaced(raw, key: str, log: bool) -> tuple:
+def _spaced(raw, key: str, log: bool, max_values: int | None = None) -> tuple:
     if not isinstance(raw, (list, tuple)) or len(raw) != 3:
         raise _Bad(key, "expected [first, last, count]")
     a, b, n = raw
@@ -212,6 +212,8 @@ def _spaced(raw, key: str, log: bool) -> tuple:
             raise _Bad(key, f"{name} must be a finite number, got {v!r}")
     if not is_int(n) or n < 1:
         raise _Bad(key, f"count must be an integer >= 1, got {n!r}")
+    if max_values is not None and n > max_values:  # refused before numpy allocates the values
+        raise _Bad(key, f"count {n:,} is above the limit of {max_values:,} cells (raise it with --max-cells N)")
     if log:
         if not (a > 0 and b > 0):
             raise _Bad(key, f"logspace takes the first and last values themselves (as numpy.geomspace), "
@@ -258,7 +260,7 @@ def _check_key(base: Config, key: str, where: str) -> None:
         raise _Bad(where, f"{exc.key}: {_OVERRIDE_NOTE.sub('', exc.problem)}") from None
 
 
-def _parse_axis(raw, j: int, base: Config) -> Axis:
+def _parse_axis(raw, j: int, base: Config, max_values: int | None = None) -> Axis:
     where = f"axes[{j}]"
     if not isinstance(raw, Mapping):
         raise _Bad(where, "expected a mapping {key: dotted.key, values: [...]} (or linspace/logspace)")
@@ -287,14 +289,16 @@ def _parse_axis(raw, j: int, base: Config) -> Axis:
             raise _Bad(f"{where}.values", "expected a non-empty list")
         values = tuple(_plain(v) for v in values)
     else:
-        values = _spaced(raw[kind], f"{where}.{kind}", kind == "logspace")
+        values = _spaced(raw[kind], f"{where}.{kind}", kind == "logspace", max_values)
     return Axis(keys, values)
 
 
-def _parse_base(raw, source: str, folder: Path) -> Config:
+def _parse_base(raw, source: str, folder: Path, under: Config | None = None) -> Config:
     if raw is None:
-        return dataclasses.replace(load_config(), source=source)
+        return dataclasses.replace(load_config() if under is None else under, source=source)
     if isinstance(raw, str):
+        if under is not None:
+            raise _Bad("base", f"names the file {raw}, and a CONFIG was given too: give one of them")
         path = Path(raw).expanduser()
         path = path if path.is_absolute() else folder / path
         try:
@@ -303,7 +307,7 @@ def _parse_base(raw, source: str, folder: Path) -> Config:
             raise _Bad("base", str(exc)) from None
     if isinstance(raw, Mapping):
         try:
-            return config_from_dict(raw, source)
+            return config_from_dict(raw, source, under)
         except ConfigError as exc:
             raise _Bad(f"base.{exc.key}" if exc.key else "base", exc.problem) from None
     raise _Bad("base", f"expected a path to a config file or an inline mapping, got {type(raw).__name__}")
@@ -329,8 +333,13 @@ def _parse_options(d: Mapping, cell: CellType) -> tuple[tuple[str, Any], ...]:
 
 
 def spec_from_dict(d: Mapping, source: str = "<dict>", folder: str | os.PathLike | None = None,
-                   default_name: str = "sweep") -> SweepSpec:
-    """Validate a spec mapping; ``base`` paths are relative to ``folder`` (default: the working folder)."""
+                   default_name: str = "sweep", under: Config | None = None,
+                   max_values: int | None = None) -> SweepSpec:
+    """Validate a spec mapping; ``base`` paths are relative to ``folder`` (default: the working folder).
+
+    ``under``: the config the spec's ``base`` is merged over (``copwalk sweep SPEC CONFIG --set``;
+    default the packaged paper.yaml). ``max_values``: refuse a linspace/logspace count above it before
+    its values are made."""
     folder = Path(folder) if folder is not None else Path.cwd()
     try:
         keys = spec_keys()
@@ -357,13 +366,13 @@ def spec_from_dict(d: Mapping, source: str = "<dict>", folder: str | os.PathLike
         if combine not in COMBINE:
             raise _Bad("combine", f"expected product or zip, got {combine!r}")
         options = _parse_options(d, CELLS[analysis])
-        base = _parse_base(d.get("base"), source, folder)
+        base = _parse_base(d.get("base"), source, folder, under)
         raw_axes = d.get("axes", [])
         if raw_axes is None:
             raw_axes = []
         if not isinstance(raw_axes, list):
             raise _Bad("axes", "expected a list of {key, values | linspace | logspace}")
-        axes = tuple(_parse_axis(a, j, base) for j, a in enumerate(raw_axes))
+        axes = tuple(_parse_axis(a, j, base, max_values) for j, a in enumerate(raw_axes))
         seen: dict[str, int] = {}
         for j, axis in enumerate(axes):
             for k in axis.keys:
@@ -383,7 +392,7 @@ def spec_from_dict(d: Mapping, source: str = "<dict>", folder: str | os.PathLike
         raise ConfigError(source, exc.key, exc.problem) from None
 
 
-def load_spec(path: str | os.PathLike) -> SweepSpec:
+def load_spec(path: str | os.PathLike, under: Config | None = None, max_values: int | None = None) -> SweepSpec:
     """Read and validate a sweep spec YAML file (one-line :class:`ConfigError` on any problem)."""
     from copwalk.config import read_yaml_file  # the config loader's YAML: 1e-9 floats, duplicate keys refused
 
@@ -391,7 +400,7 @@ def load_spec(path: str | os.PathLike) -> SweepSpec:
     raw = read_yaml_file(path, str(path))
     if raw is None:
         raw = {}
-    return spec_from_dict(raw, str(path), path.parent, default_name=path.stem)
+    return spec_from_dict(raw, str(path), path.parent, default_name=path.stem, under=under, max_values=max_values)
 
 
 def spec_from_yaml(text: str, source: str = "<stored spec>") -> SweepSpec:

@@ -55,7 +55,7 @@ def output_option(f=None, *, required: bool = False, help: str = "Write the resu
     """
 
     def decorate(g):
-        return click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
+        return click.option("-o", "--output", type=click.Path(path_type=Path),
                             required=required, metavar="PATH", help=help)(g)
 
     return decorate(f) if f is not None else decorate

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from copwalk.cli.common import json_option, notes, verbosity_options
 from copwalk.plots.registry import ANIMATION_FORMATS, FIGURE_FORMATS
 
 
@@ -54,9 +55,14 @@ class _PlotCommand(click.Command):
 @click.command("plot", cls=_PlotCommand)
 @click.argument("results", nargs=-1, metavar="[RESULT.h5 ...]",
                 type=click.Path(dir_okay=False, path_type=Path))
-@click.option("-o", "--out-dir", "out_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
+@click.option("-d", "--out-dir", "out_dir", type=click.Path(file_okay=False, path_type=Path), metavar="DIR",
               help="Folder for the figures (default: beside the first result; with --paper, "
                    "results/figures/paper).")
+@click.option("--name", default=None, metavar="NAME",
+              help="File stem of the figures drawn from several files (default: their stems joined by '+', "
+                   "shortened with a hash when too long for a file name).")
+@click.option("--dpi", type=click.FloatRange(min=10.0, max=2400.0), default=None, metavar="DPI",
+              help="Resolution of raster figures (png; default 100, matplotlib's).")
 @click.option("--kind", "kinds", multiple=True, type=_KindChoice(), metavar="KIND",
               help="What to draw (repeatable; default: every kind the files support).")
 @click.option("--format", "fmt", type=click.Choice(FIGURE_FORMATS), default="png", show_default=True,
@@ -70,7 +76,9 @@ class _PlotCommand(click.Command):
 @click.option("--paper", is_flag=True,
               help="Run the missing analyses of the paper's configurations (results stored in DIR) and "
                    "write its Figs. 4-13 as fig04.png ... fig13.png with an index.html of the captions.")
-def plot(results, out_dir, kinds, fmt, animation_format, fps, speed, paper):
+@verbosity_options
+@json_option(help="Print the paths written as one JSON list instead of one per line.")
+def plot(results, out_dir, name, dpi, kinds, fmt, animation_format, fps, speed, paper, quiet, verbose, as_json):
     """Draw stored result files: phase planes, return maps, CoP curves, walks, sweeps.
 
     From a poincare file: the phase plane (s, sdot) with the cycle bold and the admissible region
@@ -81,13 +89,18 @@ def plot(results, out_dir, kinds, fmt, animation_format, fps, speed, paper):
     maps, outcome maps and multipliers. Nothing is re-simulated. The paths written are printed.
 
     Examples: `copwalk plot results/poincare-law1-*.h5`; `copwalk plot k2.h5 k20.h5 --kind return-map`;
-    `copwalk plot --paper -o docs/figures`.
+    `copwalk plot --paper -d docs/figures`.
     """
+    import json
+
     import matplotlib
 
     matplotlib.use("Agg")
     from copwalk.storage import ResultFileError
 
+    note, _ = notes(quiet, verbose)
+    written: list[str] = []
+    show = (lambda p: written.append(str(p))) if as_json else (lambda p: click.echo(str(p)))  # noqa: E731
     if paper:
         if results or kinds:
             raise PlotFailure("--paper takes no RESULT files and no --kind (it draws Figs. 4-13)")
@@ -95,17 +108,19 @@ def plot(results, out_dir, kinds, fmt, animation_format, fps, speed, paper):
 
         target = out_dir or Path("results") / "figures" / "paper"
         try:
-            make_paper_figures(target, fmt=fmt, echo=lambda m: click.echo(m, err=True))
+            make_paper_figures(target, fmt=fmt, echo=note)
         except ResultFileError as exc:
             raise PlotFailure(str(exc)) from None
-        click.echo(str(target / "index.html"))
-        return
-    if not results:
-        raise PlotFailure("give one or more RESULT.h5 files (or --paper)")
-    from copwalk.plots.render import PlotError, render_files
+        show(target / "index.html")
+    else:
+        if not results:
+            raise PlotFailure("give one or more RESULT.h5 files (or --paper)")
+        from copwalk.plots.render import PlotError, render_files
 
-    try:
-        render_files(results, kinds or None, out_dir, fmt, animation_format, echo=click.echo,
-                     animation={"fps": fps, "speed": speed})
-    except (ResultFileError, PlotError) as exc:
-        raise PlotFailure(str(exc)) from None
+        try:
+            render_files(results, kinds or None, out_dir, fmt, animation_format, echo=show,
+                         animation={"fps": fps, "speed": speed}, name=name, dpi=dpi)
+        except (ResultFileError, PlotError) as exc:
+            raise PlotFailure(str(exc)) from None
+    if as_json:
+        click.echo(json.dumps(written))

@@ -126,7 +126,14 @@ def file_size(spec: SweepSpec) -> int:
 def check_sweep_file(path: str | os.PathLike, spec: SweepSpec) -> np.ndarray:
     """The ``done`` flags of an existing sweep file of ``spec``; raise SweepMismatchError otherwise."""
     path = Path(path)
-    with _open(path, "r") as f:
+    try:
+        f = _open(path, "r")
+    except ResultFileError as exc:
+        if "not an HDF5 file" not in str(exc):
+            raise
+        raise SweepMismatchError(f"{path}: exists and is not a copwalk sweep file (not HDF5); refusing to "
+                                 "overwrite it (use another -o PATH, or --force)") from None
+    with f:
         fmt = str(f.attrs.get("format", ""))
         if fmt != KIND:
             what = f"a {fmt} file" if fmt.startswith("copwalk-") else "not a copwalk sweep file"

@@ -117,6 +117,6 @@ def test_unwritable_output_is_a_one_line_error(runner, tmp_path):
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("")
     res = runner.invoke(main, ["poincare", *SMALL, "-o", str(blocker / "p.h5")])
-    assert res.exit_code == 1
-    assert "cannot write here" in res.stderr and "Traceback" not in res.output
+    assert res.exit_code == 2  # a bad -o (bad input), refused before the analysis
+    assert "is a file, not a folder" in res.stderr and "Traceback" not in res.output
     assert len(res.stderr.strip().splitlines()) == 1

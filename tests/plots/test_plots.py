@@ -69,7 +69,7 @@ def files(tmp_path_factory, runner):
 
 
 def _plot(runner, tmp_path, *args):
-    r = runner.invoke(main, ["plot", *map(str, args), "-o", str(tmp_path)])
+    r = runner.invoke(main, ["plot", *map(str, args), "-d", str(tmp_path)])
     assert r.exit_code == 0, r.output
     written = [line for line in r.output.splitlines() if line.strip()]
     assert written, r.output
@@ -147,7 +147,7 @@ def test_missing_dataset_is_named(runner, files, sweep_file, tmp_path, which, da
     shutil.copy(sweep_file if which == "sweep" else files[which], broken)
     with h5py.File(broken, "a") as f:
         del f[dataset]
-    r = runner.invoke(main, ["plot", str(broken), "-o", str(tmp_path)])
+    r = runner.invoke(main, ["plot", str(broken), "-d", str(tmp_path)])
     assert r.exit_code == 2, r.output
     assert dataset in r.output or f"'{dataset.rsplit('/', 1)[1]}'" in r.output
     assert "Traceback" not in r.output
@@ -156,13 +156,13 @@ def test_missing_dataset_is_named(runner, files, sweep_file, tmp_path, which, da
 
 
 def test_unknown_kind_exits_2(runner, files, tmp_path):
-    r = runner.invoke(main, ["plot", str(files["law1"]), "--kind", "nonsense", "-o", str(tmp_path)])
+    r = runner.invoke(main, ["plot", str(files["law1"]), "--kind", "nonsense", "-d", str(tmp_path)])
     assert r.exit_code == 2
     assert "nonsense" in r.output
 
 
 def test_kind_for_another_result_kind_exits_2(runner, files, tmp_path):
-    r = runner.invoke(main, ["plot", str(files["law1"]), "--kind", "trunk", "-o", str(tmp_path)])
+    r = runner.invoke(main, ["plot", str(files["law1"]), "--kind", "trunk", "-d", str(tmp_path)])
     assert r.exit_code == 2
     assert "needs a simulate file" in r.output
 
@@ -170,7 +170,7 @@ def test_kind_for_another_result_kind_exits_2(runner, files, tmp_path):
 def test_not_a_result_file_exits_2(runner, tmp_path):
     bogus = tmp_path / "x.h5"
     bogus.write_text("not hdf5")
-    r = runner.invoke(main, ["plot", str(bogus), "-o", str(tmp_path)])
+    r = runner.invoke(main, ["plot", str(bogus), "-d", str(tmp_path)])
     assert r.exit_code == 2
     assert "Traceback" not in r.output
     r = runner.invoke(main, ["plot", str(tmp_path / "missing.h5")])

@@ -91,3 +91,76 @@ def test_overwrite_only_a_rerun_or_forced(tmp_path):
     other.write_text("mine")
     with pytest.raises(OutputRefused, match="not a copwalk result"):
         check_overwrite(other, "simulate", "abc")
+
+
+def _synthetic(cells: int = 12, size: int = 3):
+    """A poincare sweep spec and synthetic chunks (no analysis runs: only the writing is tested)."""
+    import numpy as np
+
+    from copwalk.sweep import ChunkResult, spec_from_dict
+
+    spec = spec_from_dict({"analysis": "poincare", "axes": [{"key": "cop.start", "linspace": [-0.06, 0.0, cells]}]})
+    chunks = []
+    for lo in range(0, cells, size):
+        idx = np.arange(lo, min(cells, lo + size), dtype=np.int64)
+        values = {f.name: (idx + 0.5) if f.dtype == "f8" else idx.copy() for f in spec.fields}
+        chunks.append(ChunkResult(idx, np.zeros(idx.size, np.int8), ["0123456789abcdef"] * idx.size,
+                                  [f"cell {i}" for i in idx], values))
+    return spec, chunks
+
+
+def test_a_write_failure_mid_sweep_keeps_the_done_cells_and_resumes(tmp_path, monkeypatch):
+    """ENOSPC at a checkpoint (the fsync, where a full disk or a lost device reports): one WriteFailure
+    line, the cells flagged done before it intact, and the resumed file equals an uninterrupted one."""
+    import errno
+
+    from copwalk.storage.sweep import SweepWriter, read_sweep
+    from tests.helpers import datasets
+
+    spec, chunks = _synthetic()
+    reference = tmp_path / "ref.h5"
+    with SweepWriter(reference, spec) as w:
+        for c in chunks:
+            w.write(c)
+    path = tmp_path / "w.h5"
+    calls = {"n": 0}
+    real = os.fsync
+
+    def failing(fd):
+        calls["n"] += 1
+        if calls["n"] == 2 + 2 * 2 + 1:  # creation (file, folder), two chunks, then the third chunk's data
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real(fd)
+
+    monkeypatch.setattr(os, "fsync", failing)
+    with pytest.raises(WriteFailure, match=r"w\.h5: cannot write: no space left on device \(ENOSPC\); the cells "
+                                           r"already done are kept"), SweepWriter(path, spec) as w:
+        for c in chunks:
+            w.write(c)
+    monkeypatch.setattr(os, "fsync", real)
+    partial = read_sweep(path)
+    assert partial.n_done == 6 and list(tmp_path.glob(".*.part")) == []
+    with SweepWriter(path, spec) as w:
+        assert list(w.pending()) == list(range(6, 12))
+        for c in chunks:
+            if c.indices[0] >= 6:
+                w.write(c)
+    assert datasets(path) == datasets(reference)
+
+
+def test_sweep_checkpoints_are_fsynced(tmp_path, monkeypatch):
+    from copwalk.storage.sweep import SweepWriter
+
+    spec, chunks = _synthetic()
+    seen = []
+    real = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: (seen.append(fd), real(fd)))
+    with SweepWriter(tmp_path / "f.h5", spec) as w:
+        for c in chunks:
+            w.write(c)
+    assert len(seen) == 2 + 2 * len(chunks)  # the creation (file, folder); data then done flags per chunk
+    seen.clear()
+    with SweepWriter(tmp_path / "g.h5", spec, fsync=False) as w:
+        for c in chunks:
+            w.write(c)
+    assert len(seen) == 2  # only the creation's

@@ -7,7 +7,7 @@ try:
 except PackageNotFoundError:  # running from a source tree that is not installed
     __version__ = "0.1.0"
 
-__all__ = ["__version__", "load_config"]
+__all__ = ["__version__", "load_config", "open_result", "read_result"]
 
 
 def __getattr__(name):
@@ -16,4 +16,12 @@ def __getattr__(name):
         from copwalk.config import load_config
 
         return load_config
+    if name == "open_result":  # the xarray view of a result file (copwalk.storage.labels)
+        from copwalk.storage.labels import open_result
+
+        return open_result
+    if name == "read_result":  # the result object of a file (PoincareResult, Simulation, SweepResult)
+        from copwalk.storage import read_result
+
+        return read_result
     raise AttributeError(f"module 'copwalk' has no attribute {name!r}")

@@ -10,6 +10,7 @@ import numpy as np
 
 from copwalk.analysis.poincare import PoincareResult
 from copwalk.outcomes import Outcome
+from copwalk.storage.labels import label_floquet, label_poincare
 from copwalk.storage import atomic_h5, get, get_attr, group, put, put_attrs, read_attrs, write_header
 
 # scalar fields stored as attributes of /summary: (units, type)
@@ -45,6 +46,7 @@ def write_poincare(path: str | os.PathLike, result: PoincareResult, config_hash:
         put(region, "sdot", result.region_sdot, "1/s", "sdot of the mask columns")
         put(region, "admissible", result.region.astype(np.uint8), "",
             "1 where the CoP can stay on the foot with R_z > 0 (law 1: at l^d(s); law 2: for some l)")
+        label_poincare(f)
 
 
 def read_poincare(path: str | os.PathLike) -> PoincareResult:
@@ -97,6 +99,7 @@ def write_floquet(path: str | os.PathLike, result) -> None:
         put(g, "jacobian", result.jacobian, "", "DP(z*) by central differences (10 x 10)")
         put(g, "jacobian_half", result.jacobian_half, "", "DP(z*) with half the difference step")
         put(g, "fixed_state", result.fixed_state, "", "z* = (q [rad], dq [rad/s]) just after the impact")
+        label_floquet(g)
 
 
 def read_floquet(path: str | os.PathLike):

@@ -20,6 +20,7 @@ import numpy as np
 
 from copwalk.outcomes import Outcome
 from copwalk.analysis.simulate import STEP_FIELDS, Simulation, StepTable
+from copwalk.storage.labels import label_simulate
 from copwalk.storage import ResultFileError, atomic_h5, get, get_attr, group, put, put_attrs, read_attrs, write_header
 
 _SUMMARY = {  # attribute: (units, type)
@@ -64,6 +65,7 @@ def write_simulation(path: str | os.PathLike, sim: Simulation, config_hash: str)
         series = f.create_group("series")
         for name, (units, description) in _SERIES.items():
             put(series, name, getattr(sim, name), units, description)
+        label_simulate(f)
 
 
 def read_simulation(path: str | os.PathLike) -> Simulation:

@@ -30,6 +30,7 @@ import h5py
 import numpy as np
 
 from copwalk.errors import WriteFailure
+from copwalk.storage.labels import label_sweep
 from copwalk.storage import (FileBusy, ResultFileError, atomic_h5, check_version, get_attr, h5_open_error, put,
                              write_header)
 from copwalk.sweep import CELLS, PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
@@ -87,6 +88,7 @@ def _create(path: Path, spec: SweepSpec) -> None:
             results = f.create_group("results")
             for fld in spec.fields:
                 _dataset(results, fld.name, empty.data[fld.name], fld.units, fld.description)
+            label_sweep(f, spec)  # the root grid view for xarray (virtual datasets over the flat ones)
     except FileExistsError:
         raise SweepFileBusy(f"{path}: created by another process meanwhile") from None
 

@@ -21,7 +21,7 @@ def _raw_extents(path: Path) -> list[tuple[int, int]]:
     out = []
     with h5py.File(path, "r") as f:
         def visit(name, obj):
-            if isinstance(obj, h5py.Dataset):
+            if isinstance(obj, h5py.Dataset) and not obj.is_virtual:  # the root grid view has no storage
                 out.append((obj.id.get_offset(), obj.id.get_storage_size()))
         f.visititems(visit)
     return out

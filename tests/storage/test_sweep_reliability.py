@@ -56,11 +56,11 @@ def test_disk_full_once_and_five_kills_resume_to_the_uninterrupted_file(tmp_path
         mtime = os.stat(out).st_mtime_ns if out.exists() else 0
         proc = _sweep(spec_path, out, "--workers", rng.choice(["1", "2"]))
         t0 = time.monotonic()
-        # half the kills land while the run starts, half once it has written a chunk
-        wrote = (lambda: out.exists()) if kills % 2 else (lambda: out.exists() and os.stat(out).st_mtime_ns != mtime)
+        # one kill while the run starts; the others at a random moment after it touched the file
+        wrote = (lambda: True) if kills == 1 else (lambda: out.exists() and os.stat(out).st_mtime_ns != mtime)
         while not wrote() and proc.poll() is None and time.monotonic() - t0 < 60:
             time.sleep(0.001)
-        time.sleep(rng.uniform(0.0, 0.3))
+        time.sleep(rng.uniform(0.0, 1.5))
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
             kills += 1

@@ -4,13 +4,15 @@ from __future__ import annotations
 
 import click
 
-from copwalk.cli.common import config_options, load_or_exit, output_option
+from copwalk.cli.common import config_options, force_option, load_or_exit, output_option, verbosity_options
 
 
 @click.command("config")
 @config_options
-@output_option(help="Write the YAML to PATH instead of stdout.")
-def config_cmd(config, sets, output):
+@output_option(help="Write the YAML to PATH instead of stdout (an existing file only if unchanged, or --force).")
+@force_option
+@verbosity_options
+def config_cmd(config, sets, output, force, quiet, verbose):
     """Print the resolved configuration.
 
     Loads CONFIG (default: the packaged paper configuration) with the --set overrides, validates it
@@ -27,4 +29,8 @@ def config_cmd(config, sets, output):
     if output is None:
         click.echo(text, nl=False)
     else:
-        output.write_text(text, encoding="utf-8")
+        from copwalk.storage.safety import write_text
+
+        write_text(output, text, force)
+        if verbose and not quiet:
+            click.echo(f"copwalk config: wrote {output}", err=True)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import click
@@ -35,7 +34,8 @@ def robot():
                    "difference (relative) accepted.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 @click.option("-v", "--verbose", is_flag=True, help="Also say on stderr which URDF element gave each value.")
-def from_urdf(urdf, output, rotor_inertia, torso_length, gravity, foot, tolerance, quiet, verbose):
+@click.option("--force", is_flag=True, help="Replace an existing -o file with other contents.")
+def from_urdf(urdf, output, rotor_inertia, torso_length, gravity, foot, tolerance, quiet, verbose, force):
     """Read a planar five-link walker from a URDF as copwalk's robot section (docs/urdf.md).
 
     The URDF must have the paper's topology, rooted at the torso (optionally below a massless floating or
@@ -65,12 +65,9 @@ def from_urdf(urdf, output, rotor_inertia, torso_length, gravity, foot, toleranc
     if output is None:
         click.echo(text, nl=False)
         return
-    tmp = output.with_name(f".{output.name}.{os.getpid()}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, output)
-    finally:
-        tmp.unlink(missing_ok=True)
+    from copwalk.storage.safety import write_text
+
+    write_text(output, text, force)
 
 
 def _check_config(result, text: str, quiet: bool) -> None:

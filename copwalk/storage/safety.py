@@ -187,3 +187,20 @@ def _identity(path: Path) -> tuple[str, str]:
         return "", ""
     text = lambda v: v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v)  # noqa: E731
     return text(fmt), text(h)
+
+
+def write_text(path: str | os.PathLike, text: str, force: bool = False) -> None:
+    """Write a text output (a YAML config) whole: an existing file is replaced only by the same text
+    (a rerun) or with ``force``; anything else is refused (exit 2, the file unchanged)."""
+    path = Path(path)
+    check_output_path(path)
+    data = text.encode("utf-8")
+    if path.exists() and not force:
+        try:
+            same = path.read_bytes() == data
+        except OSError:
+            same = False
+        if not same:
+            raise OutputRefused(f"{path}: exists with other contents; refusing to overwrite it "
+                                "(use --force, or another -o PATH)")
+    write_bytes(path, data)

@@ -122,6 +122,10 @@ ROWS = [
      "is a copwalk-sweep file; refusing to overwrite"),
     ("overwrite-sweep-simulate", ["simulate", "-o", "{t}/finished-sweep.h5"], 2, "refusing to overwrite"),
     ("overwrite-notes", ["simulate", "-o", "{t}/notes.txt"], 2, "not a copwalk result"),
+    ("overwrite-config", ["config", "-o", "{t}/notes.txt"], 2, "exists with other contents; refusing"),
+    ("overwrite-robot", ["robot", "from-urdf", str(Path(__file__).parents[1] / "data" / "paper-biped.urdf"),
+                         "-o", "{t}/notes.txt"], 2, "exists with other contents; refusing"),
+    ("out-under-file-config", ["config", "-o", "{t}/file/c.yaml"], 2, "is a file, not a folder"),
     ("overwrite-notes-sweep", ["sweep", "{t}/spec.yaml", "-o", "{t}/notes.txt"], 2, "(not HDF5); refusing to overwrite it"),
     # scheduler addresses
     ("scheduler-notaurl", ["sweep", "{t}/spec.yaml", "--scheduler", "notaurl"], 2, "not a scheduler address"),
@@ -160,7 +164,7 @@ def test_bad_input_is_one_line_and_touches_nothing(world, monkeypatch, name, arg
 
 def test_the_table_covers_every_command_and_category():
     commands = {r[1][0] for r in ROWS}
-    assert {"poincare", "simulate", "sweep", "plot"} <= commands
+    assert {"poincare", "simulate", "sweep", "plot", "config", "robot"} <= commands
     prefixes = {r[0].split("-")[0] for r in ROWS}
     assert {"config", "set", "spec", "plot", "resume", "out", "overwrite", "scheduler"} <= prefixes
 

@@ -72,7 +72,7 @@ def test_disk_full_once_and_five_kills_resume_to_the_uninterrupted_file(tmp_path
         if done and done[-1] == spec.n_cells:
             break
     assert done == sorted(done)
-    assert len(set(done)) >= 3, done  # kills landed mid-computation, at different moments
+    assert any(30 < n < spec.n_cells for n in done), done  # some kills landed mid-computation
     proc = _sweep(spec_path, out, "--workers", "1")
     assert proc.wait(120) == 0, proc.stderr.read().decode()
     assert datasets(out) == datasets(reference)

@@ -49,14 +49,13 @@ def test_results_on_stdout_notes_on_stderr(tmp_path):
     res = runner.invoke(main, ["poincare", *SMALL, "-o", str(out), "--json", "-q"])
     assert res.exit_code == 0 and res.stderr == ""
     assert json.loads(res.stdout)["output"] == str(out)
-    verbose = runner.invoke(main, ["poincare", *SMALL, "-o", str(out), "--json", "-v"])  # a rerun: allowed
-    assert verbose.exit_code == 0 and "estimated" in verbose.stderr and json.loads(verbose.stdout)
-    forced = runner.invoke(main, ["poincare", *SMALL, "--set", "cop.end=0.17", "-o", str(out), "-q"])
-    assert forced.exit_code == 2  # another config's file
-    assert runner.invoke(main, ["poincare", *SMALL, "--set", "cop.end=0.17", "-o", str(out), "-q",
-                                "--force"]).exit_code == 0
+    other = ["poincare", *SMALL, "--set", "cop.end=0.17", "-o", str(out), "--json", "-v"]
+    assert runner.invoke(main, other).exit_code == 2  # another config's file: refused before the analysis
+    forced = runner.invoke(main, [*other, "--force"])
+    assert forced.exit_code == 0 and "estimated" in forced.stderr and json.loads(forced.stdout)["output"]
     shutil.copy(DATA / "v0.1" / "sweep-v0.1.h5", tmp_path / "s.h5")
-    plot = runner.invoke(main, ["plot", str(tmp_path / "s.h5"), "-d", str(tmp_path / "fig"), "--json", "--dpi", "30"])
+    plot = runner.invoke(main, ["plot", str(tmp_path / "s.h5"), "-d", str(tmp_path / "fig"), "--json", "--dpi", "30",
+                                 "--kind", "outcomes"])
     assert plot.exit_code == 0, plot.output
     paths = json.loads(plot.stdout)
     assert paths and all(Path(p).exists() and Path(p).parent == tmp_path / "fig" for p in paths)

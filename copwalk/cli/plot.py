@@ -2,12 +2,36 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
 
 from copwalk.cli.common import json_option, notes, verbosity_options
 from copwalk.plots.registry import ANIMATION_FORMATS, FIGURE_FORMATS
+
+
+class _FrameBar:
+    """A tqdm bar of the animation's frames on stderr when it is a terminal (writing a GIF takes seconds)."""
+
+    def __init__(self, enabled: bool):
+        self.enabled = enabled
+        self.bar = None
+
+    def __call__(self, i: int, n: int) -> None:
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=n, desc="copwalk plot: animation", unit="frame", file=sys.stderr)
+        self.bar.n = i + 1
+        self.bar.refresh()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 class PlotFailure(click.ClickException):
@@ -118,9 +142,12 @@ def plot(results, out_dir, name, dpi, kinds, fmt, animation_format, fps, speed, 
         from copwalk.plots.render import PlotError, render_files
 
         try:
+            bar = _FrameBar(enabled=not quiet and sys.stderr.isatty())
             render_files(results, kinds or None, out_dir, fmt, animation_format, echo=show,
-                         animation={"fps": fps, "speed": speed}, name=name, dpi=dpi)
+                         animation={"fps": fps, "speed": speed, "progress": bar}, name=name, dpi=dpi)
         except (ResultFileError, PlotError) as exc:
             raise PlotFailure(str(exc)) from None
+        finally:
+            bar.close()
     if as_json:
         click.echo(json.dumps(written))

@@ -72,12 +72,14 @@ def _stance_ankles(sim, biped) -> dict[int, np.ndarray]:
 @figure_kind("animation", reads=("simulate",), animated=True, default=lambda item: len(item.result.t) > 0,
              help="animated walk (GIF; MP4 with --animation-format mp4 where ffmpeg exists)")
 def animate_walk(sim: "Simulation", path: str | os.PathLike, *, fps: float = FPS, speed: float = 1.0,
-                 max_frames: int | None = None, dpi: int = 72, figsize: tuple[float, float] = (5.6, 4.4)) -> int:
+                 max_frames: int | None = None, dpi: int = 72, figsize: tuple[float, float] = (5.6, 4.4),
+                 progress=None) -> int:
     """Write an animation of ``sim`` to ``path`` (``.gif``: Pillow; ``.mp4``: ffmpeg); return the frame count.
 
     Stance leg, swing leg and torso in the style's colours, both feet as segments (heel -l_min to toe
     l_max, h_p below the ankle), the CoP as a marker on the stance sole, footprints of the past steps,
-    and a camera that follows the hip. ``speed`` > 1 plays faster than real time.
+    and a camera that follows the hip. ``speed`` > 1 plays faster than real time. ``progress(i, n)``
+    is called as frame ``i`` of ``n`` is written (the CLI draws a bar on a terminal).
     """
     import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
@@ -150,6 +152,6 @@ def animate_walk(sim: "Simulation", path: str | os.PathLike, *, fps: float = FPS
         anim = FuncAnimation(fig, draw, frames=len(times), blit=False, repeat=False)
         path.parent.mkdir(parents=True, exist_ok=True)
         writer = PillowWriter(fps=fps) if suffix == ".gif" else FFMpegWriter(fps=fps)
-        anim.save(str(path), writer=writer, dpi=dpi)
+        anim.save(str(path), writer=writer, dpi=dpi, progress_callback=progress)
         plt.close(fig)
     return int(len(times))

@@ -88,3 +88,31 @@ def test_ctrl_c_while_validating_says_nothing_was_saved(tmp_path, monkeypatch):
     assert res.exit_code == 130
     assert "nothing saved" in res.stderr and "finished cells are in" not in res.stderr
     assert not out.exists()
+
+
+def test_the_animation_reports_its_frames(tmp_path):
+    """Long figure work shows progress: the CLI's bar is fed by the writer's frame callback."""
+    from copwalk.plots.animation import animate_walk
+    from copwalk.storage import read_result
+
+    seen = []
+    n = animate_walk(read_result(DATA / "v0.1" / "simulate-v0.1.h5"), tmp_path / "w.gif", max_frames=3,
+                     dpi=20, progress=lambda i, total: seen.append((i, total)))
+    assert seen == [(i, n) for i in range(n)] and (tmp_path / "w.gif").stat().st_size > 0
+
+
+def test_sweep_applies_config_and_set_under_the_spec(tmp_path):
+    from copwalk.config import load_config
+    from copwalk.config.loader import ConfigError
+    from copwalk.sweep import load_spec
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text("analysis: poincare\nbase: {analysis: {grid: 200}}\naxes: [{key: cop.start, values: [-0.06]}]\n")
+    under = load_config(None, ("cop.end=0.15", "analysis.grid=300"))
+    got = load_spec(spec, under=under)
+    assert got.base.cop.end == 0.15 and got.base.analysis.grid == 200  # the spec's base wins over CONFIG
+    assert load_spec(spec).base.cop.end == 0.18  # without CONFIG: the packaged paper.yaml
+    assert got.spec_hash != load_spec(spec).spec_hash  # so a file of the other base is never resumed
+    spec.write_text("analysis: poincare\nbase: other.yaml\n")
+    with pytest.raises(ConfigError, match="give one of them"):
+        load_spec(spec, under=under)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import integrate
@@ -20,6 +21,9 @@ from copwalk.core.laws import LAW_TRACK
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 from copwalk.problem.reduced import SCAN_MAX, SCAN_MIN, ZeroDynamics, search_cycle
+
+if TYPE_CHECKING:  # pragma: no cover
+    from copwalk.analysis.sensitivity import Sensitivity
 
 
 @dataclass(frozen=True)
@@ -57,6 +61,7 @@ class PoincareResult:
     region_sdot: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n_sdot,)
     region: np.ndarray = field(default_factory=lambda: np.zeros((0, 0), bool))  # (n_s, n_sdot) admissible
     floquet: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))  # full-order multipliers, if any
+    sensitivity: "Sensitivity | None" = None  # derivatives by config key, if asked (poincare --sensitivity)
     config_yaml: str = ""
 
     @property

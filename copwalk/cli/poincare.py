@@ -57,8 +57,18 @@ def _human(result, cfg, path: Path | None) -> str:
 @json_option(help="Print one JSON object (fixed_point, slope, basin_min, basin_max, ...) instead of text.")
 @click.option("--full-order", is_flag=True,
               help="Also find the periodic orbit of the full-order closed loop (Newton on the post-impact "
-                   "state (q, dq)) and print its Floquet multipliers beside Delta; stored under /floquet.")
-def poincare(config, sets, output, no_save, as_json, full_order):
+                   "state (q, dq)), print its Floquet multipliers beside Delta with an accuracy estimate of "
+                   "each, and its gait sensitivity norm; stored under /floquet and /gsn.")
+@click.option("--method", type=click.Choice(["monodromy", "fd"]), default="monodromy", show_default=True,
+              help="With --full-order: how the Jacobian DP of the step map is found. monodromy: exact, from "
+                   "the variational equations with saltation matrices at the impact and at law 2's switches; "
+                   "fd: central differences (for cross-checks only; biased where law 2 sits on a CoP limit).")
+@click.option("--sensitivity", "sensitivity_keys", multiple=True, metavar="KEY",
+              help="Derivatives of the fixed point, slope, mean speed, step duration and basin edges with "
+                   "respect to the numeric config KEY (e.g. path.alpha, cop.end, control.kvs, "
+                   "robot.masses[4]), exact by complex step through the reduced pipeline. Repeatable; "
+                   "'all' takes every key the reduced analysis reads. Stored under /sensitivity.")
+def poincare(config, sets, output, no_save, as_json, full_order, method, sensitivity_keys):
     """Poincaré analysis of the zero dynamics (paper Sects. 3.3, 4, 5).
 
     With the joints on the reference path q^d(s), a step maps sdot(0) to sdot(1); the impact gives
@@ -80,40 +90,90 @@ def poincare(config, sets, output, no_save, as_json, full_order):
         result = analyse(cfg)
     except NoCycleError as exc:
         raise ConfigFailure(f"{cfg.source}: {exc}") from None
-    floquet_result = _full_order(cfg, result) if full_order else None
+    sens = _sensitivities(cfg, result, sensitivity_keys) if sensitivity_keys else None
+    floquet_result, gsn = _full_order(cfg, result, method) if full_order else (None, None)
     path = None
     if not no_save:
         path = output or default_output("poincare", cfg)
         write_poincare(path, result, config_hash(cfg))
-        if floquet_result is not None:
-            from copwalk.storage.poincare import write_floquet
+        if floquet_result is not None or sens is not None:
+            from copwalk.storage.stability import write_stability
 
-            write_floquet(path, floquet_result)
+            write_stability(path, floquet_result, gsn, sens)
     if as_json:
         out = result.summary()
         if floquet_result is not None:
             out.update(floquet_result.summary())
+        if gsn is not None:
+            out.update(gsn.summary())
+        if sens is not None:
+            out["sensitivities"] = sens.to_dict()
         out["output"] = str(path) if path else None
         click.echo(json.dumps(out))
     else:
         text = _human(result, cfg, path)
-        if floquet_result is not None:
+        extra = []
+        if full_order:
+            extra += _floquet_lines(floquet_result, result) + _gsn_lines(gsn)
+        if sens is not None:
+            extra += _sensitivity_lines(sens)
+        if extra:
             lines = text.split("\n")
             at = len(lines) - 1 if path is not None else len(lines)
-            lines[at:at] = _floquet_lines(floquet_result, result)
+            lines[at:at] = extra
             text = "\n".join(lines)
         click.echo(text)
 
 
-def _full_order(cfg, result):
-    """The full-order cycle and its multipliers (copwalk.analysis.floquet), or None without a reduced cycle."""
+def _full_order(cfg, result, method):
+    """(the full-order cycle and its multipliers, its gait sensitivity norm), or (None, None) without a
+    reduced cycle to start from."""
     from copwalk.analysis.floquet import floquet
+    from copwalk.analysis.gsn import gait_sensitivity
     from copwalk.outcomes import Outcome
 
     if result.outcome != Outcome.CYCLE:
-        return None
+        return None, None
+    fl = floquet(cfg, method=method)
+    return fl, gait_sensitivity(cfg, fl)
 
-    return floquet(cfg)
+
+def _sensitivities(cfg, result, keys):
+    from copwalk.analysis.sensitivity import sensitivities
+    from copwalk.config import ConfigError
+    from copwalk.outcomes import NoCycleError
+
+    try:
+        return sensitivities(cfg, keys)
+    except ConfigError as exc:
+        raise ConfigFailure(f"--sensitivity: {exc}") from None
+    except NoCycleError:
+        raise ConfigFailure(f"{cfg.source}: --sensitivity: no cyclic gait ({result.status}): nothing to "
+                            "differentiate") from None
+
+
+def _sensitivity_lines(sens) -> list[str]:
+    from copwalk.analysis.sensitivity import QUANTITIES
+
+    head = "  sensitivity      d/d key of " + ", ".join(QUANTITIES)
+    width = max(len(k) for k in sens.keys)
+    rows = [f"    {k:<{width}}  " + "  ".join(f"{sens.derivatives[k][q]:+.4e}" for q in QUANTITIES)
+            for k in sens.keys]
+    return [head, *rows]
+
+
+def _gsn_lines(gsn) -> list[str]:
+    from copwalk.outcomes import Outcome
+
+    if gsn is None:
+        return []
+    if gsn.outcome != Outcome.COMPLETED:
+        return [f"  gait sensitivity not available ({gsn.outcome.label})"]
+    from copwalk.analysis.gsn import DISTURBANCE_UNITS
+
+    parts = ", ".join(f"{d} {v:.4g} (per {DISTURBANCE_UNITS[d]}, +-{e:.1g})"
+                      for d, v, e in zip(gsn.disturbances, gsn.norm, gsn.error))
+    return [f"  gait sensitivity norm (indicators {', '.join(gsn.indicators)}): {parts}"]
 
 
 def _floquet_lines(fl, result) -> list[str]:
@@ -130,6 +190,11 @@ def _floquet_lines(fl, result) -> list[str]:
         f"(Newton: {fl.newton_iterations} iterations, residual {fl.residual:.2g})",
         f"  Floquet          dominant multiplier {dom.real:.6g} beside Delta = {result.slope:.6g} "
         f"(relative difference {rel:.2g}); largest |multipliers| {mult}",
-        f"                   (10 on the post-impact section; halving the difference step changes DP by "
-        f"{fl.fd_change:.2g} relative, the dominant multiplier by {fl.dominant_change:.2g})",
+        f"                   (10 on the post-impact section, DP by {_METHOD_TEXT[fl.method]}; "
+        f"accuracy estimate of the dominant multiplier {fl.multiplier_error[0]:.2g}; "
+        f"{_CHECK_TEXT[fl.method]} changes DP by {fl.fd_change:.2g} relative)",
     ]
+
+
+_METHOD_TEXT = {"monodromy": "the monodromy matrix (exact)", "fd": "central differences"}
+_CHECK_TEXT = {"monodromy": "10x looser integrator tolerances", "fd": "halving the difference step"}

@@ -10,6 +10,7 @@ import numpy as np
 
 from copwalk.analysis.poincare import PoincareResult
 from copwalk.outcomes import Outcome
+from copwalk.storage.stability import read_sensitivity
 from copwalk.storage import atomic_h5, get, get_attr, group, put, put_attrs, read_attrs, write_header
 
 # scalar fields stored as attributes of /summary: (units, type)
@@ -62,57 +63,6 @@ def read_poincare(path: str | os.PathLike) -> PoincareResult:
         )
         if "floquet" in f:  # written by `copwalk poincare --full-order`
             values["floquet"] = get(f["floquet"], "multipliers_real") + 1j * get(f["floquet"], "multipliers_imag")
+    values["sensitivity"] = read_sensitivity(path)
     names = {fld.name for fld in dataclasses.fields(PoincareResult)}
     return PoincareResult(**{k: v for k, v in values.items() if k in names})
-
-
-# ---------------------------------------------------------------------------------------------------
-# /floquet: the full-order multipliers of `copwalk poincare --full-order` (copwalk.analysis.floquet)
-
-_FLOQUET_SCALARS = {  # attributes of /floquet: (units, type)
-    "converged": ("", bool), "sdot_start": ("1/s", float), "sdot_end": ("1/s", float), "period": ("s", float),
-    "fd_step": ("", float), "fd_change": ("", float), "dominant_change": ("", float),
-    "newton_iterations": ("", int), "residual": ("", float), "reduced_fixed_point": ("1/s", float),
-    "reduced_slope": ("", float), "law": ("", int), "rtol": ("", float), "atol": ("", float),
-}
-
-
-def write_floquet(path: str | os.PathLike, result) -> None:
-    """Add (or replace) the group /floquet of an existing poincare file, atomically (on a copy of the
-    file renamed over the original, so an interruption leaves the file as it was)."""
-    with atomic_h5(path, update=True) as f:
-        if "floquet" in f:
-            del f["floquet"]
-        g = f.create_group("floquet")
-        g.attrs["outcome"] = int(result.outcome)
-        g.attrs["outcome_label"] = result.outcome.label
-        put_attrs(g, {key: getattr(result, key) for key in _FLOQUET_SCALARS}, _FLOQUET_SCALARS)
-        g.attrs["section"] = "post-impact state z = (q [rad], dq [rad/s]) at s = 0, new labels"
-        put(g, "multipliers_real", np.real(result.multipliers), "", "Floquet multipliers (eigenvalues of "
-            "DP at the fixed point), by decreasing modulus: real parts")
-        put(g, "multipliers_imag", np.imag(result.multipliers), "", "imaginary parts")
-        put(g, "multipliers_half_real", np.real(result.multipliers_half), "",
-            "the same with half the finite-difference step: real parts")
-        put(g, "multipliers_half_imag", np.imag(result.multipliers_half), "", "imaginary parts")
-        put(g, "jacobian", result.jacobian, "", "DP(z*) by central differences (10 x 10)")
-        put(g, "jacobian_half", result.jacobian_half, "", "DP(z*) with half the difference step")
-        put(g, "fixed_state", result.fixed_state, "", "z* = (q [rad], dq [rad/s]) just after the impact")
-
-
-def read_floquet(path: str | os.PathLike):
-    """The :class:`copwalk.analysis.floquet.FloquetResult` stored in a poincare file, or None if there is none."""
-    from copwalk.analysis.floquet import FloquetResult
-
-    with h5py.File(path, "r") as f:
-        if "floquet" not in f:
-            return None
-        g = f["floquet"]
-        values = read_attrs(g, _FLOQUET_SCALARS)
-        values.update(
-            outcome=Outcome(int(get_attr(g, "outcome"))),
-            multipliers=get(g, "multipliers_real") + 1j * get(g, "multipliers_imag"),
-            multipliers_half=get(g, "multipliers_half_real") + 1j * get(g, "multipliers_half_imag"),
-            jacobian=get(g, "jacobian"), jacobian_half=get(g, "jacobian_half"), fixed_state=get(g, "fixed_state"),
-            config_yaml=str(get_attr(f, "config")),
-        )
-    return FloquetResult(**values)

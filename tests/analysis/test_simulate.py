@@ -281,7 +281,7 @@ def test_cli_simulate_bad_input_exits_2(runner, args):
 
 
 def test_cli_poincare_full_order(runner, tmp_path):
-    from copwalk.storage.poincare import read_floquet
+    from copwalk.storage.stability import read_floquet
 
     out = tmp_path / "p.h5"
     result = runner.invoke(main, ["poincare", "--full-order", "--json", "-o", str(out)])

@@ -120,3 +120,62 @@ def test_unwritable_output_is_a_one_line_error(runner, tmp_path):
     assert res.exit_code == 1
     assert "cannot write here" in res.stderr and "Traceback" not in res.output
     assert len(res.stderr.strip().splitlines()) == 1
+
+
+def test_full_order_stores_method_error_and_gsn(runner, tmp_path):
+    """--full-order: the exact monodromy by default, `--method fd` on request; both stored with the
+    per-multiplier accuracy estimate, and the gait sensitivity norm in JSON and in /gsn."""
+    from copwalk.storage.stability import read_floquet, read_gsn
+
+    out = {}
+    for method in ("monodromy", "fd"):
+        path = tmp_path / f"{method}.h5"
+        res = runner.invoke(main, ["poincare", *SMALL, "--full-order", "--method", method, "--json", "-o", str(path)])
+        assert res.exit_code == 0, res.output
+        data = json.loads(res.stdout)
+        assert data["floquet_method"] == method
+        fl = read_floquet(path)
+        assert fl.method == method and len(fl.multiplier_error) == 10 and np.all(np.isfinite(fl.multiplier_error))
+        out[method] = (data, fl)
+    data, fl = out["monodromy"]
+    assert data["floquet_dominant"] == pytest.approx(data["slope"], rel=1e-8)
+    assert fl.multiplier_error[0] < 1e-6
+    # fd is a different computation: close, not equal
+    assert out["fd"][1].dominant.real != fl.dominant.real
+    assert out["fd"][1].dominant.real == pytest.approx(fl.dominant.real, rel=1e-3)
+    assert set(data["gsn"]) == {"ground", "push_x", "push_z", "ankle_torque"}
+    gsn = read_gsn(tmp_path / "monodromy.h5")
+    assert gsn.norm[0] == pytest.approx(data["gsn"]["ground"], rel=1e-12) and gsn.norm[0] > 0
+    np.testing.assert_allclose(np.sqrt(np.sum(gsn.pair ** 2, axis=0)), gsn.norm, rtol=1e-12)
+
+
+def test_sensitivity_in_summary_json_file_and_figure(runner, tmp_path):
+    from copwalk.analysis.sensitivity import sensitivities
+    from copwalk.storage.poincare import read_poincare
+
+    path = tmp_path / "s.h5"
+    args = ["poincare", *SMALL, "--sensitivity", "path.alpha", "--sensitivity", "cop.end", "-o", str(path)]
+    res = runner.invoke(main, [*args, "--json"])
+    assert res.exit_code == 0, res.output
+    sens = json.loads(res.stdout)["sensitivities"]
+    assert list(sens) == ["path.alpha", "cop.end"]
+    ref = sensitivities(load_config(overrides={"analysis.grid": 200, "analysis.phase_curves": 3,
+                                               "analysis.map_samples": 10}), ["cop.end"])
+    assert sens["cop.end"]["fixed_point"] == pytest.approx(ref.derivatives["cop.end"]["fixed_point"], rel=1e-12)
+    back = read_poincare(path).sensitivity
+    assert back.derivatives["path.alpha"]["slope"] == pytest.approx(sens["path.alpha"]["slope"], rel=1e-12)
+    assert back.key_values["path.alpha"] == pytest.approx(1.98)
+    text = runner.invoke(main, [*args, "--no-save"])
+    assert text.exit_code == 0 and "sensitivity" in text.output and "cop.end" in text.output
+    figs = tmp_path / "figs"
+    res = runner.invoke(main, ["plot", str(path), "--kind", "sensitivity", "-o", str(figs)])
+    assert res.exit_code == 0, res.output
+    assert (figs / "s-sensitivity.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize("key, needle", [("path.alpah", "path.alpha"), ("control.law", "control.law")])
+def test_bad_sensitivity_key_is_one_line(runner, key, needle):
+    res = runner.invoke(main, ["poincare", *SMALL, "--no-save", "--sensitivity", key])
+    assert res.exit_code == 2
+    assert "Traceback" not in res.output and needle in res.output
+    assert len(res.output.strip().splitlines()) == 1

@@ -12,7 +12,7 @@ from copwalk.analysis.poincare import PoincareResult
 from copwalk.analysis.simulate import Simulation
 from copwalk.outcomes import Outcome
 from copwalk.storage import read_result, result_kind
-from copwalk.storage.poincare import read_floquet
+from copwalk.storage.stability import read_floquet
 from copwalk.storage.sweep import SweepWriter
 from copwalk.sweep import LABELS, SweepResult
 
@@ -55,6 +55,9 @@ def test_the_floquet_group():
     assert fl.multipliers[0] == pytest.approx(0.6852370433812892, abs=1e-15)
     assert fl.dominant.real == pytest.approx(fl.reduced_slope, rel=1e-5)
     np.testing.assert_array_equal(read_result(DATA / "poincare-full-v0.1.h5").floquet, fl.multipliers)
+    # 0.1 computed DP by central differences and estimated no per-multiplier error
+    assert fl.method == "fd" and fl.multiplier_error.shape == (10,) and np.all(np.isnan(fl.multiplier_error))
+    assert read_result(DATA / "poincare-full-v0.1.h5").sensitivity is None
 
 
 def test_simulate_values():

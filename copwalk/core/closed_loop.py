@@ -41,6 +41,7 @@ from copwalk.core import status
 from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
+from copwalk.core.jit import rhs_jit
 from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
@@ -212,30 +213,21 @@ def sig(x, c, d2, dpow, ctrl, off):
     return x * (x * x + d2) ** c
 
 
+@njit(cache=True, inline='always')
+def _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2):
+    """Joint i's finite-time terms into w (rhs_jacobian reads them back) and v of (20):
+    v = q'' sdot^2 + psi / eps^2, psi = -sig(eps de, nu) - sig(phi, a)."""
+    w[W_PHI + i] = phi
+    w[W_SIG + i] = sig_b
+    w[W_SIG + 5 + i] = sig_nu
+    w[W_SIG + 10 + i] = sig_phi
+    w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + (-sig_nu - sig_phi) * inv_eps2  # (20)
+
+
 # ---------------------------------------------------------------------------------------------------
 # the closed loop
 
-# The right-hand side allocates nothing, so it is compiled without numba's reference counting: with it,
-# the array arguments cost an atomic increment and decrement each per call, a quarter of the time of
-# a simulation (benchmarks/bench_simulate.py). ``_nrt`` is a numba compiler flag without public
-# documentation; numba only validates options when it compiles, so the flag is used only where numba's
-# CPU target declares it, and the ordinary (slower, same results) kernel is compiled otherwise.
-# Fused multiply-adds (fastmath "contract" only: no reassociation, NaN and inf semantics kept) save
-# another 7 %; they change results at the round-off level only.
-def _has_nrt_option() -> bool:
-    try:
-        from numba.core.cpu import CPUTargetOptions
-    except ImportError:  # pragma: no cover
-        return False
-    return hasattr(CPUTargetOptions, "_nrt")
-
-
-if _has_nrt_option():
-    rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
-    nrt_free_jit = njit(cache=True, _nrt=False)
-else:  # pragma: no cover
-    rhs_jit = njit(cache=True, fastmath={"contract"})
-    nrt_free_jit = njit(cache=True)
+# compiled by copwalk.core.jit.rhs_jit: no reference counting, contracted FMAs (see there)
 
 
 @rhs_jit
@@ -282,12 +274,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
             small = small and uphi < SERIES_U
             sig_nu = z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU)
             sig_phi = phi * ctrl[K_P_PHI] * series(uphi, ctrl, K_SER_PHI)
-            psi = -sig_nu - sig_phi
-            w[W_PHI + i] = phi
-            w[W_SIG + i] = sig_b
-            w[W_SIG + 5 + i] = sig_nu
-            w[W_SIG + 10 + i] = sig_phi
-            w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
+            _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2)
     if not small:
         for i in range(5):
             z = w[W_Z + i]
@@ -295,12 +282,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
             phi = w[W_E + i] + sig_b * inv_2mnu
             sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
             sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
-            psi = -sig_nu - sig_phi
-            w[W_PHI + i] = phi
-            w[W_SIG + i] = sig_b
-            w[W_SIG + 5 + i] = sig_nu
-            w[W_SIG + 10 + i] = sig_phi
-            w[W_V + i] = w[W_QD + PT_D2 + i] * sd * sd + psi * inv_eps2  # (20)
+            _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2)
     # eq. (11) with the controller's model at the actual state
     cop_coefficients_into(pc, w, W_C, w, W_N)
     d0 = 0.0

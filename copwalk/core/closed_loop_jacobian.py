@@ -22,7 +22,8 @@ from copwalk.core.closed_loop import (A_DDQ, A_MODE, A_SDD, JS_CG, JS_DVD, JS_DV
                                       JS_SDD, JS_TMP, JS_UB, JS_XD, JS_XQ, K_DELTA, K_EPS, K_NOMINAL, K_NU, K_P_B,
                                       K_P_NU, K_P_PHI, LW_D0, LW_D2SC, LW_DL, LW_DLD, LW_DSC, LW_E0, LW_EL, LW_LD,
                                       N_AUX, N_X, W_C, W_DDQ, W_JS, W_L, W_LAW, W_N, W_P, W_PHI, W_QD, W_SIG, W_SIZE,
-                                      W_V, W_Z, X_SD, rhs, rhs_jit)
+                                      W_V, W_Z, X_SD, rhs)
+from copwalk.core.jit import rhs_jit
 
 
 @njit(cache=True, inline='always')

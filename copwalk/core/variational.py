@@ -17,7 +17,8 @@ J has six non-trivial rows (ddq and sddot); the others are dq/dt = dq and ds/dt 
 from __future__ import annotations
 
 from copwalk.core.biped import TB_M
-from copwalk.core.closed_loop import K_NOMINAL, N_X, W_C, W_JS, W_P, nrt_free_jit, rhs
+from copwalk.core.closed_loop import K_NOMINAL, N_X, W_C, W_JS, W_P, rhs
+from copwalk.core.jit import nrt_free_jit
 from copwalk.core.closed_loop_jacobian import rhs_jacobian
 from copwalk.core.linalg import spd_solve_into
 

@@ -18,7 +18,7 @@ import numpy as np
 from numba import njit
 
 from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
-from copwalk.core.closed_loop import nrt_free_jit
+from copwalk.core.jit import nrt_free_jit
 from copwalk.core.cop import cop_at
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, law_sddot, \
     target_speed

@@ -14,7 +14,7 @@ from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
-from copwalk.core.closed_loop import nrt_free_jit
+from copwalk.core.jit import nrt_free_jit
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL
 from copwalk.core.path import PT_SIZE
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, _dsdd, _natural_mode,

@@ -66,9 +66,13 @@ def test_kvs_is_pinned():
 
 def test_multipliers_converge_with_the_tolerance_within_their_error_estimate(law1_floquet):
     """No difference step: the monodromy's only approximation is the integrator's tolerance, and each
-    run's accuracy estimate bounds its distance to a run 10x tighter."""
+    run's accuracy estimate bounds its distance to a much tighter run. The loose run is at 1e-10, where
+    the integrator's error (3e-8 in the dominant multiplier) dominates: from 1e-11 down, the floor of
+    ~1e-10 (Newton's residual 1e-9 on z*, round-off over the step) is reached and the distances no
+    longer order with the tolerance (1e-11: 7e-11, 3e-12: 3e-10, 1e-12: 1.4e-10, 1e-13: 2e-12 from the
+    reduced Delta)."""
     tight = floquet(load_config(), rtol=1e-13, atol=1e-13)
-    loose = floquet(load_config(), rtol=1e-11, atol=1e-11)
+    loose = floquet(load_config(), rtol=1e-10, atol=1e-10)
     for fl in (loose, law1_floquet):
         assert np.all(np.abs(fl.multipliers[:3] - tight.multipliers[:3]) <= fl.multiplier_error[:3])
     assert abs(law1_floquet.dominant - tight.dominant) < abs(loose.dominant - tight.dominant)

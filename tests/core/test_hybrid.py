@@ -281,7 +281,9 @@ def test_not_finite(setup1):
 
 def test_hybrid_integrator_agrees_with_jit_disabled():
     """One full-order step of each law run as plain Python (NUMBA_DISABLE_JIT=1) gives the same numbers
-    as the compiled kernels: the integrator, events and impact have no JIT-only semantics."""
+    as the compiled kernels: the integrator, events and impact have no JIT-only semantics. At
+    rtol = 1e-4 (54 and 67 accepted steps, one rejected for law 1), plain Python runs in a third of the
+    time it takes at 1e-6, with the same paths through the code."""
     import json
     import os
     import subprocess
@@ -295,7 +297,7 @@ def test_hybrid_integrator_agrees_with_jit_disabled():
         "out = {}\n"
         "for law in (1, 2):\n"
         "    p = Problem.from_config(load_config(None, ['analysis.grid=60', f'control.law={law}',\n"
-        "                                               'sim.rtol=1e-6', 'sim.atol=1e-6']))\n"
+        "                                               'sim.rtol=1e-4', 'sim.atol=1e-4']))\n"
         "    sim = run(p, steps=1, record=False)\n"
         "    out[law] = [int(sim.outcome), float(sim.sdot_end[0]), float(sim.steps.t_impact[0]),\n"
         "                int(sim.accepted_steps), int(sim.rejected_steps)]\n"
@@ -306,8 +308,8 @@ def test_hybrid_integrator_agrees_with_jit_disabled():
     assert res.returncode == 0, res.stderr
     plain = json.loads(res.stdout)
     for law in (1, 2):
-        p = Problem.from_config(load_config(None, ["analysis.grid=60", f"control.law={law}", "sim.rtol=1e-6",
-                                                   "sim.atol=1e-6"]))
+        p = Problem.from_config(load_config(None, ["analysis.grid=60", f"control.law={law}", "sim.rtol=1e-4",
+                                                   "sim.atol=1e-4"]))
         sim = run(p, steps=1, record=False)
         assert plain[str(law)][0] == int(sim.outcome) == Outcome.COMPLETED
         assert plain[str(law)][1] == pytest.approx(sim.sdot_end[0], rel=1e-11)

@@ -188,21 +188,60 @@ def label_poincare(f: h5py.File) -> None:
     for name in ("fixed_points", "slopes"):
         attach(sm[name], k)
     for g in (f, pp, rm, rg, sm):
-        for ds in g.values():
-            if isinstance(ds, h5py.Dataset):
-                _units(ds)
+        label_rest(g)
+    label_stability(f)
 
 
 def label_floquet(g: h5py.Group) -> None:
     mode = scale(g, "mode", np.arange(g["multipliers_real"].shape[0]), "1", "multiplier, by decreasing modulus")
-    for name in ("multipliers_real", "multipliers_imag", "multipliers_half_real", "multipliers_half_imag"):
-        attach(g[name], mode)
+    for name in ("multipliers_real", "multipliers_imag", "multipliers_half_real", "multipliers_half_imag",
+                 "multiplier_error"):
+        if name in g:
+            attach(g[name], mode)
     state = scale(g, "state", np.array(STATE, dtype=object), "1", "post-impact state component (rad, rad/s)")
     state_from = scale(g, "state_from", np.array(STATE, dtype=object), "1", "component DP is differentiated by")
     for name in ("jacobian", "jacobian_half"):
         attach(g[name], state, state_from)
     attach(g["fixed_state"], state)
-    for ds in g.values():
+    label_rest(g)
+
+
+def label_stability(f: h5py.File) -> None:
+    """Scales on the groups /floquet, /gsn, /sensitivity of a poincare file (after they were written)."""
+    if "floquet" in f and not f["floquet/multipliers_real"].dims[0]:
+        label_floquet(f["floquet"])
+    if "gsn" in f and not f["gsn/norm"].dims[0]:
+        g = f["gsn"]
+        g["disturbances"].make_scale("disturbances")
+        g["indicators"].make_scale("indicators")
+        for name in ("norm", "error"):
+            if g[name].shape == g["disturbances"].shape:
+                attach(g[name], g["disturbances"])
+        if g["pair"].shape == g["indicators"].shape + g["disturbances"].shape:
+            attach(g["pair"], g["indicators"], g["disturbances"])
+        label_rest(g)
+    if "sensitivity" in f and not f["sensitivity/derivatives"].dims[0]:
+        g = f["sensitivity"]
+        g["keys"].make_scale("keys")
+        g["quantities"].make_scale("quantities")
+        attach(g["key_values"], g["keys"])
+        attach(g["values"], g["quantities"])
+        if g["derivatives"].shape == g["keys"].shape + g["quantities"].shape:
+            attach(g["derivatives"], g["keys"], g["quantities"])
+        label_rest(g)
+
+
+def label_rest(g: h5py.Group) -> None:
+    """Every dataset of ``g`` without scales gets ``<name>_dim<j>`` (indices), and ``units``: so that
+    netCDF readers open the group whatever new dataset it holds."""
+    for name, ds in list(g.items()):
+        if not isinstance(ds, h5py.Dataset):
+            continue
+        if not ds.is_scale:
+            for j in range(ds.ndim):
+                if not len(ds.dims[j]):
+                    attach_one = scale(g, f"{name}_dim{j}", np.arange(ds.shape[j]), "1", f"index of {name}, axis {j}")
+                    ds.dims[j].attach_scale(attach_one)
         _units(ds)
 
 
@@ -310,7 +349,5 @@ def _in_memory(path: Path, kind: str):
     buf = io.BytesIO(path.read_bytes())
     with h5py.File(buf, "r+") as f:
         (label_poincare if kind == "poincare" else label_simulate)(f)
-        if kind == "poincare" and "floquet" in f:
-            label_floquet(f["floquet"])
     buf.seek(0)
     return xr.open_datatree(buf, engine="h5netcdf").load()

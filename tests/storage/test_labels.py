@@ -92,12 +92,13 @@ def _rewrite(kind: str, tmp_path: Path) -> Path:
     result = read_result(DATA / f"{kind}-v0.1.h5")
     out = tmp_path / f"{kind}.h5"
     if kind.startswith("poincare"):
-        from copwalk.storage.poincare import read_floquet, write_floquet, write_poincare
+        from copwalk.storage.poincare import write_poincare
+        from copwalk.storage.stability import read_floquet, write_stability
 
         write_poincare(out, result, "0" * 16)
         floquet = read_floquet(DATA / f"{kind}-v0.1.h5")
         if floquet is not None:
-            write_floquet(out, floquet)
+            write_stability(out, floquet)
     else:
         from copwalk.storage.simulate import write_simulation
 
@@ -144,3 +145,33 @@ def test_an_old_sweep_file_opens_on_its_axes():
     assert ds["status"].dims == tuple(names) and ds.sizes == dict(zip(names, old.shape))
     np.testing.assert_array_equal(ds["status"].values.ravel(), old.status)
     assert ds["status"].attrs["flag_meanings"].split()[1:] == list(old.labels)
+
+
+def test_the_stability_groups_get_named_dims(tmp_path):
+    """/gsn and /sensitivity (as storage.stability writes them) open with their names as coordinates."""
+    import h5py
+
+    from copwalk.storage.labels import label_stability
+
+    path = tmp_path / "st.h5"
+    with h5py.File(path, "w") as f:
+        g = f.create_group("gsn")
+        g["disturbances"] = np.array(["push", "ground"], dtype=h5py.string_dtype())
+        g["indicators"] = np.array(["step_time", "speed", "clearance"], dtype=h5py.string_dtype())
+        g["norm"] = np.ones(2)
+        g["error"] = np.zeros(2)
+        g["pair"] = np.ones((3, 2))
+        g["A"] = np.eye(10)
+        s = f.create_group("sensitivity")
+        s["keys"] = np.array(["cop.end"], dtype=h5py.string_dtype())
+        s["quantities"] = np.array(["fixed_point", "slope"], dtype=h5py.string_dtype())
+        s["key_values"] = np.array([0.18])
+        s["values"] = np.array([3.7, 0.68])
+        s["derivatives"] = np.array([[1.0, 2.0]])
+        label_stability(f)
+    tree = xr.open_datatree(path, engine="h5netcdf")
+    assert tree["gsn"].ds["pair"].dims == ("indicators", "disturbances")
+    assert list(tree["gsn"].ds["disturbances"].values) == ["push", "ground"]
+    assert tree["gsn"].ds["A"].dims == ("A_dim0", "A_dim1")
+    assert tree["sensitivity"].ds["derivatives"].sel(keys="cop.end", quantities="slope") == 2.0
+    _units_everywhere(tree["gsn"].ds)

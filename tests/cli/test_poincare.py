@@ -168,7 +168,7 @@ def test_sensitivity_in_summary_json_file_and_figure(runner, tmp_path):
     text = runner.invoke(main, [*args, "--no-save"])
     assert text.exit_code == 0 and "sensitivity" in text.output and "cop.end" in text.output
     figs = tmp_path / "figs"
-    res = runner.invoke(main, ["plot", str(path), "--kind", "sensitivity", "-o", str(figs)])
+    res = runner.invoke(main, ["plot", str(path), "--kind", "sensitivity", "-d", str(figs)])
     assert res.exit_code == 0, res.output
     assert (figs / "s-sensitivity.png").stat().st_size > 0
 

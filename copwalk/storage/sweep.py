@@ -15,9 +15,9 @@ The file is written so that a SIGKILL at any moment leaves it readable and resum
 
 A cell counts as done only if its ``done`` byte is 1, and that byte is written after the cell's data
 reached the operating system, so a resumed run recomputes exactly the cells whose flag is 0 and
-overwrites whatever part of them had been written. (A power cut, as opposed to a killed process, can
-lose what the kernel had not yet put on disk; the file is then still consistent up to an earlier
-flush only if the disk keeps write order, which is not promised.)
+overwrites whatever part of them had been written. Each of those flushes is followed by an fsync
+(``SweepWriter(fsync=True)``, the default), so the flags never reach the disk before their data and a
+power cut loses at most the chunk being written (docs/reliability.md; benchmarks/bench_fsync.py).
 """
 
 from __future__ import annotations

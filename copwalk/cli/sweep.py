@@ -154,6 +154,8 @@ def sweep(spec_path, config, sets, output, workers, resume, scheduler, chunk_siz
     if force and output.exists():
         try:
             SweepWriter(output, spec)
+        except SweepFileBusy as exc:  # being written by another process: never removed
+            raise click.ClickException(str(exc)) from None
         except ResultFileError:  # not this spec's file: --force replaces it
             note(f"--force: replacing {output}")
             output.unlink()

@@ -132,9 +132,11 @@ def plot(results, out_dir, name, dpi, kinds, fmt, animation_format, fps, speed, 
 
         target = out_dir or Path("results") / "figures" / "paper"
         try:
-            make_paper_figures(target, fmt=fmt, echo=note)
+            figures = make_paper_figures(target, fmt=fmt, echo=note)  # progress notes on stderr
         except ResultFileError as exc:
             raise PlotFailure(str(exc)) from None
+        for path in figures.values():  # the paths written on stdout, as for result files
+            show(path)
         show(target / "index.html")
     else:
         if not results:

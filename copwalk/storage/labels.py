@@ -337,7 +337,7 @@ def _sweep_dataset(result):
             attrs.update(flag_values=np.array([-1, *(v for v, _ in OUTCOME_FLAGS)]),
                          flag_meanings=" ".join(["not_run", *(m for _, m in OUTCOME_FLAGS)]))
         data[fld.name] = (d, arr.reshape(shape + arr.shape[1:]), attrs)
-    return xr.Dataset(data, coords=coords, attrs={"format": f"copwalk-sweep", "name": result.name})
+    return xr.Dataset(data, coords=coords, attrs={"format": "copwalk-sweep", "name": result.name})
 
 
 def _in_memory(path: Path, kind: str):

@@ -11,6 +11,13 @@ For each tree, in fresh processes with ``PYTHONPATH`` set to it:
     return maps over 1000 initial speeds, a 20-step full-order run of Fig. 7 (API), and the
     full-order Floquet analysis (0.1: finite differences; 0.2: the exact monodromy).
 
+The API calls take a Config. This tree caches the Problem built from it (robot, path, zero-dynamics
+table, reduced cycle), so from the second call on ``analyse(cfg)`` skips what 0.1's ``analyse``
+rebuilt on every call (0.1's simulate and floquet already cached their reduced model by config
+sections, so those rows compare like with like); the row "analyse, all rebuilt" times this
+tree's ``analyse(Problem.build(cfg))`` (robot, path and table anew; law 2's cyclic target still
+comes from the cached law-1 Problem) against the same 0.1 ``analyse(cfg)``.
+
 Prints both columns and the ratio after/before. No asserts. The two trees' APIs differ; the worker
 below speaks both.
 """
@@ -42,10 +49,12 @@ try:  # 0.2
     from copwalk.analysis.floquet import floquet
     from copwalk.problem import Problem
     zdyn = lambda c: Problem.from_config(c).zero_dynamics()
+    rebuilt = lambda c: analyse(Problem.build(c))  # robot, path, table anew (0.1's analyse always does)
 except ImportError:  # 0.1
     from copwalk.poincare import analyse, zero_dynamics as zdyn
     from copwalk.simulate import simulate
     from copwalk.floquet import floquet
+    rebuilt = analyse
 law1 = load_config(None, [])
 law2 = load_config(None, ["control.law=2", "control.kvs=2"])
 out = {}
@@ -64,6 +73,7 @@ else:
     for name, cfg in (("law 1", law1), ("law 2 K_vs=2", law2)):
         analyse(cfg); z = zdyn(cfg); z.return_map(x)
         out[f"{name}: analyse [ms]"] = 1e3 * best(lambda: analyse(cfg))
+        out[f"{name}: analyse, all rebuilt [ms]"] = 1e3 * best(lambda: rebuilt(cfg))
         out[f"{name}: return map x1000 [ms]"] = 1e3 * best(lambda: z.return_map(x))
     simulate(law1, steps=20, record=False)
     out["law 1: simulate 20 steps [ms]"] = 1e3 * best(lambda: simulate(law1, steps=20, record=False))

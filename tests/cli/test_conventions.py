@@ -116,3 +116,20 @@ def test_sweep_applies_config_and_set_under_the_spec(tmp_path):
     spec.write_text("analysis: poincare\nbase: other.yaml\n")
     with pytest.raises(ConfigError, match="give one of them"):
         load_spec(spec, under=under)
+
+
+def test_sweep_force_replaces_another_specs_file(tmp_path):
+    from copwalk.storage import read_result
+
+    spec = tmp_path / "one.yaml"
+    spec.write_text("base:\n  analysis: {grid: 200, phase_curves: 3, map_samples: 10}\nanalysis: poincare\n"
+                    "axes: [{key: cop.end, values: [0.18]}]\n")
+    out = tmp_path / "other.h5"
+    shutil.copy(DATA / "v0.1" / "sweep-v0.1.h5", out)
+    before = out.read_bytes()
+    runner = CliRunner()
+    args = ["sweep", str(spec), "-o", str(out), "--workers", "1"]
+    assert runner.invoke(main, args).exit_code == 2 and out.read_bytes() == before
+    res = runner.invoke(main, [*args, "--force"])
+    assert res.exit_code == 0, res.output
+    assert "--force: replacing" in res.stderr and read_result(out).n_cells == 1

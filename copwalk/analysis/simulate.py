@@ -56,7 +56,9 @@ STEP_FIELDS = (
     ("ankle_x", st.T_ANKLE_X, "m", "world x of the stance ankle during the step"),
     ("ankle_z", st.T_ANKLE_Z, "m", "world z of the stance ankle during the step"),
     ("step_length", st.T_LENGTH, "m", "swing-ankle x relative to the stance ankle at the impact"),
+    ("saturation_time", st.T_SAT_TIME, "s", "time with a torque at the actuator limit (actuators.torque_limit)"),
 )
+PAPER_TORQUE_LIMIT = 150.0  # N m: the paper's actuators (Sect. 5.1), what the summary warns about
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,7 @@ class StepTable:
     ankle_x: np.ndarray
     ankle_z: np.ndarray
     step_length: np.ndarray
+    saturation_time: np.ndarray
 
     @classmethod
     def from_array(cls, table: np.ndarray) -> "StepTable":
@@ -136,6 +139,9 @@ class Simulation:
     accepted_steps: int
     rejected_steps: int
     config_yaml: str = field(default="", repr=False)
+    ground: np.ndarray = field(default_factory=lambda: np.zeros(0))  # m, each step's landing height (terrain)
+    torque_limit: float = math.inf  # N m, the plant's actuator limit (inf: none)
+    terrain_seed: int = 0
 
     # ---- derived metrics --------------------------------------------------------------------
     @property
@@ -183,6 +189,24 @@ class Simulation:
     def min_rz(self) -> float:
         return self._over_steps("min_rz", np.min)
 
+    def torque_warnings(self) -> list[str]:
+        """One line when a step saturates (a limit set) or, with no limit, exceeds the paper's 150 N m."""
+        st_ = self.steps
+        if math.isfinite(self.torque_limit):
+            sat = np.nan_to_num(st_.saturation_time) > 0.0
+            if not sat.any():
+                return []
+            k = np.flatnonzero(sat) + 1
+            return [f"torque saturated at the {self.torque_limit:g} N m limit in {int(sat.sum())} of {len(st_)} "
+                    f"steps (steps {_ranges(k)}), {float(np.nansum(st_.saturation_time)):.4g} s in all"]
+        over = np.nan_to_num(st_.max_torque) > PAPER_TORQUE_LIMIT
+        if not over.any():
+            return []
+        k = np.flatnonzero(over) + 1
+        return [f"max |torque| {self.max_torque:.4g} N m exceeds the paper's {PAPER_TORQUE_LIMIT:g} N m actuators "
+                f"in {int(over.sum())} of {len(st_)} steps (steps {_ranges(k)}); no limit set "
+                f"(actuators.torque_limit)"]
+
     def convergence_step(self, rtol: float = 1e-3) -> int | None:
         """First completed step k from which every sdot_j(1), j >= k, is within ``rtol`` of the last.
 
@@ -221,8 +245,25 @@ class Simulation:
             "friction_needed": _num(self.friction_needed),
             "min_rz": _num(self.min_rz),
             "rhs_evaluations": int(self.rhs_evaluations),
+            "torque_limit": _num(self.torque_limit),
+            "saturation_time": [_num(v) for v in self.steps.saturation_time],
+            "ground": [float(v) for v in self.ground],
+            "warnings": self.torque_warnings(),
         }
         return out
+
+
+def _ranges(k) -> str:
+    """'1-3, 7' from sorted step numbers."""
+    out, start, prev = [], None, None
+    for v in list(k) + [None]:
+        if start is not None and (v is None or v != prev + 1):
+            out.append(f"{start}" if start == prev else f"{start}-{prev}")
+            start = None
+        if v is not None and start is None:
+            start = v
+        prev = v
+    return ", ".join(out)
 
 
 def _num(v):
@@ -270,7 +311,8 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
         step=cols[st.TS_STEP].astype(np.int64), work=cols[st.TS_W], law=problem.law.code,
         alpha=problem.alpha, sdot0=float(x0[cl.X_SD]), cycle_sdot_end=float(problem.cycle.fixed_point),
         final_state=x_end[: cl.N_X].copy(), rhs_evaluations=int(counts[0]), accepted_steps=int(counts[1]),
-        rejected_steps=int(counts[2]), config_yaml=to_yaml(problem.config),
+        rejected_steps=int(counts[2]), config_yaml=to_yaml(problem.config), ground=ground.copy(),
+        torque_limit=float(problem.ctrl[cl.K_TQ_LIMIT]), terrain_seed=int(problem.config.terrain.seed),
     )
 
 
@@ -288,15 +330,27 @@ def _no_cycle_result(cfg: "Config", steps: int | None) -> Simulation:
     )
 
 
+def terrain_heights(problem: Problem, n: int) -> np.ndarray:
+    """Each step's landing height from the config's ``terrain`` (zeros on flat ground)."""
+    from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
+
+    terrain = problem.config.terrain
+    if is_flat(terrain):
+        return np.zeros(n)
+    return draw_heights(terrain, n, rng_of(terrain), float(np.real(problem.reference.step_length)))
+
+
 def simulate(cfg: "Config | Problem", steps: int | None = None, record: bool = True) -> Simulation:
-    """Simulate ``steps`` (default ``cfg.sim.steps``) walking steps of the full-order closed loop.
+    """Simulate ``steps`` (default ``cfg.sim.steps``) walking steps of the full-order closed loop, on the
+    ground of the config's ``terrain`` (heights drawn from ``terrain.seed``).
 
     ``record=False`` skips the time series (the per-step table and the outcome are always kept).
     If the reduced model has no cycle to start from, the result has outcome ``NO_CYCLE`` and no steps.
     Raises :class:`copwalk.problem.ProblemError` only for an inadmissible path (a config error).
     """
     problem = cfg if isinstance(cfg, Problem) else Problem.from_config(cfg)
+    n = int(problem.config.sim.steps if steps is None else steps)
     try:
-        return run(problem, steps, record=record)
+        return run(problem, n, record=record, ground=terrain_heights(problem, n))
     except NoCycleError:
         return _no_cycle_result(problem.config, steps)

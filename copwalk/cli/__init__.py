@@ -7,8 +7,10 @@ import click
 from copwalk import __version__
 from copwalk.cli.compile import compile_cmd, install_compile_notice
 from copwalk.cli.config import config_cmd
+from copwalk.cli.mfpt import mfpt
 from copwalk.cli.plot import plot
 from copwalk.cli.poincare import poincare
+from copwalk.cli.push import push
 from copwalk.cli.robot import robot
 from copwalk.cli.simulate import simulate
 from copwalk.cli.sweep import sweep
@@ -44,7 +46,7 @@ def main():
     """
 
 
-for _command in (poincare, simulate, sweep, plot, config_cmd):
+for _command in (poincare, simulate, sweep, plot, config_cmd, push, mfpt):
     main.add_command(_command)
 main.add_command(robot)
 main.add_command(compile_cmd)

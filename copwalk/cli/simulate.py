@@ -28,6 +28,8 @@ def _fmt_list(values, fmt="{:.5g}", head=6, tail=3) -> str:
 
 def _human(sim, cfg, path: Path | None) -> str:
     from copwalk.cli.common import describe_law
+    import numpy as np
+
     from copwalk.outcomes import Outcome
 
     law = sim.law
@@ -58,6 +60,10 @@ def _human(sim, cfg, path: Path | None) -> str:
         lines.append(f"  mean speed       {sim.mean_speed:.4g} m/s over {sim.distance:.4g} m")
     lines.append(f"  along the run    CoP in [{sim.cop_min:.4g}, {sim.cop_max:.4g}] m, min R_z {sim.min_rz:.4g} N, "
                  f"max |R_x/R_z| {sim.friction_needed:.3g}, max |torque| {sim.max_torque:.4g} N m")
+    if sim.ground.size and np.any(sim.ground):
+        lines.append(f"  ground           {_fmt_list(sim.ground * 1000, '{:.3g}')} mm (seed {sim.terrain_seed})")
+    for w in sim.torque_warnings():
+        lines.append(f"  warning          {w}")
     if path is not None:
         lines.append(f"  written          {path}")
     return "\n".join(lines)

@@ -16,6 +16,14 @@ import numpy as np
 
 PACKAGED_SOURCE = "<packaged paper.yaml>"
 COP_PROFILES = ("linear", "piecewise_constant", "table")
+TERRAIN_DISTRIBUTIONS = ("flat", "normal", "uniform", "table")
+RESTART_RULES = ("projection", "paper")
+PUSH_POINTS = ("hip", "torso")
+PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
+
+# Fields and sections marked OMIT are left out of the canonical YAML while they hold their default, so
+# that the configs written before they existed keep their YAML and hash.
+OMIT = {"omit_default": True}
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +120,57 @@ class SimConfig:
     rtol: float
     atol: float
     max_time: float  # s
+    # the impact's restart of sdot: "projection" (least squares of dq+ on q'(0)) or "paper" (sdot-/alpha)
+    restart: str = field(default="projection", metadata=OMIT)
+
+
+@dataclass(frozen=True, slots=True)
+class ActuatorConfig:
+    """Limits of the plant's actuators: |Gamma_i| <= torque_limit on all five joints (None: no limit)."""
+
+    torque_limit: float | None = None  # N m
+
+
+@dataclass(frozen=True, slots=True)
+class TerrainConfig:
+    """The height of each foothold above the previous one, h_k i.i.d. (copwalk.analysis.terrain).
+
+    ``flat``: 0. ``normal``: N(0, sigma^2). ``uniform``: U(-sigma, sigma). ``table``: one of ``heights``
+    with equal probability. ``slope`` (deg, uphill positive) adds tan(slope) x the nominal step length
+    to every height. ``seed``: numpy's default_rng seed, stored with every result."""
+
+    distribution: str = "flat"
+    sigma: float = 0.0  # m
+    heights: tuple[float, ...] = ()  # m
+    seed: int = 0
+    slope: float = 0.0  # deg
+
+
+@dataclass(frozen=True, slots=True)
+class PushConfig:
+    """Push-recovery curves (copwalk.analysis.push): an impulse on ``point`` at phase s of a step on the
+    cycle; survived when the walk then completes ``recovery_steps`` steps. The impulse's direction is
+    (cos a, sin a) forward, a = ``angle`` (deg, upward positive); backward pushes use -x."""
+
+    point: str = "hip"
+    phases: int = 21  # s samples in [0, 1] (ends excluded by `margin`)
+    margin: float = 0.02  # first and last s sampled: margin, 1 - margin
+    angle: float = 0.0  # deg
+    max_impulse: float = 60.0  # N s, the bisection's upper bracket
+    tolerance: float = 0.1  # N s, the bisection's resolution
+    recovery_steps: int = 8
+
+
+@dataclass(frozen=True, slots=True)
+class MfptConfig:
+    """The Markov chain over sdot at the start of a step (copwalk.analysis.mfpt)."""
+
+    bins: int = 1000  # sdot bins (500-2000)
+    sdot_min: float = 0.0  # 1/s, grid range; 0: 0.4 x the cyclic sdot(0)
+    sdot_max: float = 0.0  # 1/s; 0: 1.8 x the cyclic sdot(0)
+    samples: int = 32  # terrain samples per bin
+    mc_steps: int = 2000  # steps of each Monte Carlo walk (a walk that survives them is censored)
+    section: float = 0.5  # the chain's Poincare section: this phase s of every step
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,6 +189,10 @@ class Config:
     plant_error: PlantErrorConfig
     sim: SimConfig
     analysis: AnalysisConfig
+    actuators: ActuatorConfig = field(default_factory=ActuatorConfig, metadata=OMIT)
+    terrain: TerrainConfig = field(default_factory=TerrainConfig, metadata=OMIT)
+    push: PushConfig = field(default_factory=PushConfig, metadata=OMIT)
+    mfpt: MfptConfig = field(default_factory=MfptConfig, metadata=OMIT)
     source: str = field(default="<dict>", compare=False)
     # the overrides applied, as (dotted key, "key=value"), so that a later check can name them
     overrides: tuple = field(default=(), compare=False, repr=False)
@@ -156,12 +219,18 @@ def _as_plain(obj) -> dict[str, Any]:
         if f.name in ("source", "overrides"):
             continue
         v = getattr(obj, f.name)
+        if f.metadata.get("omit_default") and v == _default_of(f):
+            continue
         if dataclasses.is_dataclass(v):
             v = _as_plain(v)
         elif isinstance(v, tuple):
             v = list(v)
         out[f.name] = v
     return out
+
+
+def _default_of(f: dataclasses.Field):
+    return f.default_factory() if f.default is dataclasses.MISSING else f.default
 
 
 def _schema_of(cls) -> dict[str, Any]:

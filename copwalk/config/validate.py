@@ -17,8 +17,10 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from copwalk.config.schema import (COP_PROFILES, AnalysisConfig, Config, ControlConfig, CopConfig, FootParams,
-                                   LinkError, LinkParams, PathConfig, PlantErrorConfig, RobotConfig, SimConfig)
+from copwalk.config.schema import (COP_PROFILES, PAPER_TORQUE_LIMIT, PUSH_POINTS, RESTART_RULES, TERRAIN_DISTRIBUTIONS,
+                                   ActuatorConfig, AnalysisConfig, Config, ControlConfig, CopConfig, FootParams,
+                                   LinkError, LinkParams, MfptConfig, PathConfig, PlantErrorConfig, PushConfig,
+                                   RobotConfig, SimConfig, TerrainConfig)
 
 _FOOT_TOL = 1e-12  # m, so that a CoP exactly on the heel or toe is accepted despite rounding
 
@@ -293,7 +295,89 @@ def _build_sim(raw) -> SimConfig:
         x = _real(_get(sec, name, "sim"), f"sim.{name}")
         _require(x > 0, f"sim.{name}", f"must be > 0, got {_fmt(x)}")
         tols[name] = x
-    return SimConfig(steps, speed, offset, verr, **tols)
+    restart = _choice(_get(sec, "restart", "sim", "projection"), "sim.restart", RESTART_RULES)
+    return SimConfig(steps, speed, offset, verr, **tols, restart=restart)
+
+
+def _choice(v, key: str, choices: tuple[str, ...]) -> str:
+    v = _text(v, key)
+    if v not in choices:
+        match = difflib.get_close_matches(v, choices, n=1, cutoff=0.6)
+        hint = f"did you mean {match[0]!r}? " if match else ""
+        raise _Invalid(key, f"unknown value {v!r} ({hint}expected one of {', '.join(choices)})")
+    return v
+
+
+def _build_actuators(raw) -> ActuatorConfig:
+    sec = _section(raw, "actuators", ActuatorConfig)
+    key = "actuators.torque_limit"
+    v = _get(sec, "torque_limit", "actuators", None)
+    if v is None or (isinstance(v, str) and v.lower() == "none"):
+        return ActuatorConfig(None)
+    if isinstance(v, str):
+        _require(v == "paper", key, f"expected a number (N m), 'paper' ({PAPER_TORQUE_LIMIT:g} N m) or null, got {v!r}")
+        return ActuatorConfig(PAPER_TORQUE_LIMIT)
+    x = _real(v, key)
+    _require(x > 0, key, f"{_fmt(x)} N m: a torque limit must be > 0 (null for none)")
+    return ActuatorConfig(x)
+
+
+def _build_terrain(raw) -> TerrainConfig:
+    sec = _section(raw, "terrain", TerrainConfig)
+    dist = _choice(_get(sec, "distribution", "terrain", "flat"), "terrain.distribution", TERRAIN_DISTRIBUTIONS)
+    sigma = _real(_get(sec, "sigma", "terrain", 0.0), "terrain.sigma")
+    _require(sigma >= 0, "terrain.sigma", f"{_fmt(sigma)} m: sigma must be >= 0")
+    _require(sigma <= 0.2, "terrain.sigma", f"{_fmt(sigma)} m: more than 0.2 m is not walking ground for this robot")
+    heights = _reals(_get(sec, "heights", "terrain", ()), "terrain.heights")
+    if dist == "table":
+        _require(len(heights) >= 1, "terrain.heights", "the table distribution needs at least one height")
+    seed = _integer(_get(sec, "seed", "terrain", 0), "terrain.seed")
+    _require(seed >= 0, "terrain.seed", f"must be >= 0, got {seed}")
+    slope = _real(_get(sec, "slope", "terrain", 0.0), "terrain.slope")
+    _require(abs(slope) < 20, "terrain.slope", f"{_fmt(slope)} deg: |slope| must be < 20 deg")
+    return TerrainConfig(dist, sigma, heights, seed, slope)
+
+
+def _build_push(raw) -> PushConfig:
+    sec = _section(raw, "push", PushConfig)
+    d = PushConfig()
+    point = _choice(_get(sec, "point", "push", d.point), "push.point", PUSH_POINTS)
+    phases = _integer(_get(sec, "phases", "push", d.phases), "push.phases")
+    _require(phases >= 1, "push.phases", f"must be >= 1, got {phases}")
+    margin = _real(_get(sec, "margin", "push", d.margin), "push.margin")
+    _require(0 <= margin < 0.5, "push.margin", f"must satisfy 0 <= margin < 0.5, got {_fmt(margin)}")
+    angle = _real(_get(sec, "angle", "push", d.angle), "push.angle")
+    _require(abs(angle) < 90, "push.angle", f"{_fmt(angle)} deg: |angle| must be < 90 (a forward or backward push)")
+    vals = {}
+    for name in ("max_impulse", "tolerance"):
+        x = _real(_get(sec, name, "push", getattr(d, name)), f"push.{name}")
+        _require(x > 0, f"push.{name}", f"must be > 0, got {_fmt(x)} N s")
+        vals[name] = x
+    _require(vals["tolerance"] < vals["max_impulse"], "push.tolerance", "must be smaller than push.max_impulse")
+    rec = _integer(_get(sec, "recovery_steps", "push", d.recovery_steps), "push.recovery_steps")
+    _require(rec >= 1, "push.recovery_steps", f"must be >= 1, got {rec}")
+    return PushConfig(point, phases, margin, angle, vals["max_impulse"], vals["tolerance"], rec)
+
+
+def _build_mfpt(raw) -> MfptConfig:
+    sec = _section(raw, "mfpt", MfptConfig)
+    d = MfptConfig()
+    bins = _integer(_get(sec, "bins", "mfpt", d.bins), "mfpt.bins")
+    _require(10 <= bins <= 20000, "mfpt.bins", f"must be between 10 and 20000, got {bins}")
+    lo = _real(_get(sec, "sdot_min", "mfpt", d.sdot_min), "mfpt.sdot_min")
+    hi = _real(_get(sec, "sdot_max", "mfpt", d.sdot_max), "mfpt.sdot_max")
+    _require(lo >= 0, "mfpt.sdot_min", f"must be >= 0 (0: automatic), got {_fmt(lo)}")
+    _require(hi >= 0, "mfpt.sdot_max", f"must be >= 0 (0: automatic), got {_fmt(hi)}")
+    if lo > 0 and hi > 0:
+        _require(hi > lo, "mfpt.sdot_max", f"{_fmt(hi)} 1/s must exceed mfpt.sdot_min {_fmt(lo)}")
+    samples = _integer(_get(sec, "samples", "mfpt", d.samples), "mfpt.samples")
+    _require(samples >= 1, "mfpt.samples", f"must be >= 1, got {samples}")
+    mc = _integer(_get(sec, "mc_steps", "mfpt", d.mc_steps), "mfpt.mc_steps")
+    _require(mc >= 1, "mfpt.mc_steps", f"must be >= 1, got {mc}")
+    section = _real(_get(sec, "section", "mfpt", d.section), "mfpt.section")
+    _require(0.05 <= section <= 0.85, "mfpt.section", f"must lie in [0.05, 0.85] (before a touch-down can end the "
+             f"step), got {_fmt(section)}")
+    return MfptConfig(bins, lo, hi, samples, mc, section)
 
 
 def _build_analysis(raw) -> AnalysisConfig:
@@ -317,6 +401,10 @@ def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
         plant_error=_build_plant_error(_get(top, "plant_error", ""), robot),
         sim=_build_sim(_get(top, "sim", "")),
         analysis=_build_analysis(_get(top, "analysis", "")),
+        actuators=_build_actuators(_get(top, "actuators", "", None)),
+        terrain=_build_terrain(_get(top, "terrain", "", None)),
+        push=_build_push(_get(top, "push", "", None)),
+        mfpt=_build_mfpt(_get(top, "mfpt", "", None)),
         source=source,
         overrides=overrides,
     )

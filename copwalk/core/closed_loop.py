@@ -13,7 +13,9 @@ At every evaluation, with the controller's model ``pc`` and the plant ``pp``:
 * v = q'' sdot^2 + psi / eps^2 (eq. 20); sddot from the law (:func:`copwalk.core.laws.law_sddot`,
   shared with the zero dynamics), with N0, Nl, h0, hl of eq. (11) of the controller's model at the
   actual state;
-* Gamma = M_c (q' sddot + v) + h_c (eq. 23); the plant's ddq = M_p^-1 (Gamma - h_p) (eq. 2), its
+* Gamma = M_c (q' sddot + v) + h_c (eq. 23), saturated at +-K_TQ_LIMIT on each joint (actuator limits;
+  the applied torque, A_TQ, is the saturated one, A_SAT the mask); the plant's ddq = M_p^-1 (Gamma - h_p)
+  (eq. 2; the plant's solve is taken whenever a torque saturates, even with a nominal plant), its
   reaction R (eqs. 7-8) and its CoP l = -(Gamma_5 + h_p R_x) / R_z from the foot balance (9).
 
 Guards (``E_*``; each crosses from positive to non-positive, SciPy's ``direction = -1``):
@@ -76,7 +78,8 @@ K_SER_NU = 16  # binomial coefficients C(c, k), k = 1..N_SERIES, of (1 + u)^c fo
 K_SER_PHI = K_SER_NU + N_SERIES  # ... for c = K_C_PHI
 K_SER_B = K_SER_PHI + N_SERIES  # ... for c = K_C_B
 K_ANKLE_BIAS = K_SER_B + N_SERIES  # a constant offset added to the plant's stance-ankle torque, N m
-K_SIZE = K_ANKLE_BIAS + 1
+K_TQ_LIMIT = K_ANKLE_BIAS + 1  # actuator limit |Gamma_i| <= K_TQ_LIMIT on the plant, N m (inf: none)
+K_SIZE = K_TQ_LIMIT + 1
 SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
 
 # ---- auxiliary outputs of the right-hand side ------------------------------------------------------
@@ -95,7 +98,8 @@ A_LPLAN = 19  # the controller's CoP (its model), m
 A_ERR = 20  # max_i |q_i - q^d_i(s)|, rad
 A_MODE = 21  # law 2: the branch of (31) the target falls in at this state (copwalk.core.laws.MODE_*)
 A_GMODE = 22  # law 2: switch value of the branch in use (> 0 while it is the natural one)
-N_AUX = 23
+A_SAT = 23  # bit mask of the joints whose torque is saturated at K_TQ_LIMIT (0: none)
+N_AUX = 24
 
 # ---- guards ----------------------------------------------------------------------------------------
 E_TOOK_OFF = 0
@@ -153,15 +157,20 @@ JS_UB = JS_GR + 36  # T ddq commanded, T ddq plant (2 x 5)
 JS_XQ = JS_UB + 10  # b-space d(Gamma - M_p ddq - h_p)/db, d(h_c - h_p)/d db (2 x 25)
 JS_XD = JS_XQ + 25
 JS_R = JS_XD + 25  # right-hand side of the plant's solve (5 x 12)
-JS_SIZE = JS_R + 60
+JS_SQ = JS_R + 60  # saturated torques: b-space d(M_c ddq_cmd + h_c)/db, d h_c/d db (2 x 25) ...
+JS_SD = JS_SQ + 25
+JS_SR = JS_SD + 25  # ... and in joint space, rows of 12 (5 x 12)
+JS_SIZE = JS_SR + 60
 W_SIZE = W_JS + JS_SIZE
 
 
 def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol, sing_tol, nominal,
-                   max_steps, ankle_bias=0.0):
+                   max_steps, ankle_bias=0.0, torque_limit=None):
     """The control vector ``ctrl`` (offsets ``K_*``). Plain numpy, built once per problem. An ankle
-    offset makes the plant differ from the controller's model (K_NOMINAL 0: the plant's own solve)."""
+    offset makes the plant differ from the controller's model (K_NOMINAL 0: the plant's own solve).
+    ``torque_limit`` (N m, None: no limit) saturates the torques the plant receives."""
     c = np.zeros(K_SIZE)
+    c[K_TQ_LIMIT] = np.inf if torque_limit is None else float(torque_limit)
     a = nu / (2.0 - nu)
     c[K_EPS] = epsilon
     c[K_NU] = nu
@@ -356,8 +365,20 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
             acc += w[W_C + TB_M + 5 * i + k] * w[W_DDQ + k]
         aux[A_TQ + i] = acc
     aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
+    # the actuators' limits: the plant receives the saturated torques (none with K_TQ_LIMIT = inf)
+    sat = 0
+    lim = ctrl[K_TQ_LIMIT]
+    if lim < np.inf:
+        for i in range(5):
+            if aux[A_TQ + i] > lim:
+                aux[A_TQ + i] = lim
+                sat |= 1 << i
+            elif aux[A_TQ + i] < -lim:
+                aux[A_TQ + i] = -lim
+                sat |= 1 << i
+    aux[A_SAT] = sat
     # the plant
-    if ctrl[K_NOMINAL] == 1.0:
+    if ctrl[K_NOMINAL] == 1.0 and sat == 0:
         op = W_C
         for i in range(5):
             aux[A_DDQ + i] = w[W_DDQ + i]

@@ -16,9 +16,9 @@ from copwalk.core import status
 from copwalk.core.biped import P_LMAX, P_LMIN, TB_M, link_rates_into
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
 from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, cop_gradients_into,
-                                         gamma_difference_b_into, t_congruence_into)
+                                         gamma_difference_b_into, gamma_jacobian_b_into, t_congruence_into)
 from copwalk.core.path import PT_D1, PT_D2, PT_D3
-from copwalk.core.closed_loop import (A_DDQ, A_MODE, A_SDD, JS_CG, JS_DVD, JS_DVQ, JS_DVS, JS_DVSD, JS_G, JS_GR, JS_R,
+from copwalk.core.closed_loop import (A_DDQ, A_MODE, A_SAT, A_SDD, JS_CG, JS_SD, JS_SQ, JS_SR, JS_DVD, JS_DVQ, JS_DVS, JS_DVSD, JS_G, JS_GR, JS_R,
                                       JS_SDD, JS_TMP, JS_UB, JS_XD, JS_XQ, K_DELTA, K_EPS, K_NOMINAL, K_NU, K_P_B,
                                       K_P_NU, K_P_PHI, LW_D0, LW_D2SC, LW_DL, LW_DLD, LW_DSC, LW_E0, LW_EL, LW_LD,
                                       N_AUX, N_X, W_C, W_DDQ, W_JS, W_L, W_LAW, W_N, W_P, W_PHI, W_QD, W_SIG, W_SIZE,
@@ -59,7 +59,9 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
 
     d ddq_cmd = q' d sddot + dv (+ q'' sddot ds); nominal plant: d ddq = d ddq_cmd; else
     d ddq = M_p^-1 (M_c d ddq_cmd + d(M_c) ddq_cmd + d h_c - d(M_p) ddq - d h_p), with the Cholesky
-    factor of M_p that rhs left in w.
+    factor of M_p that rhs left in w. A torque saturated at the actuator limit (aux[A_SAT]) is constant:
+    its row of d Gamma is zero, so d ddq = M_p^-1 (S d Gamma - d(M_p) ddq - d h_p), S the unsaturated
+    joints (exact away from the onset of saturation, where the field is continuous but not smooth).
     """
     sd = x[X_SD]
     eps = ctrl[K_EPS]
@@ -172,7 +174,8 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     sdd = aux[A_SDD]
     for k in range(12):
         jac[5, k] = w[gs + k]
-    if ctrl[K_NOMINAL] == 1.0:  # ddq = the commanded q' sddot + v
+    sat = int(aux[A_SAT])
+    if ctrl[K_NOMINAL] == 1.0 and sat == 0:  # ddq = the commanded q' sddot + v
         for i in range(5):
             q1 = w[W_QD + PT_D1 + i]
             for k in range(12):
@@ -191,8 +194,21 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     t_congruence_into(w, js + JS_XQ, w, js + JS_TMP, w, r, 12)
     t_congruence_into(w, js + JS_XD, w, js + JS_TMP, w, r + 5, 12)
     # M_c d ddq_cmd = (M_c q') (d sddot)^T + M_c (the sparse part of dv, and q'' sddot ds)
+    if sat != 0:  # the saturated rows lose d Gamma = d(M_c ddq_cmd + h_c) (the M_c d ddq_cmd part below)
+        for k in range(25):
+            w[js + JS_SQ + k] = 0.0
+            w[js + JS_SD + k] = 0.0
+        gamma_jacobian_b_into(pc, w, W_C, w, ub, 1.0, w, js + JS_SQ, w, js + JS_SD)
+        t_congruence_into(w, js + JS_SQ, w, js + JS_TMP, w, js + JS_SR, 12)
+        t_congruence_into(w, js + JS_SD, w, js + JS_TMP, w, js + JS_SR + 5, 12)
     mc = W_C + TB_M
     for i in range(5):
+        if (sat >> i) & 1:
+            for j in range(10):
+                w[r + 12 * i + j] -= w[js + JS_SR + 12 * i + j]
+            w[r + 12 * i + 10] = 0.0
+            w[r + 12 * i + 11] = 0.0
+            continue
         mq = 0.0
         ms = 0.0
         msd = 0.0

@@ -11,7 +11,8 @@ armed only once the swing foot has been above the impact surface.
 Two events do not end a step. Law 2's switch of branch of (31) (``E_MODE``): the integration restarts
 at the switch in the new branch, so that no step straddles the kink of sddot and the tangents see
 each branch's own Jacobian (and the saltation matrix where sddot jumps). A push (``E_PHASE``, at a
-given s of a given step): an impulse on the hip or the torso (:mod:`copwalk.core.resets`).
+given s of a given step): an impulse on the hip or the torso (:mod:`copwalk.core.resets`), or, with
+``PU_STOP``, the end of the run there (a mid-step Poincare section, copwalk.analysis.mfpt).
 
 At an impact the plant's impact map (12) is applied on the ground of that step (``ground``: the next
 foothold's height above the stance sole), s restarts at 0 and sdot by the restart rule of
@@ -26,15 +27,15 @@ import numpy as np
 from numba import njit
 
 from copwalk.core import status
-from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
+from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
                                       N_EV, N_X, W_SIZE, X_S, X_SD, guards_into, rhs)
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
 from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
 from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
-                                     T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SD0, T_SD1, T_STEP, T_SWITCHES, T_T0,
-                                     T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point, step_energy,
-                                     update_stats)
+                                     T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SAT_TIME, T_SD0, T_SD1, T_STEP,
+                                     T_SWITCHES, T_T0, T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point,
+                                     step_energy, update_stats)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
 
 # ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
@@ -45,7 +46,8 @@ PU_IZ = 3  # impulse, N s (upward positive)
 PU_POINT = 4  # copwalk.core.resets.PUSH_HIP or PUSH_TORSO
 PU_COL = 5  # first tangent column that receives the unit-impulse responses (x, z); ncol: none
 PU_FORCED = 6  # tangent column forced by a unit offset of the stance-ankle torque (variational.field); ncol: none
-N_PU = 7
+PU_STOP = 7  # 1: no impulse, the run ends (COMPLETED) at phase PU_S of step PU_STEP (a Poincare section)
+N_PU = 8
 
 E_PHASE = N_EV  # the push's guard s_push - s, beside the closed loop's own
 N_G = N_EV + 1
@@ -201,6 +203,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         table[row, T_E0] = step_energy(pp, y, ankle[1])
         table[row, T_SWITCHES] = 0.0
         table[row, T_LIMIT_TIME] = 0.0
+        table[row, T_SAT_TIME] = 0.0
         stats[0] = np.inf
         stats[1] = 0.0
         stats[2] = np.inf
@@ -295,6 +298,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                     tan_err += tangent_error(K, h * best_theta, N_X, n)
                 if mode == MODE_HEEL or mode == MODE_TOE:
                     table[row, T_LIMIT_TIME] += t_ev - t
+                table[row, T_SAT_TIME] += 0.5 * (t_ev - t) * ((aux[A_SAT] != 0.0) + (aux_ev[A_SAT] != 0.0))
                 update_stats(stats, aux_ev)
                 if record:
                     rec = record_point(rec, n_rec, t_ev, y_ev, aux_ev, step)
@@ -304,6 +308,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                     y[i] = y_ev[i]
                 for i in range(N_AUX):
                     aux[i] = aux_ev[i]
+                if best == E_PHASE and push[PU_STOP] != 0.0:
+                    code = -3  # the section: the run ends here, completed
+                    s_end = y[X_S]
+                    break
                 if best == E_MODE or best == E_PHASE:
                     # not the end of the step: restart the integration at the event
                     if best == E_PHASE:
@@ -357,6 +365,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 tan_err += tangent_error(K, h, N_X, n)
             if mode == MODE_HEEL or mode == MODE_TOE:
                 table[row, T_LIMIT_TIME] += t_new - t
+            table[row, T_SAT_TIME] += 0.5 * (t_new - t) * ((aux[A_SAT] != 0.0) + (aux_new[A_SAT] != 0.0))
             t = t_new
             for i in range(n):
                 y[i] = y_new[i]
@@ -380,6 +389,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         if code != -2:
             # the run ends inside this step
             row += 1
+            if code == -3:
+                code = status.COMPLETED
             break
         table[row, T_S1] = y[X_S]
         table[row, T_SD1] = y[X_SD]

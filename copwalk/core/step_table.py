@@ -39,7 +39,8 @@ T_ANKLE_Z = 22
 T_LENGTH = 23  # swing-ankle x at the impact (step length), m
 T_SWITCHES = 24  # switches of law 2's branch of (31) during the step
 T_LIMIT_TIME = 25  # time with law 2's CoP on a limit of the foot (branch HEEL or TOE), s
-N_T = 26
+T_SAT_TIME = 26  # time with a torque at the actuator limit, s (trapezoid over the integrator's points)
+N_T = 27
 
 # ---- recorded time series (one row per quantity, one column per point) ----------------------------
 TS_T = 0

@@ -97,7 +97,8 @@ class Problem:
         law = law_of(cfg.control.law)
         nominal = bool(np.array_equal(pc, pp))
         ctrl = cl.control_vector(cfg.control.epsilon, cfg.control.nu, DELTA, float(np.real(reference.impact_height)),
-                                 SCUFF_S, MISSED_S, COP_TOL, SING_TOL, nominal, MAX_STEPS)
+                                 SCUFF_S, MISSED_S, COP_TOL, SING_TOL, nominal, MAX_STEPS,
+                                 torque_limit=cfg.actuators.torque_limit)
         return cls(cfg, pc, pp, reference, cop, profile, law, ctrl)
 
     def sibling(self, law: int) -> "Problem":
@@ -146,8 +147,8 @@ class Problem:
     @property
     def restart(self) -> float:
         """The impact's restart rule for the kernels: 0 (RESTART_PROJECT, the documented projection of
-        dq+ on q'(0)) or alpha (the paper's sdot+ = sdot-/alpha)."""
-        return 0.0
+        dq+ on q'(0)) or alpha (the paper's sdot+ = sdot-/alpha), from ``sim.restart``."""
+        return self.alpha if self.config.sim.restart == "paper" else 0.0
 
     @property
     def nominal(self) -> bool:

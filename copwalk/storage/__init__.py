@@ -165,7 +165,7 @@ def get_attr(obj, name: str):
 
 
 def result_kind(path: str | os.PathLike) -> str:
-    """'poincare', 'simulate' or 'sweep' from the file's ``format`` attribute."""
+    """'poincare', 'simulate', 'sweep', 'push' or 'mfpt' from the file's ``format`` attribute."""
     path = Path(path)
     if not path.exists():
         raise ResultFileError(f"{path}: no such file")
@@ -183,6 +183,8 @@ _READERS = {  # result kind -> (module, function)
     "poincare": ("copwalk.storage.poincare", "read_poincare"),
     "simulate": ("copwalk.storage.simulate", "read_simulation"),
     "sweep": ("copwalk.storage.sweep", "read_sweep"),
+    "push": ("copwalk.storage.robustness", "read_push"),
+    "mfpt": ("copwalk.storage.robustness", "read_mfpt"),
 }
 
 

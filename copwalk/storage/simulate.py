@@ -64,6 +64,10 @@ def write_simulation(path: str | os.PathLike, sim: Simulation, config_hash: str)
         series = f.create_group("series")
         for name, (units, description) in _SERIES.items():
             put(series, name, getattr(sim, name), units, description)
+        put(summary, "ground", sim.ground, "m", "each step's landing height above its stance sole (terrain)")
+        summary.attrs["torque_limit"] = float(sim.torque_limit)
+        summary.attrs["torque_limit_units"] = "N m"
+        summary.attrs["terrain_seed"] = int(sim.terrain_seed)
 
 
 def read_simulation(path: str | os.PathLike) -> Simulation:
@@ -78,7 +82,9 @@ def read_simulation(path: str | os.PathLike) -> Simulation:
         values["sdot_end"] = get(summary, "sdot_end")
         values["final_state"] = get(summary, "final_state")
         steps = group(f, "steps")
-        table = {name: get(steps, name) for name, _, _, _ in STEP_FIELDS}
+        # fields added later (saturation_time) are NaN in older files
+        n_rows = len(get(steps, "number"))
+        table = {name: get(steps, name) if name in steps else np.full(n_rows, np.nan) for name, _, _, _ in STEP_FIELDS}
         table["number"] = table["number"].astype(np.int64)
         values["steps"] = StepTable(**table)
         series = group(f, "series")
@@ -86,6 +92,9 @@ def read_simulation(path: str | os.PathLike) -> Simulation:
             values[name] = get(series, name)
         values["step"] = values["step"].astype(np.int64)
         values["config_yaml"] = str(get_attr(f, "config"))
+        values["ground"] = get(summary, "ground") if "ground" in summary else np.zeros(0)
+        values["torque_limit"] = float(summary.attrs.get("torque_limit", math.inf))
+        values["terrain_seed"] = int(summary.attrs.get("terrain_seed", 0))
     for key in ("outcome_time", "outcome_s", "alpha", "sdot0", "cycle_sdot_end"):
         values[key] = float(values[key]) if values[key] is not None else math.nan
     return Simulation(**values)

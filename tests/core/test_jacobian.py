@@ -318,3 +318,41 @@ def test_fused_difference_equals_the_two_model_jacobians():
         mj.gamma_jacobian_b_into(pp, w, core.TB_SIZE, w, 2 * core.TB_SIZE + 5, -1.0, Y, 0, YD, 0)
         np.testing.assert_allclose(X, Y, rtol=1e-12, atol=1e-12 * np.abs(Y).max())
         np.testing.assert_allclose(XD, YD, rtol=1e-12, atol=1e-12 * np.abs(YD).max())
+
+
+# ---- actuator saturation -----------------------------------------------------------------------------
+
+
+def _limit_between(torques):
+    """A limit in the widest gap between the sorted |Gamma_i| (at least one joint above it), so that
+    the saturated set does not change within the differences' steps."""
+    t = np.sort(np.abs(torques))
+    gaps = t[1:] - t[:-1]
+    k = int(np.argmax(gaps))
+    return 0.5 * (t[k] + t[k + 1])
+
+
+@pytest.mark.parametrize("case", ["law1-plant-error", "law2-plant-error", "law1"])
+def test_jacobian_stays_exact_under_saturation(case):
+    """With torques saturated at the actuator limit (constant there, derivative zero), rhs_jacobian
+    still equals the Richardson differences of closed_loop to 1e-7, nominal plant or not; and the
+    applied torques never exceed the limit."""
+    path, overrides, modes = CASES[case]
+    base = _problem(path, overrides)
+    rng = np.random.default_rng(11)
+    saturated = 0
+    for x in _states(base, rng, "pow", 3):
+        for mode in modes:
+            _, aux, _ = cl.closed_loop(x, *_args(base), mode)
+            limit = _limit_between(aux[cl.A_TQ:cl.A_TQ + 5])
+            problem = base.with_ctrl(K_TQ_LIMIT=limit)
+            _, aux_s, _ = cl.closed_loop(x, *_args(problem), mode)
+            assert np.all(np.abs(aux_s[cl.A_TQ:cl.A_TQ + 5]) <= limit)
+            mask = int(aux_s[cl.A_SAT])
+            assert mask != 0
+            saturated += bin(mask).count("1")
+            rel, ok, jac, _ = jacobian_agreement(problem, x, mode)
+            assert ok and rel < FD_TOL, (case, mode, rel)
+            jac0, _, _ = clj.closed_loop_jacobian(x, *_args(base), mode)
+            assert np.max(np.abs(jac - jac0)) > 1e-3 * np.max(np.abs(jac0))  # saturation did change it
+    assert saturated >= 3

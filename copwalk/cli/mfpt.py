@@ -1,0 +1,86 @@
+"""copwalk mfpt: the mean first-passage time on rough ground, from a Markov chain over sdot."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+
+import click
+
+from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, workers_option
+
+
+@click.command("mfpt")
+@config_options
+@curve_option(("1",))
+@click.option("--sigma", "sigmas", multiple=True, type=click.FloatRange(min=0.0), metavar="M",
+              help="terrain.sigma values (m; repeatable); the distribution becomes normal unless the config "
+                   "sets one. Default: the config's terrain.")
+@click.option("--monte-carlo", "walks", type=click.IntRange(min=0), default=0, metavar="N",
+              help="Also run N full-order walks per chain (up to mfpt.mc_steps steps each) to cross-check.")
+@workers_option
+@output_option(help="HDF5 file to write (default results/mfpt-<hash>.h5).")
+@click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@json_option(help="Print one JSON object instead of text.")
+def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, as_json):
+    """Mean first-passage time (steps before a fall) on ground whose foothold heights are i.i.d.
+    (terrain section), for each --curve and --sigma: a Markov chain over sdot at mid-step
+    (mfpt.bins bins plus an absorbing fallen state) from one-step full-order simulations over the
+    terrain distribution; MFPT = 1 / (1 - lambda_2), the expected steps to failure from each bin and
+    the quasi-stationary distribution. --monte-carlo N cross-checks with N full-order walks.
+
+    Examples: `copwalk mfpt --sigma 0.005 --sigma 0.01`; `copwalk mfpt --curve 1 --curve 2:20 --sigma 0.01
+    --monte-carlo 1000 --workers 2`.
+    """
+    cfg = load_or_exit(config, sets)
+    from copwalk.analysis.mfpt import mfpt as run_mfpt
+    from copwalk.config import config_hash, to_yaml
+    from copwalk.storage.robustness import write_mfpt
+
+    dist = () if cfg.terrain.distribution != "flat" else ("terrain.distribution=normal",)
+    sigma_sets = [dist + (f"terrain.sigma={s!r}",) for s in sigmas] or [()]
+    cases = [load_or_exit(config, tuple(sets) + curve_sets(law, kvs) + ss)
+             for law, kvs in parse_curves(curves) for ss in sigma_sets]
+    t0 = time.perf_counter()
+    results = []
+    with pool_map(workers) as m:
+        for c in cases:
+            t1 = time.perf_counter()
+            results.append(run_mfpt(c, map=m, monte_carlo_walks=walks))
+            if not as_json:
+                click.echo(_line(results[-1], time.perf_counter() - t1))
+    elapsed = time.perf_counter() - t0
+    path = None
+    if not no_save:
+        from pathlib import Path
+
+        path = output or Path("results") / f"mfpt-{config_hash(cfg)[:8]}.h5"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_mfpt(path, results, to_yaml(cfg), config_hash(cfg))
+    if as_json:
+        click.echo(json.dumps({"chains": [r.summary() for r in results], "wall_seconds": elapsed,
+                               "output": str(path) if path else None}))
+    elif path is not None:
+        click.echo(f"  written {path} ({elapsed:.1f} s)")
+
+
+def _line(r, seconds: float) -> str:
+    name = f"law {r.law}" + (f", K_vs {r.kvs:g}" if r.law == 2 else "")
+    mf = f"> {r.resolvable_bound:.3g} (above the resolvable bound)" if r.above_bound else f"{r.mfpt:.5g}"
+    text = (f"{name:16s} {r.distribution} sigma {r.sigma * 1000:g} mm, restart {r.restart}: MFPT {mf} steps, "
+            f"from the cycle {r.start_expected_steps:.5g}; stationary sdot {r.stationary_mean:.5g} "
+            f"(cycle {r.cycle_sdot0:.5g}) 1/s; {len(r.centres)} bins, {seconds:.1f} s")
+    modes = r.failure_modes()
+    if modes:
+        text += "; failures " + ", ".join(f"{k} {v:.0%}" for k, v in modes.items())
+    mean, se, cens = r.monte_carlo_estimate()
+    if len(r.mc_steps):
+        lo, hi = mean - 1.96 * se, mean + 1.96 * se
+        inside = "inside" if lo <= r.start_expected_steps <= hi else "OUTSIDE"
+        text += (f"\n{'':16s} Monte Carlo {len(r.mc_steps)} walks: {mean:.5g} +- {se:.3g} steps (95 % CI "
+                 f"[{lo:.5g}, {hi:.5g}], chain {inside}); {cens} censored at {r.mc_max_steps}")
+        if cens:
+            text += " (the mean is then a lower bound)"
+    return text if math.isfinite(seconds) else text

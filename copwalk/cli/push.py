@@ -1,0 +1,60 @@
+"""copwalk push: push-recovery curves, the largest impulse survived against the phase of the push."""
+
+from __future__ import annotations
+
+import json
+import time
+
+import click
+
+from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, workers_option
+
+
+@click.command("push")
+@config_options
+@curve_option(("1", "2:2", "2:20"))
+@workers_option
+@output_option(help="HDF5 file to write (default results/push-<hash>.h5).")
+@click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@json_option(help="Print one JSON object per curve list instead of text.")
+def push(config, sets, curves, workers, output, no_save, as_json):
+    """Push recovery on the cycle: for each phase s of a step (push.phases in [push.margin, 1 - margin]),
+    bisect on the outcome for the largest impulse on push.point (hip or torso) that the walk survives
+    (push.recovery_steps more steps), forward and backward, for each --curve.
+
+    Examples: `copwalk push`; `copwalk push --curve 1 --set push.point=torso --set push.phases=50`.
+    """
+    cfg = load_or_exit(config, sets)
+    from copwalk.analysis.push import push_curve
+    from copwalk.config import config_hash, to_yaml
+    from copwalk.storage.robustness import write_push
+
+    cases = [load_or_exit(config, tuple(sets) + curve_sets(law, kvs)) for law, kvs in parse_curves(curves)]
+    t0 = time.perf_counter()
+    results = []
+    with pool_map(workers) as m:
+        for c in cases:
+            results.append(push_curve(c, map=m))
+    elapsed = time.perf_counter() - t0
+    path = None
+    if not no_save:
+        from pathlib import Path
+
+        path = output or Path("results") / f"push-{config_hash(cfg)[:8]}.h5"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_push(path, results, to_yaml(cfg), config_hash(cfg))
+    if as_json:
+        click.echo(json.dumps({"curves": [r.summary() for r in results], "wall_seconds": elapsed,
+                               "output": str(path) if path else None}))
+        return
+    p = cfg.push
+    click.echo(f"copwalk push: impulse on the {p.point} at {p.angle:g} deg, survived = {p.recovery_steps} more "
+               f"steps, bisection to {p.tolerance:g} N s in [0, {p.max_impulse:g}] N s, {len(results[0].phases)} "
+               f"phases, {elapsed:.1f} s")
+    for r in results:
+        name = f"law {r.law}" + (f", K_vs = {r.kvs:g}" if r.law == 2 else "")
+        click.echo(f"  {name:18s} forward  min {r.forward.min():6.3g} max {r.forward.max():6.3g} N s;  "
+                   f"backward min {r.backward.min():6.3g} max {r.backward.max():6.3g} N s")
+    if path is not None:
+        click.echo(f"  written            {path}")

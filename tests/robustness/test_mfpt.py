@@ -1,0 +1,67 @@
+"""The MFPT chain: its linear algebra against dense numpy, sigma = 0, and (slow) the chain against
+full-order Monte Carlo walks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse
+
+from copwalk.analysis import mfpt as M
+from copwalk.config import load_config
+from copwalk.outcomes import Outcome
+
+
+def test_quasi_stationary_mfpt_and_expected_steps_equal_dense_algebra():
+    rng = np.random.default_rng(3)
+    n = 30
+    P = rng.random((n, n)) * (rng.random((n, n)) < 0.3)
+    p_fall = rng.uniform(0.0, 0.05, n)
+    p_fall[:10] = 0.0  # some bins never fail directly
+    P *= ((1 - p_fall) / P.sum(axis=1))[:, None]
+    Q = scipy.sparse.csr_matrix(P)
+    pi, lam2, mfpt = M._quasi_stationary(Q, p_fall)
+    vals, vecs = np.linalg.eig(P.T)
+    k = int(np.argmax(np.abs(vals)))
+    ref = np.abs(np.real(vecs[:, k]))
+    ref /= ref.sum()
+    assert np.allclose(pi, ref, atol=1e-12)
+    assert lam2 == pytest.approx(float(np.real(vals[k])), abs=1e-13)
+    assert mfpt == pytest.approx(1.0 / (1.0 - np.real(vals[k])), rel=1e-10)
+    m = M._expected_steps(Q, p_fall)
+    assert np.allclose(m, np.linalg.solve(np.eye(n) - P, np.ones(n)), rtol=1e-10)
+
+
+def test_a_closed_class_that_never_fails_gives_infinite_steps():
+    P = np.array([[0.5, 0.5, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    P[0] *= 0.9  # bin 0 fails with 0.1
+    p = np.array([0.1, 0.0, 0.0])
+    m = M._expected_steps(scipy.sparse.csr_matrix(P), p)
+    assert np.all(np.isinf(m))  # from 0 the walk may enter {1, 2} and never fail
+    pi, _, mfpt = M._quasi_stationary(scipy.sparse.csr_matrix(P), p)
+    assert math.isinf(mfpt)
+
+
+def test_sigma_zero_never_fails_and_sits_at_the_fixed_point():
+    """Flat ground: the MFPT is above the resolvable bound and the quasi-stationary sdot is the cycle's."""
+    cfg = load_config(None, ["terrain.distribution=normal", "terrain.sigma=0", "mfpt.bins=40"])
+    res = M.build_chain(cfg)
+    assert res.above_bound and math.isinf(res.mfpt)
+    width = res.edges[1] - res.edges[0]
+    assert abs(res.stationary_mean - res.cycle_sdot0) < width
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sets", [[], ["control.law=2", "control.kvs=20"]])
+def test_chain_agrees_with_monte_carlo_for_a_short_mfpt(sets):
+    """For sigma = 15 mm (MFPT of tens of steps) the chain's expected steps from the cycle lie inside
+    the 95 % interval of 400 full-order walks."""
+    cfg = load_config(None, sets + ["terrain.distribution=normal", "terrain.sigma=0.015", "mfpt.bins=300",
+                                    "mfpt.samples=16", "mfpt.mc_steps=400"])
+    res = M.mfpt(cfg, monte_carlo_walks=400)
+    mean, se, censored = res.monte_carlo_estimate()
+    assert censored == 0 and 5 < mean < 300
+    assert abs(res.start_expected_steps - mean) < 1.96 * se, (res.start_expected_steps, mean, se)
+    assert all(Outcome(int(c)) != Outcome.COMPLETED for c in res.mc_codes)

@@ -22,8 +22,9 @@ the path at s = section with sdot = the bin's centre, through the impact on a fo
   p_fall = F(h_lo) + 1 - F(h_hi) from the distribution's CDF (scipy.stats), so that it resolves
   probabilities far below 1/S. Where even the extreme strata survive, the edge is searched out to
   TAIL_SIGMAS sigma; a height that far that is still survived leaves the tail beyond it unresolved
-  (``tail``): the chain cannot tell an MFPT above ``resolvable_bound`` = 1 / (pi . tail) from infinity
-  (about 1e23 steps for a normal distribution). If the surviving strata are not contiguous the
+  (``tail``): the chain cannot tell an MFPT above ``resolvable_bound`` = min(1 / (pi . tail), 1e12)
+  from infinity (pi . tail is 1e-23 for a normal distribution; 1e12 because ARPACK gives pi to about
+  1e-13 of its largest entry, and smaller entries are set to 0). If the surviving strata are not contiguous the
   interval assumption fails and the strata are counted instead (``non_interval`` bins);
 * each surviving stratum carries (1 - p_fall) / (survivors) to the two bins nearest to its next
   sdot(0), split linearly (hat functions); a next sdot outside the grid goes to the edge bin
@@ -60,8 +61,10 @@ from copwalk.core import hybrid as hy
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
+PI_FLOOR = 1e-13  # entries of the eigenvector below this (relative to its largest) are ARPACK's noise
+MAX_RESOLVED = 1e12  # steps: escape rates below 1e-12 are below the eigenvector's accuracy
 TAIL_SIGMAS = 10.0  # the survivable interval's edges are searched out to this many sigma
-EDGE_TOL = 1e-6  # m, bisection of the survivable interval's edges
+EDGE_TOL = 1e-5  # m, bisection of the survivable interval's edges
 CHUNK = 25  # bins per task
 SDOT_RANGE = (0.4, 1.8)  # default grid, in units of the cyclic sdot(0)
 _NO_PUSH = None
@@ -370,8 +373,7 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     Q.sum_duplicates()
     coo = Q.tocoo()
     pi, lam2, mfpt_val = _quasi_stationary(Q, p_fall)
-    bound = 1.0 / float(pi @ tail) if float(pi @ tail) > 0 else (
-        1.0 / scipy.stats.norm.cdf(-TAIL_SIGMAS) if cfg.terrain.distribution == "normal" else math.inf)
+    bound = min(MAX_RESOLVED, 1.0 / float(pi @ tail) if float(pi @ tail) > 0 else math.inf)
     m = _expected_steps(Q, p_fall)
     a, b, fb, _ = _hat(edges, centres, c0)
     start = (1 - fb) * m[a] + fb * m[b] if np.isfinite(m[a]) and np.isfinite(m[b]) else math.inf
@@ -393,8 +395,10 @@ def _quasi_stationary(Q, p_fall) -> tuple[np.ndarray, float, float]:
     """(pi, lambda_2, MFPT): the left eigenvector of Q's largest eigenvalue, normalised to sum 1."""
     n = Q.shape[0]
     try:
-        vals, vecs = scipy.sparse.linalg.eigs(Q.T.tocsc(), k=1, which="LM", tol=1e-14, maxiter=20 * n)
+        # the Perron root is the eigenvalue of largest real part ("LM" could pick -1 of a periodic class)
+        vals, vecs = scipy.sparse.linalg.eigs(Q.T.tocsc(), k=1, which="LR", tol=1e-14, maxiter=20 * n)
         pi = np.abs(np.real(vecs[:, 0]))
+        pi[pi < PI_FLOOR * pi.max()] = 0.0
     except scipy.sparse.linalg.ArpackNoConvergence:  # pragma: no cover: power iteration instead
         pi = np.full(n, 1.0 / n)
         for _ in range(100000):

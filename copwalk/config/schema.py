@@ -168,7 +168,7 @@ class MfptConfig:
     bins: int = 1000  # sdot bins (500-2000)
     sdot_min: float = 0.0  # 1/s, grid range; 0: 0.4 x the cyclic sdot(0)
     sdot_max: float = 0.0  # 1/s; 0: 1.8 x the cyclic sdot(0)
-    samples: int = 32  # terrain samples per bin
+    samples: int = 16  # terrain strata per bin
     mc_steps: int = 2000  # steps of each Monte Carlo walk (a walk that survives them is censored)
     section: float = 0.5  # the chain's Poincare section: this phase s of every step
 

@@ -315,11 +315,11 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 if best == E_MODE or best == E_PHASE:
                     # not the end of the step: restart the integration at the event
                     if best == E_PHASE:
-                        ok, _, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), ncol,
-                                              int(push[PU_COL]))
+                        ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), ncol,
+                                                int(push[PU_COL]))
                         s_push = 2.0
-                        if not ok:  # the stance foot cannot take the impulse flat on the ground
-                            code = status.TOOK_OFF
+                        if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
+                            code = status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE
                             s_end = y[X_S]
                             break
                         rhs(y, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)

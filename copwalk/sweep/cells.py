@@ -1,4 +1,5 @@
-"""The sweep cell types: ``poincare``, ``simulate`` and ``basin`` (docs/sweeps.md).
+"""The sweep cell types: ``poincare``, ``simulate``, ``basin``, ``mfpt`` and ``push`` (docs/sweeps.md,
+docs/robustness.md).
 
 Each is one :func:`copwalk.sweep.registry.register` call and its run function
 ``run(cfg, task) -> (Outcome, {field: value})``: the fields it leaves out keep their fill value, and
@@ -213,4 +214,53 @@ register(CellType(
     options=(STEPS, CONVERGED_TOL), width=_run_width, modules=_FULL_ORDER, warm=_short_runs,
     reset=_REDUCED.clear, heatmap=("sdot_final", "steps_to_converge", "cycle_slope"),
     help="full simulations labelled converged / walking / fell_back / took_off / ...",
+))
+
+
+# ---------------------------------------------------------------------------------------------------
+# mfpt: the Markov chain of one (terrain, law) cell; push: one push-recovery curve
+
+
+MFPT_FIELDS = (
+    Field("mfpt", "f8", "steps", "1 / (1 - lambda_2) of the chain (inf: above the resolvable bound)"),
+    Field("start_expected_steps", "f8", "steps", "expected steps to failure from the cycle's sdot"),
+    Field("lambda2", "f8", "", "largest eigenvalue of the chain's transient block"),
+    Field("resolvable_bound", "f8", "steps", "MFPTs above it are not told from infinity"),
+    Field("stationary_mean", "f8", "1/s", "mean sdot of the quasi-stationary distribution at the section"),
+)
+
+
+def run_mfpt(cfg: "Config", task: "ComputeTask"):
+    from copwalk.analysis.mfpt import build_chain
+
+    r = build_chain(cfg)  # serial inside the cell: the sweep's map runs the cells
+    return Outcome.COMPLETED, {f.name: float(getattr(r, f.name)) for f in MFPT_FIELDS}
+
+
+register(CellType(
+    "mfpt", MFPT_FIELDS, (Outcome.COMPLETED, Outcome.NO_CYCLE), run_mfpt,
+    modules=("copwalk.analysis.mfpt",), heatmap=("mfpt", "start_expected_steps", "stationary_mean"),
+    help="mean first-passage time on the cell's terrain (Markov chain over sdot)",
+))
+
+PUSH_FIELDS = (
+    Field("forward_min", "f8", "N s", "smallest survived forward impulse over the phases"),
+    Field("backward_min", "f8", "N s", "smallest survived backward impulse over the phases"),
+    Field("forward_mean", "f8", "N s", "mean survived forward impulse over the phases"),
+    Field("backward_mean", "f8", "N s", "mean survived backward impulse over the phases"),
+)
+
+
+def run_push(cfg: "Config", task: "ComputeTask"):
+    from copwalk.analysis.push import push_curve
+
+    c = push_curve(cfg)
+    return Outcome.COMPLETED, {"forward_min": float(c.forward.min()), "backward_min": float(c.backward.min()),
+                               "forward_mean": float(c.forward.mean()), "backward_mean": float(c.backward.mean())}
+
+
+register(CellType(
+    "push", PUSH_FIELDS, (Outcome.COMPLETED, Outcome.NO_CYCLE), run_push,
+    modules=("copwalk.analysis.push",), heatmap=("forward_mean", "backward_mean", "forward_min"),
+    help="push-recovery curve of the cell (survived impulses over the phases)",
 ))

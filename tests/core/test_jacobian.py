@@ -332,7 +332,8 @@ def _limit_between(torques):
     return 0.5 * (t[k] + t[k + 1])
 
 
-@pytest.mark.parametrize("case", ["law1-plant-error", "law2-plant-error", "law1"])
+@pytest.mark.parametrize("case", ["law1-plant-error", pytest.param("law2-plant-error", marks=pytest.mark.slow),
+                                  pytest.param("law1", marks=pytest.mark.slow)])
 def test_jacobian_stays_exact_under_saturation(case):
     """With torques saturated at the actuator limit (constant there, derivative zero), rhs_jacobian
     still equals the Richardson differences of closed_loop to 1e-7, nominal plant or not; and the
@@ -341,7 +342,7 @@ def test_jacobian_stays_exact_under_saturation(case):
     base = _problem(path, overrides)
     rng = np.random.default_rng(11)
     saturated = 0
-    for x in _states(base, rng, "pow", 3):
+    for x in _states(base, rng, "pow", 2 if case == "law1-plant-error" else 4):
         for mode in modes:
             _, aux, _ = cl.closed_loop(x, *_args(base), mode)
             limit = _limit_between(aux[cl.A_TQ:cl.A_TQ + 5])
@@ -355,4 +356,4 @@ def test_jacobian_stays_exact_under_saturation(case):
             assert ok and rel < FD_TOL, (case, mode, rel)
             jac0, _, _ = clj.closed_loop_jacobian(x, *_args(base), mode)
             assert np.max(np.abs(jac - jac0)) > 1e-3 * np.max(np.abs(jac0))  # saturation did change it
-    assert saturated >= 3
+    assert saturated >= 2

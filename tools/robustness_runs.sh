@@ -1,0 +1,18 @@
+#!/bin/sh
+# The runs behind docs/robustness.md (from the repository's root; PYTHONPATH=$PWD in a worktree).
+set -e
+command -v copwalk >/dev/null || copwalk() { python -m copwalk "$@"; }
+W=${WORKERS:-2}
+copwalk simulate configs/paper-model-error.yaml --set actuators.torque_limit=paper --no-save
+copwalk simulate configs/paper-model-error.yaml --set actuators.torque_limit=paper --set control.law=2 --no-save
+copwalk simulate --set actuators.torque_limit=paper --no-save
+copwalk simulate --set actuators.torque_limit=paper --set control.law=2 --no-save
+copwalk simulate configs/paper-model-error.yaml --no-save
+copwalk push --workers $W -o results/push.h5
+copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0 --sigma 0.004 --sigma 0.005 --sigma 0.006 --sigma 0.008 \
+    --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-sigma.h5
+copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.006 --monte-carlo 1000 --set mfpt.mc_steps=3000 \
+    --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-mc.h5
+copwalk mfpt --curve 1 --curve 2:20 --sigma 0.006 --set sim.restart=paper --set mfpt.bins=500 --set mfpt.samples=8 \
+    --workers $W -o results/mfpt-restart-paper.h5
+copwalk plot results/push.h5 results/mfpt-sigma.h5 -o results/figures

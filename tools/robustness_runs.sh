@@ -8,6 +8,8 @@ copwalk simulate configs/paper-model-error.yaml --set actuators.torque_limit=pap
 copwalk simulate --set actuators.torque_limit=paper --no-save
 copwalk simulate --set actuators.torque_limit=paper --set control.law=2 --no-save
 copwalk simulate configs/paper-model-error.yaml --no-save
+copwalk simulate configs/paper-model-error.yaml --set control.law=2 --no-save
+for L in 1 2; do copwalk simulate configs/paper-model-error.yaml --set sim.speed_factor=1.0 --set control.law=$L --no-save; copwalk simulate configs/paper-model-error.yaml --set sim.speed_factor=1.0 --set control.law=$L --set actuators.torque_limit=paper --no-save; done
 copwalk push --workers $W -o results/push.h5
 copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0 --sigma 0.004 --sigma 0.005 --sigma 0.006 --sigma 0.008 \
     --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-sigma.h5

@@ -193,7 +193,8 @@ class Simulation:
         """One line when a step saturates (a limit set) or, with no limit, exceeds the paper's 150 N m."""
         st_ = self.steps
         if math.isfinite(self.torque_limit):
-            sat = np.nan_to_num(st_.saturation_time) > 0.0
+            # a step may end at the instant it saturates (a guard violated at its start): its max torque shows it
+            sat = (np.nan_to_num(st_.saturation_time) > 0.0) | (np.nan_to_num(st_.max_torque) >= self.torque_limit)
             if not sat.any():
                 return []
             k = np.flatnonzero(sat) + 1

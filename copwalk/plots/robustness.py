@@ -22,7 +22,8 @@ def _name(law: int, kvs: float) -> str:
 @styled
 def plot_push(curves, ax: "Axes | None" = None) -> "Axes":
     """Survivable impulse (N s) against s: forward above the axis, backward below (as -I), one colour
-    per curve (law 1, law 2 at each K_vs). A point at the bracket's top is censored (open marker)."""
+    per curve (law 1, law 2 at each K_vs). A point at the bracket's top is censored (open marker).
+    Returns the axes."""
     ax = axes_or_new(ax, SINGLE_LEGEND)
     for i, c in enumerate(curves):
         color = f"C{i}"
@@ -47,7 +48,7 @@ def plot_push(curves, ax: "Axes | None" = None) -> "Axes":
 def plot_mfpt(chains, ax: "Axes | None" = None) -> "Axes":
     """MFPT (steps, log scale) against sigma (mm), one line per (law, K_vs); Monte Carlo means with
     their 95 % intervals where the file has them; MFPTs above the chain's bound are drawn at it (open
-    triangles)."""
+    triangles). Returns the axes."""
     ax = axes_or_new(ax, SINGLE_LEGEND)
     groups: dict = {}
     for r in chains:

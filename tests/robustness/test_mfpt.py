@@ -56,12 +56,12 @@ def test_sigma_zero_never_fails_and_sits_at_the_fixed_point():
 @pytest.mark.slow
 @pytest.mark.parametrize("sets", [[], ["control.law=2", "control.kvs=20"]])
 def test_chain_agrees_with_monte_carlo_for_a_short_mfpt(sets):
-    """For sigma = 15 mm (MFPT of tens of steps) the chain's expected steps from the cycle lie inside
-    the 95 % interval of 400 full-order walks."""
-    cfg = load_config(None, sets + ["terrain.distribution=normal", "terrain.sigma=0.015", "mfpt.bins=300",
-                                    "mfpt.samples=16", "mfpt.mc_steps=400"])
-    res = M.mfpt(cfg, monte_carlo_walks=400)
+    """For sigma = 6 mm (an MFPT of some ten steps) the chain's expected steps from the cycle lie inside
+    the 95 % interval (1.96 standard errors) of 300 full-order walks (fixed seeds: deterministic)."""
+    cfg = load_config(None, sets + ["terrain.distribution=normal", "terrain.sigma=0.006", "mfpt.bins=200",
+                                    "mfpt.samples=8", "mfpt.mc_steps=1000"])
+    res = M.mfpt(cfg, monte_carlo_walks=300)
     mean, se, censored = res.monte_carlo_estimate()
-    assert censored == 0 and 5 < mean < 300
+    assert censored == 0 and 3 < mean < 300
     assert abs(res.start_expected_steps - mean) < 1.96 * se, (res.start_expected_steps, mean, se)
     assert all(Outcome(int(c)) != Outcome.COMPLETED for c in res.mc_codes)

@@ -48,7 +48,7 @@ def plot_push(curves, ax: "Axes | None" = None) -> "Axes":
 def plot_mfpt(chains, ax: "Axes | None" = None) -> "Axes":
     """MFPT (steps, log scale) against sigma (mm), one line per (law, K_vs); Monte Carlo means with
     their 95 % intervals where the file has them; MFPTs above the chain's bound are drawn at it (open
-    triangles). Returns the axes."""
+    triangles, not joined to the line). Returns the axes."""
     ax = axes_or_new(ax, SINGLE_LEGEND)
     groups: dict = {}
     for r in chains:
@@ -58,8 +58,8 @@ def plot_mfpt(chains, ax: "Axes | None" = None) -> "Axes":
         color = f"C{i}"
         sig = np.array([r.sigma * 1000 for r in rs])
         val = np.array([min(r.mfpt, r.resolvable_bound) for r in rs])
-        ax.plot(sig, val, "-o", color=color, label=_name(law, kvs))
         above = np.array([r.above_bound for r in rs])
+        ax.plot(sig[~above], val[~above], "-o", color=color, label=_name(law, kvs))  # the bound is not a value
         if above.any():
             ax.plot(sig[above], val[above], "^", mfc="none", ms=9, color=color)
         for r in rs:

@@ -5,8 +5,8 @@ The hybrid integrator (:mod:`copwalk.core.hybrid`) takes ``ground[k]``, the heig
 above its stance sole: the impact guard is the swing foot reaching the impact surface raised by it, and
 the impact (12) is applied where the foot lands (the next stance ankle is that much higher). The ground
 between the two footholds is not modelled: the swing foot only meets the landing surface, and before
-s = 0.9 a touch-down on it is a scuff. A step up higher than the path's clearance (about 2 cm) is never
-armed and ends as ``guard_missed``.
+s = 0.9 a touch-down on it is a scuff (a 5 cm step up: at s = 0.69); a step up higher than the swing
+foot ever rises is never armed and ends as ``guard_missed``.
 
 Heights are drawn with ``numpy.random.default_rng(seed)`` so that a result stores its seed and
 reproduces; ``slope`` (deg) adds tan(slope) x the nominal step length to every height.

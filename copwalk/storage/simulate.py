@@ -30,6 +30,7 @@ _SUMMARY = {  # attribute: (units, type)
 }
 _DERIVED = {"mean_speed": ("m/s", float), "cop_min": ("m", float), "cop_max": ("m", float),
             "max_torque": ("N m", float), "friction_needed": ("", float), "min_rz": ("N", float)}
+_ADDED_STEP_FIELDS = ("saturation_time",)  # issue 12: absent from older files
 _SERIES = {  # name: (units, description)
     "t": ("s", "time of each recorded point (an impact gives two rows at the same t)"),
     "q": ("rad", "joint angles q1..q5 (stance knee, stance hip, swing knee, swing hip, stance shank)"),
@@ -82,9 +83,10 @@ def read_simulation(path: str | os.PathLike) -> Simulation:
         values["sdot_end"] = get(summary, "sdot_end")
         values["final_state"] = get(summary, "final_state")
         steps = group(f, "steps")
-        # fields added later (saturation_time) are NaN in older files
+        # fields added later are NaN in older files; any other missing one is an error naming it
         n_rows = len(get(steps, "number"))
-        table = {name: get(steps, name) if name in steps else np.full(n_rows, np.nan) for name, _, _, _ in STEP_FIELDS}
+        table = {name: np.full(n_rows, np.nan) if name in _ADDED_STEP_FIELDS and name not in steps
+                 else get(steps, name) for name, _, _, _ in STEP_FIELDS}
         table["number"] = table["number"].astype(np.int64)
         values["steps"] = StepTable(**table)
         series = group(f, "series")

@@ -28,7 +28,8 @@ def test_heights_are_seeded_stored_and_land_the_foot_there():
     assert np.allclose(rise, h[: len(rise)], atol=2e-5)
 
 
-def test_a_step_up_beyond_the_clearance_is_a_labelled_failure_with_where_and_when():
+def test_a_high_step_up_is_a_labelled_failure_with_where_and_when():
+    """A 5 cm step up: the swing foot meets the raised surface mid-step, a scuff (s < 0.9)."""
     sim = simulate(load_config(None, ["terrain.distribution=table", "terrain.heights=[0.05]"]), steps=3, record=False)
-    assert sim.outcome not in (Outcome.COMPLETED, Outcome.NOT_FINITE)
-    assert sim.outcome_step == 1 and sim.outcome_time > 0 and sim.outcome_s > 0.9
+    assert sim.outcome == Outcome.SCUFF
+    assert sim.outcome_step == 1 and sim.outcome_time > 0 and 0.1 < sim.outcome_s < 0.9

@@ -20,6 +20,7 @@ import numpy as np
 
 from copwalk.outcomes import Outcome
 from copwalk.analysis.simulate import STEP_FIELDS, Simulation, StepTable
+from copwalk.storage.labels import label_simulate
 from copwalk.storage import ResultFileError, atomic_h5, get, get_attr, group, put, put_attrs, read_attrs, write_header
 
 _SUMMARY = {  # attribute: (units, type)
@@ -69,6 +70,7 @@ def write_simulation(path: str | os.PathLike, sim: Simulation, config_hash: str)
         summary.attrs["torque_limit"] = float(sim.torque_limit)
         summary.attrs["torque_limit_units"] = "N m"
         summary.attrs["terrain_seed"] = int(sim.terrain_seed)
+        label_simulate(f)
 
 
 def read_simulation(path: str | os.PathLike) -> Simulation:

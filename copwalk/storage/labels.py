@@ -274,8 +274,10 @@ def label_simulate(f: h5py.File) -> None:
     comp = scale(sm, "state", np.array([*STATE, "s", "sdot", "W"], dtype=object), "1",
                  "component of the final state (rad, rad/s, 1, 1/s, J)")
     attach(sm["final_state"], comp)
-    for ds in sm.values():
-        _units(ds)
+    groups = [f]
+    f.visititems(lambda name, obj: groups.append(obj) if isinstance(obj, h5py.Group) else None)
+    for g in groups:  # every other dataset (a writer's new group) still opens in netCDF readers
+        label_rest(g)
 
 
 # ---- the xarray view -----------------------------------------------------------------------------

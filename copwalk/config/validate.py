@@ -158,11 +158,12 @@ def _build_foot(raw, key: str) -> FootParams:
     height = _real(_get(sec, "height", key), f"{key}.height")
     heel = _real(_get(sec, "heel", key), f"{key}.heel")
     toe = _real(_get(sec, "toe", key), f"{key}.toe")
-    _require(height > 0, f"{key}.height", f"{_fmt(height)} m: the ankle height h_p must be > 0")
+    _require(height >= 0, f"{key}.height", f"{_fmt(height)} m: the ankle height h_p must be >= 0 (0: a point foot)")
     _require(heel >= 0, f"{key}.heel",
              f"{_fmt(heel)} m: heel is the distance l_min behind the ankle (heel at x = -heel), must be >= 0")
-    _require(toe > 0, f"{key}.toe", f"{_fmt(toe)} m: toe is l_max in front of the ankle, must be > 0")
-    # heel >= 0 and toe > 0 already make the CoP interval [-heel, toe] non-empty (length heel + toe > 0)
+    _require(toe >= 0, f"{key}.toe", f"{_fmt(toe)} m: toe is l_max in front of the ankle, must be >= 0")
+    # heel = toe = 0 is a point foot (the paper's footless Rabbit, Sect. 5.1): the CoP interval [-heel, toe]
+    # is the ankle alone, so law 1's l^d must be 0 there (checked by _on_foot)
     return FootParams(height, heel, toe)
 
 

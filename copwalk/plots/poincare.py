@@ -271,7 +271,7 @@ def plot_cop_family(result: "PoincareResult", ax: "Axes | None" = None, *, color
         sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
         cb = ax.figure.colorbar(sm, ax=ax, pad=0.02)
         cb.set_label(r"initial $\dot s(0)$ (1/s)")
-    span = toe - heel
+    span = max(toe - heel, 0.01)  # a point foot (heel = toe = 0) still gets a visible band
     ax.set_ylim(heel - 0.12 * span, toe + 0.12 * span)
     ax.set_xlim(0.0, 1.0)
     ax.set_xlabel(S_LABEL)

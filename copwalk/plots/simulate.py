@@ -205,7 +205,7 @@ def plot_cop_time(sim: "Simulation", ax: "Axes | None" = None, *, title: str | N
         ax.annotate(f"{name} = {value:g} m", (1.0, value), xycoords=("axes fraction", "data"),
                     xytext=(-4, 3 if value > 0 else -11), textcoords="offset points", ha="right",
                     fontsize=8, color=LIMIT_COLOR)
-    span = toe - heel
+    span = max(toe - heel, 0.01)  # a point foot (heel = toe = 0) still gets a visible band
     ax.set_ylim(heel - 0.1 * span, toe + 0.1 * span)
     ax.set_xlabel(TIME_LABEL)
     ax.set_ylabel(COP_LABEL)

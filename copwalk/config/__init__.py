@@ -30,7 +30,7 @@ config -> problem -> analyses.
 
 from copwalk.config.loader import (config_from_dict, config_hash, load_config, parse_yaml, read_yaml_file, to_yaml,
                                    with_overrides)
-from copwalk.config.schema import (COP_PROFILES, PACKAGED_SOURCE, AnalysisConfig, Config, ControlConfig,
+from copwalk.config.schema import (COP_PROFILES, PACKAGED_SOURCE, AnalysisConfig, Config, OptimizeConfig, ControlConfig,
                                    CopConfig, FootParams, LinkError, LinkParams, PathConfig, PlantErrorConfig,
                                    RobotConfig, SimConfig)
 from copwalk.errors import ConfigError
@@ -45,6 +45,7 @@ __all__ = [
     "FootParams",
     "LinkError",
     "LinkParams",
+    "OptimizeConfig",
     "PACKAGED_SOURCE",
     "PathConfig",
     "PlantErrorConfig",

@@ -121,6 +121,31 @@ class AnalysisConfig:
     map_samples: int
 
 
+OBJECTIVES = ("torque", "basin", "slope")  # copwalk optimize: what is minimised (basin: its width maximised)
+FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "cop.start", "cop.end", "control.target")
+
+
+@dataclass(frozen=True, slots=True)
+class OptimizeConfig:
+    """Gait design (``copwalk optimize``, docs/optimize.md)."""
+
+    objective: str  # one of OBJECTIVES
+    free: tuple[str, ...]  # decision variables: keys of FREE_KEYS, whole (path.q_end) or one item (path.q_end[2])
+    speed: float | None  # required mean speed, m/s (None: the starting gait's own)
+    speed_tol: float  # |mean speed - speed| allowed, m/s
+    clearance: float  # peak of the sinusoid the swing foot stays above, m
+    torque_limit: float  # |Gamma_i| bound, N m
+    rz_margin: float  # R_z above this, N
+    mu: float  # friction coefficient: |R_x / R_z| <= mu (also at the impact)
+    rho_max: float  # |Delta| bound of the cyclic gait
+    j_max: float | None  # bound on J (N^2 m s) when the objective is another one (None: none)
+    grid: int  # s intervals of the tables inside the optimisation (the result is re-analysed on analysis.grid)
+    max_iter: int  # SLSQP iterations per start
+    starts: int  # starts: the config's gait, then starts - 1 random perturbations of it
+    perturb: float  # deg: size of those perturbations (uniform in [-perturb, perturb] on every free angle)
+    seed: int  # of the perturbations
+
+
 @dataclass(frozen=True, slots=True)
 class Config:
     robot: RobotConfig
@@ -130,6 +155,7 @@ class Config:
     plant_error: PlantErrorConfig
     sim: SimConfig
     analysis: AnalysisConfig
+    optimize: OptimizeConfig
     source: str = field(default="<dict>", compare=False)
     # the overrides applied, as (dotted key, "key=value"), so that a later check can name them
     overrides: tuple = field(default=(), compare=False, repr=False)

@@ -17,7 +17,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from copwalk.config.schema import (COP_PROFILES, AnalysisConfig, Config, ControlConfig, CopConfig, FootParams,
+from copwalk.config.schema import (COP_PROFILES, FREE_KEYS, OBJECTIVES, AnalysisConfig, OptimizeConfig, Config, ControlConfig, CopConfig, FootParams,
                                    LinkError, LinkParams, PathConfig, PlantErrorConfig, RobotConfig, SimConfig)
 
 _FOOT_TOL = 1e-12  # m, so that a CoP exactly on the heel or toe is accepted despite rounding
@@ -307,6 +307,57 @@ def _build_analysis(raw) -> AnalysisConfig:
     return AnalysisConfig(**out)
 
 
+def _optional_real(v, key: str) -> float | None:
+    return None if v is None else _real(v, key)
+
+
+def _free_key(item, key: str) -> str:
+    import re
+
+    text = _text(item, key).strip()
+    m = re.match(r"^([a-z_.]+)(?:\[(\d+)\])?$", text)
+    base = m.group(1) if m else text
+    if base not in FREE_KEYS:
+        match = difflib.get_close_matches(base, FREE_KEYS, n=1, cutoff=0.6)
+        hint = f"did you mean {match[0]!r}? " if match else ""
+        raise _Invalid(key, f"{text!r} is not a decision variable ({hint}expected one of {', '.join(FREE_KEYS)})")
+    if m and m.group(2) is not None:
+        _require(base in ("path.q_end", "path.dq_end", "path.q_mid") and int(m.group(2)) < 5, key,
+                 f"{text!r}: only path.q_end, path.dq_end and path.q_mid have items, [0] to [4]")
+    return text
+
+
+def _build_optimize(raw) -> OptimizeConfig:
+    sec = _section(raw, "optimize", OptimizeConfig)
+    key = "optimize"
+    objective = _text(_get(sec, "objective", key), "optimize.objective")
+    _require(objective in OBJECTIVES, "optimize.objective",
+             f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
+    free = _get(sec, "free", key)
+    if not isinstance(free, (list, tuple)) or not free:
+        raise _Invalid("optimize.free", f"expected a non-empty list of keys, got {_describe(free)}")
+    free = tuple(_free_key(item, f"optimize.free[{i}]") for i, item in enumerate(free))
+    for i, item in enumerate(free):
+        _require(item not in free[:i], f"optimize.free[{i}]", f"{item!r} is listed twice")
+    speed = _optional_real(_get(sec, "speed", key), "optimize.speed")
+    _require(speed is None or speed > 0, "optimize.speed", f"{speed} m/s: a required speed must be > 0")
+    j_max = _optional_real(_get(sec, "j_max", key), "optimize.j_max")
+    _require(j_max is None or j_max > 0, "optimize.j_max", f"{j_max}: a bound on J must be > 0")
+    vals = {}
+    for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "perturb"):
+        x = _real(_get(sec, name, key), f"optimize.{name}")
+        positive = name in ("speed_tol", "torque_limit", "mu", "rho_max")
+        _require(x > 0 if positive else x >= 0, f"optimize.{name}", f"must be {'> 0' if positive else '>= 0'}, got {_fmt(x)}")
+        vals[name] = x
+    _require(vals["rho_max"] < 1, "optimize.rho_max", f"must be < 1 (a stable gait), got {_fmt(vals['rho_max'])}")
+    ints = {}
+    for name, least in (("grid", 20), ("max_iter", 0), ("starts", 1), ("seed", 0)):
+        n = _integer(_get(sec, name, key), f"optimize.{name}")
+        _require(n >= least, f"optimize.{name}", f"must be >= {least}, got {n}")
+        ints[name] = n
+    return OptimizeConfig(objective=objective, free=free, speed=speed, j_max=j_max, **vals, **ints)
+
+
 def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
     top = _section(raw, "", Config)
     robot = _build_robot(_get(top, "robot", ""))
@@ -318,6 +369,7 @@ def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
         plant_error=_build_plant_error(_get(top, "plant_error", ""), robot),
         sim=_build_sim(_get(top, "sim", "")),
         analysis=_build_analysis(_get(top, "analysis", "")),
+        optimize=_build_optimize(_get(top, "optimize", "")),
         source=source,
         overrides=overrides,
     )

@@ -266,9 +266,9 @@ CASES = [
     ("robot:\n  shank: {inertia: 0.05}\n", "robot.shank.inertia",
      "0.05 kg m^2 about the joint is less than mass*com^2 = 0.085"),
     ("robot:\n  torso: {mass: 100}\n", "robot.torso.inertia", "less than mass*com^2 = 2.06"),
-    ("robot:\n  foot: {height: 0}\n", "robot.foot.height", "must be > 0"),
+    ("robot:\n  foot: {height: -0.01}\n", "robot.foot.height", "must be >= 0"),
     ("robot:\n  foot: {heel: -0.01}\n", "robot.foot.heel", "must be >= 0"),
-    ("robot:\n  foot: {toe: 0}\n", "robot.foot.toe", "must be > 0"),
+    ("robot:\n  foot: {toe: -0.01}\n", "robot.foot.toe", "must be >= 0"),
     # path
     ("path: {q_end: [1, 2, 3, 4]}\n", "path.q_end", "exactly 5 numbers, got 4"),
     ("path: {dq_end: [1, 2, 3, 4, 5, 6]}\n", "path.dq_end", "exactly 5 numbers, got 6"),
@@ -507,7 +507,7 @@ def test_cross_section_check_after_override(paper):
 def test_to_yaml_is_in_schema_order_and_round_trips(tmp_path, paper):
     text = to_yaml(paper)
     tops = [line.split(":")[0] for line in text.splitlines() if line and not line.startswith(" ")]
-    assert tops == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis"]
+    assert tops == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis", "optimize"]
     assert "source" not in text
     again = load_config(write(tmp_path, text))
     assert again == paper and to_yaml(again) == text and config_hash(again) == config_hash(paper)

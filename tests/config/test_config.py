@@ -515,7 +515,7 @@ def test_to_yaml_is_in_schema_order_and_round_trips(tmp_path, paper):
 
 def test_to_dict_is_plain(paper):
     d = paper.to_dict()
-    assert list(d) == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis"]
+    assert list(d) == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis", "optimize"]
     assert d["path"]["q_end"] == list(PAPER_Q_END)
     assert config_from_dict(d) == paper
 

@@ -139,6 +139,7 @@ class OptimizeConfig:
     mu: float  # friction coefficient: |R_x / R_z| <= mu (also at the impact)
     rho_max: float  # |Delta| bound of the cyclic gait
     j_max: float | None  # bound on J (N^2 m s) when the objective is another one (None: none)
+    max_change: float  # deg: each free angle of q^d(1), q^d(1/2) stays within this of its start value
     grid: int  # s intervals of the tables inside the optimisation (the result is re-analysed on analysis.grid)
     max_iter: int  # SLSQP iterations per start
     starts: int  # starts: the config's gait, then starts - 1 random perturbations of it

@@ -344,9 +344,9 @@ def _build_optimize(raw) -> OptimizeConfig:
     j_max = _optional_real(_get(sec, "j_max", key), "optimize.j_max")
     _require(j_max is None or j_max > 0, "optimize.j_max", f"{j_max}: a bound on J must be > 0")
     vals = {}
-    for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "perturb"):
+    for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb"):
         x = _real(_get(sec, name, key), f"optimize.{name}")
-        positive = name in ("speed_tol", "torque_limit", "mu", "rho_max")
+        positive = name in ("speed_tol", "torque_limit", "mu", "rho_max", "max_change")
         _require(x > 0 if positive else x >= 0, f"optimize.{name}", f"must be {'> 0' if positive else '>= 0'}, got {_fmt(x)}")
         vals[name] = x
     _require(vals["rho_max"] < 1, "optimize.rho_max", f"must be < 1 (a stable gait), got {_fmt(vals['rho_max'])}")

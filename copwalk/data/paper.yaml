@@ -64,6 +64,7 @@ optimize:                    # copwalk optimize (docs/optimize.md): gait design 
   mu: 0.7                    # |R_x / R_z| <= mu along the step and at the impact
   rho_max: 0.95              # |Delta| of the cyclic gait at most this
   j_max: null                # J bound when the objective is another one, N^2 m s (null: none)
+  max_change: 20.0           # deg: each free angle of q^d(1), q^d(1/2) within this of its start (no joint limits in the model)
   grid: 200                  # s intervals inside the optimisation (the optimum is re-analysed on analysis.grid)
   max_iter: 100              # SLSQP iterations per start
   starts: 1                  # the config's gait, then starts - 1 random perturbations of it

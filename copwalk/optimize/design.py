@@ -1,0 +1,209 @@
+"""The gait-design problem: decision variables, objective and constraints, with exact gradients.
+
+Decision variables (``optimize.free``): items of q^d(1), dq^d(1)/ds and q^d(1/2) (deg), alpha, the
+linear CoP profile's ends (m) and law 2's constant target (1/s). q^d(0) = E q^d(1) and eq. (15),
+dq^d(0)/ds = alpha E Delta(q^d(1)) dq^d(1)/ds, hold by construction: the path is rebuilt from these
+by :func:`copwalk.problem.reference.path_coefficients`. The solver sees x = (value - start) / scale.
+
+Every constraint is written g(x) >= 0 (the double support at s = 1 is the one equality) and scaled to
+order one; each group is checked at every point of the table on ``optimize.grid`` intervals (the
+clearance on 199 interior points of s). Gradients are complex-step derivatives of the whole
+evaluation (:mod:`copwalk.optimize.gait` is dtype-generic): one complex evaluation per free variable,
+no finite differences anywhere.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait
+
+H = 1e-30  # complex step
+DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
+SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha": 0.05, "cop.start": 0.02,
+          "cop.end": 0.02, "control.target": 0.5}
+_ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
+# constraint groups in the order of the stacked vector
+GROUPS = ("double_support", "speed", "torque", "rz", "friction", "zeta", "clearance", "impact", "cyclic", "j_max")
+
+
+@dataclass(frozen=True)
+class Variable:
+    key: str  # "path.q_end[2]", "path.alpha"
+    section: str
+    name: str
+    index: int | None
+    scale: float
+
+    def get(self, cfg):
+        v = getattr(getattr(cfg, self.section), self.name)
+        return v[self.index] if self.index is not None else v
+
+
+def variables(cfg) -> list[Variable]:
+    """The decision variables of ``cfg.optimize.free`` (whole vectors expanded into items)."""
+    out: list[Variable] = []
+    law2 = cfg.control.law == 2
+    for item in cfg.optimize.free:
+        m = _ITEM.match(item)
+        base, index = m.group(1), m.group(2)
+        section, name = base.split(".")
+        if section == "cop" and cfg.cop.profile != "linear":
+            raise ValueError(f"optimize.free: {item} needs cop.profile linear (got {cfg.cop.profile})")
+        if base == "control.target":
+            if not law2 or isinstance(cfg.control.target, str):
+                raise ValueError("optimize.free: control.target is free only under law 2 with a constant target")
+        value = getattr(getattr(cfg, section), name)
+        indices = [int(index)] if index is not None else (range(len(value)) if isinstance(value, tuple) else [None])
+        for i in indices:
+            key = f"{base}[{i}]" if i is not None else base
+            if key not in [v.key for v in out]:
+                out.append(Variable(key, section, name, i, SCALES[base]))
+    return out
+
+
+def with_values(cfg, variables_: list[Variable], values) -> "object":
+    """``cfg`` with the variables set to ``values`` (no validation: complex values are meant)."""
+    sections: dict[str, dict] = {}
+    for var, v in zip(variables_, values):
+        fields = sections.setdefault(var.section, {})
+        if var.index is None:
+            fields[var.name] = v
+        else:
+            current = list(fields.get(var.name, getattr(getattr(cfg, var.section), var.name)))
+            current[var.index] = v
+            fields[var.name] = tuple(current)
+    return dataclasses.replace(cfg, **{sec: dataclasses.replace(getattr(cfg, sec), **f) for sec, f in sections.items()})
+
+
+def _plain(v):
+    return float(v.real) if isinstance(v, complex) else float(v)
+
+
+class Design:
+    """Objective and constraints of ``cfg.optimize`` around the start ``cfg``, in scaled variables."""
+
+    def __init__(self, cfg, speed: float | None = None, j_scale: float | None = None):
+        if cfg.control.law != 1:
+            raise ValueError("optimize: the reduced model in closed form covers law 1 only (control.law=1)")
+        self.cfg = cfg
+        self.opt = cfg.optimize
+        self.vars = variables(cfg)
+        self.x0_values = np.array([float(v.get(cfg)) for v in self.vars])
+        self.scales = np.array([v.scale for v in self.vars])
+        self.evaluator = Evaluator(cfg, self.opt.grid)
+        g0 = self.evaluator.gait(cfg)
+        self.start = g0
+        self.mg = float(self.evaluator.p[1] * self.evaluator.p[0])
+        self.speed = float(speed if speed is not None else (self.opt.speed if self.opt.speed is not None
+                                                             else _plain(g0.speed)))
+        self.j_scale = float(j_scale if j_scale is not None else _plain(g0.J))
+        b = g0.basin
+        self.width_scale = max(float(np.real(b[1] - b[0])), 1.0) if all(map(math.isfinite, np.real(b))) else 1.0
+        self._values: dict[bytes, dict] = {}
+        self._grads: dict[bytes, dict] = {}
+        foot = cfg.robot.foot
+        box = self.opt.max_change
+        self.bounds = [((-foot.heel - v0) / s, (foot.toe - v0) / s) if v.section == "cop" else
+                       ((0.5 - v0) / s, (4.0 - v0) / s) if v.name == "alpha" else
+                       (-box / s, box / s) if v.name in ("q_end", "q_mid") else (None, None)
+                       for v, v0, s in zip(self.vars, self.x0_values, self.scales)]
+
+    # ---- values -------------------------------------------------------------------------------
+    def values(self, x) -> np.ndarray:
+        return self.x0_values + self.scales * np.asarray(x)
+
+    def config(self, x):
+        """The config of x (real floats)."""
+        return with_values(self.cfg, self.vars, [float(v) for v in self.values(x)])
+
+    def gait(self, x) -> Gait:
+        return self.evaluator.gait(self.config(x))
+
+    def _raw(self, values) -> tuple:
+        """(objective, constraint groups) of the config with these values."""
+        g = self.evaluator.gait(with_values(self.cfg, self.vars, list(values)))
+        return self.terms(g)
+
+    def terms(self, g: Gait) -> tuple:
+        opt = self.opt
+        tau2 = opt.torque_limit ** 2
+        mg = self.mg
+        sinus = opt.clearance * np.sin(np.pi * g.clearance_s)
+        ix, iz = g.impulse[0], g.impulse[1]
+        inorm = float(np.hypot(np.real(ix), np.real(iz))) or 1.0
+        groups = {
+            "double_support": np.array([DS_TOL - g.impact_height, DS_TOL + g.impact_height]) / DS_TOL,
+            "speed": np.array([opt.speed_tol - (g.speed - self.speed), opt.speed_tol + (g.speed - self.speed)])
+            / opt.speed_tol,
+            "torque": ((tau2 - g.torque * g.torque) / tau2).ravel(),
+            "rz": (g.rz - opt.rz_margin) / mg,
+            "friction": (opt.mu ** 2 * g.rz * g.rz - g.rx * g.rx) / mg ** 2,
+            "zeta": g.zeta - ZETA_FLOOR,
+            "clearance": (g.swing_height - sinus) / max(opt.clearance, 0.01),
+            "impact": np.array([iz / inorm, (opt.mu ** 2 * iz * iz - ix * ix) / inorm ** 2, g.old_foot_vz]),
+            "cyclic": np.array([opt.rho_max ** 2 - g.slope * g.slope]),
+        }
+        if opt.j_max is not None and opt.objective != "torque":
+            groups["j_max"] = np.array([(opt.j_max - g.J) / opt.j_max])
+        if opt.objective == "torque":
+            f = g.J / self.j_scale
+        elif opt.objective == "slope":
+            f = g.slope * g.slope
+        else:  # basin: maximise its width in sdot_k(1) (the zeta bounds' square roots times alpha)
+            lo, hi = g.zeta_bounds
+            width = g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
+            f = -width / self.width_scale
+        return f, groups
+
+    def evaluate(self, x) -> dict:
+        """Values at x (cached): f, c (inequalities >= 0) and the groups."""
+        x = np.asarray(x, float)
+        key = x.tobytes()
+        hit = self._values.get(key)
+        if hit is not None:
+            return hit
+        f, groups = self._raw(self.values(x))
+        out = {"f": float(np.real(f)), "c": np.concatenate([np.real(groups[k]) for k in GROUPS if k in groups]),
+               "groups": {k: np.real(v) for k, v in groups.items()}}
+        if len(self._values) > 16:
+            self._values.clear()
+        self._values[key] = out
+        return out
+
+    def gradient(self, x) -> dict:
+        """Exact gradients at x (cached): df and dc, one complex-step evaluation per variable."""
+        x = np.asarray(x, float)
+        key = x.tobytes()
+        hit = self._grads.get(key)
+        if hit is not None:
+            return hit
+        values = self.values(x)
+        n = len(values)
+        df = np.zeros(n)
+        dc = None
+        for j in range(n):
+            v = values.astype(complex)
+            v[j] += 1j * H
+            fj, gj = self._raw(v)
+            df[j] = np.imag(fj) / H * self.scales[j]
+            col = np.concatenate([np.imag(gj[k]) for k in GROUPS if k in gj]) / H * self.scales[j]
+            if dc is None:
+                dc = np.zeros((len(col), n))
+            dc[:, j] = col
+        out = {"df": df, "dc": dc}
+        if len(self._grads) > 4:
+            self._grads.clear()
+        self._grads[key] = out
+        return out
+
+    def violations(self, x) -> dict:
+        """The largest violation of each constraint group at x (0 when met), in the group's scaled units."""
+        ev = self.evaluate(x)
+        out = {k: float(max(0.0, -np.min(v))) for k, v in ev["groups"].items()}
+        return out

@@ -21,16 +21,17 @@ LAYERS = {
     "robot": {"errors"},
     "problem": {"config", "core", "errors", "outcomes", "registry"},
     "analysis": {"config", "core", "errors", "outcomes", "problem", "registry"},
+    "optimize": {"analysis", "config", "core", "errors", "outcomes", "problem", "registry"},  # gait design
     "compile": {"analysis", "config", "problem"},
     "sweep": {"analysis", "config", "core", "errors", "outcomes", "problem", "registry"},
-    "storage": {"analysis", "config", "errors", "outcomes", "problem", "sweep", "registry"},
-    "plots": {"analysis", "config", "errors", "outcomes", "problem", "registry", "storage", "sweep"},
+    "storage": {"analysis", "config", "errors", "optimize", "outcomes", "problem", "sweep", "registry"},
+    "plots": {"analysis", "config", "errors", "optimize", "outcomes", "problem", "registry", "storage", "sweep"},
     "paper": {"analysis", "config", "errors", "outcomes", "plots", "problem", "storage"},
     "cli": {"*"},
     "__main__": {"cli"},
     "": {"config", "errors", "outcomes", "storage"},  # copwalk/__init__.py: the public entry points
 }
-NUMERICS = ("errors", "registry", "outcomes", "config", "core", "robot", "problem", "analysis", "sweep")
+NUMERICS = ("errors", "registry", "outcomes", "config", "core", "robot", "problem", "analysis", "optimize", "sweep")
 FORBIDDEN_IN_NUMERICS = ("click", "h5py", "xarray", "matplotlib")
 
 

@@ -7,6 +7,7 @@ import click
 from copwalk import __version__
 from copwalk.cli.compile import compile_cmd, install_compile_notice
 from copwalk.cli.config import config_cmd
+from copwalk.cli.optimize import optimize
 from copwalk.cli.plot import plot
 from copwalk.cli.poincare import poincare
 from copwalk.cli.robot import robot
@@ -44,7 +45,7 @@ def main():
     """
 
 
-for _command in (poincare, simulate, sweep, plot, config_cmd):
+for _command in (poincare, simulate, sweep, optimize, plot, config_cmd):
     main.add_command(_command)
 main.add_command(robot)
 main.add_command(compile_cmd)

@@ -183,6 +183,7 @@ _READERS = {  # result kind -> (module, function)
     "poincare": ("copwalk.storage.poincare", "read_poincare"),
     "simulate": ("copwalk.storage.simulate", "read_simulation"),
     "sweep": ("copwalk.storage.sweep", "read_sweep"),
+    "optimize": ("copwalk.storage.optimize", "read_optimize"),
 }
 
 

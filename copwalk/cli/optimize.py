@@ -1,0 +1,128 @@
+"""copwalk optimize: design the gait (reference path and CoP profile) under the robot's constraints."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import click
+
+from copwalk.cli.common import ConfigFailure, config_options, json_option, output_option
+
+_ROWS = (("J", "J = (1/d) int |Gamma|^2 dt", "{:.6g} N^2 m s"), ("mean_speed", "mean speed", "{:.6g} m/s"),
+         ("fixed_point", "sdot_c(1)", "{:.6g} 1/s"), ("slope", "Delta", "{:.6g}"),
+         ("basin_min", "basin min", "{:.6g} 1/s"), ("basin_max", "basin max", "{:.6g} 1/s"),
+         ("max_torque", "max |Gamma|", "{:.5g} N m"), ("min_rz", "min R_z", "{:.5g} N"),
+         ("max_friction", "max |R_x/R_z|", "{:.4g}"), ("min_clearance_margin", "clearance margin", "{:.3g} m"))
+
+
+def _human(res, cfg, path, written) -> str:
+    opt = cfg.optimize
+    lines = [f"copwalk optimize: objective {opt.objective}, law {cfg.control.law}, mean speed "
+             f"{res.speed:.6g} +- {opt.speed_tol:g} m/s, {len(res.optimisation.design.vars)} free variables "
+             f"({', '.join(opt.free)})"]
+    for o in res.starts:
+        lines.append(f"  start {o.index}          {'feasible' if o.feasible else 'INFEASIBLE'}, objective "
+                     f"{o.objective_start:.6g} -> {o.objective:.6g} (scaled), max violation {o.max_violation:.2g}, "
+                     f"{o.iterations} iterations, {o.seconds:.1f} s: {o.message}")
+    if res.after is None:
+        lines.append(f"  no optimum       {res.error}")
+    lines.append(f"  {'':16} {'before':>22} {'after':>22}")
+    for key, label, fmt in _ROWS:
+        b = fmt.format(res.before.summary[key])
+        a = fmt.format(res.after.summary[key]) if res.after is not None else "-"
+        lines.append(f"  {label:16} {b:>22} {a:>22}")
+    if res.after is not None:
+        lines.append(f"  active           {', '.join(res.after.active) or 'none'}")
+        v = res.verification
+        lines.append(f"  full-order check {'passed' if v.passed else 'FAILED'}: {v.steps} steps from 1.1 x the cyclic "
+                     f"sdot(0), {v.outcome}, converged from step {v.converged_from}, max |torque| "
+                     f"{v.max_torque:.4g} N m, CoP in [{v.cop_min:.4g}, {v.cop_max:.4g}] m ({v.message})")
+    if written:
+        lines.append(f"  config written   {written}")
+    if path is not None:
+        lines.append(f"  written          {path}")
+    return "\n".join(lines)
+
+
+def _summary(res, path, written) -> dict:
+    from copwalk.optimize.report import finite
+
+    return {"objective": res.optimisation.design.opt.objective, "speed": res.speed, "error": res.error,
+            "starts": [{"index": o.index, "feasible": o.feasible, "success": o.success, "message": o.message,
+                        "objective_start": o.objective_start, "objective": o.objective,
+                        "max_violation": o.max_violation, "iterations": o.iterations, "seconds": o.seconds,
+                        "values": [float(v) for v in o.values]} for o in res.starts],
+            "keys": [v.key for v in res.optimisation.design.vars],
+            "before": {k: finite(v) for k, v in res.before.summary.items()},
+            "after": None if res.after is None else {k: finite(v) for k, v in res.after.summary.items()},
+            "active": None if res.after is None else list(res.after.active),
+            "verification": None if res.verification is None else {
+                k: getattr(res.verification, k) for k in ("passed", "outcome", "steps", "converged_from",
+                                                          "max_torque", "message")},
+            "output": str(path) if path else None, "config_written": str(written) if written else None}
+
+
+@click.command("optimize")
+@config_options
+@click.option("--speed", type=click.FloatRange(min=0, min_open=True), default=None, metavar="V",
+              help="Required mean speed, m/s (overrides optimize.speed; default: the starting gait's own).")
+@click.option("--workers", type=click.IntRange(min=1), default=1, metavar="N",
+              help="Processes for the starts (optimize.starts); 1 runs in this process.")
+@click.option("--write-config", "write_config", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              metavar="FILE", help="Write the optimised gait as a YAML config that every other command accepts.")
+@output_option(help="HDF5 file to write (default results/optimize-<hash>.h5).")
+@click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@json_option(help="Print one JSON object (each start's outcome, before and after, the check) instead of text.")
+def optimize(config, sets, speed, workers, write_config, output, no_save, as_json):
+    """Design the gait: the path q^d(1), dq^d(1)/ds, q^d(1/2), alpha (and the CoP profile) that minimise
+    the paper's torque criterion J = (1/d) int |Gamma|^2 dt (optimize.objective torque; or the slope,
+    or the widest basin) at a required mean speed, subject to: double support at s = 1, the swing foot
+    above optimize.clearance x sin(pi s), |Gamma_i| <= optimize.torque_limit, R_z >= optimize.rz_margin,
+    |R_x/R_z| <= optimize.mu, a valid impact and a cyclic gait with |Delta| <= optimize.rho_max, every one
+    checked on the table's points along the cyclic step (law 1, reduced model, closed form; SLSQP with
+    complex-step gradients). Each start's outcome is printed; the optimum is re-analysed by the
+    Poincare analysis and checked by a 20-step full-order simulation (docs/optimize.md).
+
+    Examples: `copwalk optimize configs/rabbit-point-foot.yaml --write-config rabbit-opt.yaml`;
+    `copwalk optimize --set optimize.objective=basin --set optimize.j_max=1300`.
+    """
+    from copwalk.config import ConfigError, config_hash, load_config, to_yaml
+
+    try:  # validated, but the start need not be an admissible path (the optimiser may repair it)
+        cfg = load_config(config, tuple(sets))
+    except ConfigError as exc:
+        raise ConfigFailure(str(exc)) from None
+    from copwalk.optimize import design_gait
+
+    try:
+        if workers > 1 and cfg.optimize.starts > 1:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            from copwalk.sweep import executor_map, init_worker
+
+            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                                     initializer=init_worker) as pool:
+                res = design_gait(cfg, map=executor_map(pool), speed=speed)
+        else:
+            res = design_gait(cfg, speed=speed)
+    except ValueError as exc:
+        raise ConfigFailure(f"{cfg.source}: optimize: {exc}") from None
+    written = None
+    if write_config is not None and res.best_config is not None:
+        write_config.write_text(f"# written by copwalk optimize from {cfg.source}\n" + to_yaml(res.best_config))
+        written = write_config
+    path = None
+    if not no_save:
+        from copwalk.cli.poincare import default_output
+        from copwalk.storage.optimize import write_optimize
+
+        path = output or default_output("optimize", cfg)
+        write_optimize(path, res, to_yaml(cfg), config_hash(cfg))
+    if as_json:
+        click.echo(json.dumps(_summary(res, path, written)))
+    else:
+        click.echo(_human(res, cfg, path, written))
+    if res.best_config is None:
+        raise SystemExit(1)

@@ -136,7 +136,7 @@ class Design:
         mg = self.mg
         sinus = opt.clearance * np.sin(np.pi * g.clearance_s)
         ix, iz = g.impulse[0], g.impulse[1]
-        inorm = float(np.hypot(np.real(ix), np.real(iz))) or 1.0
+        inorm = np.sqrt(ix * ix + iz * iz)  # |I| (analytic, so that the complex step differentiates it)
         groups = {
             "double_support": np.array([DS_TOL - g.impact_height, DS_TOL + g.impact_height]) / DS_TOL,
             "speed": np.array([opt.speed_tol - (g.speed - self.speed), opt.speed_tol + (g.speed - self.speed)])

@@ -75,10 +75,18 @@ def run_start(design: Design, x0, index: int = 0) -> StartOutcome:
         xs.append(x)
     viol = design.violations(x)
     worst = max(viol.values())
+    message = str(res.message)
+    if worst > FEAS_TOL:  # SLSQP's iterates need not be feasible: keep the best feasible one seen, if any
+        feasible = [(design.evaluate(p)["f"], i) for i, p in enumerate(xs) if max(design.violations(p).values()) <= FEAS_TOL]
+        if feasible:
+            _, i = min(feasible)
+            x = xs[i]
+            worst = max(design.violations(x).values())
+            message += f"; its last iterate is infeasible, the best feasible iterate ({i}) kept"
     return StartOutcome(index=index, start=design.values(x0), values=design.values(x),
                         objective_start=design.evaluate(x0)["f"], objective=design.evaluate(x)["f"],
                         feasible=worst <= FEAS_TOL, max_violation=worst, success=bool(res.success),
-                        message=str(res.message), iterations=int(getattr(res, "nit", len(xs) - 1)),
+                        message=message, iterations=int(getattr(res, "nit", len(xs) - 1)),
                         evaluations=evals[0], seconds=time.perf_counter() - t0, history=_history(design, xs))
 
 

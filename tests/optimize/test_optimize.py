@@ -1,0 +1,134 @@
+"""Gait design (copwalk.optimize, docs/optimize.md): the closed-form cycle against the kernels, the
+exact gradients against central differences, a short optimisation, the point foot, the command."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from copwalk.cli import main
+from copwalk.config import load_config
+from copwalk.core.biped import dynamics_terms
+from copwalk.core.path import path_point
+from copwalk.core import zero_dynamics as zd
+from copwalk.optimize.design import Design
+from copwalk.optimize.gait import Evaluator
+from copwalk.optimize.solve import run_start
+from copwalk.problem import Problem
+from copwalk.problem.reduced import search_cycle
+
+ROOT = Path(__file__).resolve().parents[2]
+POINT_FOOT = ROOT / "configs" / "rabbit-point-foot.yaml"
+GRID = 60
+
+
+@pytest.fixture(scope="module", params=["paper", "point_foot"])
+def case(request):
+    cfg = load_config(None if request.param == "paper" else POINT_FOOT, [f"analysis.grid={GRID}"])
+    problem = Problem.from_config(cfg)
+    zdyn = problem.zero_dynamics()
+    cycle = search_cycle(zdyn)
+    step = zdyn.step(cycle.fixed_point / problem.alpha, record=True)
+    return cfg, problem, cycle, step, Evaluator(cfg, GRID).gait(cfg)
+
+
+def test_closed_form_cycle_is_the_kernels_cycle(case):
+    cfg, problem, cycle, step, g = case
+    assert g.fixed_point == pytest.approx(cycle.fixed_point, rel=1e-12)
+    assert g.slope == pytest.approx(cycle.slope, rel=1e-10)
+    assert g.duration == pytest.approx(step.duration, rel=1e-12)
+    assert np.max(np.abs(g.torque)) == pytest.approx(step.max_torque, rel=1e-10)
+    assert np.min(g.rz) == pytest.approx(step.min_rz, rel=1e-6)  # the kernel refines R_z's minimum between points
+    assert np.sqrt(2 * g.zeta) == pytest.approx(np.real(step.curve[:, zd.RC_SDOT]), rel=1e-10)
+    lo, hi = g.basin  # on the points; the analysis refines the binding s continuously
+    assert lo == pytest.approx(cycle.basin_min, rel=1e-4) and hi == pytest.approx(cycle.basin_max, rel=1e-4)
+
+
+def test_torques_are_the_inverse_dynamics_and_J_the_integral(case):
+    cfg, problem, cycle, step, g = case
+    coeffs = problem.reference.coeffs
+    for r in (0, 40, 91, len(g.s) - 1):
+        q, d1, d2 = path_point(coeffs, float(g.s[r]))
+        sd = np.sqrt(2 * g.zeta[r])
+        M, h, *_ = dynamics_terms(problem.pc, q, d1 * sd)
+        assert g.torque[r] == pytest.approx(M @ (d1 * g.sddot[r] + d2 * sd * sd) + h, rel=1e-9, abs=1e-9)
+    t = np.real(step.curve[:, zd.RC_TIME])
+    ends = np.r_[0, np.arange(2, len(t), 3)]  # interval ends (the middles' times are a plotting estimate)
+    integral = np.trapezoid(np.sum(g.torque[ends] ** 2, axis=1), t[ends])
+    assert g.J == pytest.approx(integral / problem.reference.step_length, rel=2e-3)
+
+
+def test_point_foot_tracks_the_ankle():
+    cfg = load_config(POINT_FOOT)
+    foot = cfg.robot.foot
+    assert (foot.height, foot.heel, foot.toe) == (0.0, 0.0, 0.0)
+    g = Evaluator(cfg, GRID).gait(cfg)
+    assert np.all(g.cop == 0.0)
+    # the ankle torque is -l R_z + h_p R_x = 0: the point foot is unactuated
+    assert np.max(np.abs(g.torque[:, 4])) < 1e-9 * np.max(np.abs(g.torque))
+
+
+@pytest.fixture(scope="module")
+def design():
+    cfg = load_config(None, ["optimize.grid=30", "optimize.free=[path.q_mid, path.alpha, 'path.dq_end[1]', cop.end]",
+                             "optimize.max_iter=30"])
+    return Design(cfg)
+
+
+def test_gradients_are_central_differences(design):
+    x = np.linspace(-0.3, 0.2, len(design.vars))
+    grad = design.gradient(x)
+    c0 = design.evaluate(x)["c"]
+    for j in range(len(x)):
+        e = np.zeros_like(x)
+        e[j] = 1e-5
+        fp, fm = design.evaluate(x + e), design.evaluate(x - e)
+        assert grad["df"][j] == pytest.approx((fp["f"] - fm["f"]) / 2e-5, rel=1e-6, abs=1e-9)
+        fd = (fp["c"] - fm["c"]) / 2e-5
+        assert np.allclose(grad["dc"][:, j], fd, rtol=1e-5, atol=1e-7 * max(1.0, np.abs(c0).max()))
+
+
+def test_a_short_optimisation_lowers_J_and_stays_feasible(design):
+    out = run_start(design, np.zeros(len(design.vars)))
+    h = out.history
+    assert h.objective[0] == 1.0 and out.objective < 0.97
+    assert out.max_violation < 1e-6 and all(v[0] == 0.0 for v in h.violations.values())
+    assert h.parameters.shape == (len(h.objective), len(design.vars))
+
+
+def test_optimize_writes_a_config_that_poincare_reproduces(tmp_path):
+    runner = CliRunner()
+    written, h5 = tmp_path / "opt.yaml", tmp_path / "opt.h5"
+    args = ["optimize", str(POINT_FOOT), "--set", "optimize.grid=40", "--set", "optimize.max_iter=6",
+            "--set", "optimize.free=[path.q_mid, path.alpha]", "--set", "analysis.grid=100",
+            "--write-config", str(written), "-o", str(h5), "--json"]
+    res = runner.invoke(main, args)
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.stdout)
+    assert out["verification"]["passed"] and out["after"]["J"] < out["before"]["J"]
+    p = runner.invoke(main, ["poincare", str(written), "--no-save", "--json"])
+    assert p.exit_code == 0, p.output
+    pj = json.loads(p.stdout)
+    for key in ("fixed_point", "slope", "mean_speed", "max_torque", "basin_min", "basin_max"):
+        assert pj[key] == pytest.approx(out["after"][key], rel=1e-12), key
+    assert abs(pj["mean_speed"] - out["speed"]) <= 0.005 + 1e-6  # the speed constraint, on analysis.grid
+    from copwalk.storage import read_result
+
+    stored = read_result(h5)
+    assert stored.gaits["after"]["summary"]["J"] == pytest.approx(out["after"]["J"])
+    assert len(stored.histories[0]["objective"]) >= 2
+
+
+@pytest.mark.parametrize("setting, message", [
+    ("optimize.objective=fast", "optimize.objective: unknown objective 'fast'"),
+    ("optimize.free=[path.qend]", "did you mean 'path.q_end'?"),
+    ("optimize.free=[control.target]", "control.target is free only under law 2"),
+    ("optimize.rho_max=1.5", "optimize.rho_max: must be < 1"),
+])
+def test_bad_settings_are_one_line(setting, message):
+    res = CliRunner().invoke(main, ["optimize", "--set", setting, "--no-save"])
+    assert res.exit_code == 2 and message in res.output and len(res.output.strip().splitlines()) == 1, res.output

@@ -71,10 +71,13 @@ def _summary(res, path, written) -> dict:
               help="Processes for the starts (optimize.starts); 1 runs in this process.")
 @click.option("--write-config", "write_config", type=click.Path(dir_okay=False, path_type=Path), default=None,
               metavar="FILE", help="Write the optimised gait as a YAML config that every other command accepts.")
+@click.option("--speeds", default=None, metavar="V1,V2,...",
+              help="Continuation: a family of gaits at these mean speeds (m/s), each started from its neighbour's "
+                   "optimum; one result file per speed (<output stem>-v<speed>.h5) and a table.")
 @output_option(help="HDF5 file to write (default results/optimize-<hash>.h5).")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
 @json_option(help="Print one JSON object (each start's outcome, before and after, the check) instead of text.")
-def optimize(config, sets, speed, workers, write_config, output, no_save, as_json):
+def optimize(config, sets, speed, workers, speeds, write_config, output, no_save, as_json):
     """Design the gait: the path q^d(1), dq^d(1)/ds, q^d(1/2), alpha (and the CoP profile) that minimise
     the paper's torque criterion J = (1/d) int |Gamma|^2 dt (optimize.objective torque; or the slope,
     or the widest basin) at a required mean speed, subject to: double support at s = 1, the swing foot
@@ -95,6 +98,8 @@ def optimize(config, sets, speed, workers, write_config, output, no_save, as_jso
         raise ConfigFailure(str(exc)) from None
     from copwalk.optimize import design_gait
 
+    if speeds is not None:
+        return _family(cfg, speeds, output, no_save, as_json)
     try:
         if workers > 1 and cfg.optimize.starts > 1:
             import multiprocessing
@@ -126,3 +131,47 @@ def optimize(config, sets, speed, workers, write_config, output, no_save, as_jso
         click.echo(_human(res, cfg, path, written))
     if res.best_config is None:
         raise SystemExit(1)
+
+
+def _family(cfg, speeds, output, no_save, as_json):
+    from copwalk.config import config_hash, to_yaml
+    from copwalk.optimize import continuation
+
+    try:
+        values = [float(v) for v in speeds.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigFailure(f"--speeds: expected numbers separated by commas, got {speeds!r}") from None
+    if not values or min(values) <= 0:
+        raise ConfigFailure(f"--speeds: expected positive speeds, got {speeds!r}")
+    try:
+        family = continuation(cfg, values)
+    except ValueError as exc:
+        raise ConfigFailure(f"{cfg.source}: optimize: {exc}") from None
+    from copwalk.cli.poincare import default_output
+    from copwalk.storage.optimize import write_optimize
+
+    base = output or default_output("optimize", cfg)
+    rows = []
+    for v, res in zip(values, family):
+        path = None
+        if not no_save:
+            path = base.with_name(f"{base.stem}-v{v:g}.h5")
+            write_optimize(path, res, to_yaml(cfg), config_hash(cfg))
+        after = res.after.summary if res.after is not None else None
+        rows.append({"speed": v, "feasible": after is not None, "output": str(path) if path else None,
+                     "seconds": sum(o.seconds for o in res.starts),
+                     "verified": bool(res.verification and res.verification.passed),
+                     **({k: after[k] for k in ("J", "mean_speed", "slope", "basin_min", "basin_max", "max_torque")}
+                        if after else {})})
+    if as_json:
+        click.echo(json.dumps({"family": rows}))
+        return
+    click.echo(f"copwalk optimize: continuation over {len(values)} speeds, objective {cfg.optimize.objective}")
+    click.echo(f"  {'speed':>6} {'J':>10} {'mean speed':>10} {'Delta':>8} {'basin':>17} {'max|G|':>7} {'check':>6} {'s':>5}")
+    for r in rows:
+        if r["feasible"]:
+            click.echo(f"  {r['speed']:6.3g} {r['J']:10.5g} {r['mean_speed']:10.5g} {r['slope']:8.4g} "
+                       f"[{r['basin_min']:6.4g}, {r['basin_max']:6.4g}] {r['max_torque']:7.4g} "
+                       f"{'passed' if r['verified'] else 'FAILED':>6} {r['seconds']:5.1f}")
+        else:
+            click.echo(f"  {r['speed']:6.3g}  no feasible optimum ({r['seconds']:.1f} s)")

@@ -33,6 +33,9 @@ class Outcome(IntEnum):
     INVALID = 14
     ERROR = 15
     UNSTABLE = 16
+    OPTIMAL = 17  # copwalk optimize: a feasible optimum, passed the full-order check
+    UNVERIFIED = 18  # a feasible optimum that failed the full-order check
+    INFEASIBLE = 19  # no start ended feasible
 
     @property
     def label(self) -> str:
@@ -73,6 +76,9 @@ _MESSAGES = {
     Outcome.INVALID: "invalid configuration",
     Outcome.ERROR: "the analysis raised an exception",
     Outcome.UNSTABLE: "the cycle is unstable (a multiplier of modulus >= 1): no stationary response",
+    Outcome.OPTIMAL: "a feasible optimum that passed the full-order check",
+    Outcome.UNVERIFIED: "a feasible optimum of the reduced model that failed the full-order check",
+    Outcome.INFEASIBLE: "no start of the optimisation ended feasible",
 }
 
 

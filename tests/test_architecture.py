@@ -23,7 +23,7 @@ LAYERS = {
     "analysis": {"config", "core", "errors", "outcomes", "problem", "registry"},
     "optimize": {"analysis", "config", "core", "errors", "outcomes", "problem", "registry"},  # gait design
     "compile": {"analysis", "config", "problem"},
-    "sweep": {"analysis", "config", "core", "errors", "outcomes", "problem", "registry"},
+    "sweep": {"analysis", "config", "core", "errors", "optimize", "outcomes", "problem", "registry"},
     "storage": {"analysis", "config", "errors", "optimize", "outcomes", "problem", "sweep", "registry"},
     "plots": {"analysis", "config", "errors", "optimize", "outcomes", "problem", "registry", "storage", "sweep"},
     "paper": {"analysis", "config", "errors", "outcomes", "plots", "problem", "storage"},

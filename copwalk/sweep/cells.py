@@ -1,4 +1,4 @@
-"""The sweep cell types: ``poincare``, ``simulate`` and ``basin`` (docs/sweeps.md).
+"""The sweep cell types: ``poincare``, ``simulate``, ``basin`` and ``optimize`` (docs/sweeps.md).
 
 Each is one :func:`copwalk.sweep.registry.register` call and its run function
 ``run(cfg, task) -> (Outcome, {field: value})``: the fields it leaves out keep their fill value, and
@@ -213,4 +213,41 @@ register(CellType(
     options=(STEPS, CONVERGED_TOL), width=_run_width, modules=_FULL_ORDER, warm=_short_runs,
     reset=_REDUCED.clear, heatmap=("sdot_final", "steps_to_converge", "cycle_slope"),
     help="full simulations labelled converged / walking / fell_back / took_off / ...",
+))
+
+
+# ---------------------------------------------------------------------------------------------------
+# optimize: one gait design per cell (copwalk.optimize; each cell's optimize section, e.g. optimize.speed)
+
+
+OPTIMIZE_FIELDS = (
+    Field("J", "f8", "N^2 m s", "(1/d) int |Gamma|^2 dt of the optimum (analysis.grid)"),
+    Field("J_start", "f8", "N^2 m s", "the same for the cell's starting gait"),
+    Field("mean_speed", "f8", "m/s", "mean speed of the optimum"),
+    Field("slope", "f8", "", "Delta of the optimum"),
+    Field("basin_min", "f8", "1/s", "law 1's basin of the optimum"),
+    Field("basin_max", "f8", "1/s", ""),
+    Field("max_torque", "f8", "N m", "largest |joint torque| along the optimum's cycle"),
+    Field("iterations", "i8", "", "SLSQP iterations of the best start"),
+    Field("seconds", "f8", "s", "time of all the cell's starts"),
+)
+
+
+def run_optimize(cfg: "Config", task: "ComputeTask"):
+    from copwalk.optimize import design_gait
+
+    res = design_gait(cfg)
+    vals = {"J_start": res.before.summary["J"], "seconds": sum(o.seconds for o in res.starts)}
+    if res.after is None:
+        return Outcome.INFEASIBLE, vals
+    vals.update({k: res.after.summary[k] for k in ("J", "mean_speed", "slope", "basin_min", "basin_max",
+                                                    "max_torque")})
+    vals["iterations"] = res.optimisation.best.iterations
+    return (Outcome.OPTIMAL if res.verification.passed else Outcome.UNVERIFIED), vals
+
+
+register(CellType(
+    "optimize", OPTIMIZE_FIELDS, (Outcome.OPTIMAL, Outcome.UNVERIFIED, Outcome.INFEASIBLE), run_optimize,
+    modules=("copwalk.optimize",), heatmap=("J", "mean_speed", "slope"),
+    help="gait design per cell (copwalk optimize): J, speed, slope, basin of the optimum",
 ))

@@ -121,7 +121,8 @@ class AnalysisConfig:
     map_samples: int
 
 
-OBJECTIVES = ("torque", "basin", "slope")  # copwalk optimize: what is minimised (basin: its width maximised)
+# copwalk optimize: what is minimised (basin: its width in sdot_k(1) maximised; basin_ratio: basin_max / basin_min)
+OBJECTIVES = ("torque", "basin", "basin_ratio", "slope")
 FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "cop.start", "cop.end", "control.target")
 
 

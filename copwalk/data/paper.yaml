@@ -54,7 +54,7 @@ analysis:
   phase_curves: 15           # number of phase-plane curves stored
   map_samples: 200           # return-map samples across the basin
 optimize:                    # copwalk optimize (docs/optimize.md): gait design on the reduced model
-  objective: torque          # torque: J = (1/d) int |Gamma|^2 dt; basin: widest law-1 basin; slope: smallest |Delta|
+  objective: torque          # torque: J = (1/d) int |Gamma|^2 dt; basin: widest law-1 basin in sdot_k(1); basin_ratio: largest basin_max/basin_min; slope: smallest |Delta|
   free: [path.q_end, path.dq_end, path.q_mid, path.alpha]   # decision variables (whole keys or items, path.q_end[2])
   speed: null                # required mean speed, m/s (null: the starting gait's own)
   speed_tol: 0.005           # m/s
@@ -66,7 +66,7 @@ optimize:                    # copwalk optimize (docs/optimize.md): gait design 
   j_max: null                # J bound when the objective is another one, N^2 m s (null: none)
   max_change: 20.0           # deg: each free angle of q^d(1), q^d(1/2) within this of its start (no joint limits in the model)
   grid: 200                  # s intervals inside the optimisation (the optimum is re-analysed on analysis.grid)
-  max_iter: 100              # SLSQP iterations per start
+  max_iter: 300              # SLSQP iterations per start
   starts: 1                  # the config's gait, then starts - 1 random perturbations of it
   perturb: 2.0               # deg, size of those perturbations on every free angle
   seed: 0

@@ -105,6 +105,7 @@ class Design:
         self.j_scale = float(j_scale if j_scale is not None else _plain(g0.J))
         b = g0.basin
         self.width_scale = max(float(np.real(b[1] - b[0])), 1.0) if all(map(math.isfinite, np.real(b))) else 1.0
+        self.ratio_scale = max(float(np.log(np.real(b[1] / b[0]))), 0.1) if all(map(math.isfinite, np.real(b))) else 1.0
         self._values: dict[bytes, dict] = {}
         self._grads: dict[bytes, dict] = {}
         foot = cfg.robot.foot
@@ -155,10 +156,13 @@ class Design:
             f = g.J / self.j_scale
         elif opt.objective == "slope":
             f = g.slope * g.slope
-        else:  # basin: maximise its width in sdot_k(1) (the zeta bounds' square roots times alpha)
+        elif opt.objective == "basin":  # maximise its width in sdot_k(1) (the zeta bounds' square roots times alpha)
             lo, hi = g.zeta_bounds
             width = g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
             f = -width / self.width_scale
+        else:  # basin_ratio: maximise ln(basin_max / basin_min), which alpha does not scale
+            lo, hi = g.zeta_bounds
+            f = -0.5 * np.log(hi / lo) / self.ratio_scale
         return f, groups
 
     def evaluate(self, x) -> dict:

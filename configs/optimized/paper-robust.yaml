@@ -1,0 +1,52 @@
+# written by copwalk optimize from results/opt/paper-opt.yaml
+robot:
+  gravity: 9.81
+  rotor_inertia: 0.83
+  foot: {height: 0.08, heel: 0.06, toe: 0.2}
+  torso: {length: 0.625, mass: 17.05, com: 0.1434, inertia: 1.8694}
+  thigh: {length: 0.4, mass: 6.8, com: 0.123, inertia: 0.25}
+  shank: {length: 0.4, mass: 3.2, com: 0.163, inertia: 0.1}
+path:
+  q_end: [-4.187659419586533, 172.32073119808618, 19.957418839477302, 115.5234209872467, 21.29287752533236]
+  dq_end: [23.96154148342434, 17.43574877933301, -50.869145647693784, 19.841589506997543, 38.39564448506639]
+  q_mid: [-2.66732795180765, 148.6457928487927, 41.23036659175623, 124.92219688484928, 1.2815400570885793]
+  alpha: 3.937597429414124
+cop:
+  profile: linear
+  start: -0.05999999999996432
+  end: -0.06
+  breakpoints: []
+  values: []
+  s: []
+  l: []
+control: {law: 1, kvs: 20.0, target: cyclic, nu: 0.7, epsilon: 0.05}
+plant_error:
+  torso: {mass: 0.0, inertia: 0.0}
+  thigh: {mass: 0.0, inertia: 0.0}
+  shank: {mass: 0.0, inertia: 0.0}
+sim:
+  steps: 20
+  speed_factor: 1.6
+  joint_offset: [0.0, 0.0, 0.0, 0.0, 0.0]
+  velocity_error: [0.0, 0.0, 0.0, 0.0, 0.0]
+  rtol: 1.0e-09
+  atol: 1.0e-09
+  max_time: 30.0
+analysis: {grid: 500, phase_curves: 15, map_samples: 200}
+optimize:
+  objective: basin
+  free: [path.q_end, path.dq_end, path.q_mid, path.alpha, cop.start, cop.end]
+  speed: null
+  speed_tol: 0.005
+  clearance: 0.05
+  torque_limit: 150.0
+  rz_margin: 20.0
+  mu: 0.7
+  rho_max: 0.95
+  j_max: 1256.65
+  max_change: 20.0
+  grid: 200
+  max_iter: 300
+  starts: 1
+  perturb: 2.0
+  seed: 0

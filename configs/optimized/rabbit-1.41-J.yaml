@@ -1,0 +1,52 @@
+# written by copwalk optimize from configs/rabbit-point-foot.yaml
+robot:
+  gravity: 9.81
+  rotor_inertia: 0.83
+  foot: {height: 0.0, heel: 0.0, toe: 0.0}
+  torso: {length: 0.625, mass: 17.05, com: 0.1434, inertia: 1.8694}
+  thigh: {length: 0.4, mass: 6.8, com: 0.123, inertia: 0.25}
+  shank: {length: 0.4, mass: 3.2, com: 0.163, inertia: 0.1}
+path:
+  q_end: [15.821073197335668, 166.90324001760257, 38.405289972600514, 117.60760092801722, 30.883561192790733]
+  dq_end: [-7.294053214476627, 55.70641506684637, -91.51614215968252, -23.229409530031003, 38.6811033462611]
+  q_mid: [28.4971971622294, 141.22000000000003, 42.12711107085281, 148.32903085490935, 19.53239890248878]
+  alpha: 1.3643891160862824
+cop:
+  profile: linear
+  start: 0.0
+  end: 0.0
+  breakpoints: []
+  values: []
+  s: []
+  l: []
+control: {law: 1, kvs: 20.0, target: cyclic, nu: 0.7, epsilon: 0.05}
+plant_error:
+  torso: {mass: 0.0, inertia: 0.0}
+  thigh: {mass: 0.0, inertia: 0.0}
+  shank: {mass: 0.0, inertia: 0.0}
+sim:
+  steps: 20
+  speed_factor: 1.2
+  joint_offset: [0.0, 0.0, 0.0, 0.0, 0.0]
+  velocity_error: [0.0, 0.0, 0.0, 0.0, 0.0]
+  rtol: 1.0e-09
+  atol: 1.0e-09
+  max_time: 30.0
+analysis: {grid: 500, phase_curves: 15, map_samples: 200}
+optimize:
+  objective: torque
+  free: [path.q_end, path.dq_end, path.q_mid, path.alpha]
+  speed: null
+  speed_tol: 0.005
+  clearance: 0.05
+  torque_limit: 150.0
+  rz_margin: 20.0
+  mu: 0.7
+  rho_max: 0.95
+  j_max: null
+  max_change: 20.0
+  grid: 200
+  max_iter: 400
+  starts: 1
+  perturb: 2.0
+  seed: 0

@@ -1,0 +1,52 @@
+# written by copwalk optimize from configs/rabbit-point-foot.yaml
+robot:
+  gravity: 9.81
+  rotor_inertia: 0.83
+  foot: {height: 0.0, heel: 0.0, toe: 0.0}
+  torso: {length: 0.625, mass: 17.05, com: 0.1434, inertia: 1.8694}
+  thigh: {length: 0.4, mass: 6.8, com: 0.123, inertia: 0.25}
+  shank: {length: 0.4, mass: 3.2, com: 0.163, inertia: 0.1}
+path:
+  q_end: [12.21241388261469, 165.78451257497872, 36.590202837707494, 116.42535599448435, 28.63050105026852]
+  dq_end: [4.253026089505774, 47.05626481755536, -86.46241686539761, -18.605347776552044, 41.565708405669376]
+  q_mid: [23.947590577590645, 141.22, 41.29910580949163, 145.09040827838047, 17.43365227801497]
+  alpha: 1.468895073212678
+cop:
+  profile: linear
+  start: 0.0
+  end: 0.0
+  breakpoints: []
+  values: []
+  s: []
+  l: []
+control: {law: 1, kvs: 20.0, target: cyclic, nu: 0.7, epsilon: 0.05}
+plant_error:
+  torso: {mass: 0.0, inertia: 0.0}
+  thigh: {mass: 0.0, inertia: 0.0}
+  shank: {mass: 0.0, inertia: 0.0}
+sim:
+  steps: 20
+  speed_factor: 1.2
+  joint_offset: [0.0, 0.0, 0.0, 0.0, 0.0]
+  velocity_error: [0.0, 0.0, 0.0, 0.0, 0.0]
+  rtol: 1.0e-09
+  atol: 1.0e-09
+  max_time: 30.0
+analysis: {grid: 500, phase_curves: 15, map_samples: 200}
+optimize:
+  objective: torque
+  free: [path.q_end, path.dq_end, path.q_mid, path.alpha]
+  speed: null
+  speed_tol: 0.005
+  clearance: 0.05
+  torque_limit: 150.0
+  rz_margin: 20.0
+  mu: 0.7
+  rho_max: 0.95
+  j_max: null
+  max_change: 20.0
+  grid: 200
+  max_iter: 300
+  starts: 1
+  perturb: 2.0
+  seed: 0

@@ -1,0 +1,52 @@
+# written by copwalk optimize from configs/rabbit-point-foot.yaml
+robot:
+  gravity: 9.81
+  rotor_inertia: 0.83
+  foot: {height: 0.0, heel: 0.0, toe: 0.0}
+  torso: {length: 0.625, mass: 17.05, com: 0.1434, inertia: 1.8694}
+  thigh: {length: 0.4, mass: 6.8, com: 0.123, inertia: 0.25}
+  shank: {length: 0.4, mass: 3.2, com: 0.163, inertia: 0.1}
+path:
+  q_end: [15.452677444812867, 171.25858831383056, 38.897768009304954, 121.888778282221, 30.7243968447443]
+  dq_end: [-6.539846984502123, 50.86862574238045, -89.50410639401315, -23.94715628926632, 36.48491388033743]
+  q_mid: [28.002486432074498, 146.22, 43.003745620211895, 152.1534597053885, 19.759363338775053]
+  alpha: 1.4570721504706845
+cop:
+  profile: linear
+  start: 0.0
+  end: 0.0
+  breakpoints: []
+  values: []
+  s: []
+  l: []
+control: {law: 1, kvs: 20.0, target: cyclic, nu: 0.7, epsilon: 0.05}
+plant_error:
+  torso: {mass: 0.0, inertia: 0.0}
+  thigh: {mass: 0.0, inertia: 0.0}
+  shank: {mass: 0.0, inertia: 0.0}
+sim:
+  steps: 20
+  speed_factor: 1.2
+  joint_offset: [0.0, 0.0, 0.0, 0.0, 0.0]
+  velocity_error: [0.0, 0.0, 0.0, 0.0, 0.0]
+  rtol: 1.0e-09
+  atol: 1.0e-09
+  max_time: 30.0
+analysis: {grid: 500, phase_curves: 15, map_samples: 200}
+optimize:
+  objective: torque
+  free: [path.q_end, path.dq_end, path.q_mid, path.alpha]
+  speed: null
+  speed_tol: 0.005
+  clearance: 0.05
+  torque_limit: 150.0
+  rz_margin: 20.0
+  mu: 0.7
+  rho_max: 0.95
+  j_max: null
+  max_change: 20.0
+  grid: 200
+  max_iter: 400
+  starts: 1
+  perturb: 2.0
+  seed: 0

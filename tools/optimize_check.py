@@ -10,6 +10,10 @@ import json
 import subprocess
 import sys
 
+import numpy as np
+
+from copwalk.config import load_config
+from copwalk.optimize.gait import Evaluator
 from copwalk.storage import read_result
 
 KEYS = ("fixed_point", "slope", "mean_speed", "basin_min", "basin_max", "max_torque", "min_rz", "max_friction")
@@ -27,7 +31,21 @@ def main(stems) -> None:
         p = run("poincare", yaml, "--no-save", "--json")
         s = run("simulate", yaml, "--no-save", "--json")
         worst = max(abs(p[k] - float(stored[k])) / max(abs(float(stored[k])), 1e-12) for k in KEYS)
-        print(f"{stem}: poincare vs optimiser, largest relative difference over {', '.join(KEYS)}: {worst:.1e}")
+        print(f"{stem}: poincare vs the stored summary, largest relative difference over {', '.join(KEYS)}: "
+              f"{worst:.1e}")
+        cfg = load_config(yaml)  # the optimiser's own numbers: the closed form on optimize.grid
+        g = Evaluator(cfg, cfg.optimize.grid).gait(cfg)
+        own = {"fixed_point": g.fixed_point, "slope": g.slope, "mean_speed": g.speed,
+               "max_torque": float(np.abs(g.torque).max()), "min_rz": float(g.rz.min())}
+        fine = Evaluator(cfg, cfg.analysis.grid, clearance_points=2001).gait(cfg)
+        margin = np.min(fine.swing_height - cfg.optimize.clearance * np.sin(np.pi * fine.clearance_s))
+        tq = np.abs(fine.torque).max()
+        print(f"  on analysis.grid and 2001 clearance points: clearance margin {margin:.2e} m, max |Gamma| {tq:.5g} N m, "
+              f"min R_z {fine.rz.min():.5g} N, max |R_x/R_z| {np.max(np.abs(fine.rx / fine.rz)):.4g}, "
+              f"|swing foot at s = 1| {abs(fine.impact_height):.2e} m, Delta {fine.slope:.4g}")
+        diffs = ", ".join(f"{k} {abs(p[k] - v) / abs(v):.1e}" for k, v in own.items())
+        print(f"  poincare (analysis.grid {cfg.analysis.grid}) vs the optimiser (optimize.grid {cfg.optimize.grid}), "
+              f"relative: {diffs}")
         print(f"  poincare: sdot_c(1) {p['fixed_point']:.6g} 1/s, Delta {p['slope']:.6g}, mean speed "
               f"{p['mean_speed']:.6g} m/s, basin [{p['basin_min']:.6g}, {p['basin_max']:.6g}] 1/s, max |Gamma| "
               f"{p['max_torque']:.5g} N m, min R_z {p['min_rz']:.5g} N, max |R_x/R_z| {p['max_friction']:.4g}")

@@ -34,6 +34,9 @@ def _human(res, cfg, path, written) -> str:
         lines.append(f"  {label:16} {b:>22} {a:>22}")
     if res.after is not None:
         lines.append(f"  active           {', '.join(res.after.active) or 'none'}")
+        worst = max(res.after.fine_violations.items(), key=lambda kv: kv[1])
+        lines.append(f"  fine re-check    on analysis.grid ({cfg.analysis.grid}) and 2001 clearance points: largest scaled "
+                     f"violation {worst[1]:.2g} ({worst[0]})")
         v = res.verification
         lines.append(f"  full-order check {'passed' if v.passed else 'FAILED'}: {v.steps} steps from 1.1 x the cyclic "
                      f"sdot(0), {v.outcome}, converged from step {v.converged_from}, max |torque| "
@@ -57,6 +60,7 @@ def _summary(res, path, written) -> dict:
             "before": {k: finite(v) for k, v in res.before.summary.items()},
             "after": None if res.after is None else {k: finite(v) for k, v in res.after.summary.items()},
             "active": None if res.after is None else list(res.after.active),
+            "fine_violations": None if res.after is None else res.after.fine_violations,
             "verification": None if res.verification is None else {
                 k: getattr(res.verification, k) for k in ("passed", "outcome", "steps", "converged_from",
                                                           "max_torque", "message")},

@@ -14,6 +14,7 @@ from copwalk.optimize.gait import Evaluator, Gait
 
 VERIFY_STEPS = 20
 VERIFY_SPEED_FACTOR = 1.1  # the full-order check starts 10 % above the cyclic sdot(0)
+CLEARANCE_CHECK = 2001  # s points of the re-analysis's clearance check (the optimiser's: 201)
 ACTIVE_TOL = 1e-4  # a group is active when its smallest scaled value is below this
 SUMMARY_KEYS = ("J", "mean_speed", "fixed_point", "slope", "basin_min", "basin_max", "max_torque", "min_rz",
                 "max_friction", "min_clearance_margin", "step_duration", "step_length")
@@ -25,6 +26,7 @@ class GaitReport:
 
     summary: dict  # SUMMARY_KEYS -> float
     active: tuple[str, ...]
+    fine_violations: dict  # group -> largest scaled violation on analysis.grid and 2001 clearance points
     curves: dict = field(repr=False)  # s, sdot, torque (n, 5), rz, rx, cop on analysis.grid
     coeffs: np.ndarray = field(repr=False)  # the path's polynomial coefficients (stick diagrams)
     config_yaml: str = ""
@@ -50,7 +52,7 @@ def report(cfg, design: Design) -> GaitReport:
     from copwalk.errors import ConfigError
     from copwalk.problem.reference import path_coefficients
 
-    evaluator = Evaluator(cfg, cfg.analysis.grid)
+    evaluator = Evaluator(cfg, cfg.analysis.grid, clearance_points=CLEARANCE_CHECK)
     g: Gait = evaluator.gait(cfg)
     sinus = cfg.optimize.clearance * np.sin(np.pi * g.clearance_s)
     summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus))}
@@ -65,6 +67,8 @@ def report(cfg, design: Design) -> GaitReport:
                         "min_rz": float(g.rz.min()), "max_friction": float(np.max(np.abs(g.rx / g.rz))),
                         "step_duration": float(g.duration), "step_length": float(g.step_length)})
     summary = {k: summary[k] for k in SUMMARY_KEYS}
+    _, fine = design.terms(g, safety=0.0)  # every constraint again on the finer grid, no safety margin
+    fine_violations = {k: float(max(0.0, -np.min(np.real(v)))) for k, v in fine.items()}
     x = (np.array([float(v.get(cfg)) for v in design.vars]) - design.x0_values) / design.scales
     groups = design.evaluate(x)["groups"]
     active = tuple(k for k, v in groups.items() if np.min(v) < ACTIVE_TOL)
@@ -75,7 +79,7 @@ def report(cfg, design: Design) -> GaitReport:
               "rz": np.real(g.rz), "rx": np.real(g.rx), "cop": np.real(g.cop)}
     path = cfg.path
     coeffs = path_coefficients(evaluator.p, path.q_end_rad, path.dq_end_rad, path.q_mid_rad, path.alpha)
-    return GaitReport(summary, active, curves, np.real(coeffs), to_yaml(cfg))
+    return GaitReport(summary, active, fine_violations, curves, np.real(coeffs), to_yaml(cfg))
 
 
 def validated(cfg):

@@ -11,7 +11,9 @@
     /keys                  the decision variables' keys
     /before, /after        attrs: the summary (J, mean_speed, fixed_point, slope, basin_min, ...);
                            active (the active constraint groups); config (YAML); datasets s, sdot,
-                           torque (n, 5), rz, rx, cop on analysis.grid, coeffs (5, 5) of the path
+                           torque (n, 5), rz, rx, cop on analysis.grid, coeffs (5, 5) of the path;
+                           fine_check/ attrs: each constraint group's largest scaled violation
+                           re-checked on analysis.grid and 2001 clearance points
     /verification          attrs: passed, outcome, steps, converged_from (-1: no), max_torque, cop_min,
                            cop_max, message (the full-order check of the optimum)
 """
@@ -38,6 +40,9 @@ def _gait(f, name, rep) -> None:
         if _UNITS.get(k):
             g.attrs[f"{k}_units"] = _UNITS[k]
     g.attrs["active"] = ", ".join(rep.active)
+    fine = g.create_group("fine_check")
+    for k, v in rep.fine_violations.items():
+        fine.attrs[k] = v
     g.attrs["config"] = rep.config_yaml
     c = rep.curves
     put(g, "s", c["s"], "", "table points of the cyclic step (analysis.grid)")
@@ -111,7 +116,8 @@ def read_optimize(path: str | os.PathLike) -> OptimizeFile:
         for name in ("before", "after"):
             if name in f:
                 g = f[name]
-                gaits[name] = {k: g[k][()] for k in g}
+                gaits[name] = {k: g[k][()] for k in g if isinstance(g[k], h5py.Dataset)}
+                gaits[name]["fine_check"] = dict(g["fine_check"].attrs) if "fine_check" in g else {}
                 gaits[name]["summary"] = {k: g.attrs[k] for k in g.attrs if not k.endswith("_units")}
         ver = dict(f["verification"].attrs) if "verification" in f else {}
         return OptimizeFile(str(path), str(get_attr(f, "objective")), float(get_attr(f, "speed")),

@@ -110,6 +110,7 @@ def test_optimize_writes_a_config_that_poincare_reproduces(tmp_path):
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["verification"]["passed"] and out["after"]["J"] < out["before"]["J"]
+    assert max(out["fine_violations"].values()) < 1e-6  # every constraint again on analysis.grid
     p = runner.invoke(main, ["poincare", str(written), "--no-save", "--json"])
     assert p.exit_code == 0, p.output
     pj = json.loads(p.stdout)

@@ -37,10 +37,10 @@ def main(stems) -> None:
         g = Evaluator(cfg, cfg.optimize.grid).gait(cfg)
         own = {"fixed_point": g.fixed_point, "slope": g.slope, "mean_speed": g.speed,
                "max_torque": float(np.abs(g.torque).max()), "min_rz": float(g.rz.min())}
-        fine = Evaluator(cfg, cfg.analysis.grid, clearance_points=2001).gait(cfg)
+        fine = Evaluator(cfg, cfg.analysis.grid, clearance_points=4001).gait(cfg)
         margin = np.min(fine.swing_height - cfg.optimize.clearance * np.sin(np.pi * fine.clearance_s))
         tq = np.abs(fine.torque).max()
-        print(f"  on analysis.grid and 2001 clearance points: clearance margin {margin:.2e} m, max |Gamma| {tq:.5g} N m, "
+        print(f"  on analysis.grid and 4001 clearance points: clearance margin {margin:.2e} m, max |Gamma| {tq:.5g} N m, "
               f"min R_z {fine.rz.min():.5g} N, max |R_x/R_z| {np.max(np.abs(fine.rx / fine.rz)):.4g}, "
               f"|swing foot at s = 1| {abs(fine.impact_height):.2e} m, Delta {fine.slope:.4g}")
         diffs = ", ".join(f"{k} {abs(p[k] - v) / abs(v):.1e}" for k, v in own.items())

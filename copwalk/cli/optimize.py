@@ -35,7 +35,7 @@ def _human(res, cfg, path, written) -> str:
     if res.after is not None:
         lines.append(f"  active           {', '.join(res.after.active) or 'none'}")
         worst = max(res.after.fine_violations.items(), key=lambda kv: kv[1])
-        lines.append(f"  fine re-check    on analysis.grid ({cfg.analysis.grid}) and 2001 clearance points: largest scaled "
+        lines.append(f"  fine re-check    on analysis.grid ({cfg.analysis.grid}) and 4001 clearance points: largest scaled "
                      f"violation {worst[1]:.2g} ({worst[0]})")
         v = res.verification
         lines.append(f"  full-order check {'passed' if v.passed else 'FAILED'}: {v.steps} steps from 1.1 x the cyclic "

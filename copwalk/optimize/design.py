@@ -25,7 +25,7 @@ from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait
 
 H = 1e-30  # complex step
 DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
-CLEARANCE_SAFETY = 1e-5  # m added to the sinusoid on the optimiser's 199 points, so that it holds between them
+CLEARANCE_SAFETY = 1e-4  # m added to the sinusoid's peak on the optimiser's points, so that it holds between them
 SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha": 0.05, "cop.start": 0.02,
           "cop.end": 0.02, "control.target": 0.5}
 _ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
@@ -137,7 +137,7 @@ class Design:
         opt = self.opt
         tau2 = opt.torque_limit ** 2
         mg = self.mg
-        sinus = opt.clearance * np.sin(np.pi * g.clearance_s) + safety * (np.sin(np.pi * g.clearance_s) > 0.05)
+        sinus = (opt.clearance + safety) * np.sin(np.pi * g.clearance_s)
         ix, iz = g.impulse[0], g.impulse[1]
         inorm = np.sqrt(ix * ix + iz * iz)  # |I| (analytic, so that the complex step differentiates it)
         groups = {

@@ -45,7 +45,7 @@ class Gait:
     rx: np.ndarray  # N
     cop: np.ndarray  # l^d(s), m
     clearance_s: np.ndarray  # where the swing foot is checked
-    swing_height: np.ndarray  # swing-foot height above the landing surface there, m
+    swing_height: np.ndarray  # swing-foot height above the line from take-off (s = 0) to landing (s = 1), m
     impact_height: complex | float  # swing foot at q^d(1), m (0: double support)
     impulse: np.ndarray  # I_R2 at sdot = 1 (x, z), N s
     old_foot_vz: complex | float  # vertical velocity of the leaving foot after impact at sdot = 1, m/s
@@ -79,7 +79,9 @@ class Evaluator:
         self.p = pack_robot(cfg.robot)
         self.pc = self.p.astype(complex)
         self.grid = grid
-        self.clearance_s = np.linspace(0.0, 1.0, clearance_points)[1:-1]
+        # clustered at the ends (Chebyshev points), where the sinusoid and the foot both reach 0 and the
+        # clearance is a condition on the slopes
+        self.clearance_s = (0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, clearance_points)))[1:-1]
         knots = np.linspace(0.0, 1.0, grid + 1)
         self.s_points = np.ascontiguousarray(np.stack([knots[:-1], 0.5 * (knots[:-1] + knots[1:]), knots[1:]],
                                                       axis=1).ravel())
@@ -104,7 +106,10 @@ class Evaluator:
         impact_height = core.swing_foot_height(p, q_end)
         _, impulse, v_old = impact_solve(p, q_end, dq_end)
         step_length = core.joint_positions(p, q_end)[5, 0]
-        return cyclic_step(table, path.alpha, step_length, heights - impact_height, self.clearance_s, impact_height,
+        # the swing foot leaves its ground at -impact_height (s = 0: q^d(0) = E q^d(1) seen from the new
+        # stance foot) and lands at +impact_height (s = 1): its clearance is measured from the line between
+        above = heights - (2.0 * self.clearance_s - 1.0) * impact_height
+        return cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
                            impulse, v_old[1])
 
 

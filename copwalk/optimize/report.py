@@ -14,7 +14,7 @@ from copwalk.optimize.gait import Evaluator, Gait
 
 VERIFY_STEPS = 20
 VERIFY_SPEED_FACTOR = 1.1  # the full-order check starts 10 % above the cyclic sdot(0)
-CLEARANCE_CHECK = 2001  # s points of the re-analysis's clearance check (the optimiser's: 201)
+CLEARANCE_CHECK = 4001  # s points of the re-analysis's clearance check (the optimiser's: 201)
 ACTIVE_TOL = 1e-4  # a group is active when its smallest scaled value is below this
 SUMMARY_KEYS = ("J", "mean_speed", "fixed_point", "slope", "basin_min", "basin_max", "max_torque", "min_rz",
                 "max_friction", "min_clearance_margin", "step_duration", "step_length")
@@ -26,7 +26,7 @@ class GaitReport:
 
     summary: dict  # SUMMARY_KEYS -> float
     active: tuple[str, ...]
-    fine_violations: dict  # group -> largest scaled violation on analysis.grid and 2001 clearance points
+    fine_violations: dict  # group -> largest scaled violation on analysis.grid and 4001 clearance points
     curves: dict = field(repr=False)  # s, sdot, torque (n, 5), rz, rx, cop on analysis.grid
     coeffs: np.ndarray = field(repr=False)  # the path's polynomial coefficients (stick diagrams)
     config_yaml: str = ""

@@ -13,7 +13,7 @@
                            active (the active constraint groups); config (YAML); datasets s, sdot,
                            torque (n, 5), rz, rx, cop on analysis.grid, coeffs (5, 5) of the path;
                            fine_check/ attrs: each constraint group's largest scaled violation
-                           re-checked on analysis.grid and 2001 clearance points
+                           re-checked on analysis.grid and 4001 clearance points
     /verification          attrs: passed, outcome, steps, converged_from (-1: no), max_torque, cop_min,
                            cop_max, message (the full-order check of the optimum)
 """

@@ -133,3 +133,21 @@ def test_optimize_writes_a_config_that_poincare_reproduces(tmp_path):
 def test_bad_settings_are_one_line(setting, message):
     res = CliRunner().invoke(main, ["optimize", "--set", setting, "--no-save"])
     assert res.exit_code == 2 and message in res.output and len(res.output.strip().splitlines()) == 1, res.output
+
+
+@pytest.mark.slow
+def test_point_foot_from_a_perturbed_start_beats_the_paper_path():
+    """Issue 11's first acceptance run: every angle of q^d(1), q^d(1/2) 5 deg off, J at the paper
+    path's own speed; the optimum meets every constraint and is no worse than the paper path."""
+    from copwalk.optimize import design_gait
+    from copwalk.optimize.gait import Evaluator
+
+    paper = load_config(POINT_FOOT)
+    paper_gait = Evaluator(paper, paper.analysis.grid).gait(paper)
+    cfg = load_config(POINT_FOOT, ["path.q_end=[10.73, 190.08, 45.43, 138.33, 30.81]",
+                                   "path.q_mid=[24.97, 166.22, 47.51, 159.93, 22.72]"])
+    res = design_gait(cfg, speed=float(paper_gait.speed))
+    assert res.after is not None and res.verification.passed
+    assert res.after.summary["J"] <= paper_gait.J
+    assert max(res.after.fine_violations.values()) < 1e-6
+    assert abs(res.after.summary["mean_speed"] - paper_gait.speed) <= cfg.optimize.speed_tol + 1e-9

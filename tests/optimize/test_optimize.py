@@ -151,3 +151,18 @@ def test_point_foot_from_a_perturbed_start_beats_the_paper_path():
     assert res.after.summary["J"] <= paper_gait.J
     assert max(res.after.fine_violations.values()) < 1e-6
     assert abs(res.after.summary["mean_speed"] - paper_gait.speed) <= cfg.optimize.speed_tol + 1e-9
+
+
+@pytest.mark.parametrize("objective", ["slope", "basin_ratio"])
+def test_other_objectives_improve(objective):
+    cfg = load_config(None, ["optimize.grid=30", "optimize.free=[path.q_mid, path.alpha]", "optimize.max_iter=15",
+                             f"optimize.objective={objective}"])
+    design = Design(cfg)
+    out = run_start(design, np.zeros(len(design.vars)))
+    g0, g1 = design.gait(np.zeros(len(design.vars))), design.gait((out.values - design.x0_values) / design.scales)
+    assert out.max_violation < 1e-6
+    if objective == "slope":
+        assert abs(g1.slope) < abs(g0.slope) - 0.01
+    else:
+        ratio = lambda g: np.sqrt(g.zeta_bounds[1] / g.zeta_bounds[0])  # noqa: E731 (basin_max / basin_min)
+        assert ratio(g1) > ratio(g0) * 1.01

@@ -122,6 +122,10 @@ def test_optimize_writes_a_config_that_poincare_reproduces(tmp_path):
     stored = read_result(h5)
     assert stored.gaits["after"]["summary"]["J"] == pytest.approx(out["after"]["J"])
     assert len(stored.histories[0]["objective"]) >= 2
+    from copwalk.plots.render import render_files
+
+    figures = render_files([h5], ["convergence", "stick-compare", "torque-compare"], out_dir=tmp_path)
+    assert [f.name for f in figures] == ["opt-convergence.png", "opt-stick-compare.png", "opt-torque-compare.png"]
 
 
 @pytest.mark.parametrize("setting, message", [

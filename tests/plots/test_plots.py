@@ -336,10 +336,11 @@ def test_every_kind_is_registered_once_with_its_function():
     from copwalk.plots import registry
 
     assert list(KINDS) == ["phase", "return-map", "cop", "region", "walk", "trunk", "cop-time", "sdot", "tracking",
-                           "torque", "reaction", "animation", "stick", "heatmap", "outcomes", "floquet", "sensitivity"]
+                           "torque", "reaction", "animation", "stick", "heatmap", "outcomes", "floquet", "sensitivity",
+                           "convergence", "stick-compare", "torque-compare"]
     for name, kind in KINDS.items():
         assert kind.name == name and callable(kind.draw) and kind.help
-        assert set(kind.reads) <= {"poincare", "simulate", "sweep"}
+        assert set(kind.reads) <= {"poincare", "simulate", "sweep", "optimize"}
         assert kind.draw.__module__ in registry.MODULES
     with pytest.raises(ValueError, match="registered twice"):
         registry.figure_kind("phase", reads=("poincare",), help="again")(lambda r: None)

@@ -174,8 +174,16 @@ class Config:
         return ConfigError(self.source, key, problem)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``."""
-        return _as_plain(self)
+        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``.
+
+        The ``optimize`` section is left out when it is the packaged default: it never reaches an
+        analysis, and so configs, result files and sweep files of earlier versions keep their hashes."""
+        out = _as_plain(self)
+        from copwalk.config.loader import default_optimize
+
+        if self.optimize == default_optimize():
+            del out["optimize"]
+        return out
 
 
 def _as_plain(obj) -> dict[str, Any]:

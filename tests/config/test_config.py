@@ -507,7 +507,7 @@ def test_cross_section_check_after_override(paper):
 def test_to_yaml_is_in_schema_order_and_round_trips(tmp_path, paper):
     text = to_yaml(paper)
     tops = [line.split(":")[0] for line in text.splitlines() if line and not line.startswith(" ")]
-    assert tops == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis", "optimize"]
+    assert tops == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis"]
     assert "source" not in text
     again = load_config(write(tmp_path, text))
     assert again == paper and to_yaml(again) == text and config_hash(again) == config_hash(paper)
@@ -515,7 +515,7 @@ def test_to_yaml_is_in_schema_order_and_round_trips(tmp_path, paper):
 
 def test_to_dict_is_plain(paper):
     d = paper.to_dict()
-    assert list(d) == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis", "optimize"]
+    assert list(d) == ["robot", "path", "cop", "control", "plant_error", "sim", "analysis"]
     assert d["path"]["q_end"] == list(PAPER_Q_END)
     assert config_from_dict(d) == paper
 
@@ -685,3 +685,13 @@ def test_package_re_exports_load_config_lazily():
 
     assert copwalk.load_config is load_config
     assert isinstance(copwalk.__version__, str) and copwalk.__version__
+
+
+def test_the_optimize_section_is_in_the_yaml_only_when_set(paper, tmp_path):
+    """Left out at its packaged default, so that every earlier config keeps its hash."""
+    assert "optimize" not in to_yaml(paper)
+    changed = with_overrides(paper, {"optimize.speed": 1.2})
+    text = to_yaml(changed)
+    assert "optimize:" in text and config_hash(changed) != config_hash(paper)
+    again = load_config(write(tmp_path, text))
+    assert again == changed and again.optimize.speed == 1.2

@@ -21,7 +21,7 @@ V01_LABELS = {  # status code i of a cell of 0.1's files means this label
 
 
 def test_labels_are_those_of_0_1_in_order():
-    assert tuple(CELLS) == ("poincare", "simulate", "basin")
+    assert tuple(CELLS) == ("poincare", "simulate", "basin", "optimize")  # 0.1's three first, in order
     for name, labels in V01_LABELS.items():
         assert LABELS[name] == labels
         assert CELLS[name].labels == labels

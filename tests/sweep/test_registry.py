@@ -95,7 +95,7 @@ def test_options_are_the_cell_types_own(toy):
     with pytest.raises(ConfigError, match=r"^s.yaml: gain: expected a number > 0, got -1$"):
         spec_from_dict({"analysis": "toy", "gain": -1}, "s.yaml")
     with pytest.raises(ConfigError, match=r"unknown analysis 'toys' \(did you mean 'toy'\? expected one of "
-                                          r"poincare, simulate, basin, toy\)"):
+                                          r"poincare, simulate, basin, optimize, toy\)"):
         spec_from_dict({"analysis": "toys"}, "s.yaml")
     assert spec_from_dict({"analysis": "toy"}).option("gain") == 1.0  # the default
 

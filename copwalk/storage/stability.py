@@ -34,6 +34,9 @@ def write_stability(path: str | os.PathLike, floquet=None, gsn=None, sensitivity
             _put_gsn(f, gsn)
         if sensitivity is not None:
             _put_sensitivity(f, sensitivity)
+        from copwalk.storage.labels import label_stability
+
+        label_stability(f)  # netCDF dimension scales on the new groups
 
 
 def _fresh(f: h5py.File, name: str) -> h5py.Group:

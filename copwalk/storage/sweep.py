@@ -15,9 +15,9 @@ The file is written so that a SIGKILL at any moment leaves it readable and resum
 
 A cell counts as done only if its ``done`` byte is 1, and that byte is written after the cell's data
 reached the operating system, so a resumed run recomputes exactly the cells whose flag is 0 and
-overwrites whatever part of them had been written. (A power cut, as opposed to a killed process, can
-lose what the kernel had not yet put on disk; the file is then still consistent up to an earlier
-flush only if the disk keeps write order, which is not promised.)
+overwrites whatever part of them had been written. Each of those flushes is followed by an fsync
+(``SweepWriter(fsync=True)``, the default), so the flags never reach the disk before their data and a
+power cut loses at most the chunk being written (docs/reliability.md; benchmarks/bench_fsync.py).
 """
 
 from __future__ import annotations
@@ -29,7 +29,10 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from copwalk.storage import ResultFileError, atomic_h5, get_attr, put, write_header
+from copwalk.errors import WriteFailure
+from copwalk.storage.labels import label_sweep
+from copwalk.storage import (FileBusy, ResultFileError, atomic_h5, check_version, get_attr, h5_open_error, put,
+                             write_header)
 from copwalk.sweep import CELLS, PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
 
 KIND = "copwalk-sweep"
@@ -41,7 +44,7 @@ class SweepMismatchError(ResultFileError):
     """The output file holds another sweep (different spec hash) or is not a sweep file."""
 
 
-class SweepFileBusy(ResultFileError):
+class SweepFileBusy(FileBusy):
     """The output file is open for writing in another process."""
 
 
@@ -85,6 +88,7 @@ def _create(path: Path, spec: SweepSpec) -> None:
             results = f.create_group("results")
             for fld in spec.fields:
                 _dataset(results, fld.name, empty.data[fld.name], fld.units, fld.description)
+            label_sweep(f, spec)  # the root grid view for xarray (virtual datasets over the flat ones)
     except FileExistsError:
         raise SweepFileBusy(f"{path}: created by another process meanwhile") from None
 
@@ -96,40 +100,60 @@ def _dataset(group: h5py.Group, name: str, data: np.ndarray, units: str = "", de
 
 def _open(path: Path, mode: str) -> h5py.File:
     try:
-        return h5py.File(path, mode)
-    except BlockingIOError:
-        raise SweepFileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
-                            "is another copwalk sweep writing it?") from None
+        f = h5py.File(path, mode)
     except OSError as exc:
-        text = str(exc)
-        if "lock" in text.lower():
+        err = h5_open_error(path, exc)
+        if isinstance(err, FileBusy):
             raise SweepFileBusy(f"{path}: the file is open in another process (HDF5 file lock); "
                                 "is another copwalk sweep writing it?") from None
-        raise ResultFileError(f"{path}: not a readable HDF5 file ({exc})") from None
+        raise err from None
+    try:
+        check_version(f, path)
+    except ResultFileError:
+        f.close()
+        raise
+    return f
+
+
+def file_size(spec: SweepSpec) -> int:
+    """Bytes of the pre-allocated sweep file of ``spec`` (its datasets; the metadata is a few kB)."""
+    n = spec.n_cells
+    per_cell = len(spec.axes) * 4 + 1 + 16 + 256 + 1  # coords, status, config hash, message, done
+    width = max(spec.step_width, 1)
+    for fld in spec.fields:
+        per_cell += 8 * (width if fld.per_step else 1)
+    return n * per_cell + 64 * 1024 + 8 * sum(len(a) for a in spec.axes)
 
 
 def check_sweep_file(path: str | os.PathLike, spec: SweepSpec) -> np.ndarray:
     """The ``done`` flags of an existing sweep file of ``spec``; raise SweepMismatchError otherwise."""
     path = Path(path)
-    with _open(path, "r") as f:
+    try:
+        f = _open(path, "r")
+    except ResultFileError as exc:
+        if "not an HDF5 file" not in str(exc):
+            raise
+        raise SweepMismatchError(f"{path}: exists and is not a copwalk sweep file (not HDF5); refusing to "
+                                 "overwrite it (use another -o PATH, or --force)") from None
+    with f:
         fmt = str(f.attrs.get("format", ""))
         if fmt != KIND:
             what = f"a {fmt} file" if fmt.startswith("copwalk-") else "not a copwalk sweep file"
-            raise SweepMismatchError(f"{path}: exists and is {what}; refusing to overwrite it (use another -o PATH)")
+            raise SweepMismatchError(f"{path}: exists and is {what}; refusing to overwrite it (use another -o PATH, or --force)")
         stored = str(get_attr(f, "spec_hash"))
         if stored != spec.spec_hash:
             source = get_attr(f, "spec_source") if "spec_source" in f.attrs else "?"
             raise SweepMismatchError(
                 f"{path}: holds a different sweep (spec hash {stored}, from {source}); this spec ({spec.source}) "
-                f"hashes to {spec.spec_hash}. Results are never mixed: use another -o PATH, or delete the file "
-                f"to start again")
+                f"hashes to {spec.spec_hash}. Results are never mixed: use another -o PATH, or --force to "
+                f"start again")
         if int(get_attr(f, "n_cells")) != spec.n_cells or "cells/done" not in f:
             raise SweepMismatchError(f"{path}: inconsistent sweep file (cell count or /cells/done)")
         stored_fields = sorted(f["results"]) if "results" in f else []
         if stored_fields != sorted(fld.name for fld in spec.fields):
             raise SweepMismatchError(
                 f"{path}: same spec, but written by copwalk {get_attr(f, 'copwalk_version')} with other "
-                f"datasets ({', '.join(stored_fields)}); results are never mixed: use another -o PATH")
+                f"datasets ({', '.join(stored_fields)}); results are never mixed: use another -o PATH, or --force")
         return f["cells/done"][()].astype(bool)
 
 
@@ -141,9 +165,11 @@ class SweepWriter:
     Use as a context manager, or call ``close()``.
     """
 
-    def __init__(self, path: str | os.PathLike, spec: SweepSpec, require_existing: bool = False):
+    def __init__(self, path: str | os.PathLike, spec: SweepSpec, require_existing: bool = False,
+                 fsync: bool = True):
         self.path = Path(path)
         self.spec = spec
+        self.fsync = fsync
         self._f: h5py.File | None = None
         if self.path.exists():
             self._done = check_sweep_file(self.path, spec)
@@ -192,10 +218,23 @@ class SweepWriter:
         put(cells["status"], chunk.status)
         put(cells["config_hash"], np.array([h.encode("ascii") for h in chunk.hashes], dtype=HASH_DTYPE))
         put(cells["message"], np.array([m.encode("utf-8") for m in chunk.messages], dtype=MESSAGE_DTYPE))
-        f.flush()  # the data reaches the OS before any of its done flags
-        cells["done"][sel] = np.ones(idx.size, dtype=np.uint8)
-        f.flush()
+        try:
+            self._sync()  # the data reaches the disk before any of its done flags
+            cells["done"][sel] = np.ones(idx.size, dtype=np.uint8)
+            self._sync()
+        except OSError as exc:  # the data written so far is not flagged done: the cells are recomputed
+            from copwalk.storage.safety import cause
+
+            raise WriteFailure(f"{self.path}: cannot write: {cause(exc)}; the cells already done are kept, "
+                               "run the same command again to resume") from None
         self._done[idx] = True
+
+    def _sync(self) -> None:
+        """Flush HDF5's buffers to the OS and, unless ``fsync=False``, the OS's to the disk (a power
+        cut then loses at most the chunk being written; benchmarks/bench_fsync.py measures the cost)."""
+        self._f.flush()
+        if self.fsync:
+            os.fsync(self._f.id.get_vfd_handle())
 
     def close(self) -> None:
         if self._f is not None:
@@ -217,6 +256,13 @@ def _text(v) -> str:
     return v.decode("utf-8", "replace") if isinstance(v, bytes) else str(v)
 
 
+def _json_attr(f, name: str, path):
+    try:
+        return json.loads(get_attr(f, name))
+    except (json.JSONDecodeError, TypeError):
+        raise ResultFileError(f"{path}: damaged sweep file: attribute '{name}' is not valid JSON") from None
+
+
 def read_sweep(path: str | os.PathLike) -> SweepResult:
     """Read a sweep file back as a :class:`copwalk.sweep.SweepResult` (also a partial one)."""
     path = Path(path)
@@ -226,14 +272,17 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
         if str(f.attrs.get("format", "")) != KIND:
             raise ResultFileError(f"{path}: not a copwalk sweep file")
         analysis = str(get_attr(f, "analysis"))
-        labels = tuple(json.loads(get_attr(f, "labels")))
+        labels = _json_attr(f, "labels", path)
+        if not isinstance(labels, list) or not all(isinstance(x, str) for x in labels):
+            raise ResultFileError(f"{path}: attribute 'labels' is not a JSON list of names")
+        labels = tuple(labels)
         if analysis not in CELLS:
             raise ResultFileError(f"{path}: unknown analysis {analysis!r} (written by copwalk "
                                   f"{get_attr(f, 'copwalk_version')}?)")
         axes = []
         for j in range(int(f["axes"].attrs["count"])):
             g = f["axes"][f"{j:02d}"]
-            axes.append(Axis(tuple(json.loads(g.attrs["keys"])), tuple(json.loads(g.attrs["values"]))))
+            axes.append(Axis(tuple(_json_attr(g, "keys", path)), tuple(_json_attr(g, "values", path))))
         cells = f["cells"]
         done = cells["done"][()].astype(bool)
         # the datasets the file has, in the current schema's order first (a file of another version reads too)
@@ -245,10 +294,23 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
             ds = f["results"][name]
             fields.append(Field(name, "f8" if ds.dtype.kind == "f" else "i8", _text(ds.attrs.get("units", "")),
                                 _text(ds.attrs.get("description", "")), per_step=ds.ndim == 2))
-            data[name] = ds[()]
+            data[name] = ds
+        n = int(get_attr(f, "n_cells"))
+        for name, ds in [*((f"cells/{k}", cells[k]) for k in ("status", "done", "config_hash", "message",
+                                                              "coords") if k in cells),
+                         *((f"results/{k}", ds) for k, ds in data.items())]:
+            if ds.shape[:1] != (n,):
+                raise ResultFileError(f"{path}: dataset '{name}' has shape {ds.shape}, expected {n} cells")
+        raw = cells["status"][()]
+        bad = (raw < PENDING) | (raw >= len(labels))
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ResultFileError(f"{path}: damaged sweep file: cells/status[{i}] = {int(raw[i])} is not a code "
+                                  f"of its {len(labels)} labels (-1 to {len(labels) - 1})")
         # a cell whose done flag is 0 may hold part of a chunk killed before its flags: not a result
-        status = cells["status"][()].astype(np.int8)
+        status = raw.astype(np.int8)
         status[~done] = PENDING
+        data = {name: ds[()] for name, ds in data.items()}
         for fld in fields:
             data[fld.name][~done] = fld.fill
         hashes = np.array([_text(h) for h in cells["config_hash"][()]], dtype=object)
@@ -257,7 +319,7 @@ def read_sweep(path: str | os.PathLike) -> SweepResult:
         messages[~done] = ""
         return SweepResult(
             name=str(get_attr(f, "name")), analysis=analysis, combine=str(get_attr(f, "combine")),
-            axes=tuple(axes), shape=tuple(json.loads(get_attr(f, "shape"))), labels=labels, status=status,
+            axes=tuple(axes), shape=tuple(_json_attr(f, "shape", path)), labels=labels, status=status,
             done=done, config_hash=hashes, message=messages,
             coords=cells["coords"][()], data=data, fields=tuple(fields), spec_yaml=str(get_attr(f, "spec")),
             spec_hash=str(get_attr(f, "spec_hash")), config_yaml=str(get_attr(f, "config")), source=str(path),

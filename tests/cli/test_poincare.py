@@ -117,8 +117,8 @@ def test_unwritable_output_is_a_one_line_error(runner, tmp_path):
     blocker = tmp_path / "not-a-folder"
     blocker.write_text("")
     res = runner.invoke(main, ["poincare", *SMALL, "-o", str(blocker / "p.h5")])
-    assert res.exit_code == 1
-    assert "cannot write here" in res.stderr and "Traceback" not in res.output
+    assert res.exit_code == 2  # a bad -o (bad input), refused before the analysis
+    assert "is a file, not a folder" in res.stderr and "Traceback" not in res.output
     assert len(res.stderr.strip().splitlines()) == 1
 
 
@@ -168,7 +168,7 @@ def test_sensitivity_in_summary_json_file_and_figure(runner, tmp_path):
     text = runner.invoke(main, [*args, "--no-save"])
     assert text.exit_code == 0 and "sensitivity" in text.output and "cop.end" in text.output
     figs = tmp_path / "figs"
-    res = runner.invoke(main, ["plot", str(path), "--kind", "sensitivity", "-o", str(figs)])
+    res = runner.invoke(main, ["plot", str(path), "--kind", "sensitivity", "-d", str(figs)])
     assert res.exit_code == 0, res.output
     assert (figs / "s-sensitivity.png").stat().st_size > 0
 

@@ -7,7 +7,10 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import ConfigFailure, config_options, json_option, output_option
+from copwalk.cli.common import (ConfigFailure, config_options, force_option, guard_output, json_option, notes,
+                                output_option, verbosity_options)
+
+DISK = 20_000_000  # bytes: an optimisation file is a few MB
 
 _ROWS = (("J", "J = (1/d) int |Gamma|^2 dt", "{:.6g} N^2 m s"), ("mean_speed", "mean speed", "{:.6g} m/s"),
          ("fixed_point", "sdot_c(1)", "{:.6g} 1/s"), ("slope", "Delta", "{:.6g}"),
@@ -80,8 +83,10 @@ def _summary(res, path, written) -> dict:
                    "optimum; one result file per speed (<output stem>-v<speed>.h5) and a table.")
 @output_option(help="HDF5 file to write (default results/optimize-<hash>.h5).")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@force_option
 @json_option(help="Print one JSON object (each start's outcome, before and after, the check) instead of text.")
-def optimize(config, sets, speed, workers, speeds, write_config, output, no_save, as_json):
+@verbosity_options
+def optimize(config, sets, speed, workers, speeds, write_config, output, no_save, force, as_json, quiet, verbose):
     """Design the gait: the path q^d(1), dq^d(1)/ds, q^d(1/2), alpha (and the CoP profile) that minimise
     the paper's torque criterion J = (1/d) int |Gamma|^2 dt (optimize.objective torque; or the slope,
     or the widest basin) at a required mean speed, subject to: double support at s = 1, the swing foot
@@ -102,6 +107,13 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
         raise ConfigFailure(str(exc)) from None
     from copwalk.optimize import design_gait
 
+    note, _ = notes(quiet, verbose)
+    if not no_save and speeds is None:
+        from copwalk.cli.poincare import default_output
+
+        guard_output(output or default_output("optimize", cfg), "optimize", config_hash(cfg), force, DISK)
+    note(f"copwalk optimize: {cfg.optimize.starts} start(s) of up to {cfg.optimize.max_iter} SLSQP iterations "
+         "(about 10-60 s each)")
     if speeds is not None:
         return _family(cfg, speeds, output, no_save, as_json)
     try:

@@ -358,6 +358,15 @@ def _build_optimize(raw) -> OptimizeConfig:
     return OptimizeConfig(objective=objective, free=free, speed=speed, j_max=j_max, **vals, **ints)
 
 
+def _optimize_or_default(top: Mapping) -> OptimizeConfig:
+    """The optimize section; a mapping without one (a Config.to_dict() at the default) gets the default."""
+    if "optimize" not in top:
+        from copwalk.config.loader import default_optimize
+
+        return default_optimize()
+    return _build_optimize(top["optimize"])
+
+
 def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
     top = _section(raw, "", Config)
     robot = _build_robot(_get(top, "robot", ""))
@@ -369,7 +378,7 @@ def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
         plant_error=_build_plant_error(_get(top, "plant_error", ""), robot),
         sim=_build_sim(_get(top, "sim", "")),
         analysis=_build_analysis(_get(top, "analysis", "")),
-        optimize=_build_optimize(_get(top, "optimize", "")),
+        optimize=_optimize_or_default(top),
         source=source,
         overrides=overrides,
     )

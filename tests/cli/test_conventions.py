@@ -14,7 +14,8 @@ from copwalk.cli import main
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 SMALL = ["--set", "analysis.grid=200", "--set", "analysis.phase_curves=3", "--set", "analysis.map_samples=10"]
-COMMANDS = [["poincare"], ["simulate"], ["sweep"], ["plot"], ["config"], ["robot", "from-urdf"], ["compile"]]
+COMMANDS = [["poincare"], ["simulate"], ["sweep"], ["optimize"], ["plot"], ["config"], ["robot", "from-urdf"],
+            ["compile"]]
 
 
 def _help(args) -> str:
@@ -31,9 +32,9 @@ def test_every_command_has_quiet_verbose_and_one_meaning_of_o(args):
         assert "-d, --out-dir DIR" in text and "-o," not in text and "--name NAME" in text and "--dpi DPI" in text
     elif args[0] != "compile":
         assert "-o, --output PATH" in text
-    if args[0] in ("poincare", "simulate", "sweep", "plot"):
+    if args[0] in ("poincare", "simulate", "sweep", "optimize", "plot"):
         assert "--json" in text
-    if args[0] in ("poincare", "simulate", "sweep", "config", "robot"):
+    if args[0] in ("poincare", "simulate", "sweep", "optimize", "config", "robot"):
         assert "--force" in text
 
 

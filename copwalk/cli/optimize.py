@@ -107,6 +107,12 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
         raise ConfigFailure(str(exc)) from None
     from copwalk.optimize import design_gait
 
+    from copwalk.optimize.design import check_design
+
+    try:  # the design's own checks (law, free variables) before any note or work
+        check_design(cfg)
+    except ValueError as exc:
+        raise ConfigFailure(f"{cfg.source}: {exc}") from None
     note, _ = notes(quiet, verbose)
     if not no_save and speeds is None:
         from copwalk.cli.poincare import default_output

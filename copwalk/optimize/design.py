@@ -86,12 +86,18 @@ def _plain(v):
     return float(v.real) if isinstance(v, complex) else float(v)
 
 
+def check_design(cfg) -> None:
+    """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2, or a free variable it lacks."""
+    if cfg.control.law != 1:
+        raise ValueError("control.law: the optimiser's closed form covers law 1 only (set control.law=1)")
+    variables(cfg)
+
+
 class Design:
     """Objective and constraints of ``cfg.optimize`` around the start ``cfg``, in scaled variables."""
 
     def __init__(self, cfg, speed: float | None = None, j_scale: float | None = None):
-        if cfg.control.law != 1:
-            raise ValueError("optimize: the reduced model in closed form covers law 1 only (control.law=1)")
+        check_design(cfg)
         self.cfg = cfg
         self.opt = cfg.optimize
         self.vars = variables(cfg)

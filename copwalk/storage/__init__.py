@@ -172,7 +172,7 @@ def check_version(f: h5py.File, path) -> int:
 
 
 def result_kind(path: str | os.PathLike) -> str:
-    """'poincare', 'simulate' or 'sweep' from the file's ``format`` attribute (its version checked)."""
+    """'poincare', 'simulate', 'sweep', 'push' or 'mfpt' from the file's ``format`` attribute (its version checked)."""
     path = Path(path)
     with open_h5(path) as f:
         fmt = f.attrs.get("format", "")
@@ -188,6 +188,8 @@ _READERS = {  # result kind -> (module, function)
     "simulate": ("copwalk.storage.simulate", "read_simulation"),
     "sweep": ("copwalk.storage.sweep", "read_sweep"),
     "optimize": ("copwalk.storage.optimize", "read_optimize"),
+    "push": ("copwalk.storage.robustness", "read_push"),
+    "mfpt": ("copwalk.storage.robustness", "read_mfpt"),
 }
 
 

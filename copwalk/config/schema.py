@@ -180,6 +180,33 @@ class AnalysisConfig:
     map_samples: int
 
 
+# copwalk optimize: what is minimised (basin: its width in sdot_k(1) maximised; basin_ratio: basin_max / basin_min)
+OBJECTIVES = ("torque", "basin", "basin_ratio", "slope")
+FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "cop.start", "cop.end", "control.target")
+
+
+@dataclass(frozen=True, slots=True)
+class OptimizeConfig:
+    """Gait design (``copwalk optimize``, docs/optimize.md)."""
+
+    objective: str  # one of OBJECTIVES
+    free: tuple[str, ...]  # decision variables: keys of FREE_KEYS, whole (path.q_end) or one item (path.q_end[2])
+    speed: float | None  # required mean speed, m/s (None: the starting gait's own)
+    speed_tol: float  # |mean speed - speed| allowed, m/s
+    clearance: float  # peak of the sinusoid the swing foot stays above, m
+    torque_limit: float  # |Gamma_i| bound, N m
+    rz_margin: float  # R_z above this, N
+    mu: float  # friction coefficient: |R_x / R_z| <= mu (also at the impact)
+    rho_max: float  # |Delta| bound of the cyclic gait
+    j_max: float | None  # bound on J (N^2 m s) when the objective is another one (None: none)
+    max_change: float  # deg: each free angle of q^d(1), q^d(1/2) stays within this of its start value
+    grid: int  # s intervals of the tables inside the optimisation (the result is re-analysed on analysis.grid)
+    max_iter: int  # SLSQP iterations per start
+    starts: int  # starts: the config's gait, then starts - 1 random perturbations of it
+    perturb: float  # deg: size of those perturbations (uniform in [-perturb, perturb] on every free angle)
+    seed: int  # of the perturbations
+
+
 @dataclass(frozen=True, slots=True)
 class Config:
     robot: RobotConfig
@@ -189,6 +216,7 @@ class Config:
     plant_error: PlantErrorConfig
     sim: SimConfig
     analysis: AnalysisConfig
+    optimize: OptimizeConfig
     actuators: ActuatorConfig = field(default_factory=ActuatorConfig, metadata=OMIT)
     terrain: TerrainConfig = field(default_factory=TerrainConfig, metadata=OMIT)
     push: PushConfig = field(default_factory=PushConfig, metadata=OMIT)
@@ -209,8 +237,16 @@ class Config:
         return ConfigError(self.source, key, problem)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``."""
-        return _as_plain(self)
+        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``.
+
+        The ``optimize`` section is left out when it is the packaged default: it never reaches an
+        analysis, and so configs, result files and sweep files of earlier versions keep their hashes."""
+        out = _as_plain(self)
+        from copwalk.config.loader import default_optimize
+
+        if self.optimize == default_optimize():
+            del out["optimize"]
+        return out
 
 
 def _as_plain(obj) -> dict[str, Any]:

@@ -17,10 +17,10 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from copwalk.config.schema import (COP_PROFILES, PAPER_TORQUE_LIMIT, PUSH_POINTS, RESTART_RULES, TERRAIN_DISTRIBUTIONS,
-                                   ActuatorConfig, AnalysisConfig, Config, ControlConfig, CopConfig, FootParams,
-                                   LinkError, LinkParams, MfptConfig, PathConfig, PlantErrorConfig, PushConfig,
-                                   RobotConfig, SimConfig, TerrainConfig)
+from copwalk.config.schema import (COP_PROFILES, FREE_KEYS, OBJECTIVES, PAPER_TORQUE_LIMIT, PUSH_POINTS, RESTART_RULES,
+                                   TERRAIN_DISTRIBUTIONS, ActuatorConfig, AnalysisConfig, Config, ControlConfig,
+                                   CopConfig, FootParams, LinkError, LinkParams, MfptConfig, OptimizeConfig, PathConfig,
+                                   PlantErrorConfig, PushConfig, RobotConfig, SimConfig, TerrainConfig)
 
 _FOOT_TOL = 1e-12  # m, so that a CoP exactly on the heel or toe is accepted despite rounding
 
@@ -160,11 +160,12 @@ def _build_foot(raw, key: str) -> FootParams:
     height = _real(_get(sec, "height", key), f"{key}.height")
     heel = _real(_get(sec, "heel", key), f"{key}.heel")
     toe = _real(_get(sec, "toe", key), f"{key}.toe")
-    _require(height > 0, f"{key}.height", f"{_fmt(height)} m: the ankle height h_p must be > 0")
+    _require(height >= 0, f"{key}.height", f"{_fmt(height)} m: the ankle height h_p must be >= 0 (0: a point foot)")
     _require(heel >= 0, f"{key}.heel",
              f"{_fmt(heel)} m: heel is the distance l_min behind the ankle (heel at x = -heel), must be >= 0")
-    _require(toe > 0, f"{key}.toe", f"{_fmt(toe)} m: toe is l_max in front of the ankle, must be > 0")
-    # heel >= 0 and toe > 0 already make the CoP interval [-heel, toe] non-empty (length heel + toe > 0)
+    _require(toe >= 0, f"{key}.toe", f"{_fmt(toe)} m: toe is l_max in front of the ankle, must be >= 0")
+    # heel = toe = 0 is a point foot (the paper's footless Rabbit, Sect. 5.1): the CoP interval [-heel, toe]
+    # is the ankle alone, so law 1's l^d must be 0 there (checked by _on_foot)
     return FootParams(height, heel, toe)
 
 
@@ -390,6 +391,66 @@ def _build_analysis(raw) -> AnalysisConfig:
     return AnalysisConfig(**out)
 
 
+def _optional_real(v, key: str) -> float | None:
+    return None if v is None else _real(v, key)
+
+
+def _free_key(item, key: str) -> str:
+    import re
+
+    text = _text(item, key).strip()
+    m = re.match(r"^([a-z_.]+)(?:\[(\d+)\])?$", text)
+    base = m.group(1) if m else text
+    if base not in FREE_KEYS:
+        match = difflib.get_close_matches(base, FREE_KEYS, n=1, cutoff=0.6)
+        hint = f"did you mean {match[0]!r}? " if match else ""
+        raise _Invalid(key, f"{text!r} is not a decision variable ({hint}expected one of {', '.join(FREE_KEYS)})")
+    if m and m.group(2) is not None:
+        _require(base in ("path.q_end", "path.dq_end", "path.q_mid") and int(m.group(2)) < 5, key,
+                 f"{text!r}: only path.q_end, path.dq_end and path.q_mid have items, [0] to [4]")
+    return text
+
+
+def _build_optimize(raw) -> OptimizeConfig:
+    sec = _section(raw, "optimize", OptimizeConfig)
+    key = "optimize"
+    objective = _text(_get(sec, "objective", key), "optimize.objective")
+    _require(objective in OBJECTIVES, "optimize.objective",
+             f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
+    free = _get(sec, "free", key)
+    if not isinstance(free, (list, tuple)) or not free:
+        raise _Invalid("optimize.free", f"expected a non-empty list of keys, got {_describe(free)}")
+    free = tuple(_free_key(item, f"optimize.free[{i}]") for i, item in enumerate(free))
+    for i, item in enumerate(free):
+        _require(item not in free[:i], f"optimize.free[{i}]", f"{item!r} is listed twice")
+    speed = _optional_real(_get(sec, "speed", key), "optimize.speed")
+    _require(speed is None or speed > 0, "optimize.speed", f"{speed} m/s: a required speed must be > 0")
+    j_max = _optional_real(_get(sec, "j_max", key), "optimize.j_max")
+    _require(j_max is None or j_max > 0, "optimize.j_max", f"{j_max}: a bound on J must be > 0")
+    vals = {}
+    for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb"):
+        x = _real(_get(sec, name, key), f"optimize.{name}")
+        positive = name in ("speed_tol", "torque_limit", "mu", "rho_max", "max_change")
+        _require(x > 0 if positive else x >= 0, f"optimize.{name}", f"must be {'> 0' if positive else '>= 0'}, got {_fmt(x)}")
+        vals[name] = x
+    _require(vals["rho_max"] < 1, "optimize.rho_max", f"must be < 1 (a stable gait), got {_fmt(vals['rho_max'])}")
+    ints = {}
+    for name, least in (("grid", 20), ("max_iter", 0), ("starts", 1), ("seed", 0)):
+        n = _integer(_get(sec, name, key), f"optimize.{name}")
+        _require(n >= least, f"optimize.{name}", f"must be >= {least}, got {n}")
+        ints[name] = n
+    return OptimizeConfig(objective=objective, free=free, speed=speed, j_max=j_max, **vals, **ints)
+
+
+def _optimize_or_default(top: Mapping) -> OptimizeConfig:
+    """The optimize section; a mapping without one (a Config.to_dict() at the default) gets the default."""
+    if "optimize" not in top:
+        from copwalk.config.loader import default_optimize
+
+        return default_optimize()
+    return _build_optimize(top["optimize"])
+
+
 def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
     top = _section(raw, "", Config)
     robot = _build_robot(_get(top, "robot", ""))
@@ -401,6 +462,7 @@ def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
         plant_error=_build_plant_error(_get(top, "plant_error", ""), robot),
         sim=_build_sim(_get(top, "sim", "")),
         analysis=_build_analysis(_get(top, "analysis", "")),
+        optimize=_optimize_or_default(top),
         actuators=_build_actuators(_get(top, "actuators", "", None)),
         terrain=_build_terrain(_get(top, "terrain", "", None)),
         push=_build_push(_get(top, "push", "", None)),

@@ -266,9 +266,9 @@ CASES = [
     ("robot:\n  shank: {inertia: 0.05}\n", "robot.shank.inertia",
      "0.05 kg m^2 about the joint is less than mass*com^2 = 0.085"),
     ("robot:\n  torso: {mass: 100}\n", "robot.torso.inertia", "less than mass*com^2 = 2.06"),
-    ("robot:\n  foot: {height: 0}\n", "robot.foot.height", "must be > 0"),
+    ("robot:\n  foot: {height: -0.01}\n", "robot.foot.height", "must be >= 0"),
     ("robot:\n  foot: {heel: -0.01}\n", "robot.foot.heel", "must be >= 0"),
-    ("robot:\n  foot: {toe: 0}\n", "robot.foot.toe", "must be > 0"),
+    ("robot:\n  foot: {toe: -0.01}\n", "robot.foot.toe", "must be >= 0"),
     # path
     ("path: {q_end: [1, 2, 3, 4]}\n", "path.q_end", "exactly 5 numbers, got 4"),
     ("path: {dq_end: [1, 2, 3, 4, 5, 6]}\n", "path.dq_end", "exactly 5 numbers, got 6"),
@@ -685,3 +685,13 @@ def test_package_re_exports_load_config_lazily():
 
     assert copwalk.load_config is load_config
     assert isinstance(copwalk.__version__, str) and copwalk.__version__
+
+
+def test_the_optimize_section_is_in_the_yaml_only_when_set(paper, tmp_path):
+    """Left out at its packaged default, so that every earlier config keeps its hash."""
+    assert "optimize" not in to_yaml(paper)
+    changed = with_overrides(paper, {"optimize.speed": 1.2})
+    text = to_yaml(changed)
+    assert "optimize:" in text and config_hash(changed) != config_hash(paper)
+    again = load_config(write(tmp_path, text))
+    assert again == changed and again.optimize.speed == 1.2

@@ -123,6 +123,7 @@ def test_two_workers_equal_serial(small_spec_file, pool_file, runner):
     assert datasets(out) == datasets(pool_file)
 
 
+@pytest.mark.slow  # 15-35 s: kept out of the fast default (pytest -m slow runs it)
 def test_dask_cluster_equals_the_process_pool(small_spec_file, pool_file, runner):
     from distributed import LocalCluster
 
@@ -136,6 +137,7 @@ def test_dask_cluster_equals_the_process_pool(small_spec_file, pool_file, runner
     assert datasets(out) == datasets(pool_file)
 
 
+@pytest.mark.slow  # 15-35 s: kept out of the fast default (pytest -m slow runs it)
 def test_simulate_cells_two_workers_equal_serial(runner, tmp_path):
     path = write_spec(tmp_path, """\
 analysis: simulate

@@ -279,6 +279,7 @@ def test_not_finite(setup1):
     assert capped.outcome == Outcome.NOT_FINITE and capped.accepted_steps + capped.rejected_steps == 40
 
 
+@pytest.mark.slow  # 15-35 s: kept out of the fast default (pytest -m slow runs it)
 def test_hybrid_integrator_agrees_with_jit_disabled():
     """One full-order step of each law run as plain Python (NUMBA_DISABLE_JIT=1) gives the same numbers
     as the compiled kernels: the integrator, events and impact have no JIT-only semantics. At

@@ -105,6 +105,7 @@ def _kill(proc: subprocess.Popen) -> int:
     return proc.returncode
 
 
+@pytest.mark.slow  # 15-35 s: kept out of the fast default (pytest -m slow runs it)
 def test_sigkill_at_any_moment_then_resume_equals_an_uninterrupted_run(tmp_path):
     spec = write_spec(tmp_path, POINCARE_SPEC % 30)  # 90 cells, 30 invalid, ~10 ms each, one per chunk
     reference = tmp_path / "reference.h5"

@@ -8,8 +8,12 @@ import time
 
 import click
 
-from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+from copwalk.cli.common import (config_options, force_option, guard_output, json_option, load_or_exit,
+                                output_option, verbosity_options)
 from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, workers_option
+
+
+DISK = 20_000_000  # bytes: a result file is well under a MB; the margin covers the temporary copy
 
 
 @click.command("mfpt")
@@ -23,8 +27,10 @@ from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, w
 @workers_option
 @output_option(help="HDF5 file to write (default results/mfpt-<hash>.h5).")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@force_option
+@verbosity_options
 @json_option(help="Print one JSON object instead of text.")
-def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, as_json):
+def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, quiet, verbose, as_json):
     """Mean first-passage time (steps before a fall) on ground whose foothold heights are i.i.d.
     (terrain section), for each --curve and --sigma: a Markov chain over sdot at mid-step
     (mfpt.bins bins plus an absorbing fallen state) from one-step full-order simulations over the
@@ -35,6 +41,12 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, as_json)
     --monte-carlo 1000 --workers 2`.
     """
     cfg = load_or_exit(config, sets)
+    if not no_save:  # before any work: the -o file is ours to replace, and there is room for it
+        from pathlib import Path
+
+        from copwalk.config import config_hash as _hash
+
+        guard_output(output or Path("results") / f"mfpt-{_hash(cfg)[:8]}.h5", "mfpt", _hash(cfg), force, DISK)
     from copwalk.analysis.mfpt import mfpt as run_mfpt
     from copwalk.config import config_hash, to_yaml
     from copwalk.storage.robustness import write_mfpt

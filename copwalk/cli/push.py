@@ -7,8 +7,12 @@ import time
 
 import click
 
-from copwalk.cli.common import config_options, json_option, load_or_exit, output_option
+from copwalk.cli.common import (config_options, force_option, guard_output, json_option, load_or_exit,
+                                output_option, verbosity_options)
 from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, workers_option
+
+
+DISK = 20_000_000  # bytes: a result file is well under a MB; the margin covers the temporary copy
 
 
 @click.command("push")
@@ -17,8 +21,10 @@ from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, w
 @workers_option
 @output_option(help="HDF5 file to write (default results/push-<hash>.h5).")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
+@force_option
+@verbosity_options
 @json_option(help="Print one JSON object per curve list instead of text.")
-def push(config, sets, curves, workers, output, no_save, as_json):
+def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, as_json):
     """Push recovery on the cycle: for each phase s of a step (push.phases in [push.margin, 1 - margin]),
     bisect on the outcome for the largest impulse on push.point (hip or torso) that the walk survives
     (push.recovery_steps more steps), forward and backward, for each --curve.
@@ -26,6 +32,12 @@ def push(config, sets, curves, workers, output, no_save, as_json):
     Examples: `copwalk push`; `copwalk push --curve 1 --set push.point=torso --set push.phases=50`.
     """
     cfg = load_or_exit(config, sets)
+    if not no_save:  # before any work: the -o file is ours to replace, and there is room for it
+        from pathlib import Path
+
+        from copwalk.config import config_hash as _hash
+
+        guard_output(output or Path("results") / f"push-{_hash(cfg)[:8]}.h5", "push", _hash(cfg), force, DISK)
     from copwalk.analysis.push import push_curve
     from copwalk.config import config_hash, to_yaml
     from copwalk.storage.robustness import write_push

@@ -14,8 +14,8 @@ from copwalk.cli import main
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 SMALL = ["--set", "analysis.grid=200", "--set", "analysis.phase_curves=3", "--set", "analysis.map_samples=10"]
-COMMANDS = [["poincare"], ["simulate"], ["sweep"], ["optimize"], ["plot"], ["config"], ["robot", "from-urdf"],
-            ["compile"]]
+COMMANDS = [["poincare"], ["simulate"], ["sweep"], ["optimize"], ["push"], ["mfpt"], ["plot"], ["config"],
+            ["robot", "from-urdf"], ["compile"]]
 
 
 def _help(args) -> str:
@@ -32,9 +32,9 @@ def test_every_command_has_quiet_verbose_and_one_meaning_of_o(args):
         assert "-d, --out-dir DIR" in text and "-o," not in text and "--name NAME" in text and "--dpi DPI" in text
     elif args[0] != "compile":
         assert "-o, --output PATH" in text
-    if args[0] in ("poincare", "simulate", "sweep", "optimize", "plot"):
+    if args[0] in ("poincare", "simulate", "sweep", "optimize", "push", "mfpt", "plot"):
         assert "--json" in text
-    if args[0] in ("poincare", "simulate", "sweep", "optimize", "config", "robot"):
+    if args[0] in ("poincare", "simulate", "sweep", "optimize", "push", "mfpt", "config", "robot"):
         assert "--force" in text
 
 
@@ -134,3 +134,15 @@ def test_sweep_force_replaces_another_specs_file(tmp_path):
     res = runner.invoke(main, [*args, "--force"])
     assert res.exit_code == 0, res.output
     assert "--force: replacing" in res.stderr and read_result(out).n_cells == 1
+
+
+@pytest.mark.parametrize("command", ["push", "mfpt"])
+def test_push_and_mfpt_refuse_to_overwrite_before_any_work(command, tmp_path):
+    """The robustness commands guard their -o like every writer: a file that is not their own result
+    is refused at once (no simulation run), and left as it was; --force is the way to replace it."""
+    target = tmp_path / "notes.h5"
+    target.write_bytes(b"not a copwalk result")
+    res = CliRunner().invoke(main, [command, "-o", str(target)])
+    assert res.exit_code == 2 and "refusing to overwrite" in res.output and "Traceback" not in res.output
+    assert len(res.output.strip().splitlines()) == 1
+    assert target.read_bytes() == b"not a copwalk result"

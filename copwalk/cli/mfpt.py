@@ -2,18 +2,14 @@
 
 from __future__ import annotations
 
-import json
 import math
 import time
 
 import click
 
-from copwalk.cli.common import (config_options, force_option, guard_output, json_option, load_or_exit,
-                                output_option, verbosity_options)
-from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, workers_option
+from copwalk.cli.common import config_options, force_option, json_option, load_or_exit, output_option, verbosity_options
+from copwalk.cli.pool import curve_option, curve_sets, guard, parse_curves, pool_map, save_and_report, workers_option
 
-
-DISK = 20_000_000  # bytes: a result file is well under a MB; the margin covers the temporary copy
 
 
 @click.command("mfpt")
@@ -41,14 +37,8 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, q
     --monte-carlo 1000 --workers 2`.
     """
     cfg = load_or_exit(config, sets)
-    if not no_save:  # before any work: the -o file is ours to replace, and there is room for it
-        from pathlib import Path
-
-        from copwalk.config import config_hash as _hash
-
-        guard_output(output or Path("results") / f"mfpt-{_hash(cfg)[:8]}.h5", "mfpt", _hash(cfg), force, DISK)
+    guard("mfpt", cfg, output, no_save, force)  # before any work
     from copwalk.analysis.mfpt import mfpt as run_mfpt
-    from copwalk.config import config_hash, to_yaml
     from copwalk.storage.robustness import write_mfpt
 
     dist = () if cfg.terrain.distribution != "flat" else ("terrain.distribution=normal",)
@@ -64,17 +54,8 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, q
             if not as_json:
                 click.echo(_line(results[-1], time.perf_counter() - t1))
     elapsed = time.perf_counter() - t0
-    path = None
-    if not no_save:
-        from pathlib import Path
-
-        path = output or Path("results") / f"mfpt-{config_hash(cfg)[:8]}.h5"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write_mfpt(path, results, to_yaml(cfg), config_hash(cfg))
-    if as_json:
-        click.echo(json.dumps({"chains": [r.summary() for r in results], "wall_seconds": elapsed,
-                               "output": str(path) if path else None}))
-    elif path is not None:
+    path = save_and_report("mfpt", cfg, output, no_save, write_mfpt, results, as_json, "chains", elapsed)
+    if not as_json and path is not None:
         click.echo(f"  written {path} ({elapsed:.1f} s)")
 
 

@@ -51,3 +51,43 @@ def curve_option(default: tuple[str, ...]):
         return click.option("--curve", "curves", multiple=True, default=default, show_default=True,
                             metavar="LAW[:KVS]", help="A control law, and law 2's K_vs (repeatable).")(f)
     return decorate
+
+
+DISK = 20_000_000  # bytes: a push or mfpt file is well under a MB; the margin covers the temporary copy
+
+
+def result_path(kind: str, cfg, output):
+    """-o, else results/<kind>-<hash>.h5."""
+    from pathlib import Path
+
+    from copwalk.config import config_hash
+
+    return output or Path("results") / f"{kind}-{config_hash(cfg)[:8]}.h5"
+
+
+def guard(kind: str, cfg, output, no_save: bool, force: bool) -> None:
+    """Before any work: the -o file is ours to replace (or --force), and there is room for it."""
+    from copwalk.cli.common import guard_output
+    from copwalk.config import config_hash
+
+    if not no_save:
+        guard_output(result_path(kind, cfg, output), kind, config_hash(cfg), force, DISK)
+
+
+def save_and_report(kind: str, cfg, output, no_save: bool, write, results, as_json: bool, key: str,
+                    elapsed: float):
+    """Write the results with ``write(path, results, yaml, hash)`` unless --no-save; with --json print
+    {key: summaries, wall_seconds, output}. Returns the path written (or None)."""
+    import json
+
+    from copwalk.config import config_hash, to_yaml
+
+    path = None
+    if not no_save:
+        path = result_path(kind, cfg, output)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write(path, results, to_yaml(cfg), config_hash(cfg))
+    if as_json:
+        click.echo(json.dumps({key: [r.summary() for r in results], "wall_seconds": elapsed,
+                               "output": str(path) if path else None}))
+    return path

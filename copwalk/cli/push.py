@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import json
 import time
 
 import click
 
-from copwalk.cli.common import (config_options, force_option, guard_output, json_option, load_or_exit,
-                                output_option, verbosity_options)
-from copwalk.cli.pool import curve_option, curve_sets, parse_curves, pool_map, workers_option
+from copwalk.cli.common import config_options, force_option, json_option, load_or_exit, output_option, verbosity_options
+from copwalk.cli.pool import curve_option, curve_sets, guard, parse_curves, pool_map, save_and_report, workers_option
 
-
-DISK = 20_000_000  # bytes: a result file is well under a MB; the margin covers the temporary copy
 
 
 @click.command("push")
@@ -32,14 +28,8 @@ def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, 
     Examples: `copwalk push`; `copwalk push --curve 1 --set push.point=torso --set push.phases=50`.
     """
     cfg = load_or_exit(config, sets)
-    if not no_save:  # before any work: the -o file is ours to replace, and there is room for it
-        from pathlib import Path
-
-        from copwalk.config import config_hash as _hash
-
-        guard_output(output or Path("results") / f"push-{_hash(cfg)[:8]}.h5", "push", _hash(cfg), force, DISK)
+    guard("push", cfg, output, no_save, force)  # before any work
     from copwalk.analysis.push import push_curve
-    from copwalk.config import config_hash, to_yaml
     from copwalk.storage.robustness import write_push
 
     cases = [load_or_exit(config, tuple(sets) + curve_sets(law, kvs)) for law, kvs in parse_curves(curves)]
@@ -49,16 +39,8 @@ def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, 
         for c in cases:
             results.append(push_curve(c, map=m))
     elapsed = time.perf_counter() - t0
-    path = None
-    if not no_save:
-        from pathlib import Path
-
-        path = output or Path("results") / f"push-{config_hash(cfg)[:8]}.h5"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write_push(path, results, to_yaml(cfg), config_hash(cfg))
+    path = save_and_report("push", cfg, output, no_save, write_push, results, as_json, "curves", elapsed)
     if as_json:
-        click.echo(json.dumps({"curves": [r.summary() for r in results], "wall_seconds": elapsed,
-                               "output": str(path) if path else None}))
         return
     p = cfg.push
     click.echo(f"copwalk push: impulse on the {p.point} at {p.angle:g} deg, survived = {p.recovery_steps} more "

@@ -45,6 +45,7 @@ def test_paper_takes_no_files(runner, files):
     assert r.exit_code == 2
 
 
+@pytest.mark.slow  # 11 s warm: the figure kinds are drawn one by one in tests/plots; this is the driver end to end
 def test_paper_driver_writes_ten_figures_and_the_index(tmp_path, monkeypatch):
     """--paper end to end on small settings (coarse tables, 2 steps); a second run only draws."""
     from copwalk.config import with_overrides

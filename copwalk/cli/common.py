@@ -147,3 +147,20 @@ def check_limits(estimate, max_memory) -> None:
     from copwalk.analysis.limits import check
 
     check(estimate, max_memory)
+
+
+def plan_run(kind: str, cfg, output, no_save: bool, force: bool, max_memory, quiet: bool, verbose: bool) -> None:
+    """Before any work on a ``kind`` run (poincare, simulate): its memory and file estimated
+    (copwalk.analysis.limits) and refused above ``--max-memory``, the estimate told with ``-v``, and
+    the -o file (default results/<kind>-law<L>-<hash>.h5) guarded."""
+    from copwalk.analysis import limits
+    from copwalk.cli.poincare import default_output
+    from copwalk.config import config_hash
+
+    _, detail = notes(quiet, verbose)
+    estimate = getattr(limits, kind)(cfg)
+    check_limits(estimate, max_memory)
+    detail(f"copwalk {kind}: estimated {estimate.memory / 1e6:.3g} MB of memory, a file of at most "
+           f"{estimate.disk / 1e6:.3g} MB")
+    if not no_save:
+        guard_output(output or default_output(kind, cfg), kind, config_hash(cfg), force, estimate.disk)

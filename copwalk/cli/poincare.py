@@ -7,9 +7,8 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import (ConfigFailure, check_limits, config_options, describe_law, force_option,
-                                guard_output, json_option, load_or_exit, max_memory_option, notes, output_option,
-                                verbosity_options)
+from copwalk.cli.common import (ConfigFailure, config_options, describe_law, force_option, json_option, load_or_exit,
+                                max_memory_option, output_option, plan_run, verbosity_options)
 
 
 def default_output(kind: str, cfg) -> Path:
@@ -87,19 +86,12 @@ def poincare(config, sets, output, no_save, force, max_memory, as_json, full_ord
     --set control.kvs=2`; `copwalk poincare my.yaml --json`.
     """
     cfg = load_or_exit(config, sets)
-    from copwalk.analysis import limits
     from copwalk.config import config_hash
     from copwalk.analysis.poincare import analyse
     from copwalk.outcomes import NoCycleError
     from copwalk.storage.poincare import write_poincare
 
-    _, detail = notes(quiet, verbose)
-    estimate = limits.poincare(cfg)
-    check_limits(estimate, max_memory)
-    detail(f"copwalk poincare: estimated {estimate.memory / 1e6:.3g} MB of memory, a file of at most "
-           f"{estimate.disk / 1e6:.3g} MB")
-    if not no_save:
-        guard_output(output or default_output("poincare", cfg), "poincare", config_hash(cfg), force, estimate.disk)
+    plan_run("poincare", cfg, output, no_save, force, max_memory, quiet, verbose)
     try:
         result = analyse(cfg)
     except NoCycleError as exc:

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import (check_limits, config_options, force_option, guard_output, json_option, load_or_exit,
-                                max_memory_option, notes, output_option, verbosity_options)
+from copwalk.cli.common import (config_options, force_option, json_option, load_or_exit, max_memory_option,
+                                output_option, plan_run, verbosity_options)
 
 
 def _plant_text(cfg) -> str:
@@ -102,19 +102,12 @@ def simulate(config, sets, steps, output, no_save, force, max_memory, as_json, q
     if steps is not None:
         sets = tuple(sets) + (f"sim.steps={steps}",)
     cfg = load_or_exit(config, sets)
-    from copwalk.analysis import limits
     from copwalk.cli.poincare import default_output
     from copwalk.config import config_hash
     from copwalk.analysis.simulate import simulate as run_simulation
     from copwalk.storage.simulate import write_simulation
 
-    _, detail = notes(quiet, verbose)
-    estimate = limits.simulate(cfg)
-    check_limits(estimate, max_memory)
-    detail(f"copwalk simulate: estimated {estimate.memory / 1e6:.3g} MB of memory, a file of at most "
-           f"{estimate.disk / 1e6:.3g} MB")
-    if not no_save:
-        guard_output(output or default_output("simulate", cfg), "simulate", config_hash(cfg), force, estimate.disk)
+    plan_run("simulate", cfg, output, no_save, force, max_memory, quiet, verbose)
 
     sim = run_simulation(cfg)
     path = None

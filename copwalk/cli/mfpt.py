@@ -7,8 +7,9 @@ import time
 
 import click
 
-from copwalk.cli.common import config_options, force_option, json_option, load_or_exit, output_option, verbosity_options
-from copwalk.cli.pool import curve_option, curve_sets, guard, parse_curves, pool_map, save_and_report, workers_option
+from copwalk.cli.common import config_options, load_or_exit
+from copwalk.cli.pool import (curve_option, curve_sets, guard, parse_curves, pool_map, result_options,
+                              save_and_report, workers_option)
 
 
 
@@ -21,11 +22,7 @@ from copwalk.cli.pool import curve_option, curve_sets, guard, parse_curves, pool
 @click.option("--monte-carlo", "walks", type=click.IntRange(min=0), default=0, metavar="N",
               help="Also run N full-order walks per chain (up to mfpt.mc_steps steps each) to cross-check.")
 @workers_option
-@output_option(help="HDF5 file to write (default results/mfpt-<hash>.h5).")
-@click.option("--no-save", is_flag=True, help="Do not write a result file.")
-@force_option
-@verbosity_options
-@json_option(help="Print one JSON object instead of text.")
+@result_options("mfpt", "Print one JSON object instead of text.")
 def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, quiet, verbose, as_json):
     """Mean first-passage time (steps before a fall) on ground whose foothold heights are i.i.d.
     (terrain section), for each --curve and --sigma: a Markov chain over sdot at mid-step

@@ -91,3 +91,18 @@ def save_and_report(kind: str, cfg, output, no_save: bool, write, results, as_js
         click.echo(json.dumps({key: [r.summary() for r in results], "wall_seconds": elapsed,
                                "output": str(path) if path else None}))
     return path
+
+
+def result_options(kind: str, json_help: str):
+    """-o (default results/<kind>-<hash>.h5), --no-save, --force, -q/-v and --json: the result-file
+    options every robustness command takes (parameters output, no_save, force, quiet, verbose, as_json)."""
+    from copwalk.cli.common import force_option, json_option, output_option, verbosity_options
+
+    def decorate(f):
+        f = json_option(help=json_help)(f)
+        f = verbosity_options(f)
+        f = force_option(f)
+        f = click.option("--no-save", is_flag=True, help="Do not write a result file.")(f)
+        return output_option(help=f"HDF5 file to write (default results/{kind}-<hash>.h5).")(f)
+
+    return decorate

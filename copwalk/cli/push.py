@@ -6,8 +6,9 @@ import time
 
 import click
 
-from copwalk.cli.common import config_options, force_option, json_option, load_or_exit, output_option, verbosity_options
-from copwalk.cli.pool import curve_option, curve_sets, guard, parse_curves, pool_map, save_and_report, workers_option
+from copwalk.cli.common import config_options, load_or_exit
+from copwalk.cli.pool import (curve_option, curve_sets, guard, parse_curves, pool_map, result_options,
+                              save_and_report, workers_option)
 
 
 
@@ -15,11 +16,7 @@ from copwalk.cli.pool import curve_option, curve_sets, guard, parse_curves, pool
 @config_options
 @curve_option(("1", "2:2", "2:20"))
 @workers_option
-@output_option(help="HDF5 file to write (default results/push-<hash>.h5).")
-@click.option("--no-save", is_flag=True, help="Do not write a result file.")
-@force_option
-@verbosity_options
-@json_option(help="Print one JSON object per curve list instead of text.")
+@result_options("push", "Print one JSON object per curve list instead of text.")
 def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, as_json):
     """Push recovery on the cycle: for each phase s of a step (push.phases in [push.margin, 1 - margin]),
     bisect on the outcome for the largest impulse on push.point (hip or torso) that the walk survives

@@ -41,7 +41,10 @@ def _write(f, name: str, results, kind_cls) -> None:
                     g.attrs[f"{fl.name}_units"] = _UNITS[fl.name]
 
 
-def _read(f, name: str, kind_cls) -> list:
+def _read(f, kind: str, name: str, kind_cls) -> list:
+    """The ``kind`` file's list of ``kind_cls`` results under /name (ResultFileError for another format)."""
+    if str(get_attr(f, "format")) != f"copwalk-{kind}":
+        raise ResultFileError(f"{f.filename}: not a copwalk {kind} file")
     top = group(f, name)
     out = []
     for key in sorted(top, key=int):
@@ -67,9 +70,7 @@ def write_push(path: str | os.PathLike, curves: list[PushCurve], config_yaml: st
 
 def read_push(path: str | os.PathLike) -> list[PushCurve]:
     with h5py.File(path, "r") as f:
-        if str(get_attr(f, "format")) != "copwalk-push":
-            raise ResultFileError(f"{path}: not a copwalk push file")
-        return _read(f, "curves", PushCurve)
+        return _read(f, "push", "curves", PushCurve)
 
 
 def write_mfpt(path: str | os.PathLike, chains: list[MfptResult], config_yaml: str, config_hash: str) -> None:
@@ -80,7 +81,5 @@ def write_mfpt(path: str | os.PathLike, chains: list[MfptResult], config_yaml: s
 
 def read_mfpt(path: str | os.PathLike) -> list[MfptResult]:
     with h5py.File(path, "r") as f:
-        if str(get_attr(f, "format")) != "copwalk-mfpt":
-            raise ResultFileError(f"{path}: not a copwalk mfpt file")
-        out = _read(f, "chains", MfptResult)
+        out = _read(f, "mfpt", "chains", MfptResult)
     return [dataclasses.replace(r, mfpt=float(r.mfpt) if r.mfpt is not None else math.inf) for r in out]

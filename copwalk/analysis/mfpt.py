@@ -68,6 +68,7 @@ EDGE_TOL = 1e-5  # m, bisection of the survivable interval's edges
 CHUNK = 25  # bins per task
 SDOT_RANGE = (0.4, 1.8)  # default grid, in units of the cyclic sdot(0)
 _NO_PUSH = None
+CENSORED = (Outcome.COMPLETED, Outcome.MAX_TIME)  # Monte Carlo walks that did not fall
 
 
 def _no_push():
@@ -97,12 +98,16 @@ def _stop_at(step: int, s: float) -> np.ndarray:
 
 
 def walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray | None = None):
-    """(code, steps completed, step where it ended, s there, end state) of len(ground) steps."""
+    """(code, steps completed, step where it ended, s there, end state) of len(ground) steps.
+
+    ``sim.max_time`` is allowed *per step*: a walk of thousands of steps is not a run of the
+    ``simulate`` command, and a limit on its total time would end long walks as ``max_time`` (which
+    the Monte Carlo walks once counted as falls, biasing their mean low at small sigma)."""
     sim = problem.config.sim
     n = len(ground)
     code, _, step, s_end, y, _, table, *_ = hy.simulate_steps(
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
-        problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, False, 0, ground, problem.restart,
+        problem.ctrl, n, sim.rtol, sim.atol, sim.max_time * max(n, 1), False, 0, ground, problem.restart,
         _no_push() if push is None else push)
     done = int(np.sum(np.isfinite(table[:, hy.T_TIMPACT]))) if table.shape[0] else 0
     return int(code), done, int(step), float(s_end), y
@@ -299,7 +304,7 @@ class MfptResult:
             return math.nan, math.nan, 0
         v = self.mc_steps.astype(float)
         return float(v.mean()), float(v.std(ddof=1) / math.sqrt(n)) if n > 1 else math.nan, \
-            int(np.sum(self.mc_codes == Outcome.COMPLETED))
+            int(np.sum(np.isin(self.mc_codes, [int(c) for c in CENSORED])))
 
     def summary(self) -> dict:
         num = lambda v: float(v) if math.isfinite(float(v)) else None  # noqa: E731
@@ -453,7 +458,7 @@ def _walk_task(task):
     for k in walks:
         ground = draw_heights(cfg.terrain, cfg.mfpt.mc_steps, rng_of(cfg.terrain, int(k) + 1), L)
         code, done, step, s_end, _ = walk(problem, x0, ground)
-        if code == Outcome.COMPLETED:
+        if code in CENSORED:  # not a fall: the walk's length is a lower bound
             out.append((int(k), done, code))
         else:  # transitions begun: the sections passed, plus the failing one
             out.append((int(k), step if s_end >= cfg.mfpt.section else step - 1, code))

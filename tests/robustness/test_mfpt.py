@@ -3,6 +3,7 @@ full-order Monte Carlo walks."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -65,3 +66,14 @@ def test_chain_agrees_with_monte_carlo_for_a_short_mfpt(sets):
     assert censored == 0 and 3 < mean < 300
     assert abs(res.start_expected_steps - mean) < 1.96 * se, (res.start_expected_steps, mean, se)
     assert all(Outcome(int(c)) != Outcome.COMPLETED for c in res.mc_codes)
+
+
+def test_a_walk_longer_than_max_time_is_censored_not_a_fall():
+    """sim.max_time bounds each step of a Monte Carlo walk, not the walk: on flat ground, 40 steps
+    (16.6 s) with a 5 s limit all complete, and each walk counts as censored at 40 steps."""
+    cfg = load_config(None, ["sim.max_time=5", "mfpt.mc_steps=40"])
+    steps, codes = M.monte_carlo(cfg, 2)
+    assert list(steps) == [40, 40] and all(Outcome(int(c)) == Outcome.COMPLETED for c in codes)
+    res = dataclasses.replace(M.build_chain(load_config(None, ["mfpt.bins=20", "sim.max_time=5"])),
+                              mc_steps=steps, mc_codes=np.array([Outcome.MAX_TIME, Outcome.COMPLETED]))
+    assert res.monte_carlo_estimate()[2] == 2

@@ -37,7 +37,7 @@ GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
                 (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 5.0),
     KernelGroup("reduced", "the zero dynamics and the return map (poincare)",
-                (("zd_table", "build_table"), ("zero_dynamics", "step_batch")), 54.0),
+                (("zd_table", "build_table"), ("zero_dynamics", "_batch_track"), ("zero_dynamics", "_run_track")), 54.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
                 (("hybrid", "simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 25.0),
 )

@@ -155,7 +155,7 @@ def analyse(source: "Config | Problem", grid: int | None = None) -> PoincareResu
         map_x = np.linspace(fb.basin_min, fb.basin_max, m)
     else:
         map_x = np.linspace(SCAN_MIN, SCAN_MAX, m)
-    codes, map_y, _ = zdyn.steps(map_x / zdyn.alpha)
+    codes, map_y, _ = zdyn.steps(map_x / zdyn.alpha, durations=False)
     top = np.nanmax(curves[:, :, zd.RC_SDOT]) if np.isfinite(curves[:, :, zd.RC_SDOT]).any() else 6.0
     region_s, region_sdot, region = admissible_region(zdyn, 1.1 * top)
     return PoincareResult(

@@ -455,19 +455,48 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
 
 
 @njit(cache=True)
-def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
-    """:func:`integrate_step` for the law of ``lp``, passed as a constant, so that each law gets its own
-    machine code (a runtime law costs several times more: its branches block inlining)."""
-    law = int(lp[LP_CODE].real)
-    if law == LAW_TRACK:
-        return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, p, coeffs, cop)
+def _run_track(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
+    return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, p, coeffs, cop)
+
+
+@njit(cache=True)
+def _run_monitor(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
     return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, p, coeffs, cop)
 
 
 @njit(cache=True)
+def _batch_track(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+
+
+@njit(cache=True)
+def _batch_monitor(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+
+
+# One entry point per law, chosen here in Python: each law gets its own machine code (a runtime law
+# costs several times more: its branches block inlining), and a run of one law compiles only that law.
+_RUN = {LAW_TRACK: _run_track, LAW_MONITOR: _run_monitor}
+_BATCH = {LAW_TRACK: _batch_track, LAW_MONITOR: _batch_monitor}
+
+
+def _law(lp) -> int:
+    law = int(lp[LP_CODE].real)
+    if law not in _RUN:
+        raise ValueError(f"no zero-dynamics kernel for law code {law}")
+    return law
+
+
+def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
+    """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant."""
+    return _RUN[_law(lp)](table, lp, zeta0, l_min, l_max, bool(record), p, coeffs, cop)
+
+
+@njit(cache=True)
 def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    record = zeta0s.shape[0] < 0  # False, but typed as run_step's bool: one compiled step per law, not two
     for i in range(zeta0s.shape[0]):
-        code, s_event, zeta1, t, _, _, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, False,
+        code, s_event, zeta1, t, _, _, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, record,
                                                                    p, coeffs, cop)
         codes[i] = code
         s_ev[i] = s_event
@@ -475,18 +504,13 @@ def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1
         dur[i] = t
 
 
-@njit(cache=True)
 def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
     """:func:`integrate_step` for many zeta(0) at once; returns (codes, s_events, zeta1s, durations)."""
+    zeta0s = np.ascontiguousarray(zeta0s)
     n = zeta0s.shape[0]
     codes = np.empty(n, dtype=np.int64)
     s_ev = np.empty(n)
     z1 = np.empty(n, dtype=table.dtype)
     dur = np.empty(n, dtype=table.dtype)
-    if int(lp[LP_CODE].real) == LAW_TRACK:
-        _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
-    else:
-        _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    _BATCH[_law(lp)](table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
     return codes, s_ev, z1, dur
-
-

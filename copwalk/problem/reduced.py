@@ -9,6 +9,7 @@ analysis and the start of every simulation use it.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -27,6 +28,10 @@ from copwalk.problem.reference import ReferencePath
 SCAN_MIN = 0.02
 SCAN_MAX = 60.0
 SCAN_POINTS = 400
+AFFINE_SCAN = 48  # sdot_k(1) scanned for a completing step of law 1, from which its affine map is taken
+# law 1's affine outcomes are used only this far (relative, in zeta(0)) inside the basin's edges; nearer
+# them the kernel decides, so an outcome never depends on the edges' refinement (1e-9 relative)
+AFFINE_MARGIN = 1e-6
 COMPLEX_STEP = 1e-30  # imaginary step of complex-step derivatives (no subtraction: any tiny value)
 
 
@@ -103,18 +108,52 @@ class ZeroDynamics:
                             np.ascontiguousarray(self.p.real), np.ascontiguousarray(self.cop.real), self.l_min,
                             self.l_max, self.alpha, reference, self.target)
 
-    def steps(self, sdot0s: np.ndarray):
-        """Outcome codes and sdot(1) for many sdot(0) (one jitted call)."""
+    def steps(self, sdot0s: np.ndarray, durations: bool = True):
+        """Outcome codes, sdot(1) and durations for many sdot(0) (one jitted call). With
+        ``durations=False`` law 1's steps well inside its basin come from the affine map instead
+        (:meth:`law1_affine`; durations NaN there), the rest from the kernel."""
         z0 = 0.5 * np.asarray(sdot0s, float) ** 2
+        affine = None if durations else self.law1_affine
+        if affine is None:
+            return self._kernel_steps(z0)
+        a, b, lo, hi = affine
+        inside = (z0 > lo * (1.0 + AFFINE_MARGIN)) & (z0 < hi * (1.0 - AFFINE_MARGIN))
+        codes = np.zeros(z0.shape, np.int64)
+        sdot1 = np.sqrt(2.0 * np.abs(a * z0 + b))
+        dur = np.full(z0.shape, np.nan)
+        if not inside.all():
+            codes[~inside], sdot1[~inside], dur[~inside] = self._kernel_steps(z0[~inside])
+        return codes, sdot1, dur
+
+    def _kernel_steps(self, z0: np.ndarray):
         codes, _, z1, dur = zd.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
                                           self.reference.coeffs, self.cop)
         sdot1 = np.where(codes == 0, np.sqrt(np.abs(2.0 * z1)), np.nan)
         return codes, sdot1, dur
 
+    @functools.cached_property
+    def law1_affine(self) -> tuple[float, float, float, float] | None:
+        """(a, b, zeta0_lo, zeta0_hi): law 1's step zeta(1) = a zeta(0) + b and the interval of zeta(0)
+        whose step completes (:func:`law1_basin`: conditions affine in zeta(0), so the completing set
+        is one interval); None for law 2, a complex table, or no completing step on a coarse scan."""
+        if self.law != LAW_TRACK or self.is_complex:
+            return None
+        x = np.geomspace(SCAN_MIN, SCAN_MAX, AFFINE_SCAN)
+        codes, _, _ = self._kernel_steps(0.5 * (x / self.alpha) ** 2)[:3]
+        ok = np.flatnonzero(codes == 0)
+        if not ok.size:
+            return None
+        x_ref = float(x[ok[len(ok) // 2]])
+        a, b = affine_map(self, x_ref)
+        lo, hi = law1_basin(self, x_ref)
+        if not (math.isfinite(a) and lo < hi):
+            return None
+        return a, b, 0.5 * (lo / self.alpha) ** 2, 0.5 * (hi / self.alpha) ** 2
+
     def return_map(self, sdot_end) -> np.ndarray:
         """phi(sdot_k(1)) = sdot_{k+1}(1), nan where the step fails."""
         x = np.atleast_1d(np.asarray(sdot_end, float))
-        return self.steps(x / self.alpha)[1]
+        return self.steps(x / self.alpha, durations=False)[1]
 
 
 def tabulate(p: np.ndarray, reference: ReferencePath, cop: np.ndarray, lp: np.ndarray, grid: int,
@@ -164,14 +203,16 @@ def slope(zdyn: ZeroDynamics, x: float) -> float:
 
 def affine_map(zdyn: ZeroDynamics, x: float) -> tuple[float, float]:
     """Law 1's step in zeta = sdot^2 / 2 is affine, zeta(1) = a zeta(0) + b (eq. 25 is linear in zeta,
-    and so is RK4 on it): (a, b), from one complex step at a completing sdot_k(1) = x."""
+    and so is RK4 on it): (a, b) from one step at a completing sdot_k(1) = x, a = d zeta(1)/d zeta(0)
+    from the variational equation carried through the same stages (real arithmetic: no complex
+    kernel is compiled for it)."""
     zeta0 = 0.5 * (x / zdyn.alpha) ** 2
-    code, _, zeta1, *_ = zd.run_step(zdyn.table, zdyn.lp, zeta0 + 1j * COMPLEX_STEP, zdyn.l_min, zdyn.l_max,
-                                     False, zdyn.p, zdyn.reference.coeffs, zdyn.cop)
+    code, _, zeta1, *rest = zd.run_step(zdyn.table, zdyn.lp, zeta0, zdyn.l_min, zdyn.l_max, False, zdyn.p,
+                                        zdyn.reference.coeffs, zdyn.cop)
     if code != 0:
         return math.nan, math.nan
-    a = zeta1.imag / COMPLEX_STEP
-    return float(a), float(zeta1.real - a * zeta0)
+    a = float(np.real(rest[-2]))
+    return a, float(np.real(zeta1)) - a * zeta0
 
 
 def _bisect_outcome(zdyn: ZeroDynamics, ok_x: float, bad_x: float, iterations: int = 60) -> float:
@@ -362,7 +403,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     run of completing values that holds it (the largest run if there is no fixed point): for law 1
     from the conditions linear in zeta(0) (:func:`law1_basin`), for law 2 by bisection on the outcome."""
     x = np.geomspace(SCAN_MIN, SCAN_MAX, SCAN_POINTS)
-    codes, y, _ = zdyn.steps(x / zdyn.alpha)
+    codes, y, _ = zdyn.steps(x / zdyn.alpha, durations=False)
     ok = codes == 0
     nan = math.nan
     if not ok.any():

@@ -13,10 +13,10 @@ for L in 1 2; do copwalk simulate configs/paper-model-error.yaml --set sim.speed
 copwalk push --workers $W -o results/push.h5
 copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0 --sigma 0.004 --sigma 0.005 --sigma 0.006 --sigma 0.008 \
     --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-sigma.h5
-# Monte Carlo cross-check, the paper's restart rule, a softer joint controller and a long MFPT (200 bins: the
-# machine was shared by four jobs; the sigma sweep above uses 500)
-copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.006 --monte-carlo 1000 --set mfpt.mc_steps=3000 \
-    --set mfpt.bins=200 --set mfpt.samples=8 --workers $W -o results/mfpt-mc.h5
+# Monte Carlo cross-check (the default chain: 1000 bins, 16 strata), the paper's restart rule, a softer joint
+# controller and a long MFPT (200 bins: the machine was shared by four jobs; the sigma sweep above uses 500)
+copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.004 --sigma 0.005 --sigma 0.006 --monte-carlo 1000 \
+    --set mfpt.mc_steps=3000 --workers $W -o results/mfpt-mc.h5
 copwalk mfpt --curve 1 --sigma 0.006 --set sim.restart=paper --set mfpt.bins=200 --set mfpt.samples=8 \
     --workers $W -o results/mfpt-restart-paper.h5
 copwalk mfpt --curve 1 --sigma 0.006 --set control.epsilon=0.1 --set mfpt.bins=200 --set mfpt.samples=8 \

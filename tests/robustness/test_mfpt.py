@@ -55,11 +55,13 @@ def test_sigma_zero_never_fails_and_sits_at_the_fixed_point():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sets", [[], ["control.law=2", "control.kvs=20"]])
-def test_chain_agrees_with_monte_carlo_for_a_short_mfpt(sets):
-    """For sigma = 6 mm (an MFPT of some ten steps) the chain's expected steps from the cycle lie inside
-    the 95 % interval (1.96 standard errors) of 300 full-order walks (fixed seeds: deterministic)."""
-    cfg = load_config(None, sets + ["terrain.distribution=normal", "terrain.sigma=0.006", "mfpt.bins=200",
+@pytest.mark.parametrize("sets, sigma", [([], 0.006), (["control.law=2", "control.kvs=20"], 0.006), ([], 0.004)])
+def test_chain_agrees_with_monte_carlo_for_a_short_mfpt(sets, sigma):
+    """For sigma = 6 mm and 4 mm (MFPTs of some ten and 65 steps) the chain's expected steps from the
+    cycle lie inside the 95 % interval (1.96 standard errors) of 300 full-order walks (fixed seeds:
+    deterministic). At 4 mm the walks outlast sim.max_time (30 s, 72 steps): the case that caught walks
+    ended at max_time being counted as falls."""
+    cfg = load_config(None, sets + ["terrain.distribution=normal", f"terrain.sigma={sigma}", "mfpt.bins=200",
                                     "mfpt.samples=8", "mfpt.mc_steps=1000"])
     res = M.mfpt(cfg, monte_carlo_walks=300)
     mean, se, censored = res.monte_carlo_estimate()

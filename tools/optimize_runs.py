@@ -49,6 +49,10 @@ def main() -> None:
     optimize("paper-robust-4starts", "configs/optimized/paper-J.yaml", "--set", "optimize.objective=basin",
              "--set", f"optimize.j_max={j_max:.6g}", "--speed", "1.10819", "--set", "optimize.starts=4",
              "--set", "optimize.perturb=3", "--workers", "2")
+    # a wider search for the robust design: 24 starts, every angle perturbed by up to 10 degrees
+    optimize("paper-robust-24starts", "configs/optimized/paper-J.yaml", "--set", "optimize.objective=basin",
+             "--set", f"optimize.j_max={j_max:.6g}", "--speed", "1.10819", "--set", "optimize.starts=24",
+             "--set", "optimize.perturb=10", "--workers", "2")
     cmd = ["copwalk", "optimize", "--set", FOOTED_FREE, "--speeds", "0.9,1.0,1.108,1.2,1.3,1.4,1.5",
            "-o", "results/opt/family.h5"]
     print("$", shlex.join(cmd), flush=True)

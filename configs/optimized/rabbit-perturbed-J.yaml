@@ -33,20 +33,3 @@ sim:
   atol: 1.0e-09
   max_time: 30.0
 analysis: {grid: 500, phase_curves: 15, map_samples: 200}
-optimize:
-  objective: torque
-  free: [path.q_end, path.dq_end, path.q_mid, path.alpha]
-  speed: null
-  speed_tol: 0.005
-  clearance: 0.05
-  torque_limit: 150.0
-  rz_margin: 20.0
-  mu: 0.7
-  rho_max: 0.95
-  j_max: null
-  max_change: 20.0
-  grid: 200
-  max_iter: 300
-  starts: 1
-  perturb: 2.0
-  seed: 0

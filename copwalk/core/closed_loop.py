@@ -44,7 +44,7 @@ from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, T
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
 from copwalk.core.jit import rhs_jit
-from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
+from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, MODE_NATURAL, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
@@ -239,6 +239,14 @@ def _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2):
 # compiled by copwalk.core.jit.rhs_jit: no reference counting, contracted FMAs (see there)
 
 
+# rhs's flags as runtime values: numba gives a constant argument a literal type and compiles the callee once
+# per constant, but a numpy scalar global is not a literal, so one machine code of rhs (and of the
+# variational field) serves every caller. Pass these, not True / False / MODE_NATURAL.
+RHS_FULL = np.bool_(True)
+RHS_LEAN = np.bool_(False)
+NATURAL = np.int64(MODE_NATURAL)
+
+
 @rhs_jit
 def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     """dx/dt and the auxiliary outputs at state x with law 2 in branch ``mode`` of (31)
@@ -421,7 +429,7 @@ def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     dx = np.empty(N_X)
     aux = np.empty(N_AUX)
     w = np.zeros(W_SIZE)
-    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
     return dx, aux, code
 
 

@@ -18,7 +18,7 @@ from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE
 from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, cop_gradients_into,
                                          gamma_difference_b_into, gamma_jacobian_b_into, t_congruence_into)
 from copwalk.core.path import PT_D1, PT_D2, PT_D3
-from copwalk.core.closed_loop import (A_DDQ, A_MODE, A_SAT, A_SDD, JS_CG, JS_SD, JS_SQ, JS_SR, JS_DVD, JS_DVQ, JS_DVS, JS_DVSD, JS_G, JS_GR, JS_R,
+from copwalk.core.closed_loop import (RHS_FULL, A_DDQ, A_MODE, A_SAT, A_SDD, JS_CG, JS_SD, JS_SQ, JS_SR, JS_DVD, JS_DVQ, JS_DVS, JS_DVSD, JS_G, JS_GR, JS_R,
                                       JS_SDD, JS_TMP, JS_UB, JS_XD, JS_XQ, K_DELTA, K_EPS, K_NOMINAL, K_NU, K_P_B,
                                       K_P_NU, K_P_PHI, LW_D0, LW_D2SC, LW_DL, LW_DLD, LW_DSC, LW_E0, LW_EL, LW_LD,
                                       N_AUX, N_X, W_C, W_DDQ, W_JS, W_L, W_LAW, W_N, W_P, W_PHI, W_QD, W_SIG, W_SIZE,
@@ -268,7 +268,7 @@ def closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     w = np.zeros(W_SIZE)
     jac = np.empty((6, 12))
     grads = np.empty((3, 12))
-    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
     c2 = rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
     return jac, grads, code if code != status.COMPLETED else c2
 

@@ -12,7 +12,7 @@ import numpy as np
 from numba import njit
 
 from copwalk.core import status
-from copwalk.core.closed_loop import N_X, rhs
+from copwalk.core.closed_loop import N_X, RHS_FULL, RHS_LEAN, rhs
 from copwalk.core.variational import field
 
 C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
@@ -81,7 +81,7 @@ def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
     h0 = min(h0, t_span)
     for i in range(n):
         y_st[i] = y[i] + h0 * f[i]
-    rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode)
+    rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, mode)
     for i in range(n):
         y_st[i] = f_new[i] - f[i]
     d2n = rms_scaled(y_st, y, rtol, atol, n) / h0
@@ -109,7 +109,7 @@ def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
         K[0, i] = f[i]
         y_st[i] = y[i] + h * (A[1, 0] * f[i])
     for st in range(1, 6):
-        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, mode, ncol, forced, jac, grads)
+        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, mode, ncol, forced, jac, grads)
         if cs != status.COMPLETED:
             bad = True
         for i in range(n):
@@ -123,7 +123,7 @@ def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
     for i in range(n):
         y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
                                + B[5] * K[5, i])
-    cs = field(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
+    cs = field(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
     if cs != status.COMPLETED:
         bad = True
     for i in range(n):

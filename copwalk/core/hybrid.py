@@ -28,7 +28,7 @@ from numba import njit
 
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
-                                      N_EV, N_X, W_SIZE, X_S, X_SD, guards_into, rhs)
+                                      N_EV, N_X, NATURAL, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, guards_into, rhs)
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
 from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
@@ -94,7 +94,7 @@ def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs
         if not (a < c < b):
             c = 0.5 * (a + b)
         dense_into(x, K, h, c, y_ev)
-        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
         n_rhs += 1
         _guards(y_ev, aux_ev, ctrl, g_tmp, ground, s_push)
         fc = g_tmp[ev]
@@ -123,7 +123,7 @@ def _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2):
         return MODE_FREE
     for i in range(N_X):
         y_st[i] = y[i] + PROBE_T * f[i]
-    rhs(y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, False, MODE_NATURAL)
+    rhs(y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, NATURAL)
     return int(aux_tmp[A_MODE])
 
 
@@ -187,11 +187,11 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         # ---- a new step starts at (t, y) ------------------------------------------------------
         ground_k = ground[step - 1] if step - 1 < ground.shape[0] else 0.0
         s_push = push[PU_S] if int(push[PU_STEP]) == step else 2.0  # 2: beyond any step
-        c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, MODE_NATURAL)
+        c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, NATURAL)
         n_rhs += 1
         mode = _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
         if law2 or ncol > 0:  # the field in the branch in use, with the tangents
-            c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
+            c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
             c0 = c1 if c0 == status.COMPLETED else c0
             n_rhs += 2 if law2 else 1
         table[row, T_STEP] = step
@@ -291,7 +291,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                         y_ev[i] = y_new[i]
                 else:
                     dense_into(y, K, h, best_theta, y_ev)
-                field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
+                field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
                 n_rhs += 1
                 t_ev = t_new if best_theta >= 1.0 else t + best_theta * h
                 if ncol > 0:
@@ -322,7 +322,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                             code = status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE
                             s_end = y[X_S]
                             break
-                        rhs(y, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
+                        rhs(y, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
                     new_mode = _branch(y, f_ev, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
                     if best == E_MODE:
                         n_switch += 1
@@ -331,12 +331,12 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                             mode_events = False
                             new_mode = MODE_NATURAL
                     mode = new_mode
-                    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
+                    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
                     n_rhs += 2
                     if best == E_MODE and ncol > 0:
                         # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
                         switch_saltation(y, f_ev, f, grads, ncol)
-                        field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, ncol, forced, jac, grads)
+                        field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
                     if not (all_finite(y) and all_finite(f)):
                         code = status.NOT_FINITE
                         s_end = y[X_S]

@@ -17,6 +17,7 @@ from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import nrt_free_jit
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL
 from copwalk.core.path import PT_SIZE
+from copwalk.core.interpolants import hermite, hermite_zero, quadratic_at, quadratic_min
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, _dsdd, _natural_mode,
                                    _row_value, _sddot, table_row)
 
@@ -94,7 +95,7 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode):
     zt_b = zt + h * (kt0 + 2.0 * j1 * t1 + 2.0 * j2 * t2 + kt3) / 6.0
     if not np.isfinite(zeta_b):
         return (status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
-    u_zero = _hermite_zero(zeta.real, zeta_b.real, (h * k0).real, (h * k3).real)
+    u_zero = hermite_zero(zeta.real, zeta_b.real, (h * k0).real, (h * k3).real)
     if u_zero >= 0.0:
         return (status.FELL_BACK, s_a + u_zero * h.real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt,
                 zero, zero, zero)
@@ -119,59 +120,6 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode):
 
 
 @_kernel
-def _hermite_zero(za, zb, dza, dzb):
-    """First u in [0, 1] where the cubic Hermite interpolant (values za, zb, derivatives dza, dzb per
-    unit u) reaches zero, or -1 if it stays positive: its minimum from the roots of its derivative."""
-    if zb <= 0.0:
-        lo, hi = 0.0, 1.0
-    else:
-        a = 6.0 * za + 3.0 * dza - 6.0 * zb + 3.0 * dzb
-        b = -6.0 * za - 4.0 * dza + 6.0 * zb - 2.0 * dzb
-        c = dza
-        u_min = -1.0
-        if a != 0.0:
-            disc = b * b - 4.0 * a * c
-            if disc >= 0.0:
-                sq = np.sqrt(disc)
-                for u in ((-b - sq) / (2.0 * a), (-b + sq) / (2.0 * a)):
-                    if 0.0 < u < 1.0 and (u_min < 0.0 or _hermite(za, zb, dza, dzb, 1.0, u)
-                                          < _hermite(za, zb, dza, dzb, 1.0, u_min)):
-                        u_min = u
-        elif b != 0.0 and 0.0 < -c / b < 1.0:
-            u_min = -c / b
-        if u_min < 0.0 or _hermite(za, zb, dza, dzb, 1.0, u_min) > 0.0:
-            return -1.0
-        lo, hi = 0.0, u_min
-    for _ in range(60):  # bisection for the first zero in [lo, hi]
-        mid = 0.5 * (lo + hi)
-        if _hermite(za, zb, dza, dzb, 1.0, mid) > 0.0:
-            lo = mid
-        else:
-            hi = mid
-    return hi
-
-
-@_kernel
-def _quadratic_min(ra, rm, rb):
-    """(minimum, its fraction u of the step) of the parabola through (0, ra), (1/2, rm), (1, rb): the
-    smallest normal reaction on the step, between its samples too."""
-    best, u_best = ra, 0.0
-    if rm < best:
-        best, u_best = rm, 0.5
-    if rb < best:
-        best, u_best = rb, 1.0
-    a = 2.0 * ra - 4.0 * rm + 2.0 * rb
-    b = -3.0 * ra + 4.0 * rm - rb
-    if a > 0.0:
-        u = -b / (2.0 * a)
-        if 0.0 < u < 1.0:
-            v = ra + u * (b + a * u)
-            if v < best:
-                best, u_best = v, u
-    return best, u_best
-
-
-@_kernel
 def _rz_refined(rz_min, u_min, samples_min, s_a, h, z, zb, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop,
                 row, pt, w, mg):
     """Near take-off, the smallest R_z of a step from the model's coefficients computed at the
@@ -181,23 +129,8 @@ def _rz_refined(rz_min, u_min, samples_min, s_a, h, z, zb, k0, k3, lp, law, l_mi
     if rz_min >= RZ_SAFE * mg or not 0.0 < u_min < 1.0:
         return rz_min
     table_row(p, coeffs, cop, lp, s_a + u_min * h, 0, pt, w, row[0])
-    zv = _hermite(z, zb, k0, k3, h, u_min)
+    zv = hermite(z, zb, k0, k3, h, u_min)
     return min(samples_min, _sddot(row, 0, zv, lp, law, l_min, l_max, mode)[2].real)
-
-
-@_kernel
-def _quadratic_at(ra, rm, rb, u):
-    """The parabola through (0, ra), (1/2, rm), (1, rb) at u."""
-    return ra + u * ((-3.0 * ra + 4.0 * rm - rb) + u * (2.0 * ra - 4.0 * rm + 2.0 * rb))
-
-
-@_kernel
-def _hermite(za, zb, k0, k3, h, u):
-    """The step's cubic Hermite interpolant of zeta at the fraction u of the step."""
-    u2 = u * u
-    u3 = u2 * u
-    return ((2 * u3 - 3 * u2 + 1) * za + (u3 - 2 * u2 + u) * h * k0 + (-2 * u3 + 3 * u2) * zb
-            + (u3 - u2) * h * k3)
 
 
 @_kernel
@@ -222,7 +155,7 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
         if not (a < c < b):
             c = 0.5 * (a + b)
         table_row(p, coeffs, cop, lp, sa + c * h, 0, pt, w, row[0])
-        fc = _row_value(row, 0, _hermite(zeta, zb, k0, k3, h, c), lp, law, l_min, l_max, mode)[3]
+        fc = _row_value(row, 0, hermite(zeta, zb, k0, k3, h, c), lp, law, l_min, l_max, mode)[3]
         if fc > 0.0:
             a, fa = c, fc
             if side == 1:
@@ -275,10 +208,10 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
         h = s_b - s_a
         dt = (table[ra + 2, C_S] - table[ra, C_S]) / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zm)
                                                             + 1.0 / np.sqrt(2.0 * zb))
-        rz_min, u_min = _quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+        rz_min, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
         rz_min = _rz_refined(rz_min, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zb, k0, k3, lp, law,
                              l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
-        return -1, s_b, zb, zm, dt, rz_min, s_a + u_min * h, nat_b, ztb, ztm, _quadratic_at(dra, drm, drb, u_min)
+        return -1, s_b, zb, zm, dt, rz_min, s_a + u_min * h, nat_b, ztb, ztm, quadratic_at(dra, drm, drb, u_min)
     if code != -1 and code != HALVE:
         return code, s_ev, zeta, zeta, zero, np.inf, s_a, mode, zt, zt, zero
     # sub-steps in R (row 0 start, 1 middle, 2 end)
@@ -325,15 +258,15 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             if code != -1:
                 return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
         h = s_end - s_cur
-        sub_min, u_min = _quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+        sub_min, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
         sub_min = _rz_refined(sub_min, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_cur, h, z, zb, k0, k3, lp, law,
                               l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
         if sub_min < rz_min:
             rz_min, s_rz = sub_min, s_cur + u_min * h
-            drz_min = _quadratic_at(dra, drm, drb, u_min)
+            drz_min = quadratic_at(dra, drm, drb, u_min)
         dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
         if s_cur <= s_mid <= s_end:
-            zeta_mid = _hermite(z, zb, k0, k3, h, (s_mid - s_cur) / h)
+            zeta_mid = hermite(z, zb, k0, k3, h, (s_mid - s_cur) / h)
             zt_mid = ztm if s_mid == s_cur + 0.5 * h else zt + (ztb - zt) * (s_mid - s_cur) / h  # (records only)
         z = zb
         zt = ztb

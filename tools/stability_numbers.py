@@ -42,6 +42,16 @@ def slopes() -> None:
               f"| {rel:.1e} | {abs(fl.multipliers[1]):.1e} |")
     print("\nT (the cyclic step duration, full order): "
           f"{floquet(load_config(None, ['control.law=2', 'control.kvs=2'])).period:.10f} s\n")
+    print("Law 2, K_vs = 5, against the integrator's tolerance (rtol = atol):\n")
+    print("| tolerance | dominant multiplier | its accuracy estimate | absolute difference from the closed form |")
+    print("|---|---|---|---|")
+    cfg = load_config(None, ["control.law=2", "control.kvs=5"])
+    alpha = Problem.from_config(cfg).alpha
+    for tol in (1e-10, 1e-12, 1e-13):
+        fl = floquet(cfg, rtol=tol, atol=tol)
+        closed = math.exp(-5.0 * fl.period) / alpha
+        print(f"| {tol:g} | {fl.dominant.real:.10g} | {fl.multiplier_error[0]:.1e} | {abs(fl.dominant.real - closed):.1e} |")
+    print()
 
 
 def finite_differences() -> None:

@@ -401,7 +401,10 @@ def _quasi_stationary(Q, p_fall) -> tuple[np.ndarray, float, float]:
     n = Q.shape[0]
     try:
         # the Perron root is the eigenvalue of largest real part ("LM" could pick -1 of a periodic class)
-        vals, vecs = scipy.sparse.linalg.eigs(Q.T.tocsc(), k=1, which="LR", tol=1e-14, maxiter=20 * n)
+        # a fixed start vector: ARPACK's default is random, which leaves the last bits of pi (and of
+        # the MFPT) to chance from run to run
+        vals, vecs = scipy.sparse.linalg.eigs(Q.T.tocsc(), k=1, which="LR", tol=1e-14, maxiter=20 * n,
+                                              v0=np.full(n, 1.0 / n))
         pi = np.abs(np.real(vecs[:, 0]))
         pi[pi < PI_FLOOR * pi.max()] = 0.0
     except scipy.sparse.linalg.ArpackNoConvergence:  # pragma: no cover: power iteration instead

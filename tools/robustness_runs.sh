@@ -22,7 +22,8 @@ copwalk mfpt --curve 1 --sigma 0.006 --set sim.restart=paper --set mfpt.bins=200
 copwalk mfpt --curve 1 --sigma 0.006 --set control.epsilon=0.1 --set mfpt.bins=200 --set mfpt.samples=8 \
     --workers $W -o results/mfpt-eps01.h5
 copwalk mfpt --curve 1 --sigma 0.0014 --set mfpt.bins=200 --set mfpt.samples=8 --workers $W -o results/mfpt-small.h5
-copwalk plot results/push.h5 results/mfpt-sigma.h5 -o results/figures
+copwalk plot results/push.h5 -d docs/figures/robustness
+copwalk plot results/mfpt-sigma.h5 -d docs/figures/robustness
 python tools/robustness_tables.py results/mfpt-sigma.h5 results/mfpt-mc.h5 results/mfpt-restart-paper.h5 \
     results/mfpt-eps01.h5 results/mfpt-small.h5 results/push.h5
 python tools/mfpt_seed_check.py --sigma 0.004 --sigma 0.005 --sigma 0.006

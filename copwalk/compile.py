@@ -32,14 +32,15 @@ class KernelGroup:
 
 
 # Seconds: CPU time of a cold compile on the 2-core reference machine (benchmarks/bench_compile.py,
-# 2025: config 6.7 s, poincare 61 s, simulate 86 s in all); the notice rounds their sum.
+# 2026-12-21: config 6.4 s, poincare 27.9 s, simulate 63.7 s in all; each group the difference of two
+# commands); the notice rounds their sum.
 GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
-                (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 5.0),
+                (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 6.0),
     KernelGroup("reduced", "the zero dynamics and the return map (poincare)",
-                (("zd_table", "build_table"), ("zero_dynamics", "_batch_track"), ("zero_dynamics", "_run_track")), 54.0),
+                (("zd_table", "build_table"), ("zero_dynamics", "_batch_track"), ("zero_dynamics", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
-                (("hybrid", "simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 25.0),
+                (("hybrid", "simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 36.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)

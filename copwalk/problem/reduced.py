@@ -139,7 +139,7 @@ class ZeroDynamics:
         if self.law != LAW_TRACK or self.is_complex:
             return None
         x = np.geomspace(SCAN_MIN, SCAN_MAX, AFFINE_SCAN)
-        codes, _, _ = self._kernel_steps(0.5 * (x / self.alpha) ** 2)[:3]
+        codes = self._kernel_steps(0.5 * (x / self.alpha) ** 2)[0]
         ok = np.flatnonzero(codes == 0)
         if not ok.size:
             return None

@@ -55,12 +55,38 @@ def test_sigma_zero_never_fails_and_sits_at_the_fixed_point():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("sets, sigma", [([], 0.006), (["control.law=2", "control.kvs=20"], 0.006), ([], 0.004)])
+def test_walks_fall_where_the_one_step_interval_says_and_the_chain_is_its_rate():
+    """sigma = 4 mm (MFPT 65 steps; the walks outlast sim.max_time, 30 s = 72 steps, the case that caught
+    walks ended at max_time being counted as falls). Sample-free checks: each of 300 full-order walks
+    falls at the first foothold outside the one-step survivable interval at the cycle (bisected as the
+    chain does), and the chain's expected steps equal 1/p of that interval to 1 %. (These 300 seeds are
+    an unlucky sample: their mean, 54.9 +- 3.2, is 3.3 s.e. below the chain's 65.4, and the same seeds
+    judged by the interval give the same 54.9; docs/robustness.md checks the 95 % interval with 1000.)"""
+    import scipy.stats
+
+    from copwalk.analysis.terrain import draw_heights, rng_of
+    from copwalk.problem import Problem
+
+    sigma = 0.004
+    cfg = load_config(None, ["terrain.distribution=normal", f"terrain.sigma={sigma}", "mfpt.bins=200",
+                             "mfpt.samples=8", "mfpt.mc_steps=1000"])
+    res = M.mfpt(cfg, monte_carlo_walks=300)
+    problem = Problem.from_config(cfg)
+    sdot = M.cycle_section_sdot(problem)
+    lo, _ = M._edge(problem, sdot, 0.0, -M.TAIL_SIGMAS * sigma)
+    hi, _ = M._edge(problem, sdot, 0.0, M.TAIL_SIGMAS * sigma)
+    first = np.array([np.flatnonzero((h < lo) | (h > hi))[0] + 1 for h in
+                      (draw_heights(cfg.terrain, 1000, rng_of(cfg.terrain, k + 1)) for k in range(300))])
+    assert np.mean(res.mc_steps == first) >= 0.99, np.flatnonzero(res.mc_steps != first)
+    p = scipy.stats.norm.cdf(lo / sigma) + scipy.stats.norm.sf(hi / sigma)
+    assert res.start_expected_steps == pytest.approx(1.0 / p, rel=0.01)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sets, sigma", [([], 0.006), (["control.law=2", "control.kvs=20"], 0.006)])
 def test_chain_agrees_with_monte_carlo_for_a_short_mfpt(sets, sigma):
-    """For sigma = 6 mm and 4 mm (MFPTs of some ten and 65 steps) the chain's expected steps from the
-    cycle lie inside the 95 % interval (1.96 standard errors) of 300 full-order walks (fixed seeds:
-    deterministic). At 4 mm the walks outlast sim.max_time (30 s, 72 steps): the case that caught walks
-    ended at max_time being counted as falls."""
+    """For sigma = 6 mm (an MFPT of some ten steps) the chain's expected steps from the cycle lie inside
+    the 95 % interval (1.96 standard errors) of 300 full-order walks (fixed seeds: deterministic)."""
     cfg = load_config(None, sets + ["terrain.distribution=normal", f"terrain.sigma={sigma}", "mfpt.bins=200",
                                     "mfpt.samples=8", "mfpt.mc_steps=1000"])
     res = M.mfpt(cfg, monte_carlo_walks=300)

@@ -49,6 +49,9 @@ def _human(sim, cfg, path: Path | None) -> str:
     else:
         lines.append(f"  outcome          {sim.outcome.label}: {sim.outcome.message}, in step {sim.outcome_step} "
                      f"at t = {sim.outcome_time:.4g} s, s = {sim.outcome_s:.4g}; {n} of {total} steps completed")
+        if sim.outcome == Outcome.MAX_TIME:  # a limit, not a failure of the gait: say which key lifts it
+            lines.append(f"  note             sim.max_time = {cfg.sim.max_time:g} s of simulated time ended the run; "
+                         f"--set sim.max_time=... for longer runs")
     if n:
         lines.append(f"  sdot_k(1)        {_fmt_list(sim.sdot_end)} 1/s")
         conv = sim.convergence_step()

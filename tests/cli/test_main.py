@@ -154,3 +154,11 @@ def test_console_script_exit_code(tmp_path):
     assert out.returncode == 2
     assert out.stderr.strip().startswith(f"Error: {bad}: control.nu: ")
     assert "Traceback" not in out.stderr
+
+
+def test_a_run_ended_by_max_time_names_the_key(runner):
+    """max_time is a limit, not a fall: the summary says which key lifts it."""
+    r = runner.invoke(main, ["simulate", "--set", "sim.max_time=1", "--set", "sim.steps=5", "--no-save", "-q"])
+    assert r.exit_code == 0, r.output
+    assert "max_time: simulated time limit reached" in r.output
+    assert "sim.max_time = 1 s of simulated time ended the run" in r.output

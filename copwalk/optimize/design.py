@@ -86,6 +86,19 @@ def _plain(v):
     return float(v.real) if isinstance(v, complex) else float(v)
 
 
+def _cached(store: dict, limit: int, x, compute) -> dict:
+    """compute(x), memoised by the bytes of x in ``store`` (emptied past ``limit`` entries): SLSQP asks
+    for the objective and the constraints, and their gradients, at the same x separately."""
+    x = np.asarray(x, float)
+    key = x.tobytes()
+    hit = store.get(key)
+    if hit is None:
+        if len(store) > limit:
+            store.clear()
+        hit = store[key] = compute(x)
+    return hit
+
+
 def check_design(cfg) -> None:
     """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2, or a free variable it lacks."""
     if cfg.control.law != 1:
@@ -175,26 +188,18 @@ class Design:
 
     def evaluate(self, x) -> dict:
         """Values at x (cached): f, c (inequalities >= 0) and the groups."""
-        x = np.asarray(x, float)
-        key = x.tobytes()
-        hit = self._values.get(key)
-        if hit is not None:
-            return hit
+        return _cached(self._values, 16, x, self._evaluate)
+
+    def _evaluate(self, x) -> dict:
         f, groups = self._raw(self.values(x))
-        out = {"f": float(np.real(f)), "c": np.concatenate([np.real(groups[k]) for k in GROUPS if k in groups]),
-               "groups": {k: np.real(v) for k, v in groups.items()}}
-        if len(self._values) > 16:
-            self._values.clear()
-        self._values[key] = out
-        return out
+        return {"f": float(np.real(f)), "c": np.concatenate([np.real(groups[k]) for k in GROUPS if k in groups]),
+                "groups": {k: np.real(v) for k, v in groups.items()}}
 
     def gradient(self, x) -> dict:
         """Exact gradients at x (cached): df and dc, one complex-step evaluation per variable."""
-        x = np.asarray(x, float)
-        key = x.tobytes()
-        hit = self._grads.get(key)
-        if hit is not None:
-            return hit
+        return _cached(self._grads, 4, x, self._gradient)
+
+    def _gradient(self, x) -> dict:
         values = self.values(x)
         n = len(values)
         df = np.zeros(n)
@@ -208,11 +213,7 @@ class Design:
             if dc is None:
                 dc = np.zeros((len(col), n))
             dc[:, j] = col
-        out = {"df": df, "dc": dc}
-        if len(self._grads) > 4:
-            self._grads.clear()
-        self._grads[key] = out
-        return out
+        return {"df": df, "dc": dc}
 
     def violations(self, x) -> dict:
         """The largest violation of each constraint group at x (0 when met), in the group's scaled units."""

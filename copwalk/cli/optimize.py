@@ -16,7 +16,8 @@ _ROWS = (("J", "J = (1/d) int |Gamma|^2 dt", "{:.6g} N^2 m s"), ("mean_speed", "
          ("fixed_point", "sdot_c(1)", "{:.6g} 1/s"), ("slope", "Delta", "{:.6g}"),
          ("basin_min", "basin min", "{:.6g} 1/s"), ("basin_max", "basin max", "{:.6g} 1/s"),
          ("max_torque", "max |Gamma|", "{:.5g} N m"), ("min_rz", "min R_z", "{:.5g} N"),
-         ("max_friction", "max |R_x/R_z|", "{:.4g}"), ("min_clearance_margin", "clearance margin", "{:.3g} m"))
+         ("max_friction", "max |R_x/R_z|", "{:.4g}"), ("min_clearance_margin", "clearance margin", "{:.3g} m"),
+         ("gsn", "GSN (reduced)", "{:.5g}"))
 
 
 def _human(res, cfg, path, written) -> str:

@@ -181,7 +181,7 @@ class AnalysisConfig:
 
 
 # copwalk optimize: what is minimised (basin: its width in sdot_k(1) maximised; basin_ratio: basin_max / basin_min)
-OBJECTIVES = ("torque", "basin", "basin_ratio", "slope")
+OBJECTIVES = ("torque", "basin", "basin_ratio", "slope", "gsn")
 FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "cop.start", "cop.end", "control.target")
 
 
@@ -199,6 +199,8 @@ class OptimizeConfig:
     mu: float  # friction coefficient: |R_x / R_z| <= mu (also at the impact)
     rho_max: float  # |Delta| bound of the cyclic gait
     j_max: float | None  # bound on J (N^2 m s) when the objective is another one (None: none)
+    gsn_max: float | None  # bound on the reduced cycle's gait sensitivity norm when it is not the objective
+    basin_width_min: float | None  # law 1: bound from below on the basin's width in sdot_k(1), 1/s
     max_change: float  # deg: each free angle of q^d(1), q^d(1/2) stays within this of its start value
     grid: int  # s intervals of the tables inside the optimisation (the result is re-analysed on analysis.grid)
     max_iter: int  # SLSQP iterations per start

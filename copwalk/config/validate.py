@@ -427,6 +427,11 @@ def _build_optimize(raw) -> OptimizeConfig:
     _require(speed is None or speed > 0, "optimize.speed", f"{speed} m/s: a required speed must be > 0")
     j_max = _optional_real(_get(sec, "j_max", key), "optimize.j_max")
     _require(j_max is None or j_max > 0, "optimize.j_max", f"{j_max}: a bound on J must be > 0")
+    bounds = {}
+    for name in ("gsn_max", "basin_width_min"):
+        x = _optional_real(_get(sec, name, key), f"optimize.{name}")
+        _require(x is None or x > 0, f"optimize.{name}", f"{x}: a bound must be > 0")
+        bounds[name] = x
     vals = {}
     for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb"):
         x = _real(_get(sec, name, key), f"optimize.{name}")
@@ -439,7 +444,7 @@ def _build_optimize(raw) -> OptimizeConfig:
         n = _integer(_get(sec, name, key), f"optimize.{name}")
         _require(n >= least, f"optimize.{name}", f"must be >= {least}, got {n}")
         ints[name] = n
-    return OptimizeConfig(objective=objective, free=free, speed=speed, j_max=j_max, **vals, **ints)
+    return OptimizeConfig(objective=objective, free=free, speed=speed, j_max=j_max, **bounds, **vals, **ints)
 
 
 def _optimize_or_default(top: Mapping) -> OptimizeConfig:

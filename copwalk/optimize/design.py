@@ -1,7 +1,9 @@
 """The gait-design problem: decision variables, objective and constraints, with exact gradients.
 
 Decision variables (``optimize.free``): items of q^d(1), dq^d(1)/ds and q^d(1/2) (deg), alpha, the
-linear CoP profile's ends (m) and law 2's constant target (1/s). q^d(0) = E q^d(1) and eq. (15),
+linear CoP profile's ends (m) and law 2's constant target (1/s). Law 1's cycle is the closed form on
+the zero-dynamics table, law 2's the closed form of its free branch (copwalk.optimize.gait.law2_step)
+with its CoP kept COP_MARGIN inside the foot. q^d(0) = E q^d(1) and eq. (15),
 dq^d(0)/ds = alpha E Delta(q^d(1)) dq^d(1)/ds, hold by construction: the path is rebuilt from these
 by :func:`copwalk.problem.reference.path_coefficients`. The solver sees x = (value - start) / scale.
 
@@ -21,16 +23,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait
+from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait, gait_sensitivity
 
 H = 1e-30  # complex step
 DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
 CLEARANCE_SAFETY = 1e-4  # m added to the sinusoid's peak on the optimiser's points, so that it holds between them
+COP_MARGIN = 2e-3  # m: law 2's CoP stays this far inside the foot, so that its free branch is the motion
+LAW2_ALPHA_MIN = 1.01  # law 2's closed-form cycle needs alpha > 1 (sdot rises towards its target)
 SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha": 0.05, "cop.start": 0.02,
           "cop.end": 0.02, "control.target": 0.5}
 _ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
 # constraint groups in the order of the stacked vector
-GROUPS = ("double_support", "speed", "torque", "rz", "friction", "zeta", "clearance", "impact", "cyclic", "j_max")
+GROUPS = ("double_support", "speed", "torque", "rz", "friction", "zeta", "cop", "clearance", "impact", "cyclic",
+          "j_max", "gsn_max", "basin_width")
+LAW1_ONLY = ("basin", "basin_ratio")  # objectives on law 1's basin (law 2's has no closed form here)
 
 
 @dataclass(frozen=True)
@@ -54,6 +60,8 @@ def variables(cfg) -> list[Variable]:
         m = _ITEM.match(item)
         base, index = m.group(1), m.group(2)
         section, name = base.split(".")
+        if section == "cop" and law2:
+            raise ValueError(f"optimize.free: {item} has no effect under law 2 (the CoP is monitored, not tracked)")
         if section == "cop" and cfg.cop.profile != "linear":
             raise ValueError(f"optimize.free: {item} needs cop.profile linear (got {cfg.cop.profile})")
         if base == "control.target":
@@ -99,10 +107,25 @@ def _cached(store: dict, limit: int, x, compute) -> dict:
     return hit
 
 
+def _width(g: Gait):
+    """Law 1's basin width in sdot_k(1): the zeta(0) bounds' square roots times alpha."""
+    lo, hi = g.zeta_bounds
+    return g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
+
+
 def check_design(cfg) -> None:
-    """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2, or a free variable it lacks."""
-    if cfg.control.law != 1:
-        raise ValueError("control.law: the optimiser's closed form covers law 1 only (set control.law=1)")
+    """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2 with a non-constant target or a
+    basin objective, or a free variable it lacks."""
+    law, opt = cfg.control.law, cfg.optimize
+    if law == 2:
+        if isinstance(cfg.control.target, str):
+            raise ValueError(f"control.target: the optimiser's law 2 needs a constant target sdot_c (1/s), got "
+                             f"{cfg.control.target!r}")
+        if opt.objective in LAW1_ONLY or opt.basin_width_min is not None:
+            raise ValueError(f"optimize.objective: {opt.objective if opt.objective in LAW1_ONLY else 'basin_width_min'} "
+                             "is law 1's basin; under law 2 use torque, slope or gsn")
+    elif law != 1:
+        raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {law}")
     variables(cfg)
 
 
@@ -123,15 +146,19 @@ class Design:
         self.speed = float(speed if speed is not None else (self.opt.speed if self.opt.speed is not None
                                                              else _plain(g0.speed)))
         self.j_scale = float(j_scale if j_scale is not None else _plain(g0.J))
+        self.gsn_scale = max(float(np.real(gait_sensitivity(g0)["gsn"])), 1e-6) if self.opt.objective == "gsn" else 1.0
         b = g0.basin
         self.width_scale = max(float(np.real(b[1] - b[0])), 1.0) if all(map(math.isfinite, np.real(b))) else 1.0
         self.ratio_scale = max(float(np.log(np.real(b[1] / b[0]))), 0.1) if all(map(math.isfinite, np.real(b))) else 1.0
         self._values: dict[bytes, dict] = {}
         self._grads: dict[bytes, dict] = {}
         foot = cfg.robot.foot
+        self.foot = (foot.heel, foot.toe)
         box = self.opt.max_change
+        alpha_min = LAW2_ALPHA_MIN if cfg.control.law == 2 else 0.5
         self.bounds = [((-foot.heel - v0) / s, (foot.toe - v0) / s) if v.section == "cop" else
-                       ((0.5 - v0) / s, (4.0 - v0) / s) if v.name == "alpha" else
+                       ((alpha_min - v0) / s, (4.0 - v0) / s) if v.name == "alpha" else
+                       ((0.1 - v0) / s, None) if v.name == "target" else
                        (-box / s, box / s) if v.name in ("q_end", "q_mid") else (None, None)
                        for v, v0, s in zip(self.vars, self.x0_values, self.scales)]
 
@@ -151,8 +178,12 @@ class Design:
         g = self.evaluator.gait(with_values(self.cfg, self.vars, list(values)))
         return self.terms(g)
 
-    def terms(self, g: Gait, safety: float = CLEARANCE_SAFETY) -> tuple:
-        """(objective, constraint groups) of a gait (``safety``: added to the clearance sinusoid)."""
+    def terms(self, g: Gait, safe: bool = True) -> tuple:
+        """(objective, constraint groups) of a gait. ``safe``: with the optimiser's margins, which make its
+        constraints on the table's points hold between them (CLEARANCE_SAFETY, COP_MARGIN); without them
+        the groups are the constraints themselves (the re-check on a finer grid)."""
+        safety = CLEARANCE_SAFETY if safe else 0.0
+        cop_margin = COP_MARGIN if safe else 0.0
         opt = self.opt
         tau2 = opt.torque_limit ** 2
         mg = self.mg
@@ -171,15 +202,24 @@ class Design:
             "impact": np.array([iz / inorm, (opt.mu ** 2 * iz * iz - ix * ix) / inorm ** 2, g.old_foot_vz]),
             "cyclic": np.array([opt.rho_max ** 2 - g.slope * g.slope]),
         }
+        if g.law == 2:  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
+            heel, toe = self.foot
+            groups["cop"] = np.concatenate([g.cop + heel - cop_margin, toe - cop_margin - g.cop]) / 0.01
         if opt.j_max is not None and opt.objective != "torque":
             groups["j_max"] = np.array([(opt.j_max - g.J) / opt.j_max])
+        gsn = gait_sensitivity(g)["gsn"] if opt.objective == "gsn" or opt.gsn_max is not None else None
+        if opt.gsn_max is not None and opt.objective != "gsn":
+            groups["gsn_max"] = np.array([(opt.gsn_max - gsn) / opt.gsn_max])
+        width = _width(g) if opt.objective == "basin" or opt.basin_width_min is not None else None
+        if opt.basin_width_min is not None and opt.objective != "basin":
+            groups["basin_width"] = np.array([(width - opt.basin_width_min) / opt.basin_width_min])
         if opt.objective == "torque":
             f = g.J / self.j_scale
         elif opt.objective == "slope":
             f = g.slope * g.slope
+        elif opt.objective == "gsn":
+            f = gsn / self.gsn_scale
         elif opt.objective == "basin":  # maximise its width in sdot_k(1) (the zeta bounds' square roots times alpha)
-            lo, hi = g.zeta_bounds
-            width = g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
             f = -width / self.width_scale
         else:  # basin_ratio: maximise ln(basin_max / basin_min), which alpha does not scale
             lo, hi = g.zeta_bounds

@@ -54,8 +54,11 @@ class Gait:
     fixed_point: complex | float  # sdot_c(1), 1/s
     slope: complex | float  # Delta
     J: complex | float  # (1/d) int |Gamma|^2 dt, N^2 m s
-    zeta_bounds: tuple  # (lower, upper) bounds on zeta(0) at each point from zeta > 0 and R_z > 0
+    zeta_bounds: tuple  # (lower, upper) bounds on zeta(0) at each point from zeta > 0 and R_z > 0 (law 2: nan)
     alpha: complex | float
+    dsddot_dzeta: np.ndarray  # d sddot / d zeta along the cycle: the variational equation's coefficient
+    cop_gain: np.ndarray  # d sddot / d l: the CoP away from where the law puts it (the GSN's disturbance), 1/(m s^2)
+    law: int = 1
 
     @property
     def speed(self):
@@ -91,7 +94,8 @@ class Evaluator:
         path = cfg.path
         cop = profile_of(cfg.cop).pack(cfg.cop)
         complex_run = any(np.iscomplexobj(np.asarray(v)) for v in (path.q_end, path.dq_end, path.q_mid, path.alpha)) \
-            or cop.dtype.kind == "c"
+            or cop.dtype.kind == "c" \
+            or np.iscomplexobj(np.asarray(cfg.control.target))
         p = self.pc if complex_run else self.p
         cop = cop.astype(p.dtype)
         q_end = np.asarray(path.q_end_rad).astype(p.dtype)
@@ -109,6 +113,9 @@ class Evaluator:
         # the swing foot leaves its ground at -impact_height (s = 0: q^d(0) = E q^d(1) seen from the new
         # stance foot) and lands at +impact_height (s = 1): its clearance is measured from the line between
         above = heights - (2.0 * self.clearance_s - 1.0) * impact_height
+        if cfg.control.law == 2:
+            return law2_step(table, cfg.control.kvs, cfg.control.target, path.alpha, step_length, above,
+                             self.clearance_s, impact_height, impulse, v_old[1])
         return cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
                            impulse, v_old[1])
 
@@ -129,15 +136,14 @@ def _coefficients(table):
     return P, Q
 
 
-def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_height, impulse, old_foot_vz) -> Gait:
-    """The cycle on ``table`` (rows in triples start, middle, end of each interval)."""
-    P, Q = _coefficients(table)
+def _rk4_affine(P, Q, h):
+    """RK4's step on d z / ds = P z + Q for every interval at once, as the affine map z_b = M z_a + N
+    (stages at the interval's start, middle, middle, end: the kernel's, copwalk.core.zero_dynamics._rk4);
+    returns M, N and the stage function."""
     Pa, Pm, Pb = P[0::3], P[1::3], P[2::3]
     Qa, Qm, Qb = Q[0::3], Q[1::3], Q[2::3]
-    s = table[:, zt.C_S]
-    h = s[2::3] - s[0::3]
 
-    def rk4(z):  # the kernel's RK4 stages (copwalk.core.zero_dynamics._rk4), vectorised over intervals
+    def rk4(z):
         k0 = Pa * z + Qa
         k1 = Pm * (z + 0.5 * h * k0) + Qm
         k2 = Pm * (z + 0.5 * h * k1) + Qm
@@ -146,30 +152,50 @@ def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_hei
 
     N = rk4(0.0 * Pa)[0]
     M = rk4(1.0 + 0.0 * Pa)[0] - N
-    # zeta at the interval ends: z_{i+1} = M_i z_i + N_i, i.e. z_i = A_i z_0 + B_i
+    return M, N, rk4
+
+
+def _chain(M, N):
+    """z_i = A_i z_0 + B_i at the interval ends from z_{i+1} = M_i z_i + N_i."""
     A = np.concatenate([[1.0 + 0.0 * M[0]], np.cumprod(M)])
     B = np.concatenate([[0.0 * M[0]], np.cumsum(N / A[1:])]) * A
+    return A, B
+
+
+def _with_middles(z_ends, rk4, h):
+    """The values at every table point: the ends, and the kernel's Hermite middle of each interval."""
+    za, zb = z_ends[:-1], z_ends[1:]
+    _, k0, k3 = rk4(za)
+    zm = 0.5 * (za + zb) + h * (k0 - k3) / 8.0
+    return np.stack([za, zm, zb], axis=1).ravel()
+
+
+def linear_response(P, Q, h, z0):
+    """z at every table point of d z / ds = P z + Q, z(0) = z0, by the kernel's RK4 stages."""
+    M, N, rk4 = _rk4_affine(P, Q, h)
+    A, B = _chain(M, N)
+    return _with_middles(A * z0 + B, rk4, h)
+
+
+def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_height, impulse, old_foot_vz) -> Gait:
+    """Law 1's cycle on ``table`` (rows in triples start, middle, end of each interval)."""
+    P, Q = _coefficients(table)
+    s = table[:, zt.C_S]
+    h = s[2::3] - s[0::3]
+    M, N, rk4 = _rk4_affine(P, Q, h)
+    # zeta at the interval ends: z_{i+1} = M_i z_i + N_i, i.e. z_i = A_i z_0 + B_i
+    A, B = _chain(M, N)
     a_n, b_n = A[-1], B[-1]
     alpha2 = alpha * alpha
     zeta1 = b_n / (1.0 - a_n / alpha2)  # the fixed point: zeta(1) = a zeta(1) / alpha^2 + b
     zeta0 = zeta1 / alpha2
-    z_ends = A * zeta0 + B
-    za, zb = z_ends[:-1], z_ends[1:]
-    _, k0, k3 = rk4(za)
-    zm = 0.5 * (za + zb) + h * (k0 - k3) / 8.0  # the kernel's Hermite middle
-    zeta = np.stack([za, zm, zb], axis=1).ravel()
+    zeta = _with_middles(A * zeta0 + B, rk4, h)
+    zm = zeta[1::3]
     sddot = P * zeta + Q
-    sd2 = 2.0 * zeta
-    torque = (table[:, zt.C_TQ1:zt.C_TQ1 + 5] * sddot[:, None] + table[:, zt.C_TQ2:zt.C_TQ2 + 5] * sd2[:, None]
-              + table[:, zt.C_TQ0:zt.C_TQ0 + 5])
-    rz = table[:, zt.C_DL] * sddot + table[:, zt.C_AL] * sd2 + table[:, zt.C_GL]
-    rx = table[:, zt.C_RX1] * sddot + table[:, zt.C_RX2] * sd2
-    positive = np.real(zeta) > 0
-    inv_sd = np.where(positive, 1.0 / np.sqrt(np.where(positive, sd2, 1.0)), 0.0)
-    w = h / 6.0
-    duration = np.sum(w * (inv_sd[0::3] + 4.0 * inv_sd[1::3] + inv_sd[2::3]))  # the kernel's Simpson rule
-    g2 = np.sum(torque * torque, axis=1) * inv_sd  # |Gamma|^2 dt/ds (analytic: complex-step safe)
-    J = np.sum(w * (g2[0::3] + 4.0 * g2[1::3] + g2[2::3])) / step_length
+    common = _along(table, zeta, sddot, table[:, zt.C_LD])
+    duration = _simpson(h, common["inv_sd"])  # the kernel's Simpson rule
+    J = _simpson(h, common["g2"]) / step_length
+    Pa, Pb = P[0::3], P[2::3]
     # law 1's basin: zeta(s) = Az zeta0 + Bz > 0 and R_z(s) = Ar zeta0 + Br > 0 at every point
     Az = np.stack([A[:-1], np.nan * A[:-1], A[1:]], axis=1).ravel()  # middle rows: from the ends' Hermite
     Bz = np.stack([B[:-1], np.nan * B[:-1], B[1:]], axis=1).ravel()
@@ -189,7 +215,119 @@ def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_hei
         if down.any():
             i = int(np.argmin(np.where(down, np.real(bound), np.inf)))
             hi = bound[i] if np.real(bound[i]) < np.real(hi) else hi
-    return Gait(s=s, zeta=zeta, sddot=sddot, torque=torque, rz=rz, rx=rx, cop=table[:, zt.C_LD],
+    return Gait(s=s, zeta=zeta, sddot=sddot, torque=common["torque"], rz=common["rz"], rx=common["rx"],
+                cop=table[:, zt.C_LD], clearance_s=clearance_s, swing_height=swing_height,
+                impact_height=impact_height, impulse=impulse, old_foot_vz=old_foot_vz, step_length=step_length,
+                duration=duration, fixed_point=np.sqrt(2.0 * zeta1), slope=a_n / alpha2, J=J,
+                zeta_bounds=(lo, hi), alpha=alpha, dsddot_dzeta=P, cop_gain=common["cop_gain"])
+
+
+def _along(table, zeta, sddot, cop):
+    """Torques, contact forces, 1/sdot and |Gamma|^2 dt/ds at the table's points of a step, and
+    d sddot / d l = -R_z / (D0 + l Dl) (eqs. 22, 29), the effect of a CoP offset the law does not know of."""
+    sd2 = 2.0 * zeta
+    torque = (table[:, zt.C_TQ1:zt.C_TQ1 + 5] * sddot[:, None] + table[:, zt.C_TQ2:zt.C_TQ2 + 5] * sd2[:, None]
+              + table[:, zt.C_TQ0:zt.C_TQ0 + 5])
+    rz = table[:, zt.C_DL] * sddot + table[:, zt.C_AL] * sd2 + table[:, zt.C_GL]
+    rx = table[:, zt.C_RX1] * sddot + table[:, zt.C_RX2] * sd2
+    positive = np.real(zeta) > 0
+    inv_sd = np.where(positive, 1.0 / np.sqrt(np.where(positive, sd2, 1.0)), 0.0)
+    g2 = np.sum(torque * torque, axis=1) * inv_sd  # |Gamma|^2 dt/ds (analytic: complex-step safe)
+    cop_gain = -rz / (table[:, zt.C_D0] + cop * table[:, zt.C_DL])
+    return {"torque": torque, "rz": rz, "rx": rx, "inv_sd": inv_sd, "g2": g2, "cop_gain": cop_gain}
+
+
+def _simpson(h, f):
+    """Simpson's rule over the table's intervals (f at start, middle, end of each)."""
+    return np.sum(h / 6.0 * (f[0::3] + 4.0 * f[1::3] + f[2::3]))
+
+
+
+def law2_cycle_start(kvs, target, alpha):
+    """sdot(0) of law 2's cycle on its free branch under a constant target c (eq. 28: sddot = K_vs (c - sdot)).
+
+    Along s, sdot moves monotonically towards c, and s(sdot) = ((x0 - sdot) + c ln((c - x0)/(c - sdot))) / K_vs
+    from sdot(0) = x0. The cycle is sdot(1) = alpha x0 (the impact, eq. 15): with beta = 1 - x0/c and
+    y1 = (c - alpha x0)/(c - x0), beta (y1 - 1) - ln y1 = K_vs / c, one root in ]0, c/alpha[ for alpha > 1.
+    The real root by Brent's method, then one Newton step in the parameters' dtype (its imaginary part
+    is the implicit-function derivative of a complex-step evaluation). Returns nan without a root.
+    """
+    from scipy.optimize import brentq
+
+    k, c, a = (float(np.real(v)) for v in (kvs, target, alpha))
+
+    def residual(x0, k=k, c=c, a=a):
+        beta, y1 = 1.0 - x0 / c, (c - a * x0) / (c - x0)
+        return beta * (y1 - 1.0) - np.log(y1) - k / c
+
+    if not (a > 1.0 and c > 0.0 and k > 0.0):
+        return math.nan
+    hi = c / a * (1.0 - 1e-12)
+    if residual(hi) <= 0.0:
+        return math.nan
+    x0 = brentq(residual, 1e-9 * c, hi, xtol=1e-15 * c, rtol=1e-15, maxiter=200)
+    beta, y1 = 1.0 - x0 / target, (target - alpha * x0) / (target - x0)
+    g = beta * (y1 - 1.0) - np.log(y1) - kvs / target  # complex parameters: the derivative's residual
+    dy1 = target * (1.0 - alpha) / (target - x0) ** 2
+    dg = -(y1 - 1.0) / target + beta * dy1 - dy1 / y1
+    return x0 - g / dg
+
+
+def law2_step(table, kvs, target, alpha, step_length, swing_height, clearance_s, impact_height, impulse,
+              old_foot_vz) -> Gait:
+    """Law 2's cyclic step on its free branch, in closed form: sdot(s) = c - (c - x0) y(s) with
+    y = -W0(-beta exp(-beta - K_vs s / c)) / beta (Lambert's W; the relation of :func:`law2_cycle_start`
+    solved for sdot), sddot = K_vs (c - sdot), the duration -ln(y(1)) / K_vs and the slope of the
+    Poincare map y(1) / alpha^2 (d sdot(1) / d sdot(0) = y(1) alpha along the cycle). The CoP this asks
+    for, l = -(D0 sddot + A0 sdot^2 + G0) / R_z, is :attr:`Gait.cop`: the free branch is law 2's
+    motion only while it lies inside the foot (a constraint of the design)."""
+    from scipy.special import lambertw
+
+    x0 = law2_cycle_start(kvs, target, alpha)
+    s = table[:, zt.C_S]
+    h = s[2::3] - s[0::3]
+    beta = 1.0 - x0 / target
+    y = -lambertw(-beta * np.exp(-beta - kvs * s / target)) / beta
+    y = y if np.iscomplexobj(np.asarray(x0)) or np.iscomplexobj(table) else np.real(y)
+    sdot = target - (target - x0) * y
+    zeta = 0.5 * sdot * sdot
+    sddot = kvs * (target - sdot)
+    sd2 = 2.0 * zeta
+    rz = table[:, zt.C_DL] * sddot + table[:, zt.C_AL] * sd2 + table[:, zt.C_GL]
+    cop = -(table[:, zt.C_D0] * sddot + table[:, zt.C_A0] * sd2 + table[:, zt.C_G0]) / rz
+    common = _along(table, zeta, sddot, cop)
+    y1 = (target - alpha * x0) / (target - x0)
+    nan = math.nan + 0.0 * x0
+    return Gait(s=s, zeta=zeta, sddot=sddot, torque=common["torque"], rz=common["rz"], rx=common["rx"], cop=cop,
                 clearance_s=clearance_s, swing_height=swing_height, impact_height=impact_height, impulse=impulse,
-                old_foot_vz=old_foot_vz, step_length=step_length, duration=duration,
-                fixed_point=np.sqrt(2.0 * zeta1), slope=a_n / alpha2, J=J, zeta_bounds=(lo, hi), alpha=alpha)
+                old_foot_vz=old_foot_vz, step_length=step_length, duration=-np.log(y1) / kvs,
+                fixed_point=alpha * x0, slope=y1 / (alpha * alpha), J=_simpson(h, common["g2"]) / step_length,
+                zeta_bounds=(nan, nan), alpha=alpha, dsddot_dzeta=-kvs / sdot, cop_gain=common["cop_gain"],
+                law=2)
+
+
+def gait_sensitivity(g: Gait) -> dict:
+    """The gait sensitivity norm (Hobbelen & Wisse 2007) of the reduced cycle: the H2 norm of the
+    step-to-step system z_{k+1} = A z_k + B d_k, y_k = C z_k + D d_k, with z = zeta(0) after the impact,
+    d the CoP's offset from where the law puts it, constant over the step (m; for law 1 a shift of l^d,
+    the reduced image of copwalk.analysis.gsn's ``ankle_torque``, which moves the CoP by -1/R_z per
+    N m), and the indicators sdot_k(1) (1/s) and the step time (s) (the reduced model's step length is
+    the path's, so it has no row). The responses to zeta(0) and to d solve the variational equation along the cycle
+    on the table's RK4 stages; the time's by Simpson's rule on them. GSN^2 = C P C^T + D D^T with
+    P = B^2 / (1 - A^2), the scalar discrete Lyapunov equation. Analytic: complex-step safe."""
+    s = g.s
+    h = s[2::3] - s[0::3]
+    zero = 0.0 * g.dsddot_dzeta
+    r_state = linear_response(g.dsddot_dzeta, zero, h, 1.0)  # d zeta(s) / d zeta(0)
+    r_cop = linear_response(g.dsddot_dzeta, g.cop_gain, h, 0.0)  # d zeta(s) / d l
+    positive = np.real(g.zeta) > 0
+    w = np.where(positive, -(2.0 * np.where(positive, g.zeta, 1.0)) ** -1.5, 0.0)  # d (1/sdot) / d zeta
+    sdot1 = g.fixed_point
+    a2 = g.alpha * g.alpha
+    A, B = r_state[-1] / a2, r_cop[-1] / a2
+    C = np.array([r_state[-1] / sdot1, _simpson(h, w * r_state)])
+    D = np.array([r_cop[-1] / sdot1, _simpson(h, w * r_cop)])
+    P = B * B / (1.0 - A * A)
+    gsn2 = P * np.sum(C * C) + np.sum(D * D)
+    return {"gsn": np.sqrt(gsn2), "A": A, "B": B, "C": C, "D": D,
+            "pairs": np.sqrt(P * C * C + D * D)}  # per indicator: sdot_k(1), step time

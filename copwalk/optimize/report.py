@@ -10,14 +10,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from copwalk.optimize.design import Design
-from copwalk.optimize.gait import Evaluator, Gait
+from copwalk.optimize.gait import Evaluator, Gait, gait_sensitivity
 
 VERIFY_STEPS = 20
 VERIFY_SPEED_FACTOR = 1.1  # the full-order check starts 10 % above the cyclic sdot(0)
 CLEARANCE_CHECK = 4001  # s points of the re-analysis's clearance check (the optimiser's: 201)
 ACTIVE_TOL = 1e-4  # a group is active when its smallest scaled value is below this
 SUMMARY_KEYS = ("J", "mean_speed", "fixed_point", "slope", "basin_min", "basin_max", "max_torque", "min_rz",
-                "max_friction", "min_clearance_margin", "step_duration", "step_length")
+                "max_friction", "min_clearance_margin", "step_duration", "step_length", "gsn")
 
 
 @dataclass(frozen=True)
@@ -55,7 +55,8 @@ def report(cfg, design: Design) -> GaitReport:
     evaluator = Evaluator(cfg, cfg.analysis.grid, clearance_points=CLEARANCE_CHECK)
     g: Gait = evaluator.gait(cfg)
     sinus = cfg.optimize.clearance * np.sin(np.pi * g.clearance_s)
-    summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus))}
+    summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus)),
+               "gsn": float(np.real(gait_sensitivity(g)["gsn"]))}
     try:  # the independent analysis (a start need not be an admissible path: then NaN)
         pr = analyse(cfg)
         summary.update({k: float(getattr(pr, k)) for k in ("mean_speed", "fixed_point", "slope", "basin_min",
@@ -67,7 +68,7 @@ def report(cfg, design: Design) -> GaitReport:
                         "min_rz": float(g.rz.min()), "max_friction": float(np.max(np.abs(g.rx / g.rz))),
                         "step_duration": float(g.duration), "step_length": float(g.step_length)})
     summary = {k: summary[k] for k in SUMMARY_KEYS}
-    _, fine = design.terms(g, safety=0.0)  # every constraint again on the finer grid, no safety margin
+    _, fine = design.terms(g, safe=False)  # every constraint again on the finer grid, no safety margins
     fine_violations = {k: float(max(0.0, -np.min(np.real(v)))) for k, v in fine.items()}
     x = (np.array([float(v.get(cfg)) for v in design.vars]) - design.x0_values) / design.scales
     groups = design.evaluate(x)["groups"]

@@ -30,7 +30,7 @@ from copwalk.storage import atomic_h5, get, get_attr, group, put, write_header
 
 _UNITS = {"J": "N^2 m s", "mean_speed": "m/s", "fixed_point": "1/s", "slope": "", "basin_min": "1/s",
           "basin_max": "1/s", "max_torque": "N m", "min_rz": "N", "max_friction": "", "min_clearance_margin": "m",
-          "step_duration": "s", "step_length": "m"}
+          "step_duration": "s", "step_length": "m", "gsn": "(1/s, s) per m of CoP offset"}
 
 
 def _gait(f, name, rep) -> None:

@@ -133,7 +133,7 @@ def test_optimize_writes_a_config_that_poincare_reproduces(tmp_path):
     ("optimize.free=[path.qend]", "did you mean 'path.q_end'?"),
     ("optimize.free=[control.target]", "control.target is free only under law 2"),
     ("optimize.rho_max=1.5", "optimize.rho_max: must be < 1"),
-    ("control.law=2", "control.law: the optimiser's closed form covers law 1 only"),
+    ("control.law=2", "control.target: the optimiser's law 2 needs a constant target sdot_c (1/s), got 'cyclic'"),
 ])
 def test_bad_settings_are_one_line(setting, message):
     res = CliRunner().invoke(main, ["optimize", "--set", setting, "--no-save"])

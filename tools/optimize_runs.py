@@ -1,6 +1,7 @@
 """The runs of docs/optimize.md, in order, each printed before it runs (about 5 min on one core).
 
     PYTHONPATH=. python tools/optimize_runs.py        # results in results/opt/, configs in configs/optimized/
+    PYTHONPATH=. python tools/optimize_runs.py --law2-gsn   # only the law-2 and gait-sensitivity runs
 
 The robust design's J bound is 1.2 x the footed optimum's J, read from that run's JSON.
 """
@@ -34,7 +35,47 @@ def optimize(name, *args):
     return res
 
 
+LAW2 = ["--set", "control.law=2", "--set", "control.kvs=5", "--set", "control.target=2.0",
+        "--set", "optimize.free=[path.q_end, path.dq_end, path.q_mid, path.alpha, control.target]"]
+
+
+def law2_and_gsn(j_max: float) -> None:
+    """Law 2 (K_vs = 5 and 2, its constant target free) at the paper path's law-1 speed; law 1's smallest
+    gait sensitivity norm under the same J bound as the robust design."""
+    # from the paper's path SLSQP finds no feasible point at K_vs = 5 (its CoP is 20 cm off the foot);
+    # warm-started from law 1's optimum it does
+    optimize("paper-law2-J", "configs/optimized/paper-J.yaml", *LAW2, "--speed", "1.10819")
+    optimize("paper-law2-kvs2-J", *LAW2, "--set", "control.kvs=2", "--speed", "1.10819")
+    optimize("paper-gsn", "configs/optimized/paper-J.yaml", "--set", "optimize.objective=gsn",
+             "--set", f"optimize.j_max={j_max:.6g}", "--speed", "1.10819")
+    print("full-order GSN of each optimum (copwalk poincare --full-order), against the optimiser's reduced one:")
+    for name in ("paper-J", "paper-gsn", "paper-law2-J", "paper-law2-kvs2-J"):
+        cfg = f"configs/optimized/{name}.yaml"
+        full = json.loads(subprocess.run([sys.executable, "-m", "copwalk", "poincare", cfg, "--full-order", "--no-save",
+                                          "--json"], capture_output=True, text=True, check=True).stdout)
+        reduced = json.loads(subprocess.run([sys.executable, "-c", REDUCED_GSN, cfg], capture_output=True, text=True,
+                                            check=True).stdout)
+        print(f"  {name}: J {reduced['J']:.6g}, Delta {full['slope']:.4g}, reduced GSN {reduced['gsn']:.4g}; full-order "
+              + ", ".join(f"{k} {v:.4g}" for k, v in full["gsn"].items()), flush=True)
+
+
+REDUCED_GSN = """
+import json, sys
+from copwalk.config import load_config
+from copwalk.optimize.gait import Evaluator, gait_sensitivity
+cfg = load_config(sys.argv[1]); g = Evaluator(cfg, cfg.analysis.grid).gait(cfg)
+print(json.dumps({"J": float(g.J), "gsn": float(gait_sensitivity(g)["gsn"])}))
+"""
+
+
 def main() -> None:
+    if sys.argv[1:] == ["--law2-gsn"]:  # only the law-2 and GSN runs (the J bound from results/opt/paper-J's config)
+        from copwalk.config import load_config
+        from copwalk.optimize.design import Design
+
+        cfg = load_config("configs/optimized/paper-J.yaml")
+        law2_and_gsn(1.2 * float(Design(cfg).start.J))
+        return
     speed = json.loads(subprocess.run([sys.executable, "-m", "copwalk", "poincare", "configs/rabbit-point-foot.yaml",
                                        "--no-save", "--json"], capture_output=True, text=True,
                                       check=True).stdout)["mean_speed"]
@@ -53,6 +94,7 @@ def main() -> None:
     optimize("paper-robust-24starts", "configs/optimized/paper-J.yaml", "--set", "optimize.objective=basin",
              "--set", f"optimize.j_max={j_max:.6g}", "--speed", "1.10819", "--set", "optimize.starts=24",
              "--set", "optimize.perturb=10", "--workers", "2")
+    law2_and_gsn(j_max)
     cmd = ["copwalk", "optimize", "--set", FOOTED_FREE, "--speeds", "0.9,1.0,1.108,1.2,1.3,1.4,1.5",
            "-o", "results/opt/family.h5"]
     print("$", shlex.join(cmd), flush=True)

@@ -123,7 +123,10 @@ def check_design(cfg) -> None:
                              f"{cfg.control.target!r}")
         if opt.objective in LAW1_ONLY or opt.basin_width_min is not None:
             raise ValueError(f"optimize.objective: {opt.objective if opt.objective in LAW1_ONLY else 'basin_width_min'} "
-                             "is law 1's basin; under law 2 use torque, slope or gsn")
+                             "is law 1's basin; under law 2 use torque or slope")
+        if opt.objective == "gsn" or opt.gsn_max is not None:
+            raise ValueError("optimize.objective: the reduced GSN is law 1's (law 2 re-plans its CoP at every "
+                             "instant, so a CoP offset never reaches s; docs/optimize.md); under law 2 use torque or slope")
     elif law != 1:
         raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {law}")
     variables(cfg)

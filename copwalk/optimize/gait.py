@@ -307,14 +307,17 @@ def law2_step(table, kvs, target, alpha, step_length, swing_height, clearance_s,
 
 
 def gait_sensitivity(g: Gait) -> dict:
-    """The gait sensitivity norm (Hobbelen & Wisse 2007) of the reduced cycle: the H2 norm of the
+    """The gait sensitivity norm (Hobbelen & Wisse 2007) of law 1's reduced cycle: the H2 norm of the
     step-to-step system z_{k+1} = A z_k + B d_k, y_k = C z_k + D d_k, with z = zeta(0) after the impact,
     d the CoP's offset from where the law puts it, constant over the step (m; for law 1 a shift of l^d,
     the reduced image of copwalk.analysis.gsn's ``ankle_torque``, which moves the CoP by -1/R_z per
     N m), and the indicators sdot_k(1) (1/s) and the step time (s) (the reduced model's step length is
     the path's, so it has no row). The responses to zeta(0) and to d solve the variational equation along the cycle
     on the table's RK4 stages; the time's by Simpson's rule on them. GSN^2 = C P C^T + D D^T with
-    P = B^2 / (1 - A^2), the scalar discrete Lyapunov equation. Analytic: complex-step safe."""
+    P = B^2 / (1 - A^2), the scalar discrete Lyapunov equation. Analytic: complex-step safe.
+
+    Of a law-2 gait it is only the response of its zero dynamics: the full-order law 2 re-plans the
+    CoP at every instant, so a CoP offset never reaches s there (the design refuses it under law 2)."""
     s = g.s
     h = s[2::3] - s[0::3]
     zero = 0.0 * g.dsddot_dzeta

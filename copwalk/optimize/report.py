@@ -56,7 +56,7 @@ def report(cfg, design: Design) -> GaitReport:
     g: Gait = evaluator.gait(cfg)
     sinus = cfg.optimize.clearance * np.sin(np.pi * g.clearance_s)
     summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus)),
-               "gsn": float(np.real(gait_sensitivity(g)["gsn"]))}
+               "gsn": float(np.real(gait_sensitivity(g)["gsn"])) if g.law == 1 else math.nan}  # law 1's (design.py)
     try:  # the independent analysis (a start need not be an admissible path: then NaN)
         pr = analyse(cfg)
         summary.update({k: float(getattr(pr, k)) for k in ("mean_speed", "fixed_point", "slope", "basin_min",

@@ -120,11 +120,11 @@ def test_gsn_is_the_sum_of_squared_indicators_after_one_disturbance(law1):
 
 
 @pytest.mark.parametrize("settings", [
-    ["control.law=2", "control.kvs=5", "control.target=2.0", "optimize.objective=gsn",
+    ["control.law=2", "control.kvs=5", "control.target=2.0", "optimize.objective=torque",
      "optimize.free=[path.q_mid, path.alpha, control.target]"] + BIG_FOOT,
     ["optimize.objective=gsn", "optimize.free=[path.q_mid, path.alpha, cop.end]"],
     ["optimize.gsn_max=20", "optimize.basin_width_min=4", "optimize.free=[path.q_mid, path.alpha]"],
-], ids=["law2-gsn", "law1-gsn", "law1-bounds"])
+], ids=["law2-torque", "law1-gsn", "law1-bounds"])
 def test_gradients_are_central_differences(settings):
     cfg = load_config(None, ["optimize.grid=30"] + settings)
     design = Design(cfg)
@@ -176,6 +176,7 @@ def test_a_law2_design_runs_through_the_command_and_poincare_reproduces_it(tmp_p
     (["control.law=2"], "control.target: the optimiser's law 2 needs a constant target"),
     (["control.law=2", "control.target=2", "optimize.objective=basin"], "is law 1's basin; under law 2"),
     (["control.law=2", "control.target=2", "optimize.free=[cop.end]"], "has no effect under law 2"),
+    (["control.law=2", "control.target=2", "optimize.objective=gsn"], "the reduced GSN is law 1's"),
     (["optimize.gsn_max=-1"], "optimize.gsn_max: -1.0: a bound must be > 0"),
 ])
 def test_bad_law2_and_bound_settings_are_one_line(settings, message):

@@ -1,8 +1,10 @@
 """Speed of the gait design (issue 11). Plain script: `PYTHONPATH=. python benchmarks/bench_optimize.py`.
 
-Prints, from one run on the paper's footed robot (optimize.grid = 200, 18 free variables):
+Prints, from one run on the paper's footed robot (optimize.grid = 200), for law 1 (J, 18 free
+variables), law 1 with the GSN as objective, and law 2 (K_vs = 5, J, 17 free variables with its target,
+started from configs/optimized/paper-law2-J.yaml's neighbourhood: the law-1 J optimum):
 - one evaluation of the objective and every constraint (values only), best of 20;
-- one exact gradient (18 complex-step evaluations);
+- one exact gradient (one complex-step evaluation per free variable);
 - one whole start of SLSQP (the run's own wall time, with its iteration count), on one process.
 """
 
@@ -29,28 +31,38 @@ def best(f, repeat=20):
     return min(times)
 
 
+CASES = {
+    "law 1, J": (None, ["optimize.free=[path.q_end, path.dq_end, path.q_mid, path.alpha, cop.start, cop.end]"]),
+    "law 1, GSN (J <= 1256.69)": ("configs/optimized/paper-J.yaml", ["optimize.objective=gsn", "optimize.j_max=1256.69",
+                                                                      "optimize.speed=1.10819"]),
+    "law 2 K_vs=5, J": ("configs/optimized/paper-J.yaml", [
+        "control.law=2", "control.kvs=5", "control.target=2.0", "optimize.speed=1.10819",
+        "optimize.free=[path.q_end, path.dq_end, path.q_mid, path.alpha, control.target]"]),
+}
+
+
 def main() -> None:
-    cfg = load_config(None, ["optimize.free=[path.q_end, path.dq_end, path.q_mid, path.alpha, cop.start, cop.end]",
-                             "optimize.max_iter=400"])
-    design = Design(cfg)
-    n = len(design.vars)
-    rng = np.random.default_rng(0)
-    design.gradient(np.zeros(n))  # compile
-    m = len(design.evaluate(np.zeros(n))["c"])
+    for name, (path, sets) in CASES.items():
+        cfg = load_config(path, sets + ["optimize.max_iter=400"])
+        design = Design(cfg)
+        n = len(design.vars)
+        rng = np.random.default_rng(0)
+        design.gradient(np.zeros(n))  # compile
+        m = len(design.evaluate(np.zeros(n))["c"])
 
-    def values():
-        design._values.clear()
-        design.evaluate(rng.normal(0, 0.01, n))
+        def values():
+            design._values.clear()
+            design.evaluate(rng.normal(0, 0.01, n))
 
-    def gradient():
-        design._grads.clear()
-        design.gradient(rng.normal(0, 0.01, n))
+        def gradient():
+            design._grads.clear()
+            design.gradient(rng.normal(0, 0.01, n))
 
-    print(f"one evaluation (objective + {m} constraint values): {best(values) * 1e3:.2f} ms")
-    print(f"one exact gradient ({n} complex-step evaluations): {best(gradient, 5) * 1e3:.1f} ms")
-    out = run_start(design, np.zeros(n))
-    print(f"one start: {out.seconds:.1f} s, {out.iterations} iterations, {out.evaluations} objective evaluations, "
-          f"feasible {out.feasible}, objective 1 -> {out.objective:.4f}")
+        print(f"{name}: one evaluation (objective + {m} constraint values): {best(values) * 1e3:.2f} ms")
+        print(f"{name}: one exact gradient ({n} complex-step evaluations): {best(gradient, 5) * 1e3:.1f} ms")
+        out = run_start(design, np.zeros(n))
+        print(f"{name}: one start: {out.seconds:.1f} s, {out.iterations} iterations, {out.evaluations} objective "
+              f"evaluations, feasible {out.feasible}, objective 1 -> {out.objective:.4f}", flush=True)
 
 
 if __name__ == "__main__":

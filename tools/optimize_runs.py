@@ -2,6 +2,7 @@
 
     PYTHONPATH=. python tools/optimize_runs.py        # results in results/opt/, configs in configs/optimized/
     PYTHONPATH=. python tools/optimize_runs.py --law2-gsn   # only the law-2 and gait-sensitivity runs
+    PYTHONPATH=. python tools/optimize_runs.py --robust-front   # only the cheapest gait with a 1.3x basin
 
 The robust design's J bound is 1.2 x the footed optimum's J, read from that run's JSON.
 """
@@ -68,7 +69,22 @@ print(json.dumps({"J": float(g.J), "gsn": float(gait_sensitivity(g)["gsn"])}))
 """
 
 
+def robust_front() -> None:
+    """The cheapest law-1 gait whose basin is 1.3x as wide as the paper path's (J minimised with the
+    width as a bound), 8 starts: how much J the robust design's target costs."""
+    paper = json.loads(subprocess.run([sys.executable, "-m", "copwalk", "poincare", "--no-save", "--json"],
+                                      capture_output=True, text=True, check=True).stdout)
+    width = 1.3 * (paper["basin_max"] - paper["basin_min"])
+    print(f"1.3 x the paper path's basin width: {width:.6g} 1/s", flush=True)
+    optimize("paper-robust-1.3x-cheapest", "configs/optimized/paper-robust.yaml", "--set", "optimize.objective=torque",
+             "--set", f"optimize.basin_width_min={width:.6g}", "--set", "optimize.j_max=null", "--speed", "1.10819",
+             "--set", "optimize.starts=8", "--set", "optimize.perturb=5", "--workers", "2")
+
+
 def main() -> None:
+    if sys.argv[1:] == ["--robust-front"]:
+        robust_front()
+        return
     if sys.argv[1:] == ["--law2-gsn"]:  # only the law-2 and GSN runs (the J bound from results/opt/paper-J's config)
         from copwalk.config import load_config
         from copwalk.optimize.design import Design
@@ -94,6 +110,7 @@ def main() -> None:
     optimize("paper-robust-24starts", "configs/optimized/paper-J.yaml", "--set", "optimize.objective=basin",
              "--set", f"optimize.j_max={j_max:.6g}", "--speed", "1.10819", "--set", "optimize.starts=24",
              "--set", "optimize.perturb=10", "--workers", "2")
+    robust_front()
     law2_and_gsn(j_max)
     cmd = ["copwalk", "optimize", "--set", FOOTED_FREE, "--speeds", "0.9,1.0,1.108,1.2,1.3,1.4,1.5",
            "-o", "results/opt/family.h5"]

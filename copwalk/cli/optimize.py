@@ -88,13 +88,15 @@ def _summary(res, path, written) -> dict:
 @json_option(help="Print one JSON object (each start's outcome, before and after, the check) instead of text.")
 @verbosity_options
 def optimize(config, sets, speed, workers, speeds, write_config, output, no_save, force, as_json, quiet, verbose):
-    """Design the gait: the path q^d(1), dq^d(1)/ds, q^d(1/2), alpha (and the CoP profile) that minimise
-    the paper's torque criterion J = (1/d) int |Gamma|^2 dt (optimize.objective torque; or the slope,
-    or the widest basin) at a required mean speed, subject to: double support at s = 1, the swing foot
-    above optimize.clearance x sin(pi s), |Gamma_i| <= optimize.torque_limit, R_z >= optimize.rz_margin,
-    |R_x/R_z| <= optimize.mu, a valid impact and a cyclic gait with |Delta| <= optimize.rho_max, every one
-    checked on the table's points along the cyclic step (law 1, reduced model, closed form; SLSQP with
-    complex-step gradients). Each start's outcome is printed; the optimum is re-analysed by the
+    """Design the gait: the path q^d(1), dq^d(1)/ds, q^d(1/2), alpha (and law 1's CoP profile, or law 2's
+    constant target) that minimise the paper's torque criterion J = (1/d) int |Gamma|^2 dt
+    (optimize.objective torque; or slope, gsn, basin, basin_ratio) at a required mean speed, subject to:
+    double support at s = 1, the swing foot above optimize.clearance x sin(pi s), |Gamma_i| <=
+    optimize.torque_limit, R_z >= optimize.rz_margin, |R_x/R_z| <= optimize.mu, law 2's CoP inside the
+    foot, a valid impact, a cyclic gait with |Delta| <= optimize.rho_max, and the optional bounds
+    optimize.j_max, gsn_max, basin_width_min, every one checked on the table's points along the cyclic
+    step (reduced model in closed form for law 1 and law 2's free branch; SLSQP with complex-step
+    gradients). Each start's outcome is printed; the optimum is re-analysed by the
     Poincare analysis and checked by a 20-step full-order simulation (docs/optimize.md).
 
     Examples: `copwalk optimize configs/rabbit-point-foot.yaml --write-config rabbit-opt.yaml`;

@@ -1,7 +1,7 @@
 """copwalk 0.1 against this tree, in one run: cold compile CPU time and per-call speed.
 
     git worktree add /tmp/copwalk-0.1 5637021        # the 0.1 release (once)
-    python benchmarks/bench_before_after.py --before /tmp/copwalk-0.1 [--skip-compile] [--repeat 7]
+    python benchmarks/bench_before_after.py --before /tmp/copwalk-0.1 [--skip-compile] [--repeat 7] [--rounds 2]
 
 For each tree, in fresh processes with ``PYTHONPATH`` set to it:
 
@@ -18,7 +18,9 @@ sections, so those rows compare like with like); the row "analyse, all rebuilt" 
 tree's ``analyse(Problem.build(cfg))`` (robot, path and table anew; law 2's cyclic target still
 comes from the cached law-1 Problem) against the same 0.1 ``analyse(cfg)``.
 
-Prints both columns and the ratio after/before. No asserts. The two trees' APIs differ; the worker
+The two trees' runs alternate ``--rounds`` times (each figure the best over the rounds), so that a
+change of the machine's load moves both columns. Prints both columns and the ratio after/before.
+No asserts. The two trees' APIs differ; the worker
 below speaks both.
 """
 
@@ -102,15 +104,20 @@ def main() -> None:
     ap.add_argument("--after", type=Path, default=HERE, help="default: this tree")
     ap.add_argument("--repeat", type=int, default=7)
     ap.add_argument("--skip-compile", action="store_true")
+    ap.add_argument("--rounds", type=int, default=2, help="alternations of the two trees (default 2)")
     args = ap.parse_args()
     rows = {}
-    for label, tree in (("before", args.before), ("after", args.after)):
-        if not args.skip_compile:
-            with tempfile.TemporaryDirectory() as cache:
-                for k, v in run(tree, "cold", args.repeat, cache).items():
-                    rows.setdefault(k, {})[label] = v
-        for k, v in run(tree, "warm", args.repeat, None).items():  # each tree's own cache folder
-            rows.setdefault(k, {})[label] = v
+    trees = (("before", args.before), ("after", args.after))
+    # the trees alternate, ``rounds`` times, each figure the best over the rounds: a change of the
+    # machine's load between the two trees' runs then moves both columns, not one
+    for _ in range(args.rounds):
+        for label, tree in trees:
+            if not args.skip_compile:
+                with tempfile.TemporaryDirectory() as cache:
+                    for k, v in run(tree, "cold", args.repeat, cache).items():
+                        rows.setdefault(k, {})[label] = min(v, rows.get(k, {}).get(label, v))
+            for k, v in run(tree, "warm", args.repeat, None).items():  # each tree's own cache folder
+                rows.setdefault(k, {})[label] = min(v, rows.get(k, {}).get(label, v))
     print(f"{'':42s} {'0.1':>10s} {'this tree':>10s} {'ratio':>7s}")
     for k, v in rows.items():
         b, a = v.get("before", float("nan")), v.get("after", float("nan"))

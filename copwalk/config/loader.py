@@ -249,8 +249,21 @@ def with_overrides(cfg: Config, overrides: Iterable[str] | Mapping[str, object])
 
 def to_yaml(cfg: Config) -> str:
     """Canonical YAML: schema order, flow-style lists, no comments, no ``source``."""
+    try:
+        return _canonical_yaml(cfg)
+    except TypeError:  # an unhashable value (never in a validated Config)
+        return _dump(cfg)
+
+
+def _dump(cfg: Config) -> str:
     return yaml.safe_dump(cfg.to_dict(), sort_keys=False, default_flow_style=None, width=1000,
                           allow_unicode=True)
+
+
+# Every analysis hashes its config (the Problem cache, the result's provenance) and PyYAML takes
+# ~12 ms to emit one: memoised on the frozen Config, whose equality is its YAML's (``source`` and
+# ``overrides`` take part in neither; a value of -0.0 would share 0.0's entry).
+_canonical_yaml = functools.lru_cache(maxsize=512)(_dump)
 
 
 def config_hash(cfg: Config) -> str:

@@ -26,7 +26,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 COMMANDS = {"config": ["config"], "poincare": ["poincare", "--no-save"], "simulate": ["simulate", "--no-save"],
-            "compile": ["compile"]}
+            "full-order": ["poincare", "--full-order", "--no-save"], "compile": ["compile"]}
 
 
 def run(repo: Path, argv: list[str], cache: Path, cwd: Path) -> tuple[float, float, str, int]:

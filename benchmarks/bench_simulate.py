@@ -56,7 +56,8 @@ from copwalk.core.resets import impact_restart
 a = (pr.pc, pr.pp, pr.reference.coeffs, pr.cop, pr.lp, pr.ctrl)
 out = {}
 t = time.perf_counter()
-hy.simulate_steps(x0, 0.0, np.zeros(2), *a, 1, 1e-6, 1e-6, 30.0, True, 0, np.zeros(1), pr.restart, no_push())
+hy.simulate_steps(x0, 0.0, np.zeros(2), *a, 1, 1e-6, 1e-6, 30.0, True, 0, np.zeros(1), pr.restart, no_push(),
+                  *hy.tangent_work(0))
 out["simulate_steps"] = time.perf_counter() - t
 t = time.perf_counter()
 dx, aux, code = cl.closed_loop(x0, *a, MODE_NATURAL)
@@ -116,7 +117,7 @@ def main() -> None:
 
     def kernel():
         return hy.simulate_steps(x0, 0.0, np.zeros(2), *a, args.steps, sim_cfg.rtol, sim_cfg.atol,
-                                 sim_cfg.max_time, False, 0, ground, problem.restart, push)
+                                 sim_cfg.max_time, False, 0, ground, problem.restart, push, *hy.tangent_work(0))
 
     kernel()  # compile or load
     run(problem, args.steps, record=False)

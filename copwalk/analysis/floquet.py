@@ -134,7 +134,7 @@ def one_step(problem: Problem, z: np.ndarray, columns: np.ndarray | None = None,
     code, t, _, _, y_end, _, table, _, _, lin, gcol, tan_err = hy.simulate_steps(
         y0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
         problem.ctrl, 1, rtol, atol, problem.config.sim.max_time, False, k, np.zeros(1), problem.restart,
-        no_push() if push is None else push,
+        no_push() if push is None else push, *hy.tangent_work(k),
     )
     outcome = Outcome(int(code))
     if outcome != Outcome.COMPLETED:

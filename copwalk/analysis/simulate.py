@@ -298,6 +298,7 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
     code, t, step, s_end, x_end, _, table, rec, counts, _, _, _ = hy.simulate_steps(
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, bool(record), 0, ground, problem.restart, push,
+        *hy.tangent_work(0),
     )
     outcome = Outcome(int(code))
     steps_table = StepTable.from_array(table)

@@ -127,15 +127,25 @@ def _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2):
     return int(aux_tmp[A_MODE])
 
 
+def tangent_work(ncol: int):
+    """(jac, grads) for :func:`simulate_steps`: scratch arrays when ``ncol`` tangent columns ride along,
+    (None, None) for a plain run."""
+    if ncol == 0:
+        return None, None
+    return np.zeros(JAC_SHAPE), np.zeros(GRAD_SHAPE)
+
+
 @njit(cache=True)
 def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record,
-                   ncol, ground, restart, push):
+                   ncol, ground, restart, push, jac, grads):
     """Integrate the hybrid closed loop from (t0, y0) for up to ``n_steps`` impacts.
 
     ``y0``: the state x (N_X) followed by ``ncol`` tangent columns (copwalk.core.variational; ncol = 0
     for a plain run). ``ankle0``: world position of the stance ankle. ``ground`` (n_steps,): height of
     each step's landing above its stance sole. ``restart``: RESTART_PROJECT or alpha (resets).
-    ``push`` (N_PU,): the push, if any. Returns
+    ``push`` (N_PU,): the push, if any. ``jac``, ``grads``: the tangents' scratch (:func:`tangent_work`),
+    None for a plain run: numba then prunes every tangent branch before typing, so that a plain run
+    never compiles the Jacobians, the saltations and the impact's complex-step derivatives. Returns
     (code, t_end, step (1-based, the step in which the run ended), s_end, y_end, ankle_end,
     table (rows, N_T), rec (N_TS, points): one row per recorded quantity, counts = [rhs evaluations,
     accepted, rejected steps, branch switches], lin (n_steps, N_L, ncol + 1), gcol (n_steps, N_V),
@@ -169,8 +179,6 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     g_tmp = np.empty(N_G)
     stats = np.empty(5)
     w = np.zeros(W_SIZE)
-    jac = np.zeros(JAC_SHAPE)
-    grads = np.zeros(GRAD_SHAPE)
     n_rhs = 0
     n_acc = 0
     n_rej = 0
@@ -333,10 +341,12 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                     mode = new_mode
                     field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
                     n_rhs += 2
-                    if best == E_MODE and ncol > 0:
-                        # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
-                        switch_saltation(y, f_ev, f, grads, ncol)
-                        field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
+                    if grads is not None:
+                        if best == E_MODE and ncol > 0:
+                            # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
+                            switch_saltation(y, f_ev, f, grads, ncol)
+                            field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac,
+                                  grads)
                     if not (all_finite(y) and all_finite(f)):
                         code = status.NOT_FINITE
                         s_end = y[X_S]
@@ -396,8 +406,9 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         table[row, T_SD1] = y[X_SD]
         table[row, T_TIMPACT] = t
         table[row, T_E1] = step_energy(pp, y, ankle[1])
-        if ncol > 0:
-            impact_tangents(pp, coeffs, y, f, y, ncol, restart, lin[step - 1], gcol[step - 1])
+        if jac is not None:
+            if ncol > 0:
+                impact_tangents(pp, coeffs, y, f, y, ncol, restart, lin[step - 1], gcol[step - 1])
         x_plus, impulse, v_old, loss, pos = impact_restart(pp, coeffs, y, restart)
         table[row, T_IX] = impulse[0]
         table[row, T_IZ] = impulse[1]

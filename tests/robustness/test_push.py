@@ -49,7 +49,7 @@ def test_a_forward_push_speeds_law_1_up(tmp_path):
     for ix in (0.0, 2.0, 5.0):
         out = hy.simulate_steps(x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop,
                                 problem.lp, problem.ctrl, 1, 1e-9, 1e-9, 30.0, False, 0, np.zeros(1), 0.0,
-                                push_vector(0.1, ix, 0.0, "hip"))
+                                push_vector(0.1, ix, 0.0, "hip"), *hy.tangent_work(0))
         assert out[0] == Outcome.COMPLETED
         ends.append(out[6][0, hy.T_SD1])
     assert ends[0] < ends[1] < ends[2]

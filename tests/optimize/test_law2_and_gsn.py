@@ -1,6 +1,7 @@
 """Gait design under law 2 and with the gait sensitivity norm (issue 11): law 2's closed-form cycle
 against the kernel's RK4, the reduced GSN's pieces against the kernel's exact sensitivities and
-against its own series definition, the gradients, a short law-2 design through the command."""
+against its own series definition, a short law-2 design through the command (their gradients:
+test_optimize.py::test_gradients_are_central_differences)."""
 
 from __future__ import annotations
 
@@ -117,28 +118,6 @@ def test_gsn_is_the_sum_of_squared_indicators_after_one_disturbance(law1):
         total += float(np.sum(y * y))
         z = r["A"] * z + r["B"] * dk
     assert np.sqrt(total) == pytest.approx(r["gsn"], rel=1e-12)
-
-
-@pytest.mark.parametrize("settings", [
-    ["control.law=2", "control.kvs=5", "control.target=2.0", "optimize.objective=torque",
-     "optimize.free=[path.q_mid, path.alpha, control.target]"] + BIG_FOOT,
-    ["optimize.objective=gsn", "optimize.free=[path.q_mid, path.alpha, cop.end]"],
-    ["optimize.gsn_max=20", "optimize.basin_width_min=4", "optimize.free=[path.q_mid, path.alpha]"],
-], ids=["law2-torque", "law1-gsn", "law1-bounds"])
-def test_gradients_are_central_differences(settings):
-    cfg = load_config(None, ["optimize.grid=30"] + settings)
-    design = Design(cfg)
-    x = np.linspace(-0.3, 0.2, len(design.vars))
-    grad = design.gradient(x)
-    c0 = design.evaluate(x)["c"]
-    assert {"gsn_max", "basin_width"} <= set(design.evaluate(x)["groups"]) or cfg.optimize.gsn_max is None
-    for j in range(len(x)):
-        e = np.zeros_like(x)
-        e[j] = 1e-5
-        fp, fm = design.evaluate(x + e), design.evaluate(x - e)
-        assert grad["df"][j] == pytest.approx((fp["f"] - fm["f"]) / 2e-5, rel=1e-6, abs=1e-9)
-        fd = (fp["c"] - fm["c"]) / 2e-5
-        assert np.allclose(grad["dc"][:, j], fd, rtol=1e-5, atol=1e-7 * max(1.0, np.abs(c0).max()))
 
 
 def test_gsn_objective_lowers_the_gsn():

@@ -79,10 +79,24 @@ def design():
     return Design(cfg)
 
 
-def test_gradients_are_central_differences(design):
+GRADIENT_CASES = {
+    "law1-torque": ["optimize.free=[path.q_mid, path.alpha, 'path.dq_end[1]', cop.end]"],
+    # law 2 on a foot its CoP never leaves (the free branch everywhere), its target free
+    "law2-torque": ["control.law=2", "control.kvs=5", "control.target=2.0", "robot.foot.heel=0.6", "robot.foot.toe=0.8",
+                    "optimize.free=[path.q_mid, path.alpha, control.target]"],
+    "law1-gsn": ["optimize.objective=gsn", "optimize.free=[path.q_mid, path.alpha, cop.end]"],
+    "law1-bounds": ["optimize.gsn_max=20", "optimize.basin_width_min=4", "optimize.free=[path.q_mid, path.alpha]"],
+}
+
+
+@pytest.mark.parametrize("case", list(GRADIENT_CASES))
+def test_gradients_are_central_differences(case):
+    design = Design(load_config(None, ["optimize.grid=30"] + GRADIENT_CASES[case]))
     x = np.linspace(-0.3, 0.2, len(design.vars))
     grad = design.gradient(x)
     c0 = design.evaluate(x)["c"]
+    if case == "law1-bounds":
+        assert {"gsn_max", "basin_width"} <= set(design.evaluate(x)["groups"])
     for j in range(len(x)):
         e = np.zeros_like(x)
         e[j] = 1e-5

@@ -13,7 +13,14 @@ from copwalk.core.jit import nrt_free_jit
 @nrt_free_jit
 def hermite_zero(za, zb, dza, dzb):
     """First u in [0, 1] where the cubic Hermite interpolant (values za, zb, derivatives dza, dzb per
-    unit u) reaches zero, or -1 if it stays positive: its minimum from the roots of its derivative."""
+    unit u) reaches zero, or -1 if it stays positive: its minimum from the roots of its derivative.
+
+    Without them where it plainly stays positive: the value weights sum to 1 and the slope weights are
+    at most 4/27 < 0.15 in size on [0, 1], so the cubic is above min(za, zb) - 0.15 (|dza| + |dzb|); the
+    margin 1e-12 (za + zb) keeps the rounding of the search's own evaluations from mattering (the same
+    answer, -1, as the search's)."""
+    if za > 0.0 and zb > 0.0 and min(za, zb) > 0.15 * (abs(dza) + abs(dzb)) + 1e-12 * (za + zb):
+        return -1.0
     if zb <= 0.0:
         lo, hi = 0.0, 1.0
     else:

@@ -137,6 +137,22 @@ def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
 
 
 @njit(cache=True)
+def law2_held(d0, dl, e0, el, l_min, l_max, target, mode):
+    """sddot of law 2 in a branch known beforehand (``mode`` is not MODE_NATURAL): :func:`law2_sddot`'s
+    (sddot, ok) to the bit, without the natural branch and the switch value (so with one division at
+    the most, for the zero dynamics' RK4 stages)."""
+    den1 = d0 - l_min * dl
+    den2 = d0 + l_max * dl
+    if den1 == 0.0 or den2 == 0.0:
+        return 0.0 * den1, False
+    if mode == MODE_HEEL:
+        return -(e0 - l_min * el) / den1, True
+    if mode == MODE_TOE:
+        return -(e0 + l_max * el) / den2, True
+    return target, True
+
+
+@njit(cache=True)
 def target_speed(lp, s):
     """Law 2's sdot_c(s), d sdot_c/ds and d2 sdot_c/ds2 (zeros without a target)."""
     nseg = int(lp[LP_NSEG].real)
@@ -199,6 +215,19 @@ def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
         target = dsc * sd + kvs * (sc - sd)  # (28)
         return law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode)
     return 0.0 * d0, False, MODE_FREE, 0.0
+
+
+@njit(cache=True)
+def law_sddot_held(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
+    """:func:`law_sddot`'s (sddot, ok) in a branch known beforehand (law 2's ``mode`` not
+    MODE_NATURAL), the same numbers without the natural branch and the switch value. (The zero
+    dynamics' RK4 stages; the closed loop reads the natural branch at every evaluation.)"""
+    if code == LAW_TRACK:
+        return sddot_at_cop(d0, dl, e0, el, l_d)
+    if code == LAW_MONITOR:
+        target = dsc * sd + kvs * (sc - sd)  # (28), as in law_sddot
+        return law2_held(d0, dl, e0, el, l_min, l_max, target, mode)
+    return 0.0 * d0, False
 
 
 def law_code(lp: np.ndarray) -> int:

@@ -21,7 +21,7 @@ from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, 
 from copwalk.core.jit import nrt_free_jit
 from copwalk.core.cop import cop_at
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, law_sddot, \
-    target_speed
+    law_sddot_held, target_speed
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
 C_S = 0  # s
@@ -121,29 +121,54 @@ def build_table(p, coeffs, cop, lp, s_points):
 
 
 @_kernel
-def _row_value(R, r, zeta, lp, law, l_min, l_max, mode):
-    """law_sddot at row r of R for zeta = sdot^2/2: (sddot, ok, natural mode, switch value)."""
+def _speed(zeta, law):
+    """sdot = sqrt(2 zeta) where the law reads it (law 2's aim (28)), 0 otherwise."""
+    return np.sqrt(2.0 * zeta) if law == LAW_MONITOR else 0.0 * zeta
+
+
+@_kernel
+def _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode):
+    """law_sddot at row r of R for zeta = sdot^2/2 (``sd``: :func:`_speed` of it): (sddot, ok, natural
+    mode, switch value)."""
     sd2 = 2.0 * zeta
     e0 = R[r, C_A0] * sd2 + R[r, C_G0]
     el = R[r, C_AL] * sd2 + R[r, C_GL]
-    sd = np.sqrt(sd2) if law == LAW_MONITOR else 0.0 * zeta
     return law_sddot(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el, R[r, C_LD],
                      l_min, l_max, mode)
+
+
+@_kernel
+def _stage(R, r, zeta, sd, lp, law, l_min, l_max, mode):
+    """An RK4 stage at row r of R in the branch held (``mode`` not MODE_NATURAL): (sddot, R_z, ok),
+    :func:`_row_rz`'s numbers without law 2's natural branch."""
+    sd2 = 2.0 * zeta
+    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
+    el = R[r, C_AL] * sd2 + R[r, C_GL]
+    sdd, ok = law_sddot_held(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el,
+                             R[r, C_LD], l_min, l_max, mode)
+    return sdd, R[r, C_DL] * sdd + el, ok
+
+
+@_kernel
+def _row_rz(R, r, zeta, sd, lp, law, l_min, l_max, mode):
+    """(sddot, R_z, ok, natural mode, switch value) at row r of R for zeta > 0 in ``mode``."""
+    sdd, ok, natural, g = _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode)
+    if not ok:
+        return sdd, sdd, False, natural, g
+    el = R[r, C_AL] * (2.0 * zeta) + R[r, C_GL]
+    return sdd, R[r, C_DL] * sdd + el, True, natural, g
 
 
 @_kernel
 def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
     """sddot at row r of R for zeta = sdot^2/2 > 0 in ``mode``; returns (sddot, l, R_z, ok, natural
     mode, switch value)."""
-    sdd, ok, natural, g = _row_value(R, r, zeta, lp, law, l_min, l_max, mode)
+    sdd, rz, ok, natural, g = _row_rz(R, r, zeta, _speed(zeta, law), lp, law, l_min, l_max, mode)
     if not ok:
         return sdd, sdd, sdd, False, natural, g
-    sd2 = 2.0 * zeta
-    el = R[r, C_AL] * sd2 + R[r, C_GL]
-    rz = R[r, C_DL] * sdd + el
     if law == LAW_TRACK:
         return sdd, R[r, C_LD], rz, True, natural, g
-    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
+    e0 = R[r, C_A0] * (2.0 * zeta) + R[r, C_G0]
     l = -(R[r, C_D0] * sdd + e0) / rz if rz != 0.0 else 0.0 * rz
     return sdd, l, rz, True, natural, g
 

@@ -19,7 +19,7 @@ from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_N
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, hermite_zero, quadratic_at, quadratic_min
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, _dsdd, _natural_mode,
-                                   _row_value, _sddot, table_row)
+                                   _row_rz, _row_value, _sddot, _speed, _stage, table_row)
 
 
 # columns of a recorded step (one row per table point)
@@ -50,57 +50,72 @@ RZ_SAFE = 0.05  # R_z above this fraction of m g: the stages' estimates of R_z s
 
 
 @_kernel
-def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode):
+def _halted(code, s_ev, zeta, k0, zt, mode):
+    """:func:`_rk4`'s answer for a step that did not go through."""
+    zero = 0.0 * zeta
+    return code, s_ev, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero, zero
+
+
+@_kernel
+def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var):
     """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
 
-    ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages (the variational
-    equation, so the result is the exact derivative of the step). Returns (code, s_event, zeta_b,
-    zeta_m, k0, k3, R_z at the start, middle and end, natural branch at the middle and the end, zt_b,
-    zt_m, dR_z at the start, middle and end), code -1 when the step went through and HALVE when a stage value left
-    zeta > 0 under law 2 (whose sddot needs sqrt(2 zeta)): the step must be shortened, not failed,
-    since RK4's stage values are not the solution. zeta_m is the cubic Hermite interpolant's value at
-    the middle. The step falls back where that interpolant (4th-order accurate) reaches zero.
+    ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages when ``var`` is true
+    (the variational equation, so the result is the exact derivative of the step; otherwise zt and the
+    dR_z come back as zt and 0). Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start,
+    middle and end, natural branch at the middle and the end, zt_b, zt_m, dR_z at the start, middle and
+    end, duration by Simpson's rule on 1/sdot), code -1 when the step went through and HALVE when a
+    stage value left zeta > 0 under law 2 (whose sddot needs sqrt(2 zeta)): the step must be
+    shortened, not failed, since RK4's stage values are not the solution. zeta_m is the cubic Hermite
+    interpolant's value at the middle. The step falls back where that interpolant (4th-order accurate)
+    reaches zero.
     """
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
     zero = 0.0 * zeta
-    k0, _, rz_a, ok0, n0, _ = _sddot(R, r0, zeta, lp, law, l_min, l_max, mode)
+    sd_a = np.sqrt(2.0 * zeta)
+    k0, rz_a, ok0 = _stage(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode)
     if not ok0:
-        return (status.SINGULAR, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
+        return _halted(status.SINGULAR, s_a, zeta, k0, zt, mode)
     z1 = zeta + 0.5 * h * k0
     if law == LAW_MONITOR and z1.real <= 0.0:
-        return (HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
-    j0 = _dsdd(R, r0, zeta, lp, law, l_min, l_max, mode, n0)
-    t1 = zt + 0.5 * h * j0 * zt
-    k1, _, _, ok1, n1, _ = _sddot(R, r0 + 1, z1, lp, law, l_min, l_max, mode)
+        return _halted(HALVE, s_a, zeta, k0, zt, mode)
+    k1, _, ok1 = _stage(R, r0 + 1, z1, _speed(z1, law), lp, law, l_min, l_max, mode)
     z2 = zeta + 0.5 * h * k1
     if law == LAW_MONITOR and z2.real <= 0.0:
-        return (HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
-    j1 = _dsdd(R, r0 + 1, z1, lp, law, l_min, l_max, mode, n1)
-    t2 = zt + 0.5 * h * j1 * t1
-    k2, _, _, _, n2, _ = _sddot(R, r0 + 1, z2, lp, law, l_min, l_max, mode)
+        return _halted(HALVE, s_a, zeta, k0, zt, mode)
+    k2, _, _ = _stage(R, r0 + 1, z2, _speed(z2, law), lp, law, l_min, l_max, mode)
     z3 = zeta + h * k2
     if law == LAW_MONITOR and z3.real <= 0.0:
-        return (HALVE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
-    j2 = _dsdd(R, r0 + 1, z2, lp, law, l_min, l_max, mode, n2)
-    t3 = zt + h * j2 * t2
-    k3, _, _, ok3, n3, _ = _sddot(R, r0 + 2, z3, lp, law, l_min, l_max, mode)
+        return _halted(HALVE, s_a, zeta, k0, zt, mode)
+    k3, _, ok3 = _stage(R, r0 + 2, z3, _speed(z3, law), lp, law, l_min, l_max, mode)
     if not (ok1 and ok3):
-        return (status.SINGULAR, R[r0 + 1, C_S].real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt,
-                zero, zero, zero)
-    j3 = _dsdd(R, r0 + 2, z3, lp, law, l_min, l_max, mode, n3)
+        return _halted(status.SINGULAR, R[r0 + 1, C_S].real, zeta, k0, zt, mode)
     zeta_b = zeta + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0
-    kt0 = j0 * zt
-    kt3 = j3 * t3
-    zt_b = zt + h * (kt0 + 2.0 * j1 * t1 + 2.0 * j2 * t2 + kt3) / 6.0
+    j0 = zero
+    kt0 = zero
+    kt3 = zero
+    zt_b = zt
+    if var:  # the stages' d sddot / d zeta (mode is held: no natural branch to read)
+        j0 = _dsdd(R, r0, zeta, lp, law, l_min, l_max, mode, mode)
+        t1 = zt + 0.5 * h * j0 * zt
+        j1 = _dsdd(R, r0 + 1, z1, lp, law, l_min, l_max, mode, mode)
+        t2 = zt + 0.5 * h * j1 * t1
+        j2 = _dsdd(R, r0 + 1, z2, lp, law, l_min, l_max, mode, mode)
+        t3 = zt + h * j2 * t2
+        j3 = _dsdd(R, r0 + 2, z3, lp, law, l_min, l_max, mode, mode)
+        kt0 = j0 * zt
+        kt3 = j3 * t3
+        zt_b = zt + h * (kt0 + 2.0 * j1 * t1 + 2.0 * j2 * t2 + kt3) / 6.0
     if not np.isfinite(zeta_b):
-        return (status.NOT_FINITE, s_a, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero)
+        return _halted(status.NOT_FINITE, s_a, zeta, k0, zt, mode)
     u_zero = hermite_zero(zeta.real, zeta_b.real, (h * k0).real, (h * k3).real)
     if u_zero >= 0.0:
-        return (status.FELL_BACK, s_a + u_zero * h.real, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt,
-                zero, zero, zero)
+        return _halted(status.FELL_BACK, s_a + u_zero * h.real, zeta, k0, zt, mode)
     zeta_m = 0.5 * (zeta + zeta_b) + h * (k0 - k3) / 8.0
     zt_m = 0.5 * (zt + zt_b) + h * (kt0 - kt3) / 8.0
+    sd_m = np.sqrt(2.0 * zeta_m)
+    sd_b = np.sqrt(2.0 * zeta_b)
     # R_z at the middle and the end: the stages' estimates (O(h^2) off) while the foot presses well on
     # the ground, the accepted values near take-off (law 2 needs them anyway: the branch there)
     rz_m = R[r0 + 1, C_DL] * k1 + R[r0 + 1, C_AL] * 2.0 * z1 + R[r0 + 1, C_GL]
@@ -108,15 +123,20 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode):
     nat_m = mode
     nat_b = mode
     if law == LAW_MONITOR or min(rz_a.real, rz_m.real, rz_b.real) < RZ_SAFE * R[r0, C_GL].real:
-        _, _, rz_m, _, nat_m, _ = _sddot(R, r0 + 1, zeta_m, lp, law, l_min, l_max, mode)
-        _, _, rz_b, _, nat_b, _ = _sddot(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode)
+        _, rz_m, _, nat_m, _ = _row_rz(R, r0 + 1, zeta_m, sd_m, lp, law, l_min, l_max, mode)
+        _, rz_b, _, nat_b, _ = _row_rz(R, r0 + 2, zeta_b, sd_b, lp, law, l_min, l_max, mode)
     # dR_z / d zeta(0) = (Dl d sddot / d zeta + 2 Al) d zeta / d zeta(0)
-    drz_a = (R[r0, C_DL] * j0 + 2.0 * R[r0, C_AL]) * zt
-    drz_m = (R[r0 + 1, C_DL] * _dsdd(R, r0 + 1, zeta_m, lp, law, l_min, l_max, mode, nat_m)
-             + 2.0 * R[r0 + 1, C_AL]) * zt_m
-    drz_b = (R[r0 + 2, C_DL] * _dsdd(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode, nat_b)
-             + 2.0 * R[r0 + 2, C_AL]) * zt_b
-    return (-1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, drz_a, drz_m, drz_b)
+    drz_a = zero
+    drz_m = zero
+    drz_b = zero
+    if var:
+        drz_a = (R[r0, C_DL] * j0 + 2.0 * R[r0, C_AL]) * zt
+        drz_m = (R[r0 + 1, C_DL] * _dsdd(R, r0 + 1, zeta_m, lp, law, l_min, l_max, mode, nat_m)
+                 + 2.0 * R[r0 + 1, C_AL]) * zt_m
+        drz_b = (R[r0 + 2, C_DL] * _dsdd(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode, nat_b)
+                 + 2.0 * R[r0 + 2, C_AL]) * zt_b
+    dt = h / 6.0 * (1.0 / sd_a + 4.0 / sd_m + 1.0 / sd_b)
+    return (-1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, drz_a, drz_m, drz_b, dt)
 
 
 @_kernel
@@ -155,7 +175,8 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
         if not (a < c < b):
             c = 0.5 * (a + b)
         table_row(p, coeffs, cop, lp, sa + c * h, 0, pt, w, row[0])
-        fc = _row_value(row, 0, hermite(zeta, zb, k0, k3, h, c), lp, law, l_min, l_max, mode)[3]
+        zc = hermite(zeta, zb, k0, k3, h, c)
+        fc = _row_value(row, 0, zc, _speed(zc, law), lp, law, l_min, l_max, mode)[3]
         if fc > 0.0:
             a, fa = c, fc
             if side == 1:
@@ -183,35 +204,23 @@ def _sub_rows(R, s_a, s_b, table, rb, p, coeffs, cop, lp, pt, w):
 
 
 @_kernel
-def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode_in):
-    """Integrate interval [s_a, s_b] of the table from zeta(s_a), in law 2's branch ``mode_in`` at s_a
-    (MODE_NATURAL: to be read there).
+def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev, zm,
+              ztm):
+    """Interval [s_a, s_b] of the table from zeta(s_a) in law 2's branch ``mode``, once the trial RK4
+    step on the table's own rows (:func:`_rk4`'s ``code``, ``s_ev``, ``zm``, ``ztm``) did not go
+    through plainly; ``var``: carry the variational equation.
 
-    On the table's own rows when nothing happens inside the interval; otherwise by sub-steps on rows
-    computed between the points where law 2 switches branch of (31) (located, so that each RK4
-    sub-step sees one smooth branch) or where a sub-step had to be shortened (a stage value past
-    zeta = 0). Returns (code, s_event, zeta(s_b), zeta at the table's middle point, duration, min R_z
-    (interpolated between samples), s of that minimum, natural branch at s_b), code -1 when the
-    interval went through.
+    By sub-steps on rows computed between the points where law 2 switches branch of (31) (located, so
+    that each RK4 sub-step sees one smooth branch) or where a sub-step had to be shortened (a stage
+    value past zeta = 0). Returns (code, s_event, zeta(s_b), zeta at the table's middle point,
+    duration, min R_z (interpolated between samples), s of that minimum, natural branch at s_b, d zeta
+    / d zeta(0) at s_b and at the middle, dR_z at the minimum), code -1 when the interval went through.
     """
     zero = 0.0 * zeta
     zt_start = zt
     s_a = table[ra, C_S].real
     s_b = table[ra + 2, C_S].real
     s_mid = table[ra + 1, C_S].real
-    mode = MODE_FREE
-    if law == LAW_MONITOR:
-        mode = mode_in if mode_in != MODE_NATURAL else _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
-    (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-     drb) = _rk4(table, ra, zeta, zt, lp, law, l_min, l_max, mode)
-    if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
-        h = s_b - s_a
-        dt = (table[ra + 2, C_S] - table[ra, C_S]) / 6.0 * (1.0 / np.sqrt(2.0 * zeta) + 4.0 / np.sqrt(2.0 * zm)
-                                                            + 1.0 / np.sqrt(2.0 * zb))
-        rz_min, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
-        rz_min = _rz_refined(rz_min, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zb, k0, k3, lp, law,
-                             l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
-        return -1, s_b, zb, zm, dt, rz_min, s_a + u_min * h, nat_b, ztb, ztm, quadratic_at(dra, drm, drb, u_min)
     if code != -1 and code != HALVE:
         return code, s_ev, zeta, zeta, zero, np.inf, s_a, mode, zt, zt, zero
     # sub-steps in R (row 0 start, 1 middle, 2 end)
@@ -230,7 +239,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
     s_end = s_b
     for _ in range(MAX_SUBSTEPS):
         (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-         drb) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode)
+         drb, sub_dt) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode, var)
         if code == HALVE:
             if s_end - s_cur <= SWITCH_STOL:  # zeta is at 0 to round-off: the robot falls back here
                 return status.FELL_BACK, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
@@ -250,7 +259,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             s_end = s_star
             _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
             (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-             drb) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode)
+             drb, sub_dt) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode, var)
             if code == HALVE:
                 s_end = 0.5 * (s_cur + s_end)
                 _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
@@ -264,7 +273,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
         if sub_min < rz_min:
             rz_min, s_rz = sub_min, s_cur + u_min * h
             drz_min = quadratic_at(dra, drm, drb, u_min)
-        dt += h / 6.0 * (1.0 / np.sqrt(2.0 * z) + 4.0 / np.sqrt(2.0 * zm) + 1.0 / np.sqrt(2.0 * zb))
+        dt += sub_dt
         if s_cur <= s_mid <= s_end:
             zeta_mid = hermite(z, zb, k0, k3, h, (s_mid - s_cur) / h)
             zt_mid = ztm if s_mid == s_cur + 0.5 * h else zt + (ztb - zt) * (s_mid - s_cur) / h  # (records only)
@@ -291,11 +300,12 @@ def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop
     slope = _sddot(R, 0, z, lp, law, l_min, l_max, mode)[0]
     probe = min(SWITCH_PROBE, 0.5 * (s_b - s_star))
     table_row(p, coeffs, cop, lp, s_star + probe, 0, pt, w, row[0])
-    return _row_value(row, 0, z + probe * slope, lp, law, l_min, l_max, MODE_NATURAL)[2]
+    zp = z + probe * slope
+    return _row_value(row, 0, zp, _speed(zp, law), lp, law, l_min, l_max, MODE_NATURAL)[2]
 
 
 @njit(cache=True)
-def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
+def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop):
     """One single-support step of the zero dynamics from s = 0 with zeta(0) = zeta0.
 
     ``p``, ``coeffs``, ``cop`` (the robot, path and CoP profile the table was built from) give the
@@ -303,7 +313,8 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
     min R_z, max |R_x / R_z|, max |Gamma|, l min, l max) and, when ``record`` is true, a (rows, N_RC)
     array of the step at every table point reached (NaN-filled past the end). The metrics (friction,
     torque, CoP range) are evaluated only when ``record`` is true; the outcome checks (sdot > 0,
-    R_z > 0, finite denominator) always are. Dtype-generic: a complex zeta0 or table carries the
+    R_z > 0, finite denominator) always are. With ``var`` false the variational equation is not
+    carried (d zeta(1) / d zeta(0) and dR_z come back meaningless; the batch needs neither). Dtype-generic: a complex zeta0 or table carries the
     complex-step derivative of the whole step (branches decided on the real parts).
     """
     n_rows = table.shape[0]
@@ -324,13 +335,29 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     w = np.empty(TB_SIZE + 12, dtype=p.dtype)
     zp = np.full(3, wide)
-    mode = MODE_NATURAL
+    mode = MODE_NATURAL if law == LAW_MONITOR else MODE_FREE  # law 2's branch: read at s = 0
     zt = 1.0 + wide  # d zeta / d zeta(0)
     zt_p = np.full(3, wide)
     for i in range(n_int):
         ra = 3 * i
-        (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
-         drz_here) = _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode)
+        if mode == MODE_NATURAL:
+            mode = _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
+        # RK4 on the table's own rows; sub-steps (_interval) when something happens inside the interval
+        (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
+         dt) = _rk4(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var)
+        if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
+            s_a = table[ra, C_S].real
+            h = table[ra + 2, C_S].real - s_a
+            rz_here, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+            rz_here = _rz_refined(rz_here, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zeta_b, k0, k3,
+                                  lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
+            s_rz = s_a + u_min * h
+            drz_here = quadratic_at(dra, drm, drb, u_min)
+            mode = nat_b
+        else:
+            (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
+             drz_here) = _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var,
+                                   code, s_ev, zeta_m, zt_m)
         if code != -1:
             return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, drz_here
         if record:
@@ -388,13 +415,13 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, p, coeffs, cop):
 
 
 @njit(cache=True)
-def _run_track(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
-    return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, p, coeffs, cop)
+def _run_track(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
+    return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, var, p, coeffs, cop)
 
 
 @njit(cache=True)
-def _run_monitor(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
-    return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, p, coeffs, cop)
+def _run_monitor(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
+    return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, var, p, coeffs, cop)
 
 
 @njit(cache=True)
@@ -422,15 +449,15 @@ def _law(lp) -> int:
 
 def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
     """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant."""
-    return _RUN[_law(lp)](table, lp, zeta0, l_min, l_max, bool(record), p, coeffs, cop)
+    return _RUN[_law(lp)](table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
 
 
 @njit(cache=True)
 def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    record = zeta0s.shape[0] < 0  # False, but typed as run_step's bool: one compiled step per law, not two
-    for i in range(zeta0s.shape[0]):
-        code, s_event, zeta1, t, _, _, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, record,
-                                                                   p, coeffs, cop)
+    off = zeta0s.shape[0] < 0  # False, but typed as run_step's bools: one compiled step per law, not two
+    for i in range(zeta0s.shape[0]):  # neither recorded nor differentiated: codes, events, zeta(1), durations
+        code, s_event, zeta1, t, _, _, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, off,
+                                                                   off, p, coeffs, cop)
         codes[i] = code
         s_ev[i] = s_event
         z1[i] = zeta1

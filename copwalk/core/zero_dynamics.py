@@ -349,8 +349,9 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
             s_a = table[ra, C_S].real
             h = table[ra + 2, C_S].real - s_a
             rz_here, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
-            rz_here = _rz_refined(rz_here, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zeta_b, k0, k3,
-                                  lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
+            if rz_here < RZ_SAFE * table[ra, C_GL].real:  # (else _rz_refined keeps it: no call on the hot path)
+                rz_here = _rz_refined(rz_here, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zeta_b, k0,
+                                      k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
             s_rz = s_a + u_min * h
             drz_here = quadratic_at(dra, drm, drb, u_min)
             mode = nat_b

@@ -43,8 +43,8 @@ from copwalk.core import status
 from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
-from copwalk.core.jit import rhs_jit
-from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, MODE_NATURAL, law_sddot, target_speed
+from copwalk.core.jit import nrt_free_jit
+from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
@@ -236,18 +236,18 @@ def _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2):
 # ---------------------------------------------------------------------------------------------------
 # the closed loop
 
-# compiled by copwalk.core.jit.rhs_jit: no reference counting, contracted FMAs (see there)
+# compiled by copwalk.core.jit.nrt_free_jit: no reference counting, IEEE operation order (see there)
 
 
 # rhs's flags as runtime values: numba gives a constant argument a literal type and compiles the callee once
 # per constant, but a numpy scalar global is not a literal, so one machine code of rhs (and of the
-# variational field) serves every caller. Pass these, not True / False / MODE_NATURAL.
+# variational field) serves every caller. Pass these (and copwalk.core.laws.NATURAL), not True / False /
+# MODE_NATURAL.
 RHS_FULL = np.bool_(True)
 RHS_LEAN = np.bool_(False)
-NATURAL = np.int64(MODE_NATURAL)
 
 
-@rhs_jit
+@nrt_free_jit
 def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     """dx/dt and the auxiliary outputs at state x with law 2 in branch ``mode`` of (31)
     (MODE_NATURAL: the branch the target falls in); returns a status code (SINGULAR on an exactly

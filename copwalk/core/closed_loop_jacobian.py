@@ -23,7 +23,7 @@ from copwalk.core.closed_loop import (RHS_FULL, A_DDQ, A_MODE, A_SAT, A_SDD, JS_
                                       K_P_NU, K_P_PHI, LW_D0, LW_D2SC, LW_DL, LW_DLD, LW_DSC, LW_E0, LW_EL, LW_LD,
                                       N_AUX, N_X, W_C, W_DDQ, W_JS, W_L, W_LAW, W_N, W_P, W_PHI, W_QD, W_SIG, W_SIZE,
                                       W_V, W_Z, X_SD, rhs)
-from copwalk.core.jit import rhs_jit
+from copwalk.core.jit import nrt_free_jit
 
 
 @njit(cache=True, inline='always')
@@ -46,7 +46,7 @@ def _ratio_gradient(w, g, lam, val, inv_den, out, oo):
         out[oo + k] = -(w[g + 24 + k] + lam * w[g + 36 + k] + val * (w[g + k] + lam * w[g + 12 + k])) * inv_den
 
 
-@rhs_jit
+@nrt_free_jit
 def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     """Exact Jacobian of the closed loop at x, to be called right after ``rhs(x, ..., w, full, mode)`` at
     the same x, ``mode`` and arrays (it reads what rhs left in ``w`` and ``aux``); returns a status code

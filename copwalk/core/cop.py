@@ -24,6 +24,9 @@ CP_S = 2
 
 MODE_LINEAR = 0
 MODE_CONSTANT = 1
+# cop_at's side as runtime values (a constant argument would get a literal type and its own compile)
+RIGHT = np.int64(0)  # the right limit at a jump
+LEFT = np.int64(1)  # the left limit
 
 
 @njit(cache=True)

@@ -1,4 +1,4 @@
-"""The two ways copwalk's hot kernels are compiled.
+"""How copwalk's hot kernels are compiled.
 
 Kernels that allocate nothing are compiled without numba's reference counting: with it, the array
 arguments cost an atomic increment and decrement each per call, a quarter of the time of a simulation
@@ -6,10 +6,13 @@ arguments cost an atomic increment and decrement each per call, a quarter of the
 only validates options when it compiles, so the flag is used only where numba's CPU target declares
 it, and the ordinary (slower, same results) kernel is compiled otherwise.
 
-``rhs_jit`` (the closed loop's right-hand side and Jacobians) also contracts multiply-adds into FMAs
-(fastmath "contract" only: no reassociation, NaN and inf semantics kept), another 7 %; that changes
-results at the round-off level only. ``nrt_free_jit`` keeps IEEE operation order (the zero
-dynamics' tables and step, the variational field).
+Every kernel keeps IEEE operation order (no fastmath, not even FMA contraction). numba compiles a
+kernel once per signature, with the fastmath flags of the first kernel that calls it, and caches that
+code for every later caller (tools/fma_inheritance.py shows it). A closed loop compiled with
+contracted FMAs (7 % faster) therefore changed the shared kernels below it (the model terms, law 2's
+target, the laws) for the zero dynamics too, or not, depending on which command compiled first:
+results at the round-off level depended on the order of compilation. One flag set for every kernel
+makes them depend on the code only (tests/core/test_jit_flags.py).
 """
 
 from __future__ import annotations
@@ -26,8 +29,6 @@ def _has_nrt_option() -> bool:
 
 
 if _has_nrt_option():
-    rhs_jit = njit(cache=True, _nrt=False, fastmath={"contract"})
     nrt_free_jit = njit(cache=True, _nrt=False)
 else:  # pragma: no cover
-    rhs_jit = njit(cache=True, fastmath={"contract"})
     nrt_free_jit = njit(cache=True)

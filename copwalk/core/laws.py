@@ -34,6 +34,9 @@ MODE_NATURAL = -1
 MODE_FREE = 0
 MODE_HEEL = 1
 MODE_TOE = 2
+# MODE_NATURAL as a runtime value: numba gives a constant argument a literal type and compiles the callee
+# once per constant, a numpy scalar global is not a literal; kernels pass this, not MODE_NATURAL
+NATURAL = np.int64(MODE_NATURAL)
 
 LP_CODE = 0
 LP_KVS = 1

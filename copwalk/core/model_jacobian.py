@@ -26,7 +26,7 @@ from numba import njit
 
 from copwalk.core.biped import (P_C, P_G, P_HP, P_MU, TB_CB, TB_DB, TB_MB, TB_SB, TB_SIZE, link_rates_into,
                                 model_terms, transpose_t_into)
-from copwalk.core.jit import rhs_jit
+from copwalk.core.jit import nrt_free_jit
 
 
 
@@ -55,7 +55,7 @@ def _tt_inplace(a, o):
     a[o + 4] = v0 + v1 + v2 + v3 + v4
 
 
-@rhs_jit
+@nrt_free_jit
 def cop_gradients_into(p, w, o, u, uo, v, vo, out, oo, tmp, to):
     """Gradients of the scalars of eq. (11) along fixed joint-space vectors u = u[uo:uo + 5] (q', for
     N0 q' and Nl q') and v = v[vo:vo + 5] (v of eq. 20, for N0 v + h0 and Nl v + hl), with the model
@@ -108,7 +108,7 @@ def cop_gradients_into(p, w, o, u, uo, v, vo, out, oo, tmp, to):
         _tt_inplace(out, oo + 5 * r)
 
 
-@rhs_jit
+@nrt_free_jit
 def gamma_jacobian_b_into(p, w, o, u, uo, scale, X, xo, XD, xdo):
     """Accumulate ``scale`` d(Mb u + hb)/db into X[xo:xo + 25] and ``scale`` d hb/d db into
     XD[xdo:xdo + 25] (b-space, row major), for a fixed b-space vector u = u[uo:uo + 5] (T ddq), with
@@ -139,7 +139,7 @@ def gamma_jacobian_b_into(p, w, o, u, uo, scale, X, xo, XD, xdo):
         X[xo + 6 * j] += scale * (dsum - g * p[P_MU + j] * cj)
 
 
-@rhs_jit
+@nrt_free_jit
 def gamma_difference_b_into(pc, w, oc, uc, pp, op, up, X, xo, XD, xdo):
     """:func:`gamma_jacobian_b_into` of the controller's model (parameters pc, block w[oc:], b-space
     vector w[uc:uc + 5]) minus that of the plant (pp, w[op:], w[up:up + 5]) in one pass, written (not
@@ -181,7 +181,7 @@ def gamma_difference_b_into(pc, w, oc, uc, pp, op, up, X, xo, XD, xdo):
         X[xo + 6 * j] += dsum
 
 
-@rhs_jit
+@nrt_free_jit
 def t_congruence_into(X, xo, tmp, to, out, oo, stride):
     """out = T^T X T for the b-space 5 x 5 X[xo:xo + 25] (row major), row i of the result at
     out[oo + stride * i:oo + stride * i + 5]; tmp[to:to + 25] is scratch (X T)."""

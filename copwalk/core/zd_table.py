@@ -20,7 +20,7 @@ from numba import njit
 from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
 from copwalk.core.jit import nrt_free_jit
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, law_sddot, \
+from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, NATURAL, law_sddot, \
     law_sddot_held, target_speed
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
@@ -40,6 +40,11 @@ C_TQ0 = 20
 C_SC = 25  # law 2's target sdot_c(s) (0 for law 1)
 C_DSC = 26  # d sdot_c / ds
 N_COLS = 27
+# rows of a one- or three-row table as runtime values (a constant argument would get a literal type, and
+# every kernel below it a compile of its own per constant)
+ROW0 = np.int64(0)
+ROW1 = np.int64(1)
+ROW2 = np.int64(2)
 
 # The row functions allocate nothing and take arrays: compiled without numba's reference counting.
 _kernel = nrt_free_jit
@@ -192,7 +197,7 @@ def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
 
 @_kernel
 def _natural_mode(R, r, zeta, lp, law, l_min, l_max):
-    return _sddot(R, r, zeta, lp, law, l_min, l_max, MODE_NATURAL)[4]
+    return _sddot(R, r, zeta, lp, law, l_min, l_max, NATURAL)[4]
 
 
 @njit(cache=True)
@@ -207,11 +212,11 @@ def _one_row(row):
 def sddot_at_row(row, zeta, lp, l_min, l_max):
     """(sddot, l, R_z, ok, natural branch, switch value) at one table row (from Python)."""
     law = int(lp[LP_CODE].real)
-    return _sddot(_one_row(row), 0, zeta, lp, law, l_min, l_max, MODE_NATURAL)
+    return _sddot(_one_row(row), ROW0, zeta, lp, law, l_min, l_max, NATURAL)
 
 
 @njit(cache=True)
 def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
     """d sddot / d zeta at one table row in branch ``natural`` (from Python)."""
     law = int(lp[LP_CODE].real)
-    return _dsdd(_one_row(row), 0, zeta, lp, law, l_min, l_max, MODE_NATURAL, natural)
+    return _dsdd(_one_row(row), ROW0, zeta, lp, law, l_min, l_max, NATURAL, natural)

@@ -15,11 +15,12 @@ from numba import njit
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import nrt_free_jit
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL
+from copwalk.core.cop import RIGHT
+from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL, NATURAL
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, hermite_zero, quadratic_at, quadratic_min
-from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, _dsdd, _natural_mode,
-                                   _row_rz, _row_value, _sddot, _speed, _stage, table_row)
+from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
+                                   _dsdd, _natural_mode, _row_rz, _row_value, _sddot, _speed, _stage, table_row)
 
 
 # columns of a recorded step (one row per table point)
@@ -41,6 +42,7 @@ N_RC_CURVE = 7  # the columns a stored curve keeps (s .. t; the variational ones
 _kernel = nrt_free_jit
 
 # law 2's switches of branch inside an interval (located on the interpolant of the trial RK4 step)
+NO_ROW = np.int64(-1)  # _sub_rows: no table row to copy (a runtime value, not a literal: one compile)
 SWITCH_MAXITER = 100
 SWITCH_STOL = 1e-14  # in s
 SWITCH_PROBE = 1e-7  # in s: where the branch after a switch is read
@@ -148,9 +150,9 @@ def _rz_refined(rz_min, u_min, samples_min, s_a, h, z, zb, k0, k3, lp, law, l_mi
     vertex. ``samples_min``: the smallest of the three samples."""
     if rz_min >= RZ_SAFE * mg or not 0.0 < u_min < 1.0:
         return rz_min
-    table_row(p, coeffs, cop, lp, s_a + u_min * h, 0, pt, w, row[0])
+    table_row(p, coeffs, cop, lp, s_a + u_min * h, RIGHT, pt, w, row[0])
     zv = hermite(z, zb, k0, k3, h, u_min)
-    return min(samples_min, _sddot(row, 0, zv, lp, law, l_min, l_max, mode)[2].real)
+    return min(samples_min, _sddot(row, ROW0, zv, lp, law, l_min, l_max, mode)[2].real)
 
 
 @_kernel
@@ -160,13 +162,13 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
     sa = R[0, C_S].real
     h = (R[2, C_S] - R[0, C_S]).real
     a = 0.0
-    fa = _sddot(R, 0, zeta, lp, law, l_min, l_max, mode)[5]
-    g_mid = _sddot(R, 1, zm, lp, law, l_min, l_max, mode)[5]
+    fa = _sddot(R, ROW0, zeta, lp, law, l_min, l_max, mode)[5]
+    g_mid = _sddot(R, ROW1, zm, lp, law, l_min, l_max, mode)[5]
     if g_mid <= 0.0:  # the first switch is in the first half
         b, fb = 0.5, g_mid
     else:
         a, fa = 0.5, g_mid
-        b, fb = 1.0, _sddot(R, 2, zb, lp, law, l_min, l_max, mode)[5]
+        b, fb = 1.0, _sddot(R, ROW2, zb, lp, law, l_min, l_max, mode)[5]
     side = 0
     for _ in range(SWITCH_MAXITER):
         if (b - a) * h <= SWITCH_STOL or fb == 0.0:
@@ -174,9 +176,9 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
         c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not (a < c < b):
             c = 0.5 * (a + b)
-        table_row(p, coeffs, cop, lp, sa + c * h, 0, pt, w, row[0])
+        table_row(p, coeffs, cop, lp, sa + c * h, RIGHT, pt, w, row[0])
         zc = hermite(zeta, zb, k0, k3, h, c)
-        fc = _row_value(row, 0, zc, _speed(zc, law), lp, law, l_min, l_max, mode)[3]
+        fc = _row_value(row, ROW0, zc, _speed(zc, law), lp, law, l_min, l_max, mode)[3]
         if fc > 0.0:
             a, fa = c, fc
             if side == 1:
@@ -194,13 +196,13 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
 def _sub_rows(R, s_a, s_b, table, rb, p, coeffs, cop, lp, pt, w):
     """Rows of a sub-step [s_a, s_b] into R (its end from the table row ``rb`` when it is the
     interval's own end, rb < 0 otherwise)."""
-    table_row(p, coeffs, cop, lp, s_a, 0, pt, w, R[0])
-    table_row(p, coeffs, cop, lp, 0.5 * (s_a + s_b), 0, pt, w, R[1])
+    table_row(p, coeffs, cop, lp, s_a, RIGHT, pt, w, R[0])
+    table_row(p, coeffs, cop, lp, 0.5 * (s_a + s_b), RIGHT, pt, w, R[1])
     if rb >= 0:
         for c in range(N_COLS):
             R[2, c] = table[rb, c]
     else:
-        table_row(p, coeffs, cop, lp, s_b, 0, pt, w, R[2])
+        table_row(p, coeffs, cop, lp, s_b, RIGHT, pt, w, R[2])
 
 
 @_kernel
@@ -239,12 +241,12 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
     s_end = s_b
     for _ in range(MAX_SUBSTEPS):
         (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-         drb, sub_dt) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode, var)
+         drb, sub_dt) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var)
         if code == HALVE:
             if s_end - s_cur <= SWITCH_STOL:  # zeta is at 0 to round-off: the robot falls back here
                 return status.FELL_BACK, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
             s_end = 0.5 * (s_cur + s_end)
-            _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
+            _sub_rows(R, s_cur, s_end, table, NO_ROW, p, coeffs, cop, lp, pt, w)
             continue
         if code != -1:
             return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
@@ -252,17 +254,17 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
         if switch:
             s_star = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w)
             if s_star - s_cur <= SWITCH_STOL:  # the switch is at the start: change branch, integrate nothing
-                table_row(p, coeffs, cop, lp, s_cur, 0, pt, w, R[0])
+                table_row(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
                 mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
                 _sub_rows(R, s_cur, s_end, table, ra + 2 if s_end == s_b else -1, p, coeffs, cop, lp, pt, w)
                 continue
             s_end = s_star
-            _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
+            _sub_rows(R, s_cur, s_end, table, NO_ROW, p, coeffs, cop, lp, pt, w)
             (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-             drb, sub_dt) = _rk4(R, 0, z, zt, lp, law, l_min, l_max, mode, var)
+             drb, sub_dt) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var)
             if code == HALVE:
                 s_end = 0.5 * (s_cur + s_end)
-                _sub_rows(R, s_cur, s_end, table, -1, p, coeffs, cop, lp, pt, w)
+                _sub_rows(R, s_cur, s_end, table, NO_ROW, p, coeffs, cop, lp, pt, w)
                 continue
             if code != -1:
                 return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
@@ -284,7 +286,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             return -1, s_b, z, zeta_mid, dt, rz_min, s_rz, nat_b, zt, zt_mid, drz_min
         # on to the interval's end, in the branch that holds from here on
         if switch:
-            table_row(p, coeffs, cop, lp, s_cur, 0, pt, w, R[0])
+            table_row(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
             mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
         elif law == LAW_MONITOR:
             mode = nat_b
@@ -297,11 +299,11 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
 def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop, row, pt, w):
     """The branch just past a switch at s_star (R[0] is its row): the natural one a little further on
     (the branches' fields agree at the switch, so zeta there is z + probe x the old branch's slope)."""
-    slope = _sddot(R, 0, z, lp, law, l_min, l_max, mode)[0]
+    slope = _sddot(R, ROW0, z, lp, law, l_min, l_max, mode)[0]
     probe = min(SWITCH_PROBE, 0.5 * (s_b - s_star))
-    table_row(p, coeffs, cop, lp, s_star + probe, 0, pt, w, row[0])
+    table_row(p, coeffs, cop, lp, s_star + probe, RIGHT, pt, w, row[0])
     zp = z + probe * slope
-    return _row_value(row, 0, zp, _speed(zp, law), lp, law, l_min, l_max, MODE_NATURAL)[2]
+    return _row_value(row, ROW0, zp, _speed(zp, law), lp, law, l_min, l_max, NATURAL)[2]
 
 
 @njit(cache=True)
@@ -371,8 +373,8 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
             for j in range(3):
                 r = ra + j
                 z = zp[j]
-                sdd, l, rz, _, natural, _ = _sddot(table, r, z, lp, law, l_min, l_max, MODE_NATURAL)
-                jz = _dsdd(table, r, z, lp, law, l_min, l_max, MODE_NATURAL, natural)
+                sdd, l, rz, _, natural, _ = _sddot(table, r, z, lp, law, l_min, l_max, NATURAL)
+                jz = _dsdd(table, r, z, lp, law, l_min, l_max, NATURAL, natural)
                 rec[r, RC_DZETA] = zt_p[j]
                 rec[r, RC_DSDD] = jz
                 rec[r, RC_DRZ] = (table[r, C_DL] * jz + 2.0 * table[r, C_AL]) * zt_p[j]

@@ -43,10 +43,14 @@ def test_law1_dominant_multiplier_equals_the_reduced_slope(law1_floquet):
 
 @pytest.mark.parametrize("kvs", KVS)
 def test_law2_full_order_slope_is_the_closed_form(kvs):
+    """Within the multiplier's own accuracy estimate (the monodromy again at 10x looser tolerances),
+    which is what the user is shown: at K_vs = 20 the multiplier is 1.2e-4 and the integrator's
+    absolute error (1.3e-10 at rtol 1e-12, 4.9e-12 at 1e-13) is 1e-6 of it."""
     problem = Problem.from_config(law2(kvs))
     fl = floquet(problem)
     assert fl.converged
-    assert fl.dominant.real == pytest.approx(closed_form(kvs, fl.period, problem.alpha), rel=1e-6)
+    assert abs(fl.dominant.real - closed_form(kvs, fl.period, problem.alpha)) <= fl.multiplier_error[0]
+    assert fl.multiplier_error[0] < 1e-5 * abs(fl.dominant)  # and the estimate is small
 
 
 @pytest.mark.parametrize("kvs", KVS)

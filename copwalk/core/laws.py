@@ -203,6 +203,13 @@ def _clenshaw(c, o, n, x):
 
 
 @njit(cache=True)
+def law2_aim(kvs, sc, dsc, sd):
+    """Law 2's sddot^d = sdot_c' sdot + K_vs (sdot_c - sdot), eq. (28). (One kernel for the closed loop
+    and the zero dynamics: every kernel keeps IEEE order, copwalk.core.jit, so sharing it changes no bit.)"""
+    return dsc * sd + kvs * (sc - sd)
+
+
+@njit(cache=True)
 def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     """sddot of law ``code`` at speed sdot from the CoP relation's coefficients, in ``mode``;
     returns (sddot, ok, natural mode, switch value).
@@ -215,8 +222,7 @@ def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
         sdd, ok = sddot_at_cop(d0, dl, e0, el, l_d)
         return sdd, ok, MODE_FREE, 1.0
     if code == LAW_MONITOR:
-        target = dsc * sd + kvs * (sc - sd)  # (28)
-        return law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode)
+        return law2_sddot(d0, dl, e0, el, l_min, l_max, law2_aim(kvs, sc, dsc, sd), mode)
     return 0.0 * d0, False, MODE_FREE, 0.0
 
 
@@ -228,8 +234,7 @@ def law_sddot_held(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mo
     if code == LAW_TRACK:
         return sddot_at_cop(d0, dl, e0, el, l_d)
     if code == LAW_MONITOR:
-        target = dsc * sd + kvs * (sc - sd)  # (28), as in law_sddot
-        return law2_held(d0, dl, e0, el, l_min, l_max, target, mode)
+        return law2_held(d0, dl, e0, el, l_min, l_max, law2_aim(kvs, sc, dsc, sd), mode)
     return 0.0 * d0, False
 
 

@@ -55,11 +55,11 @@ RZ_SAFE = 0.05  # R_z above this fraction of m g: the stages' estimates of R_z s
 def _halted(code, s_ev, zeta, k0, zt, mode):
     """:func:`_rk4`'s answer for a step that did not go through."""
     zero = 0.0 * zeta
-    return code, s_ev, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero, zero
+    return code, s_ev, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero, zero, zero + np.nan
 
 
 @_kernel
-def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var):
+def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
 
     ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages when ``var`` is true
@@ -71,12 +71,18 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var):
     shortened, not failed, since RK4's stage values are not the solution. zeta_m is the cubic Hermite
     interpolant's value at the middle. The step falls back where that interpolant (4th-order accurate)
     reaches zero.
+    ``k0_in``, ``rz_in``: sddot and R_z at the start when the previous step's end already gave them in
+    ``mode`` (law 2's accepted end values, the same numbers to the bit), NaN otherwise. Also returns
+    sddot at the end (NaN where it was not computed).
     """
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
     zero = 0.0 * zeta
     sd_a = np.sqrt(2.0 * zeta)
-    k0, rz_a, ok0 = _stage(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode)
+    if np.isnan(k0_in):
+        k0, rz_a, ok0 = _stage(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode)
+    else:
+        k0, rz_a, ok0 = k0_in, rz_in, True
     if not ok0:
         return _halted(status.SINGULAR, s_a, zeta, k0, zt, mode)
     z1 = zeta + 0.5 * h * k0
@@ -124,9 +130,10 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var):
     rz_b = R[r0 + 2, C_DL] * k3 + R[r0 + 2, C_AL] * 2.0 * z3 + R[r0 + 2, C_GL]
     nat_m = mode
     nat_b = mode
+    sdd_b = np.nan + zero
     if law == LAW_MONITOR or min(rz_a.real, rz_m.real, rz_b.real) < RZ_SAFE * R[r0, C_GL].real:
         _, rz_m, _, nat_m, _ = _row_rz(R, r0 + 1, zeta_m, sd_m, lp, law, l_min, l_max, mode)
-        _, rz_b, _, nat_b, _ = _row_rz(R, r0 + 2, zeta_b, sd_b, lp, law, l_min, l_max, mode)
+        sdd_b, rz_b, _, nat_b, _ = _row_rz(R, r0 + 2, zeta_b, sd_b, lp, law, l_min, l_max, mode)
     # dR_z / d zeta(0) = (Dl d sddot / d zeta + 2 Al) d zeta / d zeta(0)
     drz_a = zero
     drz_m = zero
@@ -138,7 +145,8 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var):
         drz_b = (R[r0 + 2, C_DL] * _dsdd(R, r0 + 2, zeta_b, lp, law, l_min, l_max, mode, nat_b)
                  + 2.0 * R[r0 + 2, C_AL]) * zt_b
     dt = h / 6.0 * (1.0 / sd_a + 4.0 / sd_m + 1.0 / sd_b)
-    return (-1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, drz_a, drz_m, drz_b, dt)
+    return (-1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, drz_a, drz_m, drz_b, dt,
+            sdd_b)
 
 
 @_kernel
@@ -219,6 +227,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
     / d zeta(0) at s_b and at the middle, dR_z at the minimum), code -1 when the interval went through.
     """
     zero = 0.0 * zeta
+    none = zero + np.nan  # no start values carried into _rk4
     zt_start = zt
     s_a = table[ra, C_S].real
     s_b = table[ra + 2, C_S].real
@@ -241,7 +250,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
     s_end = s_b
     for _ in range(MAX_SUBSTEPS):
         (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-         drb, sub_dt) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var)
+         drb, sub_dt, _) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var, none, none)
         if code == HALVE:
             if s_end - s_cur <= SWITCH_STOL:  # zeta is at 0 to round-off: the robot falls back here
                 return status.FELL_BACK, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
@@ -261,7 +270,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             s_end = s_star
             _sub_rows(R, s_cur, s_end, table, NO_ROW, p, coeffs, cop, lp, pt, w)
             (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
-             drb, sub_dt) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var)
+             drb, sub_dt, _) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var, none, none)
             if code == HALVE:
                 s_end = 0.5 * (s_cur + s_end)
                 _sub_rows(R, s_cur, s_end, table, NO_ROW, p, coeffs, cop, lp, pt, w)
@@ -340,13 +349,17 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
     mode = MODE_NATURAL if law == LAW_MONITOR else MODE_FREE  # law 2's branch: read at s = 0
     zt = 1.0 + wide  # d zeta / d zeta(0)
     zt_p = np.full(3, wide)
+    none = np.nan + zeta0  # _rk4: no start values carried
+    k0_next = none
+    rz_next = none
     for i in range(n_int):
         ra = 3 * i
         if mode == MODE_NATURAL:
             mode = _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
         # RK4 on the table's own rows; sub-steps (_interval) when something happens inside the interval
         (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
-         dt) = _rk4(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var)
+         dt, sdd_b) = _rk4(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
+        k0_next = none
         if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
             s_a = table[ra, C_S].real
             h = table[ra + 2, C_S].real - s_a
@@ -357,6 +370,11 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
             s_rz = s_a + u_min * h
             drz_here = quadratic_at(dra, drm, drb, u_min)
             mode = nat_b
+            # law 2's accepted end, in the branch that goes on: the next interval's first stage (one row
+            # apart, the same coefficients: law 2 does not read l^d, the only column an end may differ in)
+            if law == LAW_MONITOR:
+                k0_next = sdd_b
+                rz_next = rz_b
         else:
             (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
              drz_here) = _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var,

@@ -29,6 +29,6 @@ def _has_nrt_option() -> bool:
 
 
 if _has_nrt_option():
-    nrt_free_jit = njit(cache=True, _nrt=False)
+    nrt_free_jit = njit(cache=True, _nrt=False, error_model='numpy')
 else:  # pragma: no cover
     nrt_free_jit = njit(cache=True)

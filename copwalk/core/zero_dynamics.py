@@ -47,7 +47,7 @@ SWITCH_MAXITER = 100
 SWITCH_STOL = 1e-14  # in s
 SWITCH_PROBE = 1e-7  # in s: where the branch after a switch is read
 MAX_SUBSTEPS = 64  # sub-steps of one interval (switches and shortenings)
-HALVE = -3  # _rk4: a stage value left zeta > 0 under law 2; shorten the step
+HALVE = -3  # _rk4: a stage value left zeta > 0 in law 2's free branch; shorten the step
 RZ_SAFE = 0.05  # R_z above this fraction of m g: the stages' estimates of R_z suffice
 
 
@@ -67,8 +67,10 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     dR_z come back as zt and 0). Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start,
     middle and end, natural branch at the middle and the end, zt_b, zt_m, dR_z at the start, middle and
     end, duration by Simpson's rule on 1/sdot), code -1 when the step went through and HALVE when a
-    stage value left zeta > 0 under law 2 (whose sddot needs sqrt(2 zeta)): the step must be
-    shortened, not failed, since RK4's stage values are not the solution. zeta_m is the cubic Hermite
+    stage value left zeta > 0 in law 2's free branch (whose sddot, the aim (28), needs sqrt(2 zeta)):
+    the step must be shortened, not failed, since RK4's stage values are not the solution. (On the
+    heel or the toe law 2's sddot is affine in zeta, as law 1's, and a stage value past zeta = 0 is
+    harmless: halving there would close in on the fall-back point geometrically, never reaching it.) zeta_m is the cubic Hermite
     interpolant's value at the middle. The step falls back where that interpolant (4th-order accurate)
     reaches zero.
     ``k0_in``, ``rz_in``: sddot and R_z at the start when the previous step's end already gave them in
@@ -78,6 +80,7 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
     zero = 0.0 * zeta
+    free = law == LAW_MONITOR and mode == MODE_FREE
     sd_a = np.sqrt(2.0 * zeta)
     if np.isnan(k0_in):
         k0, rz_a, ok0 = _stage(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode)
@@ -86,15 +89,15 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     if not ok0:
         return _halted(status.SINGULAR, s_a, zeta, k0, zt, mode)
     z1 = zeta + 0.5 * h * k0
-    if law == LAW_MONITOR and z1.real <= 0.0:
+    if free and z1.real <= 0.0:
         return _halted(HALVE, s_a, zeta, k0, zt, mode)
     k1, _, ok1 = _stage(R, r0 + 1, z1, _speed(z1, law), lp, law, l_min, l_max, mode)
     z2 = zeta + 0.5 * h * k1
-    if law == LAW_MONITOR and z2.real <= 0.0:
+    if free and z2.real <= 0.0:
         return _halted(HALVE, s_a, zeta, k0, zt, mode)
     k2, _, _ = _stage(R, r0 + 1, z2, _speed(z2, law), lp, law, l_min, l_max, mode)
     z3 = zeta + h * k2
-    if law == LAW_MONITOR and z3.real <= 0.0:
+    if free and z3.real <= 0.0:
         return _halted(HALVE, s_a, zeta, k0, zt, mode)
     k3, _, ok3 = _stage(R, r0 + 2, z3, _speed(z3, law), lp, law, l_min, l_max, mode)
     if not (ok1 and ok3):

@@ -201,6 +201,29 @@ def test_law2_high_gain_converges_in_one_step():
         assert zdyn.step(sdot0).sdot1 == pytest.approx(target, rel=0.01)
 
 
+@pytest.mark.parametrize("sdot0", [0.05, 0.2, 0.3])
+def test_law2_too_slow_a_start_falls_back_where_an_independent_integration_does(sdot0):
+    """Too slow a start under law 2: the CoP goes to the heel and the robot still falls back. The
+    kernel's outcome and fall-back point against solve_ivp on the continuous zero dynamics (rows
+    computed at each s, the branch of (31) read at each evaluation, zeta = 0 located as an event)."""
+    from scipy.integrate import solve_ivp
+
+    zdyn = law2(2.0)
+    step = zdyn.step(sdot0)
+    assert step.outcome == Outcome.FELL_BACK
+
+    def rhs(s, y):
+        row = zt.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
+        return [zt.sddot_at_row(row, max(y[0], 1e-300), zdyn.lp, zdyn.l_min, zdyn.l_max)[0]]
+
+    def fell(_s, y):
+        return y[0]
+    fell.terminal = True
+    sol = solve_ivp(rhs, (0.0, 1.0), [0.5 * sdot0 ** 2], method="DOP853", events=fell, rtol=1e-12, atol=1e-15)
+    assert sol.t_events[0].size == 1
+    assert step.s_event == pytest.approx(sol.t_events[0][0], rel=1e-7)
+
+
 def test_law2_constant_target():
     r = analyse(load_config(overrides={"control.law": 2, "control.target": 1.0}))
     assert r.status == "cycle"

@@ -21,7 +21,8 @@ built by :func:`copwalk.problem.model.pack_robot`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import inline_kernel, kernel
 
 from copwalk.core.linalg import cholesky_solve
 from copwalk.core.path import PT_SIZE, path_into
@@ -111,7 +112,7 @@ def derived_parameters(raw: np.ndarray) -> np.ndarray:
 # kinematics
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def link_angles_into(src, so, b, bo):
     """Absolute link directions b = T q + c of q = src[so:so + 5] into b[bo:bo + 5] (radians)."""
     b[bo] = src[so + 4]
@@ -121,7 +122,7 @@ def link_angles_into(src, so, b, bo):
     b[bo + 4] = b[bo + 3] + src[so + 2]
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def link_rates_into(src, so, db, dbo):
     """Absolute link angular velocities db = T dq of dq = src[so:so + 5] into db[dbo:dbo + 5]."""
     db[dbo] = src[so + 4]
@@ -131,7 +132,7 @@ def link_rates_into(src, so, db, dbo):
     db[dbo + 4] = db[dbo + 3] + src[so + 2]
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def transpose_t_into(v, vo, out, oo, scale):
     """out[oo:oo + 5] = scale * T^T v[vo:vo + 5]: absolute-angle forces to joint-space forces."""
     out[oo] = -(v[vo + 1] + v[vo + 2] + v[vo + 3] + v[vo + 4]) * scale
@@ -141,7 +142,7 @@ def transpose_t_into(v, vo, out, oo, scale):
     out[oo + 4] = (v[vo] + v[vo + 1] + v[vo + 2] + v[vo + 3] + v[vo + 4]) * scale
 
 
-@njit(cache=True)
+@kernel
 def link_angles(q):
     """Absolute link directions b = T q + c (radians)."""
     b = np.empty(5, dtype=q.dtype)
@@ -149,7 +150,7 @@ def link_angles(q):
     return b
 
 
-@njit(cache=True)
+@kernel
 def link_rates(dq):
     """Absolute link angular velocities db = T dq."""
     db = np.empty(5, dtype=dq.dtype)
@@ -157,7 +158,7 @@ def link_rates(dq):
     return db
 
 
-@njit(cache=True)
+@kernel
 def joint_positions(p, q):
     """(6, 2) array: stance ankle, stance knee, hip, head, swing knee, swing ankle (x, z)."""
     b = link_angles(q)
@@ -176,7 +177,7 @@ def joint_positions(p, q):
     return out
 
 
-@njit(cache=True)
+@kernel
 def swing_ankle(p, q, dq):
     """Swing ankle position (2,), velocity (2,), Jacobian (2, 5) and dJ/dt dq (2,)."""
     b = link_angles(q)
@@ -207,7 +208,7 @@ def swing_ankle(p, q, dq):
 # the single-support terms
 
 
-@njit(cache=True)
+@kernel
 def model_terms(p, src, so, w, o):
     """M (eq. 2), h, f (eq. 6), df/dq, dq^T d2f dq (eq. 8) and the swing-foot height at
     q = src[so:so + 5], dq = src[so + 5:so + 10], into the block ``w[o:o + TB_SIZE]`` (``TB_*``).
@@ -291,7 +292,7 @@ def model_terms(p, src, so, w, o):
     w[o + TB_SWING] = p[L] * w[cb] + p[L + 1] * w[cb + 1] + p[L + 3] * w[cb + 3] + p[L + 4] * w[cb + 4]
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def cop_coefficients_into(p, w, o, out, oo):
     """N0 (5), Nl (5), h0, hl of eq. (11) from the model block ``w[o:]`` into ``out[oo:oo + 12]``."""
     m = p[P_MASS]
@@ -303,7 +304,7 @@ def cop_coefficients_into(p, w, o, out, oo):
     out[oo + 11] = m * w[o + TB_QUAD + 1] + m * p[P_G]
 
 
-@njit(cache=True)
+@kernel
 def _terms_block(p, q, dq):
     x = np.empty(10, dtype=p.dtype)
     for i in range(5):
@@ -314,7 +315,7 @@ def _terms_block(p, q, dq):
     return w
 
 
-@njit(cache=True)
+@kernel
 def dynamics_terms(p, q, dq):
     """All single-support terms at once: M (5, 5), h (5,), com f (2,), df/dq (2, 5), dq^T d2f dq (2,)."""
     w = _terms_block(p, q, dq)
@@ -328,44 +329,44 @@ def dynamics_terms(p, q, dq):
     return M, w[TB_H : TB_H + 5].copy(), w[TB_F : TB_F + 2].copy(), jac, w[TB_QUAD : TB_QUAD + 2].copy()
 
 
-@njit(cache=True)
+@kernel
 def mass_matrix(p, q):
     """M(q_c) of eq. (2)."""
     return dynamics_terms(p, q, np.zeros(5, dtype=p.dtype))[0]
 
 
-@njit(cache=True)
+@kernel
 def bias_forces(p, q, dq):
     """h(q, dq) of eq. (2): centrifugal and gravity forces."""
     return dynamics_terms(p, q, dq)[1]
 
 
-@njit(cache=True)
+@kernel
 def gravity_forces(p, q):
     """dP/dq: the part of h(q, dq) that remains at rest."""
     return dynamics_terms(p, q, np.zeros(5, dtype=p.dtype))[1]
 
 
-@njit(cache=True)
+@kernel
 def com_position(p, q):
     """Centre of mass f(q) of eq. (6), relative to the stance ankle."""
     return dynamics_terms(p, q, np.zeros(5, dtype=p.dtype))[2]
 
 
-@njit(cache=True)
+@kernel
 def com_terms(p, q, dq):
     """CoM position f (2,), Jacobian df/dq (2, 5) and dq^T (d2f/dq2) dq (2,) of eq. (8)."""
     _, _, f, jac, quad = dynamics_terms(p, q, dq)
     return f, jac, quad
 
 
-@njit(cache=True)
+@kernel
 def swing_foot_height(p, q):
     """Height of the swing sole above the ground (the sole is h_p below the ankle, like the stance one)."""
     return _terms_block(p, q, np.zeros(5, dtype=p.dtype))[TB_SWING]
 
 
-@njit(cache=True)
+@kernel
 def swing_heights(p, coeffs, s_values, heights):
     """Swing-foot height at q^d(s) for each s of ``s_values`` into ``heights`` (path admissibility)."""
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
@@ -376,7 +377,7 @@ def swing_heights(p, coeffs, s_values, heights):
         heights[i] = w[TB_SWING]
 
 
-@njit(cache=True)
+@kernel
 def cop_coefficients(p, M, h, jac, quad):
     """N0, Nl (5,) and h0, hl of eq. (11) from the terms of :func:`dynamics_terms`."""
     w = np.zeros(TB_SIZE, dtype=p.dtype)
@@ -393,14 +394,14 @@ def cop_coefficients(p, M, h, jac, quad):
     return out[0:5].copy(), out[5:10].copy(), out[10], out[11]
 
 
-@njit(cache=True)
+@kernel
 def forward_dynamics(p, q, dq, torque):
     """ddq = M^-1 (Gamma - h) of eq. (2)."""
     M, h, _, _, _ = dynamics_terms(p, q, dq)
     return cholesky_solve(M, torque - h)
 
 
-@njit(cache=True)
+@kernel
 def ground_reaction(p, jac, quad, ddq):
     """R of eqs. (7)-(8): m (d2 f/dt2) + m g e_z."""
     m = p[P_MASS]
@@ -414,7 +415,7 @@ def ground_reaction(p, jac, quad, ddq):
     return R
 
 
-@njit(cache=True)
+@kernel
 def cop_from_foot_balance(p, ankle_torque, R):
     """Horizontal CoP l from the moment balance (9) of the massless stance foot."""
     if R[1] == 0.0:  # no normal force: no CoP (guarded so JIT and pure Python agree)
@@ -422,7 +423,7 @@ def cop_from_foot_balance(p, ankle_torque, R):
     return -(ankle_torque + p[P_HP] * R[0]) / R[1]
 
 
-@njit(cache=True)
+@kernel
 def cop_position(p, q, dq, ddq):
     """Horizontal CoP l given by the dynamics through eq. (11); returns (l, denominator Nl ddq + hl)."""
     w = _terms_block(p, q, dq)
@@ -438,7 +439,7 @@ def cop_position(p, q, dq, ddq):
     return -num / den, den
 
 
-@njit(cache=True)
+@kernel
 def mechanical_energy(p, q, dq):
     """Kinetic (including rotors) and potential energy; the potential is m g z_g."""
     w = _terms_block(p, q, dq)

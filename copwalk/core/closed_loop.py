@@ -37,13 +37,12 @@ state, differentiates it exactly; its scratch is ``w[W_JS:]`` (layout ``JS_*`` b
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
-from copwalk.core.jit import nrt_free_jit
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
@@ -202,7 +201,7 @@ def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol
 # the regularised powers of the finite-time controller
 
 
-@njit(cache=True)
+@kernel
 def series(u, ctrl, off):
     """(1 + u)^c for 0 <= u < SERIES_U from its binomial series (coefficients ctrl[off:off + 7]),
     evaluated by Estrin's scheme (short dependency chains)."""
@@ -212,7 +211,7 @@ def series(u, ctrl, off):
     return 1.0 + u * (lo + (u2 * u2) * hi)
 
 
-@njit(cache=True)
+@kernel
 def sig(x, c, d2, dpow, ctrl, off):
     """sign(x) |x|^a regularised: x (x^2 + delta^2)^c with c = (a - 1) / 2, dpow = delta^(2c);
     for x^2 << delta^2 by the series of (1 + x^2 / delta^2)^c, exact to round-off and without pow()."""
@@ -222,7 +221,7 @@ def sig(x, c, d2, dpow, ctrl, off):
     return x * (x * x + d2) ** c
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2):
     """Joint i's finite-time terms into w (rhs_jacobian reads them back) and v of (20):
     v = q'' sdot^2 + psi / eps^2, psi = -sig(eps de, nu) - sig(phi, a)."""
@@ -409,7 +408,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     return code
 
 
-@njit(cache=True)
+@kernel
 def guards_into(x, aux, ctrl, g):
     """Guard values (``E_*``); an event is a crossing from > 0 to <= 0."""
     g[E_TOOK_OFF] = aux[A_RZ]
@@ -422,7 +421,7 @@ def guards_into(x, aux, ctrl, g):
     g[E_MODE] = aux[A_GMODE]
 
 
-@njit(cache=True)
+@kernel
 def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     """(dx/dt, aux, code) at one state in law 2's branch ``mode``, allocating: for Python callers and
     the SciPy cross-check."""
@@ -433,7 +432,7 @@ def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     return dx, aux, code
 
 
-@njit(cache=True)
+@kernel
 def guards(x, aux, ctrl):
     """Guard values at a state and its aux (see :func:`closed_loop`)."""
     g = np.empty(N_EV)

@@ -10,7 +10,6 @@ part of the workspace rhs owns).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import P_LMAX, P_LMIN, TB_M, link_rates_into
@@ -23,10 +22,10 @@ from copwalk.core.closed_loop import (RHS_FULL, A_DDQ, A_MODE, A_SAT, A_SDD, JS_
                                       K_P_NU, K_P_PHI, LW_D0, LW_D2SC, LW_DL, LW_DLD, LW_DSC, LW_E0, LW_EL, LW_LD,
                                       N_AUX, N_X, W_C, W_DDQ, W_JS, W_L, W_LAW, W_N, W_P, W_PHI, W_QD, W_SIG, W_SIZE,
                                       W_V, W_Z, X_SD, rhs)
-from copwalk.core.jit import nrt_free_jit
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def dsig(x, sval, a, inv_d2, dpow):
     """d sig(x)/dx from sval = sig(x) = x (x^2 + delta^2)^c, c = (a - 1) / 2, without pow() or the
     series: sig' = (x^2 + delta^2)^c (1 + a u) / (1 + u) = sval (1 + a u) / (x (1 + u)), u = x^2 / delta^2
@@ -38,7 +37,7 @@ def dsig(x, sval, a, inv_d2, dpow):
     return sval * (1.0 + a * u) / (x * (1.0 + u))
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def _ratio_gradient(w, g, lam, val, inv_den, out, oo):
     """Gradient of val = -(e0 + lam el) / (d0 + lam dl) for a constant lam, from the gradients of d0,
     dl, e0, el at w[g:g + 48] (rows of 12), into out[oo:oo + 12]."""
@@ -259,7 +258,7 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     return code
 
 
-@njit(cache=True)
+@kernel
 def closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     """(jac (6, 12), grads (3, 12), code) of :func:`rhs_jacobian` at one state, allocating: for tests
     and Python callers."""

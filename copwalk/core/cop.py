@@ -16,7 +16,8 @@ the limit from the left instead (the end point of an RK4 interval that stops the
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 CP_MODE = 0
 CP_N = 1
@@ -29,7 +30,7 @@ RIGHT = np.int64(0)  # the right limit at a jump
 LEFT = np.int64(1)  # the left limit
 
 
-@njit(cache=True)
+@kernel
 def cop_at(cop, s, side):
     """(l^d(s), dl^d/ds) of the packed profile ``cop``; ``side``: 0 right limit, 1 left limit."""
     mode = int(cop[CP_MODE].real)
@@ -56,7 +57,7 @@ def cop_at(cop, s, side):
     return cop[vo + i] + (s - cop[CP_S + i]) * slope, slope
 
 
-@njit(cache=True)
+@kernel
 def cop_values(cop, s_values, side, out):
     """l^d at each s of ``s_values`` into ``out`` (the vectorised evaluator of the Python layer)."""
     for i in range(s_values.shape[0]):

@@ -9,7 +9,8 @@ continuous extension used to locate events inside an accepted step.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 from copwalk.core import status
 from copwalk.core.closed_loop import N_X, RHS_FULL, RHS_LEAN, rhs
@@ -45,7 +46,7 @@ MAX_FACTOR = 10.0
 EPS = 2.220446049250313e-16
 
 
-@njit(cache=True)
+@kernel
 def rms_scaled(v, y, rtol, atol, n):
     """SciPy's scaled RMS norm of v[:n] against the scale of y[:n]."""
     acc = 0.0
@@ -56,7 +57,7 @@ def rms_scaled(v, y, rtol, atol, n):
     return np.sqrt(acc / n)
 
 
-@njit(cache=True)
+@kernel
 def dense_into(y_old, K, h, theta, out):
     """DOPRI5's quartic continuous extension (scipy's RK45 P) at t_old + theta h."""
     t1 = theta
@@ -70,7 +71,7 @@ def dense_into(y_old, K, h, theta, out):
         out[n] = y_old[n] + h * acc
 
 
-@njit(cache=True)
+@kernel
 def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, t_span, mode):
     """SciPy's ``select_initial_step`` for order 4 on the closed loop's own state (one extra
     right-hand side evaluation; tangent columns do not take part)."""
@@ -95,7 +96,7 @@ def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
     return h_abs
 
 
-@njit(cache=True)
+@kernel
 def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, mode,
             ncol, forced, jac, grads):
     """One DOPRI5 step of size h from (y, f = dy/dt) of the augmented state (copwalk.core.variational):
@@ -139,7 +140,7 @@ def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
     return en
 
 
-@njit(cache=True)
+@kernel
 def _scaled_error(K, h, y, y_new, rtol, atol, i0, i1):
     """scipy's scaled RMS norm of the embedded error estimate over y[i0:i1]."""
     en = 0.0
@@ -152,7 +153,7 @@ def _scaled_error(K, h, y, y_new, rtol, atol, i0, i1):
     return np.sqrt(en / (i1 - i0))
 
 
-@njit(cache=True)
+@kernel
 def tangent_error(K, h, n0, n):
     """Max-norm of DOPRI5's embedded local error estimate over the tangent entries y[n0:n] of an
     accepted step (accumulated into the accuracy estimate of the state-transition matrix)."""
@@ -164,7 +165,7 @@ def tangent_error(K, h, n0, n):
     return worst
 
 
-@njit(cache=True)
+@kernel
 def step_factor(en, rejected):
     """SciPy's step-size factor after an error norm ``en`` (accepted if en < 1)."""
     if en < 1.0:

@@ -24,7 +24,8 @@ Per-step table (``T_*``) and recorded time series (``TS_*``): :mod:`copwalk.core
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
@@ -67,7 +68,7 @@ ROOT_MAXITER = 200
 TIE = 1e-10  # roots closer than this (fraction of the step) are simultaneous: lower guard index wins
 
 
-@njit(cache=True)
+@kernel
 def _guards(y, aux, ctrl, g, ground, s_push):
     """Every guard value: the closed loop's, the impact surface raised by the ground of the step, and
     the push's."""
@@ -76,7 +77,7 @@ def _guards(y, aux, ctrl, g, ground, s_push):
     g[E_PHASE] = s_push - y[X_S]
 
 
-@njit(cache=True)
+@kernel
 def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs, cop, lp, ctrl, w, mode,
             ground, s_push):
     """Root of guard ``ev`` on the accepted step's dense output, by the Illinois method; returns
@@ -115,7 +116,7 @@ def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs
     return b, n_rhs
 
 
-@njit(cache=True)
+@kernel
 def _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2):
     """Law 2's branch of (31) for the motion from (t, y) on, read PROBE_T ahead on dy/dt = f (a state
     on a switch is ambiguous); MODE_FREE for law 1."""
@@ -135,7 +136,7 @@ def tangent_work(ncol: int):
     return np.zeros(JAC_SHAPE), np.zeros(GRAD_SHAPE)
 
 
-@njit(cache=True)
+@kernel
 def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record,
                    ncol, ground, restart, push, jac, grads):
     """Integrate the hybrid closed loop from (t0, y0) for up to ``n_steps`` impacts.

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 from copwalk.core.biped import P_MASS, dynamics_terms, joint_positions, mechanical_energy, swing_ankle
 from copwalk.core.linalg import cholesky_solve
 
 
-@njit(cache=True)
+@kernel
 def impact_solve(p, q, dq_minus):
     """Flat-foot impact of the swing foot with take-off of the stance foot (eqs. 12-13), before E.
 
@@ -50,7 +51,7 @@ def impact_solve(p, q, dq_minus):
     return dq_plus, impulse, v_old
 
 
-@njit(cache=True)
+@kernel
 def impact_matrix(p, q):
     """Delta(q) of eq. (12) (old labels): dq+ = Delta dq-."""
     D = np.empty((5, 5), dtype=p.dtype)
@@ -64,7 +65,7 @@ def impact_matrix(p, q):
     return D
 
 
-@njit(cache=True)
+@kernel
 def relabel(q):
     """Leg exchange E of eq. (12), for positions and velocities alike: E(q) = [q3, q4, q1, q2,
     q5 - q1 - q2 + q3 + q4] (``copwalk.core.biped.E_MATRIX``)."""
@@ -77,14 +78,14 @@ def relabel(q):
     return out
 
 
-@njit(cache=True)
+@kernel
 def impact_map(p, q, dq_minus):
     """q+ = E q, dq+ = E Delta(q) dq-, and the impulse I_R2 and old-stance-ankle take-off velocity."""
     dq_plus, impulse, old_ankle_velocity = impact_solve(p, q, dq_minus)
     return relabel(q), relabel(dq_plus), impulse, old_ankle_velocity
 
 
-@njit(cache=True)
+@kernel
 def impact_report(p, q, dq_minus):
     """The impact with its bookkeeping: (q+, dq+ relabelled, I_R2, old-ankle velocity, kinetic energy
     lost, swing-ankle position before the impact = the new stance ankle relative to the old)."""
@@ -95,7 +96,7 @@ def impact_report(p, q, dq_minus):
     return q_plus, dq_plus, impulse, v_old, k_minus - k_plus, ankle
 
 
-@njit(cache=True)
+@kernel
 def impact_jacobian(p, q, dq_minus):
     """The impact map's Jacobian before relabelling: (d dq+/d q (5, 5), Delta(q) = d dq+/d dq- (5, 5)).
 

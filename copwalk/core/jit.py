@@ -13,6 +13,13 @@ contracted FMAs (7 % faster) therefore changed the shared kernels below it (the 
 target, the laws) for the zero dynamics too, or not, depending on which command compiled first:
 results at the round-off level depended on the order of compilation. One flag set for every kernel
 makes them depend on the code only (tests/core/test_jit_flags.py).
+
+Every kernel also uses numpy's error model: a float division by zero gives inf or nan (which the
+kernels turn into an outcome, never a crash) instead of raising ZeroDivisionError. The divisions are
+guarded where they can meet a zero, so no number changes; what goes is the exception branch behind
+every division, which kept numba's small kernels from being inlined into their callers (law 2's
+reduced step ran 1.4x faster without it, benchmarks/bench_before_after.py). The same flag everywhere,
+for the reason above: a shared callee takes its first caller's flags.
 """
 
 from __future__ import annotations
@@ -28,7 +35,9 @@ def _has_nrt_option() -> bool:
     return hasattr(CPUTargetOptions, "_nrt")
 
 
+kernel = njit(cache=True, error_model="numpy")
+inline_kernel = njit(cache=True, error_model="numpy", inline="always")
 if _has_nrt_option():
-    nrt_free_jit = njit(cache=True, _nrt=False, error_model='numpy')
+    nrt_free_jit = njit(cache=True, _nrt=False, error_model="numpy")
 else:  # pragma: no cover
-    nrt_free_jit = njit(cache=True)
+    nrt_free_jit = kernel

@@ -24,7 +24,8 @@ The target is one smooth function of s, evaluated by :func:`target_speed` wherev
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 LAW_TRACK = 1  # law 1: l = l^d(s)
 LAW_MONITOR = 2  # law 2: l in ]-l_min, l_max[
@@ -45,7 +46,7 @@ LP_SEG = 3
 SEG_HEAD = 3  # s_a, s_b, n
 
 
-@njit(cache=True)
+@kernel
 def sddot_at_cop(d0, dl, e0, el, l):
     """sddot with the CoP at l, eqs. (22), (29)-(30); returns (sddot, ok) with ok false on a zero
     denominator (the singular time scaling)."""
@@ -55,7 +56,7 @@ def sddot_at_cop(d0, dl, e0, el, l):
     return -(e0 + l * el) / den, True
 
 
-@njit(cache=True)
+@kernel
 def law2_mode(target, u1, u2, pole_inside):
     """The branch of eq. (31), corrected, that sddot^d = ``target`` falls in: MODE_FREE (sddot = target),
     MODE_HEEL (sddot = u1, the CoP on the heel) or MODE_TOE (sddot = u2).
@@ -83,7 +84,7 @@ def law2_mode(target, u1, u2, pole_inside):
     return MODE_FREE
 
 
-@njit(cache=True)
+@kernel
 def law2_switch(mode, target, u1, u2, pole_inside):
     """How far the state is from leaving ``mode``: positive while ``mode`` is the branch of (31) that
     ``target`` falls in, zero on the switch. Continuous in the state, so that a switch is an event
@@ -103,7 +104,7 @@ def law2_switch(mode, target, u1, u2, pole_inside):
     return min(t - lo, mid - t) if clamped_lo else min(t - mid, hi - t)
 
 
-@njit(cache=True)
+@kernel
 def law2_projection(target, u1, u2, pole_inside):
     """Eq. (31), corrected: sddot^d projected onto the sddot reachable with l in ]-l_min, l_max[."""
     mode = law2_mode(target, u1, u2, pole_inside)
@@ -114,7 +115,7 @@ def law2_projection(target, u1, u2, pole_inside):
     return target
 
 
-@njit(cache=True)
+@kernel
 def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
     """sddot of law 2, eqs. (28)-(31), in ``mode`` (MODE_NATURAL: the branch the target falls in);
     returns (sddot, ok, natural mode, switch value of the mode used).
@@ -139,7 +140,7 @@ def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
     return target, True, natural, g
 
 
-@njit(cache=True)
+@kernel
 def law2_held(d0, dl, e0, el, l_min, l_max, target, mode):
     """sddot of law 2 in a branch known beforehand (``mode`` is not MODE_NATURAL): :func:`law2_sddot`'s
     (sddot, ok) to the bit, without the natural branch and the switch value (so with one division at
@@ -155,7 +156,7 @@ def law2_held(d0, dl, e0, el, l_min, l_max, target, mode):
     return target, True
 
 
-@njit(cache=True)
+@kernel
 def target_speed(lp, s):
     """Law 2's sdot_c(s), d sdot_c/ds and d2 sdot_c/ds2 (zeros without a target)."""
     nseg = int(lp[LP_NSEG].real)
@@ -179,7 +180,7 @@ def target_speed(lp, s):
     return _chebyshev3(lp, o, n, s)
 
 
-@njit(cache=True)
+@kernel
 def _chebyshev3(lp, o, n, s):
     """The three series of segment ``o`` at s, by Clenshaw's recurrence."""
     sa = lp[o]
@@ -191,7 +192,7 @@ def _chebyshev3(lp, o, n, s):
     return out0, out1, out2
 
 
-@njit(cache=True)
+@kernel
 def _clenshaw(c, o, n, x):
     b1 = 0.0 * c[o]
     b2 = b1
@@ -202,14 +203,14 @@ def _clenshaw(c, o, n, x):
     return x * b1 - b2 + c[o]
 
 
-@njit(cache=True)
+@kernel
 def law2_aim(kvs, sc, dsc, sd):
     """Law 2's sddot^d = sdot_c' sdot + K_vs (sdot_c - sdot), eq. (28). (One kernel for the closed loop
     and the zero dynamics: every kernel keeps IEEE order, copwalk.core.jit, so sharing it changes no bit.)"""
     return dsc * sd + kvs * (sc - sd)
 
 
-@njit(cache=True)
+@kernel
 def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     """sddot of law ``code`` at speed sdot from the CoP relation's coefficients, in ``mode``;
     returns (sddot, ok, natural mode, switch value).
@@ -226,7 +227,7 @@ def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     return 0.0 * d0, False, MODE_FREE, 0.0
 
 
-@njit(cache=True)
+@kernel
 def law_sddot_held(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     """:func:`law_sddot`'s (sddot, ok) in a branch known beforehand (law 2's ``mode`` not
     MODE_NATURAL), the same numbers without the natural branch and the switch value. (The zero

@@ -8,10 +8,11 @@ derivatives (:mod:`copwalk.analysis.sensitivity`), on complex128 buffers.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 
-@njit(cache=True)
+@kernel
 def spd_solve_into(n, A, ao, b, bo, x, xo, L, lo):
     """Solve A y = b for a symmetric positive-definite n x n A, by Cholesky.
 
@@ -40,7 +41,7 @@ def spd_solve_into(n, A, ao, b, bo, x, xo, L, lo):
         x[xo + i] = acc / L[lo + (n + 1) * i]
 
 
-@njit(cache=True)
+@kernel
 def cholesky_solve(A, rhs):
     """Solve A x = rhs for a small symmetric positive-definite A (2-D), allocating the result."""
     n = A.shape[0]

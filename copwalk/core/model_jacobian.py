@@ -22,11 +22,10 @@ allocates, and :func:`model_jacobian` is the allocating wrapper for tests.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from copwalk.core.biped import (P_C, P_G, P_HP, P_MU, TB_CB, TB_DB, TB_MB, TB_SB, TB_SIZE, link_rates_into,
                                 model_terms, transpose_t_into)
-from copwalk.core.jit import nrt_free_jit
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 
 
 
@@ -40,7 +39,7 @@ CG_ELD = 25  # d hl / d dq
 CG_SIZE = 30
 
 
-@njit(cache=True, inline='always')
+@inline_kernel
 def _tt_inplace(a, o):
     """a[o:o + 5] = T^T a[o:o + 5]."""
     v0 = a[o]
@@ -201,7 +200,7 @@ def t_congruence_into(X, xo, tmp, to, out, oo, stride):
         out[oo + k] = r1 - c1
 
 
-@njit(cache=True)
+@kernel
 def model_jacobian(p, q, dq, ddq, u, v):
     """Allocating wrapper, for tests: (d(M ddq + h)/dq, dh/d dq, the CoP gradients (6, 5) of
     :func:`cop_gradients_into`) at (q, dq), each joint-space (rows: the output component)."""

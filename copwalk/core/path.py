@@ -8,7 +8,8 @@ buffer (layout ``PT_*``); :func:`path_point` is its allocating wrapper.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 PT_Q = 0  # q^d(s) (5)
 PT_D1 = 5  # dq^d/ds (5)
@@ -17,7 +18,7 @@ PT_D3 = 15  # d3q^d/ds3 (5), for the Jacobian of the closed loop with respect to
 PT_SIZE = 20
 
 
-@njit(cache=True)
+@kernel
 def path_into(coeffs, s, w, o):
     """q^d(s), q', q'', q''' into ``w[o:o + PT_SIZE]`` (q and q' adjacent, as a state (q, dq) at sdot = 1)."""
     n_joints, n = coeffs.shape
@@ -37,7 +38,7 @@ def path_into(coeffs, s, w, o):
         w[o + PT_D3 + i] = ddda
 
 
-@njit(cache=True)
+@kernel
 def path_point(coeffs, s):
     """q^d(s), dq^d/ds, d2q^d/ds2 (each (5,))."""
     w = np.empty(PT_SIZE, dtype=coeffs.dtype)

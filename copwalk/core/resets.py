@@ -18,7 +18,8 @@ Tangent columns are the (N_V x ncol) block of :mod:`copwalk.core.variational`.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 from copwalk.core.biped import P_COM, P_HP, P_LEN, P_LMAX, P_LMIN, P_MASS, dynamics_terms, link_angles, swing_ankle
 from copwalk.core.closed_loop import N_X, X_DQ, X_Q, X_S, X_SD, X_W
@@ -30,7 +31,7 @@ PUSH_HIP = 0
 PUSH_TORSO = 1
 
 
-@njit(cache=True)
+@kernel
 def impact_restart(pp, coeffs, x, restart):
     """The plant's impact (12) at state x, relabelled, with s = 0 and sdot by the ``restart`` rule.
 
@@ -57,7 +58,7 @@ def impact_restart(pp, coeffs, x, restart):
     return out, impulse, v_old, loss, ankle
 
 
-@njit(cache=True)
+@kernel
 def impact_tangents(pp, coeffs, x, f, y, ncol, restart, lin, gcol):
     """Carry the tangent columns of y (at the pre-impact state x, dx/dt = f) through the impact.
 
@@ -127,7 +128,7 @@ def impact_tangents(pp, coeffs, x, f, y, ncol, restart, lin, gcol):
             gcol[V_SD] = sd_new
 
 
-@njit(cache=True)
+@kernel
 def switch_saltation(y, f_minus, f_plus, grads, ncol):
     """S = I + (f+ - f-) grad(g)^T / (grad(g) . f-) on the tangent columns, for a switch of law 2's
     branch; a no-op where sddot is continuous (f+ = f-). The only discontinuous switch is at the
@@ -160,7 +161,7 @@ def switch_saltation(y, f_minus, f_plus, grads, ncol):
             y[o + i] += (f_plus[k] - f_minus[k]) * dot / den
 
 
-@njit(cache=True)
+@kernel
 def push_jacobian(p, q, point):
     """(2, 5) Jacobian d(point)/dq of the hip (PUSH_HIP) or the torso's centre of mass (PUSH_TORSO)."""
     b = link_angles(q)
@@ -181,7 +182,7 @@ def push_jacobian(p, q, point):
     return jac
 
 
-@njit(cache=True)
+@kernel
 def push_response(pp, q, point):
     """(5, 2) velocity jumps dq+ - dq- per unit impulse (x, z) at the push point, M^-1 J^T, and the
     (2, 2) impulsive ground reaction I_R per unit impulse, m J_g M^-1 J^T - I."""
@@ -202,7 +203,7 @@ def push_response(pp, q, point):
     return out, reaction
 
 
-@njit(cache=True)
+@kernel
 def apply_push(pp, y, impulse_x, impulse_z, point, ncol, first_col):
     """Apply the impulse to the state y (in place) and put the unit-impulse responses in the tangent
     columns from ``first_col`` on (x, then z; as many as fit before ncol). Returns (ok, I_Rz, CoP of the

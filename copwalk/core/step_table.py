@@ -7,7 +7,8 @@ the small kernels that fill them. Flat float arrays, so that the kernel, the wri
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from copwalk.core.jit import kernel
 
 from copwalk.core.biped import P_G, P_MASS, mechanical_energy
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_RX, A_RZ, A_SDD, A_TQ, X_DQ, X_Q, X_S, X_SD, X_W)
@@ -58,7 +59,7 @@ TS_STEP = 27
 TS_W = 28
 N_TS = 29
 
-@njit(cache=True)
+@kernel
 def update_stats(stats, aux):
     """stats = (min R_z, max |R_x/R_z|, CoP min, CoP max, max |Gamma|) at one point."""
     rz = aux[A_RZ]
@@ -79,7 +80,7 @@ def update_stats(stats, aux):
             stats[4] = tq
 
 
-@njit(cache=True)
+@kernel
 def record_point(rec, n, t, x, aux, step):
     """Append point n (column n of the (N_TS, capacity) buffer); returns the possibly regrown buffer."""
     if n >= rec.shape[1]:
@@ -105,14 +106,14 @@ def record_point(rec, n, t, x, aux, step):
     return rec
 
 
-@njit(cache=True)
+@kernel
 def step_energy(pp, x, ankle_z):
     """Mechanical energy with the potential measured from the ground (stance ankle at ankle_z)."""
     k, u = mechanical_energy(pp, x[X_Q : X_Q + 5].copy(), x[X_DQ : X_DQ + 5].copy())
     return k + u + pp[P_MASS] * pp[P_G] * ankle_z
 
 
-@njit(cache=True)
+@kernel
 def all_finite(v):
     for i in range(v.shape[0]):
         if not np.isfinite(v[i]):
@@ -120,7 +121,7 @@ def all_finite(v):
     return True
 
 
-@njit(cache=True)
+@kernel
 def end_step(table, row, t, x, aux, stats):
     table[row, T_DURATION] = t - table[row, T_T0]
     table[row, T_MINRZ] = stats[0]

@@ -15,10 +15,9 @@ shared with the closed loop; the step itself is :mod:`copwalk.core.zero_dynamics
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
-from copwalk.core.jit import nrt_free_jit
+from copwalk.core.jit import kernel, nrt_free_jit
 from copwalk.core.cop import cop_at
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, NATURAL, law_sddot, \
     law_sddot_held, target_speed
@@ -50,7 +49,7 @@ ROW2 = np.int64(2)
 _kernel = nrt_free_jit
 
 
-@njit(cache=True)
+@kernel
 def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     """One row of the table at s into ``row`` (``side`` picks the limit of l^d at a jump);
     ``pt`` (PT_SIZE) and ``w`` (TB_SIZE + 12) are scratch."""
@@ -108,7 +107,7 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     row[C_DSC] = dsc
 
 
-@njit(cache=True)
+@kernel
 def build_table(p, coeffs, cop, lp, s_points):
     """Tabulate the s-only coefficients at ``s_points`` (3 per interval: start, middle, end; an end
     takes the limit of l^d from the left, the others from the right)."""
@@ -200,7 +199,7 @@ def _natural_mode(R, r, zeta, lp, law, l_min, l_max):
     return _sddot(R, r, zeta, lp, law, l_min, l_max, NATURAL)[4]
 
 
-@njit(cache=True)
+@kernel
 def _one_row(row):
     R = np.empty((1, N_COLS), dtype=row.dtype)
     for c in range(N_COLS):
@@ -208,14 +207,14 @@ def _one_row(row):
     return R
 
 
-@njit(cache=True)
+@kernel
 def sddot_at_row(row, zeta, lp, l_min, l_max):
     """(sddot, l, R_z, ok, natural branch, switch value) at one table row (from Python)."""
     law = int(lp[LP_CODE].real)
     return _sddot(_one_row(row), ROW0, zeta, lp, law, l_min, l_max, NATURAL)
 
 
-@njit(cache=True)
+@kernel
 def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
     """d sddot / d zeta at one table row in branch ``natural`` (from Python)."""
     law = int(lp[LP_CODE].real)

@@ -10,11 +10,10 @@ step has the columns ``RC_*`` (reduced curve).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
-from copwalk.core.jit import nrt_free_jit
+from copwalk.core.jit import kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL, NATURAL
 from copwalk.core.path import PT_SIZE
@@ -318,7 +317,7 @@ def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop
     return _row_value(row, ROW0, zp, _speed(zp, law), lp, law, l_min, l_max, NATURAL)[2]
 
 
-@njit(cache=True)
+@kernel
 def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop):
     """One single-support step of the zero dynamics from s = 0 with zeta(0) = zeta0.
 
@@ -438,22 +437,22 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
     return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, 0.0 * wide
 
 
-@njit(cache=True)
+@kernel
 def _run_track(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
     return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, var, p, coeffs, cop)
 
 
-@njit(cache=True)
+@kernel
 def _run_monitor(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
     return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, var, p, coeffs, cop)
 
 
-@njit(cache=True)
+@kernel
 def _batch_track(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
     _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
 
 
-@njit(cache=True)
+@kernel
 def _batch_monitor(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
     _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
 
@@ -476,7 +475,7 @@ def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
     return _RUN[_law(lp)](table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
 
 
-@njit(cache=True)
+@kernel
 def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
     off = zeta0s.shape[0] < 0  # False, but typed as run_step's bools: one compiled step per law, not two
     for i in range(zeta0s.shape[0]):  # neither recorded nor differentiated: codes, events, zeta(1), durations

@@ -13,7 +13,7 @@ import numpy as np
 
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
-from copwalk.core.jit import kernel, nrt_free_jit
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL, NATURAL
 from copwalk.core.path import PT_SIZE
@@ -57,8 +57,7 @@ def _halted(code, s_ev, zeta, k0, zt, mode):
     return code, s_ev, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero, zero, zero + np.nan
 
 
-@_kernel
-def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
+def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
 
     ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages when ``var`` is true
@@ -149,6 +148,12 @@ def _rk4(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     dt = h / 6.0 * (1.0 / sd_a + 4.0 / sd_m + 1.0 / sd_b)
     return (-1, s_a, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, drz_a, drz_m, drz_b, dt,
             sdd_b)
+
+
+# one formula, compiled twice: inlined into the step's loop (its hot path: 12 % of law 2's step), called
+# from the sub-steps of an interval (rare; inlining it there too would only add compile time)
+_rk4 = _kernel(_rk4_step)
+_rk4_inline = inline_kernel(_rk4_step)
 
 
 @_kernel
@@ -360,7 +365,7 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
             mode = _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
         # RK4 on the table's own rows; sub-steps (_interval) when something happens inside the interval
         (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
-         dt, sdd_b) = _rk4(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
+         dt, sdd_b) = _rk4_inline(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
         k0_next = none
         if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
             s_a = table[ra, C_S].real

@@ -138,7 +138,7 @@ def _coefficients(table):
 
 def _rk4_affine(P, Q, h):
     """RK4's step on d z / ds = P z + Q for every interval at once, as the affine map z_b = M z_a + N
-    (stages at the interval's start, middle, middle, end: the kernel's, copwalk.core.zero_dynamics._rk4);
+    (stages at the interval's start, middle, middle, end: the kernel's, copwalk.core.zd_rk4._rk4);
     returns M, N and the stage function."""
     Pa, Pm, Pb = P[0::3], P[1::3], P[2::3]
     Qa, Qm, Qb = Q[0::3], Q[1::3], Q[2::3]

@@ -41,9 +41,10 @@ def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     stage value left zeta > 0 in law 2's free branch (whose sddot, the aim (28), needs sqrt(2 zeta)):
     the step must be shortened, not failed, since RK4's stage values are not the solution. (On the
     heel or the toe law 2's sddot is affine in zeta, as law 1's, and a stage value past zeta = 0 is
-    harmless: halving there would close in on the fall-back point geometrically, never reaching it.) zeta_m is the cubic Hermite
-    interpolant's value at the middle. The step falls back where that interpolant (4th-order accurate)
-    reaches zero.
+    harmless: halving there would close in on the fall-back point geometrically, never reaching it.)
+    zeta_m is the cubic Hermite interpolant's value at the middle. The step falls back where that
+    interpolant (4th-order accurate) reaches zero.
+
     ``k0_in``, ``rz_in``: sddot and R_z at the start when the previous step's end already gave them in
     ``mode`` (law 2's accepted end values, the same numbers to the bit), NaN otherwise. Also returns
     sddot at the end (NaN where it was not computed).

@@ -271,8 +271,9 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
             drz_here = quadratic_at(dra, drm, drb, u_min)
             mode = nat_b
             # law 2's accepted end, in the branch that goes on: the next interval's first stage (one row
-            # apart, the same coefficients: law 2 does not read l^d, the only column an end may differ in)
-            if law == LAW_MONITOR:
+            # apart, the same coefficients: law 2 does not read l^d, the only column an end may differ in;
+            # checked on s, so a grid whose intervals did not abut would not reuse it)
+            if law == LAW_MONITOR and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]:
                 k0_next = sdd_b
                 rz_next = rz_b
         else:

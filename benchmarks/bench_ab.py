@@ -1,0 +1,115 @@
+"""copwalk 0.1 against this tree in ONE process, the calls alternating: per-call speed under the same
+machine state.
+
+    git worktree add /tmp/copwalk-0.1 5637021        # the 0.1 release (once)
+    python benchmarks/bench_ab.py --before /tmp/copwalk-0.1 [--rounds 25] [--repeat 3]
+
+Why one process: on the shared 2-core machine the speed of this tree's reduced step moves by up to
+1.8x within seconds, while 0.1's moves by 1.1x (measured with this script; docs/compile.md). Runs in
+separate processes (benchmarks/bench_before_after.py) then compare two different machine states.
+Here each round times the before and after calls back to back (best of ``repeat``; the order
+swaps every round), and the ratio is taken per round.
+
+The before tree's package is copied to a temporary folder as ``copwalk_before`` (its imports
+rewritten), so both trees load side by side; the copy compiles its kernels on first use (about a
+minute, once per copy: the copy's numba cache folder is its own). Prints, per row, both trees'
+best time, and the median, lowest and highest of the per-round ratios after / before. No asserts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ALIAS = "copwalk_before"
+
+
+def load_before(tree: Path, into: Path):
+    """The before tree's ``copwalk`` package, copied to ``into`` as ALIAS and imported."""
+    dst = into / ALIAS
+    shutil.copytree(tree / "copwalk", dst, ignore=shutil.ignore_patterns("__pycache__"))
+    for f in dst.rglob("*.py"):
+        text = f.read_text(encoding="utf-8")
+        text = re.sub(r"\bcopwalk\.", f"{ALIAS}.", text)
+        text = re.sub(r"\bimport copwalk\b", f"import {ALIAS}", text)
+        text = re.sub(r"\bfrom copwalk import\b", f"from {ALIAS} import", text)
+        text = text.replace('resources.files("copwalk")', f'resources.files("{ALIAS}")')
+        f.write_text(text, encoding="utf-8")
+    sys.path.insert(0, str(into))
+    return importlib.import_module(ALIAS)
+
+
+def calls(package: str):
+    """The rows' calls in ``package`` (this tree's API, or 0.1's)."""
+    mod = lambda name: importlib.import_module(f"{package}.{name}")
+    load_config = mod("config").load_config
+    try:  # 0.2
+        problem = mod("problem")
+        return _calls(load_config, lambda c: problem.Problem.from_config(c).zero_dynamics(),
+                      mod("analysis.poincare").analyse, mod("analysis.simulate").simulate)
+    except ImportError:  # 0.1
+        return _calls(load_config, mod("poincare").zero_dynamics, mod("poincare").analyse,
+                      mod("simulate").simulate)
+
+
+def _calls(load_config, zdyn, analyse, simulate):
+    law1 = load_config(None, [])
+    law2 = load_config(None, ["control.law=2", "control.kvs=2"])
+    x = np.linspace(1.0, 7.0, 1000)
+    z1, z2 = zdyn(law1), zdyn(law2)
+    return {
+        "law 2 K_vs=2: return map x1000": lambda: z2.return_map(x),
+        "law 2 K_vs=2: analyse": lambda: analyse(law2),
+        "law 1: return map x1000": lambda: z1.return_map(x),
+        "law 1: simulate 20 steps": lambda: simulate(law1, steps=20, record=False),
+    }
+
+
+def best(f, n):
+    ts = []
+    for _ in range(n):
+        t = time.perf_counter()
+        f()
+        ts.append(time.perf_counter() - t)
+    return min(ts)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--before", type=Path, required=True,
+                    help="a checkout of copwalk 0.1 (or of a later copwalk, to compare two revisions)")
+    ap.add_argument("--rounds", type=int, default=25)
+    ap.add_argument("--repeat", type=int, default=3, help="calls per figure, the best kept (default 3)")
+    args = ap.parse_args()
+    if not (args.before / "copwalk" / "__init__.py").is_file():
+        raise SystemExit(f"{args.before}: not a copwalk checkout (no copwalk/__init__.py)")
+    with tempfile.TemporaryDirectory() as tmp:
+        load_before(args.before, Path(tmp))
+        trees = {"before": calls(ALIAS), "after": calls("copwalk")}
+        for fs in trees.values():  # compile and fill the caches outside the timing
+            for f in fs.values():
+                f()
+        times = {k: {"before": [], "after": []} for k in trees["after"]}
+        for r in range(args.rounds):
+            order = ("before", "after") if r % 2 == 0 else ("after", "before")
+            for row in times:
+                for label in order:
+                    times[row][label].append(best(trees[label][row], args.repeat))
+    print(f"{'':34s} {'before':>9s} {'this tree':>9s}   ratio per round: median [min, max]  ({args.rounds} rounds)")
+    for row, t in times.items():
+        ratios = [a / b for a, b in zip(t["after"], t["before"])]
+        print(f"{row:34s} {1e3 * min(t['before']):7.2f}ms {1e3 * min(t['after']):7.2f}ms   "
+              f"{statistics.median(ratios):5.2f} [{min(ratios):.2f}, {max(ratios):.2f}]")
+
+
+if __name__ == "__main__":
+    main()

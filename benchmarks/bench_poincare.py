@@ -4,7 +4,7 @@
 
 Prints, from one run (ratios are only meaningful within a run):
 - the law-1 analysis (table + fixed point + slope + basin: ``copwalk.problem.reduced.tabulate`` then
-  ``search_cycle``, the table rebuilt each time) and the whole ``copwalk.analysis.poincare.analyse``
+  ``search_cycle``, the table rebuilt each time), and the table alone and the whole ``copwalk.analysis.poincare.analyse``
   with curves, map and region, both on the cached ``Problem.from_config(cfg)`` (whose table is built
   once and kept, what every caller gets) and on a new ``Problem.build(cfg)`` each time (robot, path
   and its checks, table: what 0.1's ``analyse(cfg)`` redid on every call);
@@ -68,6 +68,8 @@ def main() -> None:
         search_cycle(tabulate(p1.pc, p1.reference, p1.cop, p1.lp, grid, p1.target))
 
     t_law1 = best(law1_analysis, repeat)
+    s_points = p1.reference.grid(grid)
+    t_table = best(lambda: zt.build_table(p1.pc, p1.reference.coeffs, p1.cop, p1.lp, s_points), repeat)
     t_full = best(lambda: analyse(cfg1), repeat)
     t_fresh = best(lambda: analyse(Problem.build(cfg1)), repeat)
     z2 = Problem.from_config(cfg2).zero_dynamics()
@@ -102,6 +104,7 @@ def main() -> None:
     rows = [
         ("first analyses (compile or cache load)", warmup, ""),
         ("law-1 analysis: table + fixed point + slope + basin", t_law1, "target < 20 ms"),
+        ("  of which the table (zd_table.build_table)", t_table, ""),
         ("law-1 analyse() with curves, map, region (cached Problem)", t_full, ""),
         ("law-1 analyse(Problem.build(cfg)): all rebuilt (as 0.1)", t_fresh, ""),
         ("law-2 (K_vs=20) return map, 1000 initial velocities", t_map2, "target < 50 ms"),

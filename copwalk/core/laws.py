@@ -7,7 +7,9 @@ Both layers reduce the CoP relation (11) along the path to
 the zero dynamics with d0 = N_s0, dl = N_sl, e0 = A0 sdot^2 + G0, el = Al sdot^2 + Gl (eqs. 25-26),
 the closed loop with d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl at the actual state
 (eqs. 22, 29). Each law turns (d0, dl, e0, el) into sddot here; :func:`law_sddot` dispatches on the
-law code, and an unknown code is an error (``ok`` false), never law 2.
+law code, and an unknown code is an error (``ok`` false), never law 2. (The zero dynamics tabulates
+law 2's heel and toe values (30), affine in sdot^2 at a point of the path, and calls
+:func:`law2_branch` with them.)
 
 Packed law parameters (``lp``, built by :mod:`copwalk.problem.laws`):
 
@@ -116,6 +118,21 @@ def law2_projection(target, u1, u2, pole_inside):
 
 
 @kernel
+def law2_branch(u1, u2, pole_inside, target, mode):
+    """Eq. (31), corrected, in ``mode`` (MODE_NATURAL: the branch ``target`` falls in) from sddot at the
+    heel and the toe (30), however they were computed; returns (sddot, natural mode, switch value of
+    the mode used)."""
+    natural = law2_mode(target, u1, u2, pole_inside)
+    m = natural if mode == MODE_NATURAL else mode
+    g = law2_switch(m, target, u1, u2, pole_inside)
+    if m == MODE_HEEL:
+        return u1, natural, g
+    if m == MODE_TOE:
+        return u2, natural, g
+    return target, natural, g
+
+
+@kernel
 def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
     """sddot of law 2, eqs. (28)-(31), in ``mode`` (MODE_NATURAL: the branch the target falls in);
     returns (sddot, ok, natural mode, switch value of the mode used).
@@ -129,31 +146,8 @@ def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
         return 0.0 * den1, False, MODE_FREE, 0.0
     u1 = -(e0 - l_min * el) / den1
     u2 = -(e0 + l_max * el) / den2
-    pole_inside = (den1 * den2).real < 0.0
-    natural = law2_mode(target, u1, u2, pole_inside)
-    m = natural if mode == MODE_NATURAL else mode
-    g = law2_switch(m, target, u1, u2, pole_inside)
-    if m == MODE_HEEL:
-        return u1, True, natural, g
-    if m == MODE_TOE:
-        return u2, True, natural, g
-    return target, True, natural, g
-
-
-@kernel
-def law2_held(d0, dl, e0, el, l_min, l_max, target, mode):
-    """sddot of law 2 in a branch known beforehand (``mode`` is not MODE_NATURAL): :func:`law2_sddot`'s
-    (sddot, ok) to the bit, without the natural branch and the switch value (so with one division at
-    the most, for the zero dynamics' RK4 stages)."""
-    den1 = d0 - l_min * dl
-    den2 = d0 + l_max * dl
-    if den1 == 0.0 or den2 == 0.0:
-        return 0.0 * den1, False
-    if mode == MODE_HEEL:
-        return -(e0 - l_min * el) / den1, True
-    if mode == MODE_TOE:
-        return -(e0 + l_max * el) / den2, True
-    return target, True
+    sdd, natural, g = law2_branch(u1, u2, (den1 * den2).real < 0.0, target, mode)
+    return sdd, True, natural, g
 
 
 @kernel
@@ -225,18 +219,6 @@ def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     if code == LAW_MONITOR:
         return law2_sddot(d0, dl, e0, el, l_min, l_max, law2_aim(kvs, sc, dsc, sd), mode)
     return 0.0 * d0, False, MODE_FREE, 0.0
-
-
-@kernel
-def law_sddot_held(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
-    """:func:`law_sddot`'s (sddot, ok) in a branch known beforehand (law 2's ``mode`` not
-    MODE_NATURAL), the same numbers without the natural branch and the switch value. (The zero
-    dynamics' RK4 stages; the closed loop reads the natural branch at every evaluation.)"""
-    if code == LAW_TRACK:
-        return sddot_at_cop(d0, dl, e0, el, l_d)
-    if code == LAW_MONITOR:
-        return law2_held(d0, dl, e0, el, l_min, l_max, law2_aim(kvs, sc, dsc, sd), mode)
-    return 0.0 * d0, False
 
 
 def law_code(lp: np.ndarray) -> int:

@@ -8,19 +8,22 @@ On the path q = q^d(s), dq = q' sdot, ddq = q' sddot + q'' sdot^2, every term of
 with D0 = N_s0, Dl = N_sl of (26). Everything that depends on s only is tabulated once per path
 (:func:`build_table`) at the three RK4 stage points of every interval of a grid in s (columns ``C_*``;
 rows in triples: interval start, middle, end, so a jump of l^d(s) on an interval boundary is
-integrated exactly). The sddot of each law at a row comes from :func:`copwalk.core.laws.law_sddot`,
-shared with the closed loop; the step itself is :mod:`copwalk.core.zero_dynamics`.
+integrated exactly). The sddot of each law at a row comes from :mod:`copwalk.core.laws`, shared with
+the closed loop: :func:`~copwalk.core.laws.law_sddot`, except that law 2's branch (31) is fed with the
+heel and toe values (30) tabulated here (:func:`~copwalk.core.laws.law2_branch`); the step itself is
+:mod:`copwalk.core.zero_dynamics`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.biped import P_G, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into, model_terms
-from copwalk.core.jit import kernel, nrt_free_jit
+from copwalk.core.biped import (P_G, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into,
+                                model_terms)
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, NATURAL, law_sddot, \
-    law_sddot_held, target_speed
+from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE,
+                               NATURAL, law2_aim, law2_branch, law_sddot, target_speed)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
 C_S = 0  # s
@@ -31,14 +34,21 @@ C_A0 = 4  # sdot^2 coefficient of h_s0
 C_AL = 5  # sdot^2 coefficient of h_sl
 C_G0 = 6  # -m g x_g
 C_GL = 7  # m g
-C_RX1 = 8  # R_x = RX1 sddot + RX2 sdot^2
-C_RX2 = 9
-C_TQ1 = 10  # Gamma = TQ1 sddot + TQ2 sdot^2 + TQ0 (5 columns each)
-C_TQ2 = 15
-C_TQ0 = 20
-C_SC = 25  # law 2's target sdot_c(s) (0 for law 1)
-C_DSC = 26  # d sdot_c / ds
-N_COLS = 27
+C_SC = 8  # law 2's target sdot_c(s) (0 for law 1)
+C_DSC = 9  # d sdot_c / ds
+# law 2's sddot with the CoP at the heel and at the toe (30), affine in zeta = sdot^2 / 2 at a row:
+# u = U1 zeta + U0 (so a step's stages divide by nothing; U1 is also d sddot / d zeta there)
+C_UH1 = 10
+C_UH0 = 11
+C_UT1 = 12
+C_UT0 = 13
+# (the columns a step reads come first, so that they share cache lines; the metrics' follow)
+C_RX1 = 14  # R_x = RX1 sddot + RX2 sdot^2
+C_RX2 = 15
+C_TQ1 = 16  # Gamma = TQ1 sddot + TQ2 sdot^2 + TQ0 (5 columns each)
+C_TQ2 = 21
+C_TQ0 = 26
+N_COLS = 31
 # rows of a one- or three-row table as runtime values (a constant argument would get a literal type, and
 # every kernel below it a compile of its own per constant)
 ROW0 = np.int64(0)
@@ -46,6 +56,8 @@ ROW1 = np.int64(1)
 ROW2 = np.int64(2)
 
 # The row functions allocate nothing and take arrays: compiled without numba's reference counting.
+# The evaluations at a row (_law2_row, _row_value, _row_rz) are inlined into their callers: a call cost
+# more than the few multiplications inside (the price: 4-6 s more CPU for a cold `poincare`, docs/compile.md).
 _kernel = nrt_free_jit
 
 
@@ -105,6 +117,21 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     sc, dsc, _ = target_speed(lp, s)
     row[C_SC] = sc
     row[C_DSC] = dsc
+    _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
+    _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
+
+
+@kernel
+def _held_cop(row, c1, c0, l):
+    """sddot = U1 zeta + U0 with the CoP held at l (29)-(30) into columns c1, c0 (zeros where the
+    denominator D0 + l Dl vanishes: the law reports that row singular, never reading them)."""
+    den = row[C_D0] + l * row[C_DL]
+    if den == 0.0:
+        row[c1] = 0.0 * den
+        row[c0] = 0.0 * den
+        return
+    row[c1] = -2.0 * (row[C_A0] + l * row[C_AL]) / den
+    row[c0] = -(row[C_G0] + l * row[C_GL]) / den
 
 
 @kernel
@@ -130,10 +157,36 @@ def _speed(zeta, law):
     return np.sqrt(2.0 * zeta) if law == LAW_MONITOR else 0.0 * zeta
 
 
-@_kernel
+@inline_kernel
+def _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, held):
+    """Law 2 at row r from the tabulated heel and toe values (C_UH*, C_UT*): (sddot, ok, natural mode,
+    switch value), or with ``held`` (``mode`` known, not MODE_NATURAL) only (sddot, ok) and the
+    branch computed alone."""
+    d0 = R[r, C_D0]
+    dl = R[r, C_DL]
+    den1 = d0 - l_min * dl
+    den2 = d0 + l_max * dl
+    if den1 == 0.0 or den2 == 0.0:
+        return 0.0 * den1, False, MODE_FREE, 0.0
+    target = law2_aim(lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd)
+    if held:
+        if mode == MODE_HEEL:
+            return R[r, C_UH1] * zeta + R[r, C_UH0], True, mode, 0.0
+        if mode == MODE_TOE:
+            return R[r, C_UT1] * zeta + R[r, C_UT0], True, mode, 0.0
+        return target, True, mode, 0.0
+    u1 = R[r, C_UH1] * zeta + R[r, C_UH0]
+    u2 = R[r, C_UT1] * zeta + R[r, C_UT0]
+    sdd, natural, g = law2_branch(u1, u2, (den1 * den2).real < 0.0, target, mode)
+    return sdd, True, natural, g
+
+
+@inline_kernel
 def _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     """law_sddot at row r of R for zeta = sdot^2/2 (``sd``: :func:`_speed` of it): (sddot, ok, natural
     mode, switch value)."""
+    if law == LAW_MONITOR:
+        return _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, False)
     sd2 = 2.0 * zeta
     e0 = R[r, C_A0] * sd2 + R[r, C_G0]
     el = R[r, C_AL] * sd2 + R[r, C_GL]
@@ -146,14 +199,17 @@ def _stage(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     """An RK4 stage at row r of R in the branch held (``mode`` not MODE_NATURAL): (sddot, R_z, ok),
     :func:`_row_rz`'s numbers without law 2's natural branch."""
     sd2 = 2.0 * zeta
-    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
     el = R[r, C_AL] * sd2 + R[r, C_GL]
-    sdd, ok = law_sddot_held(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el,
-                             R[r, C_LD], l_min, l_max, mode)
+    if law == LAW_MONITOR:
+        sdd, ok, _, _ = _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, True)
+    else:
+        e0 = R[r, C_A0] * sd2 + R[r, C_G0]
+        sdd, ok, _, _ = law_sddot(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el,
+                                  R[r, C_LD], l_min, l_max, mode)
     return sdd, R[r, C_DL] * sdd + el, ok
 
 
-@_kernel
+@inline_kernel
 def _row_rz(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     """(sddot, R_z, ok, natural mode, switch value) at row r of R for zeta > 0 in ``mode``."""
     sdd, ok, natural, g = _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode)
@@ -187,11 +243,8 @@ def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
         return (R[r, C_DSC] - lp[LP_KVS]) / np.sqrt(2.0 * zeta)
     if law == LAW_TRACK:
         l = R[r, C_LD]
-    elif m == MODE_HEEL:
-        l = -l_min + 0.0 * R[r, C_LD]
-    else:
-        l = l_max + 0.0 * R[r, C_LD]
-    return -2.0 * (R[r, C_A0] + l * R[r, C_AL]) / (R[r, C_D0] + l * R[r, C_DL])
+        return -2.0 * (R[r, C_A0] + l * R[r, C_AL]) / (R[r, C_D0] + l * R[r, C_DL])
+    return R[r, C_UH1] if m == MODE_HEEL else R[r, C_UT1]
 
 
 @_kernel

@@ -228,10 +228,31 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
     carried (d zeta(1) / d zeta(0) and dR_z come back meaningless; the batch needs neither). Dtype-generic: a complex zeta0 or table carries the
     complex-step derivative of the whole step (branches decided on the real parts).
     """
+    wide = 0.0 * zeta0 * table[0, C_S]  # zero of the widest dtype of zeta0 and the table
+    rec = np.full((table.shape[0] if record else 0, N_RC), np.nan + wide)
+    R, row, pt, w, zp, zt_p = _scratch(table, p, coeffs, wide)
+    (code, s_ev, zeta1, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt,
+     drz) = _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec, R, row, pt, w, zp, zt_p)
+    return code, s_ev, zeta1, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, drz
+
+
+@kernel
+def _scratch(table, p, coeffs, wide):
+    """The step's work arrays: rows of a sub-step (3) and of a probe (1), the path point and the model's
+    terms behind a row, the recorded stage values."""
+    return (np.empty((3, N_COLS), dtype=table.dtype), np.empty((1, N_COLS), dtype=table.dtype),
+            np.empty(PT_SIZE, dtype=coeffs.dtype), np.empty(TB_SIZE + 12, dtype=p.dtype), np.full(3, wide),
+            np.full(3, wide))
+
+
+@_kernel
+def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec, R, row, pt, w, zp, zt_p):
+    """:func:`integrate_step` in work arrays the caller allocated (``rec``: the recorded step, zero rows
+    when not recording), so that it allocates nothing and is compiled without numba's reference
+    counting: a step's loop then runs no atomic increments and decrements, and a batch allocates once."""
     n_rows = table.shape[0]
     n_int = n_rows // 3
-    wide = 0.0 * zeta0 * table[0, C_S]  # zero of the widest dtype of zeta0 and the table
-    rec = np.full((n_rows if record else 0, N_RC), np.nan + wide)
+    wide = 0.0 * zeta0 * table[0, C_S]
     zeta = zeta0
     t = 0.0 * zeta0
     min_rz = np.inf
@@ -240,15 +261,9 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
     l_lo = np.inf
     l_hi = -np.inf
     if zeta0.real <= 0.0:
-        return status.FELL_BACK, 0.0, zeta0, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, 1.0 + wide, wide
-    R = np.empty((3, N_COLS), dtype=table.dtype)
-    row = np.empty((1, N_COLS), dtype=table.dtype)
-    pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
-    w = np.empty(TB_SIZE + 12, dtype=p.dtype)
-    zp = np.full(3, wide)
+        return status.FELL_BACK, 0.0, zeta0, t, min_rz, max_fric, max_tq, l_lo, l_hi, 1.0 + wide, wide
     mode = MODE_NATURAL if law == LAW_MONITOR else MODE_FREE  # law 2's branch: read at s = 0
     zt = 1.0 + wide  # d zeta / d zeta(0)
-    zt_p = np.full(3, wide)
     none = np.nan + zeta0  # _rk4: no start values carried
     k0_next = none
     rz_next = none
@@ -281,7 +296,7 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
              drz_here) = _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var,
                                    code, s_ev, zeta_m, zt_m)
         if code != -1:
-            return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, drz_here
+            return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, drz_here
         if record:
             zp[0] = zeta
             zp[1] = zeta_m
@@ -323,7 +338,7 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
         if rz_here < min_rz:
             min_rz = rz_here
         if rz_here <= 0.0:
-            return status.TOOK_OFF, s_rz, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, drz_here
+            return status.TOOK_OFF, s_rz, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, drz_here
         if record:
             rec[ra, RC_TIME] = t
             # time at the middle: trapezoid on the first half (plotting only)
@@ -333,7 +348,7 @@ def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, 
         t += dt
         zeta = zeta_b
         zt = zt_b
-    return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, rec, zt, 0.0 * wide
+    return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, 0.0 * wide
 
 
 @kernel
@@ -377,9 +392,14 @@ def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
 @kernel
 def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
     off = zeta0s.shape[0] < 0  # False, but typed as run_step's bools: one compiled step per law, not two
+    if zeta0s.shape[0] == 0:
+        return
+    wide = 0.0 * zeta0s[0] * table[0, C_S]
+    rec = np.full((0, N_RC), np.nan + wide)
+    R, row, pt, w, zp, zt_p = _scratch(table, p, coeffs, wide)
     for i in range(zeta0s.shape[0]):  # neither recorded nor differentiated: codes, events, zeta(1), durations
-        code, s_event, zeta1, t, _, _, _, _, _, _, _, _ = integrate_step(table, lp, law, zeta0s[i], l_min, l_max, off,
-                                                                   off, p, coeffs, cop)
+        code, s_event, zeta1, t, _, _, _, _, _, _, _ = _step(table, lp, law, zeta0s[i], l_min, l_max, off, off, p,
+                                                             coeffs, cop, rec, R, row, pt, w, zp, zt_p)
         codes[i] = code
         s_ev[i] = s_event
         z1[i] = zeta1

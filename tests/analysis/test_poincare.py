@@ -59,6 +59,26 @@ def test_table_reproduces_eq11_on_the_path(s, robot):
     np.testing.assert_allclose(tab, torque, rtol=1e-11, atol=1e-9)
 
 
+@pytest.mark.parametrize("s", [0.0, 0.31, 0.5, 1.0])
+def test_tabulated_heel_and_toe_sddot_put_the_model_cop_on_the_foot_ends(s, robot):
+    """Law 2's tabulated sddot = U1 zeta + U0 with the CoP held at the heel (-l_min) and the toe
+    (l_max), eq. (30): on the path, the model's own CoP (11) is there, and U1 is d sddot / d zeta
+    (_dsdd reads it), against the model at two speeds."""
+    problem = Problem.from_config(load_config(overrides={"control.law": 2, "control.kvs": 2}))
+    ref = problem.reference
+    row = zt.build_table(robot.params, ref.coeffs, problem.cop, problem.lp, np.array([s, s, s]))[0]
+    q, dq_ds, ddq_ds = ref.point(s)
+    _, l_min, l_max = robot.foot
+    for c1, c0, l in ((zt.C_UH1, zt.C_UH0, -l_min), (zt.C_UT1, zt.C_UT0, l_max)):
+        sddots = []
+        for sdot in (1.3, 2.7):
+            zeta = 0.5 * sdot**2
+            sddot = row[c1] * zeta + row[c0]
+            sddots.append(sddot)
+            assert robot.cop(q, dq_ds * sdot, dq_ds * sddot + ddq_ds * sdot**2) == pytest.approx(l, abs=1e-12)
+        assert row[c1] == pytest.approx((sddots[1] - sddots[0]) / (0.5 * (2.7**2 - 1.3**2)), rel=1e-12)
+
+
 # ---- law 1: the exact cross-check ------------------------------------------------------------------
 
 @pytest.mark.parametrize("sdot0", [1.2, 1.88, 2.6])

@@ -8,10 +8,11 @@ applies the impact map and relabels. A periodic gait is a fixed point z* = P(z*)
 ``method="monodromy"`` (the default) integrates the variational equations along the step
 (:mod:`copwalk.core.variational`) with the saltation matrices of law 2's switches and of the impact
 (:mod:`copwalk.core.resets`): DP(z) comes exact (to the integration tolerance), Newton with it finds
-z*, and the multipliers are its eigenvalues, each with an accuracy estimate (the change of DP at a
-10x looser tolerance, through the eigenvalue's condition number). ``method="fd"`` differences P by
-central differences instead (a cross-check only: near law 2's switches the differences straddle a
-kink and depend on their step).
+z*, and the multipliers are the eigenvalues of DP computed again at 10x tighter tolerances. Each
+has an accuracy estimate: the change of DP from the asked tolerances, through the eigenvalue's
+condition number. That is the error of the looser run, so it overestimates the reported one's
+wherever the integrator converges. ``method="fd"`` differences P by central differences instead (a
+cross-check only: near law 2's switches the differences straddle a kink and depend on their step).
 
 Because P(z) always lies on the impact surface, DP has rank at most 9 and one multiplier is ~0; the
 tracking errors die out within a step (finite-time controller), so with a perfect model the others
@@ -45,7 +46,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 RTOL = 1e-12  # integrator tolerances of the one-step map
 ATOL = 1e-12
-CHECK_FACTOR = 10.0  # the accuracy estimate's second monodromy runs at tolerances this much looser
+CHECK_FACTOR = 10.0  # monodromy: the reported DP runs at tolerances this much tighter, the asked ones are the check
 FD_STEP = 1e-6  # central-difference step, relative to max(1, |z_j|) (method "fd")
 NEWTON_TOL = 1e-9  # max |P(z) - z| at convergence
 NEWTON_MAXITER = 12
@@ -64,8 +65,8 @@ class FloquetResult:
     sdot_end: float  # sdot_k(1) of the cycle, 1/s
     period: float  # step duration, s
     multipliers: np.ndarray  # (10,) complex eigenvalues of DP(z*), by decreasing modulus
-    multipliers_half: np.ndarray  # the check: fd, half the difference step; monodromy, looser tolerances
-    jacobian: np.ndarray  # (10, 10) DP(z*)
+    multipliers_half: np.ndarray  # the check: fd, half the difference step; monodromy, the asked tolerances
+    jacobian: np.ndarray  # (10, 10) DP(z*) (monodromy: at rtol, atol / CHECK_FACTOR)
     jacobian_half: np.ndarray  # DP(z*) of the check
     fd_step: float  # fd: the difference step; monodromy: NaN
     fd_change: float  # max |J - J_check| / max |J|
@@ -251,8 +252,11 @@ def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float =
     if converged:
         outcome, _, period, sdot_end = step_map(problem, z, rtol, atol)
         if method == "monodromy":
-            J, outcome, _ = monodromy(problem, z, rtol, atol)
-            Jh, outcome_h, _ = monodromy(problem, z, CHECK_FACTOR * rtol, CHECK_FACTOR * atol)
+            # the tighter run is reported and the asked one is the check: the change between them is then
+            # the looser run's error, which bounds the reported one's where the integrator converges
+            # (the change towards a looser run can come out smaller than the error it is meant to show)
+            J, outcome, _ = monodromy(problem, z, rtol / CHECK_FACTOR, atol / CHECK_FACTOR)
+            Jh, outcome_h, _ = monodromy(problem, z, rtol, atol)
         else:
             J, outcome = jacobian(problem, z, fd_step, rtol, atol)
             Jh, outcome_h = jacobian(problem, z, 0.5 * fd_step, rtol, atol)

@@ -203,4 +203,4 @@ def _floquet_lines(fl, result) -> list[str]:
 
 
 _METHOD_TEXT = {"monodromy": "the monodromy matrix (exact)", "fd": "central differences"}
-_CHECK_TEXT = {"monodromy": "10x looser integrator tolerances", "fd": "halving the difference step"}
+_CHECK_TEXT = {"monodromy": "10x looser integrator tolerances (the asked ones)", "fd": "halving the difference step"}

@@ -52,7 +52,7 @@ def _put_floquet(f: h5py.File, result) -> None:
     g.attrs["floquet_method"] = result.method
     put_attrs(g, {key: getattr(result, key) for key in _FLOQUET_SCALARS}, _FLOQUET_SCALARS)
     g.attrs["section"] = "post-impact state z = (q [rad], dq [rad/s]) at s = 0, new labels"
-    check = ("monodromy at 10x looser integrator tolerances" if result.method == "monodromy"
+    check = ("monodromy at the asked integrator tolerances (the reported one at 10x tighter)" if result.method == "monodromy"
              else "central differences with half the step")
     put(g, "multipliers_real", np.real(result.multipliers), "", "Floquet multipliers (eigenvalues of "
         "DP at the fixed point), by decreasing modulus: real parts")

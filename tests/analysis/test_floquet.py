@@ -43,9 +43,11 @@ def test_law1_dominant_multiplier_equals_the_reduced_slope(law1_floquet):
 
 @pytest.mark.parametrize("kvs", KVS)
 def test_law2_full_order_slope_is_the_closed_form(kvs):
-    """Within the multiplier's own accuracy estimate (the monodromy again at 10x looser tolerances),
-    which is what the user is shown: at K_vs = 20 the multiplier is 1.2e-4 and the integrator's
-    absolute error (1.3e-10 at rtol 1e-12, 4.9e-12 at 1e-13) is 1e-6 of it."""
+    """Within the multiplier's own accuracy estimate (its change from the monodromy at the asked
+    tolerances, the reported one being at 10x tighter), which is what the user is shown: at K_vs = 20
+    the multiplier is 1.2e-4 and the integrator's absolute error is about 1e-6 of it at rtol 1e-12.
+    (With the estimate taken towards a 10x looser run instead, the error at 1e-12, 4.6e-11 on an AMD
+    EPYC, came out above that estimate, 4.2e-11: the change towards a looser run is no bound.)"""
     problem = Problem.from_config(law2(kvs))
     fl = floquet(problem)
     assert fl.converged

@@ -28,18 +28,22 @@ LAWS = [("law 1", ["control.law=1"]), ("law 2, K_vs = 2", ["control.law=2", "con
 def slopes() -> None:
     print("## Slope of the return map\n")
     print("| case | closed form exp(-K_vs T)/alpha | reduced Delta (grid 500) | full-order dominant multiplier "
-          "| its accuracy estimate | relative difference full/reduced | 2nd multiplier |")
-    print("|---|---|---|---|---|---|---|")
+          "| its accuracy estimate | relative difference full/reduced | absolute difference full/closed form "
+          "(full-order T) | 2nd multiplier |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, sets in LAWS:
         problem = Problem.from_config(load_config(None, sets))
         r = analyse(problem)
         fl = floquet(problem)
-        closed = "–"
+        closed, full_closed = "–", "–"
         if problem.law.code == 2:
-            closed = f"{math.exp(-problem.config.control.kvs * r.step_duration) / problem.alpha:.10g}"
+            kvs = problem.config.control.kvs
+            closed = f"{math.exp(-kvs * r.step_duration) / problem.alpha:.10g}"
+            # the closed form at the full order's own period, as tests/analysis/test_floquet.py checks it
+            full_closed = f"{abs(fl.dominant.real - math.exp(-kvs * fl.period) / problem.alpha):.1e}"
         rel = abs(fl.dominant.real / r.slope - 1)
         print(f"| {name} | {closed} | {r.slope:.10g} | {fl.dominant.real:.10g} | {fl.multiplier_error[0]:.1e} "
-              f"| {rel:.1e} | {abs(fl.multipliers[1]):.1e} |")
+              f"| {rel:.1e} | {full_closed} | {abs(fl.multipliers[1]):.1e} |")
     print("\nT (the cyclic step duration, full order): "
           f"{floquet(load_config(None, ['control.law=2', 'control.kvs=2'])).period:.10f} s\n")
     print("Law 2, K_vs = 5, against the integrator's tolerance (rtol = atol):\n")

@@ -41,8 +41,9 @@ def impact_restart(pp, coeffs, x, restart):
     q_plus, dq_plus, impulse, v_old, loss, ankle = impact_report(pp, x[X_Q : X_Q + 5].copy(),
                                                                  x[X_DQ : X_DQ + 5].copy())
     out = np.zeros(N_X)
-    out[X_Q : X_Q + 5] = q_plus
-    out[X_DQ : X_DQ + 5] = dq_plus
+    for i in range(5):  # by element: a slice assignment compiles numba's shape-mismatch message (CPU s cold)
+        out[X_Q + i] = q_plus[i]
+        out[X_DQ + i] = dq_plus[i]
     out[X_S] = 0.0
     if restart > 0.0:
         out[X_SD] = x[X_SD] / restart

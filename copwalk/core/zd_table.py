@@ -145,7 +145,8 @@ def build_table(p, coeffs, cop, lp, s_points):
     for r in range(n):
         side = 1 if r % 3 == 2 else 0
         if r > 0 and s_points[r] == s_points[r - 1] and cop_at(cop, s_points[r], side)[0] == table[r - 1, C_LD]:
-            table[r] = table[r - 1]  # interval ends repeat the next start
+            for c in range(N_COLS):  # interval ends repeat the next start (by element: a row assignment
+                table[r, c] = table[r - 1, c]  # compiles numba's shape-mismatch message, ~6 CPU s cold)
             continue
         table_row(p, coeffs, cop, lp, s_points[r], side, pt, w, table[r])
     return table

@@ -10,6 +10,8 @@ step has the columns ``RC_*`` (reduced curve).
 from __future__ import annotations
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
@@ -215,6 +217,63 @@ def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop
     return _row_value(row, ROW0, zp, _speed(zp, law), lp, law, l_min, l_max, NATURAL)[2]
 
 
+@_kernel
+def _failed_trial(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev,
+                  zm, ztm):
+    """:func:`_interval`'s answer to a trial step that failed, all law 1 needs (one branch, never shortened)."""
+    zero = 0.0 * zeta
+    return code, s_ev, zeta, zeta, zero, np.inf, table[ra, C_S].real, mode, zt, zt, zero
+
+
+@_kernel
+def _start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
+    """The branch an interval starts in: law 2's natural one where ``mode`` is MODE_NATURAL."""
+    if mode == MODE_NATURAL:
+        return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
+    return mode
+
+
+def _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
+                   s_ev, zm, ztm):
+    """:func:`_interval`, or for law 1 :func:`_failed_trial`. In jitted code the choice is made when a step
+    is compiled for its literal law (numba prunes no branch on a literal int), so law 1's step compiles
+    neither _interval nor law 2's switch location: 5-7 CPU s of a cold law-1 analysis."""
+    f = _failed_trial if law == LAW_TRACK else _interval
+    return f(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev, zm, ztm)
+
+
+def _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
+    """:func:`_start_mode`, or for law 1 (one mode) ``mode``; chosen likewise."""
+    return mode if law == LAW_TRACK else _start_mode(table, ra, zeta, lp, law, l_min, l_max, mode)
+
+
+_OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
+
+
+def _is_track(law) -> bool:
+    return isinstance(law, types.IntegerLiteral) and law.literal_value == LAW_TRACK
+
+
+@overload(_law_sub_steps, prefer_literal=True, jit_options=_OVERLOAD_FLAGS)
+def _ol_law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
+                      s_ev, zm, ztm):
+    f = _failed_trial if _is_track(law) else _interval
+
+    def impl(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev, zm,
+             ztm):
+        return f(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev, zm,
+                 ztm)
+    return impl
+
+
+@overload(_law_start_mode, prefer_literal=True, jit_options=_OVERLOAD_FLAGS)
+def _ol_law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
+    if _is_track(law):
+        return lambda table, ra, zeta, lp, law, l_min, l_max, mode: mode
+    return lambda table, ra, zeta, lp, law, l_min, l_max, mode: _start_mode(table, ra, zeta, lp, law, l_min, l_max,
+                                                                            mode)
+
+
 @kernel
 def integrate_step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop):
     """One single-support step of the zero dynamics from s = 0 with zeta(0) = zeta0.
@@ -269,8 +328,7 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
     rz_next = none
     for i in range(n_int):
         ra = 3 * i
-        if mode == MODE_NATURAL:
-            mode = _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
+        mode = _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode)
         # RK4 on the table's own rows; sub-steps (_interval) when something happens inside the interval
         (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
          dt, sdd_b) = _rk4_inline(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
@@ -293,8 +351,8 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
                 rz_next = rz_b
         else:
             (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
-             drz_here) = _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var,
-                                   code, s_ev, zeta_m, zt_m)
+             drz_here) = _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode,
+                                        var, code, s_ev, zeta_m, zt_m)
         if code != -1:
             return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, drz_here
         if record:

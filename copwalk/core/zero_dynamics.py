@@ -225,14 +225,6 @@ def _failed_trial(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R,
     return code, s_ev, zeta, zeta, zero, np.inf, table[ra, C_S].real, mode, zt, zt, zero
 
 
-@_kernel
-def _start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
-    """The branch an interval starts in: law 2's natural one where ``mode`` is MODE_NATURAL."""
-    if mode == MODE_NATURAL:
-        return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
-    return mode
-
-
 def _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
                    s_ev, zm, ztm):
     """:func:`_interval`, or for law 1 :func:`_failed_trial`. In jitted code the choice is made when a step
@@ -243,8 +235,11 @@ def _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R
 
 
 def _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
-    """:func:`_start_mode`, or for law 1 (one mode) ``mode``; chosen likewise."""
-    return mode if law == LAW_TRACK else _start_mode(table, ra, zeta, lp, law, l_min, l_max, mode)
+    """The branch an interval starts in: law 2's natural one where ``mode`` is MODE_NATURAL, law 1's one
+    mode (law 1 compiles no :func:`_natural_mode`); chosen likewise, and inlined (a step's hot loop)."""
+    if law == LAW_TRACK or mode != MODE_NATURAL:
+        return mode
+    return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
 
 
 _OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
@@ -266,12 +261,16 @@ def _ol_law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop
     return impl
 
 
-@overload(_law_start_mode, prefer_literal=True, jit_options=_OVERLOAD_FLAGS)
+@overload(_law_start_mode, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
 def _ol_law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
     if _is_track(law):
         return lambda table, ra, zeta, lp, law, l_min, l_max, mode: mode
-    return lambda table, ra, zeta, lp, law, l_min, l_max, mode: _start_mode(table, ra, zeta, lp, law, l_min, l_max,
-                                                                            mode)
+
+    def start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
+        if mode == MODE_NATURAL:
+            return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
+        return mode
+    return start_mode
 
 
 @kernel

@@ -33,14 +33,14 @@ def _impl(ol, n, at, law):
 def test_law1_step_calls_only_the_failed_trial():
     called = _called(_impl(zd._ol_law_sub_steps, N_SUB, 5, types.IntegerLiteral(LAW_TRACK)))
     assert zd._failed_trial in called and zd._interval not in called
-    assert zd._start_mode not in _called(_impl(zd._ol_law_start_mode, N_START, 4, types.IntegerLiteral(LAW_TRACK)))
+    assert zd._natural_mode not in _called(_impl(zd._ol_law_start_mode, N_START, 4, types.IntegerLiteral(LAW_TRACK)))
 
 
 @pytest.mark.parametrize("law", [types.IntegerLiteral(LAW_MONITOR), types.int64])
 def test_law2_or_a_runtime_law_gets_the_sub_steps(law):
     called = _called(_impl(zd._ol_law_sub_steps, N_SUB, 5, law))
     assert zd._interval in called and zd._failed_trial not in called
-    assert zd._start_mode in _called(_impl(zd._ol_law_start_mode, N_START, 4, law))
+    assert zd._natural_mode in _called(_impl(zd._ol_law_start_mode, N_START, 4, law))
 
 
 WORKER = r"""
@@ -61,4 +61,4 @@ def test_a_cold_law1_analysis_compiles_no_sub_steps(tmp_path):
     out = subprocess.run([sys.executable, "-c", WORKER], env=env, capture_output=True, text=True, check=True)
     compiled = set(json.loads(out.stdout.splitlines()[-1]))
     assert "_step" in compiled  # the listener saw the step compile
-    assert not compiled & {"_interval", "_switch_point", "_after_switch", "_sub_rows", "_natural_mode", "_start_mode"}
+    assert not compiled & {"_interval", "_switch_point", "_after_switch", "_sub_rows", "_natural_mode"}

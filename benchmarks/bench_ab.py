@@ -89,12 +89,16 @@ def main() -> None:
                     help="a checkout of copwalk 0.1 (or of a later copwalk, to compare two revisions)")
     ap.add_argument("--rounds", type=int, default=25)
     ap.add_argument("--repeat", type=int, default=3, help="calls per figure, the best kept (default 3)")
+    ap.add_argument("--only", default="", help="time only the rows whose name contains this text")
     args = ap.parse_args()
     if not (args.before / "copwalk" / "__init__.py").is_file():
         raise SystemExit(f"{args.before}: not a copwalk checkout (no copwalk/__init__.py)")
     with tempfile.TemporaryDirectory() as tmp:
         load_before(args.before, Path(tmp))
-        trees = {"before": calls(ALIAS), "after": calls("copwalk")}
+        trees = {label: {k: f for k, f in fs.items() if args.only in k}
+                 for label, fs in (("before", calls(ALIAS)), ("after", calls("copwalk")))}
+        if not trees["after"]:
+            raise SystemExit(f"--only {args.only!r}: no row's name contains it")
         for fs in trees.values():  # compile and fill the caches outside the timing
             for f in fs.values():
                 f()

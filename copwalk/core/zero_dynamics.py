@@ -304,6 +304,45 @@ def _scratch(table, p, coeffs, wide):
 
 
 @_kernel
+def _record_rows(table, ra, zp, zt_p, lp, law, l_min, l_max, rec, min_rz, max_fric, max_tq, l_lo, l_hi):
+    """The recorded step at an interval's three rows (``zp``, ``zt_p``: zeta and d zeta / d zeta(0) there)
+    and the step's metrics updated over them: (min R_z, max |R_x / R_z|, max |Gamma|, l min, l max). Not
+    inlined: the loop of a step that does not record stays short (its code and the spills around it)."""
+    for j in range(3):
+        r = ra + j
+        z = zp[j]
+        sdd, l, rz, _, natural, _ = _sddot(table, r, z, lp, law, l_min, l_max, NATURAL)
+        jz = _dsdd(table, r, z, lp, law, l_min, l_max, NATURAL, natural)
+        rec[r, RC_DZETA] = zt_p[j]
+        rec[r, RC_DSDD] = jz
+        rec[r, RC_DRZ] = (table[r, C_DL] * jz + 2.0 * table[r, C_AL]) * zt_p[j]
+        rx = table[r, C_RX1] * sdd + table[r, C_RX2] * 2.0 * z
+        rzr = rz.real
+        if rzr < min_rz:
+            min_rz = rzr
+        if rzr > 0.0:
+            fric = abs(rx.real / rzr)
+            if fric > max_fric:
+                max_fric = fric
+        for jj in range(5):
+            tq = abs((table[r, C_TQ1 + jj] * sdd + table[r, C_TQ2 + jj] * 2.0 * z
+                      + table[r, C_TQ0 + jj]).real)
+            if tq > max_tq:
+                max_tq = tq
+        if l.real < l_lo:
+            l_lo = l.real
+        if l.real > l_hi:
+            l_hi = l.real
+        rec[r, RC_S] = table[r, C_S]
+        rec[r, RC_SDOT] = np.sqrt(2.0 * z)
+        rec[r, RC_SDDOT] = sdd
+        rec[r, RC_COP] = l
+        rec[r, RC_RZ] = rz
+        rec[r, RC_RX] = rx
+    return min_rz, max_fric, max_tq, l_lo, l_hi
+
+
+@_kernel
 def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec, R, row, pt, w, zp, zt_p):
     """:func:`integrate_step` in work arrays the caller allocated (``rec``: the recorded step, zero rows
     when not recording), so that it allocates nothing and is compiled without numba's reference
@@ -361,37 +400,8 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
             zt_p[0] = zt
             zt_p[1] = zt_m
             zt_p[2] = zt_b
-            for j in range(3):
-                r = ra + j
-                z = zp[j]
-                sdd, l, rz, _, natural, _ = _sddot(table, r, z, lp, law, l_min, l_max, NATURAL)
-                jz = _dsdd(table, r, z, lp, law, l_min, l_max, NATURAL, natural)
-                rec[r, RC_DZETA] = zt_p[j]
-                rec[r, RC_DSDD] = jz
-                rec[r, RC_DRZ] = (table[r, C_DL] * jz + 2.0 * table[r, C_AL]) * zt_p[j]
-                rx = table[r, C_RX1] * sdd + table[r, C_RX2] * 2.0 * z
-                rzr = rz.real
-                if rzr < min_rz:
-                    min_rz = rzr
-                if rzr > 0.0:
-                    fric = abs(rx.real / rzr)
-                    if fric > max_fric:
-                        max_fric = fric
-                for jj in range(5):
-                    tq = abs((table[r, C_TQ1 + jj] * sdd + table[r, C_TQ2 + jj] * 2.0 * z
-                              + table[r, C_TQ0 + jj]).real)
-                    if tq > max_tq:
-                        max_tq = tq
-                if l.real < l_lo:
-                    l_lo = l.real
-                if l.real > l_hi:
-                    l_hi = l.real
-                rec[r, RC_S] = table[r, C_S]
-                rec[r, RC_SDOT] = np.sqrt(2.0 * z)
-                rec[r, RC_SDDOT] = sdd
-                rec[r, RC_COP] = l
-                rec[r, RC_RZ] = rz
-                rec[r, RC_RX] = rx
+            min_rz, max_fric, max_tq, l_lo, l_hi = _record_rows(table, ra, zp, zt_p, lp, law, l_min, l_max, rec,
+                                                                min_rz, max_fric, max_tq, l_lo, l_hi)
         if rz_here < min_rz:
             min_rz = rz_here
         if rz_here <= 0.0:

@@ -64,7 +64,7 @@ class GaitSensitivity:
     indicators: tuple[str, ...]
     norm: np.ndarray  # (n_dist,) GSN of each disturbance over the indicators
     pair: np.ndarray  # (n_ind, n_dist) H2 norm of each indicator's response to each disturbance
-    error: np.ndarray  # (n_dist,) |norm - norm at 10x looser integrator tolerances|: the accuracy estimate
+    error: np.ndarray  # (n_dist,) |norm - norm at the asked tolerances| (norm: at 10x tighter ones): the accuracy estimate
     spectral_radius: float  # of A; the norm is finite only below 1
     A: np.ndarray  # (10, 10)
     B: np.ndarray  # (10, n_dist)
@@ -130,7 +130,10 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
         return GaitSensitivity(outcome=fl.outcome if fl.outcome != Outcome.COMPLETED else Outcome.NO_CYCLE,
                                **nan_result)
     z = fl.fixed_state
-    outcome, A, B, C, D = linearised_step(problem, z, rtol, atol)
+    # as the Floquet multipliers (analysis.floquet): the tighter run is reported and the asked one is the
+    # check, so that the change between them is the looser run's error, which bounds the reported one's
+    # where the integrator converges (a change towards a looser run can come out below the error it stands for)
+    outcome, A, B, C, D = linearised_step(problem, z, rtol / CHECK_FACTOR, atol / CHECK_FACTOR)
     if outcome != Outcome.COMPLETED:
         return GaitSensitivity(outcome=outcome, **nan_result)
     radius = float(np.max(np.abs(np.linalg.eigvals(A))))
@@ -141,7 +144,7 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
     pair = h2_pairs(A, B, C, D)
     norm = np.sqrt(np.sum(pair ** 2, axis=0))
     error = np.full(n_d, np.nan)
-    check = linearised_step(problem, z, CHECK_FACTOR * rtol, CHECK_FACTOR * atol)
+    check = linearised_step(problem, z, rtol, atol)
     if check[0] == Outcome.COMPLETED:
         error = np.abs(np.sqrt(np.sum(h2_pairs(*check[1:]) ** 2, axis=0)) - norm)
     nan_result.update(norm=norm, pair=pair, error=error)

@@ -104,7 +104,7 @@ def _put_gsn(f: h5py.File, gsn) -> None:
     put(g, "indicators", np.array(gsn.indicators, dtype=h5py.string_dtype()), "", "gait indicator names")
     g["indicators"].attrs["units"] = json_units([INDICATOR_UNITS[i] for i in gsn.indicators])
     put(g, "norm", gsn.norm, "", "gait sensitivity norm of each disturbance, per its unit (see disturbances)")
-    put(g, "error", gsn.error, "", "|norm - norm at 10x looser integrator tolerances|")
+    put(g, "error", gsn.error, "", "|norm - norm at the asked integrator tolerances| (norm: at 10x tighter ones)")
     put(g, "pair", gsn.pair, "", "(indicator, disturbance) H2 norm of each indicator's response")
     for name in ("A", "B", "C", "D"):
         put(g, name, getattr(gsn, name), "", f"{name} of the linearised step map z' = A z + B w, y = C z + D w")

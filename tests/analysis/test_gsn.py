@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg
 
 from copwalk.analysis.floquet import floquet
-from copwalk.analysis.gsn import DISTURBANCES, INDICATORS, PUSH_PHASE, gait_sensitivity, h2_pairs
+from copwalk.analysis.gsn import DISTURBANCES, INDICATORS, PUSH_PHASE, gait_sensitivity, h2_pairs, linearised_step
 from copwalk.analysis.simulate import no_push, run
 from copwalk.config import load_config, with_overrides
 from copwalk.core import hybrid as hy
@@ -73,6 +73,20 @@ def test_gsn_equals_the_nonlinear_impulse_response(sets, disturbance):
         floor = 1e-5 * np.max(g.pair[:, j])
         assert abs(g.pair[i, j] - measured[i]) <= max(1e-4 * measured[i], floor), (name, g.pair[i, j], measured[i])
     assert g.error[j] < 1e-4 * g.norm[j]
+
+
+@pytest.mark.parametrize("sets,rtol", [(["control.law=1"], 1e-12), (["control.law=1"], 1e-10),
+                                       (["control.law=2", "control.kvs=2"], 1e-10)])
+def test_gsn_error_estimate_covers_the_error(sets, rtol):
+    """The reported norm's distance from a run at 1e-14 is within its accuracy estimate (the reported
+    norm is the run 10x tighter than asked, the estimate its change from the asked run)."""
+    problem = Problem.from_config(load_config(None, sets))
+    fl = floquet(problem)
+    g = gait_sensitivity(problem, fl, rtol=rtol, atol=rtol)
+    _, *abcd = linearised_step(problem, fl.fixed_state, 1e-14, 1e-14)
+    ref = np.sqrt(np.sum(h2_pairs(*abcd) ** 2, axis=0))
+    assert np.all(g.error > 0.0)
+    assert np.all(np.abs(g.norm - ref) <= g.error), (np.abs(g.norm - ref), g.error)
 
 
 def test_law2_rejects_a_mid_step_push_law1_does_not():

@@ -7,27 +7,32 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.jit import inline_kernel, nrt_free_jit
+from copwalk.core.jit import nrt_free_jit
 
 
-@inline_kernel
+@nrt_free_jit
+def hermite_stays_positive(za, zb, dza, dzb):
+    """True where the cubic Hermite interpolant (values za, zb, derivatives dza, dzb per unit u) plainly
+    stays positive on [0, 1]: the value weights sum to 1 and the slope weights are at most 4/27 < 0.15 in
+    size, so the cubic is above min(za, zb) - 0.15 (|dza| + |dzb|); the margin 1e-12 (za + zb) keeps the
+    rounding of :func:`hermite_zero`'s own evaluations from mattering (it answers -1 there too). Small
+    enough to be inlined with :func:`hermite_zero` into the step, which asks on every interval (a call
+    of the whole search per interval cost 9 % of law 2's step: benchmarks/bench_ab.py)."""
+    return za > 0.0 and zb > 0.0 and min(za, zb) > 0.15 * (abs(dza) + abs(dzb)) + 1e-12 * (za + zb)
+
+
+@nrt_free_jit
 def hermite_zero(za, zb, dza, dzb):
     """First u in [0, 1] where the cubic Hermite interpolant (values za, zb, derivatives dza, dzb per
-    unit u) reaches zero, or -1 if it stays positive: its minimum from the roots of its derivative.
-
-    Without them where it plainly stays positive: the value weights sum to 1 and the slope weights are
-    at most 4/27 < 0.15 in size on [0, 1], so the cubic is above min(za, zb) - 0.15 (|dza| + |dzb|); the
-    margin 1e-12 (za + zb) keeps the rounding of the search's own evaluations from mattering (the same
-    answer, -1, as the search's). That test is inlined into the caller (every interval of a step asks:
-    a call cost 9 % of law 2's step, benchmarks/bench_ab.py), the search is not (rare, and long)."""
-    if za > 0.0 and zb > 0.0 and min(za, zb) > 0.15 * (abs(dza) + abs(dzb)) + 1e-12 * (za + zb):
-        return -1.0
-    return _hermite_zero_search(za, zb, dza, dzb)
+    unit u) reaches zero, or -1 if it stays positive. Small, so that LLVM inlines it into the step; the
+    search behind the bound is not (long, and rare)."""
+    return -1.0 if hermite_stays_positive(za, zb, dza, dzb) else _hermite_zero_search(za, zb, dza, dzb)
 
 
 @nrt_free_jit
 def _hermite_zero_search(za, zb, dza, dzb):
-    """:func:`hermite_zero` where the interpolant may reach zero."""
+    """:func:`hermite_zero` by search: the interpolant's minimum from the roots of its derivative, then
+    bisection for the first zero before it."""
     if zb <= 0.0:
         lo, hi = 0.0, 1.0
     else:

@@ -9,7 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from copwalk.core.interpolants import _hermite_zero_search, hermite, hermite_zero, quadratic_at, quadratic_min
+from copwalk.core.interpolants import (_hermite_zero_search, hermite, hermite_stays_positive, hermite_zero,
+                                       quadratic_at, quadratic_min)
 
 
 def _cubics(n, seed):
@@ -27,7 +28,7 @@ def test_quick_answer_is_the_searchs():
     """Wherever hermite_zero answers -1 without searching, the search answers -1 too, and everywhere
     the two give the same u. Both outcomes occur in the sample, so the test can fail either way."""
     za, zb, dza, dzb = _cubics(20000, 1)
-    quick = (za > 0) & (zb > 0) & (np.minimum(za, zb) > 0.15 * (np.abs(dza) + np.abs(dzb)) + 1e-12 * (za + zb))
+    quick = np.array([hermite_stays_positive(*c) for c in zip(za, zb, dza, dzb)])
     assert 1000 < quick.sum() < len(za) - 1000
     got = np.array([hermite_zero(*c) for c in zip(za, zb, dza, dzb)])
     full = np.array([_hermite_zero_search(*c) for c in zip(za, zb, dza, dzb)])

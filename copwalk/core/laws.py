@@ -152,19 +152,11 @@ def law2_sddot(d0, dl, e0, el, l_min, l_max, target, mode):
 
 @kernel
 def target_speed(lp, s):
-    """Law 2's sdot_c(s), d sdot_c/ds and d2 sdot_c/ds2 (zeros without a target). Small, so that LLVM
-    inlines it into the closed loop's right-hand side (law 1 has no target: no call per evaluation)."""
-    if int(lp[LP_NSEG].real) == 0:
-        zero = 0.0 * lp[LP_KVS]
-        return zero, zero, zero
-    return _target_segments(lp, s)
-
-
-@kernel
-def _target_segments(lp, s):
-    """:func:`target_speed` from the target's Chebyshev segments."""
+    """Law 2's sdot_c(s), d sdot_c/ds and d2 sdot_c/ds2 (zeros without a target)."""
     nseg = int(lp[LP_NSEG].real)
     zero = 0.0 * lp[LP_KVS]
+    if nseg == 0:
+        return zero, zero, zero
     # the segment that holds s (the first or last one outside them)
     o = LP_SEG
     for _ in range(nseg - 1):

@@ -11,8 +11,10 @@ Here each round times the before and after calls back to back (best of ``repeat`
 swaps every round), and the ratio is taken per round.
 
 The before tree's package is copied to a temporary folder as ``copwalk_before`` (its imports
-rewritten), so both trees load side by side; the copy compiles its kernels on first use (about a
-minute, once per copy: the copy's numba cache folder is its own). Prints, per row, both trees'
+rewritten), so both trees load side by side. Both compile their kernels in this process, into an
+empty numba cache folder (about two minutes): with this tree's kernels loaded from its cache and the
+copy's compiled here, two checkouts of the same commit timed 0.95-1.06 per row (2026-12-24); compiled
+alike, 0.97-1.02. Ratios within about 3 % of 1 are not resolved. Prints, per row, both trees'
 best time, and the median, lowest and highest of the per-round ratios after / before. No asserts.
 """
 
@@ -20,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import re
 import shutil
 import statistics
@@ -94,6 +97,9 @@ def main() -> None:
     if not (args.before / "copwalk" / "__init__.py").is_file():
         raise SystemExit(f"{args.before}: not a copwalk checkout (no copwalk/__init__.py)")
     with tempfile.TemporaryDirectory() as tmp:
+        # both trees' kernels compiled in this process, into one empty cache folder: code loaded from a
+        # cache and code compiled in the process timed up to 6 % apart for the same source (null runs)
+        os.environ["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba")
         load_before(args.before, Path(tmp))
         trees = {label: {k: f for k, f in fs.items() if args.only in k}
                  for label, fs in (("before", calls(ALIAS)), ("after", calls("copwalk")))}

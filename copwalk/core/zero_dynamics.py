@@ -306,8 +306,8 @@ def _scratch(table, p, coeffs, wide):
 @_kernel
 def _record_rows(table, ra, zp, zt_p, lp, law, l_min, l_max, rec, min_rz, max_fric, max_tq, l_lo, l_hi):
     """The recorded step at an interval's three rows (``zp``, ``zt_p``: zeta and d zeta / d zeta(0) there)
-    and the step's metrics updated over them: (min R_z, max |R_x / R_z|, max |Gamma|, l min, l max). Not
-    inlined: the loop of a step that does not record stays short (its code and the spills around it)."""
+    and the step's metrics updated over them: (min R_z, max |R_x / R_z|, max |Gamma|, l min, l max). A
+    kernel of its own, so that the step's loop holds no recording code (no speed change measured)."""
     for j in range(3):
         r = ra + j
         z = zp[j]

@@ -9,10 +9,13 @@ applies the impact map and relabels. A periodic gait is a fixed point z* = P(z*)
 (:mod:`copwalk.core.variational`) with the saltation matrices of law 2's switches and of the impact
 (:mod:`copwalk.core.resets`): DP(z) comes exact (to the integration tolerance), Newton with it finds
 z*, and the multipliers are the eigenvalues of DP computed again at 10x tighter tolerances. Each
-has an accuracy estimate: the change of DP from the asked tolerances, through the eigenvalue's
-condition number. That is the error of the looser run, so it overestimates the reported one's
-wherever the integrator converges. ``method="fd"`` differences P by central differences instead (a
-cross-check only: near law 2's switches the differences straddle a kink and depend on their step).
+has an accuracy estimate through the eigenvalue's condition number: the larger change of DP over
+the two decades of tolerance looser than the reported run (from 10x looser than asked to the asked
+ones, and from those to the reported ones). One decade's change is no bound: the integrator's error
+need not fall with its tolerance over a single decade (law 2 at K_vs = 20 and rtol 1e-11: the
+reported multiplier's error was 1.06x that change; tools/estimate_scan.py). ``method="fd"``
+differences P by central differences instead (a cross-check only: near law 2's switches the
+differences straddle a kink and depend on their step).
 
 Because P(z) always lies on the impact surface, DP has rank at most 9 and one multiplier is ~0; the
 tracking errors die out within a step (finite-time controller), so with a perfect model the others
@@ -181,6 +184,13 @@ def jacobian(problem: Problem, z: np.ndarray, step: float = FD_STEP, rtol: float
     return J, Outcome.COMPLETED
 
 
+def two_decade_change(reported, check, coarse, size):
+    """The accuracy estimate's change: ``size`` of (reported - check), or, with the run 10x looser than
+    the check (``coarse``, None if it failed or was not made), the larger of that and of (check - coarse)."""
+    change = size(reported - check)
+    return change if coarse is None else np.maximum(change, size(check - coarse))
+
+
 def sorted_eig(J: np.ndarray):
     """Eigenvalues by decreasing modulus, with each one's condition number 1 / |y^H x| (unit left and
     right eigenvectors y, x): a change dJ moves eigenvalue i by about cond_i |dJ|."""
@@ -252,18 +262,18 @@ def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float =
     if converged:
         outcome, _, period, sdot_end = step_map(problem, z, rtol, atol)
         if method == "monodromy":
-            # the tighter run is reported and the asked one is the check: the change between them is then
-            # the looser run's error, which bounds the reported one's where the integrator converges
-            # (the change towards a looser run can come out smaller than the error it is meant to show)
+            # the tighter run is reported, the asked one and one 10x looser are the checks (module docstring)
             J, outcome, _ = monodromy(problem, z, rtol / CHECK_FACTOR, atol / CHECK_FACTOR)
             Jh, outcome_h, _ = monodromy(problem, z, rtol, atol)
+            Jc = monodromy(problem, z, rtol * CHECK_FACTOR, atol * CHECK_FACTOR)[0]
         else:
             J, outcome = jacobian(problem, z, fd_step, rtol, atol)
             Jh, outcome_h = jacobian(problem, z, 0.5 * fd_step, rtol, atol)
+            Jc = None
         if J is not None and Jh is not None:
             ev, cond = sorted_eig(J)
             evh, _ = sorted_eig(Jh)
-            change = np.linalg.norm(J - Jh, 2)
+            change = two_decade_change(J, Jh, Jc, lambda d: np.linalg.norm(d, 2))
             x0 = problem.state(z[:5], z[5:10], 0.0)
             result.update(
                 sdot_start=float(x0[cl.X_SD]), sdot_end=sdot_end, period=period, multipliers=ev,

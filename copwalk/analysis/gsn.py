@@ -39,8 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from copwalk.analysis.floquet import ATOL, CHECK_FACTOR, RTOL, N_SECTION, FloquetResult, floquet, one_step, \
-    section_embedding
+from copwalk.analysis.floquet import (ATOL, CHECK_FACTOR, RTOL, N_SECTION, FloquetResult, floquet, one_step,
+                                     section_embedding, two_decade_change)
 from copwalk.core import hybrid as hy
 from copwalk.core.resets import PUSH_HIP
 from copwalk.core.variational import N_V
@@ -115,6 +115,12 @@ def h2_pairs(A, B, C, D) -> np.ndarray:
     return pair
 
 
+def _norms(problem: Problem, z: np.ndarray, rtol: float, atol: float):
+    """The GSN per disturbance from the linearised step at these tolerances (None if the step failed)."""
+    outcome, *abcd = linearised_step(problem, z, rtol, atol)
+    return np.sqrt(np.sum(h2_pairs(*abcd) ** 2, axis=0)) if outcome == Outcome.COMPLETED else None
+
+
 def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL,
                      atol: float = ATOL) -> GaitSensitivity:
     """The GSN at the full-order cycle of ``source`` (Config or Problem); ``fl`` is its Floquet result
@@ -130,9 +136,8 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
         return GaitSensitivity(outcome=fl.outcome if fl.outcome != Outcome.COMPLETED else Outcome.NO_CYCLE,
                                **nan_result)
     z = fl.fixed_state
-    # as the Floquet multipliers (analysis.floquet): the tighter run is reported and the asked one is the
-    # check, so that the change between them is the looser run's error, which bounds the reported one's
-    # where the integrator converges (a change towards a looser run can come out below the error it stands for)
+    # as the Floquet multipliers (analysis.floquet): the run 10x tighter than asked is reported, the
+    # estimate is the larger change over the two decades looser than it (the asked run and one 10x looser)
     outcome, A, B, C, D = linearised_step(problem, z, rtol / CHECK_FACTOR, atol / CHECK_FACTOR)
     if outcome != Outcome.COMPLETED:
         return GaitSensitivity(outcome=outcome, **nan_result)
@@ -144,8 +149,9 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
     pair = h2_pairs(A, B, C, D)
     norm = np.sqrt(np.sum(pair ** 2, axis=0))
     error = np.full(n_d, np.nan)
-    check = linearised_step(problem, z, rtol, atol)
-    if check[0] == Outcome.COMPLETED:
-        error = np.abs(np.sqrt(np.sum(h2_pairs(*check[1:]) ** 2, axis=0)) - norm)
+    check = _norms(problem, z, rtol, atol)
+    if check is not None:
+        coarse = _norms(problem, z, rtol * CHECK_FACTOR, atol * CHECK_FACTOR)
+        error = two_decade_change(norm, check, coarse, np.abs)
     nan_result.update(norm=norm, pair=pair, error=error)
     return GaitSensitivity(outcome=Outcome.COMPLETED, **nan_result)

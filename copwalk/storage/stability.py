@@ -52,7 +52,8 @@ def _put_floquet(f: h5py.File, result) -> None:
     g.attrs["floquet_method"] = result.method
     put_attrs(g, {key: getattr(result, key) for key in _FLOQUET_SCALARS}, _FLOQUET_SCALARS)
     g.attrs["section"] = "post-impact state z = (q [rad], dq [rad/s]) at s = 0, new labels"
-    check = ("monodromy at the asked integrator tolerances (the reported one at 10x tighter)" if result.method == "monodromy"
+    check = ("monodromy at the asked integrator tolerances (the reported one at 10x tighter; the estimate: the larger "
+             "of this change and the one from a monodromy at 10x looser tolerances)" if result.method == "monodromy"
              else "central differences with half the step")
     put(g, "multipliers_real", np.real(result.multipliers), "", "Floquet multipliers (eigenvalues of "
         "DP at the fixed point), by decreasing modulus: real parts")
@@ -104,7 +105,8 @@ def _put_gsn(f: h5py.File, gsn) -> None:
     put(g, "indicators", np.array(gsn.indicators, dtype=h5py.string_dtype()), "", "gait indicator names")
     g["indicators"].attrs["units"] = json_units([INDICATOR_UNITS[i] for i in gsn.indicators])
     put(g, "norm", gsn.norm, "", "gait sensitivity norm of each disturbance, per its unit (see disturbances)")
-    put(g, "error", gsn.error, "", "|norm - norm at the asked integrator tolerances| (norm: at 10x tighter ones)")
+    put(g, "error", gsn.error, "", "the larger of |norm - norm at the asked integrator tolerances| and "
+        "|that - norm at 10x looser| (norm: at 10x tighter ones)")
     put(g, "pair", gsn.pair, "", "(indicator, disturbance) H2 norm of each indicator's response")
     for name in ("A", "B", "C", "D"):
         put(g, name, getattr(gsn, name), "", f"{name} of the linearised step map z' = A z + B w, y = C z + D w")

@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from copwalk.analysis.floquet import floquet
+from copwalk.analysis.floquet import floquet, monodromy, sorted_eig
 from copwalk.analysis.poincare import analyse
 from copwalk.config import load_config
 from copwalk.core.biped import P_INERTIA, T_MATRIX, dynamics_terms
@@ -83,6 +83,20 @@ def test_multipliers_converge_with_the_tolerance_within_their_error_estimate(law
         assert np.all(np.abs(fl.multipliers[:3] - tight.multipliers[:3]) <= fl.multiplier_error[:3])
     assert abs(law1_floquet.dominant - tight.dominant) < abs(loose.dominant - tight.dominant)
     assert abs(law1_floquet.dominant - tight.dominant) < 1e-9 * abs(tight.dominant)
+
+
+@pytest.mark.parametrize("sets,rtol", [(["control.law=2", "control.kvs=20"], 1e-11),
+                                       (["control.law=2", "control.kvs=2", "control.epsilon=0.1"], 1e-11)])
+def test_multiplier_error_estimate_covers_the_error(sets, rtol):
+    """The dominant multiplier's distance from the monodromy's at 1e-14 is within its accuracy estimate
+    (the larger change of DP over the two decades looser than the reported run, through the condition
+    number). The first case is where one decade's change fell short, 0.94x the error; the second is the
+    smallest margin of the two-decade estimate that tools/estimate_scan.py found, 2.6x."""
+    problem = Problem.from_config(load_config(None, sets))
+    fl = floquet(problem, rtol=rtol, atol=rtol)
+    assert fl.converged
+    ref = sorted_eig(monodromy(problem, fl.fixed_state, 1e-14, 1e-14)[0])[0][0]
+    assert abs(fl.dominant - ref) <= fl.multiplier_error[0], (abs(fl.dominant - ref), fl.multiplier_error[0])
 
 
 def test_finite_differences_are_a_cross_check_only(law1_floquet):

@@ -76,10 +76,14 @@ def test_gsn_equals_the_nonlinear_impulse_response(sets, disturbance):
 
 
 @pytest.mark.parametrize("sets,rtol", [(["control.law=1"], 1e-12), (["control.law=1"], 1e-10),
-                                       (["control.law=2", "control.kvs=2"], 1e-10)])
+                                       (["control.law=2", "control.kvs=2"], 1e-10),
+                                       (["control.law=2", "control.kvs=5"], 1e-10),
+                                       (["control.law=1", "control.epsilon=0.1"], 1e-10)])
 def test_gsn_error_estimate_covers_the_error(sets, rtol):
     """The reported norm's distance from a run at 1e-14 is within its accuracy estimate (the reported
-    norm is the run 10x tighter than asked, the estimate its change from the asked run)."""
+    norm is the run 10x tighter than asked, the estimate the larger change over the two decades looser
+    than it). The last two cases are where one decade's change fell short (tools/estimate_scan.py: 0.24x the
+    error for law 2's ground norm at K_vs = 5, 0.50-0.73x for three of law 1's at epsilon = 0.1)."""
     problem = Problem.from_config(load_config(None, sets))
     fl = floquet(problem)
     g = gait_sensitivity(problem, fl, rtol=rtol, atol=rtol)

@@ -3,6 +3,8 @@ machine state.
 
     git worktree add /tmp/copwalk-0.1 5637021        # the 0.1 release (once)
     python benchmarks/bench_ab.py --before /tmp/copwalk-0.1 [--rounds 25] [--repeat 3]
+    python benchmarks/bench_ab.py --before /tmp/copwalk-0.1 --before-fastmath none   # 0.1 in IEEE order
+    python benchmarks/bench_ab.py --before . --before-fastmath contract   # this tree against itself with FMAs
 
 Why one process: on the shared 2-core machine the speed of this tree's reduced step moves by up to
 1.8x within seconds, while 0.1's moves by 1.1x (measured with this script; docs/compile.md). Runs in
@@ -36,12 +38,21 @@ import numpy as np
 ALIAS = "copwalk_before"
 
 
-def load_before(tree: Path, into: Path):
-    """The before tree's ``copwalk`` package, copied to ``into`` as ALIAS and imported."""
+FASTMATH = re.compile(r",\s*fastmath=\{[^}]*\}")
+
+
+def load_before(tree: Path, into: Path, fastmath: str = "keep"):
+    """The before tree's ``copwalk`` package, copied to ``into`` as ALIAS and imported. ``fastmath``:
+    "keep" its kernels' flags, "none" (every ``fastmath=...`` removed: IEEE operation order) or
+    "contract" (fused multiply-adds in every kernel)."""
     dst = into / ALIAS
     shutil.copytree(tree / "copwalk", dst, ignore=shutil.ignore_patterns("__pycache__"))
     for f in dst.rglob("*.py"):
         text = f.read_text(encoding="utf-8")
+        if fastmath != "keep":
+            text = FASTMATH.sub("", text)
+        if fastmath == "contract":
+            text = text.replace("njit(cache=True", 'njit(cache=True, fastmath={"contract"}')
         text = re.sub(r"\bcopwalk\.", f"{ALIAS}.", text)
         text = re.sub(r"\bimport copwalk\b", f"import {ALIAS}", text)
         text = re.sub(r"\bfrom copwalk import\b", f"from {ALIAS} import", text)
@@ -93,6 +104,9 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=25)
     ap.add_argument("--repeat", type=int, default=3, help="calls per figure, the best kept (default 3)")
     ap.add_argument("--only", default="", help="time only the rows whose name contains this text")
+    ap.add_argument("--before-fastmath", choices=("keep", "none", "contract"), default="keep",
+                    help="compile the before tree as it is, in IEEE order (every fastmath flag removed), or "
+                         "with fused multiply-adds in every kernel (default: keep)")
     args = ap.parse_args()
     if not (args.before / "copwalk" / "__init__.py").is_file():
         raise SystemExit(f"{args.before}: not a copwalk checkout (no copwalk/__init__.py)")
@@ -100,7 +114,7 @@ def main() -> None:
         # both trees' kernels compiled in this process, into one empty cache folder: code loaded from a
         # cache and code compiled in the process timed up to 6 % apart for the same source (null runs)
         os.environ["NUMBA_CACHE_DIR"] = str(Path(tmp) / "numba")
-        load_before(args.before, Path(tmp))
+        load_before(args.before, Path(tmp), args.before_fastmath)
         trees = {label: {k: f for k, f in fs.items() if args.only in k}
                  for label, fs in (("before", calls(ALIAS)), ("after", calls("copwalk")))}
         if not trees["after"]:

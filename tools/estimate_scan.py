@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.analysis.floquet import CHECK_FACTOR, floquet, monodromy, sorted_eig
-from copwalk.analysis.gsn import DISTURBANCES, h2_pairs, linearised_step
+from copwalk.analysis.gsn import DISTURBANCES, norms_at
 from copwalk.config import load_config
 from copwalk.problem import Problem
 
@@ -31,11 +31,6 @@ ASKED = (1e-9, 1e-10, 1e-11, 1e-12)
 REFERENCE = 1e-14
 
 
-def _norm(problem, z, t):
-    _, *abcd = linearised_step(problem, z, t, t)
-    return np.sqrt(np.sum(h2_pairs(*abcd) ** 2, axis=0))
-
-
 def main() -> None:
     worst = {"floquet": [np.inf, np.inf], "gsn": [np.inf, np.inf]}
     for sets in CASES:
@@ -44,7 +39,7 @@ def main() -> None:
         print(" ".join(sets))
         J_ref = monodromy(problem, z, REFERENCE, REFERENCE)[0]
         ref = sorted_eig(J_ref)[0][0]
-        N_ref = _norm(problem, z, REFERENCE)
+        N_ref = norms_at(problem, z, REFERENCE, REFERENCE)
         for a in ASKED:
             # the tolerances exactly as copwalk.analysis.floquet forms them (a 1-ulp change of the
             # tolerance moves the GSN at 1e-11 by ~1e-10 relative: the step sequence changes)
@@ -55,7 +50,7 @@ def main() -> None:
             one = cond[0] * np.linalg.norm(J[0] - J[1], 2)
             two = max(one, cond[0] * np.linalg.norm(J[1] - J[2], 2))
             fl = (one / err, two / err)
-            N = [_norm(problem, z, t) for t in runs]
+            N = [norms_at(problem, z, t, t) for t in runs]
             err_g = np.abs(N[0] - N_ref)
             one_g = np.abs(N[0] - N[1])
             gs = (one_g / err_g, np.maximum(one_g, np.abs(N[1] - N[2])) / err_g)
@@ -67,7 +62,8 @@ def main() -> None:
     # the step sequence's jumps: the same tolerance one unit in the last place apart
     problem = Problem.from_config(load_config(None, ["control.law=2", "control.kvs=5"]))
     z = floquet(problem).fixed_state
-    g1, g2 = _norm(problem, z, 1e-11)[0], _norm(problem, z, 1e-10 / CHECK_FACTOR)[0]
+    near = 1e-10 / CHECK_FACTOR
+    g1, g2 = norms_at(problem, z, 1e-11, 1e-11)[0], norms_at(problem, z, near, near)[0]
     print(f"law 2 K_vs=5, ground GSN at rtol = atol = 1e-11: {g1:.15g}; at {1e-10 / CHECK_FACTOR!r}: {g2:.15g} "
           f"(change {abs(g1 - g2):.2g}, {abs(g1 - g2) / g1:.2g} relative)")
     for what, (one, two) in worst.items():

@@ -64,7 +64,7 @@ class GaitSensitivity:
     indicators: tuple[str, ...]
     norm: np.ndarray  # (n_dist,) GSN of each disturbance over the indicators
     pair: np.ndarray  # (n_ind, n_dist) H2 norm of each indicator's response to each disturbance
-    error: np.ndarray  # (n_dist,) |norm - norm at the asked tolerances| (norm: at 10x tighter ones): the accuracy estimate
+    error: np.ndarray  # (n_dist,) accuracy estimate: the larger change over two decades (gait_sensitivity)
     spectral_radius: float  # of A; the norm is finite only below 1
     A: np.ndarray  # (10, 10)
     B: np.ndarray  # (10, n_dist)
@@ -115,7 +115,7 @@ def h2_pairs(A, B, C, D) -> np.ndarray:
     return pair
 
 
-def _norms(problem: Problem, z: np.ndarray, rtol: float, atol: float):
+def norms_at(problem: Problem, z: np.ndarray, rtol: float, atol: float):
     """The GSN per disturbance from the linearised step at these tolerances (None if the step failed)."""
     outcome, *abcd = linearised_step(problem, z, rtol, atol)
     return np.sqrt(np.sum(h2_pairs(*abcd) ** 2, axis=0)) if outcome == Outcome.COMPLETED else None
@@ -149,9 +149,9 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
     pair = h2_pairs(A, B, C, D)
     norm = np.sqrt(np.sum(pair ** 2, axis=0))
     error = np.full(n_d, np.nan)
-    check = _norms(problem, z, rtol, atol)
+    check = norms_at(problem, z, rtol, atol)
     if check is not None:
-        coarse = _norms(problem, z, rtol * CHECK_FACTOR, atol * CHECK_FACTOR)
+        coarse = norms_at(problem, z, rtol * CHECK_FACTOR, atol * CHECK_FACTOR)
         error = two_decade_change(norm, check, coarse, np.abs)
     nan_result.update(norm=norm, pair=pair, error=error)
     return GaitSensitivity(outcome=Outcome.COMPLETED, **nan_result)

@@ -1,11 +1,10 @@
 """copwalk: batch stability study of planar biped walking under CoP control or monitoring."""
 
-from importlib.metadata import PackageNotFoundError, version as _version
-
-try:
-    __version__ = _version("copwalk")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0.1.0"
+# The one place the version is written: pyproject.toml reads it (`[tool.setuptools.dynamic]`), and
+# `copwalk --version`, every result file's `copwalk_version` and the paper's index page take it from
+# here. Not from importlib.metadata: an editable install keeps the metadata of the version it was
+# installed at, and a checkout on PYTHONPATH has none. CHANGELOG.md says how to release.
+__version__ = "0.2.0"
 
 __all__ = ["__version__", "load_config", "open_result", "read_result"]
 

@@ -64,6 +64,10 @@ def test_paper_driver_writes_ten_figures_and_the_index(tmp_path, monkeypatch):
     for number in range(4, 14):
         assert f'src="fig{number:02d}.png"' in index
     assert "The Poincaré map" in index  # the paper's caption of Fig. 6
+    from tests.test_paper_page import page_problems
+
+    assert page_problems(tmp_path / "index.html") == []  # every image and link there, no TeX in the text
+    assert f"-d {tmp_path}" in index  # the command that made it
     assert sum(line.startswith("ran ") for line in lines) == len(paper.ANALYSES)
     lines.clear()
     paper.make_paper_figures(tmp_path, echo=lines.append)

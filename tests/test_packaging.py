@@ -66,4 +66,10 @@ def test_import_from_the_parent_of_a_clone_named_copwalk(tmp_path):
         assert float(mass) == 17.05
     script = venv / ("Scripts" if os.name == "nt" else "bin") / "copwalk"
     out = subprocess.run([str(script), "--version"], cwd=tmp_path, env=env, capture_output=True, text=True)
-    assert out.returncode == 0 and out.stdout.startswith("copwalk "), out.stderr
+    import copwalk
+
+    assert out.returncode == 0 and out.stdout == f"copwalk {copwalk.__version__}\n", out.stderr
+    # the metadata pip recorded is the package's one version (pyproject.toml reads it dynamically)
+    meta = subprocess.run([str(python), "-c", "import importlib.metadata as m; print(m.version('copwalk'))"],
+                          cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert meta.stdout.strip() == copwalk.__version__, meta.stderr

@@ -242,8 +242,9 @@ def figure_facts(number: int, results: dict[str, object]) -> str:
                 f"ṡ_{{c}}(1) = {_fmt(r.fixed_point)} 1/s, Δ = {_fmt(r.slope, 2)}, basin "
                 f"[{_fmt(r.basin_min)}, {_fmt(r.basin_max)}] 1/s")
     if what == "return-map":
-        return "; ".join(f"K_{{vs}} = {x.kvs:g}: ṡ_{{c}}(1) = {_fmt(x.fixed_point)} 1/s, Δ = {_fmt(x.slope, 2)}, basin "
-                         f"[{_fmt(x.basin_min)}, {_fmt(x.basin_max)}] 1/s" for x in rs) + \
+        return "; ".join(f"K_{{vs}} = {x.kvs:g}: ṡ_{{c}}(1) = {_fmt(x.fixed_point)} 1/s, "
+                         f"Δ = {_fmt(x.slope, 2)}, basin [{_fmt(x.basin_min)}, {_fmt(x.basin_max)}] 1/s"
+                         for x in rs) + \
             " (paper: Δ ≈ 0.23 for K_{vs} = 2, close to 0 for K_{vs} = 20)"
     if what.startswith("walk"):
         last = r.sdot_end[-1] if len(r.sdot_end) else math.nan

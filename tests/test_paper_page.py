@@ -138,7 +138,8 @@ def test_the_page_links_every_figure_and_shows_no_tex(written):
 def test_the_formulas_are_sub_and_superscripts(written):
     html = written.read_text(encoding="utf-8")
     assert "<i>ṡ</i><sub>k+1</sub>(1) = φ(<i>ṡ</i><sub>k</sub>(1))" in html  # the caption of Fig. 6
-    assert "<i>q</i><sup>d</sup>(s)" in html and "<i>l</i><sup>d</sup>(s)" in html and "<i>R</i><sub>z</sub> &gt; 0" in html
+    for formula in ("<i>q</i><sup>d</sup>(s)", "<i>l</i><sup>d</sup>(s)", "<i>R</i><sub>z</sub> &gt; 0"):  # the notes
+        assert formula in html
     assert "<i>K</i><sub>vs</sub> = 20: <i>ṡ</i><sub>c</sub>(1) = 3.72 1/s" in html  # figure_facts' markup converted
     assert "last <i>ṡ</i><sub>k</sub>(1) = 3.7 1/s" in html
     text = page_text(written)
@@ -151,7 +152,8 @@ def test_the_page_names_the_version_and_the_command(written):
 
 
 def test_formula_html_escapes_and_converts_only_its_markup():
-    assert paper.formula_html("R_{z} > 0 & l^{d}(s) <") == "<i>R</i><sub>z</sub> &gt; 0 &amp; <i>l</i><sup>d</sup>(s) &lt;"
+    assert (paper.formula_html("R_{z} > 0 & l^{d}(s) <")
+            == "<i>R</i><sub>z</sub> &gt; 0 &amp; <i>l</i><sup>d</sup>(s) &lt;")
     assert paper.formula_html("fell_back, x_{<b>}") == "fell_back, <i>x</i><sub>&lt;b&gt;</sub>"
     assert paper.formula_html("lmax_{2}") == "lmax<sub>2</sub>"  # only a one-letter symbol is italic
 

@@ -1,8 +1,9 @@
-"""Reference path q^d(s) (Sect. 3.1, 5.1, eq. 15) and its admissibility as a walking step.
+"""Reference path q^d(s) (Sect. 3.1, 5.1, eq. 15) and its admissibility as a walking step; the kinds
+of path are :mod:`copwalk.problem.paths`.
 
-The joint path is one 4th-order polynomial per joint through q^d(0) = E q^d(1), q^d(0.5), q^d(1),
-with dq^d(1)/ds given and dq^d(0)/ds = E Delta(q^d(1)) dq^d(1)/ds alpha (eq. 15), so that a perfectly
-tracked step lands on the path again with sdot_{k+1}(0) = sdot_k(1) / alpha.
+Every kind gives one polynomial per joint with q^d(0) = E q^d(1) and dq^d(0)/ds = E Delta(q^d(1))
+dq^d(1)/ds alpha (eq. 15), so that a perfectly tracked step lands on the path again with
+sdot_{k+1}(0) = sdot_k(1) / alpha.
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ import numpy as np
 
 from copwalk.core import biped as core
 from copwalk.core.cop import CP_N, CP_S, cop_breaks
-from copwalk.core.impact import impact_matrix, impact_solve, relabel
+from copwalk.core.impact import impact_solve
 from copwalk.core.path import path_point
+from copwalk.problem.paths import FOUR_POINT, PATH_TYPES, PathType, path_coefficients, path_type_of  # noqa: F401
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import PathConfig
@@ -68,32 +70,11 @@ class ReferencePath:
         return np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
 
 
-def path_coefficients(p: np.ndarray, q_end, dq_end, q_mid, alpha) -> np.ndarray:
-    """Coefficients of the five 4th-order polynomials of Sect. 5.1 on the robot ``p``."""
-    q_end = np.asarray(q_end)
-    dq_end = np.asarray(dq_end)
-    q_start = relabel(q_end.astype(p.dtype))
-    dq_start = relabel(impact_matrix(p, q_end.astype(p.dtype)) @ dq_end.astype(p.dtype)) * alpha  # eq. (15)
-    # rows: q(0), q'(0), q(0.5), q(1), q'(1) in terms of c0..c4
-    A = np.array(
-        [
-            [1.0, 0.0, 0.0, 0.0, 0.0],
-            [0.0, 1.0, 0.0, 0.0, 0.0],
-            [1.0, 0.5, 0.25, 0.125, 0.0625],
-            [1.0, 1.0, 1.0, 1.0, 1.0],
-            [0.0, 1.0, 2.0, 3.0, 4.0],
-        ]
-    )
-    rhs = np.stack([q_start, dq_start, np.asarray(q_mid), q_end, dq_end])
-    return np.ascontiguousarray(np.linalg.solve(A, rhs).T)
-
-
 def build_reference(p: np.ndarray, path: "PathConfig", cop: np.ndarray, check: bool = True) -> ReferencePath:
     """The reference path of ``path`` on the robot ``p`` (the controller's model) with the packed CoP
     profile ``cop``; raises :class:`PathError` if ``check`` and the step is not a walking step."""
-    q_end, dq_end = path.q_end_rad, path.dq_end_rad
-    coeffs = path_coefficients(p, q_end, dq_end, path.q_mid_rad, path.alpha)
-    qe = np.asarray(q_end).astype(p.dtype)
+    kind = path_type_of(path)
+    coeffs, alpha, qe, dq_end = kind.construct(p, path)
     impact_height = core.swing_foot_height(p, qe)
     s = np.linspace(0.0, 1.0, CLEARANCE_POINTS)
     heights = np.empty(s.shape, dtype=p.dtype)
@@ -103,10 +84,10 @@ def build_reference(p: np.ndarray, path: "PathConfig", cop: np.ndarray, check: b
     liftoff = float(s[np.argmax(above)]) if above.any() else 1.0
     inner = (s >= 0.1) & (s <= 0.9)
     min_clearance = float((heights[inner] - np.real(impact_height)).min())
-    impulse, v_old = impact_solve(p, qe, np.asarray(dq_end).astype(p.dtype))[1:]
+    impulse, v_old = impact_solve(p, qe, dq_end)[1:]
     ref = ReferencePath(
         coeffs=coeffs,
-        alpha=path.alpha,
+        alpha=alpha,
         step_length=core.joint_positions(p, qe)[5, 0],
         impact_height=impact_height,
         min_clearance=min_clearance,
@@ -115,16 +96,18 @@ def build_reference(p: np.ndarray, path: "PathConfig", cop: np.ndarray, check: b
         breaks=cop_breaks(cop),
     )
     if check:
-        check_reference(ref, p, heights, s, (np.real(impulse), np.real(v_old)), cop)
+        check_reference(ref, p, heights, s, (np.real(impulse), np.real(v_old)), cop, kind)
     return ref
 
 
-def check_reference(ref: ReferencePath, p: np.ndarray, heights, s, impact, cop: np.ndarray) -> None:
-    """Raise :class:`PathError` if the path is not a walking step (Sect. 3.1 hypotheses)."""
+def check_reference(ref: ReferencePath, p: np.ndarray, heights, s, impact, cop: np.ndarray,
+                    kind: PathType = PATH_TYPES[FOUR_POINT]) -> None:
+    """Raise :class:`PathError` if the path is not a walking step (Sect. 3.1 hypotheses); the keys blamed
+    are the path type's."""
     h = float(np.real(ref.impact_height))
     if not abs(h) <= DOUBLE_SUPPORT_TOL:
         side = "above" if h > 0 else "below"
-        raise PathError("path.q_end", f"not a double-support configuration: swing ankle is {abs(h) * 1e3:.3g} mm "
+        raise PathError(kind.end_key, f"not a double-support configuration: swing ankle is {abs(h) * 1e3:.3g} mm "
                                       f"off the ground ({side} it; limit {DOUBLE_SUPPORT_TOL * 1e3:g} mm)")
     if ref.liftoff_s > 0.2:
         raise PathError("path", f"the swing foot does not leave the ground before s = {ref.liftoff_s:.3f}")
@@ -136,9 +119,9 @@ def check_reference(ref: ReferencePath, p: np.ndarray, heights, s, impact, cop: 
                         f"(minimum clearance on [0.1, 0.9]: {ref.min_clearance * 1e3:.3g} mm)")
     impulse, v_old = impact
     if impulse[1] <= 0.0:
-        raise PathError("path.dq_end", f"the impact impulse is not upward (I_z = {impulse[1]:.3g} N s at sdot = 1)")
+        raise PathError(kind.velocity_key, f"the impact impulse is not upward (I_z = {impulse[1]:.3g} N s at sdot = 1)")
     if v_old[1] <= 0.0:
-        raise PathError("path.dq_end", "the old stance foot does not take off at impact "
+        raise PathError(kind.velocity_key, "the old stance foot does not take off at impact "
                         f"(vertical velocity {v_old[1]:.3g} m/s at sdot = 1)")
     lo, hi = -float(np.real(p[core.P_LMIN])), float(np.real(p[core.P_LMAX]))
     n = int(np.real(cop[CP_N]))

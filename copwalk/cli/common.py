@@ -42,10 +42,13 @@ def load_or_exit(config: str | Path | None, sets=()):
         cfg = load_config(config, tuple(sets))
         from copwalk.problem import Problem
 
-        Problem.from_config(cfg)
-        return cfg
+        reference = Problem.from_config(cfg).reference
     except ConfigError as exc:
         raise ConfigFailure(str(exc)) from None
+    ctx = click.get_current_context(silent=True)
+    if reference.note and not (ctx is not None and ctx.params.get("quiet")):
+        click.echo(f"copwalk: {reference.note}", err=True)  # what building the path changed (docs/bezier.md)
+    return cfg
 
 
 def output_option(f=None, *, required: bool = False, help: str = "Write the result to PATH."):

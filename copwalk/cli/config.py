@@ -11,8 +11,10 @@ from copwalk.cli.common import config_options, force_option, load_or_exit, outpu
 @config_options
 @output_option(help="Write the YAML to PATH instead of stdout (an existing file only if unchanged, or --force).")
 @force_option
+@click.option("--bezier", is_flag=True, help="Give the path as the equivalent path.bezier section (its control "
+                                             "points, deg, 15 significant digits; docs/bezier.md).")
 @verbosity_options
-def config_cmd(config, sets, output, force, quiet, verbose):
+def config_cmd(config, sets, output, force, bezier, quiet, verbose):
     """Print the resolved configuration.
 
     Loads CONFIG (default: the packaged paper configuration) with the --set overrides, validates it
@@ -23,6 +25,17 @@ def config_cmd(config, sets, output, force, quiet, verbose):
     from copwalk.config import config_hash, to_yaml
 
     cfg = load_or_exit(config, sets)
+    if bezier:
+        import dataclasses
+
+        from copwalk.config import PathConfig
+        from copwalk.problem import Problem
+        from copwalk.problem.paths import as_bezier
+
+        ctrl = as_bezier(Problem.from_config(cfg).reference.coeffs)
+        complete = cfg.path.complete if cfg.path.kind == "bezier" else True
+        cfg = dataclasses.replace(cfg, path=PathConfig(bezier=tuple(map(tuple, ctrl)), complete=complete,
+                                                       tolerance=cfg.path.tolerance))
     text = (f"# copwalk {__version__} resolved configuration\n"
             f"# source: {cfg.source}\n"
             f"# hash: {config_hash(cfg)}\n" + to_yaml(cfg))

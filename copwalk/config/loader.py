@@ -19,7 +19,7 @@ from typing import Any
 
 import yaml
 
-from copwalk.config.schema import _SCHEMA, PACKAGED_SOURCE, Config, related_keys
+from copwalk.config.schema import BEZIER_KEYS, FOUR_POINT_KEYS, _SCHEMA, PACKAGED_SOURCE, Config, related_keys
 from copwalk.config.validate import _describe, _Invalid, _join, _unknown_key, build
 from copwalk.errors import ConfigError
 
@@ -102,6 +102,22 @@ def _packaged_defaults() -> dict:
 # merge and overrides (on raw nested dicts)
 
 
+def _switch_path_kind(path: dict, given) -> None:
+    """A path given in one form replaces the other form underneath it (a Bezier config merged over the
+    paper's four-point defaults, or the reverse): the keys of the form not given are dropped, so that
+    only a config that itself gives both is refused."""
+    given = set(given)
+    if "bezier" in given:
+        drop = FOUR_POINT_KEYS
+    elif given & set(FOUR_POINT_KEYS):
+        drop = BEZIER_KEYS
+    else:
+        return
+    for k in drop:
+        if k not in given:
+            path.pop(k, None)
+
+
 def _merge(base: dict, over, prefix: str, schema: dict) -> dict:
     """Deep-merge ``over`` into ``base`` (in place). Unknown keys are copied (validation rejects them)."""
     if over is None:
@@ -110,6 +126,8 @@ def _merge(base: dict, over, prefix: str, schema: dict) -> dict:
         what = f"section {prefix!r}" if prefix else "the top level"
         keys = ", ".join(schema)
         raise _Invalid(prefix, f"expected a mapping for {what} (keys {keys}), got {_describe(over)}")
+    if prefix == "path":
+        _switch_path_kind(base, over)
     for k, v in over.items():
         sub = schema.get(k) if isinstance(k, str) else None
         if sub is not None:
@@ -121,7 +139,8 @@ def _merge(base: dict, over, prefix: str, schema: dict) -> dict:
     return base
 
 
-_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[\s*(-?[0-9]+)\s*\])?$")
+_PART = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)((?:\[\s*-?[0-9]+\s*\])*)$")
+_INDEX = re.compile(r"\[\s*(-?[0-9]+)\s*\]")
 
 
 def _parse_overrides(overrides) -> list[tuple[str, Any, str]]:
@@ -164,6 +183,7 @@ def _apply_override(raw: dict, dotted: str, value) -> None:
             raise _Invalid(dotted, "malformed key: expected dotted names such as control.kvs, "
                                    "optionally indexed on the last one (sim.joint_offset[0])")
         name, index = m.groups()
+        index = [int(j) for j in _INDEX.findall(index)] or None
         key = _join(prefix, name)
         if node is None:
             raise _Invalid(prefix, f"is a value, not a section: cannot set {dotted!r}")
@@ -184,17 +204,24 @@ def _apply_override(raw: dict, dotted: str, value) -> None:
                 target[name] = {}
             _merge(target[name], value, key, sub)
         elif index is None:
+            if prefix == "path":
+                _switch_path_kind(target, [name])
             target[name] = value
         else:
-            current = target.get(name)
-            if not isinstance(current, (list, tuple)):
-                raise _Invalid(key, f"cannot index {_describe(current)}: it is not a list")
-            j = int(index)
-            if not -len(current) <= j < len(current):
-                raise _Invalid(f"{key}[{index}]", f"index out of range (the list has {len(current)} items)")
-            current = list(current)
-            current[j] = value
-            target[name] = current
+            target[name] = _set_item(target.get(name), index, value, key)
+
+
+def _set_item(current, index: list[int], value, key: str):
+    """``current`` (a list, or a list of lists for ``path.bezier[3][2]``) with one item replaced."""
+    if not isinstance(current, (list, tuple)):
+        raise _Invalid(key, f"cannot index {_describe(current)}: it is not a list")
+    j = index[0]
+    where = f"{key}[{j}]"
+    if not -len(current) <= j < len(current):
+        raise _Invalid(where, f"index out of range (the list has {len(current)} items)")
+    current = list(current)
+    current[j] = value if len(index) == 1 else _set_item(current[j], index[1:], value, where)
+    return current
 
 
 def _resolve(user, source: str, overrides=(), under: dict | None = None) -> Config:

@@ -53,10 +53,22 @@ class RobotConfig:
 
 @dataclass(frozen=True, slots=True)
 class PathConfig:
-    q_end: tuple[float, ...]  # q^d(1), deg
-    dq_end: tuple[float, ...]  # dq^d(1)/ds, deg per unit s
-    q_mid: tuple[float, ...]  # q^d(0.5), deg
-    alpha: float  # eq. (15)
+    """The reference path q^d(s), deg: the paper's four-point form (q_end, dq_end, q_mid, alpha) or a
+    Bezier form (``bezier``: 5 rows of M + 1 control points, M >= 3), one or the other
+    (copwalk.problem.paths; docs/bezier.md)."""
+
+    q_end: tuple[float, ...] | None = field(default=None, metadata=OMIT)  # q^d(1), deg
+    dq_end: tuple[float, ...] | None = field(default=None, metadata=OMIT)  # dq^d(1)/ds, deg per unit s
+    q_mid: tuple[float, ...] | None = field(default=None, metadata=OMIT)  # q^d(0.5), deg
+    alpha: float | None = field(default=None, metadata=OMIT)  # eq. (15)
+    bezier: tuple[tuple[float, ...], ...] | None = field(default=None, metadata=OMIT)  # control points, deg
+    complete: bool = field(default=True, metadata=OMIT)  # bezier: make c_0, c_1 impact invariant (eq. 15)
+    tolerance: float = field(default=1e-6, metadata=OMIT)  # bezier, complete false: largest residual, deg
+
+    @property
+    def kind(self) -> str:
+        """The path type (copwalk.problem.paths): "bezier" or "four_point"."""
+        return "four_point" if self.bezier is None else "bezier"
 
     @property
     def q_end_rad(self) -> np.ndarray:
@@ -69,6 +81,15 @@ class PathConfig:
     @property
     def q_mid_rad(self) -> np.ndarray:
         return np.asarray(self.q_mid) * (np.pi / 180.0)  # = np.radians, which refuses complex
+
+    @property
+    def bezier_rad(self) -> np.ndarray:
+        """(5, M + 1) control points, rad."""
+        return np.asarray(self.bezier) * (np.pi / 180.0)
+
+
+FOUR_POINT_KEYS = ("q_end", "dq_end", "q_mid", "alpha")
+BEZIER_KEYS = ("bezier", "complete", "tolerance")
 
 
 @dataclass(frozen=True, slots=True)
@@ -262,7 +283,7 @@ def _as_plain(obj) -> dict[str, Any]:
         if dataclasses.is_dataclass(v):
             v = _as_plain(v)
         elif isinstance(v, tuple):
-            v = list(v)
+            v = [list(x) if isinstance(x, tuple) else x for x in v]  # path.bezier: rows of control points
         out[f.name] = v
     return out
 

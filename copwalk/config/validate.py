@@ -19,7 +19,7 @@ import numpy as np
 
 from copwalk.config.schema import (COP_PROFILES, FREE_KEYS, OBJECTIVES, PAPER_TORQUE_LIMIT, PUSH_POINTS, RESTART_RULES,
                                    TERRAIN_DISTRIBUTIONS, ActuatorConfig, AnalysisConfig, Config, ControlConfig,
-                                   CopConfig, FootParams, LinkError, LinkParams, MfptConfig, OptimizeConfig, PathConfig,
+                                   CopConfig, FOUR_POINT_KEYS, FootParams, LinkError, LinkParams, MfptConfig, OptimizeConfig, PathConfig,
                                    PlantErrorConfig, PushConfig, RobotConfig, SimConfig, TerrainConfig)
 
 _FOOT_TOL = 1e-12  # m, so that a CoP exactly on the heel or toe is accepted despite rounding
@@ -182,10 +182,35 @@ def _build_robot(raw) -> RobotConfig:
 
 def _build_path(raw) -> PathConfig:
     sec = _section(raw, "path", PathConfig)
+    four = [k for k in FOUR_POINT_KEYS if k in sec]
+    if "bezier" in sec:
+        _require(not four, "path", f"give either the four-point keys ({', '.join(FOUR_POINT_KEYS)}) or bezier, "
+                                   f"not both (this config has bezier and {', '.join(four)})")
+        return _build_bezier(sec)
+    for k in ("complete", "tolerance"):
+        _require(k not in sec, f"path.{k}", "applies to a path.bezier only")
     vecs = {name: _reals(_get(sec, name, "path"), f"path.{name}", 5) for name in ("q_end", "dq_end", "q_mid")}
     alpha = _real(_get(sec, "alpha", "path"), "path.alpha")
     _require(alpha > 0, "path.alpha", f"{_fmt(alpha)}: alpha of eq. (15) must be > 0")
     return PathConfig(alpha=alpha, **vecs)
+
+
+def _build_bezier(sec: Mapping) -> PathConfig:
+    rows = sec["bezier"]
+    if not isinstance(rows, (list, tuple)) or len(rows) != 5:
+        raise _Invalid("path.bezier", f"expected 5 rows (q1..q5) of control points, got {_describe(rows)}")
+    ctrl = tuple(_reals(row, f"path.bezier[{i}]") for i, row in enumerate(rows))
+    n = len(ctrl[0])
+    _require(n >= 4, "path.bezier[0]", f"a Bezier path needs degree M >= 3 (M + 1 >= 4 control points), got {n}")
+    for i, row in enumerate(ctrl):
+        _require(len(row) == n, f"path.bezier[{i}]", f"{len(row)} control points where row 0 has {n}: "
+                                                     "every joint has the same degree")
+    complete = _get(sec, "complete", "path", True)
+    if not isinstance(complete, (bool, np.bool_)):
+        raise _Invalid("path.complete", f"expected true or false, got {_describe(complete)}")
+    tol = _real(_get(sec, "tolerance", "path", PathConfig.__dataclass_fields__["tolerance"].default), "path.tolerance")
+    _require(tol > 0, "path.tolerance", f"must be > 0 deg, got {_fmt(tol)}")
+    return PathConfig(bezier=ctrl, complete=bool(complete), tolerance=tol)
 
 
 def _on_foot(x: float, key: str, foot: FootParams) -> None:

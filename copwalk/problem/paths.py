@@ -36,6 +36,15 @@ import numpy as np
 from copwalk.core.impact import impact_matrix, relabel
 from copwalk.registry import Registry
 
+
+class PathError(ValueError):
+    """The reference path or CoP profile is physically inadmissible (``key``: the config key to blame)."""
+
+    def __init__(self, key: str, problem: str):
+        super().__init__(f"{key}: {problem}")
+        self.key = key
+        self.problem = problem
+
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import PathConfig
 
@@ -48,6 +57,7 @@ class Constructed(NamedTuple):
     alpha: object  # eq. (15)
     q_end: np.ndarray  # q^d(1), rad
     dq_end: np.ndarray  # dq^d(1)/ds, rad
+    note: str = ""  # what the construction changed or found (a Bezier path's completion), for stderr
 
 
 class PathType:
@@ -85,7 +95,7 @@ def path_type_of(path: "PathConfig") -> PathType:
     """The registered type of ``path`` (``path.kind``); an unknown kind is an error, never another one."""
     kind = getattr(path, "kind", FOUR_POINT)
     if kind not in PATH_TYPES:
-        raise KeyError(f"path: no path type {kind!r} (known: {', '.join(PATH_TYPES)})")
+        raise PathError("path", f"no path type {kind!r} (known: {', '.join(PATH_TYPES)})")
     return PATH_TYPES[kind]
 
 
@@ -254,3 +264,62 @@ class FourPointPath(PathType):
 
 
 register(FourPointPath())
+
+
+BEZIER = "bezier"
+
+
+class BezierPath(PathType):
+    """``path.bezier``: 5 rows of M + 1 control points (deg). With ``path.complete`` (the default) c_0
+    and c_1 are computed by :func:`complete_bezier`; without, the given ones are used and a residual
+    above ``path.tolerance`` (deg) is an error naming it."""
+
+    name = BEZIER
+    keys = ("bezier", "complete", "tolerance")
+    end_key = "path.bezier"
+    velocity_key = "path.bezier"
+
+    def completion(self, p, path) -> Completion:
+        ctrl = np.asarray(path.bezier_rad).astype(np.result_type(p.dtype, np.asarray(path.bezier_rad).dtype))
+        done = complete_bezier(p, ctrl, bool(path.complete))
+        if not path.complete:
+            tol = math.radians(float(path.tolerance))
+            if done.residual_position > tol:
+                raise PathError("path.bezier", f"not impact invariant: c_0 is {math.degrees(done.residual_position):.3g}"
+                                f" deg from E c_M (path.tolerance {float(path.tolerance):g} deg; path.complete: "
+                                "true computes it)")
+            if done.residual_angle > tol:
+                raise PathError("path.bezier", f"not impact invariant: q'(0) is {math.degrees(done.residual_angle):.3g}"
+                                f" deg off E Delta q'(1) (path.tolerance {float(path.tolerance):g} deg; "
+                                "path.complete: true computes c_1)")
+        if not np.real(done.alpha) > 0:
+            raise PathError("path.bezier", f"c_1 - c_0 points against E Delta q'(1) (alpha {float(np.real(done.alpha)):.3g}"
+                            "): the step would restart backwards")
+        return done
+
+    def construct(self, p, path):
+        done = self.completion(p, path)
+        M = done.ctrl.shape[1] - 1
+        q_end = np.ascontiguousarray(done.ctrl[:, M])
+        dq_end = np.ascontiguousarray(M * (done.ctrl[:, M] - done.ctrl[:, M - 1]))
+        if path.complete:
+            note = (f"path.bezier completed (eq. 15): c_0 moved by up to {math.degrees(done.moved_c0):.3g} deg, c_1 by "
+                    f"up to {math.degrees(done.moved_c1):.3g} deg; alpha = {float(np.real(done.alpha)):.6g}")
+        else:
+            note = (f"path.bezier as given: |c_0 - E c_M| <= {math.degrees(done.residual_position):.3g} deg, q'(0) "
+                    f"{math.degrees(done.residual_angle):.3g} deg off E Delta q'(1); alpha (fit) = "
+                    f"{float(np.real(done.alpha)):.6g}; the full-order restart follows sim.restart")
+        return Constructed(bezier_to_monomial(done.ctrl), done.alpha, q_end, dq_end, note)
+
+    def describe(self, path):
+        form = "completed" if path.complete else "as given"
+        return f"Bezier path of degree {len(path.bezier[0]) - 1} ({form})"
+
+
+register(BezierPath())
+
+
+def as_bezier(coeffs: np.ndarray) -> list[list[float]]:
+    """The control points (deg, to 15 significant digits) of a path's polynomial, for a
+    ``path.bezier`` section (``copwalk config --bezier``)."""
+    return [[float(f"{x:.15g}") for x in row] for row in np.degrees(np.real(monomial_to_bezier(coeffs)))]

@@ -17,22 +17,14 @@ from copwalk.core import biped as core
 from copwalk.core.cop import CP_N, CP_S, cop_breaks
 from copwalk.core.impact import impact_solve
 from copwalk.core.path import path_point
-from copwalk.problem.paths import FOUR_POINT, PATH_TYPES, PathType, path_coefficients, path_type_of  # noqa: F401
+from copwalk.problem.paths import (FOUR_POINT, PATH_TYPES, PathError, PathType, path_coefficients,  # noqa: F401
+                                   path_type_of)
 
 if TYPE_CHECKING:  # pragma: no cover
     from copwalk.config import PathConfig
 
 DOUBLE_SUPPORT_TOL = 1e-3  # m, |swing ankle height| allowed at q^d(1)
 CLEARANCE_POINTS = 2001  # s samples of the swing-foot clearance check
-
-
-class PathError(ValueError):
-    """The reference path or CoP profile is physically inadmissible (``key``: the config key to blame)."""
-
-    def __init__(self, key: str, problem: str):
-        super().__init__(f"{key}: {problem}")
-        self.key = key
-        self.problem = problem
 
 
 @dataclass(frozen=True)
@@ -47,6 +39,8 @@ class ReferencePath:
     liftoff_s: float  # first s where the swing foot rises above the impact surface
     impulse_direction: np.ndarray = field(repr=False)  # I_R2 for dq- = dq^d(1)/ds (sdot = 1), N s
     breaks: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))  # interior s of l^d's jumps
+    kind: str = "four_point"  # its path type (copwalk.problem.paths)
+    note: str = ""  # what building it changed (a Bezier path's completion), for the commands' stderr
 
     def point(self, s: float):
         """(q^d(s), dq^d/ds, d2q^d/ds2)."""
@@ -74,7 +68,7 @@ def build_reference(p: np.ndarray, path: "PathConfig", cop: np.ndarray, check: b
     """The reference path of ``path`` on the robot ``p`` (the controller's model) with the packed CoP
     profile ``cop``; raises :class:`PathError` if ``check`` and the step is not a walking step."""
     kind = path_type_of(path)
-    coeffs, alpha, qe, dq_end = kind.construct(p, path)
+    coeffs, alpha, qe, dq_end, note = kind.construct(p, path)
     impact_height = core.swing_foot_height(p, qe)
     s = np.linspace(0.0, 1.0, CLEARANCE_POINTS)
     heights = np.empty(s.shape, dtype=p.dtype)
@@ -94,6 +88,8 @@ def build_reference(p: np.ndarray, path: "PathConfig", cop: np.ndarray, check: b
         liftoff_s=liftoff,
         impulse_direction=impulse,
         breaks=cop_breaks(cop),
+        kind=kind.name,
+        note=note,
     )
     if check:
         check_reference(ref, p, heights, s, (np.real(impulse), np.real(v_old)), cop, kind)

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from copwalk import load_config
+from copwalk.config import config_from_dict
 from copwalk.core.impact import impact_matrix, relabel
 from copwalk.core.path import path_point
 from copwalk.problem import Problem
@@ -114,20 +115,37 @@ def test_hzd_gait_in_the_tools_coordinates_converts_back():
 
 
 # ---- the contract ---------------------------------------------------------------------------------
+def config_of_type(name: str):
+    """A configuration of each registered path type: the paper's path in that form. A new path type
+    adds its entry here, or this conformance test fails for it."""
+    cfg = load_config()
+    if name == paths.FOUR_POINT:
+        return cfg
+    if name == paths.BEZIER:
+        ctrl = paths.as_bezier(Problem.from_config(cfg).reference.coeffs)
+        return config_from_dict({"path": {"bezier": ctrl}})
+    raise AssertionError(f"no conformance configuration for path type {name!r}: add one to config_of_type")
+
+
 @pytest.mark.parametrize("name", list(paths.PATH_TYPES))
 def test_every_registered_type_keeps_its_contract(name, paper):
-    cfg, problem = paper
+    _, base = paper
+    cfg = config_of_type(name)
     kind = paths.PATH_TYPES[name]
+    assert paths.path_type_of(cfg.path) is kind
     assert kind.name == name and kind.keys and kind.end_key.startswith("path")
-    if name != paths.FOUR_POINT:
-        pytest.skip("needs a configuration of this type (its own tests)")
-    coeffs, alpha, q_end, dq_end = kind.construct(problem.pc, cfg.path)
-    q1, d1, _ = path_point(coeffs, 1.0)
-    q0, d0, _ = path_point(coeffs, 0.0)
-    assert np.allclose(q1, q_end, atol=1e-13) and np.allclose(d1, dq_end, atol=1e-12)
-    assert np.allclose(q0, relabel(q_end), atol=1e-13)
-    assert np.allclose(d0, alpha * relabel(impact_matrix(problem.pc, q_end) @ dq_end), atol=1e-12)
+    built = kind.construct(base.pc, cfg.path)
+    q1, d1, _ = path_point(built.coeffs, 1.0)
+    q0, d0, _ = path_point(built.coeffs, 0.0)
+    assert np.allclose(q1, built.q_end, atol=1e-13) and np.allclose(d1, built.dq_end, atol=1e-12)
+    assert np.allclose(q0, relabel(built.q_end), atol=1e-13)  # eq. (15)
+    assert np.allclose(d0, built.alpha * relabel(impact_matrix(base.pc, built.q_end) @ built.dq_end), atol=1e-12)
     assert isinstance(kind.describe(cfg.path), str)
+    # the paper's path in any form is the paper's path
+    problem = Problem.from_config(cfg)
+    for s in np.linspace(0, 1, 11):
+        assert np.allclose(problem.reference.q(s), base.reference.q(s), atol=1e-12)
+    assert problem.reference.kind == name
 
 
 class _ElevatedPaper(paths.PathType):
@@ -188,7 +206,7 @@ def test_an_unknown_type_is_an_error_not_the_paper_path(paper):
     class Other:
         kind = "spline"
 
-    with pytest.raises(KeyError, match="no path type 'spline'"):
+    with pytest.raises(PathError, match="no path type 'spline'"):
         paths.path_type_of(Other())
 
 

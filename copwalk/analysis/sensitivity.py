@@ -41,7 +41,26 @@ UNITS = {"fixed_point": "1/s", "slope": "", "mean_speed": "m/s", "step_duration"
          "basin_max": "1/s"}
 # sections whose numbers never reach the reduced analysis (they are the full-order run's)
 _FULL_ORDER_ONLY = ("plant_error", "sim", "analysis")
-_INDEXED = re.compile(r"^(.*)\[(\d+)\]$")
+_INDEXED = re.compile(r"^(.*?)((?:\[\d+\])+)$")  # path.q_end[2], path.bezier[3][2]
+
+
+def _split_key(key: str) -> tuple[str, list[int] | None]:
+    m = _INDEXED.match(key.strip())
+    if m is None:
+        return key.strip(), None
+    return m.group(1), [int(j) for j in re.findall(r"\[(\d+)\]", m.group(2))]
+
+
+def _item(v, index):
+    for j in index:
+        v = v[j]
+    return v
+
+
+def _with_item(v, index, delta):
+    j = index[0]
+    return tuple((x + delta if len(index) == 1 else _with_item(x, index[1:], delta)) if i == j else x
+                 for i, x in enumerate(v))
 
 
 @dataclass(frozen=True)
@@ -79,7 +98,11 @@ def numeric_keys(cfg: Config) -> list[str]:
             if isinstance(v, dict):
                 walk(v, key)
             elif isinstance(v, list):
-                keys.extend(f"{key}[{i}]" for i, x in enumerate(v) if isinstance(x, float))
+                for i, x in enumerate(v):
+                    if isinstance(x, float):
+                        keys.append(f"{key}[{i}]")
+                    elif isinstance(x, list):  # path.bezier: rows of control points
+                        keys.extend(f"{key}[{i}][{k}]" for k, y in enumerate(x) if isinstance(y, float))
             elif isinstance(v, float):
                 keys.append(key)
 
@@ -96,13 +119,12 @@ def numeric_keys(cfg: Config) -> list[str]:
 def key_value(cfg: Config, key: str) -> float:
     node, last, index = _locate(cfg, key)
     v = getattr(node, last)
-    return float(v[index]) if index is not None else float(v)
+    return float(_item(v, index)) if index is not None else float(v)
 
 
 def _locate(cfg: Config, key: str):
     """(the dataclass holding the key, its field name, list index or None); ConfigError if unknown."""
-    m = _INDEXED.match(key.strip())
-    dotted, index = (m.group(1), int(m.group(2))) if m else (key.strip(), None)
+    dotted, index = _split_key(key)
     parts = dotted.split(".")
     node = cfg
     for depth, part in enumerate(parts):
@@ -122,19 +144,25 @@ def _locate(cfg: Config, key: str):
     if isinstance(v, tuple):
         if index is None:
             raise ConfigError("--sensitivity", key, f"is a list of {len(v)}: give one item, e.g. {key}[0]")
-        if not 0 <= index < len(v):
-            raise ConfigError("--sensitivity", key, f"index out of range (the list has {len(v)} items)")
+        item = v
+        for depth, j in enumerate(index):
+            if not isinstance(item, tuple):
+                raise ConfigError("--sensitivity", key, "has fewer levels of lists than indices")
+            if not 0 <= j < len(item):
+                raise ConfigError("--sensitivity", key, f"index out of range (the list has {len(item)} items)")
+            item = item[j]
+        if isinstance(item, tuple):
+            raise ConfigError("--sensitivity", key, f"is a list of {len(item)}: give one item, e.g. {key}[0]")
     elif index is not None:
         raise ConfigError("--sensitivity", key, "only a list value can be indexed")
-    if isinstance(v, bool) or not isinstance(v if index is None else v[index], (int, float)) or isinstance(v, int):
+    if isinstance(v, bool) or not isinstance(v if index is None else _item(v, index), (int, float)) or isinstance(v, int):
         raise ConfigError("--sensitivity", key, "is not a real number (derivatives need one)")
     return node, parts[-1], index
 
 
 def perturbed(cfg: Config, key: str, delta: complex) -> Config:
     """``cfg`` with ``delta`` added to the value at ``key`` (no validation: a complex value is meant)."""
-    m = _INDEXED.match(key.strip())
-    dotted, index = (m.group(1), int(m.group(2))) if m else (key.strip(), None)
+    dotted, index = _split_key(key)
     parts = dotted.split(".")
 
     def rebuild(node, depth):
@@ -142,7 +170,7 @@ def perturbed(cfg: Config, key: str, delta: complex) -> Config:
         if depth == len(parts) - 1:
             v = getattr(node, name)
             if index is not None:
-                v = tuple(x + delta if i == index else x for i, x in enumerate(v))
+                v = _with_item(v, index, delta)
             else:
                 v = v + delta
             return dataclasses.replace(node, **{name: v})

@@ -318,7 +318,7 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
     )
 
 
-def _no_cycle_result(cfg: "Config", steps: int | None) -> Simulation:
+def _no_cycle_result(cfg: "Config", steps: int | None, alpha: float) -> Simulation:
     empty = np.zeros(0)
     table = StepTable.from_array(np.zeros((0, st.N_T)))
     return Simulation(
@@ -326,7 +326,7 @@ def _no_cycle_result(cfg: "Config", steps: int | None) -> Simulation:
         steps_requested=int(steps or cfg.sim.steps), steps_completed=0, sdot_end=empty, steps=table,
         t=empty, q=np.zeros((0, 5)), dq=np.zeros((0, 5)), ddq=np.zeros((0, 5)), torque=np.zeros((0, 5)),
         cop=empty, reaction=np.zeros((0, 2)), s=empty, ds=empty, step=np.zeros(0, np.int64), work=empty,
-        law=int(cfg.control.law), alpha=float(cfg.path.alpha), sdot0=math.nan, cycle_sdot_end=math.nan,
+        law=int(cfg.control.law), alpha=float(alpha), sdot0=math.nan, cycle_sdot_end=math.nan,
         final_state=np.full(cl.N_X, np.nan), rhs_evaluations=0, accepted_steps=0, rejected_steps=0,
         config_yaml=to_yaml(cfg),
     )
@@ -355,4 +355,4 @@ def simulate(cfg: "Config | Problem", steps: int | None = None, record: bool = T
     try:
         return run(problem, n, record=record, ground=terrain_heights(problem, n))
     except NoCycleError:
-        return _no_cycle_result(problem.config, steps)
+        return _no_cycle_result(problem.config, steps, problem.alpha)

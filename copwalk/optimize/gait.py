@@ -27,7 +27,7 @@ from copwalk.core import zd_table as zt
 from copwalk.core.impact import impact_solve
 from copwalk.problem.model import pack_robot
 from copwalk.problem.profiles import profile_of
-from copwalk.problem.reference import path_coefficients
+from copwalk.problem.paths import path_type_of
 
 LAW1_LP = np.array([1.0, 0.0, 0.0])  # copwalk.core.laws: LAW_TRACK, K_vs 0, no target segments
 ZETA_FLOOR = 1e-3  # zeta = sdot^2/2 must stay above this along the step (1/s^2): no fall-back
@@ -93,15 +93,14 @@ class Evaluator:
         """The cyclic step of ``cfg`` (its path, CoP profile and alpha; law 1)."""
         path = cfg.path
         cop = profile_of(cfg.cop).pack(cfg.cop)
-        complex_run = any(np.iscomplexobj(np.asarray(v)) for v in (path.q_end, path.dq_end, path.q_mid, path.alpha)) \
+        kind = path_type_of(path)
+        complex_run = any(_has_complex(getattr(path, k)) for k in kind.keys) \
             or cop.dtype.kind == "c" \
             or np.iscomplexobj(np.asarray(cfg.control.target))
         p = self.pc if complex_run else self.p
         cop = cop.astype(p.dtype)
-        q_end = np.asarray(path.q_end_rad).astype(p.dtype)
-        dq_end = np.asarray(path.dq_end_rad).astype(p.dtype)
-        coeffs = np.ascontiguousarray(path_coefficients(p, q_end, dq_end, np.asarray(path.q_mid_rad).astype(p.dtype),
-                                                        path.alpha).astype(p.dtype))
+        coeffs, alpha, q_end, dq_end, _ = kind.construct(p, path)
+        coeffs = np.ascontiguousarray(np.asarray(coeffs).astype(p.dtype))
         if cop_breaks_inside(cop):
             raise ValueError("the optimiser's tables need a CoP profile without interior breaks")
         table = zt.build_table(p, coeffs, cop, LAW1_LP.astype(p.dtype), self.s_points)
@@ -114,10 +113,16 @@ class Evaluator:
         # stance foot) and lands at +impact_height (s = 1): its clearance is measured from the line between
         above = heights - (2.0 * self.clearance_s - 1.0) * impact_height
         if cfg.control.law == 2:
-            return law2_step(table, cfg.control.kvs, cfg.control.target, path.alpha, step_length, above,
+            return law2_step(table, cfg.control.kvs, cfg.control.target, alpha, step_length, above,
                              self.clearance_s, impact_height, impulse, v_old[1])
-        return cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
+        return cyclic_step(table, alpha, step_length, above, self.clearance_s, impact_height,
                            impulse, v_old[1])
+
+
+def _has_complex(v) -> bool:
+    if isinstance(v, (tuple, list)):
+        return any(_has_complex(x) for x in v)
+    return isinstance(v, (complex, np.complexfloating))
 
 
 def cop_breaks_inside(cop: np.ndarray) -> bool:

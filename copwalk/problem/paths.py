@@ -241,6 +241,30 @@ def path_coefficients(p: np.ndarray, q_end, dq_end, q_mid, alpha) -> np.ndarray:
     return np.ascontiguousarray(np.linalg.solve(A, rhs).T)
 
 
+def hzd_complete(p: np.ndarray, H: np.ndarray, c: np.ndarray, theta_plus: float, theta_minus: float,
+                 alpha: np.ndarray, T: np.ndarray, t0: np.ndarray) -> tuple[np.ndarray, float]:
+    """The HZD book's impact invariance (Westervelt et al. 2007, Sect. 6.3.2) on copwalk's impact map:
+    alpha_0 = H q_t+ and alpha_1 = alpha_0 + (theta_minus - theta_plus) / M H dq_t+ / (c dq_t+), with
+    q+ = E q-, dq+ = E Delta(q-) dq-/ds at the gait's end (q = T q_t + t0). The phase stays linear in
+    tau, which is what makes the path Bezier in copwalk's q too. Returns the new ``alpha`` and the
+    distance |c q_t+ - theta_plus| (0 for a consistent theta_plus)."""
+    H = np.atleast_2d(np.asarray(H, dtype=float))
+    c = np.asarray(c, dtype=float).ravel()
+    alpha = np.array(np.atleast_2d(alpha), dtype=float)
+    T = np.asarray(T, dtype=float)
+    M = alpha.shape[1] - 1
+    ctrl = hzd_to_bezier(H, c, theta_plus, theta_minus, alpha, T, t0)  # rad, copwalk's q
+    q_minus = np.ascontiguousarray(ctrl[:, M])
+    dq_minus = np.ascontiguousarray(M * (ctrl[:, M] - ctrl[:, M - 1]))
+    q_plus = relabel(q_minus)
+    dq_plus = post_impact_direction(np.asarray(p, dtype=float), q_minus, dq_minus)
+    qt_plus = np.linalg.solve(T, q_plus - np.asarray(t0, dtype=float))
+    dqt_plus = np.linalg.solve(T, dq_plus)
+    alpha[:, 0] = H @ qt_plus
+    alpha[:, 1] = alpha[:, 0] + (theta_minus - theta_plus) / M * (H @ dqt_plus) / (c @ dqt_plus)
+    return alpha, float(abs(c @ qt_plus - theta_plus))
+
+
 # ---- the registered kinds -------------------------------------------------------------------------
 FOUR_POINT = "four_point"
 

@@ -183,15 +183,17 @@ def complete_bezier(p: np.ndarray, ctrl: np.ndarray, complete: bool = True) -> C
     else:
         v = M * (given1 - given0)
         alpha = (d @ v) / (d @ d)
-    v_used = M * (ctrl[:, 1] - ctrl[:, 0])
-    cos = float(np.real(d @ v_used) / (np.linalg.norm(np.real(d)) * np.linalg.norm(np.real(v_used)) or 1.0))
+    v_used = np.real(M * (ctrl[:, 1] - ctrl[:, 0]))
+    dr = np.real(d) / np.linalg.norm(np.real(d))
+    along = float(v_used @ dr)
+    across = float(np.linalg.norm(v_used - along * dr))  # atan2, not acos: exact near 0
     return Completion(
         ctrl=np.ascontiguousarray(ctrl),
         alpha=alpha,
         moved_c0=float(np.max(np.abs(np.real(ctrl[:, 0] - given0)))),
         moved_c1=float(np.max(np.abs(np.real(ctrl[:, 1] - given1)))),
         residual_position=float(np.max(np.abs(np.real(ctrl[:, 0] - c0)))),
-        residual_angle=float(math.acos(min(1.0, max(-1.0, cos)))),
+        residual_angle=float(math.atan2(across, along)),
     )
 
 

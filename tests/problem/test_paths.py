@@ -68,7 +68,7 @@ def test_the_paper_path_as_bezier_is_already_complete(paper):
     done = paths.complete_bezier(problem.pc, ctrl)
     assert done.moved_c0 < 1e-13 and done.moved_c1 < 1e-13
     assert abs(done.alpha - cfg.path.alpha) < 1e-12
-    assert done.residual_position < 1e-13 and done.residual_angle < 1e-7  # acos near 1: sqrt(eps)
+    assert done.residual_position < 1e-13 and done.residual_angle < 1e-13
 
 
 def test_completion_restores_eq_15(paper):
@@ -88,7 +88,7 @@ def test_completion_restores_eq_15(paper):
     # dq(0)/ds = alpha E Delta(q(1)) dq(1)/ds (eq. 15), alpha the fit of the given c_1
     expected = done.alpha * relabel(impact_matrix(problem.pc, q1) @ dq1)
     assert np.allclose(M * (done.ctrl[:, 1] - done.ctrl[:, 0]), expected, atol=1e-13)
-    assert done.residual_angle < 1e-7 and done.residual_position == 0.0
+    assert done.residual_angle < 1e-13 and done.residual_position == 0.0
     assert 1.5 < done.alpha < 2.5
 
 

@@ -176,3 +176,19 @@ def test_config_bezier_prints_a_config_that_reproduces_the_paper(tmp_path):
     b = analyse(load_config())
     assert close(a["fixed_point"], b.fixed_point) and close(a["slope"], b.slope)
     assert "path.bezier completed" in res.stderr
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sets", [[], ["control.law=2", "control.kvs=2"]])
+def test_the_full_order_multipliers_agree_within_their_accuracy(sets):
+    """The full-order multipliers of the two forms agree to 8e-12 (law 1) and 2.4e-11 (law 2) as
+    measured, not 1e-12: the forms differ in the last bits of their coefficients, and the adaptive
+    integrator's step sequence turns that into changes of its own error's size (docs/bezier.md). The
+    claim tested is the one the numbers support: inside the multipliers' accuracy estimate."""
+    from copwalk.analysis.floquet import floquet
+
+    four = load_config(None, sets)
+    a, b = floquet(four), floquet(as_bezier_config(four))
+    diff = np.abs(np.asarray(a.multipliers)[:2] - np.asarray(b.multipliers)[:2])
+    assert np.all(diff <= np.maximum(np.asarray(a.multiplier_error)[:2], 1e-12))
+    assert diff.max() < 1e-9

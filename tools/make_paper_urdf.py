@@ -2,6 +2,7 @@
 
     python tools/make_paper_urdf.py                       # configs/paper.yaml -> tests/data/paper-biped.urdf
     python tools/make_paper_urdf.py my.yaml -o my.urdf
+    python tools/make_paper_urdf.py --point-foot          # configs/rabbit-point-foot.yaml -> tests/data/point-foot-walker.urdf
 
 The URDF is the walker as `copwalk robot from-urdf` reads it (docs/urdf.md): the torso is the root
 link, its frame at the hip, z up along the torso; each leg hangs straight down at the zero
@@ -70,12 +71,62 @@ def paper_urdf(robot, name: str = "paper_biped") -> str:
     return "".join(out)
 
 
+def _transmission(joint: str, reduction: float, motor_inertia: float) -> str:
+    return (f'  <transmission name="{joint}_transmission">\n'
+            f'    <type>transmission_interface/SimpleTransmission</type>\n'
+            f'    <joint name="{joint}"><hardwareInterface>hardware_interface/EffortJointInterface</hardwareInterface>'
+            f'</joint>\n'
+            f'    <actuator name="{joint}_motor"><mechanicalReduction>{reduction!r}</mechanicalReduction>'
+            f'<motorInertia>{motor_inertia!r}</motorInertia></actuator>\n'
+            f'  </transmission>\n')
+
+
+REDUCTION = 50.0  # the point-foot file's gear ratio: rotor inertia at the joint = motor inertia x 50^2
+
+
+def point_foot_urdf(robot, name: str = "point_foot_walker") -> str:
+    """The URDF of a point-foot walker as HZD tools ship them: no ankle joint, each shank a cylinder ending
+    at the contact point, inertias about the centres of mass, no copwalk extension (gravity: the default),
+    the motors only in ROS <transmission> elements (motor inertia and reduction)."""
+    t, th, sh = robot.torso, robot.thigh, robot.shank
+    out = ['<?xml version="1.0"?>\n',
+           "<!-- A point-foot five-link walker in the form HZD tools ship (no ankle, rotor inertia in the\n"
+           "     transmissions), written by tools/make_paper_urdf.py with its point-foot option. -->\n",
+           f'<robot name="{name}">\n',
+           '  <link name="torso">\n', _inertial(t.mass, t.com, t.inertia, t.com),
+           _box(0.0, 0.5 * t.length, (TORSO_WIDTH[0], TORSO_WIDTH[1], t.length)), "  </link>\n"]
+    for side, y in (("left", HIP_Y), ("right", -HIP_Y)):
+        out += [_joint(f"{side}_hip", "torso", f"{side}_thigh", f"0 {y!r} 0"),
+                f'  <link name="{side}_thigh">\n', _inertial(th.mass, -th.com, th.inertia, th.com), "  </link>\n",
+                _joint(f"{side}_knee", f"{side}_thigh", f"{side}_shank", f"0 0 {-th.length!r}"),
+                f'  <link name="{side}_shank">\n', _inertial(sh.mass, -sh.com, sh.inertia, sh.com),
+                f'    <collision>\n      <origin xyz="0 0 {-0.5 * sh.length!r}" rpy="0 0 0"/>\n'
+                f'      <geometry><cylinder radius="0.02" length="{sh.length!r}"/></geometry>\n    </collision>\n',
+                "  </link>\n"]
+    motor = robot.rotor_inertia / REDUCTION ** 2
+    for side in ("left", "right"):
+        out += [_transmission(f"{side}_hip", REDUCTION, motor), _transmission(f"{side}_knee", REDUCTION, motor)]
+    out.append("</robot>\n")
+    return "".join(out)
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("config", nargs="?", default=str(ROOT / "configs" / "paper.yaml"))
-    parser.add_argument("-o", "--output", default=str(ROOT / "tests" / "data" / "paper-biped.urdf"))
+    parser.add_argument("-o", "--output", default=None, help="default: tests/data/paper-biped.urdf, or "
+                        "tests/data/point-foot-walker.urdf with --point-foot")
+    parser.add_argument("--point-foot", action="store_true", help="no ankle joints, rotor inertia in <transmission>s "
+                        "(default config: configs/rabbit-point-foot.yaml)")
     args = parser.parse_args(argv)
-    Path(args.output).write_text(paper_urdf(load_config(args.config).robot), encoding="utf-8")
+    if args.point_foot:
+        config = args.config if args.config != str(ROOT / "configs" / "paper.yaml") else str(
+            ROOT / "configs" / "rabbit-point-foot.yaml")
+        args.output = args.output or str(ROOT / "tests" / "data" / "point-foot-walker.urdf")
+        text = point_foot_urdf(load_config(config).robot)
+    else:
+        args.output = args.output or str(ROOT / "tests" / "data" / "paper-biped.urdf")
+        text = paper_urdf(load_config(args.config).robot)
+    Path(args.output).write_text(text, encoding="utf-8")
     print(args.output)
 
 

@@ -29,17 +29,23 @@ def robot():
 @click.option("--foot", type=(float, float, float), default=None, metavar="HEIGHT HEEL TOE",
               help="Ankle height above the sole, heel behind and toe in front of the ankle, m. Default: the feet's "
                    "collision (else visual) boxes at the zero configuration.")
+@click.option("--shank-length", type=click.FloatRange(min=0.0, min_open=True), default=None, metavar="M",
+              help="Point feet (no ankle joint, the HZD tools' walkers): knee to contact point, m. Default: the "
+                   "shank's collision (else visual) box, cylinder or sphere along its line from the knee through "
+                   "its centre of mass.")
 @click.option("--tolerance", type=click.FloatRange(min=0.0), default=1e-6, show_default=True, metavar="TOL",
               help="Largest centre-of-mass offset from a link line and hip gap (m), axis tilt (rad) and left/right "
                    "difference (relative) accepted.")
 @click.option("-q", "--quiet", is_flag=True, help="Print nothing but errors.")
 @click.option("-v", "--verbose", is_flag=True, help="Also say on stderr which URDF element gave each value.")
 @click.option("--force", is_flag=True, help="Replace an existing -o file with other contents.")
-def from_urdf(urdf, output, rotor_inertia, torso_length, gravity, foot, tolerance, quiet, verbose, force):
+def from_urdf(urdf, output, rotor_inertia, torso_length, gravity, foot, shank_length, tolerance, quiet, verbose,
+              force):
     """Read a planar five-link walker from a URDF as copwalk's robot section (docs/urdf.md).
 
     The URDF must have the paper's topology, rooted at the torso (optionally below a massless floating or
-    planar base): torso -> two revolute hips -> thigh -> knee -> shank -> ankle -> massless foot, every
+    planar base): torso -> two revolute hips -> thigh -> knee -> shank -> ankle -> massless foot, or
+    point feet with no ankle (the shank ends at the contact: foot height, heel and toe 0), every
     joint turning about the root link's y axis (x forward, z up), both legs the same. Masses, centres
     of mass and inertias map onto robot.torso/thigh/shank (centre of mass from the proximal joint, on
     the link line; inertia about that joint); values are rounded to 12 significant digits. A URDF that
@@ -53,7 +59,7 @@ def from_urdf(urdf, output, rotor_inertia, torso_length, gravity, foot, toleranc
 
     try:
         result = import_urdf(urdf, rotor_inertia=rotor_inertia, torso_length=torso_length, gravity=gravity,
-                             foot=foot, tolerance=tolerance)
+                             foot=foot, tolerance=tolerance, shank_length=shank_length)
         text = result.to_yaml()
         _check_config(result, text, quiet)
     except ConfigError as exc:

@@ -78,12 +78,32 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
+def _reach(shapes, origin: np.ndarray, u: np.ndarray) -> float:
+    """The farthest point of the shapes (box, cylinder, sphere) along the x-z direction u from origin."""
+    best = -math.inf
+    u3 = np.array([u[0], 0.0, u[1]])
+    h3 = np.array([origin[0], 0.0, origin[1]])
+    for s in shapes:
+        c = float((s.pos - h3) @ u3)
+        if s.kind == "box":
+            half = 0.5 * np.array(s.size)
+            reach = float(np.abs(s.rot.T @ u3) @ half)
+        elif s.kind == "cylinder":
+            cos = abs(float(s.rot[:, 2] @ u3))
+            reach = 0.5 * s.size[1] * cos + s.size[0] * math.sqrt(max(0.0, 1.0 - cos * cos))
+        else:
+            reach = s.size[0]
+        best = max(best, c + reach)
+    return best
+
+
 def import_urdf(path: str | Path, *, rotor_inertia: float | None = None, torso_length: float | None = None,
                 gravity: float | None = None, foot: tuple[float, float, float] | None = None,
-                tolerance: float = TOLERANCE) -> UrdfImport:
+                tolerance: float = TOLERANCE, shank_length: float | None = None) -> UrdfImport:
     """Read the walker of the URDF at ``path`` (docs/urdf.md); options override what the file says.
 
-    ``foot`` is (height, heel, toe) in m; ``tolerance`` bounds, in m, rad or relative, the centre of
+    ``foot`` is (height, heel, toe) in m; ``shank_length`` (m) ends a point foot's shank (default: its
+    collision or visual geometry); ``tolerance`` bounds, in m, rad or relative, the centre of
     mass off the link line, the hips apart, an axis off y, a tilted sole and left minus right.
     Raises :class:`UrdfError` (one line naming the element) when the file does not fit.
     """
@@ -111,7 +131,7 @@ def import_urdf(path: str | Path, *, rotor_inertia: float | None = None, torso_l
         if e.get("name") in joints:
             raise rd.error(f"joint {e.get('name')!r}", "defined twice")
         joints[e.get("name")] = rd.joint(e, links)
-    return _Walker(rd, root, links, joints, tolerance).read(rotor_inertia, torso_length, gravity, foot)
+    return _Walker(rd, root, links, joints, tolerance).read(rotor_inertia, torso_length, gravity, foot, shank_length)
 
 
 class _Walker:
@@ -204,7 +224,7 @@ class _Walker:
         return j
 
     # ---- the walker ----
-    def read(self, rotor_inertia, torso_length, gravity, foot) -> UrdfImport:
+    def read(self, rotor_inertia, torso_length, gravity, foot, shank_length=None) -> UrdfImport:
         rd, tol = self.rd, self.tol
         # base: massless bodies with one movable child, above the torso
         body, base = self.root, []
@@ -229,15 +249,26 @@ class _Walker:
         legs = []
         for hip in hips:
             knee = self.one_child(hip.child, "thigh", "knee", hip, "hip")
+            if not self.movable(knee.child):  # a point foot: the shank ends at the contact (HZD tools' walkers)
+                legs.append((hip, knee, None))
+                continue
             ankle = self.one_child(knee.child, "shank", "ankle", knee, "knee")
             extra = self.movable(ankle.child)
             if extra:
                 raise rd.error(f"joint {extra[0].name!r}", f"a movable joint below the ankle {ankle.name!r}: "
                                                            f"copwalk's foot is one rigid, massless link")
             legs.append((hip, knee, ankle))
+        if (legs[0][2] is None) != (legs[1][2] is None):
+            point, with_ankle = (legs[0], legs[1]) if legs[0][2] is None else (legs[1], legs[0])
+            raise rd.error(f"link {point[1].child!r}", f"no movable joint below {point[1].name!r} (a point foot) while "
+                                                      f"the other leg has the ankle {with_ankle[2].name!r}: one leg has "
+                                                      f"an ankle and the other a point foot, and copwalk's two legs are "
+                                                      f"the same")
+        self.point_foot = legs[0][2] is None
         for leg in legs:
             for j in leg:
-                self.check_axis(j)
+                if j is not None:
+                    self.check_axis(j)
         torso_m, torso_c, torso_i = self.mass_properties(torso)
         if torso_m <= 0.0:
             raise rd.error(f"link {torso!r}", "no <inertial> with a positive mass: copwalk needs the torso's mass, "
@@ -249,13 +280,16 @@ class _Walker:
                            f"the hip is {gap:.3g} m from joint {legs[0][0].name!r} in the x-z plane (tolerance "
                            f"{tol:g} m): copwalk's hips share one axis")
         hip = 0.5 * (hip_xz[0] + hip_xz[1])
-        per_leg = [self.leg(leg, foot) for leg in legs]
+        per_leg = [self.leg(leg, foot, shank_length) for leg in legs]
         self.same_legs(legs, per_leg)
         thigh = {k: 0.5 * (per_leg[0]["thigh"][k] + per_leg[1]["thigh"][k]) for k in per_leg[0]["thigh"]}
         shank = {k: 0.5 * (per_leg[0]["shank"][k] + per_leg[1]["shank"][k]) for k in per_leg[0]["shank"]}
         feet = tuple(0.5 * (a + b) for a, b in zip(per_leg[0]["foot"], per_leg[1]["foot"]))
         origins: dict[str, str] = {}
-        if per_leg[0]["foot_from"] == "boxes":
+        if self.point_foot:
+            origins["foot"] = "a point foot: no ankle joint below the knees (height, heel, toe 0)"
+            origins["shank_length"] = per_leg[0]["shank_from"]
+        elif per_leg[0]["foot_from"] == "boxes":
             feet_names = " and ".join(repr(leg[2].child) for leg in legs)
             origins["foot"] = (f"the boxes of links {feet_names} (sole: the bottom face; heel, toe: the back and "
                                f"front faces, x forward)")
@@ -294,21 +328,27 @@ class _Walker:
             "shank": {k: _round(v) for k, v in shank.items()},
         }
         names = {"torso": torso, "base": base, "hip": [leg[0].name for leg in legs],
-                 "knee": [leg[1].name for leg in legs], "ankle": [leg[2].name for leg in legs],
-                 "foot": [leg[2].child for leg in legs]}
+                 "knee": [leg[1].name for leg in legs],
+                 "ankle": [None if leg[2] is None else leg[2].name for leg in legs],
+                 "foot": [leg[1].child if leg[2] is None else leg[2].child for leg in legs]}
         return UrdfImport(rd.source, robot, names, origins)
 
-    def leg(self, leg, foot) -> dict:
+    def leg(self, leg, foot, shank_length=None) -> dict:
         """Thigh and shank parameters (length, mass, com, inertia about the proximal joint) and the foot."""
         rd, tol = self.rd, self.tol
         hip, knee, ankle = leg
-        points = [self.pos[j.child][[0, 2]] for j in leg]
         out = {}
+        if ankle is None:
+            contact, out["shank_from"] = self.contact(knee, shank_length)
+            points = [self.pos[hip.child][[0, 2]], self.pos[knee.child][[0, 2]], contact]
+        else:
+            points = [self.pos[j.child][[0, 2]] for j in leg]
         for key, joint, body, a, b in (("thigh", knee, hip.child, points[0], points[1]),
                                        ("shank", ankle, knee.child, points[1], points[2])):
             length = float(np.linalg.norm(b - a))
             if length <= tol:
-                raise rd.error(f"joint {joint.name!r} <origin>", f"at the proximal joint: a {key} of length 0")
+                where = f"joint {joint.name!r} <origin>" if joint is not None else f"link {body!r}"
+                raise rd.error(where, f"at the proximal joint: a {key} of length 0")
             u = (b - a) / length
             mass, com, iyy = self.mass_properties(body)
             if mass <= 0.0:
@@ -319,8 +359,9 @@ class _Walker:
             off = abs(float(r[0] * u[1] - r[1] * u[0]))
             where = f"link {body!r} <inertial>"
             if off > tol:
+                end = repr(joint.name) if joint is not None else "the contact point"
                 raise rd.error(where, f"the centre of mass is {off:.3g} m off the {key}'s line from joint "
-                                      f"{(hip if key == 'thigh' else knee).name!r} to {joint.name!r} "
+                                      f"{(hip if key == 'thigh' else knee).name!r} to {end} "
                                       f"(tolerance {tol:g} m)")
             if not -tol <= along <= length + tol:
                 raise rd.error(where, f"the centre of mass is {_fmt(along)} m along the {key}, outside its "
@@ -329,6 +370,12 @@ class _Walker:
             if iyy < -tol * max(1.0, mass * along * along):
                 raise rd.error(where, f"inertia about y {iyy:.6g} kg m^2 is negative")
             out[key] = {"length": length, "mass": mass, "com": along, "inertia": max(iyy, 0.0) + mass * along * along}
+        if ankle is None:
+            if foot is not None:
+                raise rd.error("--foot", "the walker has point feet (no ankle joint): its foot is height, heel and "
+                                         "toe 0")
+            out["foot"], out["foot_from"] = (0.0, 0.0, 0.0), "point foot"
+            return out
         foot_body = ankle.child
         for m in self.members[foot_body]:
             if self.links[m].mass > 0.0:
@@ -366,6 +413,29 @@ class _Walker:
                         zs.append(corner[2])
         return float(ankle[1] - min(zs)), float(ankle[0] - min(xs)), float(max(xs) - ankle[0])
 
+    def contact(self, knee: _Joint, option) -> tuple[np.ndarray, str]:
+        """A point foot's contact (x, z): along the shank's line from the knee through its centre of mass,
+        at ``option`` m or at the farthest point of the shank's collision (else visual) shapes."""
+        rd, tol = self.rd, self.tol
+        body = knee.child
+        a = self.pos[body][[0, 2]]
+        _, com, _ = self.mass_properties(body)
+        r = com[[0, 2]] - a
+        d = float(np.linalg.norm(r))
+        if d <= tol:
+            raise rd.error(f"link {body!r} <inertial>", "a point-foot shank's centre of mass is at the knee, so its "
+                                                       "line is undefined; pass --shank-length")
+        u = r / d
+        if option is not None:
+            return a + float(option) * u, "--shank-length"
+        shapes = [s for s in self.shapes(body) if s.kind in ("box", "cylinder", "sphere")]
+        if not shapes:
+            raise rd.error(f"link {body!r}", "a point foot's shank without a box, cylinder or sphere in its "
+                                             "<collision> or <visual> to end it: pass --shank-length")
+        length = _reach(shapes, a, u)
+        where = ", ".join(dict.fromkeys(s.where for s in shapes))
+        return a + length * u, f"farthest point of {where} along the shank's line (knee -> centre of mass)"
+
     def same_legs(self, legs, per_leg) -> None:
         (a, b), tol = per_leg, self.tol
         for key, joint_ix, body_ix in (("thigh", 1, 0), ("shank", 2, 1)):
@@ -381,7 +451,7 @@ class _Walker:
                     raise self.rd.error(where, f"{key} {k} {_fmt(vb)} {unit} differs from {_fmt(va)} {unit} at {other} "
                                                f"(tolerance {tol:g}): copwalk's two legs are the same")
         for k, va, vb in zip(("height", "heel", "toe"), a["foot"], b["foot"]):
-            if not _close(va, vb, tol):
+            if not _close(va, vb, tol):  # (point feet are all 0)
                 raise self.rd.error(f"link {legs[1][2].child!r}", f"foot {k} {_fmt(vb)} m differs from {_fmt(va)} m at "
                                                                   f"link {legs[0][2].child!r}: copwalk's two feet are "
                                                                   f"the same")
@@ -415,20 +485,7 @@ class _Walker:
             raise self.rd.error(f"link {torso!r} <inertial>", "the centre of mass is at the hip, so the torso's line is "
                                                              "undefined; pass --torso-length or add "
                                                              "<copwalk torso_length=...>")
-        best = -math.inf
-        u3 = np.array([u[0], 0.0, u[1]])
-        h3 = np.array([hip[0], 0.0, hip[1]])
-        for s in shapes:
-            c = float((s.pos - h3) @ u3)
-            if s.kind == "box":
-                half = 0.5 * np.array(s.size)
-                reach = float(np.abs(s.rot.T @ u3) @ half)
-            elif s.kind == "cylinder":
-                cos = abs(float(s.rot[:, 2] @ u3))
-                reach = 0.5 * s.size[1] * cos + s.size[0] * math.sqrt(max(0.0, 1.0 - cos * cos))
-            else:
-                reach = s.size[0]
-            best = max(best, c + reach)
+        best = _reach(shapes, hip, u)
         where = ", ".join(dict.fromkeys(s.where for s in shapes))
         return best, f"farthest point of {where} along the torso's line (hip -> centre of mass)"
 
@@ -447,14 +504,17 @@ class _Walker:
             values = {}
             for e in act:
                 local = e.tag.rsplit("}", 1)[-1].split(":")[-1]
-                if local in ("rotor_inertia", "gear_ratio"):
-                    values[local] = self.rd.numbers(e, "value", 1, f"<transmission {t.get('name')!r}> <{local}>")[0]
+                where = f"<transmission {t.get('name')!r}> <{local}>"
+                if local in ("rotor_inertia", "gear_ratio"):  # Drake: <drake:rotor_inertia value=.../>
+                    values[local] = self.rd.numbers(e, "value", 1, where)[0]
+                elif local in ("motorInertia", "mechanicalReduction"):  # ROS: <motorInertia>0.0003</motorInertia>
+                    values["rotor_inertia" if local == "motorInertia" else "gear_ratio"] = self.rd.number_text(e, where)
             if "rotor_inertia" in values:
                 found[je.get("name")] = (values["rotor_inertia"] * values.get("gear_ratio", 1.0) ** 2, t.get("name"))
         if not found:
             raise self.rd.error("<robot>", "no rotor inertia (no <copwalk rotor_inertia=...>, no <transmission> with "
-                                           "<actuator><drake:rotor_inertia>): pass --rotor-inertia VALUE (kg m^2 at "
-                                           "the joint, 0 for none)")
+                                           "<actuator><drake:rotor_inertia> or <motorInertia>): pass --rotor-inertia "
+                                           "VALUE (kg m^2 at the joint, 0 for none)")
         for name in joints:
             if name not in found:
                 raise self.rd.error(f"joint {name!r}", f"no <transmission> with a rotor inertia, while "
@@ -467,4 +527,4 @@ class _Walker:
                                     f"reflected rotor inertia {_fmt(found[name][0])} kg m^2 differs from "
                                     f"{_fmt(found[first][0])} at joint {first!r}: copwalk gives every hip and knee "
                                     f"motor the same")
-        return found[first][0], "<transmission> rotor_inertia x gear_ratio^2 of the hips and knees"
+        return found[first][0], "<transmission> rotor inertia x reduction^2 of the hips and knees"

@@ -85,6 +85,17 @@ class _Reader:
             raise self.error(where, f"{attr}={text!r}: expected {n} finite number(s)")
         return values
 
+    def number_text(self, elem, where: str) -> float:
+        """One finite number as an element's text (ROS transmissions: <motorInertia>0.0003</motorInertia>)."""
+        text = (elem.text or "").strip()
+        try:
+            value = float(text)
+        except ValueError:
+            raise self.error(where, f"{text!r}: expected a number") from None
+        if not math.isfinite(value):
+            raise self.error(where, f"{text!r}: expected a finite number")
+        return value
+
     def origin(self, elem, where: str) -> tuple[np.ndarray, np.ndarray]:
         o = elem.find("origin") if elem is not None else None
         if o is None:

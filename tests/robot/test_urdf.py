@@ -136,8 +136,8 @@ BAD = {
         r"link 'torso': 3 movable child joints \('left_hip', 'right_hip', 'tail'\): expected the torso with two hips"),
     "no knee": (
         lambda: _swap(PAPER, '<joint name="left_knee" type="revolute">', '<joint name="left_knee" type="fixed">'),
-        r"link 'left_foot': 0 movable child joints \(none\) on the shank below the knee 'left_ankle': expected one, "
-        r"the ankle"),
+        r"link 'left_foot': no movable joint below 'left_ankle' \(a point foot\) while the other leg has the ankle "
+        r"'right_ankle'"),
     "prismatic knee": (
         lambda: _swap(PAPER, '<joint name="left_knee" type="revolute">', '<joint name="left_knee" type="prismatic">'),
         r"joint 'left_knee': type 'prismatic': the knee must be revolute"),

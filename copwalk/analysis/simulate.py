@@ -198,8 +198,17 @@ class Simulation:
             if not sat.any():
                 return []
             k = np.flatnonzero(sat) + 1
-            return [f"torque saturated at the {self.torque_limit:g} N m limit in {int(sat.sum())} of {len(st_)} "
-                    f"steps (steps {_ranges(k)}), {float(np.nansum(st_.saturation_time)):.4g} s in all"]
+            timed = sat & (np.nan_to_num(st_.saturation_time) > 0.0)
+            text = (f"torque saturated at the {self.torque_limit:g} N m limit in {int(sat.sum())} of {len(st_)} "
+                    f"steps (steps {_ranges(k)})")
+            if timed.any():
+                text += f", {float(np.nansum(st_.saturation_time)):.4g} s in all"
+            instant = np.flatnonzero(sat & ~timed) + 1
+            if instant.size:  # at the limit for no time: the instant a guard failed (the run's end)
+                ended = instant[-1] == len(st_) and self.outcome != Outcome.COMPLETED
+                when = f" ({self.outcome.label} at t = {self.outcome_time:.4g} s)" if ended else ""
+                text += f"; step{'s' if instant.size > 1 else ''} {_ranges(instant)} only at an instant{when}"
+            return [text]
         over = np.nan_to_num(st_.max_torque) > PAPER_TORQUE_LIMIT
         if not over.any():
             return []

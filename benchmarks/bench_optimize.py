@@ -1,4 +1,5 @@
-"""Speed of the gait design (issue 11). Plain script: `PYTHONPATH=. python benchmarks/bench_optimize.py`.
+"""Speed of the gait design (issue 11). Plain script: `PYTHONPATH=. python benchmarks/bench_optimize.py`
+(from any folder: the configs are found beside this file).
 
 Prints, from one run on the paper's footed robot (optimize.grid = 200), for law 1 (J, 18 free
 variables), law 1 with the GSN as objective, and law 2 (K_vs = 5, J, 17 free variables with its target,
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import os
 import time
+from pathlib import Path
 
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
@@ -20,6 +22,10 @@ import numpy as np  # noqa: E402
 from copwalk.config import load_config  # noqa: E402
 from copwalk.optimize.design import Design  # noqa: E402
 from copwalk.optimize.solve import run_start  # noqa: E402
+
+
+ROOT = Path(__file__).resolve().parents[1]  # the repository: its configs/optimized/*.yaml
+OPTIMUM = str(ROOT / "configs" / "optimized" / "paper-J.yaml")
 
 
 def best(f, repeat=20):
@@ -33,9 +39,9 @@ def best(f, repeat=20):
 
 CASES = {
     "law 1, J": (None, ["optimize.free=[path.q_end, path.dq_end, path.q_mid, path.alpha, cop.start, cop.end]"]),
-    "law 1, GSN (J <= 1256.69)": ("configs/optimized/paper-J.yaml", ["optimize.objective=gsn", "optimize.j_max=1256.69",
+    "law 1, GSN (J <= 1256.69)": (OPTIMUM, ["optimize.objective=gsn", "optimize.j_max=1256.69",
                                                                       "optimize.speed=1.10819"]),
-    "law 2 K_vs=5, J": ("configs/optimized/paper-J.yaml", [
+    "law 2 K_vs=5, J": (OPTIMUM, [
         "control.law=2", "control.kvs=5", "control.target=2.0", "optimize.speed=1.10819",
         "optimize.free=[path.q_end, path.dq_end, path.q_mid, path.alpha, control.target]"]),
 }

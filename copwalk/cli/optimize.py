@@ -11,6 +11,10 @@ from copwalk.cli.common import (ConfigFailure, config_options, force_option, gua
                                 output_option, verbosity_options)
 
 DISK = 20_000_000  # bytes: an optimisation file is a few MB
+# Exit status of a run that worked but whose result is not a verified optimum (docs/optimize.md): a
+# result, printed and stored like any other, neither bad input (2) nor the environment (1).
+EXIT_UNVERIFIED = 3  # a feasible optimum that failed the full-order check (outcome "unverified")
+EXIT_INFEASIBLE = 4  # no start ended feasible (outcome "infeasible")
 
 _ROWS = (("J", "J = (1/d) int |Gamma|^2 dt", "{:.6g} N^2 m s"), ("mean_speed", "mean speed", "{:.6g} m/s"),
          ("fixed_point", "sdot_c(1)", "{:.6g} 1/s"), ("slope", "Delta", "{:.6g}"),
@@ -44,7 +48,9 @@ def _human(res, cfg, path, written) -> str:
         v = res.verification
         lines.append(f"  full-order check {'passed' if v.passed else 'FAILED'}: {v.steps} steps from 1.1 x the cyclic "
                      f"sdot(0), {v.outcome}, converged from step {v.converged_from}, max |torque| "
-                     f"{v.max_torque:.4g} N m, CoP in [{v.cop_min:.4g}, {v.cop_max:.4g}] m ({v.message})")
+                     f"{v.max_torque:.4g} N m, max |R_x/R_z| {v.friction_needed:.4g} (mu {opt.mu:g}), CoP in "
+                     f"[{v.cop_min:.4g}, {v.cop_max:.4g}] m ({v.message})")
+    lines.append(f"  outcome          {res.outcome.label}")
     if written:
         lines.append(f"  config written   {written}")
     if path is not None:
@@ -56,6 +62,7 @@ def _summary(res, path, written) -> dict:
     from copwalk.optimize.report import finite
 
     return {"objective": res.optimisation.design.opt.objective, "speed": res.speed, "error": res.error,
+            "outcome": res.outcome.label,
             "starts": [{"index": o.index, "feasible": o.feasible, "success": o.success, "message": o.message,
                         "objective_start": o.objective_start, "objective": o.objective,
                         "max_violation": o.max_violation, "iterations": o.iterations, "seconds": o.seconds,
@@ -67,7 +74,7 @@ def _summary(res, path, written) -> dict:
             "fine_violations": None if res.after is None else res.after.fine_violations,
             "verification": None if res.verification is None else {
                 k: getattr(res.verification, k) for k in ("passed", "outcome", "steps", "converged_from",
-                                                          "max_torque", "message")},
+                                                          "max_torque", "friction_needed", "message")},
             "output": str(path) if path else None, "config_written": str(written) if written else None}
 
 
@@ -78,7 +85,9 @@ def _summary(res, path, written) -> dict:
 @click.option("--workers", type=click.IntRange(min=1), default=1, metavar="N",
               help="Processes for the starts (optimize.starts); 1 runs in this process.")
 @click.option("--write-config", "write_config", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              metavar="FILE", help="Write the optimised gait as a YAML config that every other command accepts.")
+              metavar="FILE", help="Write the optimised gait as a YAML config that every other command accepts; "
+                                   "with --speeds, one per member with an optimum, FILE's name with -v<speed> before "
+                                   "its suffix (opt.yaml -> opt-v1.2.yaml).")
 @click.option("--speeds", default=None, metavar="V1,V2,...",
               help="Continuation: a family of gaits at these mean speeds (m/s), each started from its neighbour's "
                    "optimum; one result file per speed (<output stem>-v<speed>.h5) and a table.")
@@ -98,6 +107,10 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
     step (reduced model in closed form for law 1 and law 2's free branch; SLSQP with complex-step
     gradients). Each start's outcome is printed; the optimum is re-analysed by the
     Poincare analysis and checked by a 20-step full-order simulation (docs/optimize.md).
+
+    Exit status: 0 for a verified optimum; 3 when the optimum failed the full-order check (outcome
+    unverified) and 4 when no start ended feasible (outcome infeasible): both are results, printed
+    and stored; with --speeds the worst member's. 2 is bad input, 1 an environment failure.
 
     Examples: `copwalk optimize configs/rabbit-point-foot.yaml --write-config rabbit-opt.yaml`;
     `copwalk optimize --set optimize.objective=basin --set optimize.j_max=1300`.
@@ -124,7 +137,7 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
     note(f"copwalk optimize: {cfg.optimize.starts} start(s) of up to {cfg.optimize.max_iter} SLSQP iterations "
          "(about 10-60 s each)")
     if speeds is not None:
-        return _family(cfg, speeds, output, no_save, as_json)
+        return _family(cfg, speeds, output, no_save, as_json, write_config)
     try:
         if workers > 1 and cfg.optimize.starts > 1:
             import multiprocessing
@@ -154,11 +167,24 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
         click.echo(json.dumps(_summary(res, path, written)))
     else:
         click.echo(_human(res, cfg, path, written))
-    if res.best_config is None:
-        raise SystemExit(1)
+    _exit(res.outcome)
 
 
-def _family(cfg, speeds, output, no_save, as_json):
+def _exit(outcome) -> None:
+    """The exit status of an optimisation's outcome (0 when it is a verified optimum)."""
+    from copwalk.outcomes import Outcome
+
+    code = {Outcome.OPTIMAL: 0, Outcome.UNVERIFIED: EXIT_UNVERIFIED, Outcome.INFEASIBLE: EXIT_INFEASIBLE}[outcome]
+    if code:
+        raise SystemExit(code)
+
+
+def member_path(path: Path, speed: float) -> Path:
+    """The file of one member of a speed family: ``path``'s name with -v<speed> before its suffix."""
+    return path.with_name(f"{path.stem}-v{speed:g}{path.suffix}")
+
+
+def _family(cfg, speeds, output, no_save, as_json, write_config=None):
     from copwalk.config import config_hash, to_yaml
     from copwalk.optimize import continuation
 
@@ -180,17 +206,31 @@ def _family(cfg, speeds, output, no_save, as_json):
     for v, res in zip(values, family):
         path = None
         if not no_save:
-            path = base.with_name(f"{base.stem}-v{v:g}.h5")
+            path = member_path(base.with_suffix(".h5"), v)
             write_optimize(path, res, to_yaml(cfg), config_hash(cfg))
+        written = None
+        if write_config is not None and res.best_config is not None:
+            written = member_path(write_config, v)
+            written.write_text(f"# written by copwalk optimize --speeds from {cfg.source} at {v:g} m/s\n"
+                               + to_yaml(res.best_config))
         after = res.after.summary if res.after is not None else None
         rows.append({"speed": v, "feasible": after is not None, "output": str(path) if path else None,
+                     "outcome": res.outcome.label, "config_written": str(written) if written else None,
                      "seconds": sum(o.seconds for o in res.starts),
                      "verified": bool(res.verification and res.verification.passed),
                      **({k: after[k] for k in ("J", "mean_speed", "slope", "basin_min", "basin_max", "max_torque")}
                         if after else {})})
     if as_json:
         click.echo(json.dumps({"family": rows}))
-        return
+    else:
+        _family_table(cfg, values, rows)
+    from copwalk.outcomes import Outcome
+
+    worst = [Outcome.INFEASIBLE, Outcome.UNVERIFIED, Outcome.OPTIMAL]
+    _exit(min((r.outcome for r in family), key=worst.index))
+
+
+def _family_table(cfg, values, rows) -> None:
     click.echo(f"copwalk optimize: continuation over {len(values)} speeds, objective {cfg.optimize.objective}")
     click.echo(f"  {'speed':>6} {'J':>10} {'mean speed':>10} {'Delta':>8} {'basin':>17} {'max|G|':>7} {'check':>6} {'s':>5}")
     for r in rows:
@@ -200,3 +240,6 @@ def _family(cfg, speeds, output, no_save, as_json):
                        f"{'passed' if r['verified'] else 'FAILED':>6} {r['seconds']:5.1f}")
         else:
             click.echo(f"  {r['speed']:6.3g}  no feasible optimum ({r['seconds']:.1f} s)")
+    for r in rows:
+        if r["config_written"]:
+            click.echo(f"  config written   {r['config_written']}")

@@ -39,6 +39,16 @@ class DesignResult:
     def starts(self) -> list[StartOutcome]:
         return self.optimisation.starts
 
+    @property
+    def outcome(self):
+        """OPTIMAL (a feasible optimum that passed the full-order check), UNVERIFIED (it failed the
+        check) or INFEASIBLE (no optimum): copwalk.outcomes.Outcome, as a sweep cell stores it."""
+        from copwalk.outcomes import Outcome
+
+        if self.best_config is None:
+            return Outcome.INFEASIBLE
+        return Outcome.OPTIMAL if self.verification.passed else Outcome.UNVERIFIED
+
 
 def design_gait(cfg, map=builtins.map, speed: float | None = None, starts=None) -> DesignResult:  # noqa: A002
     """Optimise ``cfg.optimize``'s objective from ``cfg``'s gait, then summarise before and after and run

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait, gait_sensitivity
+from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait, gait_sensitivity, walked_cycle
 
 H = 1e-30  # complex step
 DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
@@ -146,8 +146,13 @@ class Design:
         g0 = self.evaluator.gait(cfg)
         self.start = g0
         self.mg = float(self.evaluator.p[1] * self.evaluator.p[0])
-        self.speed = float(speed if speed is not None else (self.opt.speed if self.opt.speed is not None
-                                                             else _plain(g0.speed)))
+        if speed is None and self.opt.speed is None:  # the speed the starting gait walks at
+            walked = walked_cycle(cfg, g0, self.opt.grid)
+            if walked is None:
+                raise ValueError("the starting gait walks no cycle (its CoP leaves the foot and the saturated "
+                                 "motion has none) to take the mean speed from: give --speed or optimize.speed")
+            speed = _plain(walked.speed)
+        self.speed = float(speed if speed is not None else self.opt.speed)
         self.j_scale = float(j_scale if j_scale is not None else _plain(g0.J))
         self.gsn_scale = max(float(np.real(gait_sensitivity(g0)["gsn"])), 1e-6) if self.opt.objective == "gsn" else 1.0
         b = g0.basin

@@ -17,6 +17,7 @@ complex results whose imaginary parts are the derivatives.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -31,6 +32,10 @@ from copwalk.problem.reference import path_coefficients
 
 LAW1_LP = np.array([1.0, 0.0, 0.0])  # copwalk.core.laws: LAW_TRACK, K_vs 0, no target segments
 ZETA_FLOOR = 1e-3  # zeta = sdot^2/2 must stay above this along the step (1/s^2): no fall-back
+# Below this zeta (where the zeta constraint already fails) 1/sdot and sqrt(2 zeta) are continued by
+# smooth finite extensions, so that a candidate with no cycle (or one falling back) still has finite,
+# smooth values for the solver (:func:`_inv_sdot`, :func:`_sdot`); above it they are exact.
+ZETA_CONTINUE = ZETA_FLOOR
 
 
 @dataclass(frozen=True)
@@ -117,7 +122,7 @@ class Evaluator:
             return law2_step(table, cfg.control.kvs, cfg.control.target, path.alpha, step_length, above,
                              self.clearance_s, impact_height, impulse, v_old[1])
         return cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
-                           impulse, v_old[1])
+                           impulse, v_old[1], den_floor=0.5 * (1.0 - cfg.optimize.rho_max))
 
 
 def cop_breaks_inside(cop: np.ndarray) -> bool:
@@ -177,8 +182,12 @@ def linear_response(P, Q, h, z0):
     return _with_middles(A * z0 + B, rk4, h)
 
 
-def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_height, impulse, old_foot_vz) -> Gait:
-    """Law 1's cycle on ``table`` (rows in triples start, middle, end of each interval)."""
+def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_height, impulse, old_foot_vz,
+                den_floor=0.025) -> Gait:
+    """Law 1's cycle on ``table`` (rows in triples start, middle, end of each interval). Where there is
+    no cycle (1 - Delta < ``den_floor``, or a negative zeta_c(1)) the values are a smooth, finite
+    continuation (:func:`_cycle_denominator`, :func:`_sdot`, :func:`_inv_sdot`): infeasible for the
+    zeta and cyclic constraints, never NaN or infinite."""
     P, Q = _coefficients(table)
     s = table[:, zt.C_S]
     h = s[2::3] - s[0::3]
@@ -187,7 +196,7 @@ def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_hei
     A, B = _chain(M, N)
     a_n, b_n = A[-1], B[-1]
     alpha2 = alpha * alpha
-    zeta1 = b_n / (1.0 - a_n / alpha2)  # the fixed point: zeta(1) = a zeta(1) / alpha^2 + b
+    zeta1 = b_n / _cycle_denominator(1.0 - a_n / alpha2, den_floor)  # zeta(1) = a zeta(1) / alpha^2 + b
     zeta0 = zeta1 / alpha2
     zeta = _with_middles(A * zeta0 + B, rk4, h)
     zm = zeta[1::3]
@@ -218,7 +227,7 @@ def cyclic_step(table, alpha, step_length, swing_height, clearance_s, impact_hei
     return Gait(s=s, zeta=zeta, sddot=sddot, torque=common["torque"], rz=common["rz"], rx=common["rx"],
                 cop=table[:, zt.C_LD], clearance_s=clearance_s, swing_height=swing_height,
                 impact_height=impact_height, impulse=impulse, old_foot_vz=old_foot_vz, step_length=step_length,
-                duration=duration, fixed_point=np.sqrt(2.0 * zeta1), slope=a_n / alpha2, J=J,
+                duration=duration, fixed_point=_sdot(zeta1), slope=a_n / alpha2, J=J,
                 zeta_bounds=(lo, hi), alpha=alpha, dsddot_dzeta=P, cop_gain=common["cop_gain"])
 
 
@@ -230,11 +239,40 @@ def _along(table, zeta, sddot, cop):
               + table[:, zt.C_TQ0:zt.C_TQ0 + 5])
     rz = table[:, zt.C_DL] * sddot + table[:, zt.C_AL] * sd2 + table[:, zt.C_GL]
     rx = table[:, zt.C_RX1] * sddot + table[:, zt.C_RX2] * sd2
-    positive = np.real(zeta) > 0
-    inv_sd = np.where(positive, 1.0 / np.sqrt(np.where(positive, sd2, 1.0)), 0.0)
+    inv_sd = _inv_sdot(zeta)[0]
     g2 = np.sum(torque * torque, axis=1) * inv_sd  # |Gamma|^2 dt/ds (analytic: complex-step safe)
     cop_gain = -rz / (table[:, zt.C_D0] + cop * table[:, zt.C_DL])
     return {"torque": torque, "rz": rz, "rx": rx, "inv_sd": inv_sd, "g2": g2, "cop_gain": cop_gain}
+
+
+def _inv_sdot(zeta):
+    """(1/sdot, d(1/sdot)/d zeta) at zeta = sdot^2/2: exact from ZETA_CONTINUE up; below it the
+    second-order Taylor polynomial of (2 zeta)^(-1/2) there, positive, decreasing and finite for any
+    zeta, so a step through zeta <= 0 (no motion) has a finite, smooth duration and J."""
+    z0 = ZETA_CONTINUE
+    ok = np.real(zeta) >= z0
+    f0, f1, f2 = (2.0 * z0) ** -0.5, -((2.0 * z0) ** -1.5), 3.0 * (2.0 * z0) ** -2.5
+    d = zeta - z0
+    value = np.where(ok, 1.0 / np.sqrt(np.where(ok, 2.0 * zeta, 1.0)), f0 + f1 * d + 0.5 * f2 * d * d)
+    slope = np.where(ok, -(2.0 * np.where(ok, zeta, 1.0)) ** -1.5, f1 + f2 * d)
+    return value, slope
+
+
+def _sdot(zeta):
+    """sdot = sqrt(2 zeta), exact from ZETA_CONTINUE up; below it g0 / (1 + (z0 - zeta) g1 / g0), the
+    positive rational extension with the same value and slope there (finite, smooth, > 0)."""
+    z0 = ZETA_CONTINUE
+    ok = np.real(zeta) >= z0
+    g0, g1 = (2.0 * z0) ** 0.5, (2.0 * z0) ** -0.5
+    return np.where(ok, np.sqrt(np.where(ok, 2.0 * zeta, 1.0)), g0 / (1.0 + (z0 - zeta) * g1 / g0))[()]
+
+
+def _cycle_denominator(den, floor):
+    """1 - Delta of the fixed point zeta_c(1) = B_n / (1 - Delta), exact from ``floor`` up; below it
+    floor^2 / (2 floor - den), positive with the same value and slope at ``floor``, so the fixed point
+    stays finite through Delta = 1 (no cycle; the cyclic constraint |Delta| <= rho_max fails there)."""
+    ok = np.real(den) >= floor
+    return np.where(ok, den, floor * floor / (2.0 * floor - np.where(ok, 0.0, den)))[()]
 
 
 def _simpson(h, f):
@@ -323,8 +361,7 @@ def gait_sensitivity(g: Gait) -> dict:
     zero = 0.0 * g.dsddot_dzeta
     r_state = linear_response(g.dsddot_dzeta, zero, h, 1.0)  # d zeta(s) / d zeta(0)
     r_cop = linear_response(g.dsddot_dzeta, g.cop_gain, h, 0.0)  # d zeta(s) / d l
-    positive = np.real(g.zeta) > 0
-    w = np.where(positive, -(2.0 * np.where(positive, g.zeta, 1.0)) ** -1.5, 0.0)  # d (1/sdot) / d zeta
+    w = _inv_sdot(g.zeta)[1]  # d (1/sdot) / d zeta
     sdot1 = g.fixed_point
     a2 = g.alpha * g.alpha
     A, B = r_state[-1] / a2, r_cop[-1] / a2
@@ -334,3 +371,47 @@ def gait_sensitivity(g: Gait) -> dict:
     gsn2 = P * np.sum(C * C) + np.sum(D * D)
     return {"gsn": np.sqrt(gsn2), "A": A, "B": B, "C": C, "D": D,
             "pairs": np.sqrt(P * C * C + D * D)}  # per indicator: sdot_k(1), step time
+
+
+def on_foot(g: Gait, heel: float, toe: float) -> bool:
+    """Whether the CoP of ``g``'s closed form stays on the foot [-heel, toe]: then the closed form is
+    the robot's motion (law 1's l^d always is; law 2's free branch only there, else it saturates)."""
+    cop = np.real(g.cop)
+    return bool(np.all((cop >= -heel) & (cop <= toe)))
+
+
+def walked_cycle(cfg, g: Gait, grid: int) -> Gait | None:
+    """The cyclic step the robot really walks, on the same table's points as ``g`` (``grid``
+    intervals): ``g`` itself while its CoP stays on the foot (:func:`on_foot`), otherwise the
+    kernels' cycle (copwalk.problem.reduced.search_cycle, law 2 saturated at the heel or the toe),
+    with the torques, forces and J of that motion. None if the kernels find no cycle or the path is
+    not admissible (copwalk.errors.ConfigError)."""
+    from copwalk.core import zero_dynamics as zd
+    from copwalk.errors import ConfigError
+    from copwalk.outcomes import Outcome
+    from copwalk.problem import Problem
+    from copwalk.problem.reduced import search_cycle
+
+    foot = cfg.robot.foot
+    if on_foot(g, foot.heel, foot.toe):
+        return g
+    try:
+        zdyn = Problem.from_config(cfg).zero_dynamics(grid)
+    except ConfigError:
+        return None
+    found = search_cycle(zdyn, basin=False)
+    if found.outcome != Outcome.CYCLE:
+        return None
+    step = zdyn.step(found.fixed_point / zdyn.alpha, record=True)
+    if step.outcome != Outcome.COMPLETED:
+        return None
+    c, table = np.real(step.curve), np.real(zdyn.table)
+    sdot, sddot, cop = c[:, zd.RC_SDOT], c[:, zd.RC_SDDOT], c[:, zd.RC_COP]
+    zeta = 0.5 * sdot * sdot
+    common = _along(table, zeta, sddot, cop)
+    h = c[2::3, zd.RC_S] - c[0::3, zd.RC_S]
+    return dataclasses.replace(g, s=c[:, zd.RC_S], zeta=zeta, sddot=sddot, torque=common["torque"], rz=common["rz"],
+                               rx=common["rx"], cop=cop, duration=float(step.duration),
+                               fixed_point=float(found.fixed_point), slope=float(found.slope),
+                               J=_simpson(h, common["g2"]) / g.step_length, dsddot_dzeta=c[:, zd.RC_DSDD],
+                               cop_gain=common["cop_gain"])

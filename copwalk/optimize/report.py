@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from copwalk.optimize.design import Design
-from copwalk.optimize.gait import Evaluator, Gait, gait_sensitivity
+from copwalk.optimize.gait import Evaluator, Gait, gait_sensitivity, walked_cycle
 
 VERIFY_STEPS = 20
 VERIFY_SPEED_FACTOR = 1.1  # the full-order check starts 10 % above the cyclic sdot(0)
@@ -42,18 +42,24 @@ class Verification:
     cop_min: float
     cop_max: float
     message: str
+    friction_needed: float = math.nan  # max |R_x / R_z| over the run, against optimize.mu
 
 
 def report(cfg, design: Design) -> GaitReport:
-    """The summary of ``cfg``'s gait: J and the constraint margins on analysis.grid (this module's
-    closed form), the fixed point, slope and basin from :func:`copwalk.analysis.poincare.analyse`."""
+    """The summary of ``cfg``'s gait: J and the constraint margins on analysis.grid, the fixed point,
+    slope and basin from :func:`copwalk.analysis.poincare.analyse`. Every number and curve is of the
+    cycle the robot walks (:func:`~copwalk.optimize.gait.walked_cycle`): the closed form while its CoP
+    stays on the foot, else (law 2 saturated: a start, never an optimum, whose CoP is kept inside)
+    the kernels' cycle, and NaN without one."""
     from copwalk.analysis.poincare import analyse
     from copwalk.config import to_yaml
     from copwalk.errors import ConfigError
     from copwalk.problem.reference import path_coefficients
 
     evaluator = Evaluator(cfg, cfg.analysis.grid, clearance_points=CLEARANCE_CHECK)
-    g: Gait = evaluator.gait(cfg)
+    closed: Gait = evaluator.gait(cfg)
+    walked = walked_cycle(cfg, closed, cfg.analysis.grid)
+    g = closed if walked is None else walked
     sinus = cfg.optimize.clearance * np.sin(np.pi * g.clearance_s)
     summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus)),
                "gsn": float(np.real(gait_sensitivity(g)["gsn"])) if g.law == 1 else math.nan}  # law 1's (design.py)
@@ -71,13 +77,17 @@ def report(cfg, design: Design) -> GaitReport:
     _, fine = design.terms(g, safe=False)  # every constraint again on the finer grid, no safety margins
     fine_violations = {k: float(max(0.0, -np.min(np.real(v)))) for k, v in fine.items()}
     x = (np.array([float(v.get(cfg)) for v in design.vars]) - design.x0_values) / design.scales
-    groups = design.evaluate(x)["groups"]
+    # the optimiser's own values where the closed form is the motion; else the walked cycle's
+    groups = design.evaluate(x)["groups"] if walked is closed else design.terms(g)[1]
     active = tuple(k for k, v in groups.items() if np.min(v) < ACTIVE_TOL)
     box = tuple(v.key for v, xi, (lo, hi) in zip(design.vars, x, design.bounds)
                 if (lo is not None and xi - lo < 1e-6) or (hi is not None and hi - xi < 1e-6))
     active = active + tuple(f"bound {k}" for k in box)
     curves = {"s": np.real(g.s), "sdot": np.sqrt(np.maximum(2.0 * np.real(g.zeta), 0.0)), "torque": np.real(g.torque),
               "rz": np.real(g.rz), "rx": np.real(g.rx), "cop": np.real(g.cop)}
+    if walked is None:  # no cycle is walked: nothing to show of the closed form, which is not a motion
+        summary["J"] = math.nan
+        curves = {k: v if k == "s" else np.full_like(v, math.nan) for k, v in curves.items()}
     path = cfg.path
     coeffs = path_coefficients(evaluator.p, path.q_end_rad, path.dq_end_rad, path.q_mid_rad, path.alpha)
     return GaitReport(summary, active, fine_violations, curves, np.real(coeffs), to_yaml(cfg))
@@ -96,7 +106,8 @@ def validated(cfg):
 
 def verify(cfg) -> Verification:
     """The full-order check: VERIFY_STEPS steps from sdot(0) = 1.1 x the cyclic one must complete and
-    converge, with |torque| <= optimize.torque_limit (the CoP on the foot: else the run stops)."""
+    converge, with |torque| <= optimize.torque_limit and the friction needed, max |R_x/R_z|, within
+    the optimiser's optimize.mu (the CoP on the foot: else the run stops)."""
     from copwalk.analysis.simulate import simulate
 
     sim_cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, steps=VERIFY_STEPS,
@@ -105,13 +116,17 @@ def verify(cfg) -> Verification:
     conv = sim.convergence_step() if sim.steps_completed else None
     completed = sim.outcome.label == "completed"
     torque_ok = float(sim.max_torque) <= cfg.optimize.torque_limit
-    passed = bool(completed and conv is not None and torque_ok)
+    friction = float(sim.friction_needed)
+    friction_ok = friction <= cfg.optimize.mu  # NaN (no step) fails
+    passed = bool(completed and conv is not None and torque_ok and friction_ok)
     why = [] if passed else [w for w, bad in (("did not complete: " + sim.outcome.message, not completed),
                                               ("did not converge", completed and conv is None),
                                               (f"max |torque| {float(sim.max_torque):.4g} N m over the limit",
-                                               not torque_ok)) if bad]
+                                               not torque_ok),
+                                              (f"needs |R_x/R_z| = {friction:.4g} > mu = {cfg.optimize.mu:g}",
+                                               not friction_ok)) if bad]
     return Verification(passed, sim.outcome.label, int(sim.steps_completed), conv, float(sim.max_torque),
-                        float(sim.cop_min), float(sim.cop_max), "; ".join(why) or "ok")
+                        float(sim.cop_min), float(sim.cop_max), "; ".join(why) or "ok", friction)
 
 
 def finite(v) -> float | None:

@@ -1,0 +1,156 @@
+"""The optimiser's contracts of issue 24: the "before" gait is the one walked (law 2 saturated), a
+candidate with no cycle has finite, smooth values, the full-order check covers friction and a failed
+check or no optimum has its own exit status, a speed family writes one config per member, and the
+benchmark runs from any folder."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from copwalk.cli import main
+from copwalk.config import load_config
+from copwalk.core import zero_dynamics as zd
+from copwalk.core.biped import dynamics_terms
+from copwalk.core.path import path_point
+from copwalk.optimize import gait as og
+from copwalk.optimize.design import Design
+from copwalk.optimize.report import report, verify
+from copwalk.optimize.solve import start_points
+from copwalk.problem import Problem
+
+ROOT = Path(__file__).resolve().parents[2]
+POINT_FOOT = ROOT / "configs" / "rabbit-point-foot.yaml"
+ROBUST = ROOT / "configs" / "optimized" / "paper-robust.yaml"
+# one cheap design from the basin optimum: its cycle needs mu = 0.7 exactly, its transient 0.726
+CHEAP = ["--set", "optimize.free=[cop.end]", "--set", "optimize.max_iter=1", "--set", "optimize.objective=torque",
+         "--set", "optimize.j_max=null"]
+
+
+def test_law2_before_is_the_saturated_cycle_the_robot_walks():
+    """The paper's path under law 2 with sdot_c = 3.5: the free branch's CoP leaves the foot, so the
+    start's speed, J and curves are the kernels' saturated cycle's (issue 24: not 1.48365 m/s, J 30922.7)."""
+    from copwalk.analysis.poincare import analyse
+
+    cfg = load_config(None, ["control.law=2", "control.target=3.5", "analysis.grid=100", "optimize.grid=100"])
+    design = Design(cfg)
+    poincare = analyse(cfg)
+    assert design.speed == pytest.approx(poincare.mean_speed, rel=1e-12)
+    rep = report(cfg, design)
+    assert rep.summary["mean_speed"] == pytest.approx(design.speed, rel=1e-12)
+    problem = Problem.from_config(cfg)
+    zdyn = problem.zero_dynamics(100)
+    step = zdyn.step(poincare.fixed_point / zdyn.alpha, record=True)
+    curve = np.real(step.curve)
+    assert rep.curves["sdot"] == pytest.approx(curve[:, zd.RC_SDOT], rel=1e-12)
+    assert rep.curves["rz"] == pytest.approx(curve[:, zd.RC_RZ], rel=1e-9)
+    foot = cfg.robot.foot
+    assert rep.curves["cop"].min() == pytest.approx(-foot.heel) and rep.curves["cop"].max() == pytest.approx(foot.toe)
+    # J of that motion, independently: the inverse dynamics M q'' + h at the interval ends, in time
+    ends = np.r_[0, np.arange(2, len(curve), 3)]
+    g2 = []
+    for r in ends:
+        q, d1, d2 = path_point(problem.reference.coeffs, float(curve[r, zd.RC_S]))
+        sd, sdd = curve[r, zd.RC_SDOT], curve[r, zd.RC_SDDOT]
+        M, h, *_ = dynamics_terms(problem.pc, q, d1 * sd)
+        torque = M @ (d1 * sdd + d2 * sd * sd) + h
+        assert rep.curves["torque"][r] == pytest.approx(torque, rel=1e-9, abs=1e-9)
+        g2.append(np.sum(torque ** 2))
+    J = np.trapezoid(g2, curve[ends, zd.RC_TIME]) / problem.reference.step_length
+    assert rep.summary["J"] == pytest.approx(J, rel=5e-3)
+    assert "cop" in rep.active  # the start is on the heel / the toe: the design's cop group is active
+
+
+@pytest.fixture(scope="module")
+def no_cycle():
+    """Start 2 of the issue's run: the point foot, every angle perturbed by up to 5 deg: zeta_c(1) < 0."""
+    cfg = load_config(POINT_FOOT, ["optimize.starts=4", "optimize.perturb=5", "optimize.grid=60"])
+    design = Design(cfg)
+    return design, start_points(design)[2]
+
+
+def test_a_candidate_with_no_cycle_has_finite_smooth_values(no_cycle):
+    design, x = no_cycle
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no RuntimeWarning
+        g = design.gait(x)
+        e = design.evaluate(x)
+        grad = design.gradient(x)
+    assert np.real(g.zeta).min() < 0.0  # no motion: the step falls back
+    for v in (g.J, g.speed, g.duration, g.fixed_point, e["f"]):
+        assert np.isfinite(v)
+    assert np.all(np.isfinite(e["c"])) and np.all(np.isfinite(grad["df"])) and np.all(np.isfinite(grad["dc"]))
+    assert g.J > design.start.J and 0 < g.speed < design.start.speed  # worse, not the J = 0 of a broken value
+    assert design.violations(x)["zeta"] > 0  # and infeasible
+    for j in range(len(x)):  # smooth: the complex-step gradient is the central difference there
+        step = np.zeros_like(x)
+        step[j] = 1e-6
+        fd = (design.evaluate(x + step)["f"] - design.evaluate(x - step)["f"]) / 2e-6
+        assert grad["df"][j] == pytest.approx(fd, rel=1e-5)
+
+
+@pytest.mark.parametrize("fn, z0", [(lambda z: og._inv_sdot(z)[0], og.ZETA_CONTINUE), (og._sdot, og.ZETA_CONTINUE),
+                                    (lambda d: og._cycle_denominator(d, 0.025), 0.025)])
+def test_continuations_join_with_value_and_slope(fn, z0):
+    eps = 1e-7 * z0
+    below, at, above = (float(np.real(fn(np.array(z0 + k * eps)))) for k in (-1, 0, 1))
+    assert below == pytest.approx(at, rel=1e-5) and above == pytest.approx(at, rel=1e-5)
+    assert (at - below) == pytest.approx(above - at, rel=1e-3)  # the same slope on both sides
+    far = np.real(fn(np.array([-1e3, -1.0, 0.0])))
+    assert np.all(np.isfinite(far)) and np.all(far > 0)
+
+
+def test_the_full_order_check_covers_friction():
+    """configs/optimized/paper-robust.yaml walks its cycle at |R_x/R_z| = 0.7 = mu; its transient
+    from 1.1 x the cyclic sdot(0) needs more: the check fails, and passes with mu = 0.8."""
+    cfg = load_config(ROBUST)
+    v = verify(cfg)
+    assert v.outcome == "completed" and v.converged_from is not None and v.max_torque <= 150.0
+    assert v.friction_needed > cfg.optimize.mu and not v.passed and "R_x/R_z" in v.message
+    assert verify(load_config(ROBUST, ["optimize.mu=0.8"])).passed
+
+
+def test_a_failed_check_and_no_optimum_have_their_own_exit_status(tmp_path):
+    runner = CliRunner()
+    res = runner.invoke(main, ["optimize", str(ROBUST), *CHEAP, "--no-save", "--json"])
+    assert res.exit_code == 3, res.output
+    out = json.loads(res.stdout)
+    assert out["outcome"] == "unverified" and not out["verification"]["passed"] and out["after"] is not None
+    h5 = tmp_path / "none.h5"
+    res = runner.invoke(main, ["optimize", str(ROBUST), *CHEAP, "--set", "optimize.speed=3.0", "-o", str(h5), "--json"])
+    assert res.exit_code == 4, res.output
+    assert json.loads(res.stdout)["outcome"] == "infeasible" and h5.exists()  # a result: stored
+
+
+def test_a_speed_family_writes_one_config_per_member(tmp_path):
+    """One iteration per member: 1.1 m/s ends unverified (the friction above), 1.105 m/s, warm-started
+    from it, without a feasible iterate: one config for the member with an optimum, none for the other,
+    and the family's exit status is its worst member's."""
+    runner = CliRunner()
+    target = tmp_path / "opt.yaml"
+    res = runner.invoke(main, ["optimize", str(ROBUST), *CHEAP, "--speeds", "1.1,1.105", "--write-config",
+                               str(target), "--no-save", "--json"])
+    assert res.exit_code == 4, res.output
+    rows = json.loads(res.stdout)["family"]
+    assert [r["outcome"] for r in rows] == ["unverified", "infeasible"]
+    written = tmp_path / "opt-v1.1.yaml"
+    assert rows[0]["config_written"] == str(written) and written.exists() and rows[1]["config_written"] is None
+    assert "at 1.1 m/s" in written.read_text().splitlines()[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["opt-v1.1.yaml"]
+    p = runner.invoke(main, ["poincare", str(written), "--no-save", "--json"])
+    assert p.exit_code == 0 and json.loads(p.stdout)["mean_speed"] == pytest.approx(rows[0]["mean_speed"], rel=1e-12)
+
+
+def test_the_benchmark_finds_its_configs_from_any_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    spec = importlib.util.spec_from_file_location("bench_optimize", ROOT / "benchmarks" / "bench_optimize.py")
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    for path, sets in bench.CASES.values():
+        assert load_config(path, sets).source  # found, from a folder without configs/

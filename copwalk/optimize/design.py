@@ -35,7 +35,9 @@ SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha
 _ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
 # constraint groups in the order of the stacked vector
 GROUPS = ("double_support", "speed", "torque", "rz", "friction", "zeta", "cop", "clearance", "impact", "cyclic",
-          "j_max", "gsn_max", "basin_width")
+          "joint_limits", "j_max", "gsn_max", "basin_width")
+JOINT_SCALE = np.radians(5.0)  # the joint_limits group in units of 5 deg
+JOINT_NAMES = ("stance knee", "stance hip", "swing knee", "swing hip", "stance ankle")  # q1..q5, docs/model.md
 LAW1_ONLY = ("basin", "basin_ratio")  # objectives on law 1's basin (law 2's has no closed form here)
 
 
@@ -113,6 +115,26 @@ def _width(g: Gait):
     return g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
 
 
+def joint_limits(cfg) -> list[tuple[int, str, float]]:
+    """The bounds of robot.joint_limits (per joint q1..q5, [lo, hi] deg or None; None: none), as
+    (joint index, "lower" | "upper", value in rad), finite ones only. Read with getattr: the key is
+    the config's (copwalk.config.schema), the optimiser only uses it."""
+    limits = getattr(cfg.robot, "joint_limits", None)
+    out = []
+    for i, pair in enumerate(limits or ()):
+        if pair is None:
+            continue
+        for side, v in zip(("lower", "upper"), pair):
+            if v is not None and math.isfinite(float(v)):
+                out.append((i, side, math.radians(float(v))))
+    return out
+
+
+def joint_limit_label(bound) -> str:
+    i, side, v = bound
+    return f"joint limit q{i + 1} ({JOINT_NAMES[i]}) {'>=' if side == 'lower' else '<='} {math.degrees(v):g} deg"
+
+
 def check_design(cfg) -> None:
     """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2 with a non-constant target or a
     basin objective, or a free variable it lacks."""
@@ -160,6 +182,7 @@ class Design:
         self.ratio_scale = max(float(np.log(np.real(b[1] / b[0]))), 0.1) if all(map(math.isfinite, np.real(b))) else 1.0
         self._values: dict[bytes, dict] = {}
         self._grads: dict[bytes, dict] = {}
+        self.joint_bounds = joint_limits(cfg)
         foot = cfg.robot.foot
         self.foot = (foot.heel, foot.toe)
         box = self.opt.max_change
@@ -210,6 +233,9 @@ class Design:
             "impact": np.array([iz / inorm, (opt.mu ** 2 * iz * iz - ix * ix) / inorm ** 2, g.old_foot_vz]),
             "cyclic": np.array([opt.rho_max ** 2 - g.slope * g.slope]),
         }
+        if self.joint_bounds:  # q^d(s) within robot.joint_limits at s = 0, the clearance points and s = 1
+            groups["joint_limits"] = np.concatenate([(g.joints[:, i] - v if side == "lower" else v - g.joints[:, i])
+                                                     for i, side, v in self.joint_bounds]) / JOINT_SCALE
         if g.law == 2:  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
             heel, toe = self.foot
             groups["cop"] = np.concatenate([g.cop + heel - cop_margin, toe - cop_margin - g.cop]) / 0.01

@@ -64,6 +64,8 @@ class Gait:
     dsddot_dzeta: np.ndarray  # d sddot / d zeta along the cycle: the variational equation's coefficient
     cop_gain: np.ndarray  # d sddot / d l: the CoP away from where the law puts it (the GSN's disturbance), 1/(m s^2)
     law: int = 1
+    joints: np.ndarray | None = None  # (points, 5) q^d at :attr:`joint_s`, rad (robot.joint_limits)
+    joint_s: np.ndarray | None = None  # s = 0, the clearance points and s = 1
 
     @property
     def speed(self):
@@ -90,6 +92,7 @@ class Evaluator:
         # clustered at the ends (Chebyshev points), where the sinusoid and the foot both reach 0 and the
         # clearance is a condition on the slopes
         self.clearance_s = (0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, clearance_points)))[1:-1]
+        self.joint_s = np.concatenate([[0.0], self.clearance_s, [1.0]])
         knots = np.linspace(0.0, 1.0, grid + 1)
         self.s_points = np.ascontiguousarray(np.stack([knots[:-1], 0.5 * (knots[:-1] + knots[1:]), knots[1:]],
                                                       axis=1).ravel())
@@ -119,10 +122,13 @@ class Evaluator:
         # stance foot) and lands at +impact_height (s = 1): its clearance is measured from the line between
         above = heights - (2.0 * self.clearance_s - 1.0) * impact_height
         if cfg.control.law == 2:
-            return law2_step(table, cfg.control.kvs, cfg.control.target, path.alpha, step_length, above,
-                             self.clearance_s, impact_height, impulse, v_old[1])
-        return cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
-                           impulse, v_old[1], den_floor=0.5 * (1.0 - cfg.optimize.rho_max))
+            g = law2_step(table, cfg.control.kvs, cfg.control.target, path.alpha, step_length, above,
+                          self.clearance_s, impact_height, impulse, v_old[1])
+        else:
+            g = cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
+                            impulse, v_old[1], den_floor=0.5 * (1.0 - cfg.optimize.rho_max))
+        powers = self.joint_s[:, None] ** np.arange(coeffs.shape[1])  # coeffs[i, k] multiplies s**k
+        return dataclasses.replace(g, joints=powers @ coeffs.T, joint_s=self.joint_s)
 
 
 def cop_breaks_inside(cop: np.ndarray) -> bool:

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from copwalk.optimize.design import Design
+from copwalk.optimize.design import Design, joint_limit_label
 from copwalk.optimize.gait import Evaluator, Gait, gait_sensitivity, walked_cycle
 
 VERIFY_STEPS = 20
@@ -79,10 +79,11 @@ def report(cfg, design: Design) -> GaitReport:
     x = (np.array([float(v.get(cfg)) for v in design.vars]) - design.x0_values) / design.scales
     # the optimiser's own values where the closed form is the motion; else the walked cycle's
     groups = design.evaluate(x)["groups"] if walked is closed else design.terms(g)[1]
-    active = tuple(k for k, v in groups.items() if np.min(v) < ACTIVE_TOL)
+    active = tuple(k for k, v in groups.items() if np.min(v) < ACTIVE_TOL and k != "joint_limits")  # named below
     box = tuple(v.key for v, xi, (lo, hi) in zip(design.vars, x, design.bounds)
                 if (lo is not None and xi - lo < 1e-6) or (hi is not None and hi - xi < 1e-6))
     active = active + tuple(f"bound {k}" for k in box)
+    active = active + active_joint_limits(design, groups)
     curves = {"s": np.real(g.s), "sdot": np.sqrt(np.maximum(2.0 * np.real(g.zeta), 0.0)), "torque": np.real(g.torque),
               "rz": np.real(g.rz), "rx": np.real(g.rx), "cop": np.real(g.cop)}
     if walked is None:  # no cycle is walked: nothing to show of the closed form, which is not a motion
@@ -91,6 +92,14 @@ def report(cfg, design: Design) -> GaitReport:
     path = cfg.path
     coeffs = path_coefficients(evaluator.p, path.q_end_rad, path.dq_end_rad, path.q_mid_rad, path.alpha)
     return GaitReport(summary, active, fine_violations, curves, np.real(coeffs), to_yaml(cfg))
+
+
+def active_joint_limits(design: Design, groups: dict) -> tuple[str, ...]:
+    """Which bound of robot.joint_limits is active in ``groups`` (one block of points per bound)."""
+    if "joint_limits" not in groups:
+        return ()
+    blocks = np.split(np.real(groups["joint_limits"]), len(design.joint_bounds))
+    return tuple(joint_limit_label(b) for b, v in zip(design.joint_bounds, blocks) if np.min(v) < ACTIVE_TOL)
 
 
 def validated(cfg):

@@ -154,3 +154,51 @@ def test_the_benchmark_finds_its_configs_from_any_folder(tmp_path, monkeypatch):
     spec.loader.exec_module(bench)
     for path, sets in bench.CASES.values():
         assert load_config(path, sets).source  # found, from a folder without configs/
+
+
+class _Robot:
+    """cfg.robot with joint_limits, for a tree whose config has no robot.joint_limits key yet (the
+    optimiser reads it with getattr; the key itself is the config's)."""
+
+    def __init__(self, robot, limits):
+        self._robot, self.joint_limits = robot, limits
+
+    def __getattr__(self, name):
+        return getattr(self._robot, name)
+
+
+def _with_limits(cfg, limits):
+    import dataclasses
+
+    try:
+        return dataclasses.replace(cfg, robot=dataclasses.replace(cfg.robot, joint_limits=limits))
+    except TypeError:
+        return dataclasses.replace(cfg, robot=_Robot(cfg.robot, limits))
+
+
+SWING_KNEE_48 = (None, None, (0.0, 48.0), None, None)  # the paper path's swing knee reaches 50.31 deg
+
+
+def test_joint_limits_bound_the_path_and_the_active_one_is_named():
+    from copwalk.optimize.design import JOINT_SCALE
+    from copwalk.optimize.report import active_joint_limits
+    from copwalk.optimize.solve import run_start
+
+    base = load_config(POINT_FOOT, ["optimize.grid=40", "optimize.max_iter=40", "optimize.free=[path.q_mid, path.alpha]"])
+    plain = Design(base)
+    assert "joint_limits" not in plain.evaluate(np.zeros(len(plain.vars)))["groups"]  # none by default
+    design = Design(_with_limits(base, SWING_KNEE_48))
+    x0 = np.zeros(len(design.vars))
+    # the group is 48 deg - q3^d(s), independently from the path polynomial, at s = 0, 199 points, 1
+    coeffs = Problem.from_config(base).reference.coeffs
+    q3 = np.array([path_point(coeffs, float(s))[0][2] for s in design.start.joint_s])
+    group = design.evaluate(x0)["groups"]["joint_limits"]
+    expected = np.concatenate([q3 - 0.0, np.radians(48.0) - q3]) / JOINT_SCALE  # q3 >= 0, q3 <= 48 deg
+    assert group == pytest.approx(expected, rel=1e-10, abs=1e-12)
+    assert np.degrees(q3.max()) > 48.0  # the start violates the upper one
+    grad = design.gradient(x0)["dc"]
+    out = run_start(design, x0)
+    x = (out.values - design.x0_values) / design.scales
+    assert out.feasible and np.degrees(design.gait(x).joints[:, 2].max()) <= 48.0 + 1e-6
+    assert active_joint_limits(design, design.evaluate(x)["groups"]) == ("joint limit q3 (swing knee) <= 48 deg",)
+    assert np.all(np.isfinite(grad))

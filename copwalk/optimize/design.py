@@ -115,6 +115,16 @@ def _width(g: Gait):
     return g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
 
 
+# what the solver's objective is, for each optimize.objective (Design.terms; the convergence figure)
+OBJECTIVE_SCALED = {
+    "torque": "J / J at the start (the optimiser's closed form)",
+    "slope": r"$\Delta^2$ (unscaled)",
+    "gsn": "GSN / GSN of the start",
+    "basin": "-(basin width) / max(1, width of the start)",
+    "basin_ratio": "-ln(basin max / basin min) / max(0.1, that of the start)",
+}
+
+
 def joint_limits(cfg) -> list[tuple[int, str, float]]:
     """The bounds of robot.joint_limits (per joint q1..q5, [lo, hi] deg or None; None: none), as
     (joint index, "lower" | "upper", value in rad), finite ones only. Read with getattr: the key is

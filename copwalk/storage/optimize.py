@@ -50,7 +50,7 @@ def _gait(f, name, rep) -> None:
     put(g, "torque", c["torque"], "N m", "Gamma_1..Gamma_5 along the cyclic step")
     put(g, "rz", c["rz"], "N")
     put(g, "rx", c["rx"], "N")
-    put(g, "cop", c["cop"], "m", "l^d(s)")
+    put(g, "cop", c["cop"], "m", "the CoP along the cyclic step (law 1: l^d(s); law 2: the CoP reached)")
     put(g, "coeffs", rep.coeffs, "rad", "q^d(s) polynomial coefficients, coeffs[i, k] multiplies s**k")
 
 

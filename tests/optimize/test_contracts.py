@@ -202,3 +202,57 @@ def test_joint_limits_bound_the_path_and_the_active_one_is_named():
     assert out.feasible and np.degrees(design.gait(x).joints[:, 2].max()) <= 48.0 + 1e-6
     assert active_joint_limits(design, design.evaluate(x)["groups"]) == ("joint limit q3 (swing knee) <= 48 deg",)
     assert np.all(np.isfinite(grad))
+
+
+@pytest.fixture(scope="module")
+def law2_file(tmp_path_factory):
+    """A stored design whose start is law 2 saturated (the paper's path, sdot_c = 3.5)."""
+    h5 = tmp_path_factory.mktemp("law2") / "law2.h5"
+    res = CliRunner().invoke(main, ["optimize", "--set", "control.law=2", "--set", "control.target=3.5",
+                                    "--set", "optimize.free=[path.q_mid, path.alpha]", "--set", "optimize.max_iter=2",
+                                    "--set", "optimize.grid=100", "--set", "analysis.grid=100", "-o", str(h5), "--json"])
+    assert res.exit_code in (0, 3, 4), res.output
+    from copwalk.storage import read_result
+
+    return read_result(h5), json.loads(res.stdout)
+
+
+def test_the_stored_before_is_the_walked_cycle(law2_file):
+    stored, out = law2_file
+    before = stored.gaits["before"]
+    assert before["summary"]["mean_speed"] == pytest.approx(stored.speed, rel=1e-12)  # the default target
+    assert before["cop"].min() == pytest.approx(-0.06) and before["cop"].max() == pytest.approx(0.2)  # saturated
+    assert before["summary"]["J"] == pytest.approx(out["before"]["J"])
+
+
+def test_the_design_figures_say_what_they_show(law2_file):
+    import matplotlib.pyplot as plt
+
+    from copwalk.optimize.design import JOINT_NAMES
+    from copwalk.plots.optimize import plot_convergence, plot_stick_compare, plot_torque_compare
+
+    stored, _ = law2_file
+    left = plot_torque_compare(stored)
+    right = [a for a in left.figure.axes if a is not left][0]
+    flat = sorted(float(l.get_ydata()[0]) for l in right.get_lines() if len(set(l.get_ydata())) == 1)
+    assert flat == pytest.approx([-0.06, 0.2])  # heel and toe
+    assert "CoP reached" in right.get_ylabel() and "l^d" in right.get_ylabel()
+    assert [t.get_text() for t in left.get_legend().get_texts()] == [f"$\\Gamma_{i + 1}$ {n}" for i, n in
+                                                                    enumerate(JOINT_NAMES)]
+    plt.close(left.figure)
+    import dataclasses
+
+    before = stored.gaits["before"]  # both panels (this start has no optimum: before twice)
+    ax = plot_stick_compare(dataclasses.replace(stored, gaits={"before": before, "after": before}))
+    axes = ax.figure.axes
+    assert f"{before['summary']['mean_speed']:.4f} m/s" in axes[0].get_title()
+    assert len(axes) == 2 and axes[0].get_shared_x_axes().joined(axes[0], axes[1])
+    assert axes[0].get_shared_y_axes().joined(axes[0], axes[1])
+    labels = [l.get_label() for l in axes[0].get_lines()]
+    assert "swing ankle" in labels and any(l.startswith("clearance 0.05 m") for l in labels)
+    plt.close(ax.figure)
+    ax = plot_convergence(stored)
+    twin = [a for a in ax.figure.axes if a is not ax][0]
+    assert any(np.all(np.asarray(l.get_ydata()) == 1e-6) for l in twin.get_lines())  # FEAS_TOL
+    assert "J / J at the start" in ax.get_ylabel() and "scaled to 1" not in ax.get_ylabel()
+    plt.close(ax.figure)

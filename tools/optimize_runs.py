@@ -24,14 +24,15 @@ def optimize(name, *args):
            "-o", f"results/opt/{name}.h5", "--json"]
     print("$", shlex.join(cmd), flush=True)
     out = subprocess.run([sys.executable, "-m", "copwalk", *cmd[1:]], capture_output=True, text=True)
-    if out.returncode not in (0, 1):
+    if out.returncode not in (0, 3, 4):  # 3: the full-order check failed, 4: no feasible start (results)
         raise SystemExit(out.stderr)
     res = json.loads(out.stdout)
     b, a = res["before"], res["after"] or {}
     print(f"  J {b['J']:.6g} -> {a.get('J', float('nan')):.6g}, speed {b['mean_speed']:.6g} -> "
           f"{a.get('mean_speed', float('nan')):.6g} m/s, basin [{a.get('basin_min')}, {a.get('basin_max')}], "
           f"starts: {[(s['feasible'], s['iterations'], round(s['seconds'], 1)) for s in res['starts']]}, "
-          f"check {res['verification']}, fine re-check max {max((res['fine_violations'] or {0: 0}).values()):.2g}",
+          f"check {res['verification']}, fine re-check max {max((res['fine_violations'] or {0: 0}).values()):.2g}, "
+          f"active {res['active']}, outcome {res['outcome']}",
           flush=True)
     return res
 

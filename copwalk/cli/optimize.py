@@ -91,12 +91,16 @@ def _summary(res, path, written) -> dict:
 @click.option("--speeds", default=None, metavar="V1,V2,...",
               help="Continuation: a family of gaits at these mean speeds (m/s), each started from its neighbour's "
                    "optimum; one result file per speed (<output stem>-v<speed>.h5) and a table.")
+@click.option("--check-only", "check_only", is_flag=True,
+              help="Do not optimise: re-analyse CONFIG's gait as it is (its numbers, the active constraints and "
+                   "joint limits, the fine re-check, the full-order check); exit 3 if the check fails. Writes nothing.")
 @output_option(help="HDF5 file to write (default results/optimize-<hash>.h5).")
 @click.option("--no-save", is_flag=True, help="Do not write a result file.")
 @force_option
 @json_option(help="Print one JSON object (each start's outcome, before and after, the check) instead of text.")
 @verbosity_options
-def optimize(config, sets, speed, workers, speeds, write_config, output, no_save, force, as_json, quiet, verbose):
+def optimize(config, sets, speed, workers, speeds, write_config, check_only, output, no_save, force, as_json, quiet,
+             verbose):
     """Design the gait: the path q^d(1), dq^d(1)/ds, q^d(1/2), alpha (and law 1's CoP profile, or law 2's
     constant target) that minimise the paper's torque criterion J = (1/d) int |Gamma|^2 dt
     (optimize.objective torque; or slope, gsn, basin, basin_ratio) at a required mean speed, subject to:
@@ -129,6 +133,8 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
         check_design(cfg)
     except ValueError as exc:
         raise ConfigFailure(f"{cfg.source}: {exc}") from None
+    if check_only:
+        return _check_only(cfg, as_json)
     note, _ = notes(quiet, verbose)
     if not no_save and speeds is None:
         from copwalk.cli.poincare import default_output
@@ -168,6 +174,35 @@ def optimize(config, sets, speed, workers, speeds, write_config, output, no_save
     else:
         click.echo(_human(res, cfg, path, written))
     _exit(res.outcome)
+
+
+def _check_only(cfg, as_json) -> None:
+    from copwalk.config import ConfigError
+    from copwalk.optimize import check_gait
+    from copwalk.optimize.report import finite
+
+    try:
+        rep, v = check_gait(cfg)
+    except (ConfigError, ValueError) as exc:
+        raise ConfigFailure(f"{cfg.source}: optimize --check-only: {exc}") from None
+    if as_json:
+        click.echo(json.dumps({"summary": {k: finite(x) for k, x in rep.summary.items()}, "active": list(rep.active),
+                               "fine_violations": rep.fine_violations,
+                               "verification": {k: getattr(v, k) for k in ("passed", "outcome", "steps", "converged_from",
+                                                                           "max_torque", "friction_needed", "message")}}))
+    else:
+        lines = [f"copwalk optimize --check-only: {cfg.source}, law {cfg.control.law}"]
+        lines += [f"  {label:16} {fmt.format(rep.summary[key]):>22}" for key, label, fmt in _ROWS]
+        worst = max(rep.fine_violations.items(), key=lambda kv: kv[1])
+        lines += [f"  active           {', '.join(rep.active) or 'none'} (optimize.max_change is a box around the "
+                  "start: never active here)",
+                  f"  fine re-check    largest scaled violation {worst[1]:.2g} ({worst[0]})",
+                  f"  full-order check {'passed' if v.passed else 'FAILED'}: {v.steps} steps, {v.outcome}, converged "
+                  f"from step {v.converged_from}, max |torque| {v.max_torque:.4g} N m, max |R_x/R_z| "
+                  f"{v.friction_needed:.4g} (mu {cfg.optimize.mu:g}) ({v.message})"]
+        click.echo("\n".join(lines))
+    if not v.passed:
+        raise SystemExit(EXIT_UNVERIFIED)
 
 
 def _exit(outcome) -> None:

@@ -67,6 +67,15 @@ def design_gait(cfg, map=builtins.map, speed: float | None = None, starts=None) 
     return DesignResult(opt, design.speed, before, report(best, design), verify(best), best)
 
 
+def check_gait(cfg):
+    """``cfg``'s gait as it is, without optimising: (its GaitReport, the full-order Verification).
+    Raises ConfigError if it is not a valid, admissible config."""
+    from copwalk.optimize.design import Design
+
+    again = validated(cfg)
+    return report(again, Design(again)), verify(again)
+
+
 def continuation(cfg, speeds, map=builtins.map) -> list[DesignResult]:  # noqa: A002
     """A family of gaits over ``speeds`` (m/s), each started from its neighbour's optimum (one start
     each; a speed with no feasible optimum restarts the next one from the last feasible)."""
@@ -80,4 +89,4 @@ def continuation(cfg, speeds, map=builtins.map) -> list[DesignResult]:  # noqa: 
     return out
 
 
-__all__ = ["DesignResult", "GaitReport", "Verification", "continuation", "design_gait"]
+__all__ = ["DesignResult", "GaitReport", "Verification", "check_gait", "continuation", "design_gait"]

@@ -256,3 +256,17 @@ def test_the_design_figures_say_what_they_show(law2_file):
     assert any(np.all(np.asarray(l.get_ydata()) == 1e-6) for l in twin.get_lines())  # FEAS_TOL
     assert "J / J at the start" in ax.get_ylabel() and "scaled to 1" not in ax.get_ylabel()
     plt.close(ax.figure)
+
+
+def test_check_only_reanalyses_a_config_without_optimising(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    runner = CliRunner()
+    res = runner.invoke(main, ["optimize", str(ROBUST), "--check-only", "--json"])
+    assert res.exit_code == 3, res.output  # the friction of the transient (above)
+    out = json.loads(res.stdout)
+    assert not out["verification"]["passed"] and out["verification"]["friction_needed"] > 0.7
+    assert "friction" in out["active"] and "bound cop.end" in out["active"]  # the cycle itself needs mu = 0.7
+    assert out["summary"]["J"] == pytest.approx(load_config(ROBUST).optimize.j_max, rel=1e-6)  # its J bound, active
+    res = runner.invoke(main, ["optimize", str(ROBUST), "--check-only", "--set", "optimize.mu=0.8"])
+    assert res.exit_code == 0, res.output
+    assert list(tmp_path.iterdir()) == []  # writes nothing

@@ -64,7 +64,7 @@ class Gait:
     dsddot_dzeta: np.ndarray  # d sddot / d zeta along the cycle: the variational equation's coefficient
     cop_gain: np.ndarray  # d sddot / d l: the CoP away from where the law puts it (the GSN's disturbance), 1/(m s^2)
     law: int = 1
-    joints: np.ndarray | None = None  # (points, 5) q^d at :attr:`joint_s`, rad (robot.joint_limits)
+    joints: np.ndarray | None = None  # (points, 5) q^d at :attr:`joint_s`, rad (with robot.joint_limits only)
     joint_s: np.ndarray | None = None  # s = 0, the clearance points and s = 1
 
     @property
@@ -93,6 +93,8 @@ class Evaluator:
         # clearance is a condition on the slopes
         self.clearance_s = (0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, clearance_points)))[1:-1]
         self.joint_s = np.concatenate([[0.0], self.clearance_s, [1.0]])
+        # the path's angles are needed only against robot.joint_limits (the config's key, read with getattr)
+        self.joint_limited = getattr(cfg.robot, "joint_limits", None) is not None
         knots = np.linspace(0.0, 1.0, grid + 1)
         self.s_points = np.ascontiguousarray(np.stack([knots[:-1], 0.5 * (knots[:-1] + knots[1:]), knots[1:]],
                                                       axis=1).ravel())
@@ -127,6 +129,8 @@ class Evaluator:
         else:
             g = cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,
                             impulse, v_old[1], den_floor=0.5 * (1.0 - cfg.optimize.rho_max))
+        if not self.joint_limited:
+            return g
         powers = self.joint_s[:, None] ** np.arange(coeffs.shape[1])  # coeffs[i, k] multiplies s**k
         return dataclasses.replace(g, joints=powers @ coeffs.T, joint_s=self.joint_s)
 
@@ -245,29 +249,34 @@ def _along(table, zeta, sddot, cop):
               + table[:, zt.C_TQ0:zt.C_TQ0 + 5])
     rz = table[:, zt.C_DL] * sddot + table[:, zt.C_AL] * sd2 + table[:, zt.C_GL]
     rx = table[:, zt.C_RX1] * sddot + table[:, zt.C_RX2] * sd2
-    inv_sd = _inv_sdot(zeta)[0]
+    inv_sd = _inv_sdot(zeta, slope=False)[0]
     g2 = np.sum(torque * torque, axis=1) * inv_sd  # |Gamma|^2 dt/ds (analytic: complex-step safe)
     cop_gain = -rz / (table[:, zt.C_D0] + cop * table[:, zt.C_DL])
     return {"torque": torque, "rz": rz, "rx": rx, "inv_sd": inv_sd, "g2": g2, "cop_gain": cop_gain}
 
 
-def _inv_sdot(zeta):
+def _inv_sdot(zeta, slope=True):
     """(1/sdot, d(1/sdot)/d zeta) at zeta = sdot^2/2: exact from ZETA_CONTINUE up; below it the
     second-order Taylor polynomial of (2 zeta)^(-1/2) there, positive, decreasing and finite for any
     zeta, so a step through zeta <= 0 (no motion) has a finite, smooth duration and J."""
     z0 = ZETA_CONTINUE
     ok = np.real(zeta) >= z0
+    if ok.all():  # every candidate near a feasible one: the exact values only (the evaluation's hot path)
+        return 1.0 / np.sqrt(2.0 * zeta), (-((2.0 * zeta) ** -1.5) if slope else None)
     f0, f1, f2 = (2.0 * z0) ** -0.5, -((2.0 * z0) ** -1.5), 3.0 * (2.0 * z0) ** -2.5
     d = zeta - z0
     value = np.where(ok, 1.0 / np.sqrt(np.where(ok, 2.0 * zeta, 1.0)), f0 + f1 * d + 0.5 * f2 * d * d)
-    slope = np.where(ok, -(2.0 * np.where(ok, zeta, 1.0)) ** -1.5, f1 + f2 * d)
-    return value, slope
+    if not slope:
+        return value, None
+    return value, np.where(ok, -(2.0 * np.where(ok, zeta, 1.0)) ** -1.5, f1 + f2 * d)
 
 
 def _sdot(zeta):
     """sdot = sqrt(2 zeta), exact from ZETA_CONTINUE up; below it g0 / (1 + (z0 - zeta) g1 / g0), the
     positive rational extension with the same value and slope there (finite, smooth, > 0)."""
     z0 = ZETA_CONTINUE
+    if np.ndim(zeta) == 0 and np.real(zeta) >= z0:  # the fixed point of a cycle (the hot path)
+        return np.sqrt(2.0 * zeta)
     ok = np.real(zeta) >= z0
     g0, g1 = (2.0 * z0) ** 0.5, (2.0 * z0) ** -0.5
     return np.where(ok, np.sqrt(np.where(ok, 2.0 * zeta, 1.0)), g0 / (1.0 + (z0 - zeta) * g1 / g0))[()]
@@ -277,6 +286,8 @@ def _cycle_denominator(den, floor):
     """1 - Delta of the fixed point zeta_c(1) = B_n / (1 - Delta), exact from ``floor`` up; below it
     floor^2 / (2 floor - den), positive with the same value and slope at ``floor``, so the fixed point
     stays finite through Delta = 1 (no cycle; the cyclic constraint |Delta| <= rho_max fails there)."""
+    if np.ndim(den) == 0 and np.real(den) >= floor:  # a cycle (the hot path)
+        return den
     ok = np.real(den) >= floor
     return np.where(ok, den, floor * floor / (2.0 * floor - np.where(ok, 0.0, den)))[()]
 

@@ -134,6 +134,10 @@ def optimize(config, sets, speed, workers, speeds, write_config, check_only, out
     except ValueError as exc:
         raise ConfigFailure(f"{cfg.source}: {exc}") from None
     if check_only:
+        extra = [name for name, given in (("--speeds", speeds), ("--write-config", write_config), ("-o", output),
+                                          ("--speed", speed)) if given is not None]
+        if extra:
+            raise ConfigFailure(f"--check-only optimises nothing and writes nothing: drop {', '.join(extra)}")
         return _check_only(cfg, as_json)
     note, _ = notes(quiet, verbose)
     if not no_save and speeds is None:

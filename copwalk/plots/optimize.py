@@ -54,8 +54,8 @@ def _speed(v) -> str:
 
 
 def _swing_ankle(biped, coeffs, s):
-    """(x, z) of the swing ankle along q^d(s), and the clearance constraint's lower bound under it: the
-    line from take-off to landing plus optimize.clearance sin(pi s) (copwalk.optimize.design)."""
+    """(x, z) of the swing ankle along q^d(s), and the line from take-off to landing under it, from
+    which the clearance constraint measures optimize.clearance x sin(pi s) (copwalk.optimize.design)."""
     q = (s[:, None] ** np.arange(coeffs.shape[1])) @ coeffs.T
     ankle = np.array([biped.joint_positions(qi)[5] for qi in q])
     landing = biped.swing_foot_height(q[-1])  # the swing sole's height above the ground is its ankle's z

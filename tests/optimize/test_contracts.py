@@ -270,3 +270,5 @@ def test_check_only_reanalyses_a_config_without_optimising(tmp_path, monkeypatch
     res = runner.invoke(main, ["optimize", str(ROBUST), "--check-only", "--set", "optimize.mu=0.8"])
     assert res.exit_code == 0, res.output
     assert list(tmp_path.iterdir()) == []  # writes nothing
+    res = runner.invoke(main, ["optimize", str(ROBUST), "--check-only", "--write-config", "x.yaml"])
+    assert res.exit_code == 2 and len(res.output.strip().splitlines()) == 1 and "--write-config" in res.output

@@ -39,6 +39,16 @@ class DesignResult:
     def starts(self) -> list[StartOutcome]:
         return self.optimisation.starts
 
+    @property
+    def outcome(self):
+        """OPTIMAL (a feasible optimum that passed the full-order check), UNVERIFIED (it failed the
+        check) or INFEASIBLE (no optimum): copwalk.outcomes.Outcome, as a sweep cell stores it."""
+        from copwalk.outcomes import Outcome
+
+        if self.best_config is None:
+            return Outcome.INFEASIBLE
+        return Outcome.OPTIMAL if self.verification.passed else Outcome.UNVERIFIED
+
 
 def design_gait(cfg, map=builtins.map, speed: float | None = None, starts=None) -> DesignResult:  # noqa: A002
     """Optimise ``cfg.optimize``'s objective from ``cfg``'s gait, then summarise before and after and run
@@ -57,6 +67,15 @@ def design_gait(cfg, map=builtins.map, speed: float | None = None, starts=None) 
     return DesignResult(opt, design.speed, before, report(best, design), verify(best), best)
 
 
+def check_gait(cfg):
+    """``cfg``'s gait as it is, without optimising: (its GaitReport, the full-order Verification).
+    Raises ConfigError if it is not a valid, admissible config."""
+    from copwalk.optimize.design import Design
+
+    again = validated(cfg)
+    return report(again, Design(again)), verify(again)
+
+
 def continuation(cfg, speeds, map=builtins.map) -> list[DesignResult]:  # noqa: A002
     """A family of gaits over ``speeds`` (m/s), each started from its neighbour's optimum (one start
     each; a speed with no feasible optimum restarts the next one from the last feasible)."""
@@ -70,4 +89,4 @@ def continuation(cfg, speeds, map=builtins.map) -> list[DesignResult]:  # noqa: 
     return out
 
 
-__all__ = ["DesignResult", "GaitReport", "Verification", "continuation", "design_gait"]
+__all__ = ["DesignResult", "GaitReport", "Verification", "check_gait", "continuation", "design_gait"]

@@ -228,20 +228,24 @@ def _spaced(raw, key: str, log: bool, max_values: int | None = None) -> tuple:
     return tuple(xs)
 
 
-def _current(d: Mapping, dotted: str):
-    """The base's value at ``dotted`` (``sim.joint_offset[1]`` allowed), or raise KeyError."""
-    node: Any = d
+def _current(cfg: Config, dotted: str):
+    """The base's value at ``dotted`` (``sim.joint_offset[1]`` allowed), or raise KeyError.
+
+    Read from the Config itself: its canonical dict leaves out the keys at an omitted default
+    (``sim.restart``, the ``actuators`` section), whose value is still a valid one to try."""
+    node: Any = cfg
     for part in dotted.split("."):
         m = re.match(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[\s*(-?[0-9]+)\s*\])?\s*$", part)
-        if m is None or not isinstance(node, Mapping) or m.group(1) not in node:
+        names = {f.name for f in dataclasses.fields(node)} if dataclasses.is_dataclass(node) else ()
+        if m is None or m.group(1) not in names or m.group(1) in ("source", "overrides"):
             raise KeyError(dotted)
-        node = node[m.group(1)]
+        node = getattr(node, m.group(1))
         if m.group(2) is not None:
             j = int(m.group(2))
-            if not isinstance(node, (list, tuple)) or not -len(node) <= j < len(node):
+            if not isinstance(node, tuple) or not -len(node) <= j < len(node):
                 raise KeyError(dotted)
             node = node[j]
-    return node
+    return dataclasses.asdict(node) if dataclasses.is_dataclass(node) else node
 
 
 _OVERRIDE_NOTE = re.compile(r"\s*\[override: [^\]]*\]\s*$")
@@ -249,9 +253,8 @@ _OVERRIDE_NOTE = re.compile(r"\s*\[override: [^\]]*\]\s*$")
 
 def _check_key(base: Config, key: str, where: str) -> None:
     """Refuse a dotted key that is not a settable key of the config schema (nearest name suggested)."""
-    base_dict = base.to_dict()
     try:
-        value = _current(base_dict, key)
+        value = _current(base, key)
     except KeyError:
         value = 0.0
     try:

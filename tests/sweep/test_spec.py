@@ -55,3 +55,18 @@ def test_spec_errors_are_config_errors(tmp_path):
     with pytest.raises(ConfigError) as info:
         spec_from_dict({"analysis": "poincare", "combine": "grid"}, "s.yaml")
     assert str(info.value) == "s.yaml: combine: expected product or zip, got 'grid'"
+
+
+@pytest.mark.parametrize("key, values", [
+    ("sim.restart", ["projection", "paper"]),
+    ("mfpt.bins", [500, 1000]),
+    ("push.phases", [3, 5]),
+    ("actuators.torque_limit", [None, 150.0]),
+    ("terrain.distribution", ["flat", "normal"]),
+])
+def test_an_axis_over_a_key_at_its_omitted_default_is_accepted(key, values):
+    # the base holds these keys at their default, which the canonical dict leaves out: the value the
+    # key check tries must be read from the Config, not from to_dict()
+    spec = spec_from_dict({"base": FAST, "analysis": "poincare", "axes": [{"key": key, "values": values}]})
+    assert spec.n_cells == 2 and spec.axes[0].values == tuple(values)
+    assert spec.cell_config(1) == with_overrides(spec.base, {key: values[1]})

@@ -103,3 +103,17 @@ def test_basin_cells_label_the_full_simulation(tmp_path):
     assert (r.grid("steps_completed")[conv] == 3).all()
     assert r["sdot_end"].shape == (6, 3)
     np.testing.assert_array_equal(r["sdot_end"][:, -1][conv.ravel()], r["sdot_final"][conv.ravel()])
+
+
+def test_a_sweep_over_the_restart_rule_and_the_torque_limit_runs():
+    spec = spec_from_dict({"base": FAST, "analysis": "simulate", "steps": 2, "axes": [
+        {"key": "sim.restart", "values": ["projection", "paper"]},
+        {"key": "actuators.torque_limit", "values": [None, 40.0]}]})
+    warm(spec)
+    r = run_sweep(spec).result
+    assert spec.shape == (2, 2)
+    cfgs = [spec.cell_config(i) for i in range(4)]
+    assert [(c.sim.restart, c.actuators.torque_limit) for c in cfgs] == [
+        ("projection", None), ("projection", 40.0), ("paper", None), ("paper", 40.0)]
+    # without a limit the paper's walk completes under either restart rule; 40 N m cannot hold the CoP
+    assert r.label_array().reshape(2, 2).tolist() == [["completed", "cop_outside"], ["completed", "cop_outside"]]

@@ -49,13 +49,28 @@ def part_of(module: str) -> str:
     return pieces[1] if len(pieces) > 1 else ""
 
 
-def imports(path: Path, module: str, top_level_only: bool):
-    """(imported module, line) for every import in the file; relative imports resolved."""
-    tree = ast.parse(path.read_text())
-    nodes = tree.body if top_level_only else list(ast.walk(tree))
+def _type_checking_only(tree) -> set[int]:
+    """ids of the nodes under an ``if TYPE_CHECKING:`` (imports that never run)."""
+    skip = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            skip.update(id(n) for child in node.body for n in ast.walk(child))
+    return skip
+
+
+def imports(path: Path, module: str, runtime_only: bool = False):
+    """(imported module, line) for every import in the file, inside functions too; relative imports
+    resolved. ``runtime_only``: without those under ``if TYPE_CHECKING:``, the imports that can run
+    (a function-level import is a dependency all the same, only a later one)."""
     package = module if path.name == "__init__.py" else module.rsplit(".", 1)[0]
-    for node in nodes:
-        if isinstance(node, ast.If) and top_level_only and "TYPE_CHECKING" in ast.unparse(node.test):
+    return _imports_of_text(path.read_text(), package, runtime_only)
+
+
+def _imports_of_text(source: str, package: str, runtime_only: bool = True):
+    tree = ast.parse(source)
+    skip = _type_checking_only(tree) if runtime_only else set()
+    for node in ast.walk(tree):
+        if id(node) in skip:
             continue
         if isinstance(node, ast.Import):
             for alias in node.names:
@@ -82,7 +97,7 @@ def resolve(name: str):
 def test_each_part_imports_only_the_layers_below_it(module):
     part = part_of(module)
     allowed = LAYERS[part]
-    for name, line in imports(ALL[module], module, top_level_only=False):
+    for name, line in imports(ALL[module], module):
         if not name.startswith("copwalk"):
             continue
         target = part_of(name)
@@ -93,31 +108,36 @@ def test_each_part_imports_only_the_layers_below_it(module):
 
 @pytest.mark.parametrize("module", [m for m in sorted(ALL) if part_of(m) in NUMERICS])
 def test_numerics_never_import_io_or_plotting(module):
-    for name, line in imports(ALL[module], module, top_level_only=False):
+    for name, line in imports(ALL[module], module):
         assert name.split(".")[0] not in FORBIDDEN_IN_NUMERICS, f"{module}:{line} imports {name}"
 
 
-def test_no_import_circle():
+def import_graph() -> dict[str, set[str]]:
+    """{module: the copwalk modules it imports at run time}, function-level imports included."""
     graph = {}
     for module, path in ALL.items():
         deps = set()
-        for name, _ in imports(path, module, top_level_only=True):
+        for name, _ in imports(path, module, runtime_only=True):
             if name.startswith("copwalk"):
                 target = resolve(name)
                 if target and target != module and not module.startswith(target + "."):
                     deps.add(target)  # a package's __init__ is imported by its modules anyway
         graph[module] = deps
-    state = {}
-    stack = []
+    return graph
+
+
+def import_circles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """One circle through each back edge of a depth-first walk (every circle of the graph shares at
+    least one with them, so none is empty only if the graph has none)."""
+    state, stack, circles = {}, [], []
 
     def visit(m):
         state[m] = "open"
         stack.append(m)
         for d in sorted(graph.get(m, ())):
             if state.get(d) == "open":
-                cycle = stack[stack.index(d):] + [d]
-                raise AssertionError("import circle: " + " -> ".join(cycle))
-            if d not in state:
+                circles.append(stack[stack.index(d):] + [d])
+            elif d not in state:
                 visit(d)
         stack.pop()
         state[m] = "done"
@@ -125,6 +145,21 @@ def test_no_import_circle():
     for m in sorted(graph):
         if m not in state:
             visit(m)
+    return circles
+
+
+def test_no_import_circle():
+    circles = import_circles(import_graph())
+    assert not circles, "import circles:\n" + "\n".join(" -> ".join(c) for c in circles)
+
+
+def test_the_circle_check_counts_function_level_imports_not_type_checking_ones():
+    source = ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from copwalk.plots import sweep\n"
+              "def later():\n    from copwalk.config.loader import default_optimize\n")
+    names = {n for n, _ in _imports_of_text(source, "copwalk.config") if n.startswith("copwalk")}
+    assert names == {"copwalk.config.loader", "copwalk.config.loader.default_optimize"}
+    assert import_circles({"a": {"b"}, "b": set()}) == []
+    assert import_circles({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == [["a", "b", "c", "a"]]
 
 
 @pytest.mark.parametrize("module", sorted(ALL))

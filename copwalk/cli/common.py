@@ -149,12 +149,18 @@ def check_limits(estimate, max_memory) -> None:
     check(estimate, max_memory)
 
 
+def default_output(kind: str, cfg) -> Path:
+    """results/<kind>-law<L>-<hash>.h5 in the current folder (every command's default -o)."""
+    from copwalk.config import config_hash
+
+    return Path("results") / f"{kind}-law{cfg.control.law}-{config_hash(cfg)[:8]}.h5"
+
+
 def plan_run(kind: str, cfg, output, no_save: bool, force: bool, max_memory, quiet: bool, verbose: bool) -> None:
     """Before any work on a ``kind`` run (poincare, simulate): its memory and file estimated
     (copwalk.analysis.limits) and refused above ``--max-memory``, the estimate told with ``-v``, and
     the -o file (default results/<kind>-law<L>-<hash>.h5) guarded."""
     from copwalk.analysis import limits
-    from copwalk.cli.poincare import default_output
     from copwalk.config import config_hash
 
     _, detail = notes(quiet, verbose)

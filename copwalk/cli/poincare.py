@@ -7,15 +7,8 @@ from pathlib import Path
 
 import click
 
-from copwalk.cli.common import (ConfigFailure, config_options, describe_law, force_option, json_option, load_or_exit,
-                                max_memory_option, output_option, plan_run, verbosity_options)
-
-
-def default_output(kind: str, cfg) -> Path:
-    """results/<kind>-law<L>-<hash>.h5 in the current folder."""
-    from copwalk.config import config_hash
-
-    return Path("results") / f"{kind}-law{cfg.control.law}-{config_hash(cfg)[:8]}.h5"
+from copwalk.cli.common import (ConfigFailure, config_options, default_output, describe_law, force_option, json_option,
+                                load_or_exit, max_memory_option, output_option, plan_run, verbosity_options)
 
 
 def _human(result, cfg, path: Path | None) -> str:

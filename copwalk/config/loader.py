@@ -218,12 +218,6 @@ def _resolve(user, source: str, overrides=(), under: dict | None = None) -> Conf
         raise ConfigError(source, exc.key, problem) from None
 
 
-@functools.lru_cache(maxsize=1)
-def default_optimize():
-    """The packaged ``optimize`` section (left out of :meth:`Config.to_dict` when a config has it)."""
-    return _resolve({}, PACKAGED_SOURCE).optimize
-
-
 # ---------------------------------------------------------------------------------------------------
 # public API
 

@@ -8,55 +8,62 @@ kg, inertias in kg m^2 about the link's proximal joint, times in s.
 from __future__ import annotations
 
 import dataclasses
-import typing
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from copwalk.config.keys import above, at_least, at_most, both, canonical, finite_pair, key, section, tree, within
+
 PACKAGED_SOURCE = "<packaged paper.yaml>"
 COP_PROFILES = ("linear", "piecewise_constant", "table")
+# control.law's codes and titles (tests/config/test_keys.py checks them against copwalk.problem.laws)
+CONTROL_LAWS = {1: "CoP tracked", 2: "CoP monitored"}
 TERRAIN_DISTRIBUTIONS = ("flat", "normal", "uniform", "table")
 RESTART_RULES = ("projection", "paper")
 PUSH_POINTS = ("hip", "torso")
 PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
+JOINTS = ("q1", "q2", "q3", "q4", "q5")
 
-# Fields and sections marked OMIT are left out of the canonical YAML while they hold their default, so
-# that the configs written before they existed keep their YAML and hash.
-OMIT = {"omit_default": True}
+# Every field is made by keys.key or keys.section: its default, unit, check and place in the hash
+# (copwalk/config/keys.py, "The hash rule": a key added after 0.1 gives since= and is omitted at its default).
 
 
 @dataclass(frozen=True, slots=True)
 class LinkParams:
-    length: float  # m
-    mass: float  # kg
-    com: float  # m, from the proximal joint (hip for torso and thigh, knee for shank)
-    inertia: float  # kg m^2, about the proximal joint
+    length: float = key(unit="m", doc="link length")
+    mass: float = key(unit="kg", doc="link mass")
+    com: float = key(unit="m", doc="centre of mass from the proximal joint (hip for torso and thigh, knee for shank)")
+    inertia: float = key(unit="kg m^2", doc="inertia about the proximal joint")
 
 
 @dataclass(frozen=True, slots=True)
 class FootParams:
-    height: float  # h_p, ankle above the sole, m
-    heel: float  # l_min, heel at x = -heel from the ankle, m
-    toe: float  # l_max, toe at x = +toe, m
+    height: float = key(unit="m", doc="h_p, the ankle above the sole")
+    heel: float = key(unit="m", doc="l_min: the heel at x = -heel from the ankle")
+    toe: float = key(unit="m", doc="l_max: the toe at x = +toe")
 
 
 @dataclass(frozen=True, slots=True)
 class RobotConfig:
-    gravity: float  # m/s^2
-    rotor_inertia: float  # kg m^2, hip and knee motors
-    foot: FootParams
-    torso: LinkParams
-    thigh: LinkParams
-    shank: LinkParams
+    gravity: float = key(unit="m/s^2", doc="gravity")
+    rotor_inertia: float = key(unit="kg m^2", doc="hip and knee motors, adds 1/2 I_m dq_i^2 (i = 1..4)")
+    foot: FootParams = section(FootParams, doc="the stance foot")
+    torso: LinkParams = section(LinkParams, doc="the torso")
+    thigh: LinkParams = section(LinkParams, doc="each thigh")
+    shank: LinkParams = section(LinkParams, doc="each shank")
+    # per joint q1..q5, [lo, hi] or None; None: no limits (the paper publishes none for its robot)
+    joint_limits: tuple[tuple[float, float] | None, ...] | None = key(
+        None, unit="deg", since="2026-12-24", check=finite_pair,
+        doc="range of each joint q1..q5, [lo, hi] or null (no limit); null: none on any joint")
 
 
 @dataclass(frozen=True, slots=True)
 class PathConfig:
-    q_end: tuple[float, ...]  # q^d(1), deg
-    dq_end: tuple[float, ...]  # dq^d(1)/ds, deg per unit s
-    q_mid: tuple[float, ...]  # q^d(0.5), deg
-    alpha: float  # eq. (15)
+    q_end: tuple[float, ...] = key(unit="deg", doc="q^d(1)")
+    dq_end: tuple[float, ...] = key(unit="deg", doc="dq^d(1)/ds, deg per unit s")
+    q_mid: tuple[float, ...] = key(unit="deg", doc="q^d(0.5)")
+    alpha: float = key(unit="1", doc="alpha of eq. (15)")
 
     @property
     def q_end_rad(self) -> np.ndarray:
@@ -80,55 +87,58 @@ class CopConfig:
     ``l`` over the knots ``s`` (0 to 1).
     """
 
-    profile: str
-    start: float = 0.0
-    end: float = 0.0
-    breakpoints: tuple[float, ...] = ()
-    values: tuple[float, ...] = ()
-    s: tuple[float, ...] = ()
-    l: tuple[float, ...] = ()  # noqa: E741 (the paper's symbol)
+    profile: str = key(unit="", choices=COP_PROFILES, doc="the shape of l^d(s)")
+    start: float = key(0.0, unit="m", doc="linear: l^d(0)")
+    end: float = key(0.0, unit="m", doc="linear: l^d(1)")
+    breakpoints: tuple[float, ...] = key((), unit="1", doc="piecewise_constant: the interior breakpoints in s")
+    values: tuple[float, ...] = key((), unit="m", doc="piecewise_constant: l^d on each interval")
+    s: tuple[float, ...] = key((), unit="1", doc="table: the knots, 0 to 1")
+    l: tuple[float, ...] = key((), unit="m", doc="table: l^d at the knots")  # noqa: E741 (the paper's symbol)
 
 
 @dataclass(frozen=True, slots=True)
 class ControlConfig:
-    law: int  # 1: CoP tracked (eqs. 17-23); 2: CoP monitored (eqs. 27-31)
-    kvs: float  # K_vs of eq. (28)
-    target: str | float  # law 2's sdot_c: "cyclic" or a constant, 1/s
-    nu: float  # eq. (19), 0 < nu < 1
-    epsilon: float  # eq. (18), s
+    law: int = key(unit="1", choices=tuple(CONTROL_LAWS),
+                   doc="1: CoP tracked (eqs. 17-23); 2: CoP monitored (eqs. 27-31)")
+    kvs: float = key(unit="1/s", doc="K_vs of eq. (28)")
+    target: str | float = key(unit="1/s", doc="law 2's sdot_c: 'cyclic' or a constant")
+    nu: float = key(unit="1", doc="eq. (19), 0 < nu < 1")
+    epsilon: float = key(unit="s", doc="eq. (18)")
 
 
 @dataclass(frozen=True, slots=True)
 class LinkError:
-    mass: float  # relative: plant mass = (1 + mass) * model mass
-    inertia: float  # relative: plant joint inertia = (1 + inertia) * model joint inertia
+    mass: float = key(unit="1", doc="relative: plant mass = (1 + mass) * model mass")
+    inertia: float = key(unit="1", doc="relative: plant joint inertia = (1 + inertia) * model joint inertia")
 
 
 @dataclass(frozen=True, slots=True)
 class PlantErrorConfig:
-    torso: LinkError
-    thigh: LinkError
-    shank: LinkError
+    torso: LinkError = section(LinkError, doc="the plant's torso")
+    thigh: LinkError = section(LinkError, doc="the plant's thighs")
+    shank: LinkError = section(LinkError, doc="the plant's shanks")
 
 
 @dataclass(frozen=True, slots=True)
 class SimConfig:
-    steps: int
-    speed_factor: float
-    joint_offset: tuple[float, ...]  # deg
-    velocity_error: tuple[float, ...]  # deg/s
-    rtol: float
-    atol: float
-    max_time: float  # s
-    # the impact's restart of sdot: "projection" (least squares of dq+ on q'(0)) or "paper" (sdot-/alpha)
-    restart: str = field(default="projection", metadata=OMIT)
+    steps: int = key(unit="1", check=at_least(1, "at least one step"), doc="steps simulated")
+    speed_factor: float = key(unit="1", check=above(0), doc="initial sdot(0) = factor x cyclic sdot(0)")
+    joint_offset: tuple[float, ...] = key(unit="deg", doc="initial q - q^d(0)")
+    velocity_error: tuple[float, ...] = key(unit="deg/s", doc="initial dq - dq^d(0)")
+    rtol: float = key(unit="1", check=above(0), doc="DOPRI5 relative tolerance")
+    atol: float = key(unit="1", check=above(0), doc="DOPRI5 absolute tolerance")
+    max_time: float = key(unit="s", check=above(0), doc="simulated time before giving up")
+    restart: str = key("projection", unit="", choices=RESTART_RULES, since="2026-12-21",
+                       doc="the impact's restart of sdot: 'projection' (least squares of dq+ on q'(0)) "
+                           "or 'paper' (sdot-/alpha)")
 
 
 @dataclass(frozen=True, slots=True)
 class ActuatorConfig:
     """Limits of the plant's actuators: |Gamma_i| <= torque_limit on all five joints (None: no limit)."""
 
-    torque_limit: float | None = None  # N m
+    torque_limit: float | None = key(None, unit="N m", check=above(0),
+                                     doc="|Gamma_i| bound on all five joints; 'paper': 150 N m; null: none")
 
 
 @dataclass(frozen=True, slots=True)
@@ -139,11 +149,13 @@ class TerrainConfig:
     with equal probability. ``slope`` (deg, uphill positive) adds tan(slope) x the nominal step length
     to every height. ``seed``: numpy's default_rng seed, stored with every result."""
 
-    distribution: str = "flat"
-    sigma: float = 0.0  # m
-    heights: tuple[float, ...] = ()  # m
-    seed: int = 0
-    slope: float = 0.0  # deg
+    distribution: str = key("flat", unit="", choices=TERRAIN_DISTRIBUTIONS, doc="of the foothold heights")
+    sigma: float = key(0.0, unit="m", check=both(at_least(0.0), at_most(0.2, "more is not walking ground for this robot")),
+                       doc="scale of normal and uniform")
+    heights: tuple[float, ...] = key((), unit="m", doc="table: the heights drawn with equal probability")
+    seed: int = key(0, unit="1", check=at_least(0), doc="numpy's default_rng seed")
+    slope: float = key(0.0, unit="deg", check=lambda x: None if abs(x) < 20 else "|slope| must be < 20 deg",
+                       doc="uphill positive")
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,80 +164,99 @@ class PushConfig:
     cycle; survived when the walk then completes ``recovery_steps`` steps. The impulse's direction is
     (cos a, sin a) forward, a = ``angle`` (deg, upward positive); backward pushes use -x."""
 
-    point: str = "hip"
-    phases: int = 21  # s samples in [0, 1] (ends excluded by `margin`)
-    margin: float = 0.02  # first and last s sampled: margin, 1 - margin
-    angle: float = 0.0  # deg
-    max_impulse: float = 60.0  # N s, the bisection's upper bracket
-    tolerance: float = 0.1  # N s, the bisection's resolution
-    recovery_steps: int = 8
+    point: str = key("hip", unit="", choices=PUSH_POINTS, doc="where the impulse acts")
+    phases: int = key(21, unit="1", check=at_least(1), doc="s samples in [0, 1] (ends excluded by margin)")
+    margin: float = key(0.02, unit="1", check=lambda x: None if 0 <= x < 0.5 else
+                        f"must satisfy 0 <= margin < 0.5, got {x:.6g}", doc="first and last s sampled: margin, 1 - margin")
+    angle: float = key(0.0, unit="deg", check=lambda x: None if abs(x) < 90 else
+                       f"{x:.6g} deg: |angle| must be < 90 (a forward or backward push)", doc="upward positive")
+    max_impulse: float = key(60.0, unit="N s", check=above(0), doc="the bisection's upper bracket")
+    tolerance: float = key(0.1, unit="N s", check=above(0), doc="the bisection's resolution")
+    recovery_steps: int = key(8, unit="1", check=at_least(1), doc="steps to complete after the push")
 
 
 @dataclass(frozen=True, slots=True)
 class MfptConfig:
     """The Markov chain over sdot at the start of a step (copwalk.analysis.mfpt)."""
 
-    bins: int = 1000  # sdot bins (500-2000)
-    sdot_min: float = 0.0  # 1/s, grid range; 0: 0.4 x the cyclic sdot(0)
-    sdot_max: float = 0.0  # 1/s; 0: 1.8 x the cyclic sdot(0)
-    samples: int = 16  # terrain strata per bin
-    mc_steps: int = 2000  # steps of each Monte Carlo walk (a walk that survives them is censored)
-    section: float = 0.5  # the chain's Poincare section: this phase s of every step
+    bins: int = key(1000, unit="1", check=lambda x: None if 10 <= x <= 20000 else
+                    f"must be between 10 and 20000, got {x}", doc="sdot bins (500-2000)")
+    sdot_min: float = key(0.0, unit="1/s", check=at_least(0, "0: automatic"), doc="grid range; 0: 0.4 x the cyclic sdot(0)")
+    sdot_max: float = key(0.0, unit="1/s", check=at_least(0, "0: automatic"), doc="0: 1.8 x the cyclic sdot(0)")
+    samples: int = key(16, unit="1", check=at_least(1), doc="terrain strata per bin")
+    mc_steps: int = key(2000, unit="1", check=at_least(1),
+                        doc="steps of each Monte Carlo walk (a walk that survives them is censored)")
+    section: float = key(0.5, unit="1", check=within(0.05, 0.85, "before a touch-down can end the step"),
+                         doc="the chain's Poincare section: this phase s of every step")
 
 
 @dataclass(frozen=True, slots=True)
 class AnalysisConfig:
-    grid: int
-    phase_curves: int
-    map_samples: int
+    grid: int = key(unit="1", check=at_least(50), doc="s intervals of the zero-dynamics tables")
+    phase_curves: int = key(unit="1", check=at_least(1), doc="phase-plane curves stored")
+    map_samples: int = key(unit="1", check=at_least(2), doc="return-map samples across the basin")
 
 
 # copwalk optimize: what is minimised (basin: its width in sdot_k(1) maximised; basin_ratio: basin_max / basin_min)
 OBJECTIVES = ("torque", "basin", "basin_ratio", "slope", "gsn")
 FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "cop.start", "cop.end", "control.target")
+_POSITIVE, _BOUND = above(0), lambda x: None if x is None or x > 0 else f"{x}: a bound must be > 0"
 
 
 @dataclass(frozen=True, slots=True)
 class OptimizeConfig:
     """Gait design (``copwalk optimize``, docs/optimize.md)."""
 
-    objective: str  # one of OBJECTIVES
-    free: tuple[str, ...]  # decision variables: keys of FREE_KEYS, whole (path.q_end) or one item (path.q_end[2])
-    speed: float | None  # required mean speed, m/s (None: the starting gait's own)
-    speed_tol: float  # |mean speed - speed| allowed, m/s
-    clearance: float  # peak of the sinusoid the swing foot stays above, m
-    torque_limit: float  # |Gamma_i| bound, N m
-    rz_margin: float  # R_z above this, N
-    mu: float  # friction coefficient: |R_x / R_z| <= mu (also at the impact)
-    rho_max: float  # |Delta| bound of the cyclic gait
-    j_max: float | None  # bound on J (N^2 m s) when the objective is another one (None: none)
-    gsn_max: float | None  # bound on the reduced cycle's gait sensitivity norm when it is not the objective
-    basin_width_min: float | None  # law 1: bound from below on the basin's width in sdot_k(1), 1/s
-    max_change: float  # deg: each free angle of q^d(1), q^d(1/2) stays within this of its start value
-    grid: int  # s intervals of the tables inside the optimisation (the result is re-analysed on analysis.grid)
-    max_iter: int  # SLSQP iterations per start
-    starts: int  # starts: the config's gait, then starts - 1 random perturbations of it
-    perturb: float  # deg: size of those perturbations (uniform in [-perturb, perturb] on every free angle)
-    seed: int  # of the perturbations
+    objective: str = key("torque", unit="", choices=OBJECTIVES,
+                         doc="torque: J = (1/d) int |Gamma|^2 dt; basin: widest law-1 basin in sdot_k(1); basin_ratio: "
+                             "largest basin_max/basin_min; slope: smallest |Delta|; gsn: smallest gait sensitivity norm")
+    free: tuple[str, ...] = key(("path.q_end", "path.dq_end", "path.q_mid", "path.alpha"), unit="",
+                                doc="decision variables: keys of FREE_KEYS, whole (path.q_end) or one item (path.q_end[2])")
+    speed: float | None = key(None, unit="m/s", doc="required mean speed (null: the starting gait's own)")
+    speed_tol: float = key(0.005, unit="m/s", check=_POSITIVE, doc="|mean speed - speed| allowed")
+    clearance: float = key(0.05, unit="m", check=at_least(0),
+                           doc="the swing foot stays above clearance sin(pi s) (paper Sect. 5.1)")
+    torque_limit: float = key(150.0, unit="N m", check=_POSITIVE, doc="|Gamma_i| bound")
+    rz_margin: float = key(20.0, unit="N", check=at_least(0), doc="R_z above this along the step")
+    mu: float = key(0.7, unit="1", check=_POSITIVE, doc="friction: |R_x / R_z| <= mu along the step and at the impact")
+    rho_max: float = key(0.95, unit="1", check=lambda x: _POSITIVE(x) or (None if x < 1 else
+                         f"must be < 1 (a stable gait), got {x:.6g}"), doc="|Delta| bound of the cyclic gait")
+    j_max: float | None = key(None, unit="N^2 m s", check=lambda x: None if x is None or x > 0 else
+                              f"{x}: a bound on J must be > 0", doc="J bound when the objective is another one (null: none)")
+    gsn_max: float | None = key(None, unit="1", check=_BOUND,
+                                doc="bound on the reduced cycle's gait sensitivity norm (per m of CoP offset) "
+                                    "when it is not the objective (null: none)")
+    basin_width_min: float | None = key(None, unit="1/s", check=_BOUND,
+                                        doc="law 1: bound from below on the basin's width in sdot_k(1) (null: none)")
+    max_change: float = key(20.0, unit="deg", check=_POSITIVE,
+                            doc="each free angle of q^d(1), q^d(1/2) stays within this of its start value")
+    grid: int = key(200, unit="1", check=at_least(20),
+                    doc="s intervals of the tables inside the optimisation (the result is re-analysed on analysis.grid)")
+    max_iter: int = key(300, unit="1", check=at_least(0), doc="SLSQP iterations per start")
+    starts: int = key(1, unit="1", check=at_least(1),
+                      doc="the config's gait, then starts - 1 random perturbations of it")
+    perturb: float = key(2.0, unit="deg", check=at_least(0),
+                         doc="size of those perturbations (uniform in [-perturb, perturb] on every free angle)")
+    seed: int = key(0, unit="1", check=at_least(0), doc="of the perturbations")
 
 
 @dataclass(frozen=True, slots=True)
 class Config:
-    robot: RobotConfig
-    path: PathConfig
-    cop: CopConfig
-    control: ControlConfig
-    plant_error: PlantErrorConfig
-    sim: SimConfig
-    analysis: AnalysisConfig
-    optimize: OptimizeConfig
-    actuators: ActuatorConfig = field(default_factory=ActuatorConfig, metadata=OMIT)
-    terrain: TerrainConfig = field(default_factory=TerrainConfig, metadata=OMIT)
-    push: PushConfig = field(default_factory=PushConfig, metadata=OMIT)
-    mfpt: MfptConfig = field(default_factory=MfptConfig, metadata=OMIT)
-    source: str = field(default="<dict>", compare=False)
+    robot: RobotConfig = section(RobotConfig, doc="the robot's model (Sect. 2.1, 5.1)")
+    path: PathConfig = section(PathConfig, doc="the reference path q^d(s) (Sect. 3)")
+    cop: CopConfig = section(CopConfig, doc="the desired CoP l^d(s)")
+    control: ControlConfig = section(ControlConfig, doc="the control law")
+    plant_error: PlantErrorConfig = section(PlantErrorConfig, doc="the simulated robot's errors")
+    sim: SimConfig = section(SimConfig, doc="full-order simulations")
+    analysis: AnalysisConfig = section(AnalysisConfig, doc="resolution of the reduced analyses")
+    optimize: OptimizeConfig = section(OptimizeConfig, since="2026-12-21", doc="gait design (copwalk optimize)")
+    actuators: ActuatorConfig = section(ActuatorConfig, since="2026-12-21", doc="the plant's actuator limits")
+    terrain: TerrainConfig = section(TerrainConfig, since="2026-12-21", doc="uneven ground")
+    push: PushConfig = section(PushConfig, since="2026-12-21", doc="push-recovery curves")
+    mfpt: MfptConfig = section(MfptConfig, since="2026-12-21", doc="the mean first-passage time")
+    source: str = dataclasses.field(default="<dict>", compare=False)
     # the overrides applied, as (dotted key, "key=value"), so that a later check can name them
-    overrides: tuple = field(default=(), compare=False, repr=False)
+    overrides: tuple = dataclasses.field(default=(), compare=False, repr=False)
 
     def error(self, key: str, problem: str):
         """A :class:`copwalk.errors.ConfigError` about this config: its source, the dotted key and,
@@ -239,52 +270,13 @@ class Config:
         return ConfigError(self.source, key, problem)
 
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``.
-
-        The ``optimize`` section is left out when it is the packaged default: it never reaches an
-        analysis, and so configs, result files and sweep files of earlier versions keep their hashes."""
-        out = _as_plain(self)
-        from copwalk.config.loader import default_optimize
-
-        if self.optimize == default_optimize():
-            del out["optimize"]
-        return out
+        """Plain nested dict in schema order (lists, floats, ints, str), without ``source``; the keys
+        and sections added after 0.1 are left out at their default (copwalk/config/keys.py, the hash
+        rule), so configs, result files and sweep files of earlier versions keep their hashes."""
+        return canonical(self)
 
 
-def _as_plain(obj) -> dict[str, Any]:
-    out = {}
-    for f in dataclasses.fields(obj):
-        if f.name in ("source", "overrides"):
-            continue
-        v = getattr(obj, f.name)
-        if f.metadata.get("omit_default") and v == _default_of(f):
-            continue
-        if dataclasses.is_dataclass(v):
-            v = _as_plain(v)
-        elif isinstance(v, tuple):
-            v = list(v)
-        out[f.name] = v
-    return out
-
-
-def _default_of(f: dataclasses.Field):
-    return f.default_factory() if f.default is dataclasses.MISSING else f.default
-
-
-def _schema_of(cls) -> dict[str, Any]:
-    """{key: sub-schema for a section, None for a value}, in field order."""
-    hints = typing.get_type_hints(cls)
-    tree = {}
-    for f in dataclasses.fields(cls):
-        if f.name in ("source", "overrides"):
-            continue
-        t = hints[f.name]
-        tree[f.name] = _schema_of(t) if dataclasses.is_dataclass(t) else None
-    return tree
-
-
-_SCHEMA = _schema_of(Config)
-
+_SCHEMA = tree(Config)
 
 
 def related_keys(error_key: str, override_key: str) -> bool:

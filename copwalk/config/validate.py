@@ -17,10 +17,11 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from copwalk.config.schema import (COP_PROFILES, FREE_KEYS, OBJECTIVES, PAPER_TORQUE_LIMIT, PUSH_POINTS, RESTART_RULES,
-                                   TERRAIN_DISTRIBUTIONS, ActuatorConfig, AnalysisConfig, Config, ControlConfig,
-                                   CopConfig, FootParams, LinkError, LinkParams, MfptConfig, OptimizeConfig, PathConfig,
-                                   PlantErrorConfig, PushConfig, RobotConfig, SimConfig, TerrainConfig)
+from copwalk.config.keys import default_of, has_default, key_of, keys, section_type
+from copwalk.config.schema import (CONTROL_LAWS, FREE_KEYS, JOINTS, PAPER_TORQUE_LIMIT, ActuatorConfig, AnalysisConfig,
+                                   Config, ControlConfig, CopConfig, FootParams, LinkError, LinkParams, MfptConfig,
+                                   OptimizeConfig, PathConfig, PlantErrorConfig, PushConfig, RobotConfig, SimConfig,
+                                   TerrainConfig)
 
 _FOOT_TOL = 1e-12  # m, so that a CoP exactly on the heel or toe is accepted despite rounding
 
@@ -70,15 +71,20 @@ def _fmt(x: float) -> str:
 
 
 def _section(raw, key: str, cls) -> Mapping:
+    """The mapping of section ``cls`` with the schema's defaults filled in (a section with a default
+    as None: its builder fills its own); unknown keys refused."""
     if raw is None:
         raw = {}
     if not isinstance(raw, Mapping):
         raise _Invalid(key, f"expected a mapping, got {_describe(raw)}")
-    valid = [f.name for f in dataclasses.fields(cls) if f.name != "source"]
+    fields = keys(cls)
+    valid = [f.name for f in fields]
     for k in raw:
         if k not in valid:
             raise _unknown_key(_join(key, k), k, valid)
-    return raw
+    filled = {f.name: None if section_type(cls, f.name) else default_of(f)
+              for f in fields if has_default(f) and f.name not in raw}
+    return {**raw, **filled}
 
 
 _MISSING = object()
@@ -133,6 +139,30 @@ def _require(ok: bool, key: str, problem: str) -> None:
         raise _Invalid(key, problem)
 
 
+def _field(cls, name: str):
+    return next(f for f in dataclasses.fields(cls) if f.name == name)
+
+
+def _checked(cls, name: str, x, key: str):
+    """``x`` after the schema's check of ``cls.name`` (copwalk.config.keys.key's ``check``)."""
+    check = key_of(_field(cls, name)).check
+    problem = check(x) if check is not None and x is not None else None
+    _require(problem is None, key, problem or "")
+    return x
+
+
+def _named(sec: Mapping, cls, name: str, prefix: str, what: str = "value") -> str:
+    """A name among the schema's ``choices`` of ``cls.name``."""
+    return _choice(_get(sec, name, prefix), _join(prefix, name), key_of(_field(cls, name)).choices, what)
+
+
+def _number(sec: Mapping, cls, name: str, prefix: str, kind=None):
+    """A real (or, for an int field, an integer) key, checked by the schema."""
+    kind = kind or (_integer if _field(cls, name).type == "int" else _real)
+    key = _join(prefix, name)
+    return _checked(cls, name, kind(_get(sec, name, prefix), key), key)
+
+
 # ---------------------------------------------------------------------------------------------------
 # sections
 
@@ -177,7 +207,28 @@ def _build_robot(raw) -> RobotConfig:
     _require(rotor >= 0, "robot.rotor_inertia", f"must be >= 0, got {_fmt(rotor)} kg m^2")
     foot = _build_foot(_get(sec, "foot", "robot"), "robot.foot")
     links = {name: _build_link(_get(sec, name, "robot"), f"robot.{name}") for name in ("torso", "thigh", "shank")}
-    return RobotConfig(gravity, rotor, foot, **links)
+    return RobotConfig(gravity, rotor, foot, **links, joint_limits=_joint_limits(_get(sec, "joint_limits", "robot")))
+
+
+def _joint_limits(v) -> tuple[tuple[float, float] | None, ...] | None:
+    """null, or one [lo, hi] (deg) or null per joint q1..q5."""
+    key = "robot.joint_limits"
+    if v is None:
+        return None
+    if not isinstance(v, (list, tuple)) or len(v) != len(JOINTS):
+        raise _Invalid(key, f"expected null or a list of {len(JOINTS)} items (one per joint {', '.join(JOINTS)}: "
+                            f"[lo, hi] in deg, or null), got {_describe(v)}")
+    out = []
+    for i, pair in enumerate(v):
+        item = f"{key}[{i}]"
+        if pair is None:
+            out.append(None)
+            continue
+        pair = _reals(pair, item, 2)
+        problem = key_of(_field(RobotConfig, "joint_limits")).check(pair)
+        _require(problem is None, item, f"{JOINTS[i]}: {problem}")
+        out.append(pair)
+    return tuple(out)
 
 
 def _build_path(raw) -> PathConfig:
@@ -203,14 +254,14 @@ def _increasing(xs: tuple[float, ...], key: str, what: str) -> None:
 def _build_cop(raw, foot: FootParams) -> CopConfig:
     sec = _section(raw, "cop", CopConfig)
     profile = _text(_get(sec, "profile", "cop"), "cop.profile")
-    if profile not in COP_PROFILES:
-        match = difflib.get_close_matches(profile, COP_PROFILES, n=1, cutoff=0.6)
+    profiles = key_of(_field(CopConfig, "profile")).choices
+    if profile not in profiles:
+        match = difflib.get_close_matches(profile, profiles, n=1, cutoff=0.6)
         hint = f"did you mean {match[0]!r}? " if match else ""
-        raise _Invalid("cop.profile",
-                       f"unknown profile {profile!r} ({hint}expected one of {', '.join(COP_PROFILES)})")
-    start = _real(_get(sec, "start", "cop", 0.0), "cop.start")
-    end = _real(_get(sec, "end", "cop", 0.0), "cop.end")
-    lists = {name: _reals(_get(sec, name, "cop", ()), f"cop.{name}") for name in ("breakpoints", "values", "s", "l")}
+        raise _Invalid("cop.profile", f"unknown profile {profile!r} ({hint}expected one of {', '.join(profiles)})")
+    start = _real(_get(sec, "start", "cop"), "cop.start")
+    end = _real(_get(sec, "end", "cop"), "cop.end")
+    lists = {name: _reals(_get(sec, name, "cop"), f"cop.{name}") for name in ("breakpoints", "values", "s", "l")}
     if profile == "linear":
         # l^d is linear in s, so both ends on the foot means all of it is
         _on_foot(start, "cop.start", foot)
@@ -240,7 +291,8 @@ def _build_cop(raw, foot: FootParams) -> CopConfig:
 def _build_control(raw) -> ControlConfig:
     sec = _section(raw, "control", ControlConfig)
     law = _integer(_get(sec, "law", "control"), "control.law")
-    _require(law in (1, 2), "control.law", f"{law} is not a control law: expected 1 (CoP tracked) or 2 (CoP monitored)")
+    laws = " or ".join(f"{code} ({title})" for code, title in CONTROL_LAWS.items())
+    _require(law in CONTROL_LAWS, "control.law", f"{law} is not a control law: expected {laws}")
     kvs = _real(_get(sec, "kvs", "control"), "control.kvs")
     _require(kvs >= 0, "control.kvs", f"{_fmt(kvs)}: K_vs must be >= 0")
     target = _get(sec, "target", "control")
@@ -285,110 +337,70 @@ def _build_plant_error(raw, robot: RobotConfig) -> PlantErrorConfig:
 
 def _build_sim(raw) -> SimConfig:
     sec = _section(raw, "sim", SimConfig)
-    steps = _integer(_get(sec, "steps", "sim"), "sim.steps")
-    _require(steps >= 1, "sim.steps", f"must be >= 1 (at least one step), got {steps}")
-    speed = _real(_get(sec, "speed_factor", "sim"), "sim.speed_factor")
-    _require(speed > 0, "sim.speed_factor", f"must be > 0, got {_fmt(speed)}")
+    steps = _number(sec, SimConfig, "steps", "sim")
+    speed = _number(sec, SimConfig, "speed_factor", "sim")
     offset = _reals(_get(sec, "joint_offset", "sim"), "sim.joint_offset", 5)
     verr = _reals(_get(sec, "velocity_error", "sim"), "sim.velocity_error", 5)
-    tols = {}
-    for name in ("rtol", "atol", "max_time"):
-        x = _real(_get(sec, name, "sim"), f"sim.{name}")
-        _require(x > 0, f"sim.{name}", f"must be > 0, got {_fmt(x)}")
-        tols[name] = x
-    restart = _choice(_get(sec, "restart", "sim", "projection"), "sim.restart", RESTART_RULES)
-    return SimConfig(steps, speed, offset, verr, **tols, restart=restart)
+    tols = {name: _number(sec, SimConfig, name, "sim") for name in ("rtol", "atol", "max_time")}
+    return SimConfig(steps, speed, offset, verr, **tols, restart=_named(sec, SimConfig, "restart", "sim"))
 
 
-def _choice(v, key: str, choices: tuple[str, ...]) -> str:
+def _choice(v, key: str, choices: tuple[str, ...], what: str = "value") -> str:
     v = _text(v, key)
     if v not in choices:
         match = difflib.get_close_matches(v, choices, n=1, cutoff=0.6)
         hint = f"did you mean {match[0]!r}? " if match else ""
-        raise _Invalid(key, f"unknown value {v!r} ({hint}expected one of {', '.join(choices)})")
+        raise _Invalid(key, f"unknown {what} {v!r} ({hint}expected one of {', '.join(choices)})")
     return v
 
 
 def _build_actuators(raw) -> ActuatorConfig:
     sec = _section(raw, "actuators", ActuatorConfig)
     key = "actuators.torque_limit"
-    v = _get(sec, "torque_limit", "actuators", None)
+    v = _get(sec, "torque_limit", "actuators")
     if v is None or (isinstance(v, str) and v.lower() == "none"):
         return ActuatorConfig(None)
     if isinstance(v, str):
         _require(v == "paper", key, f"expected a number (N m), 'paper' ({PAPER_TORQUE_LIMIT:g} N m) or null, got {v!r}")
         return ActuatorConfig(PAPER_TORQUE_LIMIT)
-    x = _real(v, key)
-    _require(x > 0, key, f"{_fmt(x)} N m: a torque limit must be > 0 (null for none)")
-    return ActuatorConfig(x)
+    return ActuatorConfig(_checked(ActuatorConfig, "torque_limit", _real(v, key), key))
 
 
 def _build_terrain(raw) -> TerrainConfig:
     sec = _section(raw, "terrain", TerrainConfig)
-    dist = _choice(_get(sec, "distribution", "terrain", "flat"), "terrain.distribution", TERRAIN_DISTRIBUTIONS)
-    sigma = _real(_get(sec, "sigma", "terrain", 0.0), "terrain.sigma")
-    _require(sigma >= 0, "terrain.sigma", f"{_fmt(sigma)} m: sigma must be >= 0")
-    _require(sigma <= 0.2, "terrain.sigma", f"{_fmt(sigma)} m: more than 0.2 m is not walking ground for this robot")
-    heights = _reals(_get(sec, "heights", "terrain", ()), "terrain.heights")
+    dist = _named(sec, TerrainConfig, "distribution", "terrain")
+    sigma = _number(sec, TerrainConfig, "sigma", "terrain")
+    heights = _reals(_get(sec, "heights", "terrain"), "terrain.heights")
     if dist == "table":
         _require(len(heights) >= 1, "terrain.heights", "the table distribution needs at least one height")
-    seed = _integer(_get(sec, "seed", "terrain", 0), "terrain.seed")
-    _require(seed >= 0, "terrain.seed", f"must be >= 0, got {seed}")
-    slope = _real(_get(sec, "slope", "terrain", 0.0), "terrain.slope")
-    _require(abs(slope) < 20, "terrain.slope", f"{_fmt(slope)} deg: |slope| must be < 20 deg")
+    seed = _number(sec, TerrainConfig, "seed", "terrain")
+    slope = _number(sec, TerrainConfig, "slope", "terrain")
     return TerrainConfig(dist, sigma, heights, seed, slope)
 
 
 def _build_push(raw) -> PushConfig:
     sec = _section(raw, "push", PushConfig)
-    d = PushConfig()
-    point = _choice(_get(sec, "point", "push", d.point), "push.point", PUSH_POINTS)
-    phases = _integer(_get(sec, "phases", "push", d.phases), "push.phases")
-    _require(phases >= 1, "push.phases", f"must be >= 1, got {phases}")
-    margin = _real(_get(sec, "margin", "push", d.margin), "push.margin")
-    _require(0 <= margin < 0.5, "push.margin", f"must satisfy 0 <= margin < 0.5, got {_fmt(margin)}")
-    angle = _real(_get(sec, "angle", "push", d.angle), "push.angle")
-    _require(abs(angle) < 90, "push.angle", f"{_fmt(angle)} deg: |angle| must be < 90 (a forward or backward push)")
-    vals = {}
-    for name in ("max_impulse", "tolerance"):
-        x = _real(_get(sec, name, "push", getattr(d, name)), f"push.{name}")
-        _require(x > 0, f"push.{name}", f"must be > 0, got {_fmt(x)} N s")
-        vals[name] = x
+    point = _named(sec, PushConfig, "point", "push")
+    vals = {name: _number(sec, PushConfig, name, "push")
+            for name in ("phases", "margin", "angle", "max_impulse", "tolerance", "recovery_steps")}
     _require(vals["tolerance"] < vals["max_impulse"], "push.tolerance", "must be smaller than push.max_impulse")
-    rec = _integer(_get(sec, "recovery_steps", "push", d.recovery_steps), "push.recovery_steps")
-    _require(rec >= 1, "push.recovery_steps", f"must be >= 1, got {rec}")
-    return PushConfig(point, phases, margin, angle, vals["max_impulse"], vals["tolerance"], rec)
+    return PushConfig(point, **vals)
 
 
 def _build_mfpt(raw) -> MfptConfig:
     sec = _section(raw, "mfpt", MfptConfig)
-    d = MfptConfig()
-    bins = _integer(_get(sec, "bins", "mfpt", d.bins), "mfpt.bins")
-    _require(10 <= bins <= 20000, "mfpt.bins", f"must be between 10 and 20000, got {bins}")
-    lo = _real(_get(sec, "sdot_min", "mfpt", d.sdot_min), "mfpt.sdot_min")
-    hi = _real(_get(sec, "sdot_max", "mfpt", d.sdot_max), "mfpt.sdot_max")
-    _require(lo >= 0, "mfpt.sdot_min", f"must be >= 0 (0: automatic), got {_fmt(lo)}")
-    _require(hi >= 0, "mfpt.sdot_max", f"must be >= 0 (0: automatic), got {_fmt(hi)}")
+    vals = {name: _number(sec, MfptConfig, name, "mfpt")
+            for name in ("bins", "sdot_min", "sdot_max", "samples", "mc_steps", "section")}
+    lo, hi = vals["sdot_min"], vals["sdot_max"]
     if lo > 0 and hi > 0:
         _require(hi > lo, "mfpt.sdot_max", f"{_fmt(hi)} 1/s must exceed mfpt.sdot_min {_fmt(lo)}")
-    samples = _integer(_get(sec, "samples", "mfpt", d.samples), "mfpt.samples")
-    _require(samples >= 1, "mfpt.samples", f"must be >= 1, got {samples}")
-    mc = _integer(_get(sec, "mc_steps", "mfpt", d.mc_steps), "mfpt.mc_steps")
-    _require(mc >= 1, "mfpt.mc_steps", f"must be >= 1, got {mc}")
-    section = _real(_get(sec, "section", "mfpt", d.section), "mfpt.section")
-    _require(0.05 <= section <= 0.85, "mfpt.section", f"must lie in [0.05, 0.85] (before a touch-down can end the "
-             f"step), got {_fmt(section)}")
-    return MfptConfig(bins, lo, hi, samples, mc, section)
+    return MfptConfig(**vals)
 
 
 def _build_analysis(raw) -> AnalysisConfig:
     sec = _section(raw, "analysis", AnalysisConfig)
-    out = {}
-    for name, least in (("grid", 50), ("phase_curves", 1), ("map_samples", 2)):
-        n = _integer(_get(sec, name, "analysis"), f"analysis.{name}")
-        _require(n >= least, f"analysis.{name}", f"must be >= {least}, got {n}")
-        out[name] = n
-    return AnalysisConfig(**out)
+    return AnalysisConfig(**{name: _number(sec, AnalysisConfig, name, "analysis")
+                             for name in ("grid", "phase_curves", "map_samples")})
 
 
 def _optional_real(v, key: str) -> float | None:
@@ -414,46 +426,20 @@ def _free_key(item, key: str) -> str:
 def _build_optimize(raw) -> OptimizeConfig:
     sec = _section(raw, "optimize", OptimizeConfig)
     key = "optimize"
-    objective = _text(_get(sec, "objective", key), "optimize.objective")
-    _require(objective in OBJECTIVES, "optimize.objective",
-             f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
+    objective = _named(sec, OptimizeConfig, "objective", key, "objective")
     free = _get(sec, "free", key)
     if not isinstance(free, (list, tuple)) or not free:
         raise _Invalid("optimize.free", f"expected a non-empty list of keys, got {_describe(free)}")
     free = tuple(_free_key(item, f"optimize.free[{i}]") for i, item in enumerate(free))
     for i, item in enumerate(free):
         _require(item not in free[:i], f"optimize.free[{i}]", f"{item!r} is listed twice")
-    speed = _optional_real(_get(sec, "speed", key), "optimize.speed")
+    speed = _number(sec, OptimizeConfig, "speed", key, _optional_real)
     _require(speed is None or speed > 0, "optimize.speed", f"{speed} m/s: a required speed must be > 0")
-    j_max = _optional_real(_get(sec, "j_max", key), "optimize.j_max")
-    _require(j_max is None or j_max > 0, "optimize.j_max", f"{j_max}: a bound on J must be > 0")
-    bounds = {}
-    for name in ("gsn_max", "basin_width_min"):
-        x = _optional_real(_get(sec, name, key), f"optimize.{name}")
-        _require(x is None or x > 0, f"optimize.{name}", f"{x}: a bound must be > 0")
-        bounds[name] = x
-    vals = {}
-    for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb"):
-        x = _real(_get(sec, name, key), f"optimize.{name}")
-        positive = name in ("speed_tol", "torque_limit", "mu", "rho_max", "max_change")
-        _require(x > 0 if positive else x >= 0, f"optimize.{name}", f"must be {'> 0' if positive else '>= 0'}, got {_fmt(x)}")
-        vals[name] = x
-    _require(vals["rho_max"] < 1, "optimize.rho_max", f"must be < 1 (a stable gait), got {_fmt(vals['rho_max'])}")
-    ints = {}
-    for name, least in (("grid", 20), ("max_iter", 0), ("starts", 1), ("seed", 0)):
-        n = _integer(_get(sec, name, key), f"optimize.{name}")
-        _require(n >= least, f"optimize.{name}", f"must be >= {least}, got {n}")
-        ints[name] = n
-    return OptimizeConfig(objective=objective, free=free, speed=speed, j_max=j_max, **bounds, **vals, **ints)
-
-
-def _optimize_or_default(top: Mapping) -> OptimizeConfig:
-    """The optimize section; a mapping without one (a Config.to_dict() at the default) gets the default."""
-    if "optimize" not in top:
-        from copwalk.config.loader import default_optimize
-
-        return default_optimize()
-    return _build_optimize(top["optimize"])
+    vals = {name: _number(sec, OptimizeConfig, name, key, _optional_real) for name in ("j_max", "gsn_max", "basin_width_min")}
+    for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb",
+                 "grid", "max_iter", "starts", "seed"):
+        vals[name] = _number(sec, OptimizeConfig, name, key)
+    return OptimizeConfig(objective=objective, free=free, speed=speed, **vals)
 
 
 def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
@@ -467,11 +453,11 @@ def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:
         plant_error=_build_plant_error(_get(top, "plant_error", ""), robot),
         sim=_build_sim(_get(top, "sim", "")),
         analysis=_build_analysis(_get(top, "analysis", "")),
-        optimize=_optimize_or_default(top),
-        actuators=_build_actuators(_get(top, "actuators", "", None)),
-        terrain=_build_terrain(_get(top, "terrain", "", None)),
-        push=_build_push(_get(top, "push", "", None)),
-        mfpt=_build_mfpt(_get(top, "mfpt", "", None)),
+        optimize=_build_optimize(_get(top, "optimize", "")),
+        actuators=_build_actuators(_get(top, "actuators", "")),
+        terrain=_build_terrain(_get(top, "terrain", "")),
+        push=_build_push(_get(top, "push", "")),
+        mfpt=_build_mfpt(_get(top, "mfpt", "")),
         source=source,
         overrides=overrides,
     )

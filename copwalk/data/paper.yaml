@@ -53,22 +53,3 @@ analysis:
   grid: 500                  # s intervals of the zero-dynamics tables (RK4 in s; docs/paper-comparison.md: grid convergence)
   phase_curves: 15           # number of phase-plane curves stored
   map_samples: 200           # return-map samples across the basin
-optimize:                    # copwalk optimize (docs/optimize.md): gait design on the reduced model
-  objective: torque          # torque: J = (1/d) int |Gamma|^2 dt; basin: widest law-1 basin in sdot_k(1); basin_ratio: largest basin_max/basin_min; slope: smallest |Delta|; gsn: smallest gait sensitivity norm
-  free: [path.q_end, path.dq_end, path.q_mid, path.alpha]   # decision variables (whole keys or items, path.q_end[2])
-  speed: null                # required mean speed, m/s (null: the starting gait's own)
-  speed_tol: 0.005           # m/s
-  clearance: 0.05            # swing foot above 0.05 sin(pi s), m (paper Sect. 5.1)
-  torque_limit: 150.0        # |Gamma_i| <= this, N m
-  rz_margin: 20.0            # R_z >= this along the step, N
-  mu: 0.7                    # |R_x / R_z| <= mu along the step and at the impact
-  rho_max: 0.95              # |Delta| of the cyclic gait at most this
-  j_max: null                # J bound when the objective is another one, N^2 m s (null: none)
-  gsn_max: null              # gait sensitivity norm bound (reduced cycle, per m of CoP offset) when not the objective
-  basin_width_min: null      # law 1: basin width in sdot_k(1) at least this, 1/s (null: none)
-  max_change: 20.0           # deg: each free angle of q^d(1), q^d(1/2) within this of its start (no joint limits in the model)
-  grid: 200                  # s intervals inside the optimisation (the optimum is re-analysed on analysis.grid)
-  max_iter: 300              # SLSQP iterations per start
-  starts: 1                  # the config's gait, then starts - 1 random perturbations of it
-  perturb: 2.0               # deg, size of those perturbations on every free angle
-  seed: 0

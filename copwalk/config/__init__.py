@@ -32,7 +32,7 @@ from copwalk.config.loader import (config_from_dict, config_hash, load_config, p
                                    with_overrides)
 from copwalk.config.schema import (COP_PROFILES, PACKAGED_SOURCE, AnalysisConfig, Config, OptimizeConfig, ControlConfig,
                                    CopConfig, FootParams, LinkError, LinkParams, PathConfig, PlantErrorConfig,
-                                   RobotConfig, SimConfig)
+                                   RobotConfig, SimConfig, unit_of)
 from copwalk.errors import ConfigError
 
 __all__ = [
@@ -57,5 +57,6 @@ __all__ = [
     "parse_yaml",
     "read_yaml_file",
     "to_yaml",
+    "unit_of",
     "with_overrides",
 ]

@@ -13,7 +13,8 @@ from typing import Any
 
 import numpy as np
 
-from copwalk.config.keys import above, at_least, at_most, both, canonical, finite_pair, key, section, tree, within
+from copwalk.config.keys import (above, at_least, at_most, both, canonical, finite_pair, key, lookup, section, tree,
+                                 within)
 
 PACKAGED_SOURCE = "<packaged paper.yaml>"
 COP_PROFILES = ("linear", "piecewise_constant", "table")
@@ -277,6 +278,12 @@ class Config:
 
 
 _SCHEMA = tree(Config)
+
+
+def unit_of(dotted: str) -> str:
+    """The unit of a dotted config key as the schema gives it (``cop.end`` -> ``m``, a relative model
+    error -> ``1``, a name or a section -> ``""``); KeyError for a key the schema does not have."""
+    return lookup(Config, dotted).unit
 
 
 def related_keys(error_key: str, override_key: str) -> bool:

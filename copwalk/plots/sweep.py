@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Sequence
 import numpy as np
 
 
+from copwalk.config import unit_of
 from copwalk.plots.registry import figure_kind
 from copwalk.plots.style import LABEL_COLORS, SINGLE, axes_or_new, family_cmap, legend, styled
 
@@ -43,32 +44,19 @@ _FIELD_NAMES = {
     "basin_min": "basin min", "basin_max": "basin max",
 }
 
-# units of the dotted config keys: exact keys first, then the longest matching prefix or suffix
-_EXACT_UNITS = {
-    "robot.gravity": "m/s²", "robot.rotor_inertia": "kg m²", "cop.start": "m", "cop.end": "m",
-    "cop.values": "m", "cop.l": "m", "cop.s": "–", "cop.breakpoints": "–", "path.alpha": "–",
-    "path.dq_end": "deg per unit s", "control.kvs": "1/s", "control.target": "1/s", "control.nu": "–",
-    "control.epsilon": "s", "control.law": "–", "sim.joint_offset": "deg", "sim.velocity_error": "deg/s",
-    "sim.speed_factor": "–", "sim.steps": "–", "sim.max_time": "s", "sim.rtol": "–", "sim.atol": "–",
-}
-_PREFIX_UNITS = (("plant_error.", "–"), ("analysis.", "–"), ("path.q_", "deg"), ("robot.foot.", "m"))
-_SUFFIX_UNITS = ((".mass", "kg"), (".inertia", "kg m²"), (".length", "m"), (".com", "m"))
+_DISPLAY = (("^2", "²"), ("^3", "³"))
 
 
 def key_unit(key: str) -> str:
-    """The unit of a dotted config key (``cop.end`` -> ``m``; a relative model error -> ``–``)."""
-    import re
-
-    key = re.sub(r"\[\s*-?\d+\s*\]", "", key.replace(" ", ""))
-    if key in _EXACT_UNITS:
-        return _EXACT_UNITS[key]
-    for prefix, unit in _PREFIX_UNITS:
-        if key.startswith(prefix):
-            return unit
-    for suffix, unit in _SUFFIX_UNITS:
-        if key.endswith(suffix):
-            return unit
-    return ""
+    """The unit of a dotted config key for a label, from the config schema (``cop.end`` -> ``m``; a
+    dimensionless number -> ``–``; a name or an unknown key -> ``''``)."""
+    try:
+        unit = unit_of(key)
+    except KeyError:
+        return ""
+    for plain, shown in _DISPLAY:
+        unit = unit.replace(plain, shown)
+    return "–" if unit == "1" else unit
 
 
 def axis_label(axis) -> str:

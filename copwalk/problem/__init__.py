@@ -151,6 +151,16 @@ class Problem:
         return self.alpha if self.config.sim.restart == "paper" else 0.0
 
     @property
+    def joint_limits(self) -> np.ndarray:
+        """(5, 2) float64, rad: the [lo, hi] of each joint q1..q5 from ``robot.joint_limits``, -inf and
+        +inf for a joint without limits (all of them by default: the paper publishes none)."""
+        out = np.tile([-np.inf, np.inf], (5, 1))
+        for i, pair in enumerate(self.config.robot.joint_limits or ()):
+            if pair is not None:
+                out[i] = np.asarray(pair, dtype=np.float64) * (np.pi / 180.0)
+        return out
+
+    @property
     def nominal(self) -> bool:
         return bool(self.ctrl[cl.K_NOMINAL] == 1.0)
 

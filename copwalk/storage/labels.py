@@ -19,36 +19,20 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from copwalk.config import unit_of
 from copwalk.outcomes import Outcome
 
 CONVENTIONS = "CF-1.8"
 NOT_A_VARIABLE = "This is a netCDF dimension but not a netCDF variable."
 OUTCOME_FLAGS = tuple((int(o), o.label) for o in Outcome)
 
-# units of the config keys a sweep axis may name (by section and key; docs/hdf5.md)
-_KEY_UNITS = {
-    "robot.gravity": "m/s^2", "robot.rotor_inertia": "kg m^2", "path.q_end": "deg", "path.dq_end": "deg",
-    "path.q_mid": "deg", "path.alpha": "1", "cop.start": "m", "cop.end": "m", "control.law": "1",
-    "control.kvs": "1/s", "control.target": "1/s", "control.nu": "1", "control.epsilon": "s",
-    "sim.steps": "1", "sim.speed_factor": "1", "sim.joint_offset": "deg", "sim.velocity_error": "deg/s",
-    "sim.rtol": "1", "sim.atol": "1", "sim.max_time": "s",
-}
-_LEAF_UNITS = {"length": "m", "com": "m", "height": "m", "heel": "m", "toe": "m", "mass": "kg",
-               "inertia": "kg m^2"}
-
-
 def key_units(key: str) -> str:
-    """The units of a dotted config key ('' if copwalk does not know them)."""
-    base = key.split("[", 1)[0].replace(" ", "")
-    if base in _KEY_UNITS:
-        return _KEY_UNITS[base]
-    if base.startswith(("plant_error.", "analysis.")):
-        return "1"
-    if base.startswith("robot."):
-        return _LEAF_UNITS.get(base.rsplit(".", 1)[-1], "")
-    if base.startswith("cop."):
-        return "m"
-    return ""
+    """The units of a dotted config key, from the config schema (copwalk.config.unit_of; '' for a name
+    or a key copwalk does not know)."""
+    try:
+        return unit_of(key)
+    except KeyError:
+        return ""
 
 
 def flags(ds, pairs) -> None:

@@ -31,6 +31,7 @@ code, ``""`` for a name; ``deg`` for angles (``PathConfig.*_rad`` give radians).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import typing
 from collections.abc import Callable
@@ -82,9 +83,16 @@ def key_of(f: dataclasses.Field) -> Key:
     return f.metadata[META]
 
 
-def keys(cls):
+@functools.lru_cache(maxsize=None)
+def keys(cls) -> tuple[dataclasses.Field, ...]:
     """The key fields of a schema dataclass, in order (Config's provenance fields left out)."""
-    return [f for f in dataclasses.fields(cls) if f.name not in NOT_KEYS]
+    return tuple(f for f in dataclasses.fields(cls) if f.name not in NOT_KEYS)
+
+
+@functools.lru_cache(maxsize=None)
+def field_of(cls, name: str) -> dataclasses.Field:
+    """The field ``cls.name`` (every validation reads a few dozen: looked up once)."""
+    return next(f for f in dataclasses.fields(cls) if f.name == name)
 
 
 def has_default(f: dataclasses.Field) -> bool:
@@ -97,7 +105,7 @@ def default_of(f: dataclasses.Field):
 
 def default(cls, name: str):
     """The schema's default of ``cls.name`` (KeyError if the key has none: its default is paper.yaml's)."""
-    f = next(f for f in dataclasses.fields(cls) if f.name == name)
+    f = field_of(cls, name)
     if not has_default(f):
         raise KeyError(f"{cls.__name__}.{name} has no default in the schema")
     return default_of(f)
@@ -119,10 +127,15 @@ def canonical(obj) -> dict[str, Any]:
     return out
 
 
+@functools.lru_cache(maxsize=None)
+def _sections(cls) -> dict[str, type]:
+    hints = typing.get_type_hints(cls)  # ~1 ms: once per class
+    return {name: t for name, t in hints.items() if dataclasses.is_dataclass(t)}
+
+
 def section_type(cls, name: str):
     """The dataclass of section ``cls.name``, or None for a value."""
-    t = typing.get_type_hints(cls)[name]
-    return t if dataclasses.is_dataclass(t) else None
+    return _sections(cls).get(name)
 
 
 def tree(cls) -> dict[str, Any]:

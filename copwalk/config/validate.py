@@ -17,7 +17,7 @@ from collections.abc import Iterable, Mapping
 
 import numpy as np
 
-from copwalk.config.keys import default_of, has_default, key_of, keys, section_type
+from copwalk.config.keys import default_of, field_of, has_default, key_of, keys, section_type
 from copwalk.config.schema import (CONTROL_LAWS, FREE_KEYS, JOINTS, PAPER_TORQUE_LIMIT, ActuatorConfig, AnalysisConfig,
                                    Config, ControlConfig, CopConfig, FootParams, LinkError, LinkParams, MfptConfig,
                                    OptimizeConfig, PathConfig, PlantErrorConfig, PushConfig, RobotConfig, SimConfig,
@@ -139,26 +139,35 @@ def _require(ok: bool, key: str, problem: str) -> None:
         raise _Invalid(key, problem)
 
 
-def _field(cls, name: str):
-    return next(f for f in dataclasses.fields(cls) if f.name == name)
+def _unit(cls, name: str) -> str:
+    return key_of(field_of(cls, name)).unit
+
+
+def _q(x: float, cls, name: str) -> str:
+    """``x`` with the schema's unit of ``cls.name``: "0.4 m"."""
+    unit = _unit(cls, name)
+    return f"{_fmt(x)} {unit}" if unit not in ("", "1") else _fmt(x)
 
 
 def _checked(cls, name: str, x, key: str):
-    """``x`` after the schema's check of ``cls.name`` (copwalk.config.keys.key's ``check``)."""
-    check = key_of(_field(cls, name)).check
+    """``x`` after the schema's check of ``cls.name`` (copwalk.config.keys.key's ``check``); a problem
+    ending on the value ("..., got 5") gets the key's unit."""
+    check = key_of(field_of(cls, name)).check
     problem = check(x) if check is not None and x is not None else None
+    if problem is not None and isinstance(x, float) and problem.endswith(f"got {_fmt(x)}"):
+        problem = problem[: -len(_fmt(x))] + _q(x, cls, name)
     _require(problem is None, key, problem or "")
     return x
 
 
 def _named(sec: Mapping, cls, name: str, prefix: str, what: str = "value") -> str:
     """A name among the schema's ``choices`` of ``cls.name``."""
-    return _choice(_get(sec, name, prefix), _join(prefix, name), key_of(_field(cls, name)).choices, what)
+    return _choice(_get(sec, name, prefix), _join(prefix, name), key_of(field_of(cls, name)).choices, what)
 
 
 def _number(sec: Mapping, cls, name: str, prefix: str, kind=None):
     """A real (or, for an int field, an integer) key, checked by the schema."""
-    kind = kind or (_integer if _field(cls, name).type == "int" else _real)
+    kind = kind or (_integer if field_of(cls, name).type == "int" else _real)
     key = _join(prefix, name)
     return _checked(cls, name, kind(_get(sec, name, prefix), key), key)
 
@@ -173,11 +182,12 @@ def _build_link(raw, key: str) -> LinkParams:
     mass = _real(_get(sec, "mass", key), f"{key}.mass")
     com = _real(_get(sec, "com", key), f"{key}.com")
     inertia = _real(_get(sec, "inertia", key), f"{key}.inertia")
-    _require(length > 0, f"{key}.length", f"{_fmt(length)} m: a link length must be > 0")
-    _require(mass > 0, f"{key}.mass", f"{_fmt(mass)} kg: a link mass must be > 0")
+    _require(length > 0, f"{key}.length", f"{_q(length, LinkParams, 'length')}: a link length must be > 0")
+    _require(mass > 0, f"{key}.mass", f"{_q(mass, LinkParams, 'mass')}: a link mass must be > 0")
     _require(0 <= com <= length, f"{key}.com",
-             f"{_fmt(com)} m: the centre of mass must lie on the link, 0 <= com <= length ({_fmt(length)} m)")
-    _require(inertia > 0, f"{key}.inertia", f"{_fmt(inertia)} kg m^2: an inertia must be > 0")
+             f"{_q(com, LinkParams, 'com')}: the centre of mass must lie on the link, 0 <= com <= length "
+             f"({_q(length, LinkParams, 'length')})")
+    _require(inertia > 0, f"{key}.inertia", f"{_q(inertia, LinkParams, 'inertia')}: an inertia must be > 0")
     mc2 = mass * com**2
     _require(inertia >= mc2, f"{key}.inertia",
              f"{_fmt(inertia)} kg m^2 about the joint is less than mass*com^2 = {mc2:.3g} kg m^2 "
@@ -190,10 +200,10 @@ def _build_foot(raw, key: str) -> FootParams:
     height = _real(_get(sec, "height", key), f"{key}.height")
     heel = _real(_get(sec, "heel", key), f"{key}.heel")
     toe = _real(_get(sec, "toe", key), f"{key}.toe")
-    _require(height >= 0, f"{key}.height", f"{_fmt(height)} m: the ankle height h_p must be >= 0 (0: a point foot)")
+    _require(height >= 0, f"{key}.height", f"{_q(height, FootParams, 'height')}: the ankle height h_p must be >= 0 (0: a point foot)")
     _require(heel >= 0, f"{key}.heel",
-             f"{_fmt(heel)} m: heel is the distance l_min behind the ankle (heel at x = -heel), must be >= 0")
-    _require(toe >= 0, f"{key}.toe", f"{_fmt(toe)} m: toe is l_max in front of the ankle, must be >= 0")
+             f"{_q(heel, FootParams, 'heel')}: heel is the distance l_min behind the ankle (heel at x = -heel), must be >= 0")
+    _require(toe >= 0, f"{key}.toe", f"{_q(toe, FootParams, 'toe')}: toe is l_max in front of the ankle, must be >= 0")
     # heel = toe = 0 is a point foot (the paper's footless Rabbit, Sect. 5.1): the CoP interval [-heel, toe]
     # is the ankle alone, so law 1's l^d must be 0 there (checked by _on_foot)
     return FootParams(height, heel, toe)
@@ -203,8 +213,8 @@ def _build_robot(raw) -> RobotConfig:
     sec = _section(raw, "robot", RobotConfig)
     gravity = _real(_get(sec, "gravity", "robot"), "robot.gravity")
     rotor = _real(_get(sec, "rotor_inertia", "robot"), "robot.rotor_inertia")
-    _require(gravity > 0, "robot.gravity", f"{_fmt(gravity)} m/s^2: gravity must be > 0")
-    _require(rotor >= 0, "robot.rotor_inertia", f"must be >= 0, got {_fmt(rotor)} kg m^2")
+    _require(gravity > 0, "robot.gravity", f"{_q(gravity, RobotConfig, 'gravity')}: gravity must be > 0")
+    _require(rotor >= 0, "robot.rotor_inertia", f"must be >= 0, got {_q(rotor, RobotConfig, 'rotor_inertia')}")
     foot = _build_foot(_get(sec, "foot", "robot"), "robot.foot")
     links = {name: _build_link(_get(sec, name, "robot"), f"robot.{name}") for name in ("torso", "thigh", "shank")}
     return RobotConfig(gravity, rotor, foot, **links, joint_limits=_joint_limits(_get(sec, "joint_limits", "robot")))
@@ -225,7 +235,7 @@ def _joint_limits(v) -> tuple[tuple[float, float] | None, ...] | None:
             out.append(None)
             continue
         pair = _reals(pair, item, 2)
-        problem = key_of(_field(RobotConfig, "joint_limits")).check(pair)
+        problem = key_of(field_of(RobotConfig, "joint_limits")).check(pair)
         _require(problem is None, item, f"{JOINTS[i]}: {problem}")
         out.append(pair)
     return tuple(out)
@@ -240,8 +250,8 @@ def _build_path(raw) -> PathConfig:
 
 
 def _on_foot(x: float, key: str, foot: FootParams) -> None:
-    _require(x >= -foot.heel - _FOOT_TOL, key, f"{_fmt(x)} m is behind the heel ({_fmt(-foot.heel)} m)")
-    _require(x <= foot.toe + _FOOT_TOL, key, f"{_fmt(x)} m is beyond the toe ({_fmt(foot.toe)} m)")
+    _require(x >= -foot.heel - _FOOT_TOL, key, f"{_q(x, FootParams, 'heel')} is behind the heel ({_q(-foot.heel, FootParams, 'heel')})")
+    _require(x <= foot.toe + _FOOT_TOL, key, f"{_q(x, FootParams, 'toe')} is beyond the toe ({_q(foot.toe, FootParams, 'toe')})")
 
 
 def _increasing(xs: tuple[float, ...], key: str, what: str) -> None:
@@ -254,7 +264,7 @@ def _increasing(xs: tuple[float, ...], key: str, what: str) -> None:
 def _build_cop(raw, foot: FootParams) -> CopConfig:
     sec = _section(raw, "cop", CopConfig)
     profile = _text(_get(sec, "profile", "cop"), "cop.profile")
-    profiles = key_of(_field(CopConfig, "profile")).choices
+    profiles = key_of(field_of(CopConfig, "profile")).choices
     if profile not in profiles:
         match = difflib.get_close_matches(profile, profiles, n=1, cutoff=0.6)
         hint = f"did you mean {match[0]!r}? " if match else ""
@@ -302,11 +312,11 @@ def _build_control(raw) -> ControlConfig:
         if not _is_real(target):
             raise _Invalid("control.target", f"expected 'cyclic' or a positive number, got {_describe(target)}")
         target = _real(target, "control.target")
-        _require(target > 0, "control.target", f"{_fmt(target)} 1/s: a target sdot_c must be > 0")
+        _require(target > 0, "control.target", f"{_q(target, ControlConfig, 'target')}: a target sdot_c must be > 0")
     nu = _real(_get(sec, "nu", "control"), "control.nu")
     _require(0 < nu < 1, "control.nu", f"{_fmt(nu)}: nu of eq. (19) must satisfy 0 < nu < 1")
     epsilon = _real(_get(sec, "epsilon", "control"), "control.epsilon")
-    _require(epsilon > 0, "control.epsilon", f"{_fmt(epsilon)} s: epsilon of eq. (18) must be > 0")
+    _require(epsilon > 0, "control.epsilon", f"{_q(epsilon, ControlConfig, 'epsilon')}: epsilon of eq. (18) must be > 0")
     return ControlConfig(law, kvs, target, nu, epsilon)
 
 
@@ -361,7 +371,8 @@ def _build_actuators(raw) -> ActuatorConfig:
     if v is None or (isinstance(v, str) and v.lower() == "none"):
         return ActuatorConfig(None)
     if isinstance(v, str):
-        _require(v == "paper", key, f"expected a number (N m), 'paper' ({PAPER_TORQUE_LIMIT:g} N m) or null, got {v!r}")
+        unit = _unit(ActuatorConfig, "torque_limit")
+        _require(v == "paper", key, f"expected a number ({unit}), 'paper' ({PAPER_TORQUE_LIMIT:g} {unit}) or null, got {v!r}")
         return ActuatorConfig(PAPER_TORQUE_LIMIT)
     return ActuatorConfig(_checked(ActuatorConfig, "torque_limit", _real(v, key), key))
 
@@ -393,7 +404,7 @@ def _build_mfpt(raw) -> MfptConfig:
             for name in ("bins", "sdot_min", "sdot_max", "samples", "mc_steps", "section")}
     lo, hi = vals["sdot_min"], vals["sdot_max"]
     if lo > 0 and hi > 0:
-        _require(hi > lo, "mfpt.sdot_max", f"{_fmt(hi)} 1/s must exceed mfpt.sdot_min {_fmt(lo)}")
+        _require(hi > lo, "mfpt.sdot_max", f"{_q(hi, MfptConfig, 'sdot_max')} must exceed mfpt.sdot_min {_fmt(lo)}")
     return MfptConfig(**vals)
 
 
@@ -434,7 +445,7 @@ def _build_optimize(raw) -> OptimizeConfig:
     for i, item in enumerate(free):
         _require(item not in free[:i], f"optimize.free[{i}]", f"{item!r} is listed twice")
     speed = _number(sec, OptimizeConfig, "speed", key, _optional_real)
-    _require(speed is None or speed > 0, "optimize.speed", f"{speed} m/s: a required speed must be > 0")
+    _require(speed is None or speed > 0, "optimize.speed", f"{speed} {_unit(OptimizeConfig, 'speed')}: a required speed must be > 0")
     vals = {name: _number(sec, OptimizeConfig, name, key, _optional_real) for name in ("j_max", "gsn_max", "basin_width_min")}
     for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb",
                  "grid", "max_iter", "starts", "seed"):

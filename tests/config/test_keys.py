@@ -203,3 +203,22 @@ def test_bad_joint_limits_are_one_line_naming_the_item(value, key, fragment):
         load_config(overrides=[f"robot.joint_limits={value}"])
     text = str(info.value)
     assert "\n" not in text and f": {key}: " in text and fragment in text, text
+
+
+def test_the_validators_take_checks_and_units_from_the_schema(monkeypatch):
+    import types
+
+    grid = K.field_of(schema.AnalysisConfig, "grid")
+    strict = dataclasses.replace(K.key_of(grid), check=K.at_least(60))
+    assert load_config(overrides=["analysis.grid=55"]).analysis.grid == 55
+    monkeypatch.setattr(grid, "metadata", types.MappingProxyType({K.META: strict}))
+    with pytest.raises(ConfigError, match="analysis.grid: must be >= 60, got 55"):
+        load_config(overrides=["analysis.grid=55"])
+    # a problem ending on the value carries the key's unit
+    for override, text in (("push.max_impulse=-1", "push.max_impulse: must be > 0, got -1 N s"),
+                           ("terrain.sigma=0.5", "terrain.sigma: must be <= 0.2 (more is not walking ground for this "
+                                                 "robot), got 0.5 m"),
+                           ("robot.torso.length=0", "robot.torso.length: 0 m: a link length must be > 0")):
+        with pytest.raises(ConfigError) as info:
+            load_config(overrides=[override])
+        assert text in str(info.value)

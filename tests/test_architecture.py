@@ -155,9 +155,9 @@ def test_no_import_circle():
 
 def test_the_circle_check_counts_function_level_imports_not_type_checking_ones():
     source = ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from copwalk.plots import sweep\n"
-              "def later():\n    from copwalk.config.loader import default_optimize\n")
+              "def later():\n    from copwalk.config.loader import load_config\n")
     names = {n for n, _ in _imports_of_text(source, "copwalk.config") if n.startswith("copwalk")}
-    assert names == {"copwalk.config.loader", "copwalk.config.loader.default_optimize"}
+    assert names == {"copwalk.config.loader", "copwalk.config.loader.load_config"}
     assert import_circles({"a": {"b"}, "b": set()}) == []
     assert import_circles({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == [["a", "b", "c", "a"]]
 

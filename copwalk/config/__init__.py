@@ -23,6 +23,9 @@ Contract
   chosen CoP profile does not use are reset to their empty defaults, so they never change the hash.
 * :func:`to_yaml` is canonical (schema order, no comments, ``source`` excluded) and round-trips through
   :func:`load_config`; :func:`config_hash` hashes it. ``Config`` equality ignores ``source``.
+* Every key is declared once in ``schema.py`` by :func:`copwalk.config.keys.key` (or ``section``): its
+  default, unit (:func:`unit_of`), check and doc. A key added after 0.1 gives ``since`` and is left out
+  of the canonical YAML at its default, so adding one never changes an existing hash (``keys.py``).
 
 This package imports nothing else of copwalk but :mod:`copwalk.errors`: it is the leaf of the flow
 config -> problem -> analyses.

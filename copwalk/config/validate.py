@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import math
 import numbers
 from collections.abc import Iterable, Mapping
@@ -77,14 +78,19 @@ def _section(raw, key: str, cls) -> Mapping:
         raw = {}
     if not isinstance(raw, Mapping):
         raise _Invalid(key, f"expected a mapping, got {_describe(raw)}")
-    fields = keys(cls)
-    valid = [f.name for f in fields]
+    valid, with_default = _layout(cls)
     for k in raw:
         if k not in valid:
             raise _unknown_key(_join(key, k), k, valid)
-    filled = {f.name: None if section_type(cls, f.name) else default_of(f)
-              for f in fields if has_default(f) and f.name not in raw}
-    return {**raw, **filled}
+    filled = {f.name: None if sub else default_of(f) for f, sub in with_default if f.name not in raw}
+    return {**raw, **filled} if filled else raw
+
+
+@functools.lru_cache(maxsize=None)
+def _layout(cls):
+    """(the key names, (field, is a section) of the keys with a default) of a schema class."""
+    fields = keys(cls)
+    return [f.name for f in fields], tuple((f, section_type(cls, f.name) is not None) for f in fields if has_default(f))
 
 
 _MISSING = object()
@@ -139,6 +145,7 @@ def _require(ok: bool, key: str, problem: str) -> None:
         raise _Invalid(key, problem)
 
 
+@functools.lru_cache(maxsize=None)
 def _unit(cls, name: str) -> str:
     return key_of(field_of(cls, name)).unit
 

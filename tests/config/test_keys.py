@@ -222,3 +222,22 @@ def test_the_validators_take_checks_and_units_from_the_schema(monkeypatch):
         with pytest.raises(ConfigError) as info:
             load_config(overrides=[override])
         assert text in str(info.value)
+
+
+def test_the_validator_reads_every_key_of_the_schema(monkeypatch):
+    # a key declared in schema.py but never read by its section's builder would be accepted and dropped
+    from copwalk.config import validate
+
+    read = set()
+    real_get = validate._get
+
+    def spy(sec, name, key, *default):
+        read.add(validate._join(key, name))
+        return real_get(sec, name, key, *default)
+
+    monkeypatch.setattr(validate, "_get", spy)
+    load_config()
+    load_config(overrides=["cop.profile=table", "cop.s=[0, 1]", "cop.l=[0, 0.1]"])
+    load_config(overrides=["cop.profile=piecewise_constant", "cop.breakpoints=[0.5]", "cop.values=[0, 0.1]"])
+    load_config(overrides=["actuators.torque_limit=100"])
+    assert {k for k, _, _ in ALL} - read == set()

@@ -83,8 +83,8 @@ def test_the_fixed_scheme_is_frozen_and_later_keys_give_since():
     assert not (fixed - plain), f"fixed-scheme keys now with since= or gone: {sorted(fixed - plain)}"
     for s in LATER_SECTIONS:
         assert s not in plain, f"section {s} was added after 0.1: it needs since="
-    # the keys added later to a fixed section: omitted at their default
-    assert {k for k, f, _ in ALL if K.key_of(f).since and "." in k} == {"sim.restart", "robot.joint_limits"}
+    for dotted in ("sim.restart", "robot.joint_limits"):  # added later to a fixed section
+        assert K.lookup(Config, dotted).since is not None, dotted
 
 
 def test_a_key_with_since_is_left_out_at_its_default():

@@ -1,8 +1,10 @@
 """The configuration schema: frozen, typed dataclasses, one per YAML section (validated by
 :mod:`copwalk.config.validate`, read by :mod:`copwalk.config.loader`).
 
-Units are the file's: angles in degrees (``PathConfig.*_rad`` give radians), lengths in m, masses in
-kg, inertias in kg m^2 about the link's proximal joint, times in s.
+Every field is a key declared by :func:`copwalk.config.keys.key` or ``section``: its default (none:
+the packaged paper.yaml gives it), unit, check, doc and ``since`` (the hash rule of keys.py). Units
+are the file's: angles in degrees (``PathConfig.*_rad`` give radians), lengths in m, masses in kg,
+inertias in kg m^2 about the link's proximal joint, times in s.
 """
 
 from __future__ import annotations
@@ -26,8 +28,8 @@ PUSH_POINTS = ("hip", "torso")
 PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
 JOINTS = ("q1", "q2", "q3", "q4", "q5")
 
-# Every field is made by keys.key or keys.section: its default, unit, check and place in the hash
-# (copwalk/config/keys.py, "The hash rule": a key added after 0.1 gives since= and is omitted at its default).
+# The hash rule (copwalk/config/keys.py): a key added after 0.1 gives since= and a default, and is
+# left out of the canonical dict at that default, so adding it changes no existing config's hash.
 
 
 @dataclass(frozen=True, slots=True)

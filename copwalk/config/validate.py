@@ -9,7 +9,6 @@ built.
 
 from __future__ import annotations
 
-import dataclasses
 import difflib
 import functools
 import math

@@ -22,7 +22,8 @@ key never changes the hash of a config that does not use it. A key without ``sin
 fixed scheme and is always written; the keys of a section added later are its own scheme (written
 whole when the section is not at its default). ``tests/config/test_keys.py`` fails on a field made
 without this metadata, on a ``since`` without a default, on a key without ``since`` that is not in
-the list of the fixed scheme and on a key the validator never reads; ``tests/config/test_config_hashes.py`` pins the shipped configs' hashes.
+the list of the fixed scheme and on a key the validator never reads;
+``tests/config/test_config_hashes.py`` pins the shipped configs' hashes.
 
 Units are UDUNITS-like strings as the result files store them: ``"1"`` for a dimensionless number or a
 code, ``""`` for a name; ``deg`` for angles (``PathConfig.*_rad`` give radians).

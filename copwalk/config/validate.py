@@ -206,9 +206,11 @@ def _build_foot(raw, key: str) -> FootParams:
     height = _real(_get(sec, "height", key), f"{key}.height")
     heel = _real(_get(sec, "heel", key), f"{key}.heel")
     toe = _real(_get(sec, "toe", key), f"{key}.toe")
-    _require(height >= 0, f"{key}.height", f"{_q(height, FootParams, 'height')}: the ankle height h_p must be >= 0 (0: a point foot)")
+    _require(height >= 0, f"{key}.height",
+             f"{_q(height, FootParams, 'height')}: the ankle height h_p must be >= 0 (0: a point foot)")
     _require(heel >= 0, f"{key}.heel",
-             f"{_q(heel, FootParams, 'heel')}: heel is the distance l_min behind the ankle (heel at x = -heel), must be >= 0")
+             f"{_q(heel, FootParams, 'heel')}: heel is the distance l_min behind the ankle (heel at x = -heel), "
+             f"must be >= 0")
     _require(toe >= 0, f"{key}.toe", f"{_q(toe, FootParams, 'toe')}: toe is l_max in front of the ankle, must be >= 0")
     # heel = toe = 0 is a point foot (the paper's footless Rabbit, Sect. 5.1): the CoP interval [-heel, toe]
     # is the ankle alone, so law 1's l^d must be 0 there (checked by _on_foot)
@@ -256,8 +258,10 @@ def _build_path(raw) -> PathConfig:
 
 
 def _on_foot(x: float, key: str, foot: FootParams) -> None:
-    _require(x >= -foot.heel - _FOOT_TOL, key, f"{_q(x, FootParams, 'heel')} is behind the heel ({_q(-foot.heel, FootParams, 'heel')})")
-    _require(x <= foot.toe + _FOOT_TOL, key, f"{_q(x, FootParams, 'toe')} is beyond the toe ({_q(foot.toe, FootParams, 'toe')})")
+    _require(x >= -foot.heel - _FOOT_TOL, key,
+             f"{_q(x, FootParams, 'heel')} is behind the heel ({_q(-foot.heel, FootParams, 'heel')})")
+    _require(x <= foot.toe + _FOOT_TOL, key,
+             f"{_q(x, FootParams, 'toe')} is beyond the toe ({_q(foot.toe, FootParams, 'toe')})")
 
 
 def _increasing(xs: tuple[float, ...], key: str, what: str) -> None:
@@ -378,7 +382,8 @@ def _build_actuators(raw) -> ActuatorConfig:
         return ActuatorConfig(None)
     if isinstance(v, str):
         unit = _unit(ActuatorConfig, "torque_limit")
-        _require(v == "paper", key, f"expected a number ({unit}), 'paper' ({PAPER_TORQUE_LIMIT:g} {unit}) or null, got {v!r}")
+        _require(v == "paper", key,
+                 f"expected a number ({unit}), 'paper' ({PAPER_TORQUE_LIMIT:g} {unit}) or null, got {v!r}")
         return ActuatorConfig(PAPER_TORQUE_LIMIT)
     return ActuatorConfig(_checked(ActuatorConfig, "torque_limit", _real(v, key), key))
 
@@ -451,8 +456,10 @@ def _build_optimize(raw) -> OptimizeConfig:
     for i, item in enumerate(free):
         _require(item not in free[:i], f"optimize.free[{i}]", f"{item!r} is listed twice")
     speed = _number(sec, OptimizeConfig, "speed", key, _optional_real)
-    _require(speed is None or speed > 0, "optimize.speed", f"{speed} {_unit(OptimizeConfig, 'speed')}: a required speed must be > 0")
-    vals = {name: _number(sec, OptimizeConfig, name, key, _optional_real) for name in ("j_max", "gsn_max", "basin_width_min")}
+    _require(speed is None or speed > 0, "optimize.speed",
+             f"{speed} {_unit(OptimizeConfig, 'speed')}: a required speed must be > 0")
+    vals = {name: _number(sec, OptimizeConfig, name, key, _optional_real)
+            for name in ("j_max", "gsn_max", "basin_width_min")}
     for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb",
                  "grid", "max_iter", "starts", "seed"):
         vals[name] = _number(sec, OptimizeConfig, name, key)

@@ -17,13 +17,13 @@ inertia about the y axis through the merged centre of mass).
 from __future__ import annotations
 
 import difflib
-import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from copwalk.robot.urdf_parts import _reach, rotor_inertia
 from copwalk.robot.urdf_reader import EXTENSION_KEYS, UrdfError, _Joint, _Link, _Reader, _Shape
 
 __all__ = ["UrdfError", "UrdfImport", "import_urdf", "EXTENSION_KEYS"]
@@ -76,25 +76,6 @@ def _close(a: float, b: float, tol: float) -> bool:
 
 def _fmt(x: float) -> str:
     return f"{x:.6g}"
-
-
-def _reach(shapes, origin: np.ndarray, u: np.ndarray) -> float:
-    """The farthest point of the shapes (box, cylinder, sphere) along the x-z direction u from origin."""
-    best = -math.inf
-    u3 = np.array([u[0], 0.0, u[1]])
-    h3 = np.array([origin[0], 0.0, origin[1]])
-    for s in shapes:
-        c = float((s.pos - h3) @ u3)
-        if s.kind == "box":
-            half = 0.5 * np.array(s.size)
-            reach = float(np.abs(s.rot.T @ u3) @ half)
-        elif s.kind == "cylinder":
-            cos = abs(float(s.rot[:, 2] @ u3))
-            reach = 0.5 * s.size[1] * cos + s.size[0] * math.sqrt(max(0.0, 1.0 - cos * cos))
-        else:
-            reach = s.size[0]
-        best = max(best, c + reach)
-    return best
 
 
 def import_urdf(path: str | Path, *, rotor_inertia: float | None = None, torso_length: float | None = None,
@@ -490,41 +471,4 @@ class _Walker:
         return best, f"farthest point of {where} along the torso's line (hip -> centre of mass)"
 
     def rotor(self, option, ext, legs) -> tuple[float, str]:
-        if option is not None:
-            return float(option), "--rotor-inertia"
-        if "rotor_inertia" in ext:
-            return ext["rotor_inertia"], "<copwalk rotor_inertia>"
-        joints = [leg[i].name for leg in legs for i in (0, 1)]  # hips and knees: q1..q4
-        found = {}
-        for t in self.xml.iter("transmission"):
-            je = t.find("joint")
-            act = t.find("actuator")
-            if je is None or act is None or je.get("name") not in joints:
-                continue
-            values = {}
-            for e in act:
-                local = e.tag.rsplit("}", 1)[-1].split(":")[-1]
-                where = f"<transmission {t.get('name')!r}> <{local}>"
-                if local in ("rotor_inertia", "gear_ratio"):  # Drake: <drake:rotor_inertia value=.../>
-                    values[local] = self.rd.numbers(e, "value", 1, where)[0]
-                elif local in ("motorInertia", "mechanicalReduction"):  # ROS: <motorInertia>0.0003</motorInertia>
-                    values["rotor_inertia" if local == "motorInertia" else "gear_ratio"] = self.rd.number_text(e, where)
-            if "rotor_inertia" in values:
-                found[je.get("name")] = (values["rotor_inertia"] * values.get("gear_ratio", 1.0) ** 2, t.get("name"))
-        if not found:
-            raise self.rd.error("<robot>", "no rotor inertia (no <copwalk rotor_inertia=...>, no <transmission> with "
-                                           "<actuator><drake:rotor_inertia> or <motorInertia>): pass --rotor-inertia "
-                                           "VALUE (kg m^2 at the joint, 0 for none)")
-        for name in joints:
-            if name not in found:
-                raise self.rd.error(f"joint {name!r}", f"no <transmission> with a rotor inertia, while "
-                                                       f"{', '.join(repr(n) for n in found)} have one: copwalk gives "
-                                                       f"every hip and knee motor the same")
-        first = joints[0]
-        for name in joints[1:]:
-            if not _close(found[name][0], found[first][0], self.tol):
-                raise self.rd.error(f"<transmission {found[name][1]!r}>",
-                                    f"reflected rotor inertia {_fmt(found[name][0])} kg m^2 differs from "
-                                    f"{_fmt(found[first][0])} at joint {first!r}: copwalk gives every hip and knee "
-                                    f"motor the same")
-        return found[first][0], "<transmission> rotor inertia x reduction^2 of the hips and knees"
+        return rotor_inertia(self.rd, self.xml, option, ext, [leg[i].name for leg in legs for i in (0, 1)], self.tol)

@@ -226,7 +226,7 @@ def test_the_validators_take_checks_and_units_from_the_schema(monkeypatch):
 
 def test_the_validator_reads_every_key_of_the_schema(monkeypatch):
     # a key declared in schema.py but never read by its section's builder would be accepted and dropped
-    from copwalk.config import validate
+    from copwalk.config import access, validate
 
     read = set()
     real_get = validate._get
@@ -236,8 +236,10 @@ def test_the_validator_reads_every_key_of_the_schema(monkeypatch):
         return real_get(sec, name, key, *default)
 
     monkeypatch.setattr(validate, "_get", spy)
+    monkeypatch.setattr(access, "_get", spy)  # the typed readers (_number, _named) live there
     load_config()
     load_config(overrides=["cop.profile=table", "cop.s=[0, 1]", "cop.l=[0, 0.1]"])
     load_config(overrides=["cop.profile=piecewise_constant", "cop.breakpoints=[0.5]", "cop.values=[0, 0.1]"])
     load_config(overrides=["actuators.torque_limit=100"])
+    load_config(overrides=["path.bezier=[[0, 1, 2, 3], [0, 1, 2, 3], [0, 1, 2, 3], [0, 1, 2, 3], [0, 1, 2, 3]]"])
     assert {k for k, _, _ in ALL} - read == set()

@@ -1,5 +1,7 @@
-"""The process pool of the robustness commands (`copwalk push`, `copwalk mfpt`): built here, passed to
-the analyses as a ``map`` (copwalk.sweep.executor_map); the kernels are loaded in the parent first."""
+"""The pools the CLI builds and passes to the analyses as a ``map``: the process pool of the robustness
+commands (`copwalk push`, `copwalk mfpt`; copwalk.sweep.executor_map, the kernels loaded in the parent
+first), and the Dask client of `copwalk sweep --scheduler` (:func:`dask_client`), whose lost scheduler
+becomes :class:`ClusterLost` here, at the boundary, rather than in the numerics."""
 
 from __future__ import annotations
 
@@ -39,6 +41,67 @@ def pool_map(workers: int):
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"), initializer=init_worker,
                              initargs=(None,)) as pool:
         yield executor_map(pool)
+
+
+class ClusterLost(Exception):
+    """The Dask scheduler at ``address`` went away (or cancelled the work) while cells were running;
+    ``reason`` is distributed's word for it (e.g. ``scheduler-connection-lost``)."""
+
+    def __init__(self, address: str, reason: str):
+        super().__init__(f"{address}: {reason}")
+        self.address = address
+        self.reason = reason
+
+
+def quiet_distributed(verbose: bool) -> None:
+    """Silence distributed's loggers unless -v: a lost scheduler is logged there as tracebacks at ERROR
+    (its reconnection attempts), and the CLI says it in one line instead. Set here, in the CLI only,
+    after distributed is imported (its import installs its logging config)."""
+    if verbose:
+        return
+    import logging
+
+    import distributed  # noqa: F401 (its logging config is set on import; the levels below override it)
+
+    for name in [n for n in logging.root.manager.loggerDict if n == "distributed" or n.startswith("distributed.")]:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
+
+
+@contextlib.contextmanager
+def dask_client(address: str, verbose: bool = False):
+    """A ``distributed.Client`` of the scheduler at ``address`` (one line, exit 1, if it cannot be reached);
+    a scheduler lost while the block runs (its futures cancelled, its connection closed, a timeout of a
+    call to it) raises :class:`ClusterLost`."""
+    quiet_distributed(verbose)
+    from distributed import Client
+    from distributed.client import FutureCancelledError, FuturesCancelledError
+    from distributed.comm.core import CommClosedError
+
+    try:
+        client = Client(address, timeout="20s")
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise click.ClickException(f"--scheduler {address}: cannot connect ({' '.join(str(exc).split())})") from None
+    lost = None
+    try:
+        yield client
+    except FutureCancelledError as exc:  # the client cancels every future when its scheduler connection drops
+        lost = exc.reason
+    except FuturesCancelledError as exc:
+        lost = "; ".join(sorted({g.reason for g in exc.error_groups}))
+    except CommClosedError:  # a call (client.run, nthreads) on the closed connection
+        lost = "connection closed"
+    except (OSError, TimeoutError) as exc:
+        if client.status == "running":  # the scheduler is there: not its failure (checked before the close)
+            raise
+        lost = f"client {client.status}: {' '.join(str(exc).split())}"
+    finally:
+        try:
+            client.close(timeout=10)
+        except (OSError, TimeoutError):  # closing a client whose scheduler is gone: nothing left to tell it
+            if lost is None:
+                raise
+    if lost is not None:
+        raise ClusterLost(address, lost)
 
 
 def workers_option(f):

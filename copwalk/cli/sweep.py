@@ -125,6 +125,7 @@ def sweep(spec_path, config, sets, output, workers, resume, scheduler, chunk_siz
     """
     t0 = time.perf_counter()
     from copwalk.analysis import limits
+    from copwalk.cli.pool import ClusterLost
     from copwalk.config import ConfigError
     from copwalk.storage import ResultFileError
     from copwalk.storage.safety import check_free_space, check_output_path
@@ -180,7 +181,15 @@ def sweep(spec_path, config, sets, output, workers, resume, scheduler, chunk_siz
             raise ConfigFailure(str(exc)) from None
         progress = _Progress(enabled=not quiet and sys.stderr.isatty(), name=spec.name)
         try:
-            run, where = _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress)
+            run, where = _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress, verbose)
+        except ClusterLost as exc:  # exit 1: the environment; the finished chunks are in the file
+            progress.close()
+            writer.close()
+            again = ["copwalk", "sweep", str(spec_path), *([str(config)] if config is not None else []),
+                     *[a for kv in sets for a in ("--set", kv)], "-o", str(output),
+                     *(["--max-cells", str(max_cells)] if max_cells != limits.DEFAULT_MAX_CELLS else []),
+                     *(["--max-memory", str(max_memory)] if max_memory is not None else [])]
+            raise click.ClickException(_lost_line(exc, writer, spec, output, again)) from None
         except SweepError as exc:
             raise ConfigFailure(str(exc)) from None
         except SweepFileBusy as exc:
@@ -223,11 +232,11 @@ def _estimate(spec, size: int, workers: int):
                            f"{spec.n_cells} cells, {workers} workers, per cell {cell.what}")
 
 
-def _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress):
+def _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress, verbose):
     from copwalk.sweep import run_sweep
 
     if scheduler:
-        return _run_dask(spec, writer, scheduler, chunk_size, cell_seconds, progress)
+        return _run_dask(spec, writer, scheduler, chunk_size, cell_seconds, progress, verbose)
     workers = workers or _cpu_count()
     if workers == 1:
         run = run_sweep(spec, writer, workers=1, chunk_size=chunk_size, cell_seconds=cell_seconds,
@@ -253,16 +262,11 @@ def _run(spec, writer, workers, scheduler, chunk_size, cell_seconds, progress):
     return run, f" on {workers} workers"
 
 
-def _run_dask(spec, writer, address, chunk_size, cell_seconds, progress):
-    from distributed import Client
-
+def _run_dask(spec, writer, address, chunk_size, cell_seconds, progress, verbose):
+    from copwalk.cli.pool import dask_client
     from copwalk.sweep import dask_map, init_worker, run_sweep, warm
 
-    try:
-        client = Client(address, timeout="20s")
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise click.ClickException(f"--scheduler {address}: cannot connect ({' '.join(str(exc).split())})") from None
-    with client:
+    with dask_client(address, verbose) as client:
         client.run(init_worker, spec.analysis)
         names = sorted(client.nthreads())
         for w in names:  # one worker at a time loads (or compiles) the kernels: no concurrent cache builds
@@ -271,6 +275,20 @@ def _run_dask(spec, writer, address, chunk_size, cell_seconds, progress):
         run = run_sweep(spec, writer, map=dask_map(client), workers=threads, chunk_size=chunk_size,
                         cell_seconds=cell_seconds, progress=progress)
     return run, f" on the Dask cluster {address} ({threads} threads)"
+
+
+def _lost_line(lost, writer, spec, output: Path, again: list[str]) -> str:
+    """One line for a lost Dask scheduler: which, what the file holds, and the command that continues."""
+    import shlex
+
+    if output.exists():  # created once validation ended: --resume continues it
+        saved, verb = f"{writer.n_done} of {spec.n_cells} cells are saved in {output}", "continue"
+        again = again + ["--resume"]
+    else:
+        saved, verb = f"nothing is saved yet ({output} not created)", "start again"
+    command = " ".join(shlex.quote(a) for a in again)
+    return (f"lost the Dask scheduler {lost.address} mid-sweep ({lost.reason}); {saved}; {verb} with: "
+            f"{command} (on this machine; add --scheduler ADDRESS for a cluster)")
 
 
 def _finish(result, run, output, elapsed, where, as_json) -> None:

@@ -204,7 +204,8 @@ def dask_map(client) -> Callable[[Callable, Iterable], Iterator]:
             for fut in as_completed(futures):
                 yield fut.result()
         finally:
-            client.cancel(futures)
+            if client.status == "running":  # a lost scheduler's futures are cancelled already; a call would fail
+                client.cancel(futures)
 
     return _map
 

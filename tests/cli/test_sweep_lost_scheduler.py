@@ -55,8 +55,9 @@ def test_a_lost_scheduler_is_one_line_and_its_resume_gives_the_serial_file(tmp_p
                     computed.set()
 
     # the worker, left without its scheduler, would try to reach it for 30 s when the cluster closes
-    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}), LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
-                      dashboard_address=None, scheduler_kwargs={"plugins": [Computed()]}) as cluster:
+    quick = dask.config.set({"distributed.comm.timeouts.connect": "1s"})
+    with quick, LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp", host="127.0.0.1",
+                             dashboard_address=None, scheduler_kwargs={"plugins": [Computed()]}) as cluster:
         address = cluster.scheduler_address
         proc = subprocess.Popen([*CLI, "sweep", str(spec_path), "-o", str(out), "--scheduler", address,
                                  "--chunk", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

@@ -74,7 +74,7 @@ def dask_client(address: str, verbose: bool = False):
     call to it) raises :class:`ClusterLost`."""
     quiet_distributed(verbose)
     from distributed import Client
-    from distributed.client import FutureCancelledError, FuturesCancelledError
+    from distributed.client import ClosedClientError, FutureCancelledError, FuturesCancelledError
     from distributed.comm.core import CommClosedError
 
     try:
@@ -88,8 +88,10 @@ def dask_client(address: str, verbose: bool = False):
         lost = exc.reason
     except FuturesCancelledError as exc:
         lost = "; ".join(sorted({g.reason for g in exc.error_groups}))
-    except CommClosedError:  # a call (client.run, nthreads) on the closed connection
+    except CommClosedError:  # a call (client.run, nthreads, a result's gather) on the closed connection
         lost = "connection closed"
+    except ClosedClientError:  # a call after the client gave up reconnecting (20 s) and closed itself
+        lost = "client closed"
     except (OSError, TimeoutError) as exc:
         if client.status == "running":  # the scheduler is there: not its failure (checked before the close)
             raise

@@ -185,11 +185,8 @@ def sweep(spec_path, config, sets, output, workers, resume, scheduler, chunk_siz
         except ClusterLost as exc:  # exit 1: the environment; the finished chunks are in the file
             progress.close()
             writer.close()
-            again = ["copwalk", "sweep", str(spec_path), *([str(config)] if config is not None else []),
-                     *[a for kv in sets for a in ("--set", kv)], "-o", str(output),
-                     *(["--max-cells", str(max_cells)] if max_cells != limits.DEFAULT_MAX_CELLS else []),
-                     *(["--max-memory", str(max_memory)] if max_memory is not None else [])]
-            raise click.ClickException(_lost_line(exc, writer, spec, output, again)) from None
+            again = _same_sweep(spec_path, config, sets, output, max_cells, max_memory)
+            raise click.ClickException(_lost_line(exc, writer.n_done, spec.n_cells, output, again)) from None
         except SweepError as exc:
             raise ConfigFailure(str(exc)) from None
         except SweepFileBusy as exc:
@@ -277,12 +274,22 @@ def _run_dask(spec, writer, address, chunk_size, cell_seconds, progress, verbose
     return run, f" on the Dask cluster {address} ({threads} threads)"
 
 
-def _lost_line(lost, writer, spec, output: Path, again: list[str]) -> str:
+def _same_sweep(spec_path, config, sets, output, max_cells, max_memory) -> list[str]:
+    """The arguments that name this sweep's file and spec again (not its pool: the one that failed)."""
+    from copwalk.analysis import limits
+
+    return ["copwalk", "sweep", str(spec_path), *([str(config)] if config is not None else []),
+            *[a for kv in sets for a in ("--set", kv)], "-o", str(output),
+            *(["--max-cells", str(max_cells)] if max_cells != limits.DEFAULT_MAX_CELLS else []),
+            *(["--max-memory", str(max_memory)] if max_memory is not None else [])]
+
+
+def _lost_line(lost, n_done: int, n_cells: int, output: Path, again: list[str]) -> str:
     """One line for a lost Dask scheduler: which, what the file holds, and the command that continues."""
     import shlex
 
     if output.exists():  # created once validation ended: --resume continues it
-        saved, verb = f"{writer.n_done} of {spec.n_cells} cells are saved in {output}", "continue"
+        saved, verb = f"{n_done} of {n_cells} cells are saved in {output}", "continue"
         again = again + ["--resume"]
     else:
         saved, verb = f"nothing is saved yet ({output} not created)", "start again"

@@ -204,7 +204,9 @@ def dask_map(client) -> Callable[[Callable, Iterable], Iterator]:
             for fut in as_completed(futures):
                 yield fut.result()
         finally:
-            if client.status == "running":  # a lost scheduler's futures are cancelled already; a call would fail
+            # a lost scheduler's futures are cancelled already; cancel() on a closed client would raise
+            # ClosedClientError over the real cause, and on a reconnecting one queue stale messages
+            if client.status == "running":
                 client.cancel(futures)
 
     return _map

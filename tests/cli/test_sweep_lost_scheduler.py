@@ -91,3 +91,25 @@ def test_a_lost_scheduler_is_one_line_and_its_resume_gives_the_serial_file(tmp_p
     with SweepWriter(serial, spec) as w:
         run_sweep(spec, w)
     assert datasets(out) == datasets(serial)
+
+
+def test_the_lost_line_gives_the_sweep_own_arguments(tmp_path):
+    """CONFIG, --set and the limits are repeated (another base config would be another spec's file);
+    without a file there is nothing to --resume."""
+    from copwalk.cli.pool import ClusterLost
+    from copwalk.cli.sweep import _lost_line, _same_sweep
+
+    out = tmp_path / "my out.h5"
+    again = _same_sweep(tmp_path / "s.yaml", tmp_path / "c.yaml", ("cop.end=0.1", "control.law=2"), out,
+                        5000, 2 * 10**9)
+    lost = ClusterLost("tcp://10.0.0.5:8786", "connection closed")
+    line = _lost_line(lost, 0, 24, out, again)
+    assert "lost the Dask scheduler tcp://10.0.0.5:8786 mid-sweep (connection closed); nothing is saved yet" in line
+    command = line.split("; start again with: ", 1)[1].split(" (on this machine", 1)[0]
+    assert shlex.split(command) == ["copwalk", "sweep", str(tmp_path / "s.yaml"), str(tmp_path / "c.yaml"),
+                                    "--set", "cop.end=0.1", "--set", "control.law=2", "-o", str(out),
+                                    "--max-cells", "5000", "--max-memory", "2000000000"]
+    out.write_bytes(b"")
+    line = _lost_line(lost, 7, 24, out, again)
+    assert f"; 7 of 24 cells are saved in {out}; continue with: " in line
+    assert shlex.split(line.split("; continue with: ", 1)[1].split(" (on this machine", 1)[0])[-1] == "--resume"

@@ -5,9 +5,9 @@ The kernels fall into groups that the commands need (:data:`GROUPS`, :data:`COMM
 is warm when numba's index file (``<module>.<kernel>-<line>.py311.nbi``) of each of its entry kernels
 exists in the cache folder and is not older than the kernel's source file (numba discards an index
 whose source changed). Finding the folder imports neither numba nor numpy: it is the folder that
-:func:`copwalk.core._configure_numba_cache` chooses (``$NUMBA_CACHE_DIR``, else one named after a hash
-of the core sources under ``~/.cache/copwalk/numba``), plus numba's own subfolder for the core
-directory. A cold command arms a listener on numba's ``numba:compile`` event, which fires only on a
+copwalk's kernels are cached in (:class:`copwalk.core.jit.CoreCacheLocator`: ``$NUMBA_CACHE_DIR``,
+else one named after a hash of the core sources under ``~/.cache/copwalk/numba``), plus numba's own
+subfolder for the core directory. A cold command arms a listener on numba's ``numba:compile`` event, which fires only on a
 real compile (never on a cache load), and prints the notice once, just before the first compile.
 """
 
@@ -69,11 +69,12 @@ def _core_source_hash(core: Path = CORE) -> str:
 
 
 def cache_root() -> Path:
-    """The folder :func:`copwalk.core._configure_numba_cache` gives numba (or would, on import)."""
+    """The folder :class:`copwalk.core.jit.CoreCacheLocator` caches the kernels in (the same as
+    :func:`copwalk.core.cache_root` without ``NUMBA_CACHE_DIR``; a test pins that they agree)."""
     env = os.environ.get("NUMBA_CACHE_DIR")
     if env:
         return Path(env)
-    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
     return base / "copwalk" / "numba" / _core_source_hash()
 
 

@@ -15,6 +15,7 @@ MAX_LINES = 500
 LAYERS = {
     "errors": set(),
     "registry": set(),
+    "threads": set(),  # one BLAS thread in copwalk's own processes (the CLI, the pool workers)
     "outcomes": {"core"},  # the kernels' status codes (copwalk.core.status imports nothing)
     "config": {"errors"},
     "core": set(),
@@ -23,7 +24,7 @@ LAYERS = {
     "analysis": {"config", "core", "errors", "outcomes", "problem", "registry"},
     "optimize": {"analysis", "config", "core", "errors", "outcomes", "problem", "registry"},  # gait design
     "compile": {"analysis", "config", "problem"},
-    "sweep": {"analysis", "config", "core", "errors", "optimize", "outcomes", "problem", "registry"},
+    "sweep": {"analysis", "config", "core", "errors", "optimize", "outcomes", "problem", "registry", "threads"},
     "storage": {"analysis", "config", "errors", "optimize", "outcomes", "problem", "sweep", "registry"},
     "plots": {"analysis", "config", "errors", "optimize", "outcomes", "problem", "registry", "storage", "sweep"},
     "paper": {"analysis", "config", "errors", "outcomes", "plots", "problem", "storage"},
@@ -31,7 +32,8 @@ LAYERS = {
     "__main__": {"cli"},
     "": {"config", "errors", "outcomes", "storage"},  # copwalk/__init__.py: the public entry points
 }
-NUMERICS = ("errors", "registry", "outcomes", "config", "core", "robot", "problem", "analysis", "optimize", "sweep")
+NUMERICS = ("errors", "registry", "threads", "outcomes", "config", "core", "robot", "problem", "analysis", "optimize",
+            "sweep")
 FORBIDDEN_IN_NUMERICS = ("click", "h5py", "xarray", "matplotlib")
 
 

@@ -30,14 +30,16 @@ def _env(**extra) -> dict:
 
 
 def test_cache_root_is_the_folder_copwalk_core_chooses(tmp_path):
-    """Without NUMBA_CACHE_DIR, copwalk.core names the folder after a hash of its sources; copwalk.compile
-    finds the same one without importing numba."""
+    """Without NUMBA_CACHE_DIR, copwalk.core names the folder after a hash of its sources and its
+    kernels' cache locator uses it; copwalk.compile finds the same one without importing numba."""
     code = ("import os, sys\n"
             "from copwalk.compile import cache_root\n"
             "mine = str(cache_root())\n"
             "assert 'numba' not in sys.modules and 'numpy' not in sys.modules\n"
             "import copwalk.core\n"
-            "print(mine == os.environ['NUMBA_CACHE_DIR'], mine)\n")
+            "from copwalk.core import biped\n"
+            "kernel = os.path.dirname(biped.link_angles._cache.cache_path)\n"
+            "print(mine == str(copwalk.core.cache_root()) == kernel, mine)\n")
     env = _env(XDG_CACHE_HOME=str(tmp_path))
     env.pop("NUMBA_CACHE_DIR", None)
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
@@ -56,13 +58,14 @@ def test_every_marker_is_a_cached_kernel_of_the_core():
     """A renamed kernel would silently drop out of the cold-cache test: rename the marker too."""
     import importlib
 
+    from numba.core.caching import FunctionCache
     from numba.core.registry import CPUDispatcher
 
     for group in cc.GROUPS:
         for module, kernel in group.markers:
             obj = getattr(importlib.import_module(f"copwalk.core.{module}"), kernel, None)
             assert isinstance(obj, CPUDispatcher), f"{group.name}: copwalk.core.{module}.{kernel}"
-            assert obj._cache.__class__.__name__ == "FunctionCache", f"{module}.{kernel} has no cache=True"
+            assert isinstance(obj._cache, FunctionCache), f"{module}.{kernel} has no cache=True"
             assert cc._defined(module, kernel)
     for command, groups in cc.COMMAND_GROUPS.items():
         assert set(groups) <= set(cc.GROUP), command

@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy import integrate
 
 from copwalk.config import Config, to_yaml
 from copwalk.core import zero_dynamics as zd
@@ -177,6 +176,8 @@ def law1_step_quadrature(config: "Config", zeta0: float, epsabs: float = 1e-13) 
     Q = (G0 + l Gl) / D, so zeta(1) = e^{-I(1)} (zeta0 - int_0^1 e^{I(s)} Q(s) ds), I(s) = int_0^s P.
     The integrands call the model directly at each s.
     """
+    from scipy import integrate
+
     problem = Problem.from_config(config)
     ref = problem.reference
     points = list(ref.breaks)

@@ -51,6 +51,9 @@ def main():
     optionally a YAML file merged over it (CONFIG) and --set KEY=VALUE overrides; `copwalk config`
     prints the resolved configuration.
     """
+    from copwalk.threads import one_blas_thread
+
+    one_blas_thread()  # copwalk's own process: before numpy loads its BLAS (copwalk.threads)
 
 
 for _command in (poincare, simulate, sweep, optimize, plot, config_cmd, push, mfpt):

@@ -20,11 +20,102 @@ guarded where they can meet a zero, so no number changes; what goes is the excep
 every division, which kept numba's small kernels from being inlined into their callers (law 2's
 reduced step ran 1.4x faster without it, benchmarks/bench_before_after.py). The same flag everywhere,
 for the reason above: a shared callee takes its first caller's flags.
+
+Every kernel is cached on disk (numba's ``cache=True``) in copwalk's folder for the current core
+sources (:class:`CoreCacheLocator`), whatever the process's other numba functions do.
 """
 
 from __future__ import annotations
 
+import functools
+import os
+import tempfile
+from pathlib import Path
+
 from numba import njit
+from numba.core import config as numba_config
+from numba.core.caching import FunctionCache
+from numba.core.runtime import rtsys
+
+try:  # numba >= 0.61 names them without the underscore
+    from numba.core.caching import CompileResultCacheImpl, UserProvidedCacheLocator
+except ImportError:  # pragma: no cover
+    from numba.core.caching import CompileResultCacheImpl, _UserProvidedCacheLocator as UserProvidedCacheLocator
+
+from copwalk.core import cache_root
+
+# the numba internals the lighter cache load (CoreFunctionCache) uses; without them, numba's own load
+_LIGHT_LOAD = all(hasattr(FunctionCache, name) for name in ("_load_overload", "_guard_against_spurious_io_errors"))
+
+CORE = Path(__file__).resolve().parent
+
+
+@functools.cache
+def _writable(folder: str) -> bool:
+    """numba's check of a cache folder (made, and a temporary file written in it), once per folder in a
+    process rather than for each of the 140 kernels as they are defined (half the core's import time)."""
+    try:
+        os.makedirs(folder, exist_ok=True)
+        tempfile.TemporaryFile(dir=folder).close()
+    except OSError:
+        return False
+    return True
+
+
+class CoreCacheLocator(UserProvidedCacheLocator):
+    """Caches a kernel defined in copwalk/core in ``$NUMBA_CACHE_DIR`` if the user set it, else in
+    :func:`copwalk.core.cache_root` (named after the hash of the core sources), in numba's layout
+    (``<root>/core_<sha1 of the folder>/``, which copwalk.compile reads without importing numba).
+    A function defined anywhere else gets numba's own locators: copwalk points only its own kernels
+    at its folder, never the process's (no ``NUMBA_CACHE_DIR`` set on import)."""
+
+    def __init__(self, py_func, py_file):
+        self._py_file = py_file
+        self._lineno = py_func.__code__.co_firstlineno
+        root = os.environ.get("NUMBA_CACHE_DIR") or numba_config.CACHE_DIR or str(cache_root())
+        self._cache_path = os.path.join(root, self.get_suitable_cache_subpath(py_file))
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        if Path(py_file).resolve().parent != CORE:
+            return None
+        self = cls(py_func, py_file)
+        # cannot be made or written: numba's default locators then (numba saves through them)
+        return self if _writable(self._cache_path) else None
+
+
+class _CoreCacheImpl(CompileResultCacheImpl):
+    _locator_classes = [CoreCacheLocator, *CompileResultCacheImpl._locator_classes]
+
+
+class CoreFunctionCache(FunctionCache):
+    """numba's per-function cache with :class:`CoreCacheLocator` tried first, and a lighter load.
+
+    Before every cache load numba refreshes its target context: it imports all of its lowering
+    registries (numba.np.arraymath among them, which imports scipy.linalg), 0.3-0.4 s of a warm
+    command's 1.3 s (benchmarks/bench_startup.py). Loading object code needs none of them, only the
+    runtime (NRT) it links to, which is what is initialised here. A kernel that is not in the cache
+    is compiled as ever, and numba's compiler refreshes the context itself first."""
+
+    _impl_class = _CoreCacheImpl
+
+    if _LIGHT_LOAD:
+        def load_overload(self, sig, target_context):
+            rtsys.initialize(target_context)
+            with self._guard_against_spurious_io_errors():
+                return self._load_overload(sig, target_context)
+
+
+def _cached_njit(**options):
+    """``njit(cache=True, **options)``, the cache located by :class:`CoreCacheLocator`."""
+    compile_lazily = njit(**options)
+
+    def decorate(py_func):
+        dispatcher = compile_lazily(py_func)
+        dispatcher._cache = CoreFunctionCache(dispatcher.py_func)  # what Dispatcher.enable_caching does
+        return dispatcher
+
+    return decorate
 
 
 def _has_nrt_option() -> bool:
@@ -35,9 +126,9 @@ def _has_nrt_option() -> bool:
     return hasattr(CPUTargetOptions, "_nrt")
 
 
-kernel = njit(cache=True, error_model="numpy")
-inline_kernel = njit(cache=True, error_model="numpy", inline="always")
+kernel = _cached_njit(error_model="numpy")
+inline_kernel = _cached_njit(error_model="numpy", inline="always")
 if _has_nrt_option():
-    nrt_free_jit = njit(cache=True, _nrt=False, error_model="numpy")
+    nrt_free_jit = _cached_njit(_nrt=False, error_model="numpy")
 else:  # pragma: no cover
     nrt_free_jit = kernel

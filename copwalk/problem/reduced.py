@@ -14,7 +14,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import optimize
 
 from copwalk.core import zero_dynamics as zd
 
@@ -402,6 +401,8 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     first stable fixed point (else the first), with its exact slope. With ``basin``, the edges of the
     run of completing values that holds it (the largest run if there is no fixed point): for law 1
     from the conditions linear in zeta(0) (:func:`law1_basin`), for law 2 by bisection on the outcome."""
+    from scipy.optimize import brentq  # here, not on import: scipy.optimize takes 0.2-0.4 s to load
+
     x = np.geomspace(SCAN_MIN, SCAN_MAX, SCAN_POINTS)
     codes, y, _ = zdyn.steps(x / zdyn.alpha, durations=False)
     ok = codes == 0
@@ -413,7 +414,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     fixed = []
     for i in range(len(x) - 1):
         if ok[i] and ok[i + 1] and np.sign(g[i]) != np.sign(g[i + 1]):
-            root = optimize.brentq(lambda v: zdyn.return_map(v)[0] - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
+            root = brentq(lambda v: zdyn.return_map(v)[0] - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
             if law1:  # the closed form, from the affine map at the bracketed root
                 a, b = affine_map(zdyn, root)
                 closed = math.sqrt(2.0 * b / (1.0 - a / zdyn.alpha ** 2))

@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from copwalk.config import Config, ConfigError, config_hash, with_overrides
+from copwalk.threads import one_blas_thread
 from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.sweep.registry import CELLS, empty_values
 from copwalk.sweep.result import ChunkResult, MemorySink, SweepResult
@@ -68,14 +69,13 @@ def end_with_parent(parent: int, poll: float = 0.5) -> None:
 
 def init_worker(analysis: str | None = None, parent: int | None = None) -> None:
     """Pool initializer: end with the ``parent`` process (pid) if given (no orphans after a kill -9 of
-    the sweep); one numba (and BLAS) thread per worker, set before numba is imported in the process;
-    then import the modules of ``analysis`` so that the first chunk does not pay for it."""
+    the sweep); one numba thread per worker, set before numba is imported in the process, and one BLAS
+    thread unless the user set a count (copwalk.threads); then import the modules of
+    ``analysis`` so that the first chunk does not pay for it."""
     if parent is not None:
         end_with_parent(parent)
     os.environ["NUMBA_NUM_THREADS"] = "1"
-    os.environ.setdefault("OMP_NUM_THREADS", "1")
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
-    os.environ.setdefault("MKL_NUM_THREADS", "1")
+    one_blas_thread()
     if analysis is not None:
         for module in CELLS[analysis].modules:
             importlib.import_module(module)

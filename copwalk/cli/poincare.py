@@ -89,7 +89,6 @@ def poincare(config, sets, output, no_save, force, max_memory, as_json, full_ord
     from copwalk.config import config_hash
     from copwalk.analysis.poincare import analyse
     from copwalk.outcomes import NoCycleError
-    from copwalk.storage.poincare import write_poincare
 
     plan_run("poincare", cfg, output, no_save, force, max_memory, quiet, verbose)
     try:
@@ -100,6 +99,8 @@ def poincare(config, sets, output, no_save, force, max_memory, as_json, full_ord
     floquet_result, gsn = _full_order(cfg, result, method) if full_order else (None, None)
     path = None
     if not no_save:
+        from copwalk.storage.poincare import write_poincare  # h5py: only to write
+
         path = output or default_output("poincare", cfg)
         write_poincare(path, result, config_hash(cfg))
         if floquet_result is not None or sens is not None:

@@ -108,13 +108,14 @@ def simulate(config, sets, steps, output, no_save, force, max_memory, as_json, q
     from copwalk.cli.poincare import default_output
     from copwalk.config import config_hash
     from copwalk.analysis.simulate import simulate as run_simulation
-    from copwalk.storage.simulate import write_simulation
 
     plan_run("simulate", cfg, output, no_save, force, max_memory, quiet, verbose)
 
     sim = run_simulation(cfg)
     path = None
     if not no_save:
+        from copwalk.storage.simulate import write_simulation  # h5py: only to write
+
         path = output or default_output("simulate", cfg)
         write_simulation(path, sim, config_hash(cfg))
     if as_json:

@@ -143,3 +143,16 @@ def test_the_cli_and_the_pool_workers_run_blas_on_one_thread(tmp_path):
     got = _run(worker, _env(tmp_path), tmp_path)
     assert got["numba"] == "1" and set(got["after"]) == {1}
     assert max(got["before"]) > 1 or os.cpu_count() == 1  # the limit is the initializer's, not the default
+
+
+def test_a_numba_cache_dir_the_user_set_holds_the_kernels(tmp_path):
+    """$NUMBA_CACHE_DIR, if the user sets it, replaces copwalk's folder (numba's layout inside), and
+    copwalk.compile looks there too."""
+    code = (
+        "import json\n"
+        "from copwalk.compile import cache_folder\n"
+        "from copwalk.core import biped\n"
+        "print(json.dumps({'kernel': biped.link_angles._cache.cache_path, 'folder': str(cache_folder())}))\n"
+    )
+    got = _run(code, _env(tmp_path, NUMBA_CACHE_DIR=str(tmp_path / "mine")), tmp_path)
+    assert got["kernel"] == got["folder"] and Path(got["kernel"]).parent == tmp_path / "mine"

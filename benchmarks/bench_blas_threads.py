@@ -1,4 +1,4 @@
-"""Why copwalk runs BLAS on one thread (copwalk.core): one least-squares fit of law 2's cyclic target
+"""Why copwalk runs BLAS on one thread (copwalk.threads): one least-squares fit of law 2's cyclic target
 (501 points, degree 40, numpy's Chebyshev.fit, LAPACK gelsd) with BLAS's default threads and with one.
 
     python benchmarks/bench_blas_threads.py [--busy N]

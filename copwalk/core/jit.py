@@ -37,7 +37,7 @@ from numba.core import config as numba_config
 from numba.core.caching import FunctionCache
 from numba.core.runtime import rtsys
 
-try:  # numba >= 0.61 names them without the underscore
+try:  # newer numba (0.68) names them without the underscore
     from numba.core.caching import CompileResultCacheImpl, UserProvidedCacheLocator
 except ImportError:  # pragma: no cover
     from numba.core.caching import CompileResultCacheImpl, _UserProvidedCacheLocator as UserProvidedCacheLocator
@@ -53,7 +53,7 @@ CORE = Path(__file__).resolve().parent
 @functools.cache
 def _writable(folder: str) -> bool:
     """numba's check of a cache folder (made, and a temporary file written in it), once per folder in a
-    process rather than for each of the 140 kernels as they are defined (half the core's import time)."""
+    process rather than for each of the 140 kernels as they are defined."""
     try:
         os.makedirs(folder, exist_ok=True)
         tempfile.TemporaryFile(dir=folder).close()
@@ -92,10 +92,11 @@ class CoreFunctionCache(FunctionCache):
     """numba's per-function cache with :class:`CoreCacheLocator` tried first, and a lighter load.
 
     Before every cache load numba refreshes its target context: it imports all of its lowering
-    registries (numba.np.arraymath among them, which imports scipy.linalg), 0.3-0.4 s of a warm
-    command's 1.3 s (benchmarks/bench_startup.py). Loading object code needs none of them, only the
-    runtime (NRT) it links to, which is what is initialised here. A kernel that is not in the cache
-    is compiled as ever, and numba's compiler refreshes the context itself first."""
+    registries (numba.np.arraymath among them, which imports scipy.linalg), the largest part of a
+    warm command's start after scipy.optimize (benchmarks/bench_startup.py, docs/compile.md). Loading
+    object code needs none of them, only the runtime (NRT) it links to, which is what is initialised
+    here. A kernel that is not in the cache is compiled as ever, and numba's compiler refreshes the
+    context itself first."""
 
     _impl_class = _CoreCacheImpl
 

@@ -92,8 +92,8 @@ class CoreFunctionCache(FunctionCache):
     """numba's per-function cache with :class:`CoreCacheLocator` tried first, and a lighter load.
 
     Before every cache load numba refreshes its target context: it imports all of its lowering
-    registries (numba.np.arraymath among them, which imports scipy.linalg), the largest part of a
-    warm command's start after scipy.optimize (benchmarks/bench_startup.py, docs/compile.md). Loading
+    registries (numba.np.arraymath among them, which imports scipy.linalg), a large part of a warm
+    command's start (benchmarks/bench_startup.py's import table, docs/compile.md). Loading
     object code needs none of them, only the runtime (NRT) it links to, which is what is initialised
     here. A kernel that is not in the cache is compiled as ever, and numba's compiler refreshes the
     context itself first."""

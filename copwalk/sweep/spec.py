@@ -234,14 +234,13 @@ def _current(cfg: Config, dotted: str):
     Read from the Config itself: its canonical dict leaves out the keys at an omitted default
     (``sim.restart``, the ``actuators`` section), whose value is still a valid one to try."""
     node: Any = cfg
-    for part in dotted.split("."):
-        m = re.match(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*(?:\[\s*(-?[0-9]+)\s*\])?\s*$", part)
+    for part in dotted.split("."):  # indices may repeat: path.bezier[3][2]
+        m = re.match(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*((?:\[\s*-?[0-9]+\s*\])*)\s*$", part)
         names = {f.name for f in dataclasses.fields(node)} if dataclasses.is_dataclass(node) else ()
         if m is None or m.group(1) not in names or m.group(1) in ("source", "overrides"):
             raise KeyError(dotted)
         node = getattr(node, m.group(1))
-        if m.group(2) is not None:
-            j = int(m.group(2))
+        for j in map(int, re.findall(r"-?[0-9]+", m.group(2))):
             if not isinstance(node, tuple) or not -len(node) <= j < len(node):
                 raise KeyError(dotted)
             node = node[j]

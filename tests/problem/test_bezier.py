@@ -192,3 +192,21 @@ def test_the_full_order_multipliers_agree_within_their_accuracy(sets):
     diff = np.abs(np.asarray(a.multipliers)[:2] - np.asarray(b.multipliers)[:2])
     assert np.all(diff <= np.maximum(np.asarray(a.multiplier_error)[:2], 1e-12))
     assert diff.max() < 1e-9
+
+
+def test_a_sweep_axis_over_one_control_point(tmp_path):
+    bez = as_bezier_config(load_config())
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(yaml.safe_dump({"name": "one-point", "analysis": "poincare",
+                                    "base": {"path": {"bezier": [list(r) for r in bez.path.bezier]}},
+                                    "axes": [{"key": "path.bezier[3][2]", "values": [139.0, 142.0]}]}))
+    out = tmp_path / "sweep.h5"
+    res = CliRunner().invoke(main, ["sweep", str(spec), "-o", str(out), "--workers", "1"])
+    assert res.exit_code == 0, res.output
+    from copwalk import open_result
+
+    grid = open_result(out)
+    for v in (139.0, 142.0):
+        cfg = load_config(None, [f"path.bezier={[list(r) for r in bez.path.bezier]}", f"path.bezier[3][2]={v}"])
+        expected = analyse(cfg).fixed_point
+        assert float(grid["fixed_point"].sel({"path.bezier[3][2]": v})) == pytest.approx(expected, rel=1e-12)

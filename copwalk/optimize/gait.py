@@ -3,7 +3,7 @@ zero-dynamics table, with every quantity the objective and the constraints need,
 
 Law 1's zero dynamics (25) is linear in zeta = sdot^2 / 2: d zeta / ds = P(s) zeta + Q(s) with
 P = -2 (A0 + l Al) / (D0 + l Dl), Q = -(G0 + l Gl) / (D0 + l Dl) (copwalk.core.zd_table's columns).
-RK4 on a linear equation is an affine map per interval, zeta_b = M zeta_a + N, computed here for all
+RK4 on a linear equation is an affine map per interval, zeta_b = M zeta_a + N (copwalk.problem.law1), for all
 intervals at once; the step is then zeta(s_i) = A_i zeta(0) + B_i at every table point, the same
 numbers as :func:`copwalk.core.zero_dynamics.run_step` (the same stages; the tests check it) but with
 no early stop where zeta or R_z leave their bounds, so that an infeasible candidate still has finite,
@@ -26,6 +26,9 @@ from copwalk.core import biped as core
 from copwalk.core import zd_table as zt
 from copwalk.core.impact import impact_solve
 from copwalk.problem.model import pack_robot
+from copwalk.problem.law1 import chain as _chain
+from copwalk.problem.law1 import coefficients as _coefficients
+from copwalk.problem.law1 import rk4_affine as _rk4_affine
 from copwalk.problem.profiles import profile_of
 from copwalk.problem.reference import path_coefficients
 
@@ -125,41 +128,6 @@ def cop_breaks_inside(cop: np.ndarray) -> bool:
 
     b = np.real(cop_breaks(cop))
     return bool(np.any((b > 1e-12) & (b < 1 - 1e-12)))
-
-
-def _coefficients(table):
-    """P, Q of d zeta / ds = P zeta + Q at every row (law 1: l = l^d)."""
-    l = table[:, zt.C_LD]  # noqa: E741
-    den = table[:, zt.C_D0] + l * table[:, zt.C_DL]
-    P = -2.0 * (table[:, zt.C_A0] + l * table[:, zt.C_AL]) / den
-    Q = -(table[:, zt.C_G0] + l * table[:, zt.C_GL]) / den
-    return P, Q
-
-
-def _rk4_affine(P, Q, h):
-    """RK4's step on d z / ds = P z + Q for every interval at once, as the affine map z_b = M z_a + N
-    (stages at the interval's start, middle, middle, end: the kernel's, copwalk.core.zd_rk4._rk4);
-    returns M, N and the stage function."""
-    Pa, Pm, Pb = P[0::3], P[1::3], P[2::3]
-    Qa, Qm, Qb = Q[0::3], Q[1::3], Q[2::3]
-
-    def rk4(z):
-        k0 = Pa * z + Qa
-        k1 = Pm * (z + 0.5 * h * k0) + Qm
-        k2 = Pm * (z + 0.5 * h * k1) + Qm
-        k3 = Pb * (z + h * k2) + Qb
-        return z + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0, k0, k3
-
-    N = rk4(0.0 * Pa)[0]
-    M = rk4(1.0 + 0.0 * Pa)[0] - N
-    return M, N, rk4
-
-
-def _chain(M, N):
-    """z_i = A_i z_0 + B_i at the interval ends from z_{i+1} = M_i z_i + N_i."""
-    A = np.concatenate([[1.0 + 0.0 * M[0]], np.cumprod(M)])
-    B = np.concatenate([[0.0 * M[0]], np.cumsum(N / A[1:])]) * A
-    return A, B
 
 
 def _with_middles(z_ends, rk4, h):

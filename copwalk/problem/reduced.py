@@ -17,11 +17,12 @@ import numpy as np
 from scipy import optimize
 
 from copwalk.core import zero_dynamics as zd
-
 from copwalk.core import zd_table as zt
 from copwalk.core.biped import P_LMAX, P_LMIN
 from copwalk.core.laws import LAW_TRACK, LP_KVS, law_code
 from copwalk.outcomes import Outcome
+from copwalk.problem import law1
+from copwalk.problem.edges import _Curve, curve_zeta0_bounds, edge_newton  # noqa: F401 (edge_newton: the API)
 from copwalk.problem.reference import ReferencePath
 
 # sdot_k(1) scanned for the basin and the fixed point (1/s); the bracket is then refined by bisection
@@ -32,6 +33,7 @@ AFFINE_SCAN = 48  # sdot_k(1) scanned for a completing step of law 1, from which
 # law 1's affine outcomes are used only this far (relative, in zeta(0)) inside the basin's edges; nearer
 # them the kernel decides, so an outcome never depends on the edges' refinement (1e-9 relative)
 AFFINE_MARGIN = 1e-6
+AFFINE_RETRIES = 3  # choices of law 1's reference step from its basin before the kernel's scan decides
 COMPLEX_STEP = 1e-30  # imaginary step of complex-step derivatives (no subtraction: any tiny value)
 
 
@@ -125,6 +127,19 @@ class ZeroDynamics:
             codes[~inside], sdot1[~inside], dur[~inside] = self._kernel_steps(z0[~inside])
         return codes, sdot1, dur
 
+    def _affine_outcomes(self, z0: np.ndarray, a: float, b: float, lo: float, hi: float):
+        """(completes, sdot(1)) of law 1's steps from zeta(0) = z0 with the affine step a, b and its
+        basin [lo, hi] in zeta(0): the affine map AFFINE_MARGIN inside the basin (as :meth:`steps`), a
+        failure AFFINE_MARGIN outside it (one interval: :func:`law1_basin`), the kernel between."""
+        inside = (z0 > lo * (1.0 + AFFINE_MARGIN)) & (z0 < hi * (1.0 - AFFINE_MARGIN))
+        near = ~inside & (z0 > lo * (1.0 - AFFINE_MARGIN)) & (z0 < hi * (1.0 + AFFINE_MARGIN))
+        ok = inside.copy()
+        sdot1 = np.where(inside, np.sqrt(2.0 * np.abs(a * z0 + b)), np.nan)
+        if near.any():
+            codes, sdot1[near], _ = self._kernel_steps(z0[near])
+            ok[near] = codes == 0
+        return ok, sdot1
+
     def _kernel_steps(self, z0: np.ndarray):
         codes, _, z1, dur = zd.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
                                           self.reference.coeffs, self.cop)
@@ -139,11 +154,32 @@ class ZeroDynamics:
         if self.law != LAW_TRACK or self.is_complex:
             return None
         x = np.geomspace(SCAN_MIN, SCAN_MAX, AFFINE_SCAN)
-        codes = self._kernel_steps(0.5 * (x / self.alpha) ** 2)[0]
+        z0 = 0.5 * (x / self.alpha) ** 2
+        # The completing steps of the scan without running them: first those in the interval the table's
+        # interval ends allow, then, once a completing step gave the basin, those in the basin; the
+        # middle one is the step the affine map is taken from. Within AFFINE_RETRIES the choice
+        # repeats itself and is the one the kernel's outcomes on the scan give; else the kernel decides.
+        ok = np.zeros(x.shape, bool)
+        lo_t, hi_t = law1.table_zeta0_interval(np.real(self.table))
+        guess = (z0 > lo_t) & (z0 < hi_t)
+        for _ in range(AFFINE_RETRIES):
+            if not guess.any():
+                break
+            ok = guess
+            x_ref = float(x[np.flatnonzero(ok)[np.count_nonzero(ok) // 2]])
+            affine = self._affine_at(x_ref)
+            if affine is None:
+                break
+            guess = self._affine_outcomes(z0, *affine)[0]
+            if np.array_equal(guess, ok):
+                return affine
+        codes = self._kernel_steps(z0)[0]
         ok = np.flatnonzero(codes == 0)
         if not ok.size:
             return None
-        x_ref = float(x[ok[len(ok) // 2]])
+        return self._affine_at(float(x[ok[len(ok) // 2]]))
+
+    def _affine_at(self, x_ref: float):
         a, b = affine_map(self, x_ref)
         lo, hi = law1_basin(self, x_ref)
         if not (math.isfinite(a) and lo < hi):
@@ -242,158 +278,31 @@ def complex_fixed_point(zdyn: ZeroDynamics) -> complex:
     return x + (step.sdot1 - x) / (1.0 - cycle.slope)
 
 
-class _Curve:
-    """A recorded step with its variational columns, interpolated continuously in s: zeta and
-    d zeta/d zeta(0) by cubic Hermite through the table's interval ends (values and slopes in s,
-    4th order), R_z from the model's coefficients computed at s. Real or complex (complex-step)."""
-
-    def __init__(self, zdyn: ZeroDynamics, x: float):
-        self.zdyn = zdyn
-        self.z0 = 0.5 * (x / zdyn.alpha_value) ** 2
-        out = zd.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
-                          zdyn.cop)
-        self.code, rec = out[0], out[9]
-        self.s = np.real(rec[:, zd.RC_S])
-        self.zeta = 0.5 * rec[:, zd.RC_SDOT] ** 2
-        self.dzeta_ds = rec[:, zd.RC_SDDOT]
-        self.tangent = rec[:, zd.RC_DZETA]  # d zeta / d zeta(0)
-        self.dtangent_ds = rec[:, zd.RC_DSDD] * self.tangent
-        self.rz = rec[:, zd.RC_RZ]
-        self.drz = rec[:, zd.RC_DRZ]  # d R_z / d zeta(0)
-        self.n_int = len(self.s) // 3
-
-    def interval(self, s: float) -> int:
-        return int(min(max(np.searchsorted(self.s[2::3], s), 0), self.n_int - 1))
-
-    def _hermite(self, i, s, values, slopes):
-        a, b = 3 * i, 3 * i + 2
-        h = self.s[b] - self.s[a]
-        return _hermite(values[a], values[b], slopes[a] * h, slopes[b] * h, (s - self.s[a]) / h)
-
-    def at(self, quantity: str, s: float):
-        """(value, d value / d zeta(0)) of "zeta" or "rz" at s."""
-        i = self.interval(s)
-        z = self._hermite(i, s, self.zeta, self.dzeta_ds)
-        dz = self._hermite(i, s, self.tangent, self.dtangent_ds)
-        if quantity == "zeta":
-            return z, dz
-        zdyn = self.zdyn
-        row = zt.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
-        sdd, _, rz, _, natural, _ = zt.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
-        drz = (row[zt.C_DL] * zt.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
-               + 2.0 * row[zt.C_AL]) * dz
-        return rz, drz
-
-    def binding(self, quantity: str, side: str):
-        """The s where the bound on zeta(0) that ``quantity`` > 0 sets is tightest on ``side`` ("lower"
-        or "upper"): the recorded point, refined by Brent's method on the interpolants. Returns
-        (s, bound) or (nan, nan) if the quantity sets no bound on that side."""
-        from scipy.optimize import minimize_scalar
-
-        values, slopes = (self.zeta, self.tangent) if quantity == "zeta" else (self.rz, self.drz)
-        d = np.real(slopes)
-        b = np.real(self.z0) - np.real(values) / np.where(d != 0.0, d, np.nan)
-        mask = d > 0.0 if side == "lower" else d < 0.0
-        if not mask.any():
-            return math.nan, math.nan
-        r0 = int(np.nanargmax(np.where(mask, b, -np.inf)) if side == "lower" else np.nanargmin(np.where(mask, b, np.inf)))
-        sign = -1.0 if side == "lower" else 1.0
-        best_s, best = self.s[r0], b[r0]
-        for i in sorted({min(max(r0 // 3 + k, 0), self.n_int - 1) for k in (-1, 0, 1)}):
-            def f(s):
-                v, dv = self.at(quantity, s)
-                dv = float(np.real(dv))
-                return sign * (float(np.real(self.z0)) - float(np.real(v)) / dv) if dv * -sign > 0 else math.inf
-            res = minimize_scalar(f, bounds=(self.s[3 * i], self.s[3 * i + 2]), method="bounded",
-                                  options={"xatol": 1e-12})
-            candidate = sign * res.fun  # the bound at the refined s
-            if (candidate > best) if side == "lower" else (candidate < best):
-                best_s, best = float(res.x), candidate
-        return best_s, best
-
-
 def law1_basin(zdyn: ZeroDynamics, x_ref: float) -> tuple[float, float]:
     """Law 1's basin (sdot_k(1) whose next step completes) from conditions along s linear in zeta(0).
 
     zeta(s) = A(s) zeta0 + B(s) (law 1 is affine: A is the variational equation's d zeta / d zeta(0))
     must stay positive (else the robot falls back) and R_z(s), affine in zeta(s), too (else the foot
     takes off): each s bounds zeta0 on one side, and the basin is the intersection. The binding s is
-    found on the grid and refined continuously (:class:`_Curve`). Returns (basin_min, basin_max) in
-    sdot_k(1), NaNs if ``x_ref`` does not complete.
+    found on the grid and refined continuously: in a kernel for a real zero dynamics
+    (:func:`copwalk.problem.law1.zeta0_bounds`, the same bits), else on :class:`_Curve`. Returns
+    (basin_min, basin_max) in sdot_k(1), NaNs if ``x_ref`` does not complete.
     """
-    curve = _Curve(zdyn, x_ref)
-    if curve.code != 0:
-        return math.nan, math.nan
-    lo, hi = 0.0, math.inf
-    for quantity in ("zeta", "rz"):
-        for side in ("lower", "upper"):
-            _, bound = curve.binding(quantity, side)
-            if math.isfinite(bound):
-                lo, hi = (max(lo, bound), hi) if side == "lower" else (lo, min(hi, bound))
+    lo, hi = curve_zeta0_bounds(_Curve(zdyn, x_ref)) if zdyn.is_complex else law1.zeta0_bounds(zdyn, x_ref)
     if not lo < hi:
         return math.nan, math.nan
     return zdyn.alpha * math.sqrt(2.0 * lo), zdyn.alpha * math.sqrt(2.0 * hi)
 
 
-EDGE_INSETS = (1e-6, 1e-10)  # relative: where each Newton step on a basin edge's condition starts
-
-
-def edge_newton(zdyn: ZeroDynamics, x_edge: float, side: str):
-    """A basin edge on the continuous zero dynamics: Newton on the condition that fails there (the
-    minimum over s of zeta, or of R_z, is zero), from just inside the bracketing edge ``x_edge``
-    (bisection on the step's outcome), the minimum located on the interpolants (:class:`_Curve`).
-    On a complex-step zero dynamics the result is complex and its imaginary part carries the
-    derivative of the edge (the implicit function theorem). ``side``: "lower" or "upper"."""
-    real = zdyn.real()
-    sign = 1.0 if side == "lower" else -1.0
-    x_out = x_edge * (1.0 - sign * 1e-9)
-    failure = Outcome(int(real.steps(np.array([x_out / real.alpha]))[0][0]))
-    quantity = "rz" if failure == Outcome.TOOK_OFF else "zeta"
-    x = x_edge
-    for inset in EDGE_INSETS:  # each Newton step starts a little inside the basin, where the step completes
-        x = x + sign * inset * float(np.real(x))
-        inside = _Curve(real, float(np.real(x)))
-        if inside.code != 0:
-            return x
-        s_bind, _ = inside.binding(quantity, side)
-        curve = _Curve(zdyn, x) if zdyn.is_complex or np.iscomplexobj(x) else inside
-        if not math.isfinite(s_bind) or curve.code != 0:
-            return x
-        _, dvalue = curve.at(quantity, s_bind)
-        value = _minimum_value(curve, quantity, s_bind)
-        x = x - value / (dvalue * x / zdyn.alpha_value ** 2)  # d/dx = d/dzeta(0) x / alpha^2
-    return x
-
-
-VERTEX_H = 1e-5  # the half-width in s of the parabola through the minimum (see _minimum_value)
-
-
-def _minimum_value(curve: _Curve, quantity: str, s_bind: float):
-    """The minimum over s of ``quantity`` near ``s_bind``, as the vertex of the parabola through
-    s_bind - h, s_bind, s_bind + h.
-
-    The value at s_bind alone would do for the real edge (s_bind is the minimiser to ~1e-9, and the
-    value is stationary there), but not for its derivative: d/dtheta of the value at a fixed s is off by
-    (d2 value / ds dtheta) (s_bind - s*), 2e-6 relative on law 1's upper edge. The vertex carries the
-    motion of the minimiser, so the complex step differentiates the minimum itself. Where the minimum
-    sits on an end of the step (no parabola), the end's value is the minimum and is differentiated as is.
-    """
-    h = VERTEX_H
-    v0, _ = curve.at(quantity, s_bind)
-    if not (curve.s[0] < s_bind - h and s_bind + h < curve.s[-1]):
-        return v0
-    vm, _ = curve.at(quantity, s_bind - h)
-    vp, _ = curve.at(quantity, s_bind + h)
-    curvature = vp - 2.0 * v0 + vm
-    if not np.real(curvature) > 0.0:
-        return v0
-    return v0 - (vp - vm) ** 2 / (8.0 * curvature)
-
-
-def _hermite(za, zb, dza, dzb, u):
-    u2 = u * u
-    u3 = u2 * u
-    return (2 * u3 - 3 * u2 + 1) * za + (u3 - 2 * u2 + u) * dza + (-2 * u3 + 3 * u2) * zb + (u3 - u2) * dzb
+def _affine_phi(zdyn: ZeroDynamics, affine, x: float) -> float:
+    """phi(x) of law 1 as :meth:`ZeroDynamics.return_map` computes it, operation for operation, on one
+    float (Brent's method calls it a dozen times: ~1 us each instead of ~15 us of numpy)."""
+    a, b, lo, hi = affine
+    t = x / zdyn.alpha
+    z0 = 0.5 * (t * t)
+    if z0 > lo * (1.0 + AFFINE_MARGIN) and z0 < hi * (1.0 - AFFINE_MARGIN):
+        return math.sqrt(2.0 * abs(a * z0 + b))
+    return float(zdyn.return_map(x)[0])
 
 
 def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
@@ -403,18 +312,24 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     run of completing values that holds it (the largest run if there is no fixed point): for law 1
     from the conditions linear in zeta(0) (:func:`law1_basin`), for law 2 by bisection on the outcome."""
     x = np.geomspace(SCAN_MIN, SCAN_MAX, SCAN_POINTS)
-    codes, y, _ = zdyn.steps(x / zdyn.alpha, durations=False)
-    ok = codes == 0
+    affine = zdyn.law1_affine if zdyn.law == LAW_TRACK else None
+    if affine is None:
+        codes, y, _ = zdyn.steps(x / zdyn.alpha, durations=False)
+        ok = codes == 0
+        phi = lambda v: zdyn.return_map(v)[0]  # noqa: E731
+    else:  # law 1: no step run but near the basin's edges, the same numbers
+        ok, y = zdyn._affine_outcomes(0.5 * (x / zdyn.alpha) ** 2, *affine)
+        phi = functools.partial(_affine_phi, zdyn, affine)
     nan = math.nan
     if not ok.any():
         return CycleSearch(Outcome.NO_STEP, nan, nan, nan, nan)
     g = np.where(ok, y - x, np.nan)
-    law1 = zdyn.law == LAW_TRACK
+    track = zdyn.law == LAW_TRACK
     fixed = []
     for i in range(len(x) - 1):
         if ok[i] and ok[i + 1] and np.sign(g[i]) != np.sign(g[i + 1]):
-            root = optimize.brentq(lambda v: zdyn.return_map(v)[0] - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
-            if law1:  # the closed form, from the affine map at the bracketed root
+            root = optimize.brentq(lambda v: phi(v) - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
+            if track:  # the closed form, from the affine map at the bracketed root
                 a, b = affine_map(zdyn, root)
                 closed = math.sqrt(2.0 * b / (1.0 - a / zdyn.alpha ** 2))
                 root = closed if abs(closed - root) <= 1e-9 * root else root
@@ -430,7 +345,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
                 i0 = int(np.searchsorted(x, anchor)) - 1
         else:
             i0 = int(np.argmax(ok))
-        if law1:
+        if track:
             basin_min, basin_max = law1_basin(zdyn, float(anchor if anchor is not None else x[i0]))
         else:
             lo = i0

@@ -1,5 +1,6 @@
 """Law 1's basin on one recorded step: the bounds on zeta(0) that zeta(s) > 0 and R_z(s) > 0 set,
-each refined over continuous s.
+each refined over continuous s (:func:`law1_zeta0_bounds`); and the interval of zeta(0) that the
+table's interval ends allow, without a step (:func:`table_zeta0_interval`).
 
 Law 1's step is affine in zeta(0): zeta(s) = A(s) zeta(0) + B(s) with A = d zeta / d zeta(0) (the
 variational column of the recorded step), and R_z(s) is affine in zeta(s). So every s bounds zeta(0)
@@ -24,7 +25,8 @@ import numpy as np
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import kernel
 from copwalk.core.path import PT_SIZE
-from copwalk.core.zd_table import C_AL, C_DL, N_COLS, dsddot_at_row, sddot_at_row, table_row
+from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_LD, C_S, N_COLS, dsddot_at_row, sddot_at_row,
+                                   table_row)
 from copwalk.core.zero_dynamics import RC_DRZ, RC_DSDD, RC_DZETA, RC_RZ, RC_S, RC_SDDOT, RC_SDOT
 
 Q_ZETA = 0  # the condition zeta(s) > 0 (else the robot falls back)
@@ -243,4 +245,52 @@ def law1_zeta0_bounds(rec, z0, p, coeffs, cop, lp, l_min, l_max):
                     lo = bound if bound > lo else lo
                 else:
                     hi = bound if bound < hi else hi
+    return lo, hi
+
+
+@kernel
+def _law1_pq(table, r):
+    """P, Q of law 1's d zeta / ds = P zeta + Q at row r."""
+    l = table[r, C_LD]  # noqa: E741
+    den = table[r, C_D0] + l * table[r, C_DL]
+    return -2.0 * (table[r, C_A0] + l * table[r, C_AL]) / den, -(table[r, C_G0] + l * table[r, C_GL]) / den
+
+
+@kernel
+def _bound_row(table, r, a, b, lo, hi):
+    """lo, hi narrowed by zeta = a zeta(0) + b > 0 and R_z > 0 at row r."""
+    p, q = _law1_pq(table, r)
+    k = table[r, C_DL] * p + 2.0 * table[r, C_AL]  # R_z = k zeta + c on the path
+    c = table[r, C_DL] * q + table[r, C_GL]
+    for a_, b_ in ((a, b), (k * a, k * b + c)):  # a_ zeta(0) + b_ > 0
+        if a_ > 0.0:
+            lo = max(lo, -b_ / a_)
+        elif a_ < 0.0:
+            hi = min(hi, -b_ / a_)
+    return lo, hi
+
+
+@kernel
+def table_zeta0_interval(table):
+    """(lo, hi): the zeta(0) for which law 1's step keeps zeta > 0 and R_z > 0 at every interval end of
+    the table (real), its RK4 step zeta_b = M zeta_a + N composed along s; lo >= hi if none."""
+    lo = 0.0
+    hi = np.inf
+    a = 1.0  # zeta = a zeta(0) + b at the current interval's start
+    b = 0.0
+    for i in range(table.shape[0] // 3):
+        ra = 3 * i
+        lo, hi = _bound_row(table, ra, a, b, lo, hi)
+        h = table[ra + 2, C_S] - table[ra, C_S]
+        pa, qa = _law1_pq(table, ra)
+        pm, qm = _law1_pq(table, ra + 1)
+        pb, qb = _law1_pq(table, ra + 2)
+        # the kernel's stages (copwalk.core.zd_rk4), on the homogeneous part (a) and on b with the forcing
+        ka0, kb0 = pa * a, pa * b + qa
+        ka1, kb1 = pm * (a + 0.5 * h * ka0), pm * (b + 0.5 * h * kb0) + qm
+        ka2, kb2 = pm * (a + 0.5 * h * ka1), pm * (b + 0.5 * h * kb1) + qm
+        ka3, kb3 = pb * (a + h * ka2), pb * (b + h * kb2) + qb
+        a = a + h * (ka0 + 2.0 * ka1 + 2.0 * ka2 + ka3) / 6.0
+        b = b + h * (kb0 + 2.0 * kb1 + 2.0 * kb2 + kb3) / 6.0
+        lo, hi = _bound_row(table, ra + 2, a, b, lo, hi)
     return lo, hi

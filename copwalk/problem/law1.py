@@ -19,7 +19,7 @@ import numpy as np
 
 from copwalk.core import zd_table as zt
 from copwalk.core import zero_dynamics as zd
-from copwalk.core.zd_basin import law1_zeta0_bounds
+from copwalk.core import zd_basin
 
 
 def coefficients(table):
@@ -58,28 +58,11 @@ def chain(M, N):
 
 
 def table_zeta0_interval(table) -> tuple[float, float]:
-    """(lo, hi): the zeta(0) for which zeta > 0 and R_z > 0 at every interval end of the table (real).
-
-    Fewer conditions than the recorded step's (its middles too) and the continuous refinement's, so
-    the interval holds the basin (up to round-off); (nan, nan) if it is empty."""
-    P, Q = coefficients(table)
-    s = table[:, zt.C_S]
-    M, N, _ = rk4_affine(P, Q, s[2::3] - s[0::3])
-    A, B = chain(M, N)
-    ends = (3 * np.arange(len(M))[:, None] + np.array([0, 2])).ravel()  # interval starts and ends
-    Az = np.stack([A[:-1], A[1:]], axis=1).ravel()  # zeta at the rows `ends`
-    Bz = np.stack([B[:-1], B[1:]], axis=1).ravel()
-    dl, al, gl = table[ends, zt.C_DL], table[ends, zt.C_AL], table[ends, zt.C_GL]
-    k = dl * P[ends] + 2.0 * al  # R_z = k zeta + c on the path
-    c = dl * Q[ends] + gl
-    lo, hi = 0.0, math.inf
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for a_, b_ in ((Az, Bz), (k * Az, k * Bz + c)):  # a_ zeta(0) + b_ > 0
-            bound = -b_ / a_
-            if (a_ > 0).any():
-                lo = max(lo, float(np.max(bound[a_ > 0])))
-            if (a_ < 0).any():
-                hi = min(hi, float(np.min(bound[a_ < 0])))
+    """(lo, hi): the zeta(0) for which zeta > 0 and R_z > 0 at every interval end of the (real) table
+    (:mod:`copwalk.core.zd_basin`). Fewer conditions than the recorded step's (its middles too) and
+    the continuous refinement's, so the interval holds the basin (up to round-off); (nan, nan) if it
+    is empty."""
+    lo, hi = zd_basin.table_zeta0_interval(table)
     return (lo, hi) if lo < hi else (math.nan, math.nan)
 
 
@@ -96,4 +79,4 @@ def zeta0_bounds(zdyn, x: float) -> tuple[float, float]:
     z0, code, rec = recorded_step(zdyn, x)
     if code != 0:
         return math.nan, math.nan
-    return law1_zeta0_bounds(rec, z0, zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, zdyn.l_min, zdyn.l_max)
+    return zd_basin.law1_zeta0_bounds(rec, z0, zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, zdyn.l_min, zdyn.l_max)

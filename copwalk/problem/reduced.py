@@ -34,6 +34,10 @@ AFFINE_SCAN = 48  # sdot_k(1) scanned for a completing step of law 1, from which
 # them the kernel decides, so an outcome never depends on the edges' refinement (1e-9 relative)
 AFFINE_MARGIN = 1e-6
 AFFINE_RETRIES = 3  # choices of law 1's reference step from its basin before the kernel's scan decides
+# the scans' grids, once (geomspace is ~15 us a call, a tenth of law 1's search)
+_SCAN = np.geomspace(SCAN_MIN, SCAN_MAX, SCAN_POINTS)
+_AFFINE_SCAN = np.geomspace(SCAN_MIN, SCAN_MAX, AFFINE_SCAN)
+_SCAN.flags.writeable = _AFFINE_SCAN.flags.writeable = False
 COMPLEX_STEP = 1e-30  # imaginary step of complex-step derivatives (no subtraction: any tiny value)
 
 
@@ -153,7 +157,7 @@ class ZeroDynamics:
         is one interval); None for law 2, a complex table, or no completing step on a coarse scan."""
         if self.law != LAW_TRACK or self.is_complex:
             return None
-        x = np.geomspace(SCAN_MIN, SCAN_MAX, AFFINE_SCAN)
+        x = _AFFINE_SCAN
         z0 = 0.5 * (x / self.alpha) ** 2
         # The completing steps of the scan without running them: first those in the interval the table's
         # interval ends allow, then, once a completing step gave the basin, those in the basin; the
@@ -311,7 +315,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     first stable fixed point (else the first), with its exact slope. With ``basin``, the edges of the
     run of completing values that holds it (the largest run if there is no fixed point): for law 1
     from the conditions linear in zeta(0) (:func:`law1_basin`), for law 2 by bisection on the outcome."""
-    x = np.geomspace(SCAN_MIN, SCAN_MAX, SCAN_POINTS)
+    x = _SCAN
     affine = zdyn.law1_affine if zdyn.law == LAW_TRACK else None
     if affine is None:
         codes, y, _ = zdyn.steps(x / zdyn.alpha, durations=False)
@@ -326,14 +330,13 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     g = np.where(ok, y - x, np.nan)
     track = zdyn.law == LAW_TRACK
     fixed = []
-    for i in range(len(x) - 1):
-        if ok[i] and ok[i + 1] and np.sign(g[i]) != np.sign(g[i + 1]):
-            root = optimize.brentq(lambda v: phi(v) - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
-            if track:  # the closed form, from the affine map at the bracketed root
-                a, b = affine_map(zdyn, root)
-                closed = math.sqrt(2.0 * b / (1.0 - a / zdyn.alpha ** 2))
-                root = closed if abs(closed - root) <= 1e-9 * root else root
-            fixed.append(float(root))
+    for i in np.flatnonzero(ok[:-1] & ok[1:] & (np.sign(g[:-1]) != np.sign(g[1:]))):
+        root = optimize.brentq(lambda v: phi(v) - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)
+        if track:  # the closed form, from the affine map at the bracketed root
+            a, b = affine_map(zdyn, root)
+            closed = math.sqrt(2.0 * b / (1.0 - a / zdyn.alpha ** 2))
+            root = closed if abs(closed - root) <= 1e-9 * root else root
+        fixed.append(float(root))
     slopes = [slope(zdyn, r) for r in fixed]
     stable = [r for r, d in zip(fixed, slopes) if abs(d) < 1.0]
     anchor = stable[0] if stable else (fixed[0] if fixed else None)

@@ -17,10 +17,11 @@ the path and its checks, the packed arrays), the zero-dynamics table on ``analys
 - ``config_hash, new Config``: the config's hash that ``Problem.from_config`` and the result's
   provenance take (a YAML dump, memoised per Config; a sweep cell's config is new, so it pays one).
 
-Each figure is the median over ``rounds`` of the median of ``repeat`` calls; with ``--before``,
+Each row prints the median and the fastest of all ``rounds`` x ``repeat`` calls; with ``--before``,
 each round times the before and after calls back to back (the order swapping every round), both
 trees' kernels compiled in this process into one empty numba cache (benchmarks/bench_ab.py: why,
-and how the before tree is loaded beside this one), and the ratio after / before is per round.
+and how the before tree is loaded beside this one), and the ratio after / before is that of the
+round's medians.
 No asserts.
 """
 
@@ -67,13 +68,13 @@ def calls(package: str) -> dict:
     }
 
 
-def per_call(f, repeat: int) -> float:
+def per_call(f, repeat: int) -> list[float]:
     ts = []
     for _ in range(repeat):
         t = time.perf_counter()
         f()
         ts.append(time.perf_counter() - t)
-    return statistics.median(ts)
+    return ts
 
 
 def main() -> None:
@@ -103,16 +104,20 @@ def main() -> None:
             for row in times:
                 for label in order:
                     times[row][label].append(per_call(trees[label][row], args.repeat))
-    print(f"median per call over {args.rounds} rounds (each the median of {args.repeat} calls)")
+    # on the shared machine a call of a few ms is often preempted: the median of all calls is what a
+    # loaded machine gives, the fastest call what the code costs when it runs
+    ms = lambda ts: f"{1e3 * statistics.median(ts):7.3f} {1e3 * min(ts):7.3f}"  # noqa: E731
+    flat = lambda rounds: [t for ts in rounds for t in ts]  # noqa: E731
+    print(f"per call, ms: median and fastest of {args.rounds} rounds x {args.repeat} calls")
     if args.before is None:
         for row, t in times.items():
-            print(f"{row:42s} {1e3 * statistics.median(t['after']):8.3f} ms")
+            print(f"{row:42s} {ms(flat(t['after']))}")
         return
-    print(f"{'':42s} {'before':>10s} {'this tree':>10s}   after/before per round: median [min, max]")
+    print(f"{'':42s} {'before':>15s} {'this tree':>15s}   after/before, per round's medians: median [min, max]")
     for row, t in times.items():
-        ratios = [a / b for a, b in zip(t["after"], t["before"])]
-        print(f"{row:42s} {1e3 * statistics.median(t['before']):7.3f} ms {1e3 * statistics.median(t['after']):7.3f} ms"
-              f"   {statistics.median(ratios):5.3f} [{min(ratios):.3f}, {max(ratios):.3f}]")
+        ratios = [statistics.median(a) / statistics.median(b) for a, b in zip(t["after"], t["before"])]
+        print(f"{row:42s} {ms(flat(t['before']))} {ms(flat(t['after']))}   "
+              f"{statistics.median(ratios):5.3f} [{min(ratios):.3f}, {max(ratios):.3f}]")
 
 
 if __name__ == "__main__":

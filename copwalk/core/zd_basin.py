@@ -25,7 +25,8 @@ import numpy as np
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import kernel
 from copwalk.core.path import PT_SIZE
-from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_LD, C_S, N_COLS, dsddot_at_row, sddot_at_row,
+from copwalk.core.laws import LP_CODE, NATURAL
+from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_LD, C_S, N_COLS, ROW0, _dsdd, _sddot,
                                    table_row)
 from copwalk.core.zero_dynamics import RC_DRZ, RC_DSDD, RC_DZETA, RC_RZ, RC_S, RC_SDDOT, RC_SDOT
 
@@ -75,9 +76,12 @@ def _value(rec, quantity, s, p, coeffs, cop, lp, l_min, l_max, pt, w, row):
     dz = _hermite(rec[a, RC_DZETA], rec[b, RC_DZETA], _dtangent(rec, a) * h, _dtangent(rec, b) * h, u)
     if quantity == Q_ZETA:
         return z, dz
-    table_row(p, coeffs, cop, lp, s, 0, pt, w, row)
-    _, _, rz, _, natural, _ = sddot_at_row(row, z, lp, l_min, l_max)
-    drz = (row[C_DL] * dsddot_at_row(row, z, lp, l_min, l_max, natural) + 2.0 * row[C_AL]) * dz
+    # zd_table.sddot_at_row and dsddot_at_row, on a one-row table kept across calls (they copy the row
+    # into a new one: an allocation each, a fifth of the time here)
+    table_row(p, coeffs, cop, lp, s, 0, pt, w, row[0])
+    law = int(lp[LP_CODE].real)
+    _, _, rz, _, natural, _ = _sddot(row, ROW0, z, lp, law, l_min, l_max, NATURAL)
+    drz = (row[0, C_DL] * _dsdd(row, ROW0, z, lp, law, l_min, l_max, NATURAL, natural) + 2.0 * row[0, C_AL]) * dz
     return rz, drz
 
 
@@ -234,7 +238,7 @@ def law1_zeta0_bounds(rec, z0, p, coeffs, cop, lp, l_min, l_max):
     bounds zeta(0) from above. Real arrays only."""
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     w = np.empty(TB_SIZE + 12, dtype=p.dtype)
-    row = np.zeros(N_COLS, dtype=p.dtype)
+    row = np.zeros((1, N_COLS), dtype=p.dtype)
     lo = 0.0
     hi = np.inf
     for quantity in (Q_ZETA, Q_RZ):

@@ -160,10 +160,9 @@ class ZeroDynamics:
         x = _AFFINE_SCAN
         z0 = 0.5 * (x / self.alpha) ** 2
         # The completing steps of the scan without running them: first those in the interval the table's
-        # interval ends allow, then, once a completing step gave the basin, those in the basin; the
-        # middle one is the step the affine map is taken from. Within AFFINE_RETRIES the choice
-        # repeats itself and is the one the kernel's outcomes on the scan give; else the kernel decides.
-        ok = np.zeros(x.shape, bool)
+        # interval ends allow, then those in the basin of the step chosen, the middle one of them. Once
+        # that choice repeats itself it is the kernel's: its outcomes on the scan are the basin's
+        # (_affine_outcomes, tests/problem/test_law1_fast_search.py). Else the kernel's scan decides.
         lo_t, hi_t = law1.table_zeta0_interval(np.real(self.table))
         guess = (z0 > lo_t) & (z0 < hi_t)
         for _ in range(AFFINE_RETRIES):

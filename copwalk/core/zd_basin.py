@@ -9,11 +9,11 @@ points, then refined on the three intervals around it by Brent's bounded minimis
 Hermite interpolants (zeta and its tangent, through the interval ends with their slopes in s) and R_z
 from the model at s (one table row).
 
-This is the arithmetic of :meth:`copwalk.problem.reduced._Curve.binding` (Python, also complex),
+This is the arithmetic of :meth:`copwalk.problem.edges._Curve.binding` (Python, also complex),
 operation for operation, the minimiser scipy's ``minimize_scalar(method="bounded")`` (Brent's
 fminbound, scipy 1.17) transcribed: the Python version pays ~10 us of interpreter and dispatch per
-evaluation, this one ~0.3 us (one table row), and the results are the same bits
-(tests/problem/test_law1_basin_kernel.py).
+evaluation, this one ~0.5 us (one table row; a basin 0.1 ms, not 2.5 ms), and the results are the same bits
+(tests/problem/test_law1_fast_search.py).
 """
 
 from __future__ import annotations

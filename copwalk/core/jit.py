@@ -113,6 +113,8 @@ def _cached_njit(**options):
 
     def decorate(py_func):
         dispatcher = compile_lazily(py_func)
+        if not hasattr(dispatcher, "py_func"):  # NUMBA_DISABLE_JIT=1: njit gave the plain function back
+            return dispatcher
         dispatcher._cache = CoreFunctionCache(dispatcher.py_func)  # what Dispatcher.enable_caching does
         return dispatcher
 

@@ -23,6 +23,7 @@ from copwalk.outcomes import Outcome
 from copwalk.problem import law1
 from copwalk.problem.edges import _Curve, curve_zeta0_bounds, edge_newton  # noqa: F401 (edge_newton: the API)
 from copwalk.problem.reference import ReferencePath
+from copwalk.problem.roots import brentq  # scipy's Brent without scipy.optimize's 0.3-0.5 s import
 
 # sdot_k(1) scanned for the basin and the fixed point (1/s); the bracket is then refined by bisection
 SCAN_MIN = 0.02
@@ -313,8 +314,6 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     first stable fixed point (else the first), with its exact slope. With ``basin``, the edges of the
     run of completing values that holds it (the largest run if there is no fixed point): for law 1
     from the conditions linear in zeta(0) (:func:`law1_basin`), for law 2 by bisection on the outcome."""
-    from scipy.optimize import brentq  # here, not on import: scipy.optimize takes 0.2-0.4 s to load
-
     x = _SCAN
     affine = zdyn.law1_affine if zdyn.law == LAW_TRACK else None
     if affine is None:

@@ -226,7 +226,8 @@ class AnalysisConfig:
 
 # copwalk optimize: what is minimised (basin: its width in sdot_k(1) maximised; basin_ratio: basin_max / basin_min)
 OBJECTIVES = ("torque", "basin", "basin_ratio", "slope", "gsn")
-FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "cop.start", "cop.end", "control.target")
+FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "path.bezier", "cop.start", "cop.end",
+             "control.target")
 _POSITIVE, _BOUND = above(0), lambda x: None if x is None or x > 0 else f"{x}: a bound must be > 0"
 
 
@@ -265,6 +266,9 @@ class OptimizeConfig:
     perturb: float = key(2.0, unit="deg", check=at_least(0),
                          doc="size of those perturbations (uniform in [-perturb, perturb] on every free angle)")
     seed: int = key(0, unit="1", check=at_least(0), doc="of the perturbations")
+    degree: int | None = key(None, unit="1", since="2026-12-24",
+                             doc="design a Bezier path of this degree (>= the start's), raised one degree at a "
+                                 "time from the start's path, each optimum the next start (null: the path's own form)")
 
 
 @dataclass(frozen=True, slots=True)

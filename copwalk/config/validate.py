@@ -299,14 +299,18 @@ def _free_key(item, key: str) -> str:
     import re
 
     text = _text(item, key).strip()
-    m = re.match(r"^([a-z_.]+)(?:\[(\d+)\])?$", text)
+    m = re.match(r"^([a-z_.]+)((?:\[\d+\])*)$", text)
     base = m.group(1) if m else text
     if base not in FREE_KEYS:
         match = difflib.get_close_matches(base, FREE_KEYS, n=1, cutoff=0.6)
         hint = f"did you mean {match[0]!r}? " if match else ""
         raise _Invalid(key, f"{text!r} is not a decision variable ({hint}expected one of {', '.join(FREE_KEYS)})")
-    if m and m.group(2) is not None:
-        _require(base in ("path.q_end", "path.dq_end", "path.q_mid") and int(m.group(2)) < 5, key,
+    index = [int(j) for j in re.findall(r"\d+", m.group(2))] if m else []
+    if base == "path.bezier":
+        _require(len(index) <= 2 and (not index or index[0] < 5), key,
+                 f"{text!r}: path.bezier, a row path.bezier[i] (i < 5) or a control point path.bezier[i][k]")
+    elif index:
+        _require(base in ("path.q_end", "path.dq_end", "path.q_mid") and len(index) == 1 and index[0] < 5, key,
                  f"{text!r}: only path.q_end, path.dq_end and path.q_mid have items, [0] to [4]")
     return text
 
@@ -329,7 +333,11 @@ def _build_optimize(raw) -> OptimizeConfig:
     for name in ("speed_tol", "clearance", "torque_limit", "rz_margin", "mu", "rho_max", "max_change", "perturb",
                  "grid", "max_iter", "starts", "seed"):
         vals[name] = _number(sec, OptimizeConfig, name, key)
-    return OptimizeConfig(objective=objective, free=free, speed=speed, **vals)
+    degree = _get(sec, "degree", key)
+    if degree is not None:
+        degree = _integer(degree, "optimize.degree")
+        _require(3 <= degree <= 12, "optimize.degree", f"a Bezier degree from 3 to 12, got {degree}")
+    return OptimizeConfig(objective=objective, free=free, speed=speed, degree=degree, **vals)
 
 
 def build(raw: Mapping, source: str, overrides: tuple = ()) -> Config:

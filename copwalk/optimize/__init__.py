@@ -34,6 +34,7 @@ class DesignResult:
     verification: Verification | None
     best_config: object | None  # the optimum as a validated Config
     error: str = ""  # why there is no optimum ("" if there is one)
+    stages: tuple = ()  # optimize.degree: (degree, J of its optimum or nan) of each degree on the way
 
     @property
     def starts(self) -> list[StartOutcome]:
@@ -52,7 +53,80 @@ class DesignResult:
 
 def design_gait(cfg, map=builtins.map, speed: float | None = None, starts=None) -> DesignResult:  # noqa: A002
     """Optimise ``cfg.optimize``'s objective from ``cfg``'s gait, then summarise before and after and run
-    the full-order check on the optimum."""
+    the full-order check on the optimum. With ``optimize.degree``, a Bezier path of that degree
+    (:func:`design_by_degree`)."""
+    if cfg.optimize.degree is not None:
+        return design_by_degree(cfg, map=map, speed=speed, starts=starts)
+    return _design(cfg, map, speed, starts)
+
+
+def at_degree(cfg, degree: int):
+    """``cfg`` with its path as a Bezier path of ``degree``: the same curve (converted, then raised by
+    exact degree elevation), completed; the four-point decision variables become path.bezier."""
+    import numpy as np
+
+    from copwalk.config import PathConfig
+    from copwalk.problem import Problem
+    from copwalk.problem.paths import elevate, monomial_to_bezier
+
+    ctrl = monomial_to_bezier(Problem.from_config(cfg).reference.coeffs)
+    if ctrl.shape[1] - 1 > degree:
+        raise ValueError(f"optimize.degree: {degree} is below the path's own degree {ctrl.shape[1] - 1}")
+    while ctrl.shape[1] - 1 < degree:
+        ctrl = elevate(ctrl)
+    rows = tuple(tuple(float(x) for x in row) for row in np.degrees(np.real(ctrl)))
+    free: list[str] = []
+    for item in cfg.optimize.free:
+        item = "path.bezier" if item.split("[")[0] in ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha") else item
+        if item not in free:
+            free.append(item)
+    return dataclasses.replace(cfg, path=PathConfig(bezier=rows),
+                               optimize=dataclasses.replace(cfg.optimize, free=tuple(free), degree=None))
+
+
+def design_by_degree(cfg, map=builtins.map, speed: float | None = None, starts=None) -> DesignResult:  # noqa: A002
+    """``optimize.degree``: optimise at the start's degree, raise the optimum by one degree (the same curve,
+    so a feasible start of the same objective), optimise again, up to the degree asked; a degree whose
+    optimum is worse than its start keeps the start, so the degree-M optimum is never worse than the
+    degree-(M - 1) one. Returns the last degree's result with the first one's "before"."""
+    import math
+
+    from copwalk.problem import Problem
+
+    target = cfg.optimize.degree
+    degree = Problem.from_config(cfg).reference.coeffs.shape[1] - 1
+    current = at_degree(cfg, degree)
+    first = result = _design(current, map, speed, starts)
+    stages = [(degree, _objective(result))]
+    while degree < target and result.best_config is not None:
+        degree += 1
+        start = at_degree(result.best_config, degree)
+        start = dataclasses.replace(start, optimize=dataclasses.replace(start.optimize, starts=1))
+        nxt = _design(start, map, result.speed, None)
+        if nxt.best_config is None or not _objective(nxt) <= _objective(result) * (1 + 1e-12):
+            kept = dataclasses.replace(start, optimize=dataclasses.replace(start.optimize, max_iter=0))
+            nxt = _design(kept, map, result.speed, None)  # the raised optimum itself, checked
+        result = nxt
+        stages.append((degree, _objective(result)))
+    if degree < target:  # stopped: no optimum to raise
+        stages.append((target, math.nan))
+    return dataclasses.replace(result, before=first.before, stages=tuple(stages))
+
+
+def _objective(result: DesignResult) -> float:
+    """The optimum's objective in its own units (J, slope^2, the GSN, minus the basin's width or log ratio):
+    each degree's Design scales it by its own start."""
+    import math
+
+    best, design = result.optimisation.best, result.optimisation.design
+    if best is None:
+        return math.nan
+    scale = {"torque": design.j_scale, "gsn": design.gsn_scale, "basin": design.width_scale,
+             "basin_ratio": design.ratio_scale}.get(design.opt.objective, 1.0)
+    return float(best.objective) * scale
+
+
+def _design(cfg, map, speed, starts) -> DesignResult:  # noqa: A002
     from copwalk.errors import ConfigError
 
     opt = optimise(cfg, map=map, speed=speed, starts=starts)

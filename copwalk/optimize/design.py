@@ -30,12 +30,13 @@ DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed
 CLEARANCE_SAFETY = 1e-4  # m added to the sinusoid's peak on the optimiser's points, so that it holds between them
 COP_MARGIN = 2e-3  # m: law 2's CoP stays this far inside the foot, so that its free branch is the motion
 LAW2_ALPHA_MIN = 1.01  # law 2's closed-form cycle needs alpha > 1 (sdot rises towards its target)
-SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha": 0.05, "cop.start": 0.02,
-          "cop.end": 0.02, "control.target": 0.5}
+SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha": 0.05, "path.bezier": 5.0,
+          "cop.start": 0.02, "cop.end": 0.02, "control.target": 0.5}
+FOUR_POINT_FREE = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha")
 _ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
 # constraint groups in the order of the stacked vector
 GROUPS = ("double_support", "speed", "torque", "rz", "friction", "zeta", "cop", "clearance", "impact", "cyclic",
-          "joint_limits", "j_max", "gsn_max", "basin_width")
+          "joint_limits", "alpha", "j_max", "gsn_max", "basin_width")
 JOINT_SCALE = np.radians(5.0)  # the joint_limits group in units of 5 deg
 JOINT_NAMES = ("stance knee", "stance hip", "swing knee", "swing hip", "stance ankle")  # q1..q5, docs/model.md
 LAW1_ONLY = ("basin", "basin_ratio")  # objectives on law 1's basin (law 2's has no closed form here)
@@ -48,10 +49,34 @@ class Variable:
     name: str
     index: int | None
     scale: float
+    point: int | None = None  # path.bezier[index][point]: the control point of row ``index``
 
     def get(self, cfg):
         v = getattr(getattr(cfg, self.section), self.name)
-        return v[self.index] if self.index is not None else v
+        v = v[self.index] if self.index is not None else v
+        return v[self.point] if self.point is not None else v
+
+
+def _bezier_variables(cfg, item: str, index: list[int]) -> list[Variable]:
+    """path.bezier (every row), path.bezier[i] (one row) or path.bezier[i][k]: control points c_1..c_M.
+    c_0 = E c_M under path.complete, and only c_1's component along E Delta q'(1) counts (alpha), so c_0
+    is never a variable and a complete path's c_1 stays free for alpha alone."""
+    path = cfg.path
+    if path.kind != "bezier":
+        raise ValueError(f"optimize.free: {item} needs a path.bezier path (this one is the four-point form; "
+                         "optimize.degree converts it)")
+    M = len(path.bezier[0]) - 1
+    rows = [index[0]] if index else range(5)
+    points = [index[1]] if len(index) == 2 else range(1, M + 1)
+    out = []
+    for i in rows:
+        for k in points:
+            if k == 0 and path.complete:
+                raise ValueError(f"optimize.free: {item}: c_0 = E c_M under path.complete (not a variable)")
+            if k > M:
+                raise ValueError(f"optimize.free: {item}: the path has control points 0 to {M}")
+            out.append(Variable(f"path.bezier[{i}][{k}]", "path", "bezier", i, SCALES["path.bezier"], k))
+    return out
 
 
 def variables(cfg) -> list[Variable]:
@@ -59,6 +84,13 @@ def variables(cfg) -> list[Variable]:
     out: list[Variable] = []
     law2 = cfg.control.law == 2
     for item in cfg.optimize.free:
+        if item.startswith("path.bezier"):
+            out += [v for v in _bezier_variables(cfg, item, [int(j) for j in re.findall(r"\d+", item)])
+                    if v.key not in [u.key for u in out]]
+            continue
+        if cfg.path.kind == "bezier" and item.split("[")[0] in FOUR_POINT_FREE:
+            raise ValueError(f"optimize.free: {item} is a four-point key and this path is path.bezier: free "
+                             "path.bezier (or rows path.bezier[i], points path.bezier[i][k])")
         m = _ITEM.match(item)
         base, index = m.group(1), m.group(2)
         section, name = base.split(".")
@@ -83,7 +115,11 @@ def with_values(cfg, variables_: list[Variable], values) -> "object":
     sections: dict[str, dict] = {}
     for var, v in zip(variables_, values):
         fields = sections.setdefault(var.section, {})
-        if var.index is None:
+        if var.point is not None:  # path.bezier[i][k]
+            rows = [list(r) for r in fields.get(var.name, getattr(getattr(cfg, var.section), var.name))]
+            rows[var.index][var.point] = v
+            fields[var.name] = tuple(tuple(r) for r in rows)
+        elif var.index is None:
             fields[var.name] = v
         else:
             current = list(fields.get(var.name, getattr(getattr(cfg, var.section), var.name)))
@@ -193,14 +229,15 @@ class Design:
         self._values: dict[bytes, dict] = {}
         self._grads: dict[bytes, dict] = {}
         self.joint_bounds = joint_limits(cfg)
+        self.alpha_min = alpha_min = LAW2_ALPHA_MIN if cfg.control.law == 2 else 0.5
+        self.bezier = cfg.path.kind == "bezier"  # alpha follows from c_1 (paths.complete_bezier): a constraint
         foot = cfg.robot.foot
         self.foot = (foot.heel, foot.toe)
         box = self.opt.max_change
-        alpha_min = LAW2_ALPHA_MIN if cfg.control.law == 2 else 0.5
         self.bounds = [((-foot.heel - v0) / s, (foot.toe - v0) / s) if v.section == "cop" else
                        ((alpha_min - v0) / s, (4.0 - v0) / s) if v.name == "alpha" else
                        ((0.1 - v0) / s, None) if v.name == "target" else
-                       (-box / s, box / s) if v.name in ("q_end", "q_mid") else (None, None)
+                       (-box / s, box / s) if v.name in ("q_end", "q_mid", "bezier") else (None, None)
                        for v, v0, s in zip(self.vars, self.x0_values, self.scales)]
 
     # ---- values -------------------------------------------------------------------------------
@@ -246,6 +283,8 @@ class Design:
         if self.joint_bounds:  # q^d(s) within robot.joint_limits at s = 0, the clearance points and s = 1
             groups["joint_limits"] = np.concatenate([(g.joints[:, i] - v if side == "lower" else v - g.joints[:, i])
                                                      for i, side, v in self.joint_bounds]) / JOINT_SCALE
+        if self.bezier:
+            groups["alpha"] = np.array([(g.alpha - self.alpha_min) / SCALES["path.alpha"]])
         if g.law == 2:  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
             heel, toe = self.foot
             groups["cop"] = np.concatenate([g.cop + heel - cop_margin, toe - cop_margin - g.cop]) / 0.01

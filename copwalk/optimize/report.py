@@ -54,7 +54,7 @@ def report(cfg, design: Design) -> GaitReport:
     from copwalk.analysis.poincare import analyse
     from copwalk.config import to_yaml
     from copwalk.errors import ConfigError
-    from copwalk.problem.reference import path_coefficients
+    from copwalk.problem.paths import path_type_of
 
     evaluator = Evaluator(cfg, cfg.analysis.grid, clearance_points=CLEARANCE_CHECK)
     closed: Gait = evaluator.gait(cfg)
@@ -89,8 +89,7 @@ def report(cfg, design: Design) -> GaitReport:
     if walked is None:  # no cycle is walked: nothing to show of the closed form, which is not a motion
         summary["J"] = math.nan
         curves = {k: v if k == "s" else np.full_like(v, math.nan) for k, v in curves.items()}
-    path = cfg.path
-    coeffs = path_coefficients(evaluator.p, path.q_end_rad, path.dq_end_rad, path.q_mid_rad, path.alpha)
+    coeffs = path_type_of(cfg.path).construct(evaluator.p, cfg.path).coeffs
     return GaitReport(summary, active, fine_violations, curves, np.real(coeffs), to_yaml(cfg))
 
 

@@ -1,4 +1,5 @@
-"""Speed of Bezier paths (issue 25): a law-1 analysis of a degree-6 path against the four-point path's.
+"""Speed of Bezier paths (issue 25): a law-1 analysis of a degree-6 path against the four-point path's,
+and one optimiser evaluation by degree.
 
     python benchmarks/bench_bezier.py [--repeat 15]
 
@@ -65,6 +66,23 @@ def main() -> None:
           f"build {bmed['Bezier degree 6'] / bmed['four-point']:.2f}")
     print(f"same gait: fixed points differ by {abs(a.fixed_point - b.fixed_point):.1e}, slopes by "
           f"{abs(a.slope - b.slope):.1e}")
+    # one optimiser evaluation (objective and every constraint group, copwalk.optimize.design) by degree
+    from copwalk.optimize import at_degree
+    from copwalk.optimize.design import Design
+
+    for degree in (None, 4, 6, 8):
+        cfg = four if degree is None else at_degree(four, degree)
+        design = Design(cfg)
+        x = design.x0_values.copy()
+        design._raw(x)
+        ts = []
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            design._raw(x)
+            ts.append(time.perf_counter() - t0)
+        name = "four-point" if degree is None else f"Bezier degree {degree}"
+        print(f"{name:16s} one optimiser evaluation {statistics.median(ts) * 1e3:6.2f} ms "
+              f"({len(design.vars)} variables; target at degree 8: <= 5 ms)")
 
 
 if __name__ == "__main__":

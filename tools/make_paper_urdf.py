@@ -48,27 +48,36 @@ def _joint(name: str, parent: str, child: str, xyz: str) -> str:
             f'    <limit lower="-3.14159" upper="3.14159" effort="150" velocity="10"/>\n  </joint>\n')
 
 
-def paper_urdf(robot, name: str = "paper_biped") -> str:
-    """The URDF text of a :class:`copwalk.config.schema.RobotConfig`."""
-    t, th, sh, ft = robot.torso, robot.thigh, robot.shank, robot.foot
-    out = ['<?xml version="1.0"?>\n',
-           "<!-- The planar five-link biped of Djoudi & Chevallereau, Sect. 2.1, written by\n"
-           "     tools/make_paper_urdf.py from copwalk's configuration; read by `copwalk robot from-urdf`. -->\n",
-           f'<robot name="{name}">\n',
-           f'  <copwalk rotor_inertia="{robot.rotor_inertia!r}" gravity="{robot.gravity!r}"/>\n',
+def _walker(robot, name: str, comment: str, head: str, shank_end, tail: str = "") -> str:
+    """The torso and the two legs down to the knee's shank, then ``shank_end(side)`` (the rest of the
+    shank link and what hangs below it)."""
+    t, th, sh = robot.torso, robot.thigh, robot.shank
+    out = ['<?xml version="1.0"?>\n', comment, f'<robot name="{name}">\n', head,
            '  <link name="torso">\n', _inertial(t.mass, t.com, t.inertia, t.com),
            _box(0.0, 0.5 * t.length, (TORSO_WIDTH[0], TORSO_WIDTH[1], t.length)), "  </link>\n"]
     for side, y in (("left", HIP_Y), ("right", -HIP_Y)):
         out += [_joint(f"{side}_hip", "torso", f"{side}_thigh", f"0 {y!r} 0"),
                 f'  <link name="{side}_thigh">\n', _inertial(th.mass, -th.com, th.inertia, th.com), "  </link>\n",
                 _joint(f"{side}_knee", f"{side}_thigh", f"{side}_shank", f"0 0 {-th.length!r}"),
-                f'  <link name="{side}_shank">\n', _inertial(sh.mass, -sh.com, sh.inertia, sh.com), "  </link>\n",
-                _joint(f"{side}_ankle", f"{side}_shank", f"{side}_foot", f"0 0 {-sh.length!r}"),
-                f'  <link name="{side}_foot">\n',  # massless: no <inertial>
-                _box(0.5 * (ft.toe - ft.heel), -0.5 * ft.height, (ft.toe + ft.heel, FOOT_WIDTH, ft.height)),
-                "  </link>\n"]
-    out.append("</robot>\n")
-    return "".join(out)
+                f'  <link name="{side}_shank">\n', _inertial(sh.mass, -sh.com, sh.inertia, sh.com), shank_end(side)]
+    return "".join(out) + tail + "</robot>\n"
+
+
+def paper_urdf(robot, name: str = "paper_biped") -> str:
+    """The URDF text of a :class:`copwalk.config.schema.RobotConfig`."""
+    sh, ft = robot.shank, robot.foot
+
+    def ankle_and_foot(side: str) -> str:
+        return ("  </link>\n" + _joint(f"{side}_ankle", f"{side}_shank", f"{side}_foot", f"0 0 {-sh.length!r}")
+                + f'  <link name="{side}_foot">\n'  # massless: no <inertial>
+                + _box(0.5 * (ft.toe - ft.heel), -0.5 * ft.height, (ft.toe + ft.heel, FOOT_WIDTH, ft.height))
+                + "  </link>\n")
+
+    return _walker(robot, name,
+                   "<!-- The planar five-link biped of Djoudi & Chevallereau, Sect. 2.1, written by\n"
+                   "     tools/make_paper_urdf.py from copwalk's configuration; read by `copwalk robot from-urdf`. -->\n",
+                   f'  <copwalk rotor_inertia="{robot.rotor_inertia!r}" gravity="{robot.gravity!r}"/>\n',
+                   ankle_and_foot)
 
 
 def _transmission(joint: str, reduction: float, motor_inertia: float) -> str:
@@ -88,26 +97,19 @@ def point_foot_urdf(robot, name: str = "point_foot_walker") -> str:
     """The URDF of a point-foot walker as HZD tools ship them: no ankle joint, each shank a cylinder ending
     at the contact point, inertias about the centres of mass, no copwalk extension (gravity: the default),
     the motors only in ROS <transmission> elements (motor inertia and reduction)."""
-    t, th, sh = robot.torso, robot.thigh, robot.shank
-    out = ['<?xml version="1.0"?>\n',
-           "<!-- A point-foot five-link walker in the form HZD tools ship (no ankle, rotor inertia in the\n"
-           "     transmissions), written by tools/make_paper_urdf.py with its point-foot option. -->\n",
-           f'<robot name="{name}">\n',
-           '  <link name="torso">\n', _inertial(t.mass, t.com, t.inertia, t.com),
-           _box(0.0, 0.5 * t.length, (TORSO_WIDTH[0], TORSO_WIDTH[1], t.length)), "  </link>\n"]
-    for side, y in (("left", HIP_Y), ("right", -HIP_Y)):
-        out += [_joint(f"{side}_hip", "torso", f"{side}_thigh", f"0 {y!r} 0"),
-                f'  <link name="{side}_thigh">\n', _inertial(th.mass, -th.com, th.inertia, th.com), "  </link>\n",
-                _joint(f"{side}_knee", f"{side}_thigh", f"{side}_shank", f"0 0 {-th.length!r}"),
-                f'  <link name="{side}_shank">\n', _inertial(sh.mass, -sh.com, sh.inertia, sh.com),
-                f'    <collision>\n      <origin xyz="0 0 {-0.5 * sh.length!r}" rpy="0 0 0"/>\n'
-                f'      <geometry><cylinder radius="0.02" length="{sh.length!r}"/></geometry>\n    </collision>\n',
-                "  </link>\n"]
+    sh = robot.shank
+
+    def cylinder(side: str) -> str:
+        return (f'    <collision>\n      <origin xyz="0 0 {-0.5 * sh.length!r}" rpy="0 0 0"/>\n'
+                f'      <geometry><cylinder radius="0.02" length="{sh.length!r}"/></geometry>\n    </collision>\n'
+                "  </link>\n")
+
     motor = robot.rotor_inertia / REDUCTION ** 2
-    for side in ("left", "right"):
-        out += [_transmission(f"{side}_hip", REDUCTION, motor), _transmission(f"{side}_knee", REDUCTION, motor)]
-    out.append("</robot>\n")
-    return "".join(out)
+    tail = "".join(_transmission(f"{side}_{j}", REDUCTION, motor) for side in ("left", "right") for j in ("hip", "knee"))
+    return _walker(robot, name,
+                   "<!-- A point-foot five-link walker in the form HZD tools ship (no ankle, rotor inertia in the\n"
+                   "     transmissions), written by tools/make_paper_urdf.py with its point-foot option. -->\n",
+                   "", cylinder, tail)
 
 
 def main(argv=None) -> None:

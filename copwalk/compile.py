@@ -194,14 +194,16 @@ def _workload(name: str):
     elif name == "reduced":
         def run():
             from copwalk.analysis.poincare import analyse
+            from copwalk.problem.laws import LAWS
 
-            for law in (1, 2):
+            for law in LAWS:  # every registered law's zero-dynamics entries
                 analyse(load_config(None, {**fast, "control.law": law}))
     else:
         def run():
             from copwalk.analysis.simulate import simulate
+            from copwalk.problem.laws import LAWS
 
-            for law in (1, 2):
+            for law in (code for code, entry in LAWS.items() if entry.closed_loop):
                 simulate(load_config(None, {**fast, "control.law": law, "sim.steps": 1}))
     return run
 

@@ -186,6 +186,7 @@ def draw_figure(number: int, results: dict[str, object]):
 
     from copwalk.plots import poincare as pp
     from copwalk.plots import simulate as ps
+    from copwalk.plots.common import law_label
     from copwalk.plots.stick import plot_stick_diagram
     from copwalk.plots.style import style
 
@@ -196,7 +197,7 @@ def draw_figure(number: int, results: dict[str, object]):
             ax = plot_stick_diagram(rs[0], title=f"Fig. {number}: reference path $q^d(s)$, s = 0, 0.05, ..., 1")
             return ax.figure
         if what == "phase":
-            label = "law 1" if rs[0].law == 1 else rf"law 2, $K_{{vs}}$ = {rs[0].kvs:g}"
+            label = law_label(rs[0])
             return pp.plot_phase_plane(rs[0], title=f"Fig. {number}: phase plane of the zero dynamics, {label}").figure
         if what == "cop":
             return pp.plot_cop_family(rs[0], title=rf"Fig. {number}: CoP $l(s)$, law 2, $K_{{vs}}$ = {rs[0].kvs:g}").figure
@@ -210,7 +211,7 @@ def draw_figure(number: int, results: dict[str, object]):
             versus = what.split("-")[1]
             fig, axes = plt.subplots(1, 3, figsize=(13.0, 3.8), layout="constrained",
                                      gridspec_kw={"width_ratios": [1.0, 1.25, 1.25 if versus == "t" else 1.0]})
-            law = "law 1" if sim.law == 1 else rf"law 2, $K_{{vs}}$ = {ps.result_config(sim).control.kvs:g}"
+            law = law_label(sim)
             error = "with model error" if ps._has_model_error(sim) else "no model error"
             fig.suptitle(f"Fig. {number}: simulation, {law}, {error}, {ps._outcome_note(sim)}")
             ps.plot_walk(sim, axes, sdot_versus=versus)
@@ -226,15 +227,19 @@ def _fmt(v, digits=3) -> str:
     return f"{v:.{digits}g}" if math.isfinite(v) else "–"
 
 
+PAPER_CYCLE = {1: "(paper, law 1: ṡ_c(1) = 3.9 1/s, Δ = 0.68, 1.5 m/s)"}  # law code -> the paper's quote
+
+
 def figure_facts(number: int, results: dict[str, object]) -> str:
     """One line of copwalk's numbers for the index (beside the paper's)."""
     names, what = FIGURES[number]
     rs = [results[n] for n in names]
     r = rs[0]
     if what in ("phase", "return-map", "cop") and len(rs) == 1:
+        paper = PAPER_CYCLE.get(int(r.law))  # the paper's own numbers, where it quotes them
         return (f"ṡ_c(1) = {_fmt(r.fixed_point)} 1/s, Δ = {_fmt(r.slope, 2)}, basin "
                 f"[{_fmt(r.basin_min)}, {_fmt(r.basin_max)}] 1/s, mean speed {_fmt(r.mean_speed)} m/s "
-                "(paper, law 1: ṡ_c(1) = 3.9 1/s, Δ = 0.68, 1.5 m/s)" if r.law == 1 else
+                f"{paper}" if paper else
                 f"ṡ_c(1) = {_fmt(r.fixed_point)} 1/s, Δ = {_fmt(r.slope, 2)}, basin "
                 f"[{_fmt(r.basin_min)}, {_fmt(r.basin_max)}] 1/s")
     if what == "return-map":

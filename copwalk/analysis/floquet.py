@@ -136,7 +136,7 @@ def one_step(problem: Problem, z: np.ndarray, columns: np.ndarray | None = None,
     x0 = problem.state(z[:5], z[5:10], 0.0)
     y0 = np.concatenate([x0, np.zeros(0) if columns is None else np.asarray(columns, float).T.ravel()])
     code, t, _, _, y_end, _, table, _, _, lin, gcol, tan_err = hy.simulate_steps(
-        y0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
+        y0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, 1, rtol, atol, problem.config.sim.max_time, False, k, np.zeros(1), problem.restart,
         no_push() if push is None else push, *hy.tangent_work(k),
     )

@@ -106,7 +106,7 @@ def walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray 
     sim = problem.config.sim
     n = len(ground)
     code, _, step, s_end, y, _, table, *_ = hy.simulate_steps(
-        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
+        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time * max(n, 1), False, 0, ground, problem.restart,
         _no_push() if push is None else push, *hy.tangent_work(0))
     done = int(np.sum(np.isfinite(table[:, hy.T_TIMPACT]))) if table.shape[0] else 0

@@ -20,6 +20,7 @@ from copwalk.core import zd_table as zt
 from copwalk.core.laws import LAW_TRACK
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
+from copwalk.problem.laws import law_of
 from copwalk.problem.reduced import SCAN_MAX, SCAN_MIN, ZeroDynamics, search_cycle
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -77,10 +78,20 @@ class PoincareResult:
         out["alpha"] = self.alpha
         out["fixed_points"] = [float(v) for v in self.fixed_points]
         out["slopes"] = [float(v) for v in self.slopes]
-        if self.law == 2:
-            out["kvs"] = self.kvs
-            out["target"] = self.target
+        law = law_of(self.law)
+        out.update(law.parameters(self, None if all(hasattr(self, k) for k in law.keys) else self._control))
         return out
+
+    @property
+    def _control(self):
+        """The config's control section (for a law parameter the result does not carry), or None."""
+        if not self.config_yaml:
+            return None
+        import yaml
+
+        from copwalk.config import config_from_dict
+
+        return config_from_dict(yaml.safe_load(self.config_yaml)).control
 
 
 def _jsonable(v):
@@ -92,29 +103,13 @@ def _jsonable(v):
 
 
 def admissible_region(zdyn: ZeroDynamics, sdot_max: float, n_s: int = 101, n_sdot: int = 121):
-    """Where in the (s, sdot) plane the CoP can stay on the foot with R_z > 0.
-
-    On the path, R_z(l) = (El D0 - Dl E0) / (D0 + l Dl) with E0 = A0 sdot^2 + G0, El = Al sdot^2 + Gl:
-    the numerator does not depend on l. Law 1 needs R_z(l^d(s)) > 0; law 2 needs some l in
-    ]-l_min, l_max[ with R_z(l) > 0, i.e. a denominator of the numerator's sign somewhere on the foot.
-    Returns (s (n_s,), sdot (n_sdot,), mask (n_s, n_sdot)).
-    """
+    """Where in the (s, sdot) plane the law can walk with the CoP on the foot and R_z > 0, as the law
+    says (:meth:`copwalk.problem.laws.ControlLaw.admissible`). Returns (s (n_s,), sdot (n_sdot,), mask
+    (n_s, n_sdot))."""
     t = np.real(zdyn.table)
     rows = np.unique(np.linspace(0, t.shape[0] - 1, n_s).round().astype(int))
-    s = t[rows, zt.C_S]
     sdot = np.linspace(0.0, sdot_max, n_sdot)
-    sd2 = sdot[None, :] ** 2
-    col = lambda c: t[rows, c][:, None]  # noqa: E731
-    e0 = col(zt.C_A0) * sd2 + col(zt.C_G0)
-    el = col(zt.C_AL) * sd2 + col(zt.C_GL)
-    num = el * col(zt.C_D0) - col(zt.C_DL) * e0
-    if zdyn.law == LAW_TRACK:
-        mask = num / (col(zt.C_D0) + col(zt.C_LD) * col(zt.C_DL)) > 0.0
-    else:
-        mask = np.zeros(num.shape, bool)
-        for l in np.linspace(-zdyn.l_min, zdyn.l_max, 61)[1:-1]:
-            mask |= num / (col(zt.C_D0) + l * col(zt.C_DL)) > 0.0
-    return s, sdot, mask
+    return t[rows, zt.C_S], sdot, law_of(zdyn.law).admissible(zdyn, rows, sdot)
 
 
 def analyse(source: "Config | Problem", grid: int | None = None) -> PoincareResult:

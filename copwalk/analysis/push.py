@@ -104,7 +104,7 @@ def pushed_walk(problem: Problem, x0: np.ndarray, s: float, impulse: float, sign
     n = 1 + cfg.push.recovery_steps
     sim = cfg.sim
     code, _, step, *_ = hy.simulate_steps(
-        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
+        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, False, 0, np.zeros(n), problem.restart, push,
         *hy.tangent_work(0))
     return int(code), int(step)

@@ -87,9 +87,8 @@ def numeric_keys(cfg: Config) -> list[str]:
     for k in profile_of(cfg.cop).keys:
         v = getattr(cfg.cop, k)
         keys.extend([f"cop.{k}"] if isinstance(v, float) else [f"cop.{k}[{i}]" for i in range(len(v))])
-    if cfg.control.law != 1:
-        keys += [f"control.{k}" for k in law_of(cfg.control.law).keys
-                 if isinstance(getattr(cfg.control, k), float)]
+    keys += [f"control.{k}" for k in law_of(cfg.control.law).keys  # the law's own keys (none for law 1)
+             if isinstance(getattr(cfg.control, k), float)]
     return keys
 
 

@@ -296,7 +296,7 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
     ground = np.zeros(n) if ground is None else np.ascontiguousarray(ground, dtype=np.float64)
     push = no_push() if push is None else np.ascontiguousarray(push, dtype=np.float64)
     code, t, step, s_end, x_end, _, table, rec, counts, _, _, _ = hy.simulate_steps(
-        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
+        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, bool(record), 0, ground, problem.restart, push,
         *hy.tangent_work(0),
     )

@@ -57,7 +57,9 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, q
 
 
 def _line(r, seconds: float) -> str:
-    name = f"law {r.law}" + (f", K_vs {r.kvs:g}" if r.law == 2 else "")
+    from copwalk.problem.laws import law_of
+
+    name = law_of(r.law).name(r, sep=" ")
     mf = f"> {r.resolvable_bound:.3g} (above the resolvable bound)" if r.above_bound else f"{r.mfpt:.5g}"
     text = (f"{name:16s} {r.distribution} sigma {r.sigma * 1000:g} mm, restart {r.restart}: MFPT {mf} steps, "
             f"from the cycle {r.start_expected_steps:.5g}; stationary sdot {r.stationary_mean:.5g} "

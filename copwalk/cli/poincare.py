@@ -21,10 +21,10 @@ def default_output(kind: str, cfg) -> Path:
 def _human(result, cfg, path: Path | None) -> str:
     from copwalk.outcomes import Outcome
 
-    law = result.law
-    head = f"copwalk poincare: {describe_law(cfg)}, alpha = {result.alpha:g}"
-    if law == 2:
-        head += f", K_vs = {result.kvs:g}, target sdot_c = {result.target}"
+    from copwalk.problem.laws import law_of
+
+    head = (f"copwalk poincare: {describe_law(cfg)}, alpha = {result.alpha:g}"
+            + law_of(result.law).settings(result, full=True))
     lines = [head, f"  path             step length {result.step_length:.4g} m, swing-foot clearance >= "
                    f"{result.min_clearance * 1e3:.3g} mm on s in [0.1, 0.9]"]
     if result.outcome == Outcome.CYCLE:

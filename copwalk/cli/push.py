@@ -39,12 +39,14 @@ def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, 
     path = save_and_report("push", cfg, output, no_save, write_push, results, as_json, "curves", elapsed)
     if as_json:
         return
+    from copwalk.problem.laws import law_of
+
     p = cfg.push
     click.echo(f"copwalk push: impulse on the {p.point} at {p.angle:g} deg, survived = {p.recovery_steps} more "
                f"steps, bisection to {p.tolerance:g} N s in [0, {p.max_impulse:g}] N s, {len(results[0].phases)} "
                f"phases, {elapsed:.1f} s")
     for r in results:
-        name = f"law {r.law}" + (f", K_vs = {r.kvs:g}" if r.law == 2 else "")
+        name = law_of(r.law).name(r)
         click.echo(f"  {name:18s} forward  min {r.forward.min():6.3g} max {r.forward.max():6.3g} N s;  "
                    f"backward min {r.backward.min():6.3g} max {r.backward.max():6.3g} N s")
     if path is not None:

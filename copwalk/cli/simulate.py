@@ -33,10 +33,9 @@ def _human(sim, cfg, path: Path | None) -> str:
 
     from copwalk.outcomes import Outcome
 
-    law = sim.law
-    head = f"copwalk simulate: {describe_law(cfg)}, {_plant_text(cfg)}"
-    if law == 2:
-        head += f", K_vs = {cfg.control.kvs:g}"
+    from copwalk.problem.laws import law_of
+
+    head = f"copwalk simulate: {describe_law(cfg)}, {_plant_text(cfg)}" + law_of(sim.law).settings(cfg.control)
     lines = [head]
     if sim.outcome == Outcome.NO_CYCLE:
         lines.append(f"  outcome          {sim.outcome.message}: nothing simulated")

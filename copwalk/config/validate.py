@@ -240,7 +240,8 @@ def _build_cop(raw, foot: FootParams) -> CopConfig:
 def _build_control(raw) -> ControlConfig:
     sec = _section(raw, "control", ControlConfig)
     law = _integer(_get(sec, "law", "control"), "control.law")
-    _require(law in (1, 2), "control.law", f"{law} is not a control law: expected 1 (CoP tracked) or 2 (CoP monitored)")
+    # a registered code (copwalk.problem.laws): checked where the law is looked up, Problem.build
+    _require(law >= 1, "control.law", f"{law} is not a control law: expected a registered law's code, 1 or more")
     kvs = _real(_get(sec, "kvs", "control"), "control.kvs")
     _require(kvs >= 0, "control.kvs", f"{_fmt(kvs)}: K_vs must be >= 0")
     target = _get(sec, "target", "control")

@@ -43,7 +43,7 @@ from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, T
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
-from copwalk.core.laws import LAW_TRACK, LP_CODE, LP_KVS, law_sddot, target_speed
+from copwalk.core.laws import LF_TRACKS_COP, LP_CODE, LP_FLAGS, LP_KVS, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
@@ -332,7 +332,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     aux[A_MODE] = natural
     aux[A_GMODE] = g_mode
     if full:
-        if law == LAW_TRACK:
+        if int(lp[LP_FLAGS]) & LF_TRACKS_COP:  # (22)'s denominator, guarded where the CoP is held at l^d
             n2 = 0.0
             p2 = 0.0
             for k in range(5):

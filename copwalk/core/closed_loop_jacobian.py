@@ -13,7 +13,7 @@ import numpy as np
 
 from copwalk.core import status
 from copwalk.core.biped import P_LMAX, P_LMIN, TB_M, link_rates_into
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE
+from copwalk.core.laws import LP_CODE, LP_KVS, MODE_NATURAL, law_gradient
 from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, cop_gradients_into,
                                          gamma_difference_b_into, gamma_jacobian_b_into, t_congruence_into)
 from copwalk.core.path import PT_D1, PT_D2, PT_D3
@@ -35,14 +35,6 @@ def dsig(x, sval, a, inv_d2, dpow):
     if u < 1e-17:
         return dpow
     return sval * (1.0 + a * u) / (x * (1.0 + u))
-
-
-@inline_kernel
-def _ratio_gradient(w, g, lam, val, inv_den, out, oo):
-    """Gradient of val = -(e0 + lam el) / (d0 + lam dl) for a constant lam, from the gradients of d0,
-    dl, e0, el at w[g:g + 48] (rows of 12), into out[oo:oo + 12]."""
-    for k in range(12):
-        out[oo + k] = -(w[g + 24 + k] + lam * w[g + 36 + k] + val * (w[g + k] + lam * w[g + 12 + k])) * inv_den
 
 
 @nrt_free_jit
@@ -139,34 +131,9 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
         w[gr + k] = 0.0
     for k in range(12):
         w[gs + k] = 0.0
-    if law == LAW_TRACK:  # (22) with l = l^d(s)
-        lam = w[W_LAW + LW_LD]
-        den = d0 + lam * dl
-        if den == 0.0:
-            code = status.SINGULAR
-        else:
-            val = -(e0 + lam * el) / den
-            _ratio_gradient(w, g, lam, val, 1.0 / den, w, gs)
-            w[gs + 10] -= (el + val * dl) * w[W_LAW + LW_DLD] / den
-    elif law == LAW_MONITOR:
-        kvs = lp[LP_KVS]
-        dsc = w[W_LAW + LW_DSC]
-        w[gr + 10] = w[W_LAW + LW_D2SC] * sd + kvs * dsc  # (28)
-        w[gr + 11] = dsc - kvs
-        lmin = pc[P_LMIN]
-        lmax = pc[P_LMAX]
-        den1 = d0 - lmin * dl
-        den2 = d0 + lmax * dl
-        if den1 == 0.0 or den2 == 0.0:
-            code = status.SINGULAR
-        else:  # (30)
-            _ratio_gradient(w, g, -lmin, -(e0 - lmin * el) / den1, 1.0 / den1, w, gr + 12)
-            _ratio_gradient(w, g, lmax, -(e0 + lmax * el) / den2, 1.0 / den2, w, gr + 24)
-        m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
-        if m == MODE_HEEL or m == MODE_TOE or m == MODE_FREE:
-            for k in range(12):
-                w[gs + k] = w[gr + 12 * m + k]
-    else:
+    m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
+    if not law_gradient(law, lp[LP_KVS], sd, d0, dl, e0, el, w[W_LAW + LW_LD], w[W_LAW + LW_DLD],
+                        w[W_LAW + LW_DSC], w[W_LAW + LW_D2SC], pc[P_LMIN], pc[P_LMAX], m, w, g, gs, gr):
         code = status.SINGULAR
     for row in range(3):
         for k in range(12):

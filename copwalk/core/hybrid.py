@@ -31,7 +31,7 @@ from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
                                       N_EV, N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, guards_into, rhs)
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
-from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL
+from copwalk.core.laws import LF_BRANCHES, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL, has_flag
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
 from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
                                      T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SAT_TIME, T_SD0, T_SD1, T_STEP,
@@ -187,7 +187,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     tan_err = 0.0
     max_steps = int(ctrl[K_MAX_STEPS])
     forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
-    law2 = int(lp[LP_CODE]) == LAW_MONITOR
+    law2 = has_flag(lp, LF_BRANCHES)
     step = 1
     row = 0
     code = -1

@@ -6,18 +6,33 @@ Both layers reduce the CoP relation (11) along the path to
 
 the zero dynamics with d0 = N_s0, dl = N_sl, e0 = A0 sdot^2 + G0, el = Al sdot^2 + Gl (eqs. 25-26),
 the closed loop with d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl at the actual state
-(eqs. 22, 29). Each law turns (d0, dl, e0, el) into sddot here; :func:`law_sddot` dispatches on the
-law code, and an unknown code is an error (``ok`` false), never law 2. (The zero dynamics tabulates
-law 2's heel and toe values (30), affine in sdot^2 at a point of the path, and calls
-:func:`law2_branch` with them.)
+(eqs. 22, 29). Each law turns (d0, dl, e0, el) into sddot here.
+
+The contract of a law's kernels (what copwalk.problem.laws.ControlLaw registers):
+
+* its capability flags ``LF_*``, packed in ``lp[LP_FLAGS]`` and read by the kernels instead of the
+  law's code (the zero dynamics reads them at compile time from :data:`KERNELS`, the closed loop and
+  the hybrid loop at run time from ``lp``);
+* :class:`LawKernels`: sddot and d sddot / d zeta at a row of the zero-dynamics table
+  (:mod:`copwalk.core.zd_table`: the zero dynamics compiles one step per registered code, from these
+  hooks, so a law defined outside copwalk.core brings its own jitted row kernels);
+* the closed loop's sddot at the state and its gradient, :func:`law_sddot` and :func:`law_gradient`:
+  dispatchers on the code at run time, for the codes in :data:`CLOSED_LOOP_LAWS` only; an unknown code
+  is an error (``ok`` false, the caller refuses such a law before running), never another law.
+
+(The zero dynamics tabulates law 2's heel and toe values (30), affine in sdot^2 at a point of the
+path, and calls :func:`law2_branch` with them.)
 
 Packed law parameters (``lp``, built by :mod:`copwalk.problem.laws`):
 
-    lp[LP_CODE]  LAW_TRACK (1, CoP tracked, eq. 22) or LAW_MONITOR (2, CoP monitored, eqs. 28-31)
-    lp[LP_KVS]   K_vs of eq. (28)
-    lp[LP_NSEG]  number of segments of law 2's target sdot_c(s) (0 for law 1)
-    lp[LP_SEG:]  the segments, each [s_a, s_b, n, value (n), d/ds (n), d2/ds2 (n)]: Chebyshev
-                 coefficients on [s_a, s_b] of sdot_c and of its first two s-derivatives
+    lp[LP_CODE]   the law's code: LAW_TRACK (1, CoP tracked, eq. 22), LAW_MONITOR (2, CoP monitored,
+                  eqs. 28-31), or a code registered outside copwalk.core
+    lp[LP_KVS]    K_vs of eq. (28) (0 for a law without it)
+    lp[LP_NSEG]   number of segments of law 2's target sdot_c(s) (0 for a law without a target)
+    lp[LP_FLAGS]  the law's capability flags LF_* (a bit mask)
+    lp[LP_SEG:]   the segments, each [s_a, s_b, n, value (n), d/ds (n), d2/ds2 (n)]: Chebyshev
+                  coefficients on [s_a, s_b] of sdot_c and of its first two s-derivatives (a law
+                  without a target puts its own parameters here)
 
 The target is one smooth function of s, evaluated by :func:`target_speed` wherever law 2 needs it
 (the zero-dynamics tables and the closed loop alike); outside its segments it continues linearly.
@@ -27,7 +42,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.jit import kernel
+from typing import Callable, NamedTuple
+
+from copwalk.core.jit import inline_kernel, kernel
 
 LAW_TRACK = 1  # law 1: l = l^d(s)
 LAW_MONITOR = 2  # law 2: l in ]-l_min, l_max[
@@ -44,8 +61,49 @@ NATURAL = np.int64(MODE_NATURAL)
 LP_CODE = 0
 LP_KVS = 1
 LP_NSEG = 2
-LP_SEG = 3
+LP_FLAGS = 3
+LP_SEG = 4
 SEG_HEAD = 3  # s_a, s_b, n
+
+# capability flags (lp[LP_FLAGS]): what the kernels ask of a law instead of its code
+LF_READS_SPEED = 1  # its free branch's sddot reads sdot = sqrt(2 zeta) (law 2's aim (28)): an RK4 stage
+#                     past zeta = 0 shortens the step instead of failing it
+LF_BRANCHES = 2  # its sddot switches branch (law 2's (31)): branches read, switches located as events
+LF_TRACKS_COP = 4  # the CoP is held at l^d(s) (law 1): l is the table's l^d, (22)'s denominator guarded
+LF_COP_ON_FOOT = 8  # the CoP is kept on the foot by construction (law 2): admissible where some l on the
+#                     foot gives R_z > 0
+LF_AFFINE = 16  # sddot affine in zeta with one branch: the step is affine in zeta(0) (law 1's closed forms)
+
+
+class LawKernels(NamedTuple):
+    """The jitted hooks of one law at a row R[r] of the zero-dynamics table (columns
+    copwalk.core.zd_table.C_*), with zeta = sdot^2 / 2 and sd = sqrt(2 zeta) where the law reads sdot:
+
+    ``row_sddot(R, r, zeta, sd, lp, law, l_min, l_max, mode, held) -> (sddot, ok, natural mode, switch)``
+        ok false on a singular denominator; ``held`` (a literal bool): ``mode`` is known, the natural
+        branch and switch value need not be computed (a law with one branch returns MODE_FREE, 1.0);
+    ``row_dsdd(R, r, zeta, lp, law, m) -> d sddot / d zeta`` in branch ``m`` (never MODE_NATURAL).
+
+    ``law`` is the law's code (a literal). The hooks' Python bodies are inlined into the step, so they
+    take exactly these argument names, allocate nothing and call only jitted kernels; a plain
+    function or a numba dispatcher (its ``py_func``) will do."""
+
+    flags: int
+    row_sddot: Callable
+    row_dsdd: Callable
+
+
+KERNELS: dict = {}  # code -> LawKernels: the laws the zero dynamics compiles a step for
+
+
+def register_kernels(code: int, kernels: LawKernels) -> LawKernels:
+    """Register a law's kernels under its code (once: a code is never rebound, since numba's cache
+    keeps a compiled step per code)."""
+    old = KERNELS.get(int(code))
+    if old is not None and old != kernels:
+        raise ValueError(f"law code {code} already has kernels")
+    KERNELS[int(code)] = kernels
+    return kernels
 
 
 @kernel
@@ -205,6 +263,16 @@ def law2_aim(kvs, sc, dsc, sd):
 
 
 @kernel
+def has_flag(lp, flag):
+    """Whether the law packed in ``lp`` declares capability ``flag`` (LF_*)."""
+    return (int(lp[LP_FLAGS].real) & flag) != 0
+
+
+# the codes law_sddot and law_gradient dispatch on: the laws the closed loop can run
+CLOSED_LOOP_LAWS = (LAW_TRACK, LAW_MONITOR)
+
+
+@kernel
 def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     """sddot of law ``code`` at speed sdot from the CoP relation's coefficients, in ``mode``;
     returns (sddot, ok, natural mode, switch value).
@@ -219,6 +287,44 @@ def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     if code == LAW_MONITOR:
         return law2_sddot(d0, dl, e0, el, l_min, l_max, law2_aim(kvs, sc, dsc, sd), mode)
     return 0.0 * d0, False, MODE_FREE, 0.0
+
+
+@inline_kernel
+def ratio_gradient(w, g, lam, val, inv_den, out, oo):
+    """Gradient of val = -(e0 + lam el) / (d0 + lam dl) for a constant lam, from the gradients of d0,
+    dl, e0, el at w[g:g + 48] (rows of 12), into out[oo:oo + 12]."""
+    for k in range(12):
+        out[oo + k] = -(w[g + 24 + k] + lam * w[g + 36 + k] + val * (w[g + k] + lam * w[g + 12 + k])) * inv_den
+
+
+@inline_kernel
+def law_gradient(code, kvs, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
+    """The closed loop's d sddot / d(q, dq, s, sdot) into w[gs:gs + 12] in branch ``m`` (the mode in
+    use, resolved), from the gradients of d0, dl, e0, el at w[g:g + 48]; law 2's gradients of its target
+    (28), u1 and u2 (30) into w[gr:gr + 36] (left zero by law 1). Returns ok (false: a singular
+    denominator or a code without a closed-loop gradient, never another law's)."""
+    if code == LAW_TRACK:  # (22) with l = l^d(s)
+        den = d0 + l_d * dl
+        if den == 0.0:
+            return False
+        val = -(e0 + l_d * el) / den
+        ratio_gradient(w, g, l_d, val, 1.0 / den, w, gs)
+        w[gs + 10] -= (el + val * dl) * dl_d / den
+        return True
+    if code == LAW_MONITOR:
+        w[gr + 10] = d2sc * sd + kvs * dsc  # (28)
+        w[gr + 11] = dsc - kvs
+        den1 = d0 - l_min * dl
+        den2 = d0 + l_max * dl
+        ok = not (den1 == 0.0 or den2 == 0.0)
+        if ok:  # (30)
+            ratio_gradient(w, g, -l_min, -(e0 - l_min * el) / den1, 1.0 / den1, w, gr + 12)
+            ratio_gradient(w, g, l_max, -(e0 + l_max * el) / den2, 1.0 / den2, w, gr + 24)
+        if m == MODE_HEEL or m == MODE_TOE or m == MODE_FREE:
+            for k in range(12):
+                w[gs + k] = w[gr + 12 * m + k]
+        return ok
+    return False
 
 
 def law_code(lp: np.ndarray) -> int:

@@ -13,8 +13,8 @@ import numpy as np
 from copwalk.core import status
 from copwalk.core.interpolants import hermite_zero
 from copwalk.core.jit import inline_kernel, nrt_free_jit
-from copwalk.core.laws import LAW_MONITOR, MODE_FREE
-from copwalk.core.zd_table import C_AL, C_DL, C_GL, C_S, _dsdd, _row_rz, _speed, _stage
+from copwalk.core.laws import MODE_FREE
+from copwalk.core.zd_table import C_AL, C_DL, C_GL, C_S, _dsdd, _row_rz, _speed, _stage, has_branches, reads_speed
 
 HALVE = -3  # _rk4: a stage value left zeta > 0 in law 2's free branch; shorten the step
 RZ_SAFE = 0.05  # R_z above this fraction of m g: the stages' estimates of R_z suffice
@@ -38,7 +38,8 @@ def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     dR_z come back as zt and 0). Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start,
     middle and end, natural branch at the middle and the end, zt_b, zt_m, dR_z at the start, middle and
     end, duration by Simpson's rule on 1/sdot), code -1 when the step went through and HALVE when a
-    stage value left zeta > 0 in law 2's free branch (whose sddot, the aim (28), needs sqrt(2 zeta)):
+    stage value left zeta > 0 in the free branch of a law that reads sdot (law 2's aim (28) needs
+    sqrt(2 zeta)):
     the step must be shortened, not failed, since RK4's stage values are not the solution. (On the
     heel or the toe law 2's sddot is affine in zeta, as law 1's, and a stage value past zeta = 0 is
     harmless: halving there would close in on the fall-back point geometrically, never reaching it.)
@@ -52,7 +53,7 @@ def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
     zero = 0.0 * zeta
-    free = law == LAW_MONITOR and mode == MODE_FREE
+    free = reads_speed(law) and mode == MODE_FREE
     sd_a = np.sqrt(2.0 * zeta)
     if np.isnan(k0_in):
         k0, rz_a, ok0 = _stage(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode)
@@ -106,7 +107,7 @@ def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
     nat_m = mode
     nat_b = mode
     sdd_b = np.nan + zero
-    if law == LAW_MONITOR or min(rz_a.real, rz_m.real, rz_b.real) < RZ_SAFE * R[r0, C_GL].real:
+    if has_branches(law) or min(rz_a.real, rz_m.real, rz_b.real) < RZ_SAFE * R[r0, C_GL].real:
         _, rz_m, _, nat_m, _ = _row_rz(R, r0 + 1, zeta_m, sd_m, lp, law, l_min, l_max, mode)
         sdd_b, rz_b, _, nat_b, _ = _row_rz(R, r0 + 2, zeta_b, sd_b, lp, law, l_min, l_max, mode)
     # dR_z / d zeta(0) = (Dl d sddot / d zeta + 2 Al) d zeta / d zeta(0)

@@ -8,22 +8,28 @@ On the path q = q^d(s), dq = q' sdot, ddq = q' sddot + q'' sdot^2, every term of
 with D0 = N_s0, Dl = N_sl of (26). Everything that depends on s only is tabulated once per path
 (:func:`build_table`) at the three RK4 stage points of every interval of a grid in s (columns ``C_*``;
 rows in triples: interval start, middle, end, so a jump of l^d(s) on an interval boundary is
-integrated exactly). The sddot of each law at a row comes from :mod:`copwalk.core.laws`, shared with
-the closed loop: :func:`~copwalk.core.laws.law_sddot`, except that law 2's branch (31) is fed with the
-heel and toe values (30) tabulated here (:func:`~copwalk.core.laws.law2_branch`); the step itself is
-:mod:`copwalk.core.zero_dynamics`.
+integrated exactly). The sddot of each law at a row, and its d sddot / d zeta, are the law's row
+kernels (:class:`copwalk.core.laws.LawKernels`, registered in :data:`copwalk.core.laws.KERNELS`; laws 1
+and 2's are here, law 2's branch (31) fed with the heel and toe values (30) tabulated here,
+:func:`~copwalk.core.laws.law2_branch`), chosen when a step is compiled for its law's code, as are the
+law's capability flags (:func:`reads_speed`, :func:`has_branches`, :func:`tracks_cop`); the step itself
+is :mod:`copwalk.core.zero_dynamics`.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from numba import types
+from numba.core.errors import TypingError
+from numba.extending import overload
 
 from copwalk.core.biped import (P_G, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into,
                                 model_terms)
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LP_CODE, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE,
-                               NATURAL, law2_aim, law2_branch, law_sddot, target_speed)
+from copwalk.core.laws import (KERNELS, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
+                               LF_TRACKS_COP, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL, LawKernels,
+                               law2_aim, law2_branch, register_kernels, sddot_at_cop, target_speed)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
 C_S = 0  # s
@@ -152,14 +158,88 @@ def build_table(p, coeffs, cop, lp, s_points):
     return table
 
 
+# ---- a law's hooks and flags, chosen at compile time from its literal code ------------------------
+_OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
+
+
+def kernels_of(law) -> LawKernels:
+    """The registered kernels of a law given as a numba type (a literal code); an unknown or non-literal
+    code is a typing error, never another law's kernels."""
+    if not isinstance(law, types.IntegerLiteral):
+        raise TypingError(f"the zero dynamics compiles one step per law: its code must be a literal, got {law}")
+    found = KERNELS.get(law.literal_value)
+    if found is None:
+        raise TypingError(f"no zero-dynamics kernels registered for law code {law.literal_value}")
+    return found
+
+
+def _flag_test(bit: int, doc: str):
+    def test(law):  # pragma: no cover - jitted code only
+        raise NotImplementedError("a compile-time flag test: jitted code only")
+
+    @overload(test, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
+    def _ol(law):
+        on = bool(kernels_of(law).flags & bit)
+        return lambda law: on
+    test.__doc__ = doc
+    return test
+
+
+reads_speed = _flag_test(LF_READS_SPEED, "Whether the law's free branch reads sdot (LF_READS_SPEED).")
+has_branches = _flag_test(LF_BRANCHES, "Whether the law switches branch (LF_BRANCHES).")
+tracks_cop = _flag_test(LF_TRACKS_COP, "Whether the law holds the CoP at l^d(s) (LF_TRACKS_COP).")
+
+
+def law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):  # pragma: no cover - jitted code only
+    """The law's row_sddot hook (LawKernels) for the literal code ``law``."""
+    raise NotImplementedError("jitted code only")
+
+
+def law_dsdd(R, r, zeta, lp, law, m):  # pragma: no cover - jitted code only
+    """The law's row_dsdd hook (LawKernels) for the literal code ``law``."""
+    raise NotImplementedError("jitted code only")
+
+
+# the hook's own Python body is the implementation, inlined once (an inlined wrapper around an inlined
+# kernel trips numba's IR scope check), so the hooks take the stubs' arguments, names included
+@overload(law_row, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
+def _ol_law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):
+    f = kernels_of(law).row_sddot
+    return getattr(f, "py_func", f)
+
+
+@overload(law_dsdd, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
+def _ol_law_dsdd(R, r, zeta, lp, law, m):
+    f = kernels_of(law).row_dsdd
+    return getattr(f, "py_func", f)
+
+
 @_kernel
 def _speed(zeta, law):
     """sdot = sqrt(2 zeta) where the law reads it (law 2's aim (28)), 0 otherwise."""
-    return np.sqrt(2.0 * zeta) if law == LAW_MONITOR else 0.0 * zeta
+    return np.sqrt(2.0 * zeta) if reads_speed(law) else 0.0 * zeta
+
+
+# ---- laws 1 and 2 at a row --------------------------------------------------------------------------
+@inline_kernel
+def _track_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):
+    """Law 1 at row r: (22) with the CoP at l^d(s); one branch."""
+    sd2 = 2.0 * zeta
+    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
+    el = R[r, C_AL] * sd2 + R[r, C_GL]
+    sdd, ok = sddot_at_cop(R[r, C_D0], R[r, C_DL], e0, el, R[r, C_LD])
+    return sdd, ok, MODE_FREE, 1.0
 
 
 @inline_kernel
-def _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, held):
+def _track_dsdd(R, r, zeta, lp, law, m):
+    """Law 1's d sddot / d zeta with the CoP held at l^d: -(2 A0 + 2 l Al) / (D0 + l Dl)."""
+    l = R[r, C_LD]
+    return -2.0 * (R[r, C_A0] + l * R[r, C_AL]) / (R[r, C_D0] + l * R[r, C_DL])
+
+
+@inline_kernel
+def _law2_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):
     """Law 2 at row r from the tabulated heel and toe values (C_UH*, C_UT*): (sddot, ok, natural mode,
     switch value), or with ``held`` (``mode`` known, not MODE_NATURAL) only (sddot, ok) and the
     branch computed alone."""
@@ -183,16 +263,28 @@ def _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, held):
 
 
 @inline_kernel
+def _monitor_dsdd(R, r, zeta, lp, law, m):
+    """Law 2's d sddot / d zeta in branch m: the held CoP's U1 on the heel or the toe (30), the aim's
+    (sdot_c' - K_vs) / sdot on the free branch (28)."""
+    if m == MODE_FREE:
+        return (R[r, C_DSC] - lp[LP_KVS]) / np.sqrt(2.0 * zeta)
+    if m == MODE_HEEL:
+        return R[r, C_UH1]
+    if m == MODE_TOE:
+        return R[r, C_UT1]
+    return 0.0 * R[r, C_UT1] + np.nan  # no such branch: never another one's coefficient
+
+
+register_kernels(LAW_TRACK, LawKernels(LF_TRACKS_COP | LF_AFFINE, _track_row, _track_dsdd))
+register_kernels(LAW_MONITOR, LawKernels(LF_READS_SPEED | LF_BRANCHES | LF_COP_ON_FOOT, _law2_row, _monitor_dsdd))
+
+
+# ---- the step's evaluations at a row, for any registered law ----------------------------------------
+@inline_kernel
 def _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode):
-    """law_sddot at row r of R for zeta = sdot^2/2 (``sd``: :func:`_speed` of it): (sddot, ok, natural
-    mode, switch value)."""
-    if law == LAW_MONITOR:
-        return _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, False)
-    sd2 = 2.0 * zeta
-    e0 = R[r, C_A0] * sd2 + R[r, C_G0]
-    el = R[r, C_AL] * sd2 + R[r, C_GL]
-    return law_sddot(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el, R[r, C_LD],
-                     l_min, l_max, mode)
+    """The law's sddot at row r of R for zeta = sdot^2/2 (``sd``: :func:`_speed` of it): (sddot, ok,
+    natural mode, switch value)."""
+    return law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, False)
 
 
 @_kernel
@@ -201,12 +293,7 @@ def _stage(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     :func:`_row_rz`'s numbers without law 2's natural branch."""
     sd2 = 2.0 * zeta
     el = R[r, C_AL] * sd2 + R[r, C_GL]
-    if law == LAW_MONITOR:
-        sdd, ok, _, _ = _law2_row(R, r, zeta, sd, lp, l_min, l_max, mode, True)
-    else:
-        e0 = R[r, C_A0] * sd2 + R[r, C_G0]
-        sdd, ok, _, _ = law_sddot(law, lp[LP_KVS], R[r, C_SC], R[r, C_DSC], sd, R[r, C_D0], R[r, C_DL], e0, el,
-                                  R[r, C_LD], l_min, l_max, mode)
+    sdd, ok, _, _ = law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, True)
     return sdd, R[r, C_DL] * sdd + el, ok
 
 
@@ -227,7 +314,7 @@ def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
     sdd, rz, ok, natural, g = _row_rz(R, r, zeta, _speed(zeta, law), lp, law, l_min, l_max, mode)
     if not ok:
         return sdd, sdd, sdd, False, natural, g
-    if law == LAW_TRACK:
+    if tracks_cop(law):
         return sdd, R[r, C_LD], rz, True, natural, g
     e0 = R[r, C_A0] * (2.0 * zeta) + R[r, C_G0]
     l = -(R[r, C_D0] * sdd + e0) / rz if rz != 0.0 else 0.0 * rz
@@ -236,16 +323,10 @@ def _sddot(R, r, zeta, lp, law, l_min, l_max, mode):
 
 @_kernel
 def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
-    """d sddot / d zeta at row r in the branch used (``mode``, or ``natural`` for MODE_NATURAL): for a CoP
-    held at l (law 1's l^d, law 2's heel or toe) -(2 A0 + 2 l Al) / (D0 + l Dl); for law 2's free
-    branch (sdot_c' - K_vs) / sdot."""
+    """d sddot / d zeta at row r in the branch used (``mode``, or ``natural`` for MODE_NATURAL): the
+    law's row_dsdd hook."""
     m = natural if mode == MODE_NATURAL else mode
-    if law == LAW_MONITOR and m == MODE_FREE:
-        return (R[r, C_DSC] - lp[LP_KVS]) / np.sqrt(2.0 * zeta)
-    if law == LAW_TRACK:
-        l = R[r, C_LD]
-        return -2.0 * (R[r, C_A0] + l * R[r, C_AL]) / (R[r, C_D0] + l * R[r, C_DL])
-    return R[r, C_UH1] if m == MODE_HEEL else R[r, C_UT1]
+    return law_dsdd(R, r, zeta, lp, law, m)
 
 
 @_kernel
@@ -262,14 +343,13 @@ def _one_row(row):
 
 
 @kernel
-def sddot_at_row(row, zeta, lp, l_min, l_max):
-    """(sddot, l, R_z, ok, natural branch, switch value) at one table row (from Python)."""
-    law = int(lp[LP_CODE].real)
+def row_sddot(row, zeta, lp, law, l_min, l_max):
+    """(sddot, l, R_z, ok, natural branch, switch value) at one table row, ``law`` a literal code
+    (from Python: copwalk.core.zero_dynamics.law_entries(code).sddot_at_row)."""
     return _sddot(_one_row(row), ROW0, zeta, lp, law, l_min, l_max, NATURAL)
 
 
 @kernel
-def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
-    """d sddot / d zeta at one table row in branch ``natural`` (from Python)."""
-    law = int(lp[LP_CODE].real)
+def row_dsddot(row, zeta, lp, law, l_min, l_max, natural):
+    """d sddot / d zeta at one table row in branch ``natural``, ``law`` a literal code."""
     return _dsdd(_one_row(row), ROW0, zeta, lp, law, l_min, l_max, NATURAL, natural)

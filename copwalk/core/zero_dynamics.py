@@ -10,19 +10,19 @@ step has the columns ``RC_*`` (reduced curve).
 from __future__ import annotations
 
 import numpy as np
-from numba import types
 from numba.extending import overload
 
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK, LP_CODE, MODE_FREE, MODE_NATURAL, NATURAL
+from copwalk.core.laws import KERNELS, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_NATURAL, NATURAL
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
-                                   _dsdd, _natural_mode, _row_value, _sddot, _speed, table_row)
+                                   _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
+                                   table_row, tracks_cop)
 
 
 # columns of a recorded step (one row per table point)
@@ -161,7 +161,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             continue
         if code != -1:
             return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
-        switch = law == LAW_MONITOR and (nat_m != mode or nat_b != mode)
+        switch = has_branches(law) and (nat_m != mode or nat_b != mode)
         if switch:
             s_star = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w)
             if s_star - s_cur <= SWITCH_STOL:  # the switch is at the start: change branch, integrate nothing
@@ -199,7 +199,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
         if switch:
             table_row(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
             mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
-        elif law == LAW_MONITOR:
+        elif has_branches(law):
             mode = nat_b
         s_end = s_b
         _sub_rows(R, s_cur, s_end, table, ra + 2, p, coeffs, cop, lp, pt, w)
@@ -220,24 +220,33 @@ def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop
 @_kernel
 def _failed_trial(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev,
                   zm, ztm):
-    """:func:`_interval`'s answer to a trial step that failed, all law 1 needs (one branch, never shortened)."""
+    """:func:`_interval`'s answer to a trial step that failed, all a law with one branch that does not read
+    sdot needs (law 1: never switched, never shortened)."""
     zero = 0.0 * zeta
     return code, s_ev, zeta, zeta, zero, np.inf, table[ra, C_S].real, mode, zt, zt, zero
 
 
+def _needs_sub_steps(code: int) -> bool:
+    """Whether a law's interval can need sub-steps: switches of branch, or a step shortened where its
+    sddot reads sdot (LF_BRANCHES, LF_READS_SPEED)."""
+    return bool(KERNELS[code].flags & (LF_BRANCHES | LF_READS_SPEED))
+
+
 def _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
                    s_ev, zm, ztm):
-    """:func:`_interval`, or for law 1 :func:`_failed_trial`. In jitted code the choice is made when a step
-    is compiled for its literal law (numba prunes no branch on a literal int), so law 1's step compiles
-    neither _interval nor law 2's switch location: 5-7 CPU s of a cold law-1 analysis."""
-    f = _failed_trial if law == LAW_TRACK else _interval
+    """:func:`_interval`, or for a law that needs no sub-steps (:func:`_needs_sub_steps`; law 1)
+    :func:`_failed_trial`. In jitted code the choice is made when a step is compiled for its literal law
+    (numba prunes no branch on a literal int), so law 1's step compiles neither _interval nor law 2's
+    switch location: 5-7 CPU s of a cold law-1 analysis."""
+    f = _interval if _needs_sub_steps(law) else _failed_trial
     return f(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev, zm, ztm)
 
 
 def _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
-    """The branch an interval starts in: law 2's natural one where ``mode`` is MODE_NATURAL, law 1's one
-    mode (law 1 compiles no :func:`_natural_mode`); chosen likewise, and inlined (a step's hot loop)."""
-    if law == LAW_TRACK or mode != MODE_NATURAL:
+    """The branch an interval starts in: a law with branches starts in its natural one where ``mode`` is
+    MODE_NATURAL, a law without keeps its one mode (and compiles no :func:`_natural_mode`); chosen
+    likewise, and inlined (a step's hot loop)."""
+    if not KERNELS[law].flags & LF_BRANCHES or mode != MODE_NATURAL:
         return mode
     return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
 
@@ -245,14 +254,16 @@ def _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
 _OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
 
 
-def _is_track(law) -> bool:
-    return isinstance(law, types.IntegerLiteral) and law.literal_value == LAW_TRACK
+def kernels_code(law) -> int:
+    """The literal code of a law's numba type, once its kernels are known to be registered."""
+    kernels_of(law)
+    return law.literal_value
 
 
 @overload(_law_sub_steps, prefer_literal=True, jit_options=_OVERLOAD_FLAGS)
 def _ol_law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
                       s_ev, zm, ztm):
-    f = _failed_trial if _is_track(law) else _interval
+    f = _interval if _needs_sub_steps(kernels_code(law)) else _failed_trial
 
     def impl(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code, s_ev, zm,
              ztm):
@@ -263,7 +274,7 @@ def _ol_law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop
 
 @overload(_law_start_mode, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
 def _ol_law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
-    if _is_track(law):
+    if not kernels_of(law).flags & LF_BRANCHES:
         return lambda table, ra, zeta, lp, law, l_min, l_max, mode: mode
 
     def start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
@@ -359,7 +370,7 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
     l_hi = -np.inf
     if zeta0.real <= 0.0:
         return status.FELL_BACK, 0.0, zeta0, t, min_rz, max_fric, max_tq, l_lo, l_hi, 1.0 + wide, wide
-    mode = MODE_NATURAL if law == LAW_MONITOR else MODE_FREE  # law 2's branch: read at s = 0
+    mode = MODE_NATURAL if has_branches(law) else MODE_FREE  # law 2's branch: read at s = 0
     zt = 1.0 + wide  # d zeta / d zeta(0)
     none = np.nan + zeta0  # _rk4: no start values carried
     k0_next = none
@@ -371,7 +382,7 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
         (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
          dt, sdd_b) = _rk4_inline(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
         k0_next = none
-        if code == -1 and (law != LAW_MONITOR or (nat_m == mode and nat_b == mode)):
+        if code == -1 and (not has_branches(law) or (nat_m == mode and nat_b == mode)):
             s_a = table[ra, C_S].real
             h = table[ra + 2, C_S].real - s_a
             rz_here, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
@@ -381,10 +392,11 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
             s_rz = s_a + u_min * h
             drz_here = quadratic_at(dra, drm, drb, u_min)
             mode = nat_b
-            # law 2's accepted end, in the branch that goes on: the next interval's first stage (one row
-            # apart, the same coefficients: law 2 does not read l^d, the only column an end may differ in;
-            # checked on s, so a grid whose intervals did not abut would not reuse it)
-            if law == LAW_MONITOR and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]:
+            # the accepted end (law 2's always, others' near take-off), in the branch that goes on: the next
+            # interval's first stage (one row apart, the same coefficients for a law that does not read
+            # l^d, the only column an end may differ in; checked on s, so a grid whose intervals did not
+            # abut would not reuse it)
+            if not tracks_cop(law) and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]:
                 k0_next = sdd_b
                 rz_next = rz_b
         else:
@@ -416,70 +428,3 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
         zeta = zeta_b
         zt = zt_b
     return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, 0.0 * wide
-
-
-@kernel
-def _run_track(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
-    return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, var, p, coeffs, cop)
-
-
-@kernel
-def _run_monitor(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
-    return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, var, p, coeffs, cop)
-
-
-@kernel
-def _batch_track(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
-
-
-@kernel
-def _batch_monitor(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
-
-
-# One entry point per law, chosen here in Python: each law gets its own machine code (a runtime law
-# costs several times more: its branches block inlining), and a run of one law compiles only that law.
-_RUN = {LAW_TRACK: _run_track, LAW_MONITOR: _run_monitor}
-_BATCH = {LAW_TRACK: _batch_track, LAW_MONITOR: _batch_monitor}
-
-
-def _law(lp) -> int:
-    law = int(lp[LP_CODE].real)
-    if law not in _RUN:
-        raise ValueError(f"no zero-dynamics kernel for law code {law}")
-    return law
-
-
-def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
-    """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant."""
-    return _RUN[_law(lp)](table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
-
-
-@kernel
-def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    off = zeta0s.shape[0] < 0  # False, but typed as run_step's bools: one compiled step per law, not two
-    if zeta0s.shape[0] == 0:
-        return
-    wide = 0.0 * zeta0s[0] * table[0, C_S]
-    rec = np.full((0, N_RC), np.nan + wide)
-    R, row, pt, w, zp, zt_p = _scratch(table, p, coeffs, wide)
-    for i in range(zeta0s.shape[0]):  # neither recorded nor differentiated: codes, events, zeta(1), durations
-        code, s_event, zeta1, t, _, _, _, _, _, _, _ = _step(table, lp, law, zeta0s[i], l_min, l_max, off, off, p,
-                                                             coeffs, cop, rec, R, row, pt, w, zp, zt_p)
-        codes[i] = code
-        s_ev[i] = s_event
-        z1[i] = zeta1
-        dur[i] = t
-
-
-def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
-    """:func:`integrate_step` for many zeta(0) at once; returns (codes, s_events, zeta1s, durations)."""
-    zeta0s = np.ascontiguousarray(zeta0s)
-    n = zeta0s.shape[0]
-    codes = np.empty(n, dtype=np.int64)
-    s_ev = np.empty(n)
-    z1 = np.empty(n, dtype=table.dtype)
-    dur = np.empty(n, dtype=table.dtype)
-    _BATCH[_law(lp)](table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
-    return codes, s_ev, z1, dur

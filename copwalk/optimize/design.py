@@ -23,7 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait, gait_sensitivity
+from copwalk.core.laws import LF_COP_ON_FOOT
+from copwalk.optimize.gait import CLOSED_FORMS, ZETA_FLOOR, Evaluator, Gait, gait_sensitivity
+from copwalk.problem.laws import law_of
 
 H = 1e-30  # complex step
 DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
@@ -55,7 +57,7 @@ class Variable:
 def variables(cfg) -> list[Variable]:
     """The decision variables of ``cfg.optimize.free`` (whole vectors expanded into items)."""
     out: list[Variable] = []
-    law2 = cfg.control.law == 2
+    law2 = law_of(cfg.control.law).has(LF_COP_ON_FOOT)  # law 2: the CoP free on the foot, its target
     for item in cfg.optimize.free:
         m = _ITEM.match(item)
         base, index = m.group(1), m.group(2)
@@ -117,7 +119,9 @@ def check_design(cfg) -> None:
     """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2 with a non-constant target or a
     basin objective, or a free variable it lacks."""
     law, opt = cfg.control.law, cfg.optimize
-    if law == 2:
+    if law not in CLOSED_FORMS:
+        raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {law}")
+    if law_of(law).has(LF_COP_ON_FOOT):  # law 2
         if isinstance(cfg.control.target, str):
             raise ValueError(f"control.target: the optimiser's law 2 needs a constant target sdot_c (1/s), got "
                              f"{cfg.control.target!r}")
@@ -127,8 +131,6 @@ def check_design(cfg) -> None:
         if opt.objective == "gsn" or opt.gsn_max is not None:
             raise ValueError("optimize.objective: the reduced GSN is law 1's (law 2 re-plans its CoP at every "
                              "instant, so a CoP offset never reaches s; docs/optimize.md); under law 2 use torque or slope")
-    elif law != 1:
-        raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {law}")
     variables(cfg)
 
 
@@ -158,7 +160,7 @@ class Design:
         foot = cfg.robot.foot
         self.foot = (foot.heel, foot.toe)
         box = self.opt.max_change
-        alpha_min = LAW2_ALPHA_MIN if cfg.control.law == 2 else 0.5
+        alpha_min = LAW2_ALPHA_MIN if law_of(cfg.control.law).has(LF_COP_ON_FOOT) else 0.5
         self.bounds = [((-foot.heel - v0) / s, (foot.toe - v0) / s) if v.section == "cop" else
                        ((alpha_min - v0) / s, (4.0 - v0) / s) if v.name == "alpha" else
                        ((0.1 - v0) / s, None) if v.name == "target" else
@@ -205,7 +207,7 @@ class Design:
             "impact": np.array([iz / inorm, (opt.mu ** 2 * iz * iz - ix * ix) / inorm ** 2, g.old_foot_vz]),
             "cyclic": np.array([opt.rho_max ** 2 - g.slope * g.slope]),
         }
-        if g.law == 2:  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
+        if law_of(g.law).has(LF_COP_ON_FOOT):  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
             heel, toe = self.foot
             groups["cop"] = np.concatenate([g.cop + heel - cop_margin, toe - cop_margin - g.cop]) / 0.01
         if opt.j_max is not None and opt.objective != "torque":

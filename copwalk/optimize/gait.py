@@ -25,11 +25,15 @@ import numpy as np
 from copwalk.core import biped as core
 from copwalk.core import zd_table as zt
 from copwalk.core.impact import impact_solve
+from copwalk.core.laws import LAW_MONITOR, LAW_TRACK
+from copwalk.problem.laws import TRACKED_FLAGS, header
 from copwalk.problem.model import pack_robot
 from copwalk.problem.profiles import profile_of
 from copwalk.problem.reference import path_coefficients
 
-LAW1_LP = np.array([1.0, 0.0, 0.0])  # copwalk.core.laws: LAW_TRACK, K_vs 0, no target segments
+LAW1_LP = np.array(header(LAW_TRACK, 0.0, 0, TRACKED_FLAGS))  # copwalk.core.laws: law 1, K_vs 0, no target segments
+# the laws with a cyclic step in closed form here: law 1's affine step, law 2's free branch (Lambert's W)
+CLOSED_FORMS = {LAW_TRACK: "tracked", LAW_MONITOR: "monitored"}
 ZETA_FLOOR = 1e-3  # zeta = sdot^2/2 must stay above this along the step (1/s^2): no fall-back
 
 
@@ -113,7 +117,9 @@ class Evaluator:
         # the swing foot leaves its ground at -impact_height (s = 0: q^d(0) = E q^d(1) seen from the new
         # stance foot) and lands at +impact_height (s = 1): its clearance is measured from the line between
         above = heights - (2.0 * self.clearance_s - 1.0) * impact_height
-        if cfg.control.law == 2:
+        if cfg.control.law not in CLOSED_FORMS:
+            raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {cfg.control.law}")
+        if CLOSED_FORMS[cfg.control.law] == "monitored":
             return law2_step(table, cfg.control.kvs, cfg.control.target, path.alpha, step_length, above,
                              self.clearance_s, impact_height, impulse, v_old[1])
         return cyclic_step(table, path.alpha, step_length, above, self.clearance_s, impact_height,

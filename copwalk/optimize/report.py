@@ -9,7 +9,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.core.laws import LF_AFFINE
 from copwalk.optimize.design import Design
+from copwalk.problem.laws import law_of
 from copwalk.optimize.gait import Evaluator, Gait, gait_sensitivity
 
 VERIFY_STEPS = 20
@@ -56,7 +58,7 @@ def report(cfg, design: Design) -> GaitReport:
     g: Gait = evaluator.gait(cfg)
     sinus = cfg.optimize.clearance * np.sin(np.pi * g.clearance_s)
     summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus)),
-               "gsn": float(np.real(gait_sensitivity(g)["gsn"])) if g.law == 1 else math.nan}  # law 1's (design.py)
+               "gsn": float(np.real(gait_sensitivity(g)["gsn"])) if law_of(g.law).has(LF_AFFINE) else math.nan}  # law 1's (design.py)
     try:  # the independent analysis (a start need not be an admissible path: then NaN)
         pr = analyse(cfg)
         summary.update({k: float(getattr(pr, k)) for k in ("mean_speed", "fixed_point", "slope", "basin_min",

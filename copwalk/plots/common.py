@@ -62,10 +62,13 @@ def foot_limits(result) -> tuple[float, float]:
 
 
 def law_label(result) -> str:
-    """'law 1' or 'law 2, K_vs = 20' for legends and titles."""
-    if int(result.law) == 2:
-        return rf"law 2, $K_{{vs}}$ = {float(result.kvs):g}"
-    return "law 1"
+    """'law 1' or 'law 2, K_vs = 20' for legends and titles: the law's name (its shown parameters from
+    the result, else from its stored config)."""
+    from copwalk.problem.laws import law_of
+
+    law = law_of(int(result.law))
+    values = result if all(hasattr(result, p.key) for p in law.shown) else result_config(result).control
+    return law.name(values, tex=True)
 
 
 def finite_rows(curve: np.ndarray) -> np.ndarray:

@@ -14,7 +14,21 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 def _name(law: int, kvs: float) -> str:
-    return "law 1" if law == 1 else f"law 2, $K_{{vs}}$ = {kvs:g}"
+    """The law's name with K_vs, the one parameter a push or MFPT file keeps."""
+    from copwalk.problem.laws import law_of
+
+    return law_of(law).name(_Kvs(float(kvs)), tex=True)
+
+
+def _shows_kvs(law: int) -> bool:
+    from copwalk.problem.laws import law_of
+
+    return any(p.key == "kvs" for p in law_of(law).shown)
+
+
+class _Kvs:
+    def __init__(self, kvs: float):
+        self.kvs = kvs
 
 
 @figure_kind("push", reads=("push",),
@@ -52,7 +66,7 @@ def plot_mfpt(chains, ax: "Axes | None" = None) -> "Axes":
     ax = axes_or_new(ax, SINGLE_LEGEND)
     groups: dict = {}
     for r in chains:
-        groups.setdefault((r.law, r.kvs if r.law == 2 else 0.0), []).append(r)
+        groups.setdefault((r.law, r.kvs if _shows_kvs(r.law) else 0.0), []).append(r)
     for i, ((law, kvs), rs) in enumerate(sorted(groups.items())):
         rs = sorted(rs, key=lambda r: r.sigma)
         color = f"C{i}"

@@ -29,6 +29,7 @@ from copwalk.plots.common import (
     TRUNK_ANGLE_LABEL,
     TRUNK_RATE_LABEL,
     foot_limits,
+    law_label,
     result_config,
 )
 from copwalk.plots.registry import figure_kind
@@ -102,10 +103,7 @@ def _outcome_note(sim) -> str:
 
 
 def _title(sim, what: str) -> str:
-    law = int(sim.law)
-    head = f"law {law}"
-    if law == 2:
-        head += rf", $K_{{vs}}$ = {result_config(sim).control.kvs:g}"
+    head = law_label(sim)
     if _has_model_error(sim):
         head += ", model error"
     return f"{what} — {head}"

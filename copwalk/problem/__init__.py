@@ -31,7 +31,7 @@ from copwalk.core import closed_loop as cl
 from copwalk.core.path import path_point
 from copwalk.errors import ConfigError
 from copwalk.outcomes import NoCycleError
-from copwalk.problem.laws import ControlLaw, law_of
+from copwalk.problem.laws import ControlLaw, UnknownLaw, law_of
 from copwalk.problem.model import pack_robot, value_dtype
 from copwalk.problem.profiles import CopProfile, profile_of
 from copwalk.problem.reduced import CycleSearch, ZeroDynamics, search_cycle, tabulate
@@ -94,7 +94,11 @@ class Problem:
         except PathError as exc:
             err = cfg.error(exc.key, exc.problem)
             raise ProblemError(err.source, err.key, err.problem) from None
-        law = law_of(cfg.control.law)
+        try:
+            law = law_of(cfg.control.law)
+        except UnknownLaw as exc:
+            err = cfg.error("control.law", str(exc))
+            raise ProblemError(err.source, err.key, err.problem) from None
         nominal = bool(np.array_equal(pc, pp))
         ctrl = cl.control_vector(cfg.control.epsilon, cfg.control.nu, DELTA, float(np.real(reference.impact_height)),
                                  SCUFF_S, MISSED_S, COP_TOL, SING_TOL, nominal, MAX_STEPS,
@@ -128,6 +132,17 @@ class Problem:
         """Packed law parameters (copwalk.core.laws); raises NoCycleError for law 2's cyclic target
         when law 1 has no cycle."""
         return self._packed_law[0]
+
+    @property
+    def closed_loop_lp(self) -> np.ndarray:
+        """:attr:`lp` for the full-order closed loop, whose law kernels are copwalk.core.laws'
+        (ControlLaw.closed_loop); another law is a ProblemError, never another law's numbers."""
+        if not self.law.closed_loop:
+            err = self.config.error("control.law", f"law {self.law.code} ({self.law.title}) has no closed-loop "
+                                    "kernels: the full-order analyses run the laws of copwalk.core.laws "
+                                    "CLOSED_LOOP_LAWS only")
+            raise ProblemError(err.source, err.key, err.problem)
+        return self.lp
 
     @property
     def target(self) -> str:

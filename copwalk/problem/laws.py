@@ -1,10 +1,10 @@
-"""The registry of control laws: what each one reads from the config and how it packs its parameters
-for the one dispatcher :func:`copwalk.core.laws.law_sddot` (layout in :mod:`copwalk.core.laws`).
+"""The registry of control laws: each law is one declared :class:`ControlLaw`, the contract written on
+the class (as SciPy's ``OdeSolver``): what it reads from the config, how it packs ``lp`` (layout in
+:mod:`copwalk.core.laws`), its jitted kernels and capability flags, and how it is presented.
 
-A new law is a kernel branch in :mod:`copwalk.core.laws`, one :func:`register` call here, its keys in
-:class:`copwalk.config.ControlConfig` (validated in :mod:`copwalk.config.validate`) and their defaults
-in the packaged ``paper.yaml`` (docs/architecture.md). Nothing anywhere treats an unknown law as
-another one: every layer asks this registry.
+Every layer asks this registry (``law_of(code)``) and the law's flags, never ``law == 2``; an unknown
+code is an error, never another law. The conformance suite (tests/test_laws_contract.py) runs on every
+registered law, a test-only law 3 included.
 """
 
 from __future__ import annotations
@@ -16,7 +16,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.polynomial import chebyshev
 
-from copwalk.core.laws import LAW_MONITOR, LAW_TRACK
+from copwalk.core import laws as core_laws
+from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
+                               LF_TRACKS_COP, LawKernels, register_kernels)
+from copwalk.core import zd_table as zt
 from copwalk.core.zero_dynamics import RC_S, RC_SDOT
 from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.registry import Registry
@@ -31,37 +34,161 @@ TARGET_DEGREE = 40
 
 
 @dataclass(frozen=True)
-class ControlLaw:
-    """One control law of the time scaling sddot."""
+class Shown:
+    """A parameter a law's name shows: config key, its symbol in text and in TeX; ``brief``: in titles
+    and legends too (else only in a command's summary head)."""
 
-    code: int  # the integer the kernels dispatch on (copwalk.core.laws.LAW_*)
-    title: str  # "CoP tracked"
-    equations: str  # where the paper defines it
-    keys: tuple[str, ...]  # the control.* keys it reads besides law, nu and epsilon
-    pack: Callable[["Problem"], tuple[np.ndarray, str, float]]  # (lp, target label, target fit error)
+    key: str
+    text: str
+    tex: str
+    brief: bool = True
+
+
+@dataclass(frozen=True)
+class ControlLaw:
+    """One control law of the time scaling sddot: its declaration, in full.
+
+    Required (a law is not registered without them):
+
+    * ``code``: the integer packed at ``lp[LP_CODE]`` (copwalk.core.laws.LAW_* for the core's laws);
+    * ``title``, ``equations``: "CoP tracked", where the paper (or its author) defines it;
+    * ``keys``: the ``control.*`` keys it reads besides law, nu and epsilon (its JSON parameters);
+    * ``pack(problem) -> (lp, target label, target fit error)``: its packed parameters, header
+      ``[code, K_vs, n_seg, flags]`` (:func:`header`) then its own;
+    * ``kernels``: :class:`copwalk.core.laws.LawKernels`, its flags ``LF_*`` and the zero dynamics' row
+      kernels (sddot and d sddot / d zeta at a table row), registered with the core under ``code``.
+
+    Optional: ``shown`` (the parameters its name shows, :meth:`name`); ``example`` (``--set``
+    overrides besides ``control.law`` under which it walks the paper's path: the conformance suite's
+    case). The closed loop runs the laws of
+    :data:`copwalk.core.laws.CLOSED_LOOP_LAWS` only (its sddot and gradient are dispatched on the code at
+    run time, in copwalk.core.laws); :attr:`closed_loop` says which, and a full-order analysis refuses
+    another law with one line. Presentation (:meth:`name`, :meth:`parameters`, :meth:`admissible`)
+    follows from the declaration and the flags.
+    """
+
+    code: int
+    title: str
+    equations: str
+    keys: tuple[str, ...]
+    pack: Callable[["Problem"], tuple[np.ndarray, str, float]]
+    kernels: LawKernels
+    shown: tuple[Shown, ...] = ()
+    example: tuple[str, ...] = ()
+
+    def __post_init__(self):
+        missing = [n for n in ("title", "equations", "pack", "kernels") if not getattr(self, n)]
+        if missing:
+            raise TypeError(f"control law {self.code}: missing {', '.join(missing)} (the ControlLaw contract)")
+        k = self.kernels
+        if not (isinstance(k, LawKernels) and callable(k.row_sddot) and callable(k.row_dsdd)):
+            raise TypeError(f"control law {self.code}: kernels must be a LawKernels of two jitted row kernels")
+
+    @property
+    def flags(self) -> int:
+        return int(self.kernels.flags)
+
+    def has(self, flag: int) -> bool:
+        """Whether the law declares capability ``flag`` (copwalk.core.laws.LF_*)."""
+        return bool(self.flags & flag)
+
+    @property
+    def closed_loop(self) -> bool:
+        """Whether the full-order closed loop has this law's kernels (copwalk.core.laws.CLOSED_LOOP_LAWS)."""
+        return self.code in core_laws.CLOSED_LOOP_LAWS
 
     @property
     def label(self) -> str:
         return f"law {self.code} ({self.title})"
+
+    def name(self, values=None, tex: bool = False, sep: str = " = ", full: bool = False) -> str:
+        """'law 1', 'law 2, K_vs = 20' for titles, legends and lines: the shown parameters read from
+        ``values`` (an object with them as attributes: a result, a config's ``control``); ``full``:
+        the summary-only ones too."""
+        return f"law {self.code}" + self.settings(values, tex, sep, full)
+
+    def settings(self, values, tex: bool = False, sep: str = " = ", full: bool = False) -> str:
+        """The shown parameters of :meth:`name` alone: ', K_vs = 20' ('' for law 1)."""
+        out = ""
+        for p in self.shown:
+            v = getattr(values, p.key, None)
+            if v is not None and (p.brief or full):
+                out += f", {p.tex if tex else p.text}{sep}{v:g}" if isinstance(v, float) else \
+                    f", {p.tex if tex else p.text}{sep}{v}"
+        return out
+
+    def parameters(self, values, control=None) -> dict:
+        """{key: value} of its ``keys`` for a JSON summary: from ``values`` (a result) where it has them,
+        else from ``control`` (the config's control section)."""
+        return {k: getattr(values, k) if hasattr(values, k) else getattr(control, k) for k in self.keys}
+
+    def admissible(self, zdyn, rows, sdot: np.ndarray) -> np.ndarray:
+        """Where (rows of the zero-dynamics table x sdot) the law can walk: R_z > 0 with its CoP on the
+        foot. A law holding the CoP at l^d (LF_TRACKS_COP) needs R_z(l^d(s)) > 0; a law keeping it on the
+        foot (LF_COP_ON_FOOT) some l in ]-l_min, l_max[ with R_z(l) > 0; any other law, its own sddot
+        with R_z > 0 and the CoP it implies on the foot.
+
+        On the path, R_z(l) = (El D0 - Dl E0) / (D0 + l Dl), E0 = A0 sdot^2 + G0, El = Al sdot^2 + Gl:
+        the numerator does not depend on l."""
+        t = np.real(zdyn.table)
+        sd2 = sdot[None, :] ** 2
+        col = lambda c: t[rows, c][:, None]  # noqa: E731
+        e0 = col(zt.C_A0) * sd2 + col(zt.C_G0)
+        el = col(zt.C_AL) * sd2 + col(zt.C_GL)
+        num = el * col(zt.C_D0) - col(zt.C_DL) * e0
+        if self.has(LF_TRACKS_COP):
+            return num / (col(zt.C_D0) + col(zt.C_LD) * col(zt.C_DL)) > 0.0
+        if self.has(LF_COP_ON_FOOT):
+            mask = np.zeros(num.shape, bool)
+            for l in np.linspace(-zdyn.l_min, zdyn.l_max, 61)[1:-1]:
+                mask |= num / (col(zt.C_D0) + l * col(zt.C_DL)) > 0.0
+            return mask
+        from copwalk.core.zd_laws import sddot_at_row
+
+        mask = np.zeros(num.shape, bool)
+        for i, r in enumerate(rows):
+            for j, v in enumerate(sdot):
+                if v > 0.0:
+                    _, l, rz, ok, _, _ = sddot_at_row(t[r], 0.5 * v * v, np.real(zdyn.lp), zdyn.l_min, zdyn.l_max)
+                    mask[i, j] = ok and rz > 0.0 and -zdyn.l_min < l < zdyn.l_max
+        return mask
 
 
 LAWS: Registry = Registry("control law")  # code -> ControlLaw
 
 
 def register(law: ControlLaw) -> ControlLaw:
+    """Register a law and its kernels (with the core, under its code)."""
+    register_kernels(law.code, law.kernels)
     return LAWS.register(law.code, law)
 
 
+class UnknownLaw(KeyError):
+    """A code no law is registered under."""
+
+    def __str__(self) -> str:
+        return self.args[0]
+
+
 def law_of(code: int) -> ControlLaw:
-    return LAWS[int(code)]
+    try:
+        return LAWS[int(code)]
+    except KeyError:
+        known = ", ".join(f"{c} ({law.title})" for c, law in LAWS.items())
+        raise UnknownLaw(f"{code} is not a control law: expected {known}") from None
 
 
-def _header(code: int, kvs, nseg: int) -> list:
-    return [float(code), kvs, float(nseg)]
+def header(code: int, kvs, nseg: int, flags: int) -> list:
+    """The ``lp`` header (copwalk.core.laws.LP_*)."""
+    return [float(code), kvs, float(nseg), float(flags)]
 
 
 def _pack_tracked(problem: "Problem") -> tuple[np.ndarray, str, float]:
-    return np.array(_header(LAW_TRACK, 0.0, 0), dtype=problem.pc.dtype), "none", 0.0
+    return np.array(header(LAW_TRACK, 0.0, 0, TRACKED_FLAGS), dtype=problem.pc.dtype), "none", 0.0
+
+
+TRACKED_FLAGS = core_laws.KERNELS[LAW_TRACK].flags
+MONITORED_FLAGS = core_laws.KERNELS[LAW_MONITOR].flags
 
 
 def chebyshev_segments(s: np.ndarray, v: np.ndarray, breaks: np.ndarray) -> tuple[list, int, float]:
@@ -100,11 +227,15 @@ def _pack_monitored(problem: "Problem") -> tuple[np.ndarray, str, float]:
         s = np.real(np.concatenate([curve[:1, RC_S], ends[:, RC_S]]))
         v = np.concatenate([curve[:1, RC_SDOT], ends[:, RC_SDOT]])
         records, nseg, err = chebyshev_segments(s, v, problem.reference.breaks)
-        return np.array(_header(LAW_MONITOR, control.kvs, nseg) + records, dtype=problem.pc.dtype), "cyclic", err
+        return np.array(header(LAW_MONITOR, control.kvs, nseg, MONITORED_FLAGS) + records, dtype=problem.pc.dtype), "cyclic", err
     c = control.target
-    lp = _header(LAW_MONITOR, control.kvs, 1) + [0.0, 1.0, 1.0, c, 0.0, 0.0]
+    lp = header(LAW_MONITOR, control.kvs, 1, MONITORED_FLAGS) + [0.0, 1.0, 1.0, c, 0.0, 0.0]
     return np.array(lp, dtype=problem.pc.dtype), f"{float(np.real(c)):g}", 0.0
 
 
-register(ControlLaw(LAW_TRACK, "CoP tracked", "eqs. 17-23", (), _pack_tracked))
-register(ControlLaw(LAW_MONITOR, "CoP monitored", "eqs. 27-31", ("kvs", "target"), _pack_monitored))
+register(ControlLaw(LAW_TRACK, "CoP tracked", "eqs. 17-23", (), _pack_tracked, core_laws.KERNELS[LAW_TRACK]))
+register(ControlLaw(LAW_MONITOR, "CoP monitored", "eqs. 27-31", ("kvs", "target"), _pack_monitored,
+                    core_laws.KERNELS[LAW_MONITOR],
+                    shown=(Shown("kvs", "K_vs", r"$K_{vs}$"), Shown("target", "target sdot_c", r"target $\dot s_c$",
+                                                                    brief=False)),
+                    example=("control.kvs=2",)))

@@ -16,11 +16,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import optimize
 
+from copwalk.core import zd_laws
 from copwalk.core import zero_dynamics as zd
 
 from copwalk.core import zd_table as zt
 from copwalk.core.biped import P_LMAX, P_LMIN
-from copwalk.core.laws import LAW_TRACK, LP_KVS, law_code
+from copwalk.core.laws import LF_AFFINE, LP_FLAGS, LP_KVS, law_code
 from copwalk.outcomes import Outcome
 from copwalk.problem.reference import ReferencePath
 
@@ -71,11 +72,16 @@ class ZeroDynamics:
         return law_code(self.lp)
 
     @property
+    def affine(self) -> bool:
+        """Whether the law's step is affine in zeta(0) (LF_AFFINE: law 1's closed forms apply)."""
+        return bool(int(np.real(self.lp[LP_FLAGS])) & LF_AFFINE)
+
+    @property
     def kvs(self) -> float:
         return float(np.real(self.lp[LP_KVS]))
 
     def step(self, sdot0: float, record: bool = False) -> Step:
-        code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec, _, _ = zd.run_step(
+        code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec, _, _ = zd_laws.run_step(
             self.table, self.lp, 0.5 * sdot0 * sdot0, self.l_min, self.l_max, record, self.p,
             self.reference.coeffs, self.cop)
         outcome = Outcome(code)
@@ -126,7 +132,7 @@ class ZeroDynamics:
         return codes, sdot1, dur
 
     def _kernel_steps(self, z0: np.ndarray):
-        codes, _, z1, dur = zd.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
+        codes, _, z1, dur = zd_laws.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
                                           self.reference.coeffs, self.cop)
         sdot1 = np.where(codes == 0, np.sqrt(np.abs(2.0 * z1)), np.nan)
         return codes, sdot1, dur
@@ -136,7 +142,7 @@ class ZeroDynamics:
         """(a, b, zeta0_lo, zeta0_hi): law 1's step zeta(1) = a zeta(0) + b and the interval of zeta(0)
         whose step completes (:func:`law1_basin`: conditions affine in zeta(0), so the completing set
         is one interval); None for law 2, a complex table, or no completing step on a coarse scan."""
-        if self.law != LAW_TRACK or self.is_complex:
+        if not self.affine or self.is_complex:
             return None
         x = np.geomspace(SCAN_MIN, SCAN_MAX, AFFINE_SCAN)
         codes = self._kernel_steps(0.5 * (x / self.alpha) ** 2)[0]
@@ -185,7 +191,7 @@ def return_map_and_slope(zdyn: ZeroDynamics, x):
     Dtype-generic: a complex x or zero dynamics (complex parameters) gives complex results whose
     imaginary parts are complex-step derivatives. NaNs if the step fails."""
     alpha = zdyn.alpha_value
-    code, _, zeta1, *rest = zd.run_step(zdyn.table, zdyn.lp, 0.5 * (x / alpha) ** 2, zdyn.l_min, zdyn.l_max, False,
+    code, _, zeta1, *rest = zd_laws.run_step(zdyn.table, zdyn.lp, 0.5 * (x / alpha) ** 2, zdyn.l_min, zdyn.l_max, False,
                                         zdyn.p, zdyn.reference.coeffs, zdyn.cop)
     if code != 0:
         return math.nan, math.nan
@@ -207,7 +213,7 @@ def affine_map(zdyn: ZeroDynamics, x: float) -> tuple[float, float]:
     from the variational equation carried through the same stages (real arithmetic: no complex
     kernel is compiled for it)."""
     zeta0 = 0.5 * (x / zdyn.alpha) ** 2
-    code, _, zeta1, *rest = zd.run_step(zdyn.table, zdyn.lp, zeta0, zdyn.l_min, zdyn.l_max, False, zdyn.p,
+    code, _, zeta1, *rest = zd_laws.run_step(zdyn.table, zdyn.lp, zeta0, zdyn.l_min, zdyn.l_max, False, zdyn.p,
                                         zdyn.reference.coeffs, zdyn.cop)
     if code != 0:
         return math.nan, math.nan
@@ -250,7 +256,7 @@ class _Curve:
     def __init__(self, zdyn: ZeroDynamics, x: float):
         self.zdyn = zdyn
         self.z0 = 0.5 * (x / zdyn.alpha_value) ** 2
-        out = zd.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
+        out = zd_laws.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
                           zdyn.cop)
         self.code, rec = out[0], out[9]
         self.s = np.real(rec[:, zd.RC_S])
@@ -279,8 +285,8 @@ class _Curve:
             return z, dz
         zdyn = self.zdyn
         row = zt.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
-        sdd, _, rz, _, natural, _ = zt.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
-        drz = (row[zt.C_DL] * zt.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
+        sdd, _, rz, _, natural, _ = zd_laws.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
+        drz = (row[zt.C_DL] * zd_laws.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
                + 2.0 * row[zt.C_AL]) * dz
         return rz, drz
 
@@ -409,7 +415,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     if not ok.any():
         return CycleSearch(Outcome.NO_STEP, nan, nan, nan, nan)
     g = np.where(ok, y - x, np.nan)
-    law1 = zdyn.law == LAW_TRACK
+    law1 = zdyn.affine  # law 1's closed forms: a step affine in zeta(0)
     fixed = []
     for i in range(len(x) - 1):
         if ok[i] and ok[i + 1] and np.sign(g[i]) != np.sign(g[i + 1]):

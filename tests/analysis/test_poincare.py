@@ -10,6 +10,7 @@ import pytest
 from copwalk.analysis.poincare import analyse, law1_step_quadrature
 from copwalk.config import load_config
 from copwalk.core import laws
+from copwalk.core import zd_laws
 from copwalk.core import zero_dynamics as zd
 from copwalk.core import zd_table as zt
 from copwalk.outcomes import NoCycleError, Outcome
@@ -157,7 +158,7 @@ def test_singular_denominator_is_an_outcome(law1):
     rows = table.shape[0]
     table[rows // 2:, zt.C_D0] = 0.0
     table[rows // 2:, zt.C_DL] = 0.0
-    code, s_event, *_ = zd.run_step(table, law1.lp, 2.0, 0.06, 0.2, False, law1.p, law1.reference.coeffs, law1.cop)
+    code, s_event, *_ = zd_laws.run_step(table, law1.lp, 2.0, 0.06, 0.2, False, law1.p, law1.reference.coeffs, law1.cop)
     assert code == Outcome.SINGULAR
     assert s_event == pytest.approx(0.5, abs=0.01)
 
@@ -234,7 +235,7 @@ def test_law2_too_slow_a_start_falls_back_where_an_independent_integration_does(
 
     def rhs(s, y):
         row = zt.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
-        return [zt.sddot_at_row(row, max(y[0], 1e-300), zdyn.lp, zdyn.l_min, zdyn.l_max)[0]]
+        return [zd_laws.sddot_at_row(row, max(y[0], 1e-300), zdyn.lp, zdyn.l_min, zdyn.l_max)[0]]
 
     def fell(_s, y):
         return y[0]

@@ -301,7 +301,6 @@ CASES = [
      "-0.07 m is behind the heel (-0.06 m)"),
     ("cop: {profile: table, s: [0.0, 1.0], l: [0.0, x]}\n", "cop.l[1]", "expected a number"),
     # control
-    ("control: {law: 3}\n", "control.law", "expected 1 (CoP tracked) or 2 (CoP monitored)"),
     ("control: {law: 0}\n", "control.law", "not a control law"),
     ("control: {kvs: -1}\n", "control.kvs", "must be >= 0"),
     ("control: {target: cyclc}\n", "control.target", "expected 'cyclic' or a positive number, got 'cyclc'"),

@@ -20,7 +20,7 @@ from copwalk.core.cop import cop_at
 from copwalk.core.resets import impact_restart
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
-from copwalk.problem.laws import chebyshev_segments
+from copwalk.problem.laws import MONITORED_FLAGS, chebyshev_segments, header
 
 
 @pytest.fixture(scope="module")
@@ -119,7 +119,7 @@ def test_cop_profile_and_target_interpolation():
     f = lambda u: 1.0 + 2 * u - 3 * u**2 + 0.5 * u**3  # noqa: E731
     df = lambda u: 2 - 6 * u + 1.5 * u**2  # noqa: E731
     records, nseg, _ = chebyshev_segments(knots, f(knots), np.zeros(0))
-    lp = np.array([2.0, 0.0, float(nseg), *records])
+    lp = np.array(header(laws.LAW_MONITOR, 0.0, nseg, MONITORED_FLAGS) + records)
     for u in (0.0, 0.13, 0.5, 0.99, 1.0):
         v, d, _ = laws.target_speed(lp, u)
         assert v == pytest.approx(f(u), abs=1e-14) and d == pytest.approx(df(u), abs=1e-12)

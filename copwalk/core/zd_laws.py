@@ -1,0 +1,156 @@
+"""The zero dynamics' entry points, one per control law (:mod:`copwalk.core.zero_dynamics` is the step
+they compile): called from Python with the law's code as a constant, so that each law gets its own
+machine code (a runtime law costs several times more: its branches block inlining) and a run of one
+law compiles only that law.
+
+Laws 1 and 2's entries are cached kernels; a law registered outside copwalk.core
+(:func:`copwalk.core.laws.register_kernels`) gets closures over its code, built on first use (not
+cached by numba; the step below them is, per code: a law's kernels changed under the same code need the
+cache folder cleared, since numba does not follow a callee's source).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, NamedTuple
+
+import numpy as np
+from numba import njit
+
+from copwalk.core.jit import kernel
+from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LP_CODE, LP_FLAGS
+from copwalk.core.zd_table import C_S, row_dsddot, row_sddot
+from copwalk.core.zero_dynamics import N_RC, _scratch, _step, integrate_step
+
+
+@kernel
+def _run_track(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
+    return integrate_step(table, lp, LAW_TRACK, zeta0, l_min, l_max, record, var, p, coeffs, cop)
+
+
+@kernel
+def _run_monitor(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
+    return integrate_step(table, lp, LAW_MONITOR, zeta0, l_min, l_max, record, var, p, coeffs, cop)
+
+
+@kernel
+def _batch_track(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+
+
+@kernel
+def _batch_monitor(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+
+
+@kernel
+def _at_row_track(row, zeta, lp, l_min, l_max):
+    return row_sddot(row, zeta, lp, LAW_TRACK, l_min, l_max)
+
+
+@kernel
+def _at_row_monitor(row, zeta, lp, l_min, l_max):
+    return row_sddot(row, zeta, lp, LAW_MONITOR, l_min, l_max)
+
+
+@kernel
+def _d_at_row_track(row, zeta, lp, l_min, l_max, natural):
+    return row_dsddot(row, zeta, lp, LAW_TRACK, l_min, l_max, natural)
+
+
+@kernel
+def _d_at_row_monitor(row, zeta, lp, l_min, l_max, natural):
+    return row_dsddot(row, zeta, lp, LAW_MONITOR, l_min, l_max, natural)
+
+
+class LawEntries(NamedTuple):
+    """A law's compiled entry points, called from Python with its code as a constant."""
+
+    run: Callable  # (table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop): integrate_step
+    batch: Callable  # (table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    sddot_at_row: Callable  # (row, zeta, lp, l_min, l_max): zd_table.row_sddot
+    dsddot_at_row: Callable  # (row, zeta, lp, l_min, l_max, natural): zd_table.row_dsddot
+
+
+_ENTRIES = {LAW_TRACK: LawEntries(_run_track, _batch_track, _at_row_track, _d_at_row_track),
+            LAW_MONITOR: LawEntries(_run_monitor, _batch_monitor, _at_row_monitor, _d_at_row_monitor)}
+
+
+class UnknownLawError(ValueError):
+    """A packed law whose code has no registered kernels, or whose flags are not its kernels'."""
+
+
+def law_entries(lp) -> LawEntries:
+    """The entry points of the law packed in ``lp`` (built on first use for a law registered outside
+    copwalk.core); an unregistered code, or flags that are not the registered kernels', is an error."""
+    code = int(lp[LP_CODE].real)
+    kernels = KERNELS.get(code)
+    if kernels is None:
+        raise UnknownLawError(f"no zero-dynamics kernels registered for law code {code}")
+    if int(lp[LP_FLAGS].real) != kernels.flags:
+        raise UnknownLawError(f"law {code}: packed flags {int(lp[LP_FLAGS].real)} are not its kernels' "
+                              f"{kernels.flags}")
+    found = _ENTRIES.get(code)
+    if found is None:
+        found = _ENTRIES[code] = _build_entries(code)
+    return found
+
+
+def _build_entries(code: int) -> LawEntries:
+    jit = njit(error_model="numpy")
+
+    def run(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
+        return integrate_step(table, lp, code, zeta0, l_min, l_max, record, var, p, coeffs, cop)
+
+    def batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+        _batch(table, lp, code, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+
+    def at_row(row, zeta, lp, l_min, l_max):
+        return row_sddot(row, zeta, lp, code, l_min, l_max)
+
+    def d_at_row(row, zeta, lp, l_min, l_max, natural):
+        return row_dsddot(row, zeta, lp, code, l_min, l_max, natural)
+    return LawEntries(jit(run), jit(batch), jit(at_row), jit(d_at_row))
+
+
+def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
+    """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant."""
+    return law_entries(lp).run(table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
+
+
+@kernel
+def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    off = zeta0s.shape[0] < 0  # False, but typed as run_step's bools: one compiled step per law, not two
+    if zeta0s.shape[0] == 0:
+        return
+    wide = 0.0 * zeta0s[0] * table[0, C_S]
+    rec = np.full((0, N_RC), np.nan + wide)
+    R, row, pt, w, zp, zt_p = _scratch(table, p, coeffs, wide)
+    for i in range(zeta0s.shape[0]):  # neither recorded nor differentiated: codes, events, zeta(1), durations
+        code, s_event, zeta1, t, _, _, _, _, _, _, _ = _step(table, lp, law, zeta0s[i], l_min, l_max, off, off, p,
+                                                             coeffs, cop, rec, R, row, pt, w, zp, zt_p)
+        codes[i] = code
+        s_ev[i] = s_event
+        z1[i] = zeta1
+        dur[i] = t
+
+
+def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
+    """:func:`integrate_step` for many zeta(0) at once; returns (codes, s_events, zeta1s, durations)."""
+    zeta0s = np.ascontiguousarray(zeta0s)
+    n = zeta0s.shape[0]
+    codes = np.empty(n, dtype=np.int64)
+    s_ev = np.empty(n)
+    z1 = np.empty(n, dtype=table.dtype)
+    dur = np.empty(n, dtype=table.dtype)
+    law_entries(lp).batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    return codes, s_ev, z1, dur
+
+
+def sddot_at_row(row, zeta, lp, l_min, l_max):
+    """(sddot, l, R_z, ok, natural branch, switch value) at one table row, for the law of ``lp``."""
+    return law_entries(lp).sddot_at_row(row, zeta, lp, l_min, l_max)
+
+
+def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
+    """d sddot / d zeta at one table row in branch ``natural``, for the law of ``lp``."""
+    return law_entries(lp).dsddot_at_row(row, zeta, lp, l_min, l_max, natural)

@@ -1,0 +1,164 @@
+"""The control-law contract (copwalk.problem.laws.ControlLaw), checked on every registered law: laws 1
+and 2 and the test-only law 3 of tests/law3.py, which is defined there and nowhere else (the proof
+that docs/architecture.md's file count for a new law is true).
+
+For each law: the exact slope of the reduced map against central differences of the map, the closed
+loop against the zero dynamics on the cycle, the full-order dominant Floquet multiplier against the
+reduced slope, and the JSON summary and titles naming the law. A law the closed loop has no kernels
+for is refused by every full-order analysis with one line, never run as another law."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from numba import types
+from numba.core.errors import TypingError
+
+from copwalk.analysis.floquet import floquet
+from copwalk.analysis.poincare import analyse
+from copwalk.analysis.simulate import simulate
+from copwalk.cli import main
+from copwalk.config import load_config
+from copwalk.core import laws as core_laws
+from copwalk.core import zd_laws
+from copwalk.core import zd_table as zt
+from copwalk.core.laws import LP_FLAGS, LawKernels
+from copwalk.plots.common import law_label
+from copwalk.problem import Problem, ProblemError
+from copwalk.problem.laws import LAWS, ControlLaw, law_of
+from tests import law3
+
+law3.registered()
+CODES = sorted(LAWS)  # every registered law, law 3 included
+SMALL = ("analysis.grid=200", "analysis.phase_curves=2", "analysis.map_samples=6")
+
+
+def config(code: int, *extra: str):
+    return load_config(None, [f"control.law={code}", *law_of(code).example, *extra])
+
+
+@pytest.fixture(scope="module")
+def cycles():
+    """The reduced analysis of each law's example, at the default grid."""
+    return {code: analyse(config(code)) for code in CODES}
+
+
+def test_the_test_law_is_registered_with_the_others():
+    assert CODES == [1, 2, law3.LAW_SERVO]
+    assert core_laws.KERNELS[law3.LAW_SERVO] is law3.KERNELS
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_exact_slope_is_the_central_difference_of_the_map(code, cycles):
+    r = cycles[code]
+    assert r.status == "cycle"
+    zdyn = Problem.from_config(config(code)).zero_dynamics()
+    x = r.fixed_point
+    h = 1e-5 * x
+    fd = (zdyn.return_map(x + h)[0] - zdyn.return_map(x - h)[0]) / (2.0 * h)
+    assert zdyn.return_map(x)[0] == pytest.approx(x, rel=1e-10)  # a fixed point of the map
+    assert r.slope == pytest.approx(fd, rel=1e-6, abs=1e-9)
+
+
+def test_law3_slope_is_its_closed_form(cycles):
+    """d zeta(1) / d zeta(0) = exp(-K_3 T), so Delta = exp(-K_3 T) / alpha^2 (tests/law3.py)."""
+    r = cycles[law3.LAW_SERVO]
+    k3 = config(law3.LAW_SERVO).control.kvs
+    assert r.slope == pytest.approx(math.exp(-k3 * r.step_duration) / r.alpha ** 2, rel=1e-8)
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_closed_loop_walks_the_reduced_cycle(code, cycles):
+    cfg = config(code, "sim.speed_factor=1", "sim.steps=3")
+    if not law_of(code).closed_loop:
+        with pytest.raises(ProblemError, match=r"control\.law.*no closed-loop kernels") as err:
+            simulate(cfg)
+        assert "\n" not in str(err.value)
+        return
+    sim = simulate(cfg)
+    assert sim.outcome.label == "completed"
+    assert sim.cycle_sdot_end == cycles[code].fixed_point
+    np.testing.assert_allclose(sim.sdot_end, cycles[code].fixed_point, rtol=2e-3)
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_full_order_dominant_multiplier_is_the_reduced_slope(code, cycles):
+    cfg = config(code)
+    if not law_of(code).closed_loop:
+        with pytest.raises(ProblemError, match=r"control\.law"):
+            floquet(cfg)
+        return
+    fl = floquet(cfg)
+    assert fl.converged
+    slope = cycles[code].slope
+    assert abs(fl.dominant.real - slope) <= fl.multiplier_error[0] + 1e-8 * abs(slope)
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_json_and_titles_name_the_law(code, cycles):
+    law = law_of(code)
+    sets = [a for s in (f"control.law={code}", *law.example, *SMALL) for a in ("--set", s)]
+    res = CliRunner().invoke(main, ["poincare", *sets, "--no-save", "--json"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["law"] == code
+    cfg = config(code)
+    for key in law.keys:  # the law's parameters, as configured
+        want, got = getattr(cfg.control, key), data[key]
+        assert got == want or (isinstance(want, float) and got == f"{want:g}")  # a target as its label
+    text = CliRunner().invoke(main, ["poincare", *sets, "--no-save"])
+    assert text.exit_code == 0 and law.label in text.stdout.splitlines()[0]
+    title = law_label(cycles[code])
+    assert title.startswith(f"law {code}")
+    for p in law.shown:
+        if p.brief:
+            assert p.tex in title
+
+
+def test_an_unknown_code_is_one_line_and_exit_2():
+    res = CliRunner().invoke(main, ["poincare", "--set", "control.law=9", "--no-save"])
+    assert res.exit_code == 2
+    lines = [ln for ln in res.output.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "control.law" in lines[0] and "9 is not a control law" in lines[0], res.output
+
+
+def test_a_law_without_a_hook_is_refused_at_its_declaration():
+    for kernels in (LawKernels(law3.KERNELS.flags, law3.servo_row, None),
+                    LawKernels(law3.KERNELS.flags, None, law3.servo_dsdd)):
+        with pytest.raises(TypeError, match="LawKernels"):
+            ControlLaw(7, "broken", "here", (), law3.pack, kernels)
+    with pytest.raises(TypeError, match="missing pack"):
+        ControlLaw(7, "broken", "here", (), None, law3.KERNELS)
+
+
+def test_the_step_refuses_an_unregistered_code_or_foreign_flags():
+    problem = Problem.from_config(config(1))
+    zdyn = problem.zero_dynamics(200)
+    lp = zdyn.lp.copy()
+    lp[core_laws.LP_CODE] = 9.0
+    with pytest.raises(zd_laws.UnknownLawError, match="law code 9"):
+        zd_laws.run_step(zdyn.table, lp, 2.0, zdyn.l_min, zdyn.l_max, False, zdyn.p, zdyn.reference.coeffs,
+                         zdyn.cop)
+    lp = zdyn.lp.copy()
+    lp[LP_FLAGS] = float(core_laws.LF_READS_SPEED)  # law 1 packed with another law's flags
+    with pytest.raises(zd_laws.UnknownLawError, match="flags"):
+        zd_laws.run_step(zdyn.table, lp, 2.0, zdyn.l_min, zdyn.l_max, False, zdyn.p, zdyn.reference.coeffs,
+                         zdyn.cop)
+    with pytest.raises(TypingError, match="no zero-dynamics kernels registered for law code 9"):
+        zt.kernels_of(types.literal(9))
+    with pytest.raises(TypingError, match="must be a literal"):
+        zt.kernels_of(types.int64)
+
+
+def test_the_closed_loop_dispatchers_end_in_an_error_not_another_law():
+    args = (0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 2.0, 3.0, 0.0, 0.06, 0.18, core_laws.NATURAL)
+    for code in core_laws.CLOSED_LOOP_LAWS:
+        assert core_laws.law_sddot(code, *args)[1]
+    assert not core_laws.law_sddot(9, *args)[1]
+    w = np.ones(200)
+    assert not core_laws.law_gradient(9, 0.0, 1.0, 1.0, 0.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.06, 0.18, 0, w, 0, 100,
+                                      150)

@@ -58,7 +58,9 @@ def test_exact_slope_is_the_central_difference_of_the_map(code, cycles):
     assert r.status == "cycle"
     zdyn = Problem.from_config(config(code)).zero_dynamics()
     x = r.fixed_point
-    h = 1e-5 * x
+    # law 2's map converges to first order only at its cycle (differences off by 2.3e-4, 2.3e-5, 2.3e-6
+    # of the slope at h = 1e-3, 1e-4, 1e-5 x: its second derivative jumps there), so a small step
+    h = 1e-7 * x
     fd = (zdyn.return_map(x + h)[0] - zdyn.return_map(x - h)[0]) / (2.0 * h)
     assert zdyn.return_map(x)[0] == pytest.approx(x, rel=1e-10)  # a fixed point of the map
     assert r.slope == pytest.approx(fd, rel=1e-6, abs=1e-9)

@@ -50,6 +50,12 @@ def cycles():
 def test_the_test_law_is_registered_with_the_others():
     assert CODES == [1, 2, law3.LAW_SERVO]
     assert core_laws.KERNELS[law3.LAW_SERVO] is law3.KERNELS
+    # its step is compiled (and cached by numba) under a hash of its definition, not its bare code: a
+    # changed law 3 never runs a step compiled from an older one
+    key = core_laws.STEP_KEYS[law3.LAW_SERVO]
+    assert key not in (1, 2, 3) and core_laws.STEP_KEYS[1] == 1 and core_laws.STEP_KEYS[2] == 2
+    other = LawKernels(0, law3.servo_row, law3.servo_dsdd)
+    assert core_laws.compile_key(law3.LAW_SERVO, other) != key
 
 
 @pytest.mark.parametrize("code", CODES)

@@ -14,8 +14,9 @@ The contract of a law's kernels (what copwalk.problem.laws.ControlLaw registers)
   law's code (the zero dynamics reads them at compile time from :data:`KERNELS`, the closed loop and
   the hybrid loop at run time from ``lp``);
 * :class:`LawKernels`: sddot and d sddot / d zeta at a row of the zero-dynamics table
-  (:mod:`copwalk.core.zd_table`: the zero dynamics compiles one step per registered code, from these
-  hooks, so a law defined outside copwalk.core brings its own jitted row kernels);
+  (:mod:`copwalk.core.zd_table`: the zero dynamics compiles one step per registered law, from these
+  hooks, under :func:`compile_key`, so a law defined outside copwalk.core brings its own jitted row
+  kernels);
 * the closed loop's sddot at the state and its gradient, :func:`law_sddot` and :func:`law_gradient`:
   dispatchers on the code at run time, for the codes in :data:`CLOSED_LOOP_LAWS` only; an unknown code
   is an error (``ok`` false, the caller refuses such a law before running), never another law.
@@ -94,17 +95,41 @@ class LawKernels(NamedTuple):
 
 
 KERNELS: dict = {}  # code -> LawKernels: the laws the zero dynamics compiles a step for
+STEP_KEYS: dict = {}  # code -> the literal its step is compiled under (compile_key)
+COMPILED: dict = {}  # compile key -> LawKernels: what the step's overloads resolve
+CORE_LAWS = (LAW_TRACK, LAW_MONITOR)  # their kernels' source is in the cache folder's hash (core/__init__)
+
+
+def compile_key(code: int, kernels: LawKernels) -> int:
+    """The literal the zero dynamics compiles a law's step under. numba caches the step per literal and
+    does not follow a callee's source, so a law outside copwalk.core is keyed by a hash of its code,
+    flags and its kernels' modules' source: a changed law compiles afresh, an unchanged one loads from
+    the cache. The core's laws are keyed by their code (their source is in the cache folder's hash)."""
+    if code in CORE_LAWS:
+        return int(code)
+    import hashlib
+    import inspect
+    import sys
+
+    text = f"{code} {kernels.flags}"
+    for f in (kernels.row_sddot, kernels.row_dsdd):
+        f = getattr(f, "py_func", f)
+        module = sys.modules.get(f.__module__)
+        text += inspect.getsource(module) if module is not None else inspect.getsource(f)
+    return (1 << 50) + int(hashlib.sha256(text.encode()).hexdigest()[:12], 16)
 
 
 def register_kernels(code: int, kernels: LawKernels) -> LawKernels:
-    """Register a law's kernels under its code (once: a code is never rebound, since numba's cache
-    keeps a compiled step per code)."""
-    old = KERNELS.get(int(code))
+    """Register a law's kernels under its code (once: a code is never rebound to other kernels)."""
+    code = int(code)
+    old = KERNELS.get(code)
     if old is not None and old != kernels:
         raise ValueError(f"law code {code} already has kernels")
-    KERNELS[int(code)] = kernels
+    key = compile_key(code, kernels)
+    KERNELS[code] = kernels
+    STEP_KEYS[code] = key
+    COMPILED[key] = kernels
     return kernels
-
 
 @kernel
 def sddot_at_cop(d0, dl, e0, el, l):

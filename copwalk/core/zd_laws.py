@@ -4,9 +4,9 @@ machine code (a runtime law costs several times more: its branches block inlinin
 law compiles only that law.
 
 Laws 1 and 2's entries are cached kernels; a law registered outside copwalk.core
-(:func:`copwalk.core.laws.register_kernels`) gets closures over its code, built on first use (not
-cached by numba; the step below them is, per code: a law's kernels changed under the same code need the
-cache folder cleared, since numba does not follow a callee's source).
+(:func:`copwalk.core.laws.register_kernels`) gets closures over its compile key, built on first use
+(closures are not cached by numba; the step below them is, per key, and the key is a hash of the law's
+source, so a changed law never runs a stale step).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit
 
 from copwalk.core.jit import kernel
-from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LP_CODE, LP_FLAGS
+from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LP_CODE, LP_FLAGS, STEP_KEYS
 from copwalk.core.zd_table import C_S, row_dsddot, row_sddot
 from copwalk.core.zero_dynamics import N_RC, _scratch, _step, integrate_step
 
@@ -91,11 +91,12 @@ def law_entries(lp) -> LawEntries:
                               f"{kernels.flags}")
     found = _ENTRIES.get(code)
     if found is None:
-        found = _ENTRIES[code] = _build_entries(code)
+        found = _ENTRIES[code] = _build_entries(STEP_KEYS[code])
     return found
 
 
 def _build_entries(code: int) -> LawEntries:
+    """Closures over a law's compile key (copwalk.core.laws.compile_key), the literal of its step."""
     jit = njit(error_model="numpy")
 
     def run(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):

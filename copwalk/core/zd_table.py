@@ -27,7 +27,7 @@ from copwalk.core.biped import (P_G, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, T
                                 model_terms)
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import cop_at
-from copwalk.core.laws import (KERNELS, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
+from copwalk.core.laws import (COMPILED, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
                                LF_TRACKS_COP, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL, LawKernels,
                                law2_aim, law2_branch, register_kernels, sddot_at_cop, target_speed)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
@@ -163,11 +163,12 @@ _OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.j
 
 
 def kernels_of(law) -> LawKernels:
-    """The registered kernels of a law given as a numba type (a literal code); an unknown or non-literal
-    code is a typing error, never another law's kernels."""
+    """The registered kernels of a law given as a numba type (a literal compile key,
+    copwalk.core.laws.compile_key: the code for laws 1 and 2); an unknown or non-literal key is a typing
+    error, never another law's kernels."""
     if not isinstance(law, types.IntegerLiteral):
         raise TypingError(f"the zero dynamics compiles one step per law: its code must be a literal, got {law}")
-    found = KERNELS.get(law.literal_value)
+    found = COMPILED.get(law.literal_value)
     if found is None:
         raise TypingError(f"no zero-dynamics kernels registered for law code {law.literal_value}")
     return found

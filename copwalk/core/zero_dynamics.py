@@ -16,7 +16,7 @@ from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
-from copwalk.core.laws import KERNELS, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_NATURAL, NATURAL
+from copwalk.core.laws import COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_NATURAL, NATURAL
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
@@ -229,7 +229,7 @@ def _failed_trial(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R,
 def _needs_sub_steps(code: int) -> bool:
     """Whether a law's interval can need sub-steps: switches of branch, or a step shortened where its
     sddot reads sdot (LF_BRANCHES, LF_READS_SPEED)."""
-    return bool(KERNELS[code].flags & (LF_BRANCHES | LF_READS_SPEED))
+    return bool(COMPILED[code].flags & (LF_BRANCHES | LF_READS_SPEED))
 
 
 def _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
@@ -246,7 +246,7 @@ def _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
     """The branch an interval starts in: a law with branches starts in its natural one where ``mode`` is
     MODE_NATURAL, a law without keeps its one mode (and compiles no :func:`_natural_mode`); chosen
     likewise, and inlined (a step's hot loop)."""
-    if not KERNELS[law].flags & LF_BRANCHES or mode != MODE_NATURAL:
+    if not COMPILED[law].flags & LF_BRANCHES or mode != MODE_NATURAL:
         return mode
     return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
 
@@ -255,7 +255,7 @@ _OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.j
 
 
 def kernels_code(law) -> int:
-    """The literal code of a law's numba type, once its kernels are known to be registered."""
+    """The literal compile key of a law's numba type, once its kernels are known to be registered."""
     kernels_of(law)
     return law.literal_value
 

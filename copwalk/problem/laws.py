@@ -17,8 +17,8 @@ import numpy as np
 from numpy.polynomial import chebyshev
 
 from copwalk.core import laws as core_laws
-from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
-                               LF_TRACKS_COP, LawKernels, register_kernels)
+from copwalk.core.laws import (LAW_MONITOR, LAW_TRACK, LF_COP_ON_FOOT, LF_TRACKS_COP, LawKernels,
+                               register_kernels)
 from copwalk.core import zd_table as zt
 from copwalk.core.zero_dynamics import RC_S, RC_SDOT
 from copwalk.outcomes import NoCycleError, Outcome
@@ -227,7 +227,8 @@ def _pack_monitored(problem: "Problem") -> tuple[np.ndarray, str, float]:
         s = np.real(np.concatenate([curve[:1, RC_S], ends[:, RC_S]]))
         v = np.concatenate([curve[:1, RC_SDOT], ends[:, RC_SDOT]])
         records, nseg, err = chebyshev_segments(s, v, problem.reference.breaks)
-        return np.array(header(LAW_MONITOR, control.kvs, nseg, MONITORED_FLAGS) + records, dtype=problem.pc.dtype), "cyclic", err
+        lp = header(LAW_MONITOR, control.kvs, nseg, MONITORED_FLAGS) + records
+        return np.array(lp, dtype=problem.pc.dtype), "cyclic", err
     c = control.target
     lp = header(LAW_MONITOR, control.kvs, 1, MONITORED_FLAGS) + [0.0, 1.0, 1.0, c, 0.0, 0.0]
     return np.array(lp, dtype=problem.pc.dtype), f"{float(np.real(c)):g}", 0.0

@@ -256,8 +256,8 @@ class _Curve:
     def __init__(self, zdyn: ZeroDynamics, x: float):
         self.zdyn = zdyn
         self.z0 = 0.5 * (x / zdyn.alpha_value) ** 2
-        out = zd_laws.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
-                          zdyn.cop)
+        out = zd_laws.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p,
+                               zdyn.reference.coeffs, zdyn.cop)
         self.code, rec = out[0], out[9]
         self.s = np.real(rec[:, zd.RC_S])
         self.zeta = 0.5 * rec[:, zd.RC_SDOT] ** 2

@@ -174,9 +174,21 @@ def kernels_of(law) -> LawKernels:
     return found
 
 
+def _registered(law) -> LawKernels:
+    """The kernels of a compile key given as a Python int (the stubs' bodies, for NUMBA_DISABLE_JIT)."""
+    found = COMPILED.get(int(law))
+    if found is None:
+        raise ValueError(f"no zero-dynamics kernels registered for law code {law}")
+    return found
+
+
+def _python(f):
+    return getattr(f, "py_func", f)
+
+
 def _flag_test(bit: int, doc: str):
-    def test(law):  # pragma: no cover - jitted code only
-        raise NotImplementedError("a compile-time flag test: jitted code only")
+    def test(law):  # a compile-time constant in jitted code (the overload below)
+        return bool(_registered(law).flags & bit)
 
     @overload(test, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
     def _ol(law):
@@ -191,28 +203,26 @@ has_branches = _flag_test(LF_BRANCHES, "Whether the law switches branch (LF_BRAN
 tracks_cop = _flag_test(LF_TRACKS_COP, "Whether the law holds the CoP at l^d(s) (LF_TRACKS_COP).")
 
 
-def law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):  # pragma: no cover - jitted code only
-    """The law's row_sddot hook (LawKernels) for the literal code ``law``."""
-    raise NotImplementedError("jitted code only")
+def law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):
+    """The law's row_sddot hook (LawKernels) for the literal code ``law`` (inlined in jitted code)."""
+    return _python(_registered(law).row_sddot)(R, r, zeta, sd, lp, law, l_min, l_max, mode, held)
 
 
-def law_dsdd(R, r, zeta, lp, law, m):  # pragma: no cover - jitted code only
-    """The law's row_dsdd hook (LawKernels) for the literal code ``law``."""
-    raise NotImplementedError("jitted code only")
+def law_dsdd(R, r, zeta, lp, law, m):
+    """The law's row_dsdd hook (LawKernels) for the literal code ``law`` (inlined in jitted code)."""
+    return _python(_registered(law).row_dsdd)(R, r, zeta, lp, law, m)
 
 
 # the hook's own Python body is the implementation, inlined once (an inlined wrapper around an inlined
 # kernel trips numba's IR scope check), so the hooks take the stubs' arguments, names included
 @overload(law_row, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
 def _ol_law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, held):
-    f = kernels_of(law).row_sddot
-    return getattr(f, "py_func", f)
+    return _python(kernels_of(law).row_sddot)
 
 
 @overload(law_dsdd, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
 def _ol_law_dsdd(R, r, zeta, lp, law, m):
-    f = kernels_of(law).row_dsdd
-    return getattr(f, "py_func", f)
+    return _python(kernels_of(law).row_dsdd)
 
 
 @_kernel

@@ -10,6 +10,7 @@ import sys
 
 import pytest
 from numba import types
+from numba.core.errors import TypingError
 
 from copwalk.core import zero_dynamics as zd
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK
@@ -36,11 +37,20 @@ def test_law1_step_calls_only_the_failed_trial():
     assert zd._natural_mode not in _called(_impl(zd._ol_law_start_mode, N_START, 4, types.IntegerLiteral(LAW_TRACK)))
 
 
-@pytest.mark.parametrize("law", [types.IntegerLiteral(LAW_MONITOR), types.int64])
-def test_law2_or_a_runtime_law_gets_the_sub_steps(law):
+def test_law2_gets_the_sub_steps():
+    law = types.IntegerLiteral(LAW_MONITOR)
     called = _called(_impl(zd._ol_law_sub_steps, N_SUB, 5, law))
     assert zd._interval in called and zd._failed_trial not in called
     assert zd._natural_mode in _called(_impl(zd._ol_law_start_mode, N_START, 4, law))
+
+
+@pytest.mark.parametrize("law", [types.int64, types.IntegerLiteral(9)])
+def test_a_runtime_or_unregistered_law_is_a_typing_error_not_another_laws_step(law):
+    """The step is compiled per registered law's literal code; anything else is refused (it used to
+    get law 2's sub-steps)."""
+    for ol, n, at in ((zd._ol_law_sub_steps, N_SUB, 5), (zd._ol_law_start_mode, N_START, 4)):
+        with pytest.raises(TypingError, match="literal|no zero-dynamics kernels"):
+            _impl(ol, n, at, law)
 
 
 WORKER = r"""

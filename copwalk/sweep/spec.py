@@ -293,7 +293,24 @@ def _parse_axis(raw, j: int, base: Config, max_values: int | None = None) -> Axi
     return Axis(keys, values)
 
 
+def _registered_law(cfg: Config, where: str) -> Config:
+    """``cfg`` if its control.law is a registered law's code (copwalk.problem.laws), else a one-line error
+    (the config validator cannot ask the registry: config is below problem)."""
+    from copwalk.problem.laws import UnknownLaw, law_of
+
+    try:
+        law_of(cfg.control.law)
+    except UnknownLaw as exc:
+        raise _Bad(where, str(exc)) from None
+    return cfg
+
+
 def _parse_base(raw, source: str, folder: Path, under: Config | None = None) -> Config:
+    where = "base.control.law" if isinstance(raw, Mapping) else "base: control.law"
+    return _registered_law(_parse_base_config(raw, source, folder, under), where)
+
+
+def _parse_base_config(raw, source: str, folder: Path, under: Config | None = None) -> Config:
     if raw is None:
         return dataclasses.replace(load_config() if under is None else under, source=source)
     if isinstance(raw, str):

@@ -38,7 +38,7 @@ GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
                 (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 6.0),
     KernelGroup("reduced", "the zero dynamics and the return map (poincare)",
-                (("zd_table", "build_table"), ("zero_dynamics", "_batch_track"), ("zero_dynamics", "_run_track")), 22.0),
+                (("zd_table", "build_table"), ("zd_laws", "_batch_track"), ("zd_laws", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
                 (("hybrid", "simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 36.0),
 )

@@ -133,7 +133,7 @@ def test_poincare_does_not_compile_or_load_the_hybrid_integrator():
     out = subprocess.run([sys.executable, "-c", code], env=_env(), capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-2000:]
     used = set(out.stdout.split())
-    assert {"biped", "zero_dynamics"} <= used
+    assert {"biped", "zd_laws"} <= used  # the zero dynamics' entries (copwalk.core.zd_laws)
     assert not used & set(HYBRID_MODULES), used
 
 

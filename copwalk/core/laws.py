@@ -11,7 +11,7 @@ the closed loop with d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl at t
 The contract of a law's kernels (what copwalk.problem.laws.ControlLaw registers):
 
 * its capability flags ``LF_*``, packed in ``lp[LP_FLAGS]`` and read by the kernels instead of the
-  law's code (the zero dynamics reads them at compile time from :data:`KERNELS`, the closed loop and
+  law's code (the zero dynamics reads them at compile time from :data:`COMPILED`, the closed loop and
   the hybrid loop at run time from ``lp``);
 * :class:`LawKernels`: sddot and d sddot / d zeta at a row of the zero-dynamics table
   (:mod:`copwalk.core.zd_table`: the zero dynamics compiles one step per registered law, from these
@@ -41,9 +41,9 @@ The target is one smooth function of s, evaluated by :func:`target_speed` wherev
 
 from __future__ import annotations
 
-import numpy as np
-
 from typing import Callable, NamedTuple
+
+import numpy as np
 
 from copwalk.core.jit import inline_kernel, kernel
 

@@ -11,6 +11,8 @@ exp(-K_3 T) / alpha^2.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
 from numba import njit
 
@@ -47,8 +49,18 @@ LAW = ControlLaw(LAW_SERVO, "speed servo", "tests/law3.py", ("kvs", "target"), p
                  shown=(Shown("kvs", "K_3", r"$K_3$"),), example=("control.kvs=5", "control.target=4"))
 
 
-def registered() -> ControlLaw:
-    """Register law 3 (once per process) and return it."""
+@contextmanager
+def registered():
+    """Law 3 registered for the duration (other tests keep treating code 3 as unknown)."""
+    from copwalk.core import laws as core_laws
+    from copwalk.core import zd_laws
     from copwalk.problem.laws import LAWS
 
-    return LAWS.get(LAW_SERVO) or register(LAW)
+    register(LAW)
+    try:
+        yield LAW
+    finally:
+        LAWS.pop(LAW_SERVO, None)
+        core_laws.KERNELS.pop(LAW_SERVO, None)
+        core_laws.COMPILED.pop(core_laws.STEP_KEYS.pop(LAW_SERVO, None), None)
+        zd_laws._ENTRIES.pop(LAW_SERVO, None)

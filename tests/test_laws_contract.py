@@ -32,8 +32,14 @@ from copwalk.problem import Problem, ProblemError
 from copwalk.problem.laws import LAWS, ControlLaw, law_of
 from tests import law3
 
-law3.registered()
-CODES = sorted(LAWS)  # every registered law, law 3 included
+CODES = sorted({*LAWS, law3.LAW_SERVO})  # every registered law, and the test-only law 3
+
+
+@pytest.fixture(scope="module", autouse=True)
+def with_law3():
+    """Law 3 registered while this module runs (for the rest of the suite code 3 stays unknown)."""
+    with law3.registered():
+        yield
 SMALL = ("analysis.grid=200", "analysis.phase_curves=2", "analysis.map_samples=6")
 
 
@@ -48,7 +54,7 @@ def cycles():
 
 
 def test_the_test_law_is_registered_with_the_others():
-    assert CODES == [1, 2, law3.LAW_SERVO]
+    assert CODES == sorted(LAWS) == [1, 2, law3.LAW_SERVO]
     assert core_laws.KERNELS[law3.LAW_SERVO] is law3.KERNELS
     # its step is compiled (and cached by numba) under a hash of its definition, not its bare code: a
     # changed law 3 never runs a step compiled from an older one

@@ -25,7 +25,7 @@ import numpy as np
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import kernel
 from copwalk.core.path import PT_SIZE
-from copwalk.core.laws import LP_CODE, NATURAL
+from copwalk.core.laws import LAW_TRACK, NATURAL
 from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_LD, C_S, N_COLS, ROW0, _dsdd, _sddot,
                                    table_row)
 from copwalk.core.zero_dynamics import RC_DRZ, RC_DSDD, RC_DZETA, RC_RZ, RC_S, RC_SDDOT, RC_SDOT
@@ -79,9 +79,11 @@ def _value(rec, quantity, s, p, coeffs, cop, lp, l_min, l_max, pt, w, row):
     # zd_table.sddot_at_row and dsddot_at_row, on a one-row table kept across calls (they copy the row
     # into a new one: an allocation each, a fifth of the time here)
     table_row(p, coeffs, cop, lp, s, 0, pt, w, row[0])
-    law = int(lp[LP_CODE].real)
-    _, _, rz, _, natural, _ = _sddot(row, ROW0, z, lp, law, l_min, l_max, NATURAL)
-    drz = (row[0, C_DL] * _dsdd(row, ROW0, z, lp, law, l_min, l_max, NATURAL, natural) + 2.0 * row[0, C_AL]) * dz
+    # law 1's row kernels, chosen at compile time (the law's code a literal: copwalk.core.zd_laws); this
+    # module serves only laws whose step is affine in zeta(0)
+    _, _, rz, _, natural, _ = _sddot(row, ROW0, z, lp, LAW_TRACK, l_min, l_max, NATURAL)
+    drz = (row[0, C_DL] * _dsdd(row, ROW0, z, lp, LAW_TRACK, l_min, l_max, NATURAL, natural)
+           + 2.0 * row[0, C_AL]) * dz
     return rz, drz
 
 

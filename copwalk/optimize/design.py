@@ -23,7 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from copwalk.optimize.gait import ZETA_FLOOR, Evaluator, Gait, gait_sensitivity, walked_cycle
+from copwalk.core.laws import LF_COP_ON_FOOT
+from copwalk.optimize.gait import CLOSED_FORMS, ZETA_FLOOR, Evaluator, Gait, gait_sensitivity, walked_cycle
+from copwalk.problem.laws import law_of
 
 H = 1e-30  # complex step
 DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
@@ -82,7 +84,7 @@ def _bezier_variables(cfg, item: str, index: list[int]) -> list[Variable]:
 def variables(cfg) -> list[Variable]:
     """The decision variables of ``cfg.optimize.free`` (whole vectors expanded into items)."""
     out: list[Variable] = []
-    law2 = cfg.control.law == 2
+    law2 = law_of(cfg.control.law).has(LF_COP_ON_FOOT)  # law 2: the CoP free on the foot, its target
     for item in cfg.optimize.free:
         if item.startswith("path.bezier"):
             out += [v for v in _bezier_variables(cfg, item, [int(j) for j in re.findall(r"\d+", item)])
@@ -185,7 +187,9 @@ def check_design(cfg) -> None:
     """Raise ValueError (one line) if ``cfg`` cannot be designed: law 2 with a non-constant target or a
     basin objective, or a free variable it lacks."""
     law, opt = cfg.control.law, cfg.optimize
-    if law == 2:
+    if law not in CLOSED_FORMS:
+        raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {law}")
+    if law_of(law).has(LF_COP_ON_FOOT):  # law 2
         if isinstance(cfg.control.target, str):
             raise ValueError(f"control.target: the optimiser's law 2 needs a constant target sdot_c (1/s), got "
                              f"{cfg.control.target!r}")
@@ -195,8 +199,6 @@ def check_design(cfg) -> None:
         if opt.objective == "gsn" or opt.gsn_max is not None:
             raise ValueError("optimize.objective: the reduced GSN is law 1's (law 2 re-plans its CoP at every "
                              "instant, so a CoP offset never reaches s; docs/optimize.md); under law 2 use torque or slope")
-    elif law != 1:
-        raise ValueError(f"control.law: the optimiser covers laws 1 and 2, got {law}")
     variables(cfg)
 
 
@@ -229,7 +231,7 @@ class Design:
         self._values: dict[bytes, dict] = {}
         self._grads: dict[bytes, dict] = {}
         self.joint_bounds = joint_limits(cfg)
-        self.alpha_min = alpha_min = LAW2_ALPHA_MIN if cfg.control.law == 2 else 0.5
+        self.alpha_min = alpha_min = LAW2_ALPHA_MIN if law_of(cfg.control.law).has(LF_COP_ON_FOOT) else 0.5
         self.bezier = cfg.path.kind == "bezier"  # alpha follows from c_1 (paths.complete_bezier): a constraint
         foot = cfg.robot.foot
         self.foot = (foot.heel, foot.toe)
@@ -285,7 +287,7 @@ class Design:
                                                      for i, side, v in self.joint_bounds]) / JOINT_SCALE
         if self.bezier:
             groups["alpha"] = np.array([(g.alpha - self.alpha_min) / SCALES["path.alpha"]])
-        if g.law == 2:  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
+        if law_of(g.law).has(LF_COP_ON_FOOT):  # the CoP law 2 asks for, inside the foot: then its free branch is the motion
             heel, toe = self.foot
             groups["cop"] = np.concatenate([g.cop + heel - cop_margin, toe - cop_margin - g.cop]) / 0.01
         if opt.j_max is not None and opt.objective != "torque":

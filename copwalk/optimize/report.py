@@ -9,8 +9,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.core.laws import LF_AFFINE
 from copwalk.optimize.design import Design, joint_limit_label
 from copwalk.optimize.gait import Evaluator, Gait, gait_sensitivity, walked_cycle
+from copwalk.problem.laws import law_of
 
 VERIFY_STEPS = 20
 VERIFY_SPEED_FACTOR = 1.1  # the full-order check starts 10 % above the cyclic sdot(0)
@@ -62,7 +64,7 @@ def report(cfg, design: Design) -> GaitReport:
     g = closed if walked is None else walked
     sinus = cfg.optimize.clearance * np.sin(np.pi * g.clearance_s)
     summary = {"J": float(g.J), "min_clearance_margin": float(np.min(g.swing_height - sinus)),
-               "gsn": float(np.real(gait_sensitivity(g)["gsn"])) if g.law == 1 else math.nan}  # law 1's (design.py)
+               "gsn": float(np.real(gait_sensitivity(g)["gsn"])) if law_of(g.law).has(LF_AFFINE) else math.nan}  # law 1's (design.py)
     try:  # the independent analysis (a start need not be an admissible path: then NaN)
         pr = analyse(cfg)
         summary.update({k: float(getattr(pr, k)) for k in ("mean_speed", "fixed_point", "slope", "basin_min",

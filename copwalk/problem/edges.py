@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from copwalk.core import zd_table as zt
+from copwalk.core import zd_laws
 from copwalk.core import zero_dynamics as zd
 from copwalk.outcomes import Outcome
 
@@ -27,7 +28,7 @@ class _Curve:
     def __init__(self, zdyn: ZeroDynamics, x: float):
         self.zdyn = zdyn
         self.z0 = 0.5 * (x / zdyn.alpha_value) ** 2
-        out = zd.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
+        out = zd_laws.run_step(zdyn.table, zdyn.lp, self.z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs,
                           zdyn.cop)
         self.code, rec = out[0], out[9]
         self.s = np.real(rec[:, zd.RC_S])
@@ -56,8 +57,8 @@ class _Curve:
             return z, dz
         zdyn = self.zdyn
         row = zt.build_table(zdyn.p, zdyn.reference.coeffs, zdyn.cop, zdyn.lp, np.array([s, s, s]))[0]
-        sdd, _, rz, _, natural, _ = zt.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
-        drz = (row[zt.C_DL] * zt.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
+        sdd, _, rz, _, natural, _ = zd_laws.sddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max)
+        drz = (row[zt.C_DL] * zd_laws.dsddot_at_row(row, z, zdyn.lp, zdyn.l_min, zdyn.l_max, natural)
                + 2.0 * row[zt.C_AL]) * dz
         return rz, drz
 

@@ -18,7 +18,7 @@ import math
 import numpy as np
 
 from copwalk.core import zd_table as zt
-from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_laws
 from copwalk.core import zd_basin
 
 
@@ -69,7 +69,7 @@ def table_zeta0_interval(table) -> tuple[float, float]:
 def recorded_step(zdyn, x):
     """(zeta(0), outcome code, recorded step) from sdot_k(1) = x (sdot(0) = x / alpha)."""
     z0 = 0.5 * (x / zdyn.alpha_value) ** 2
-    out = zd.run_step(zdyn.table, zdyn.lp, z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs, zdyn.cop)
+    out = zd_laws.run_step(zdyn.table, zdyn.lp, z0, zdyn.l_min, zdyn.l_max, True, zdyn.p, zdyn.reference.coeffs, zdyn.cop)
     return z0, out[0], out[9]
 
 

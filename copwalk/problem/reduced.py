@@ -15,10 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from copwalk.core import zero_dynamics as zd
+from copwalk.core import zd_laws
 from copwalk.core import zd_table as zt
 from copwalk.core.biped import P_LMAX, P_LMIN
-from copwalk.core.laws import LAW_TRACK, LP_KVS, law_code
+from copwalk.core.laws import LF_AFFINE, LP_FLAGS, LP_KVS, law_code
 from copwalk.outcomes import Outcome
 from copwalk.problem import law1
 from copwalk.problem.edges import _Curve, curve_zeta0_bounds, edge_newton  # noqa: F401 (edge_newton: the API)
@@ -77,11 +77,16 @@ class ZeroDynamics:
         return law_code(self.lp)
 
     @property
+    def affine(self) -> bool:
+        """Whether the law's step is affine in zeta(0) (LF_AFFINE: law 1's closed forms apply)."""
+        return bool(int(np.real(self.lp[LP_FLAGS])) & LF_AFFINE)
+
+    @property
     def kvs(self) -> float:
         return float(np.real(self.lp[LP_KVS]))
 
     def step(self, sdot0: float, record: bool = False) -> Step:
-        code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec, _, _ = zd.run_step(
+        code, s_ev, zeta1, t, min_rz, fric, tq, lo, hi, rec, _, _ = zd_laws.run_step(
             self.table, self.lp, 0.5 * sdot0 * sdot0, self.l_min, self.l_max, record, self.p,
             self.reference.coeffs, self.cop)
         outcome = Outcome(code)
@@ -145,7 +150,7 @@ class ZeroDynamics:
         return ok, sdot1
 
     def _kernel_steps(self, z0: np.ndarray):
-        codes, _, z1, dur = zd.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
+        codes, _, z1, dur = zd_laws.step_batch(self.table, self.lp, z0, self.l_min, self.l_max, self.p,
                                           self.reference.coeffs, self.cop)
         sdot1 = np.where(codes == 0, np.sqrt(np.abs(2.0 * z1)), np.nan)
         return codes, sdot1, dur
@@ -155,7 +160,7 @@ class ZeroDynamics:
         """(a, b, zeta0_lo, zeta0_hi): law 1's step zeta(1) = a zeta(0) + b and the interval of zeta(0)
         whose step completes (:func:`law1_basin`: conditions affine in zeta(0), so the completing set
         is one interval); None for law 2, a complex table, or no completing step on a coarse scan."""
-        if self.law != LAW_TRACK or self.is_complex:
+        if not self.affine or self.is_complex:
             return None
         x = _AFFINE_SCAN
         z0 = 0.5 * (x / self.alpha) ** 2
@@ -224,7 +229,7 @@ def return_map_and_slope(zdyn: ZeroDynamics, x):
     Dtype-generic: a complex x or zero dynamics (complex parameters) gives complex results whose
     imaginary parts are complex-step derivatives. NaNs if the step fails."""
     alpha = zdyn.alpha_value
-    code, _, zeta1, *rest = zd.run_step(zdyn.table, zdyn.lp, 0.5 * (x / alpha) ** 2, zdyn.l_min, zdyn.l_max, False,
+    code, _, zeta1, *rest = zd_laws.run_step(zdyn.table, zdyn.lp, 0.5 * (x / alpha) ** 2, zdyn.l_min, zdyn.l_max, False,
                                         zdyn.p, zdyn.reference.coeffs, zdyn.cop)
     if code != 0:
         return math.nan, math.nan
@@ -246,7 +251,7 @@ def affine_map(zdyn: ZeroDynamics, x: float) -> tuple[float, float]:
     from the variational equation carried through the same stages (real arithmetic: no complex
     kernel is compiled for it)."""
     zeta0 = 0.5 * (x / zdyn.alpha) ** 2
-    code, _, zeta1, *rest = zd.run_step(zdyn.table, zdyn.lp, zeta0, zdyn.l_min, zdyn.l_max, False, zdyn.p,
+    code, _, zeta1, *rest = zd_laws.run_step(zdyn.table, zdyn.lp, zeta0, zdyn.l_min, zdyn.l_max, False, zdyn.p,
                                         zdyn.reference.coeffs, zdyn.cop)
     if code != 0:
         return math.nan, math.nan
@@ -315,7 +320,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     run of completing values that holds it (the largest run if there is no fixed point): for law 1
     from the conditions linear in zeta(0) (:func:`law1_basin`), for law 2 by bisection on the outcome."""
     x = _SCAN
-    affine = zdyn.law1_affine if zdyn.law == LAW_TRACK else None
+    affine = zdyn.law1_affine if zdyn.affine else None
     if affine is None:
         codes, y, _ = zdyn.steps(x / zdyn.alpha, durations=False)
         ok = codes == 0
@@ -327,7 +332,7 @@ def search_cycle(zdyn: ZeroDynamics, basin: bool = True) -> CycleSearch:
     if not ok.any():
         return CycleSearch(Outcome.NO_STEP, nan, nan, nan, nan)
     g = np.where(ok, y - x, np.nan)
-    track = zdyn.law == LAW_TRACK
+    track = zdyn.affine  # law 1's closed forms: a step affine in zeta(0)
     fixed = []
     for i in np.flatnonzero(ok[:-1] & ok[1:] & (np.sign(g[:-1]) != np.sign(g[1:]))):
         root = brentq(lambda v: phi(v) - v, x[i], x[i + 1], xtol=1e-14, rtol=1e-14)

@@ -160,8 +160,13 @@ def test_codes_and_names_match_the_registries():
         assert set(law.keys) <= control, law
     for profile in PROFILES.values():
         assert set(profile.keys) <= cop, profile
-    with pytest.raises(ConfigError, match=r"3 is not a control law: expected 1 \(CoP tracked\) or 2 \(CoP monitored\)"):
-        load_config(overrides=["control.law=3"])
+    # an unregistered code is refused where the law is looked up (the registry sits above config)
+    from copwalk.problem import Problem
+
+    with pytest.raises(ConfigError, match=r"3 is not a control law: expected 1 \(CoP tracked\), 2 \(CoP monitored\)"):
+        Problem.build(load_config(overrides=["control.law=3"]))
+    with pytest.raises(ConfigError, match=r"control.law: 0 is not a control law"):
+        load_config(overrides=["control.law=0"])
 
 
 # ---- robot.joint_limits ------------------------------------------------------------------------

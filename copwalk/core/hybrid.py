@@ -19,9 +19,23 @@ foothold's height above the stance sole), s restarts at 0 and sdot by the restar
 :func:`copwalk.core.resets.impact_restart`.
 
 Per-step table (``T_*``) and recorded time series (``TS_*``): :mod:`copwalk.core.step_table`.
+
+The loop (:func:`simulate_steps`) is a driver over five kernels, in the shape of SciPy's ``ivp.py``:
+:func:`start_step` (the field, the branch of law 2, the table row and the guards at a step's start),
+:func:`advance` (one accepted DOPRI5 step with its tangent columns, rejected attempts included),
+:func:`copwalk.core.events.first_event` (bracket and locate the earliest guard on the dense output),
+:func:`switch_or_push` (law 2's switch of branch or the push, after which the integration restarts)
+and :func:`impact` (the impact map, the tangents' saltation, the restart); :func:`accept` and
+:func:`move_to_event` move the run to the accepted point or to the event. Their arguments are named
+tuples: :class:`Loop` and :class:`Options` read only, :class:`Work` scratch, :class:`Run` the run's
+state and records. The tangent scratch ``jac``, ``grads`` stays a positional argument of every kernel
+that reaches the tangents, so that a plain run (None) still prunes those branches before typing.
+The loop's internal codes are ``status.CONTINUE``, ``IMPACT`` and ``SECTION``.
 """
 
 from __future__ import annotations
+
+from collections import namedtuple
 
 import numpy as np
 
@@ -29,8 +43,9 @@ from copwalk.core.jit import kernel
 
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
-                                      N_EV, N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, guards_into, rhs)
+                                      N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
 from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
+from copwalk.core.events import E_PHASE, N_G, first_event, guards_at, violated
 from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
 from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
@@ -50,9 +65,6 @@ PU_FORCED = 6  # tangent column forced by a unit offset of the stance-ankle torq
 PU_STOP = 7  # 1: no impulse, the run ends (COMPLETED) at phase PU_S of step PU_STEP (a Poincare section)
 N_PU = 8
 
-E_PHASE = N_EV  # the push's guard s_push - s, beside the closed loop's own
-N_G = N_EV + 1
-
 # ---- linearisation at each impact (lin[step, L_*, column]; the last column: a unit ground rise) ---
 L_TIME = 0  # impact time
 L_SDOT = 1  # sdot_k(1)
@@ -63,69 +75,50 @@ RESTART_PROJECT = 0.0  # sdot+ = least-squares projection of dq+ on q'(0) (any o
 PROBE_T = 1e-7  # s: the branch of law 2 after a switch (or at a step's start) is read this far ahead
 MAX_SWITCHES = 10000  # branch switches per run before law 2 is left to the (continuous) projection
 
-ROOT_XTOL = 1e-12  # event root tolerance, in fractions of the accepted step
-ROOT_MAXITER = 200
-TIE = 1e-10  # roots closer than this (fraction of the step) are simultaneous: lower guard index wins
+# ---- counts (Run.counts, returned): right-hand side evaluations, steps, switches ------------------
+C_RHS = 0
+C_ACCEPTED = 1
+C_REJECTED = 2
+C_SWITCHES = 3
+N_C = 4
 
+# ---- the kernels' arguments (numba passes a named tuple of arrays as one argument) ----------------
+Loop = namedtuple("Loop", ("pc", "pp", "coeffs", "cop", "lp", "ctrl"))
+Loop.__doc__ = """The closed loop's packed inputs, read only: the controller's and the plant's robot
+(core.biped.P_*), the path's coefficients, the CoP profile, the law (core.laws.LP_*), the control
+vector (core.closed_loop.K_*)."""
+Options = namedtuple("Options", ("rtol", "atol", "t_max", "ncol", "forced", "law2", "max_steps", "restart",
+                                 "ground", "push"))
+Options.__doc__ = """What the run was asked for, read only: tolerances, time limit, tangent columns (the
+forced one: ncol for none), whether the law has branches, the integrator's step budget, the restart
+rule, each step's ground (n_steps,), the push (PU_*)."""
+Work = namedtuple("Work", ("K", "y_new", "f_new", "aux_new", "g_new", "y_st", "f_tmp", "aux_tmp", "y_ev", "f_ev",
+                           "aux_ev", "g_tmp", "w"))
+Work.__doc__ = """Scratch, allocated once per run: DOPRI5's stages K (7, n) and trial point (y_new, f_new,
+aux_new, its guards g_new), a stage / probe point (y_st, f_tmp, aux_tmp), the event point (y_ev, f_ev,
+aux_ev, g_tmp), the closed loop's workspace w."""
+Run = namedtuple("Run", ("y", "f", "aux", "g_old", "stats", "ankle", "counts", "table", "lin", "gcol"))
+Run.__doc__ = """The run's state at its current point (y, f = dy/dt, aux, its guards g_old; the step's
+running stats; the stance ankle) and its records (counts C_*, the per-step table, the linearisation
+at each impact, the post-impact tangent of a ground rise)."""
+Result = namedtuple("Result", ("code", "t", "step", "s_end", "y", "ankle", "table", "rec", "counts", "lin", "gcol",
+                               "tan_err"))
+Result.__doc__ = "What :func:`simulate_steps` returns (a tuple: callers may unpack it)."
 
-@kernel
-def _guards(y, aux, ctrl, g, ground, s_push):
-    """Every guard value: the closed loop's, the impact surface raised by the ground of the step, and
-    the push's."""
-    guards_into(y, aux, ctrl, g)
-    g[E_IMPACT] -= ground
-    g[E_PHASE] = s_push - y[X_S]
-
-
-@kernel
-def _locate(ev, x, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs, cop, lp, ctrl, w, mode,
-            ground, s_push):
-    """Root of guard ``ev`` on the accepted step's dense output, by the Illinois method; returns
-    (theta in [0, 1], right-hand side evaluations)."""
-    a = 0.0
-    fa = g_old[ev]
-    b = 1.0
-    fb = g_new[ev]
-    side = 0
-    n_rhs = 0
-    for _ in range(ROOT_MAXITER):
-        if b - a <= ROOT_XTOL or fb == 0.0:
-            break
-        c = (a * fb - b * fa) / (fb - fa)
-        if not (a < c < b):
-            c = 0.5 * (a + b)
-        dense_into(x, K, h, c, y_ev)
-        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
-        n_rhs += 1
-        _guards(y_ev, aux_ev, ctrl, g_tmp, ground, s_push)
-        fc = g_tmp[ev]
-        if not np.isfinite(fc):
-            fc = -1.0  # treat a failed evaluation as past the guard
-        if fc > 0.0:
-            a = c
-            fa = fc
-            if side == 1:
-                fb *= 0.5
-            side = 1
-        else:
-            b = c
-            fb = fc
-            if side == -1:
-                fa *= 0.5
-            side = -1
-    return b, n_rhs
 
 
 @kernel
-def _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2):
+def _branch(y, f, loop, work, law2):
     """Law 2's branch of (31) for the motion from (t, y) on, read PROBE_T ahead on dy/dt = f (a state
     on a switch is ambiguous); MODE_FREE for law 1."""
     if not law2:
         return MODE_FREE
+    y_st = work.y_st
     for i in range(N_X):
         y_st[i] = y[i] + PROBE_T * f[i]
-    rhs(y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, NATURAL)
-    return int(aux_tmp[A_MODE])
+    rhs(y_st, work.f_tmp, work.aux_tmp, loop.pc, loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w,
+        RHS_LEAN, NATURAL)
+    return int(work.aux_tmp[A_MODE])
 
 
 def tangent_work(ncol: int):
@@ -134,6 +127,230 @@ def tangent_work(ncol: int):
     if ncol == 0:
         return None, None
     return np.zeros(JAC_SHAPE), np.zeros(GRAD_SHAPE)
+
+
+@kernel
+def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
+    """Step ``step`` starts at (t, run.y): the field there in law 2's branch for the motion ahead, the
+    start of the table's row, the step's stats and guards. Returns (code: status.CONTINUE, or the
+    outcome when the state is not finite, a guard is already violated or the time is up, the row then
+    closed; the branch; whether the impact guard is armed; whether law 2's switches are events; the
+    first step size)."""
+    y = run.y
+    f = run.f
+    aux = run.aux
+    table = run.table
+    stats = run.stats
+    counts = run.counts
+    pc, pp, coeffs, cop, lp, ctrl = loop
+    c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, NATURAL)
+    counts[C_RHS] += 1
+    mode = _branch(y, f, loop, work, opt.law2)
+    if opt.law2 or opt.ncol > 0:  # the field in the branch in use, with the tangents
+        c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac,
+                   grads)
+        c0 = c1 if c0 == status.COMPLETED else c0
+        counts[C_RHS] += 2 if opt.law2 else 1
+    table[row, T_STEP] = step
+    table[row, T_T0] = t
+    table[row, T_SD0] = y[X_SD]
+    table[row, T_ERR0] = aux[A_ERR]
+    table[row, T_ANKLE_X] = run.ankle[0]
+    table[row, T_ANKLE_Z] = run.ankle[1]
+    table[row, T_E0] = step_energy(pp, y, run.ankle[1])
+    table[row, T_SWITCHES] = 0.0
+    table[row, T_LIMIT_TIME] = 0.0
+    table[row, T_SAT_TIME] = 0.0
+    stats[0] = np.inf
+    stats[1] = 0.0
+    stats[2] = np.inf
+    stats[3] = -np.inf
+    stats[4] = 0.0
+    update_stats(stats, aux)
+    guards_at(y, aux, ctrl, run.g_old, ground, s_push)
+    if not (all_finite(y) and all_finite(f)):
+        code = status.NOT_FINITE
+    elif c0 != status.COMPLETED:
+        code = c0
+    else:
+        code = violated(run.g_old)
+    if code == status.CONTINUE and t >= opt.t_max:
+        code = status.MAX_TIME
+    if code != status.CONTINUE:  # the run ends where the step starts
+        end_step(table, row, t, y, aux, stats)
+        table[row, T_DURATION] = 0.0
+        table[row, T_WORK] = 0.0
+        return code, mode, False, False, 0.0
+    armed = run.g_old[E_IMPACT] > 0.0
+    mode_events = opt.law2 and counts[C_SWITCHES] < MAX_SWITCHES
+    if opt.law2 and not mode_events:
+        mode = MODE_NATURAL
+    h_abs = initial_step(y, f, work.y_st, work.f_new, work.aux_tmp, pc, pp, coeffs, cop, lp, ctrl, work.w, opt.rtol,
+                         opt.atol, opt.t_max - t, mode)
+    counts[C_RHS] += 1
+    return code, mode, armed, mode_events, h_abs
+
+
+@kernel
+def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
+    """One accepted DOPRI5 step from (t, run.y) with its tangent columns, after SciPy's step-size
+    control has rejected as many attempts as it takes: the trial point in ``work`` (y_new, K, aux_new).
+    Returns (accepted: false once the step size underflows or the step budget is spent; t_new; h; the
+    next step size; the smallest step size at t)."""
+    counts = run.counts
+    min_step = 10.0 * EPS * max(abs(t), 1e-300)
+    rejected = False
+    accepted = False
+    h = 0.0
+    t_new = t
+    while not accepted:
+        if h_abs < min_step or counts[C_ACCEPTED] + counts[C_REJECTED] >= opt.max_steps:
+            break
+        t_new = t + h_abs
+        if t_new > opt.t_max:
+            t_new = opt.t_max
+        h = t_new - t
+        h_abs = h
+        en = attempt(run.y, run.f, h, work.K, work.y_st, work.y_new, work.f_new, work.aux_tmp, work.aux_new, loop.pc,
+                     loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w, opt.rtol, opt.atol, mode, opt.ncol,
+                     opt.forced, jac, grads)
+        counts[C_RHS] += 6
+        h_abs *= step_factor(en, rejected)
+        if en < 1.0:
+            accepted = True
+        else:
+            rejected = True
+            counts[C_REJECTED] += 1
+    if accepted:
+        counts[C_ACCEPTED] += 1
+    return accepted, t_new, h, h_abs, min_step
+
+
+@kernel
+def _limit_times(table, row, mode, dt, aux_from, aux_to):
+    """The step's time with law 2's CoP on a foot limit and with a torque at its limit (trapezoid)."""
+    if mode == MODE_HEEL or mode == MODE_TOE:
+        table[row, T_LIMIT_TIME] += dt
+    table[row, T_SAT_TIME] += 0.5 * dt * ((aux_from[A_SAT] != 0.0) + (aux_to[A_SAT] != 0.0))
+
+
+@kernel
+def accept(opt, work, run, row, t, t_new, h, mode, armed):
+    """Move the run to the end of the accepted step [t, t_new] (no event on it). Returns (whether the
+    impact guard is armed now, the tangents' local error estimate of the step)."""
+    n = N_X + N_V * opt.ncol
+    err = tangent_error(work.K, h, N_X, n) if opt.ncol > 0 else 0.0
+    _limit_times(run.table, row, mode, t_new - t, run.aux, work.aux_new)
+    y = run.y
+    f = run.f
+    for i in range(n):
+        y[i] = work.y_new[i]
+        f[i] = work.K[6, i]
+    for i in range(N_AUX):
+        run.aux[i] = work.aux_new[i]
+    for i in range(N_G):
+        run.g_old[i] = work.g_new[i]
+    if not armed and work.g_new[E_IMPACT] > 0.0:
+        armed = True
+    update_stats(run.stats, run.aux)
+    return armed, err
+
+
+@kernel
+def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grads):
+    """Move the run to the event at ``theta`` of the accepted step [t, t_new]: the state on the dense
+    output, the field there (in work.f_ev; run.f keeps the step's start until the event is handled).
+    Returns (the event's time, the tangents' local error estimate over [t, event])."""
+    n = N_X + N_V * opt.ncol
+    y_ev = work.y_ev
+    aux_ev = work.aux_ev
+    if theta >= 1.0:
+        for i in range(n):
+            y_ev[i] = work.y_new[i]
+    else:
+        dense_into(run.y, work.K, h, theta, y_ev)
+    field(y_ev, work.f_ev, aux_ev, loop.pc, loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w, RHS_FULL,
+          mode, opt.ncol, opt.forced, jac, grads)
+    run.counts[C_RHS] += 1
+    t_ev = t_new if theta >= 1.0 else t + theta * h
+    err = tangent_error(work.K, h * theta, N_X, n) if opt.ncol > 0 else 0.0
+    _limit_times(run.table, row, mode, t_ev - t, run.aux, aux_ev)
+    update_stats(run.stats, aux_ev)
+    for i in range(n):
+        run.y[i] = y_ev[i]
+    for i in range(N_AUX):
+        run.aux[i] = aux_ev[i]
+    return t_ev, err
+
+
+@kernel
+def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_events, jac, grads):
+    """At the run's point, law 2's switch of branch (``event`` E_MODE: the saltation of the tangents)
+    or the push (E_PHASE: the impulse); the integration restarts there in the branch ahead. Returns
+    (code: status.CONTINUE, or the outcome when the foot cannot take the impulse, the state is not
+    finite or the push violates a guard; the branch; s_push; whether switches are still events)."""
+    y = run.y
+    f = run.f
+    aux = run.aux
+    pc, pp, coeffs, cop, lp, ctrl = loop
+    push = opt.push
+    if event == E_PHASE:
+        ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
+        s_push = 2.0
+        if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
+            return status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE, mode, s_push, mode_events
+        rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
+    new_mode = _branch(y, work.f_ev, loop, work, opt.law2)
+    if event == E_MODE:
+        run.counts[C_SWITCHES] += 1
+        run.table[row, T_SWITCHES] += 1.0
+        if run.counts[C_SWITCHES] >= MAX_SWITCHES:
+            mode_events = False
+            new_mode = MODE_NATURAL
+    mode = new_mode
+    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads)
+    run.counts[C_RHS] += 2
+    if grads is not None:
+        if event == E_MODE and opt.ncol > 0:
+            # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
+            switch_saltation(y, work.f_ev, f, grads, opt.ncol)
+            field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads)
+    if not (all_finite(y) and all_finite(f)):
+        return status.NOT_FINITE, mode, s_push, mode_events
+    guards_at(y, aux, ctrl, run.g_old, ground, s_push)
+    code = status.CONTINUE
+    if event == E_PHASE:  # the push may end the step at once (fell back, CoP out, ...)
+        code = violated(run.g_old)
+    return code, mode, s_push, mode_events
+
+
+@kernel
+def impact(loop, opt, run, row, t, step, jac):
+    """The impact at the run's point ends step ``step``: the row's impact fields, the tangents through
+    the guard's saltation and the reset's Jacobian (lin, gcol of the step), the plant's impact map
+    (12) with s = 0 and sdot by the restart rule; the stance ankle moves to the landing foot."""
+    y = run.y
+    table = run.table
+    ankle = run.ankle
+    pp = loop.pp
+    table[row, T_S1] = y[X_S]
+    table[row, T_SD1] = y[X_SD]
+    table[row, T_TIMPACT] = t
+    table[row, T_E1] = step_energy(pp, y, ankle[1])
+    if jac is not None:
+        if opt.ncol > 0:
+            impact_tangents(pp, loop.coeffs, y, run.f, y, opt.ncol, opt.restart, run.lin[step - 1],
+                            run.gcol[step - 1])
+    x_plus, impulse, v_old, loss, pos = impact_restart(pp, loop.coeffs, y, opt.restart)
+    table[row, T_IX] = impulse[0]
+    table[row, T_IZ] = impulse[1]
+    table[row, T_VOLD] = v_old[1]
+    table[row, T_LOSS] = loss
+    table[row, T_LENGTH] = pos[0]
+    ankle[0] += pos[0]
+    ankle[1] += pos[1]
+    for i in range(N_X):
+        y[i] = x_plus[i]
 
 
 @kernel
@@ -146,287 +363,106 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     each step's landing above its stance sole. ``restart``: RESTART_PROJECT or alpha (resets).
     ``push`` (N_PU,): the push, if any. ``jac``, ``grads``: the tangents' scratch (:func:`tangent_work`),
     None for a plain run: numba then prunes every tangent branch before typing, so that a plain run
-    never compiles the Jacobians, the saltations and the impact's complex-step derivatives. Returns
-    (code, t_end, step (1-based, the step in which the run ended), s_end, y_end, ankle_end,
-    table (rows, N_T), rec (N_TS, points): one row per recorded quantity, counts = [rhs evaluations,
-    accepted, rejected steps, branch switches], lin (n_steps, N_L, ncol + 1), gcol (n_steps, N_V),
-    tangent error: the sum of the tangent columns' local error estimates, max-norm).
-    ``y_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec`` is empty
-    unless ``record``; it holds each step's start, every accepted point and the event points.
+    never compiles the Jacobians, the saltations and the impact's complex-step derivatives. Returns a
+    :class:`Result`: (code, t_end, step (1-based, the step in which the run ended), s_end, y_end,
+    ankle_end, table (rows, N_T), rec (N_TS, points): one row per recorded quantity, counts (C_*:
+    rhs evaluations, accepted, rejected steps, branch switches), lin (n_steps, N_L, ncol + 1),
+    gcol (n_steps, N_V), tangent error: the sum of the tangent columns' local error estimates,
+    max-norm). ``y_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec``
+    is empty unless ``record``; it holds each step's start, every accepted point and the event points.
     """
     n = N_X + N_V * ncol
-    y = y0.copy()
-    t = t0
-    ankle = ankle0.copy()
-    table = np.full((n_steps + 1, N_T), np.nan)
-    lin = np.full((n_steps, N_L, ncol + 1), np.nan)
-    gcol = np.full((n_steps, N_V), np.nan)
-    rec = np.empty((N_TS, min(1024 * n_steps, 65536) if record else 0))  # grows by doubling
-    n_rec = 0
-    K = np.empty((7, n))
-    f = np.empty(n)
-    f_new = np.empty(n)
-    f_tmp = np.empty(n)
-    y_new = np.empty(n)
-    y_st = np.empty(n)
-    y_ev = np.empty(n)
-    f_ev = np.empty(n)
-    aux = np.empty(N_AUX)
-    aux_new = np.empty(N_AUX)
-    aux_ev = np.empty(N_AUX)
-    aux_tmp = np.empty(N_AUX)
-    g_old = np.empty(N_G)
-    g_new = np.empty(N_G)
-    g_tmp = np.empty(N_G)
-    stats = np.empty(5)
-    w = np.zeros(W_SIZE)
-    n_rhs = 0
-    n_acc = 0
-    n_rej = 0
-    n_switch = 0
-    tan_err = 0.0
-    max_steps = int(ctrl[K_MAX_STEPS])
     forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
     law2 = int(lp[LP_CODE]) == LAW_MONITOR
+    loop = Loop(pc, pp, coeffs, cop, lp, ctrl)
+    opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, ground, push)
+    work = Work(np.empty((7, n)), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(n), np.empty(n),
+                np.empty(N_AUX), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.zeros(W_SIZE))
+    run = Run(y0.copy(), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(5), ankle0.copy(),
+              np.zeros(N_C, dtype=np.int64), np.full((n_steps + 1, N_T), np.nan),
+              np.full((n_steps, N_L, ncol + 1), np.nan), np.full((n_steps, N_V), np.nan))
+    y = run.y
+    table = run.table
+    rec = np.empty((N_TS, min(1024 * n_steps, 65536) if record else 0))  # grows by doubling
+    n_rec = 0
+    t = t0
+    tan_err = 0.0
     step = 1
     row = 0
-    code = -1
+    code = status.CONTINUE
     s_end = 0.0
     while True:
-        # ---- a new step starts at (t, y) ------------------------------------------------------
         ground_k = ground[step - 1] if step - 1 < ground.shape[0] else 0.0
         s_push = push[PU_S] if int(push[PU_STEP]) == step else 2.0  # 2: beyond any step
-        c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, NATURAL)
-        n_rhs += 1
-        mode = _branch(y, f, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
-        if law2 or ncol > 0:  # the field in the branch in use, with the tangents
-            c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
-            c0 = c1 if c0 == status.COMPLETED else c0
-            n_rhs += 2 if law2 else 1
-        table[row, T_STEP] = step
-        table[row, T_T0] = t
-        table[row, T_SD0] = y[X_SD]
-        table[row, T_ERR0] = aux[A_ERR]
-        table[row, T_ANKLE_X] = ankle[0]
-        table[row, T_ANKLE_Z] = ankle[1]
-        table[row, T_E0] = step_energy(pp, y, ankle[1])
-        table[row, T_SWITCHES] = 0.0
-        table[row, T_LIMIT_TIME] = 0.0
-        table[row, T_SAT_TIME] = 0.0
-        stats[0] = np.inf
-        stats[1] = 0.0
-        stats[2] = np.inf
-        stats[3] = -np.inf
-        stats[4] = 0.0
-        update_stats(stats, aux)
+        code, mode, armed, mode_events, h_abs = start_step(loop, opt, work, run, row, t, step, ground_k, s_push, jac,
+                                                           grads)
         if record:
-            rec = record_point(rec, n_rec, t, y, aux, step)
+            rec = record_point(rec, n_rec, t, y, run.aux, step)
             n_rec += 1
-        _guards(y, aux, ctrl, g_old, ground_k, s_push)
-        if not (all_finite(y) and all_finite(f)):
-            code = status.NOT_FINITE
-        elif c0 != status.COMPLETED:
-            code = c0
-        else:
-            for i in range(N_EV):
-                if i != E_IMPACT and i != E_MODE and g_old[i] <= 0.0:
-                    code = EVENT_CODE[i]
-                    break
-        if code == -1 and t >= t_max:
-            code = status.MAX_TIME
-        if code != -1:
-            # a guard is already violated when the step starts: the run ends here
+        if code != status.CONTINUE:
             s_end = y[X_S]
-            end_step(table, row, t, y, aux, stats)
-            table[row, T_DURATION] = 0.0
-            table[row, T_WORK] = 0.0
             row += 1
             break
-        armed = g_old[E_IMPACT] > 0.0
-        mode_events = law2 and n_switch < MAX_SWITCHES
-        if law2 and not mode_events:
-            mode = MODE_NATURAL
-        h_abs = initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol,
-                             t_max - t, mode)
-        n_rhs += 1
-        # ---- steps of the integrator until an event that ends the step ------------------------------
-        while True:
-            min_step = 10.0 * EPS * max(abs(t), 1e-300)
-            rejected = False
-            accepted = False
-            h = 0.0
-            t_new = t
-            while not accepted:
-                if h_abs < min_step or n_acc + n_rej >= max_steps:
-                    break
-                t_new = t + h_abs
-                if t_new > t_max:
-                    t_new = t_max
-                h = t_new - t
-                h_abs = h
-                en = attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w,
-                             rtol, atol, mode, ncol, forced, jac, grads)
-                n_rhs += 6
-                h_abs *= step_factor(en, rejected)
-                if en < 1.0:
-                    accepted = True
-                else:
-                    rejected = True
-                    n_rej += 1
+        while True:  # steps of the integrator until an event that ends the step
+            accepted, t_new, h, h_abs, min_step = advance(loop, opt, work, run, t, h_abs, mode, jac, grads)
             if not accepted:
                 code = status.NOT_FINITE
                 s_end = y[X_S]
                 break
-            n_acc += 1
-            _guards(y_new, aux_new, ctrl, g_new, ground_k, s_push)
-            # ---- events on the accepted step [t, t_new] ---------------------------------------
-            best = -1
-            best_theta = 2.0
-            for ev in range(N_G):
-                if (ev == E_IMPACT and not armed) or (ev == E_MODE and not mode_events):
-                    continue
-                if not (g_old[ev] > 0.0 and g_new[ev] <= 0.0):
-                    continue
-                theta, n_loc = _locate(ev, y, K, h, g_old, g_new, y_ev, f_ev, aux_ev, g_tmp, pc, pp, coeffs,
-                                       cop, lp, ctrl, w, mode, ground_k, s_push)
-                n_rhs += n_loc
-                if theta < best_theta - TIE:
-                    best = ev
-                    best_theta = theta
-            if best >= 0:
-                # the event state on the dense output
-                if best_theta >= 1.0:
-                    for i in range(n):
-                        y_ev[i] = y_new[i]
-                else:
-                    dense_into(y, K, h, best_theta, y_ev)
-                field(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
-                n_rhs += 1
-                t_ev = t_new if best_theta >= 1.0 else t + best_theta * h
+            best, theta, n_loc = first_event(loop, work, y, h, run.g_old, mode, ground_k, s_push, armed, mode_events)
+            run.counts[C_RHS] += n_loc
+            if best < 0:
+                armed, err = accept(opt, work, run, row, t, t_new, h, mode, armed)
                 if ncol > 0:
-                    tan_err += tangent_error(K, h * best_theta, N_X, n)
-                if mode == MODE_HEEL or mode == MODE_TOE:
-                    table[row, T_LIMIT_TIME] += t_ev - t
-                table[row, T_SAT_TIME] += 0.5 * (t_ev - t) * ((aux[A_SAT] != 0.0) + (aux_ev[A_SAT] != 0.0))
-                update_stats(stats, aux_ev)
+                    tan_err += err
+                t = t_new
                 if record:
-                    rec = record_point(rec, n_rec, t_ev, y_ev, aux_ev, step)
+                    rec = record_point(rec, n_rec, t, y, run.aux, step)
                     n_rec += 1
-                t = t_ev
-                for i in range(n):
-                    y[i] = y_ev[i]
-                for i in range(N_AUX):
-                    aux[i] = aux_ev[i]
-                if best == E_PHASE and push[PU_STOP] != 0.0:
-                    code = -3  # the section: the run ends here, completed
+                if t >= t_max:
+                    code = status.MAX_TIME
                     s_end = y[X_S]
                     break
-                if best == E_MODE or best == E_PHASE:
-                    # not the end of the step: restart the integration at the event
-                    if best == E_PHASE:
-                        ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), ncol,
-                                                int(push[PU_COL]))
-                        s_push = 2.0
-                        if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
-                            code = status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE
-                            s_end = y[X_S]
-                            break
-                        rhs(y, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
-                    new_mode = _branch(y, f_ev, y_st, f_tmp, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, law2)
-                    if best == E_MODE:
-                        n_switch += 1
-                        table[row, T_SWITCHES] += 1.0
-                        if n_switch >= MAX_SWITCHES:
-                            mode_events = False
-                            new_mode = MODE_NATURAL
-                    mode = new_mode
-                    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
-                    n_rhs += 2
-                    if grads is not None:
-                        if best == E_MODE and ncol > 0:
-                            # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
-                            switch_saltation(y, f_ev, f, grads, ncol)
-                            field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac,
-                                  grads)
-                    if not (all_finite(y) and all_finite(f)):
-                        code = status.NOT_FINITE
-                        s_end = y[X_S]
-                        break
-                    _guards(y, aux, ctrl, g_old, ground_k, s_push)
-                    if best == E_PHASE:
-                        for i in range(N_EV):  # the push may end the step at once (fell back, CoP out, ...)
-                            if i != E_IMPACT and i != E_MODE and g_old[i] <= 0.0:
-                                code = EVENT_CODE[i]
-                                break
-                        if code != -1:
-                            s_end = y[X_S]
-                            break
-                    h_abs = max(h_abs, 1e3 * min_step)
-                    continue
-                if best == E_IMPACT:
-                    code = status.SCUFF if y_ev[X_S] < ctrl[K_SCUFF_S] else -2  # -2: the impact
-                else:
-                    code = EVENT_CODE[best]
-                for i in range(n):
-                    f[i] = f_ev[i]
-                s_end = y_ev[X_S]
-                break
-            # ---- no event: advance ---------------------------------------------------------------
+                continue
+            t, err = move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grads)
             if ncol > 0:
-                tan_err += tangent_error(K, h, N_X, n)
-            if mode == MODE_HEEL or mode == MODE_TOE:
-                table[row, T_LIMIT_TIME] += t_new - t
-            table[row, T_SAT_TIME] += 0.5 * (t_new - t) * ((aux[A_SAT] != 0.0) + (aux_new[A_SAT] != 0.0))
-            t = t_new
-            for i in range(n):
-                y[i] = y_new[i]
-                f[i] = K[6, i]
-            for i in range(N_AUX):
-                aux[i] = aux_new[i]
-            for i in range(N_G):
-                g_old[i] = g_new[i]
-            if not armed and g_new[E_IMPACT] > 0.0:
-                armed = True
-            update_stats(stats, aux)
+                tan_err += err
             if record:
-                rec = record_point(rec, n_rec, t, y, aux, step)
+                rec = record_point(rec, n_rec, t, y, run.aux, step)
                 n_rec += 1
-            if t >= t_max:
-                code = status.MAX_TIME
-                s_end = y[X_S]
+            s_end = y[X_S]
+            if best == E_PHASE and push[PU_STOP] != 0.0:
+                code = status.SECTION
                 break
+            if best == E_MODE or best == E_PHASE:  # not the end of the step: restart the integration there
+                code, mode, s_push, mode_events = switch_or_push(loop, opt, work, run, row, best, mode, ground_k,
+                                                                 s_push, mode_events, jac, grads)
+                if code != status.CONTINUE:
+                    s_end = y[X_S]
+                    break
+                h_abs = max(h_abs, 1e3 * min_step)
+                continue
+            if best == E_IMPACT:
+                code = status.SCUFF if y[X_S] < ctrl[K_SCUFF_S] else status.IMPACT
+            else:
+                code = EVENT_CODE[best]
+            for i in range(n):
+                run.f[i] = work.f_ev[i]
+            break
         # ---- the step ended -------------------------------------------------------------------------
-        end_step(table, row, t, y, aux, stats)
-        if code != -2:
-            # the run ends inside this step
+        end_step(table, row, t, y, run.aux, run.stats)
+        if code != status.IMPACT:  # the run ends inside this step
             row += 1
-            if code == -3:
+            if code == status.SECTION:
                 code = status.COMPLETED
             break
-        table[row, T_S1] = y[X_S]
-        table[row, T_SD1] = y[X_SD]
-        table[row, T_TIMPACT] = t
-        table[row, T_E1] = step_energy(pp, y, ankle[1])
-        if jac is not None:
-            if ncol > 0:
-                impact_tangents(pp, coeffs, y, f, y, ncol, restart, lin[step - 1], gcol[step - 1])
-        x_plus, impulse, v_old, loss, pos = impact_restart(pp, coeffs, y, restart)
-        table[row, T_IX] = impulse[0]
-        table[row, T_IZ] = impulse[1]
-        table[row, T_VOLD] = v_old[1]
-        table[row, T_LOSS] = loss
-        table[row, T_LENGTH] = pos[0]
-        ankle[0] += pos[0]
-        ankle[1] += pos[1]
-        for i in range(N_X):
-            y[i] = x_plus[i]
+        impact(loop, opt, run, row, t, step, jac)
         row += 1
         if step >= n_steps:
             code = status.COMPLETED
             s_end = table[row - 1, T_S1]
             break
         step += 1
-        code = -1
-    counts = np.array([n_rhs, n_acc, n_rej, n_switch], dtype=np.int64)
-    return (code, t, step, s_end, y, ankle, table[:row].copy(), rec[:, :n_rec].copy(), counts, lin[:max(row, 1)],
-            gcol[:max(row, 1)], tan_err)
+        code = status.CONTINUE
+    return Result(code, t, step, s_end, y, run.ankle, table[:row].copy(), rec[:, :n_rec].copy(), run.counts.copy(),
+                  run.lin[:max(row, 1)], run.gcol[:max(row, 1)], tan_err)

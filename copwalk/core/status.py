@@ -10,3 +10,8 @@ MAX_TIME = 6  # simulated time limit reached
 GUARD_MISSED = 7  # the step ended (s >= 1 overshoot) without the impact guard being found
 NOT_FINITE = 8  # the integrator produced NaN/inf or the step size underflowed
 NO_CYCLE = 9  # the reduced model has no cyclic gait to start a simulation from (sim.speed_factor)
+
+# internal codes of the hybrid loop (copwalk.core.hybrid), never returned to Python
+CONTINUE = -1  # no outcome yet: the step goes on
+IMPACT = -2  # the step ended at its impact (the run continues with the next step, or completes)
+SECTION = -3  # the run ended at the push's phase with PU_STOP (a Poincare section): completed

@@ -69,23 +69,37 @@ def calls(package: str):
     try:  # 0.2
         problem = mod("problem")
         return _calls(load_config, lambda c: problem.Problem.from_config(c).zero_dynamics(),
-                      mod("analysis.poincare").analyse, mod("analysis.simulate").simulate)
+                      mod("analysis.poincare").analyse, mod("analysis.simulate").simulate,
+                      _tangent_step(problem.Problem.from_config, mod("analysis.floquet").one_step))
     except ImportError:  # 0.1
         return _calls(load_config, mod("poincare").zero_dynamics, mod("poincare").analyse,
                       mod("simulate").simulate)
 
 
-def _calls(load_config, zdyn, analyse, simulate):
+def _tangent_step(from_config, one_step):
+    """One full-order step with 10 tangent columns (the monodromy's), from the start state of ``cfg``."""
+    def run(cfg):
+        problem = from_config(cfg)
+        return one_step(problem, problem.initial_state()[:10], np.eye(12)[:, :10])
+    return run
+
+
+def _calls(load_config, zdyn, analyse, simulate, tangent_step=None):
     law1 = load_config(None, [])
     law2 = load_config(None, ["control.law=2", "control.kvs=2"])
     x = np.linspace(1.0, 7.0, 1000)
     z1, z2 = zdyn(law1), zdyn(law2)
-    return {
+    rows = {
         "law 2 K_vs=2: return map x1000": lambda: z2.return_map(x),
         "law 2 K_vs=2: analyse": lambda: analyse(law2),
         "law 1: return map x1000": lambda: z1.return_map(x),
         "law 1: simulate 20 steps": lambda: simulate(law1, steps=20, record=False),
+        "law 2 K_vs=2: simulate 20 steps": lambda: simulate(law2, steps=20, record=False),
     }
+    if tangent_step is not None:  # the variational equations: 0.2 on
+        rows["law 1: one step, 10 tangents"] = lambda: tangent_step(law1)
+        rows["law 2 K_vs=2: one step, 10 tangents"] = lambda: tangent_step(law2)
+    return rows
 
 
 def best(f, n):

@@ -1,0 +1,82 @@
+"""The hybrid loop's kernels (copwalk.core.hybrid, copwalk.core.events): the guards that end a run at a
+step's start, the internal codes, and the bookkeeping of the driver's Result (one recorded point per
+accepted step, the switch counts, the step rows chained by their impacts)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from copwalk.analysis.simulate import no_push
+from copwalk.config import load_config
+from copwalk.core import closed_loop as cl
+from copwalk.core import events as ev
+from copwalk.core import hybrid as hy
+from copwalk.core import status
+from copwalk.core import step_table as st
+from copwalk.outcomes import Outcome
+from copwalk.problem import Problem
+
+
+def _guards(**nonpositive):
+    g = np.ones(ev.N_G)
+    for name, value in nonpositive.items():
+        g[getattr(cl, name) if name != "E_PHASE" else ev.E_PHASE] = value
+    return g
+
+
+def test_violated_names_the_first_guard_that_ends_the_run():
+    """A guard at <= 0 ends the run with its outcome, the lowest index first; the impact, law 2's switch
+    and the push are not outcomes (they are handled as events)."""
+    assert ev.violated(_guards()) == status.CONTINUE
+    assert ev.violated(_guards(E_IMPACT=-1.0, E_MODE=-1.0, E_PHASE=-1.0)) == status.CONTINUE
+    assert ev.violated(_guards(E_TOOK_OFF=0.0)) == status.TOOK_OFF  # <= 0: on the guard is past it
+    assert ev.violated(_guards(E_FELL=-1.0, E_HEEL=-1.0)) == status.COP_OUTSIDE  # E_HEEL < E_FELL
+    assert ev.violated(_guards(E_FELL=-1.0, E_MISSED=-1.0, E_MODE=-1.0)) == status.FELL_BACK
+    assert ev.violated(_guards(E_MISSED=-1e-300)) == status.GUARD_MISSED
+    assert ev.violated(_guards(E_SING=np.nan)) == status.CONTINUE  # nan is not <= 0 (the finiteness check's)
+
+
+def test_internal_codes_are_never_outcomes():
+    internal = {status.CONTINUE, status.IMPACT, status.SECTION}
+    assert len(internal) == 3
+    assert not internal & {int(o) for o in Outcome}
+
+
+@pytest.fixture(scope="module", params=[1, 2], ids=["law1", "law2"])
+def result(request):
+    law = request.param
+    cfg = load_config(None, [f"control.law={law}", "control.kvs=2"])
+    problem = Problem.from_config(cfg)
+    sim = cfg.sim
+    n = 3
+    out = hy.simulate_steps(problem.initial_state(), 0.0, np.zeros(2), problem.pc, problem.pp,
+                            problem.reference.coeffs, problem.cop, problem.lp, problem.ctrl, n, sim.rtol, sim.atol,
+                            sim.max_time, True, 0, np.zeros(n), problem.restart, no_push(), *hy.tangent_work(0))
+    return law, out
+
+
+def test_the_result_is_a_named_tuple_of_the_run(result):
+    law, out = result
+    assert isinstance(out, hy.Result)
+    code, *_ = out  # callers unpack it as a tuple
+    assert code == out.code == status.COMPLETED
+    assert out.step == 3 and out.table.shape == (3, st.N_T)
+    assert out.counts.dtype == np.int64 and out.counts.shape == (hy.N_C,)
+    if law == 2:  # law 2 at K_vs = 2 switches branch in the first step (docs/simulation.md)
+        assert out.counts[hy.C_SWITCHES] > 0
+    assert out.counts[hy.C_SWITCHES] == out.table[:, st.T_SWITCHES].sum()
+
+
+def test_each_accepted_step_records_one_point(result):
+    """Each step's start, then one point per accepted step: its end, or the event on it (an impact, a
+    switch of law 2's branch): a point lost or doubled by the driver shows here."""
+    _, out = result
+    rows = out.table.shape[0]
+    assert out.rec.shape == (st.N_TS, rows + out.counts[hy.C_ACCEPTED])
+    t = out.rec[st.TS_T]
+    assert np.all(np.diff(t) >= 0.0)
+    starts = np.flatnonzero(np.diff(out.rec[st.TS_STEP]) != 0) + 1
+    assert np.array_equal(t[starts], out.table[1:, st.T_T0])  # a step starts at its predecessor's impact
+    assert np.array_equal(out.table[:-1, st.T_TIMPACT], out.table[1:, st.T_T0])
+    assert out.counts[hy.C_RHS] >= 6 * (out.counts[hy.C_ACCEPTED] + out.counts[hy.C_REJECTED])

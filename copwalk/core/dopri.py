@@ -1,6 +1,7 @@
 """Dormand-Prince 5(4) on the closed loop: scipy.integrate.RK45's tableau, error norm and first step.
 
-One attempted step (:func:`attempt`) fills the stage derivatives ``K`` (7 x n, the last being the
+``loop`` and ``work`` are :class:`copwalk.core.hybrid.Loop` (the closed loop's packed inputs) and
+:class:`copwalk.core.hybrid.Work` (scratch). One attempted step (:func:`attempt`) fills the stage derivatives ``K`` (7 x n, the last being the
 FSAL derivative at the new point) and returns SciPy's scaled RMS error estimate; the step-size
 control and the events live in :mod:`copwalk.core.hybrid`. :func:`dense_into` is the quartic
 continuous extension used to locate events inside an accepted step.
@@ -72,9 +73,12 @@ def dense_into(y_old, K, h, theta, out):
 
 
 @kernel
-def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, t_span, mode):
+def initial_step(loop, work, y, f, rtol, atol, t_span, mode):
     """SciPy's ``select_initial_step`` for order 4 on the closed loop's own state (one extra
-    right-hand side evaluation; tangent columns do not take part)."""
+    right-hand side evaluation, in ``work``'s y_st, f_new, aux_tmp; tangent columns do not take part)."""
+    y_st = work.y_st
+    f_new = work.f_new
+    pc, pp, coeffs, cop, lp, ctrl = loop
     n = N_X
     d0n = rms_scaled(y, y, rtol, atol, n)
     d1n = rms_scaled(f, y, rtol, atol, n)
@@ -82,7 +86,7 @@ def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
     h0 = min(h0, t_span)
     for i in range(n):
         y_st[i] = y[i] + h0 * f[i]
-    rhs(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, mode)
+    rhs(y_st, f_new, work.aux_tmp, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_LEAN, mode)
     for i in range(n):
         y_st[i] = f_new[i] - f[i]
     d2n = rms_scaled(y_st, y, rtol, atol, n) / h0
@@ -97,13 +101,20 @@ def initial_step(y, f, y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, r
 
 
 @kernel
-def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, rtol, atol, mode,
-            ncol, forced, jac, grads):
-    """One DOPRI5 step of size h from (y, f = dy/dt) of the augmented state (copwalk.core.variational):
-    y_new, K (f_new = K[6] at y_new, with its full aux in ``aux_new``) and the scaled error norm of the
-    closed loop's own state (inf if a stage failed or is not finite). Tangent columns ride along on the
-    same steps, and the step is accepted only if both the state's and the tangents' error norms are
-    below 1 (:func:`tangent_error` keeps the accumulated local error of the tangents)."""
+def attempt(loop, work, y, f, h, rtol, atol, mode, ncol, forced, jac, grads):
+    """One DOPRI5 step of size h from (y, f = dy/dt) of the augmented state (copwalk.core.variational),
+    in ``work``: y_new, K (f_new = K[6] at y_new, with its full aux in ``aux_new``; stages in y_st,
+    aux_tmp) and the scaled error norm of the closed loop's own state (inf if a stage failed or is not
+    finite). Tangent columns ride along on the same steps, and the step is accepted only if both the
+    state's and the tangents' error norms are below 1 (:func:`tangent_error` keeps the accumulated local
+    error of the tangents)."""
+    K = work.K
+    y_st = work.y_st
+    y_new = work.y_new
+    f_new = work.f_new
+    aux_tmp = work.aux_tmp
+    w = work.w
+    pc, pp, coeffs, cop, lp, ctrl = loop
     n = y.shape[0]
     bad = False
     for i in range(n):
@@ -124,7 +135,8 @@ def attempt(y, f, h, K, y_st, y_new, f_new, aux_tmp, aux_new, pc, pp, coeffs, co
     for i in range(n):
         y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
                                + B[5] * K[5, i])
-    cs = field(y_new, f_new, aux_new, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac, grads)
+    cs = field(y_new, f_new, work.aux_new, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac,
+               grads)
     if cs != status.COMPLETED:
         bad = True
     for i in range(n):

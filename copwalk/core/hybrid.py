@@ -185,8 +185,7 @@ def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
     mode_events = opt.law2 and counts[C_SWITCHES] < MAX_SWITCHES
     if opt.law2 and not mode_events:
         mode = MODE_NATURAL
-    h_abs = initial_step(y, f, work.y_st, work.f_new, work.aux_tmp, pc, pp, coeffs, cop, lp, ctrl, work.w, opt.rtol,
-                         opt.atol, opt.t_max - t, mode)
+    h_abs = initial_step(loop, work, y, f, opt.rtol, opt.atol, opt.t_max - t, mode)
     counts[C_RHS] += 1
     return code, mode, armed, mode_events, h_abs
 
@@ -211,9 +210,7 @@ def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
             t_new = opt.t_max
         h = t_new - t
         h_abs = h
-        en = attempt(run.y, run.f, h, work.K, work.y_st, work.y_new, work.f_new, work.aux_tmp, work.aux_new, loop.pc,
-                     loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w, opt.rtol, opt.atol, mode, opt.ncol,
-                     opt.forced, jac, grads)
+        en = attempt(loop, work, run.y, run.f, h, opt.rtol, opt.atol, mode, opt.ncol, opt.forced, jac, grads)
         counts[C_RHS] += 6
         h_abs *= step_factor(en, rejected)
         if en < 1.0:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.jit import kernel
+from copwalk.core.jit import inline_kernel, kernel
 
 from copwalk.core import status
 from copwalk.core.closed_loop import E_IMPACT, E_MODE, EVENT_CODE, N_EV, RHS_FULL, X_S, guards_into, rhs
@@ -37,7 +37,7 @@ def guards_at(y, aux, ctrl, g, ground, s_push):
     g[E_PHASE] = s_push - y[X_S]
 
 
-@kernel
+@inline_kernel
 def violated(g):
     """The outcome of the first guard that ends the run and is already <= 0 (status.CONTINUE: none);
     the impact and law 2's switch are not outcomes."""
@@ -89,7 +89,7 @@ def _locate(ev, loop, work, x, h, g_old, mode, ground, s_push):
     return b, n_rhs
 
 
-@kernel
+@inline_kernel
 def first_event(loop, work, x, h, g_old, mode, ground, s_push, armed, mode_events):
     """The earliest guard crossed on the accepted step from x (guards ``g_old``) to ``work``'s trial
     point, whose guards it writes to ``work.g_new``. The impact guard counts only once ``armed``, law

@@ -31,6 +31,12 @@ tuples: :class:`Loop` and :class:`Options` read only, :class:`Work` scratch, :cl
 state and records. The tangent scratch ``jac``, ``grads`` stays a positional argument of every kernel
 that reaches the tangents, so that a plain run (None) still prunes those branches before typing.
 The loop's internal codes are ``status.CONTINUE``, ``IMPACT`` and ``SECTION``.
+
+The stage kernels are inlined into the driver in numba's IR (``inline_kernel``), not compiled apart:
+a kernel compiled apart links in and optimises again the whole closed loop below it (every kernel
+that reaches ``rhs``), and seven of them made a cold compile of ``copwalk simulate`` 1.4 times slower
+(63.5 against 44.2 CPU s, benchmarks/bench_compile.py). The kernels that were apart before
+(``attempt``, ``initial_step``, ``_branch``, the root search) still are.
 """
 
 from __future__ import annotations
@@ -39,7 +45,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from copwalk.core.jit import kernel
+from copwalk.core.jit import inline_kernel, kernel
 
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
@@ -106,7 +112,6 @@ Result = namedtuple("Result", ("code", "t", "step", "s_end", "y", "ankle", "tabl
 Result.__doc__ = "What :func:`simulate_steps` returns (a tuple: callers may unpack it)."
 
 
-
 @kernel
 def _branch(y, f, loop, work, law2):
     """Law 2's branch of (31) for the motion from (t, y) on, read PROBE_T ahead on dy/dt = f (a state
@@ -129,7 +134,7 @@ def tangent_work(ncol: int):
     return np.zeros(JAC_SHAPE), np.zeros(GRAD_SHAPE)
 
 
-@kernel
+@inline_kernel
 def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
     """Step ``step`` starts at (t, run.y): the field there in law 2's branch for the motion ahead, the
     start of the table's row, the step's stats and guards. Returns (code: status.CONTINUE, or the
@@ -190,7 +195,7 @@ def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
     return code, mode, armed, mode_events, h_abs
 
 
-@kernel
+@inline_kernel
 def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
     """One accepted DOPRI5 step from (t, run.y) with its tangent columns, after SciPy's step-size
     control has rejected as many attempts as it takes: the trial point in ``work`` (y_new, K, aux_new).
@@ -223,7 +228,7 @@ def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
     return accepted, t_new, h, h_abs, min_step
 
 
-@kernel
+@inline_kernel
 def _limit_times(table, row, mode, dt, aux_from, aux_to):
     """The step's time with law 2's CoP on a foot limit and with a torque at its limit (trapezoid)."""
     if mode == MODE_HEEL or mode == MODE_TOE:
@@ -231,7 +236,7 @@ def _limit_times(table, row, mode, dt, aux_from, aux_to):
     table[row, T_SAT_TIME] += 0.5 * dt * ((aux_from[A_SAT] != 0.0) + (aux_to[A_SAT] != 0.0))
 
 
-@kernel
+@inline_kernel
 def accept(opt, work, run, row, t, t_new, h, mode, armed):
     """Move the run to the end of the accepted step [t, t_new] (no event on it). Returns (whether the
     impact guard is armed now, the tangents' local error estimate of the step)."""
@@ -253,7 +258,7 @@ def accept(opt, work, run, row, t, t_new, h, mode, armed):
     return armed, err
 
 
-@kernel
+@inline_kernel
 def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grads):
     """Move the run to the event at ``theta`` of the accepted step [t, t_new]: the state on the dense
     output, the field there (in work.f_ev; run.f keeps the step's start until the event is handled).
@@ -280,7 +285,7 @@ def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grad
     return t_ev, err
 
 
-@kernel
+@inline_kernel
 def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_events, jac, grads):
     """At the run's point, law 2's switch of branch (``event`` E_MODE: the saltation of the tangents)
     or the push (E_PHASE: the impulse); the integration restarts there in the branch ahead. Returns
@@ -321,7 +326,7 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     return code, mode, s_push, mode_events
 
 
-@kernel
+@inline_kernel
 def impact(loop, opt, run, row, t, step, jac):
     """The impact at the run's point ends step ``step``: the row's impact fields, the tangents through
     the guard's saltation and the reset's Jacobian (lin, gcol of the step), the plant's impact map

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from copwalk.analysis.simulate import no_push
+from copwalk.analysis.simulate import no_push, run
 from copwalk.config import load_config
 from copwalk.core import closed_loop as cl
 from copwalk.core import events as ev
@@ -80,3 +80,19 @@ def test_each_accepted_step_records_one_point(result):
     assert np.array_equal(t[starts], out.table[1:, st.T_T0])  # a step starts at its predecessor's impact
     assert np.array_equal(out.table[:-1, st.T_TIMPACT], out.table[1:, st.T_T0])
     assert out.counts[hy.C_RHS] >= 6 * (out.counts[hy.C_ACCEPTED] + out.counts[hy.C_REJECTED])
+
+
+@pytest.mark.parametrize("s_push, outcome", [(0.5, Outcome.GUARD_MISSED), (0.4999, Outcome.COMPLETED),
+                                             (0.5001, Outcome.GUARD_MISSED)])
+def test_the_earliest_guard_wins_and_a_tie_goes_to_the_lower(s_push, outcome):
+    """A missed-impact guard crafted at s = 0.5 (E_MISSED = 0.5 - s) and a Poincare section (E_PHASE =
+    s_push - s with PU_STOP): the earlier root ends the run; at s_push = 0.5 the two guards are the same
+    function of the state, their roots tie, and the lower guard index (E_MISSED) wins."""
+    problem = Problem.from_config(load_config()).with_ctrl(K_MISSED_S=0.5)
+    push = no_push()
+    push[hy.PU_STEP] = 1
+    push[hy.PU_S] = s_push
+    push[hy.PU_STOP] = 1.0
+    sim = run(problem, steps=2, record=False, push=push)
+    assert sim.outcome == outcome and sim.outcome_step == 1
+    assert sim.outcome_s == pytest.approx(min(s_push, 0.5), abs=1e-9)

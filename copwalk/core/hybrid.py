@@ -376,6 +376,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     n = N_X + N_V * ncol
     forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
     law2 = int(lp[LP_CODE]) == LAW_MONITOR
+    step = 1
+    row = 0
     loop = Loop(pc, pp, coeffs, cop, lp, ctrl)
     opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, ground, push)
     work = Work(np.empty((7, n)), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(n), np.empty(n),
@@ -389,8 +391,6 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     n_rec = 0
     t = t0
     tan_err = 0.0
-    step = 1
-    row = 0
     code = status.CONTINUE
     s_end = 0.0
     while True:

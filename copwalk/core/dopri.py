@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.jit import kernel
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 
 from copwalk.core import status
 from copwalk.core.closed_loop import N_X, RHS_FULL, RHS_LEAN, rhs
@@ -72,7 +72,7 @@ def dense_into(y_old, K, h, theta, out):
         out[n] = y_old[n] + h * acc
 
 
-@kernel
+@nrt_free_jit
 def initial_step(loop, work, y, f, rtol, atol, t_span, mode):
     """SciPy's ``select_initial_step`` for order 4 on the closed loop's own state (one extra
     right-hand side evaluation, in ``work``'s y_st, f_new, aux_tmp; tangent columns do not take part)."""
@@ -100,7 +100,7 @@ def initial_step(loop, work, y, f, rtol, atol, t_span, mode):
     return h_abs
 
 
-@kernel
+@inline_kernel  # into copwalk.core.hybrid.advance_to_event, the kernel compiled apart
 def attempt(loop, work, y, f, h, rtol, atol, mode, ncol, forced, jac, grads):
     """One DOPRI5 step of size h from (y, f = dy/dt) of the augmented state (copwalk.core.variational),
     in ``work``: y_new, K (f_new = K[6] at y_new, with its full aux in ``aux_new``; stages in y_st,

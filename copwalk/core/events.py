@@ -47,13 +47,17 @@ def violated(g):
     return status.CONTINUE
 
 
-@kernel
+@inline_kernel
 def _locate(ev, loop, work, x, h, g_old, mode, ground, s_push):
     """Root of guard ``ev`` on the accepted step's dense output, by the Illinois method; returns
     (theta in [0, 1], right-hand side evaluations)."""
     y_ev = work.y_ev
+    f_ev = work.f_ev
     aux_ev = work.aux_ev
     g_tmp = work.g_tmp
+    K = work.K
+    w = work.w
+    pc, pp, coeffs, cop, lp, ctrl = loop
     a = 0.0
     fa = g_old[ev]
     b = 1.0
@@ -66,11 +70,10 @@ def _locate(ev, loop, work, x, h, g_old, mode, ground, s_push):
         c = (a * fb - b * fa) / (fb - fa)
         if not (a < c < b):
             c = 0.5 * (a + b)
-        dense_into(x, work.K, h, c, y_ev)
-        rhs(y_ev, work.f_ev, aux_ev, loop.pc, loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w,
-            RHS_FULL, mode)
+        dense_into(x, K, h, c, y_ev)
+        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
         n_rhs += 1
-        guards_at(y_ev, aux_ev, loop.ctrl, g_tmp, ground, s_push)
+        guards_at(y_ev, aux_ev, ctrl, g_tmp, ground, s_push)
         fc = g_tmp[ev]
         if not np.isfinite(fc):
             fc = -1.0  # treat a failed evaluation as past the guard

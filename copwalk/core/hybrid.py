@@ -45,7 +45,7 @@ from collections import namedtuple
 
 import numpy as np
 
-from copwalk.core.jit import inline_kernel, kernel
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
@@ -57,7 +57,7 @@ from copwalk.core.resets import apply_push, impact_restart, impact_tangents, swi
 from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
                                      T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SAT_TIME, T_SD0, T_SD1, T_STEP,
                                      T_SWITCHES, T_T0, T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point,
-                                     step_energy, update_stats)
+                                     step_energy, update_stats, write_point)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
 
 # ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
@@ -94,10 +94,10 @@ Loop.__doc__ = """The closed loop's packed inputs, read only: the controller's a
 (core.biped.P_*), the path's coefficients, the CoP profile, the law (core.laws.LP_*), the control
 vector (core.closed_loop.K_*)."""
 Options = namedtuple("Options", ("rtol", "atol", "t_max", "ncol", "forced", "law2", "max_steps", "restart",
-                                 "ground", "push"))
+                                 "record", "ground", "push"))
 Options.__doc__ = """What the run was asked for, read only: tolerances, time limit, tangent columns (the
 forced one: ncol for none), whether the law has branches, the integrator's step budget, the restart
-rule, each step's ground (n_steps,), the push (PU_*)."""
+rule, whether to record the time series, each step's ground (n_steps,), the push (PU_*)."""
 Work = namedtuple("Work", ("K", "y_new", "f_new", "aux_new", "g_new", "y_st", "f_tmp", "aux_tmp", "y_ev", "f_ev",
                            "aux_ev", "g_tmp", "w"))
 Work.__doc__ = """Scratch, allocated once per run: DOPRI5's stages K (7, n) and trial point (y_new, f_new,
@@ -110,9 +110,18 @@ at each impact, the post-impact tangent of a ground rise)."""
 Result = namedtuple("Result", ("code", "t", "step", "s_end", "y", "ankle", "table", "rec", "counts", "lin", "gcol",
                                "tan_err"))
 Result.__doc__ = "What :func:`simulate_steps` returns (a tuple: callers may unpack it)."
+Phase = namedtuple("Phase", ("step", "row", "ground", "s_push", "mode", "mode_events"))
+Phase.__doc__ = """What holds between two events of a step: its number (1-based) and table row, its ground, the push's phase
+(2: none left), law 2's branch in use and whether its switches are events."""
+Segment = namedtuple("Segment", ("reason", "t", "h_abs", "tan_err", "n_rec", "armed", "best", "theta", "t_new", "h",
+                                 "min_step"))
+Segment.__doc__ = """The integration between two events, in and out of :func:`advance_to_event`: why it
+returned (status.AT_EVENT, NO_STEP, AT_MAX_TIME, RECORD_FULL), the time, the next step size, the
+tangents' accumulated error, the points recorded, whether the impact guard is armed; at an event, its
+guard, its theta in the accepted step [t, t_new] of size h, and the smallest step size at t."""
 
 
-@kernel
+@nrt_free_jit
 def _branch(y, f, loop, work, law2):
     """Law 2's branch of (31) for the motion from (t, y) on, read PROBE_T ahead on dy/dt = f (a state
     on a switch is ambiguous); MODE_FREE for law 1."""
@@ -202,6 +211,8 @@ def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
     Returns (accepted: false once the step size underflows or the step budget is spent; t_new; h; the
     next step size; the smallest step size at t)."""
     counts = run.counts
+    y = run.y
+    f = run.f
     min_step = 10.0 * EPS * max(abs(t), 1e-300)
     rejected = False
     accepted = False
@@ -215,7 +226,7 @@ def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
             t_new = opt.t_max
         h = t_new - t
         h_abs = h
-        en = attempt(loop, work, run.y, run.f, h, opt.rtol, opt.atol, mode, opt.ncol, opt.forced, jac, grads)
+        en = attempt(loop, work, y, f, h, opt.rtol, opt.atol, mode, opt.ncol, opt.forced, jac, grads)
         counts[C_RHS] += 6
         h_abs *= step_factor(en, rejected)
         if en < 1.0:
@@ -241,21 +252,64 @@ def accept(opt, work, run, row, t, t_new, h, mode, armed):
     """Move the run to the end of the accepted step [t, t_new] (no event on it). Returns (whether the
     impact guard is armed now, the tangents' local error estimate of the step)."""
     n = N_X + N_V * opt.ncol
-    err = tangent_error(work.K, h, N_X, n) if opt.ncol > 0 else 0.0
-    _limit_times(run.table, row, mode, t_new - t, run.aux, work.aux_new)
+    K = work.K  # every array out of its tuple once: each access of a field costs a reference count
+    y_new = work.y_new
+    aux_new = work.aux_new
+    g_new = work.g_new
     y = run.y
     f = run.f
+    aux = run.aux
+    g_old = run.g_old
+    err = tangent_error(K, h, N_X, n) if opt.ncol > 0 else 0.0
+    _limit_times(run.table, row, mode, t_new - t, aux, aux_new)
     for i in range(n):
-        y[i] = work.y_new[i]
-        f[i] = work.K[6, i]
+        y[i] = y_new[i]
+        f[i] = K[6, i]
     for i in range(N_AUX):
-        run.aux[i] = work.aux_new[i]
+        aux[i] = aux_new[i]
     for i in range(N_G):
-        run.g_old[i] = work.g_new[i]
-    if not armed and work.g_new[E_IMPACT] > 0.0:
+        g_old[i] = g_new[i]
+    if not armed and g_new[E_IMPACT] > 0.0:
         armed = True
-    update_stats(run.stats, run.aux)
+    update_stats(run.stats, aux)
     return armed, err
+
+
+@nrt_free_jit
+def advance_to_event(loop, opt, work, run, rec, phase, seg, jac, grads):
+    """Accepted steps from ``seg``'s time on until a guard crosses, no step is accepted, the time is up or
+    the record buffer is full (:class:`Segment`). One kernel compiled apart, without reference counts,
+    for the whole stretch: the stage kernels it inlines cost no call and no count per step."""
+    y = run.y
+    aux = run.aux
+    t = seg.t
+    h_abs = seg.h_abs
+    tan_err = seg.tan_err
+    n_rec = seg.n_rec
+    armed = seg.armed
+    mode = phase.mode
+    best = np.int64(-1)
+    theta = 0.0
+    while True:
+        accepted, t_new, h, h_abs, min_step = advance(loop, opt, work, run, t, h_abs, mode, jac, grads)
+        if not accepted:
+            return Segment(np.int64(status.NO_STEP), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
+        best, theta, n_loc = first_event(loop, work, y, h, run.g_old, mode, phase.ground, phase.s_push, armed,
+                                         phase.mode_events)
+        run.counts[C_RHS] += n_loc
+        if best >= 0:
+            return Segment(np.int64(status.AT_EVENT), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
+        armed, err = accept(opt, work, run, phase.row, t, t_new, h, mode, armed)
+        if opt.ncol > 0:
+            tan_err += err
+        t = t_new
+        if opt.record:
+            if n_rec >= rec.shape[1]:
+                return Segment(np.int64(status.RECORD_FULL), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
+            write_point(rec, n_rec, t, y, aux, phase.step)
+            n_rec += 1
+        if t >= opt.t_max:
+            return Segment(np.int64(status.AT_MAX_TIME), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
 
 
 @inline_kernel
@@ -264,24 +318,28 @@ def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grad
     output, the field there (in work.f_ev; run.f keeps the step's start until the event is handled).
     Returns (the event's time, the tangents' local error estimate over [t, event])."""
     n = N_X + N_V * opt.ncol
+    K = work.K
+    y_new = work.y_new
     y_ev = work.y_ev
     aux_ev = work.aux_ev
+    y = run.y
+    aux = run.aux
     if theta >= 1.0:
         for i in range(n):
-            y_ev[i] = work.y_new[i]
+            y_ev[i] = y_new[i]
     else:
-        dense_into(run.y, work.K, h, theta, y_ev)
+        dense_into(y, K, h, theta, y_ev)
     field(y_ev, work.f_ev, aux_ev, loop.pc, loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w, RHS_FULL,
           mode, opt.ncol, opt.forced, jac, grads)
     run.counts[C_RHS] += 1
     t_ev = t_new if theta >= 1.0 else t + theta * h
-    err = tangent_error(work.K, h * theta, N_X, n) if opt.ncol > 0 else 0.0
-    _limit_times(run.table, row, mode, t_ev - t, run.aux, aux_ev)
+    err = tangent_error(K, h * theta, N_X, n) if opt.ncol > 0 else 0.0
+    _limit_times(run.table, row, mode, t_ev - t, aux, aux_ev)
     update_stats(run.stats, aux_ev)
     for i in range(n):
-        run.y[i] = y_ev[i]
+        y[i] = y_ev[i]
     for i in range(N_AUX):
-        run.aux[i] = aux_ev[i]
+        aux[i] = aux_ev[i]
     return t_ev, err
 
 
@@ -379,13 +437,16 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     step = 1
     row = 0
     loop = Loop(pc, pp, coeffs, cop, lp, ctrl)
-    opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, ground, push)
+    opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, record, ground, push)
     work = Work(np.empty((7, n)), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(n), np.empty(n),
                 np.empty(N_AUX), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.zeros(W_SIZE))
     run = Run(y0.copy(), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(5), ankle0.copy(),
               np.zeros(N_C, dtype=np.int64), np.full((n_steps + 1, N_T), np.nan),
               np.full((n_steps, N_L, ncol + 1), np.nan), np.full((n_steps, N_V), np.nan))
     y = run.y
+    f = run.f
+    aux = run.aux
+    counts = run.counts
     table = run.table
     rec = np.empty((N_TS, min(1024 * n_steps, 65536) if record else 0))  # grows by doubling
     n_rec = 0
@@ -399,38 +460,43 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         code, mode, armed, mode_events, h_abs = start_step(loop, opt, work, run, row, t, step, ground_k, s_push, jac,
                                                            grads)
         if record:
-            rec = record_point(rec, n_rec, t, y, run.aux, step)
+            rec = record_point(rec, n_rec, t, y, aux, step)
             n_rec += 1
         if code != status.CONTINUE:
             s_end = y[X_S]
             row += 1
             break
-        while True:  # steps of the integrator until an event that ends the step
-            accepted, t_new, h, h_abs, min_step = advance(loop, opt, work, run, t, h_abs, mode, jac, grads)
-            if not accepted:
+        seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, np.int64(n_rec), armed, np.int64(-1), 0.0, t, 0.0,
+                      0.0)
+        while True:  # the integrator's stretches between events, until an event ends the step
+            seg = advance_to_event(loop, opt, work, run, rec, Phase(step, row, ground_k, s_push, mode, mode_events), seg,
+                                   jac, grads)
+            t = seg.t
+            h_abs = seg.h_abs
+            tan_err = seg.tan_err
+            n_rec = seg.n_rec
+            armed = seg.armed
+            if seg.reason == status.RECORD_FULL:  # the accepted point, into a grown buffer
+                rec = record_point(rec, n_rec, t, y, aux, step)
+                n_rec += 1
+                if t < t_max:
+                    seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t,
+                                  0.0, 0.0)
+                    continue
+            if seg.reason == status.NO_STEP:
                 code = status.NOT_FINITE
                 s_end = y[X_S]
                 break
-            best, theta, n_loc = first_event(loop, work, y, h, run.g_old, mode, ground_k, s_push, armed, mode_events)
-            run.counts[C_RHS] += n_loc
-            if best < 0:
-                armed, err = accept(opt, work, run, row, t, t_new, h, mode, armed)
-                if ncol > 0:
-                    tan_err += err
-                t = t_new
-                if record:
-                    rec = record_point(rec, n_rec, t, y, run.aux, step)
-                    n_rec += 1
-                if t >= t_max:
-                    code = status.MAX_TIME
-                    s_end = y[X_S]
-                    break
-                continue
-            t, err = move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grads)
+            if seg.reason != status.AT_EVENT:  # AT_MAX_TIME, or RECORD_FULL at the time limit
+                code = status.MAX_TIME
+                s_end = y[X_S]
+                break
+            best = seg.best
+            t, err = move_to_event(loop, opt, work, run, row, t, seg.t_new, seg.h, seg.theta, mode, jac, grads)
             if ncol > 0:
                 tan_err += err
             if record:
-                rec = record_point(rec, n_rec, t, y, run.aux, step)
+                rec = record_point(rec, n_rec, t, y, aux, step)
                 n_rec += 1
             s_end = y[X_S]
             if best == E_PHASE and push[PU_STOP] != 0.0:
@@ -442,17 +508,20 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 if code != status.CONTINUE:
                     s_end = y[X_S]
                     break
-                h_abs = max(h_abs, 1e3 * min_step)
+                h_abs = max(h_abs, 1e3 * seg.min_step)
+                seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t, 0.0,
+                              0.0)
                 continue
             if best == E_IMPACT:
                 code = status.SCUFF if y[X_S] < ctrl[K_SCUFF_S] else status.IMPACT
             else:
                 code = EVENT_CODE[best]
+            f_ev = work.f_ev
             for i in range(n):
-                run.f[i] = work.f_ev[i]
+                f[i] = f_ev[i]
             break
         # ---- the step ended -------------------------------------------------------------------------
-        end_step(table, row, t, y, run.aux, run.stats)
+        end_step(table, row, t, y, aux, run.stats)
         if code != status.IMPACT:  # the run ends inside this step
             row += 1
             if code == status.SECTION:
@@ -466,5 +535,5 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             break
         step += 1
         code = status.CONTINUE
-    return Result(code, t, step, s_end, y, run.ankle, table[:row].copy(), rec[:, :n_rec].copy(), run.counts.copy(),
+    return Result(code, t, step, s_end, y, run.ankle, table[:row].copy(), rec[:, :n_rec].copy(), counts.copy(),
                   run.lin[:max(row, 1)], run.gcol[:max(row, 1)], tan_err)

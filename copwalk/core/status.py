@@ -15,3 +15,8 @@ NO_CYCLE = 9  # the reduced model has no cyclic gait to start a simulation from 
 CONTINUE = -1  # no outcome yet: the step goes on
 IMPACT = -2  # the step ended at its impact (the run continues with the next step, or completes)
 SECTION = -3  # the run ended at the push's phase with PU_STOP (a Poincare section): completed
+# why copwalk.core.hybrid.advance_to_event returned to the driver
+AT_EVENT = 0  # a guard crossed on the accepted step (located)
+NO_STEP = 1  # no step accepted: the step size underflowed or the step budget is spent
+AT_MAX_TIME = 2  # the accepted step reached the time limit
+RECORD_FULL = 3  # the accepted point is to be recorded and the buffer is full: the driver grows it

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.jit import kernel
+from copwalk.core.jit import kernel, nrt_free_jit
 
 from copwalk.core.biped import P_G, P_MASS, mechanical_energy
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_RX, A_RZ, A_SDD, A_TQ, X_DQ, X_Q, X_S, X_SD, X_W)
@@ -89,6 +89,13 @@ def record_point(rec, n, t, x, aux, step):
             for j in range(n):
                 bigger[r, j] = rec[r, j]
         rec = bigger
+    write_point(rec, n, t, x, aux, step)
+    return rec
+
+
+@nrt_free_jit
+def write_point(rec, n, t, x, aux, step):
+    """Point n into column n < capacity of the (N_TS, capacity) buffer (allocates nothing)."""
     rec[TS_T, n] = t
     for i in range(5):
         rec[TS_Q + i, n] = x[X_Q + i]
@@ -103,7 +110,6 @@ def record_point(rec, n, t, x, aux, step):
     rec[TS_SDD, n] = aux[A_SDD]
     rec[TS_STEP, n] = step
     rec[TS_W, n] = x[X_W]
-    return rec
 
 
 @kernel

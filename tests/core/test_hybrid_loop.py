@@ -96,3 +96,25 @@ def test_the_earliest_guard_wins_and_a_tie_goes_to_the_lower(s_push, outcome):
     sim = run(problem, steps=2, record=False, push=push)
     assert sim.outcome == outcome and sim.outcome_step == 1
     assert sim.outcome_s == pytest.approx(min(s_push, 0.5), abs=1e-9)
+
+
+def test_a_grown_record_buffer_loses_no_point():
+    """One step at rtol = 1e-11 takes more accepted steps than the 1024 points the buffer of a one-step
+    run starts with, so the record grows mid-step (the integration returns to the driver to grow it);
+    a three-step run, whose buffer holds its first step, records the same first-step points."""
+    cfg = load_config(None, ["sim.rtol=1e-11", "sim.atol=1e-11"])
+    problem = Problem.from_config(cfg)
+    sim = cfg.sim
+
+    def walk(n):
+        return hy.simulate_steps(problem.initial_state(), 0.0, np.zeros(2), problem.pc, problem.pp,
+                                 problem.reference.coeffs, problem.cop, problem.lp, problem.ctrl, n, sim.rtol,
+                                 sim.atol, sim.max_time, True, 0, np.zeros(n), problem.restart, no_push(),
+                                 *hy.tangent_work(0))
+
+    one, three = walk(1), walk(3)
+    assert one.code == three.code == status.COMPLETED
+    points = one.rec.shape[1]
+    assert points > 1024 and points == 1 + one.counts[hy.C_ACCEPTED]
+    assert np.array_equal(one.rec, three.rec[:, :points])
+    assert np.array_equal(one.table[0], three.table[0], equal_nan=True)

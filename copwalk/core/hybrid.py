@@ -26,17 +26,22 @@ The loop (:func:`simulate_steps`) is a driver over five kernels, in the shape of
 :func:`copwalk.core.events.first_event` (bracket and locate the earliest guard on the dense output),
 :func:`switch_or_push` (law 2's switch of branch or the push, after which the integration restarts)
 and :func:`impact` (the impact map, the tangents' saltation, the restart); :func:`accept` and
-:func:`move_to_event` move the run to the accepted point or to the event. Their arguments are named
+:func:`move_to_event` move the run to the accepted point or to the event, :class:`Phase` and
+:class:`Segment` carry a stretch between events in and out of :func:`advance_to_event`. Their arguments are named
 tuples: :class:`Loop` and :class:`Options` read only, :class:`Work` scratch, :class:`Run` the run's
 state and records. The tangent scratch ``jac``, ``grads`` stays a positional argument of every kernel
 that reaches the tangents, so that a plain run (None) still prunes those branches before typing.
 The loop's internal codes are ``status.CONTINUE``, ``IMPACT`` and ``SECTION``.
 
-The stage kernels are inlined into the driver in numba's IR (``inline_kernel``), not compiled apart:
-a kernel compiled apart links in and optimises again the whole closed loop below it (every kernel
-that reaches ``rhs``), and seven of them made a cold compile of ``copwalk simulate`` 1.4 times slower
-(63.5 against 44.2 CPU s, benchmarks/bench_compile.py). The kernels that were apart before
-(``attempt``, ``initial_step``, ``_branch``, the root search) still are.
+The stage kernels are inlined in numba's IR (``inline_kernel``), not compiled apart: a kernel compiled
+apart links in and optimises again the whole closed loop below it (every kernel that reaches
+``rhs``), and seven of them made a cold compile of ``copwalk simulate`` 1.4 times slower (63.5 against
+44.2 CPU s, benchmarks/bench_compile.py). Inlined into the driver, which allocates and so counts
+references, every field a kernel reads from a named tuple costs a reference count per accepted step:
+a simulation took 1.9 times as long. So the stretch between two events (:func:`advance`,
+:func:`copwalk.core.events.first_event`, :func:`accept`, with DOPRI5's attempt and the root search
+inlined) is one kernel compiled apart without reference counts, :func:`advance_to_event`, called once
+per event; it returns to the driver before an event only to grow the record buffer (``RECORD_FULL``).
 """
 
 from __future__ import annotations

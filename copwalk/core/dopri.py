@@ -1,9 +1,10 @@
 """Dormand-Prince 5(4) on the closed loop: scipy.integrate.RK45's tableau, error norm and first step.
 
 ``loop`` and ``work`` are :class:`copwalk.core.hybrid.Loop` (the closed loop's packed inputs) and
-:class:`copwalk.core.hybrid.Work` (scratch). One attempted step (:func:`attempt`) fills the stage derivatives ``K`` (7 x n, the last being the
-FSAL derivative at the new point) and returns SciPy's scaled RMS error estimate; the step-size
-control and the events live in :mod:`copwalk.core.hybrid`. :func:`dense_into` is the quartic
+:class:`copwalk.core.hybrid.Work` (scratch). One attempted step (:func:`attempt`) fills the stage
+derivatives ``K`` (7 x n, the last being the FSAL derivative at the new point) and returns SciPy's
+scaled RMS error estimate; the step-size control lives in :mod:`copwalk.core.advance`, the events in
+:mod:`copwalk.core.events`. :func:`dense_into` is the quartic
 continuous extension used to locate events inside an accepted step.
 """
 

@@ -22,25 +22,27 @@ Per-step table (``T_*``) and recorded time series (``TS_*``): :mod:`copwalk.core
 
 The loop (:func:`simulate_steps`) is a driver over five kernels, in the shape of SciPy's ``ivp.py``:
 :func:`start_step` (the field, the branch of law 2, the table row and the guards at a step's start),
-:func:`advance` (one accepted DOPRI5 step with its tangent columns, rejected attempts included),
+:func:`copwalk.core.advance.advance` (one accepted DOPRI5 step with its tangent columns, rejected
+attempts included),
 :func:`copwalk.core.events.first_event` (bracket and locate the earliest guard on the dense output),
 :func:`switch_or_push` (law 2's switch of branch or the push, after which the integration restarts)
-and :func:`impact` (the impact map, the tangents' saltation, the restart); :func:`accept` and
-:func:`move_to_event` move the run to the accepted point or to the event, :class:`Phase` and
-:class:`Segment` carry a stretch between events in and out of :func:`advance_to_event`. Their arguments are named
-tuples: :class:`Loop` and :class:`Options` read only, :class:`Work` scratch, :class:`Run` the run's
-state and records. The tangent scratch ``jac``, ``grads`` stays a positional argument of every kernel
-that reaches the tangents, so that a plain run (None) still prunes those branches before typing.
-The loop's internal codes are ``status.CONTINUE``, ``IMPACT`` and ``SECTION``.
+and :func:`impact` (the impact map, the tangents' saltation, the restart); ``accept`` and
+:func:`move_to_event` move the run to the accepted point or to the event; ``Phase`` and ``Segment``
+carry a stretch between events in and out of ``advance_to_event`` (:mod:`copwalk.core.advance`).
+Their arguments are named tuples: :class:`Loop` and :class:`Options` read only, :class:`Work`
+scratch, :class:`Run` the run's state and records. The tangent scratch ``jac``, ``grads`` stays a
+positional argument of every kernel that reaches the tangents, so that a plain run (None) still
+prunes those branches before typing. The loop's internal codes are ``status.CONTINUE``, ``IMPACT``
+and ``SECTION``.
 
 The stage kernels are inlined in numba's IR (``inline_kernel``), not compiled apart: a kernel compiled
 apart links in and optimises again the whole closed loop below it (every kernel that reaches
 ``rhs``), and seven of them made a cold compile of ``copwalk simulate`` 1.4 times slower (63.5 against
 44.2 CPU s, benchmarks/bench_compile.py). Inlined into the driver, which allocates and so counts
 references, every field a kernel reads from a named tuple costs a reference count per accepted step:
-a simulation took 1.9 times as long. So the stretch between two events (:func:`advance`,
-:func:`copwalk.core.events.first_event`, :func:`accept`, with DOPRI5's attempt and the root search
-inlined) is one kernel compiled apart without reference counts, :func:`advance_to_event`, called once
+a simulation took 1.9 times as long. So the stretch between two events (``advance``,
+``first_event``, ``accept``, with DOPRI5's attempt and the root search inlined) is one kernel compiled
+apart without reference counts, :func:`copwalk.core.advance.advance_to_event`, called once
 per event; it returns to the driver before an event only to grow the record buffer (``RECORD_FULL``).
 """
 
@@ -53,16 +55,18 @@ import numpy as np
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 
 from copwalk.core import status
-from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SAT, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
+from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
                                       N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
-from copwalk.core.dopri import EPS, attempt, dense_into, initial_step, step_factor, tangent_error
-from copwalk.core.events import E_PHASE, N_G, first_event, guards_at, violated
-from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL
+from copwalk.core.advance import C_ACCEPTED, C_REJECTED, C_RHS, C_SWITCHES, N_C  # noqa: F401 (Result.counts' layout)
+from copwalk.core.advance import Phase, Segment, advance_to_event, limit_times
+from copwalk.core.dopri import dense_into, initial_step, tangent_error
+from copwalk.core.events import E_PHASE, N_G, guards_at, violated
+from copwalk.core.laws import LAW_MONITOR, LP_CODE, MODE_FREE, MODE_NATURAL, NATURAL
 from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
 from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
                                      T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SAT_TIME, T_SD0, T_SD1, T_STEP,
                                      T_SWITCHES, T_T0, T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point,
-                                     step_energy, update_stats, write_point)
+                                     step_energy, update_stats)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
 
 # ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
@@ -86,13 +90,6 @@ RESTART_PROJECT = 0.0  # sdot+ = least-squares projection of dq+ on q'(0) (any o
 PROBE_T = 1e-7  # s: the branch of law 2 after a switch (or at a step's start) is read this far ahead
 MAX_SWITCHES = 10000  # branch switches per run before law 2 is left to the (continuous) projection
 
-# ---- counts (Run.counts, returned): right-hand side evaluations, steps, switches ------------------
-C_RHS = 0
-C_ACCEPTED = 1
-C_REJECTED = 2
-C_SWITCHES = 3
-N_C = 4
-
 # ---- the kernels' arguments (numba passes a named tuple of arrays as one argument) ----------------
 Loop = namedtuple("Loop", ("pc", "pp", "coeffs", "cop", "lp", "ctrl"))
 Loop.__doc__ = """The closed loop's packed inputs, read only: the controller's and the plant's robot
@@ -115,15 +112,6 @@ at each impact, the post-impact tangent of a ground rise)."""
 Result = namedtuple("Result", ("code", "t", "step", "s_end", "y", "ankle", "table", "rec", "counts", "lin", "gcol",
                                "tan_err"))
 Result.__doc__ = "What :func:`simulate_steps` returns (a tuple: callers may unpack it)."
-Phase = namedtuple("Phase", ("step", "row", "ground", "s_push", "mode", "mode_events"))
-Phase.__doc__ = """What holds between two events of a step: its number (1-based) and table row, its ground, the push's phase
-(2: none left), law 2's branch in use and whether its switches are events."""
-Segment = namedtuple("Segment", ("reason", "t", "h_abs", "tan_err", "n_rec", "armed", "best", "theta", "t_new", "h",
-                                 "min_step"))
-Segment.__doc__ = """The integration between two events, in and out of :func:`advance_to_event`: why it
-returned (status.AT_EVENT, NO_STEP, AT_MAX_TIME, RECORD_FULL), the time, the next step size, the
-tangents' accumulated error, the points recorded, whether the impact guard is armed; at an event, its
-guard, its theta in the accepted step [t, t_new] of size h, and the smallest step size at t."""
 
 
 @nrt_free_jit
@@ -210,114 +198,6 @@ def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
 
 
 @inline_kernel
-def advance(loop, opt, work, run, t, h_abs, mode, jac, grads):
-    """One accepted DOPRI5 step from (t, run.y) with its tangent columns, after SciPy's step-size
-    control has rejected as many attempts as it takes: the trial point in ``work`` (y_new, K, aux_new).
-    Returns (accepted: false once the step size underflows or the step budget is spent; t_new; h; the
-    next step size; the smallest step size at t)."""
-    counts = run.counts
-    y = run.y
-    f = run.f
-    min_step = 10.0 * EPS * max(abs(t), 1e-300)
-    rejected = False
-    accepted = False
-    h = 0.0
-    t_new = t
-    while not accepted:
-        if h_abs < min_step or counts[C_ACCEPTED] + counts[C_REJECTED] >= opt.max_steps:
-            break
-        t_new = t + h_abs
-        if t_new > opt.t_max:
-            t_new = opt.t_max
-        h = t_new - t
-        h_abs = h
-        en = attempt(loop, work, y, f, h, opt.rtol, opt.atol, mode, opt.ncol, opt.forced, jac, grads)
-        counts[C_RHS] += 6
-        h_abs *= step_factor(en, rejected)
-        if en < 1.0:
-            accepted = True
-        else:
-            rejected = True
-            counts[C_REJECTED] += 1
-    if accepted:
-        counts[C_ACCEPTED] += 1
-    return accepted, t_new, h, h_abs, min_step
-
-
-@inline_kernel
-def _limit_times(table, row, mode, dt, aux_from, aux_to):
-    """The step's time with law 2's CoP on a foot limit and with a torque at its limit (trapezoid)."""
-    if mode == MODE_HEEL or mode == MODE_TOE:
-        table[row, T_LIMIT_TIME] += dt
-    table[row, T_SAT_TIME] += 0.5 * dt * ((aux_from[A_SAT] != 0.0) + (aux_to[A_SAT] != 0.0))
-
-
-@inline_kernel
-def accept(opt, work, run, row, t, t_new, h, mode, armed):
-    """Move the run to the end of the accepted step [t, t_new] (no event on it). Returns (whether the
-    impact guard is armed now, the tangents' local error estimate of the step)."""
-    n = N_X + N_V * opt.ncol
-    K = work.K  # every array out of its tuple once: each access of a field costs a reference count
-    y_new = work.y_new
-    aux_new = work.aux_new
-    g_new = work.g_new
-    y = run.y
-    f = run.f
-    aux = run.aux
-    g_old = run.g_old
-    err = tangent_error(K, h, N_X, n) if opt.ncol > 0 else 0.0
-    _limit_times(run.table, row, mode, t_new - t, aux, aux_new)
-    for i in range(n):
-        y[i] = y_new[i]
-        f[i] = K[6, i]
-    for i in range(N_AUX):
-        aux[i] = aux_new[i]
-    for i in range(N_G):
-        g_old[i] = g_new[i]
-    if not armed and g_new[E_IMPACT] > 0.0:
-        armed = True
-    update_stats(run.stats, aux)
-    return armed, err
-
-
-@nrt_free_jit
-def advance_to_event(loop, opt, work, run, rec, phase, seg, jac, grads):
-    """Accepted steps from ``seg``'s time on until a guard crosses, no step is accepted, the time is up or
-    the record buffer is full (:class:`Segment`). One kernel compiled apart, without reference counts,
-    for the whole stretch: the stage kernels it inlines cost no call and no count per step."""
-    y = run.y
-    aux = run.aux
-    t = seg.t
-    h_abs = seg.h_abs
-    tan_err = seg.tan_err
-    n_rec = seg.n_rec
-    armed = seg.armed
-    mode = phase.mode
-    best = np.int64(-1)
-    theta = 0.0
-    while True:
-        accepted, t_new, h, h_abs, min_step = advance(loop, opt, work, run, t, h_abs, mode, jac, grads)
-        if not accepted:
-            return Segment(np.int64(status.NO_STEP), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
-        best, theta, n_loc = first_event(loop, work, y, h, run.g_old, mode, phase.ground, phase.s_push, armed,
-                                         phase.mode_events)
-        run.counts[C_RHS] += n_loc
-        if best >= 0:
-            return Segment(np.int64(status.AT_EVENT), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
-        armed, err = accept(opt, work, run, phase.row, t, t_new, h, mode, armed)
-        if opt.ncol > 0:
-            tan_err += err
-        t = t_new
-        if opt.record:
-            if n_rec >= rec.shape[1]:
-                return Segment(np.int64(status.RECORD_FULL), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
-            write_point(rec, n_rec, t, y, aux, phase.step)
-            n_rec += 1
-        if t >= opt.t_max:
-            return Segment(np.int64(status.AT_MAX_TIME), t, h_abs, tan_err, n_rec, armed, best, theta, t_new, h, min_step)
-
-
-@inline_kernel
 def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grads):
     """Move the run to the event at ``theta`` of the accepted step [t, t_new]: the state on the dense
     output, the field there (in work.f_ev; run.f keeps the step's start until the event is handled).
@@ -339,7 +219,7 @@ def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grad
     run.counts[C_RHS] += 1
     t_ev = t_new if theta >= 1.0 else t + theta * h
     err = tangent_error(K, h * theta, N_X, n) if opt.ncol > 0 else 0.0
-    _limit_times(run.table, row, mode, t_ev - t, aux, aux_ev)
+    limit_times(run.table, row, mode, t_ev - t, aux, aux_ev)
     update_stats(run.stats, aux_ev)
     for i in range(n):
         y[i] = y_ev[i]
@@ -474,8 +354,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
         seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, np.int64(n_rec), armed, np.int64(-1), 0.0, t, 0.0,
                       0.0)
         while True:  # the integrator's stretches between events, until an event ends the step
-            seg = advance_to_event(loop, opt, work, run, rec, Phase(step, row, ground_k, s_push, mode, mode_events), seg,
-                                   jac, grads)
+            phase = Phase(step, row, ground_k, s_push, mode, mode_events)
+            seg = advance_to_event(loop, opt, work, run, rec, phase, seg, jac, grads)
             t = seg.t
             h_abs = seg.h_abs
             tan_err = seg.tan_err

@@ -40,7 +40,8 @@ apart links in and optimises again the whole closed loop below it (every kernel 
 ``rhs``), and seven of them made a cold compile of ``copwalk simulate`` 1.4 times slower (63.5 against
 44.2 CPU s, benchmarks/bench_compile.py). Inlined into the driver, which allocates and so counts
 references, every field a kernel reads from a named tuple costs a reference count per accepted step:
-a simulation took 1.9 times as long. So the stretch between two events (``advance``,
+20 steps of law 1 took 47 ms against main's 25 ms (commit 40ac4eb, simulate_steps timed in one
+process each, best of 30). So the stretch between two events (``advance``,
 ``first_event``, ``accept``, with DOPRI5's attempt and the root search inlined) is one kernel compiled
 apart without reference counts, :func:`copwalk.core.advance.advance_to_event`, called once
 per event; it returns to the driver before an event only to grow the record buffer (``RECORD_FULL``).

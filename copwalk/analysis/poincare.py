@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from copwalk.analysis.joints import JointReport, limits_of, path_range
 from copwalk.config import Config, to_yaml
 from copwalk.core import zero_dynamics as zd
 from copwalk.core import zd_table as zt
@@ -63,6 +64,21 @@ class PoincareResult:
     floquet: np.ndarray = field(default_factory=lambda: np.zeros(0, complex))  # full-order multipliers, if any
     sensitivity: "Sensitivity | None" = None  # derivatives by config key, if asked (poincare --sensitivity)
     config_yaml: str = ""
+    joint_range: np.ndarray | None = None  # (5, 2) deg: q^d(s) over s in [0, 1] (None: from config_yaml)
+    joint_limits: np.ndarray | None = None  # (5, 2) deg: robot.joint_limits (None: not set)
+
+    @property
+    def joints(self) -> JointReport:
+        """The path's joint range against robot.joint_limits (a result read back from a file, which
+        stores neither, recomputes both from its config)."""
+        if self.joint_range is not None or not self.config_yaml:
+            return JointReport(self.joint_range, self.joint_limits)
+        import yaml
+
+        from copwalk.config import config_from_dict
+
+        cfg = config_from_dict(yaml.safe_load(self.config_yaml))
+        return JointReport(path_range(Problem.from_config(cfg).reference.coeffs), limits_of(cfg.robot))
 
     @property
     def status(self) -> str:
@@ -79,6 +95,7 @@ class PoincareResult:
         out["slopes"] = [float(v) for v in self.slopes]
         law = law_of(self.law)
         out.update(law.parameters(self, None if all(hasattr(self, k) for k in law.keys) else self._control))
+        out.update(self.joints.summary())
         return out
 
     @property
@@ -160,7 +177,8 @@ def analyse(source: "Config | Problem", grid: int | None = None) -> PoincareResu
         min_clearance=problem.reference.min_clearance,
         cycle=cycle, phase_sdot0=sdot0, phase_curves=curves, phase_outcomes=outcomes,
         map_x=map_x, map_y=map_y, map_outcomes=codes, region_s=region_s, region_sdot=region_sdot,
-        region=region, config_yaml=to_yaml(config), **metrics,
+        region=region, config_yaml=to_yaml(config), joint_range=path_range(problem.reference.coeffs),
+        joint_limits=limits_of(config.robot), **metrics,
     )
 
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.analysis.joints import JointReport, limits_of, recorded_range
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
@@ -142,6 +143,7 @@ class Simulation:
     ground: np.ndarray = field(default_factory=lambda: np.zeros(0))  # m, each step's landing height (terrain)
     torque_limit: float = math.inf  # N m, the plant's actuator limit (inf: none)
     terrain_seed: int = 0
+    joint_limits: np.ndarray | None = None  # (5, 2) deg: robot.joint_limits (None: not set, or from config_yaml)
 
     # ---- derived metrics --------------------------------------------------------------------
     @property
@@ -217,6 +219,19 @@ class Simulation:
                 f"in {int(over.sum())} of {len(st_)} steps (steps {_ranges(k)}); no limit set "
                 f"(actuators.torque_limit)"]
 
+    @property
+    def joints(self) -> JointReport:
+        """The recorded q's range against robot.joint_limits; not available without a time series. A
+        run read back from a file (which stores no limits) takes them from its config."""
+        limits = self.joint_limits
+        if limits is None and self.config_yaml:
+            import yaml
+
+            from copwalk.config import config_from_dict
+
+            limits = limits_of(config_from_dict(yaml.safe_load(self.config_yaml)).robot)
+        return JointReport(recorded_range(self.q), limits, unavailable="no time series recorded (record=False)")
+
     def convergence_step(self, rtol: float = 1e-3) -> int | None:
         """First completed step k from which every sdot_j(1), j >= k, is within ``rtol`` of the last.
 
@@ -260,6 +275,7 @@ class Simulation:
             "ground": [float(v) for v in self.ground],
             "warnings": self.torque_warnings(),
         }
+        out.update(self.joints.summary())
         return out
 
 
@@ -324,6 +340,7 @@ def run(problem: Problem, steps: int | None = None, record: bool = True, x0: np.
         final_state=x_end[: cl.N_X].copy(), rhs_evaluations=int(counts[0]), accepted_steps=int(counts[1]),
         rejected_steps=int(counts[2]), config_yaml=to_yaml(problem.config), ground=ground.copy(),
         torque_limit=float(problem.ctrl[cl.K_TQ_LIMIT]), terrain_seed=int(problem.config.terrain.seed),
+        joint_limits=limits_of(problem.config.robot),
     )
 
 

@@ -20,6 +20,9 @@ def _human(result, cfg, path: Path | None) -> str:
             + law_of(result.law).settings(result, full=True))
     lines = [head, f"  path             step length {result.step_length:.4g} m, swing-foot clearance >= "
                    f"{result.min_clearance * 1e3:.3g} mm on s in [0.1, 0.9]"]
+    limits = result.joints.text()  # None without robot.joint_limits: the paper's output unchanged
+    if limits is not None:
+        lines.append(f"  joint limits     {limits}")
     if result.outcome == Outcome.CYCLE:
         stable = "stable" if abs(result.slope) < 1 else "UNSTABLE"
         lines += [

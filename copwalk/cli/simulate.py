@@ -65,6 +65,9 @@ def _human(sim, cfg, path: Path | None) -> str:
                  f"max |R_x/R_z| {sim.friction_needed:.3g}, max |torque| {sim.max_torque:.4g} N m")
     if sim.ground.size and np.any(sim.ground):
         lines.append(f"  ground           {_fmt_list(sim.ground * 1000, '{:.3g}')} mm (seed {sim.terrain_seed})")
+    limits = sim.joints.text()  # None without robot.joint_limits: the paper's output unchanged
+    if limits is not None:
+        lines.append(f"  joint limits     {limits}")
     for w in sim.torque_warnings():
         lines.append(f"  warning          {w}")
     if path is not None:

@@ -27,6 +27,7 @@ RESTART_RULES = ("projection", "paper")
 PUSH_POINTS = ("hip", "torso")
 PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
 JOINTS = ("q1", "q2", "q3", "q4", "q5")
+JOINT_NAMES = ("stance knee", "stance hip", "swing knee", "swing hip", "stance ankle")  # q1..q5, docs/model.md
 
 # The hash rule (copwalk/config/keys.py): a key added after 0.1 gives since= and a default, and is
 # left out of the canonical dict at that default, so adding it changes no existing config's hash.

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from copwalk.config.schema import JOINT_NAMES
 from copwalk.core.laws import LF_COP_ON_FOOT
 from copwalk.optimize.gait import CLOSED_FORMS, ZETA_FLOOR, Evaluator, Gait, gait_sensitivity, walked_cycle
 from copwalk.problem.laws import law_of
@@ -40,7 +41,6 @@ _ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
 GROUPS = ("double_support", "speed", "torque", "rz", "friction", "zeta", "cop", "clearance", "impact", "cyclic",
           "joint_limits", "alpha", "j_max", "gsn_max", "basin_width")
 JOINT_SCALE = np.radians(5.0)  # the joint_limits group in units of 5 deg
-JOINT_NAMES = ("stance knee", "stance hip", "swing knee", "swing hip", "stance ankle")  # q1..q5, docs/model.md
 LAW1_ONLY = ("basin", "basin_ratio")  # objectives on law 1's basin (law 2's has no closed form here)
 
 

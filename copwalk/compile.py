@@ -204,8 +204,12 @@ def _workload(name: str):
             from copwalk.analysis.simulate import simulate
             from copwalk.problem.laws import LAWS
 
+            from copwalk.analysis.floquet import floquet
+
             for law in (code for code, entry in LAWS.items() if entry.closed_loop):
-                simulate(load_config(None, {**fast, "control.law": law, "sim.steps": 1}))
+                cfg = load_config(None, {**fast, "control.law": law, "sim.steps": 1})
+                simulate(cfg)
+                floquet(cfg)  # the tangent specialisation of the loop: --full-order, the GSN
     return run
 
 

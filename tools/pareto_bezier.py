@@ -209,11 +209,9 @@ def main() -> None:
         t0 = time.perf_counter()
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             rows = [r for part in pool.map(_second, [(8, cfg, args.speed), (6, cfg, args.speed)]) for r in part]
+        paper = _paper(cfg)
         print(f"second starts at {args.speed} m/s, optimize.max_change=90 ({time.perf_counter() - t0:.0f} s wall):")
-        nan = {"family": "-", "cap": "-", "J": math.nan, "width": math.nan, "basin": (math.nan, math.nan),
-               "speed": math.nan, "outcome": "-", "seconds": 0.0, "active": "-", "ratio": math.nan}
-        print(table(nan, rows).split("\n", 2)[0])
-        print("\n".join(table(nan, rows).split("\n")[1:2] + table(nan, rows).split("\n")[3:]))
+        print(table(paper, rows))
         return
     if args.load:
         with open(args.json) as f:

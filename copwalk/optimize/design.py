@@ -20,6 +20,7 @@ import dataclasses
 import math
 import re
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -27,6 +28,7 @@ from copwalk.config.schema import JOINT_NAMES
 from copwalk.core.laws import LF_COP_ON_FOOT
 from copwalk.optimize.gait import CLOSED_FORMS, ZETA_FLOOR, Evaluator, Gait, gait_sensitivity, walked_cycle
 from copwalk.problem.laws import law_of
+from copwalk.problem.paths import PathError
 
 H = 1e-30  # complex step
 DS_TOL = 1e-4  # m: |swing foot height at q^d(1)| allowed (double support closed at s = 1)
@@ -254,9 +256,22 @@ class Design:
         return self.evaluator.gait(self.config(x))
 
     def _raw(self, values) -> tuple:
-        """(objective, constraint groups) of the config with these values."""
-        g = self.evaluator.gait(with_values(self.cfg, self.vars, list(values)))
+        """(objective, constraint groups) of the config with these values. A trial point whose path cannot
+        be built (a Bezier c_1 turned against the impact direction: alpha <= 0, copwalk.problem.paths) is
+        infeasible by every group, at a worse objective than the start's: SLSQP's line search steps back
+        instead of the run ending in an exception."""
+        try:
+            g = self.evaluator.gait(with_values(self.cfg, self.vars, list(values)))
+        except PathError:
+            f0, groups0 = self._start_terms
+            zero = 0.0 * np.asarray(values)[0]  # the values' dtype (complex under the complex step)
+            return abs(f0) + 1.0 + zero, {k: -np.ones_like(np.real(v)) + zero for k, v in groups0.items()}
         return self.terms(g)
+
+    @cached_property
+    def _start_terms(self) -> tuple:
+        f, groups = self.terms(self.start)
+        return float(np.real(f)), groups
 
     def terms(self, g: Gait, safe: bool = True) -> tuple:
         """(objective, constraint groups) of a gait. ``safe``: with the optimiser's margins, which make its

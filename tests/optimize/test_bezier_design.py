@@ -82,3 +82,20 @@ def test_a_higher_degree_that_finds_nothing_keeps_the_raised_optimum(monkeypatch
     (_, j4), (_, j5) = result.stages
     assert result.best_config is not None and len(result.best_config.path.bezier[0]) == 6
     assert j5 == pytest.approx(j4, rel=1e-9)
+
+
+def test_a_trial_point_with_alpha_turned_negative_is_infeasible_not_an_error():
+    """SLSQP may try c_1 on the wrong side of c_0 (alpha <= 0): the path cannot be built, and the point
+    must read as infeasible by every group (found by tools/pareto_bezier.py, whose degree-6 runs ended in
+    the PathError)."""
+    design = Design(at_degree(load_config(RABBIT), 6))
+    start = design.evaluate(np.zeros(len(design.vars)))
+    x = np.zeros(len(design.vars))
+    for j, v in enumerate(design.vars):
+        if v.point == 1:  # c_1 reflected through c_0: q'(0) against E Delta q'(1)
+            row = design.cfg.path.bezier[v.index]
+            x[j] = (2.0 * row[0] - 2.0 * row[1]) / v.scale
+    bad = design.evaluate(x)
+    assert np.all(bad["c"] < 0) and bad["f"] > start["f"]
+    grad = design.gradient(x)
+    assert np.all(np.isfinite(grad["df"])) and np.all(np.isfinite(grad["dc"]))

@@ -20,7 +20,8 @@ from typing import Any
 import yaml
 
 from copwalk.config.schema import BEZIER_KEYS, FOUR_POINT_KEYS, _SCHEMA, PACKAGED_SOURCE, Config, related_keys
-from copwalk.config.validate import _describe, _Invalid, _join, _unknown_key, build
+from copwalk.config.access import _describe, _Invalid, _join, _unknown_key
+from copwalk.config.validate import build
 from copwalk.errors import ConfigError
 
 # ---------------------------------------------------------------------------------------------------

@@ -14,11 +14,10 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from copwalk.config.access import (_FOOT_TOL, _checked, _describe, _fmt, _get, _integer, _Invalid,  # noqa: F401
-                                   _is_real, _join, _named, _number, _q, _real, _reals, _require, _section, _text,
-                                   _unit, _unknown_key)  # (_join, _unknown_key: the loader's names)
+from copwalk.config.access import (_FOOT_TOL, _checked, _describe, _fmt, _get, _integer, _Invalid, _is_real,
+                                   _named, _number, _q, _real, _reals, _require, _section, _text, _unit)
 from copwalk.config.keys import field_of, key_of
-from copwalk.config.schema import (CONTROL_LAWS, FOUR_POINT_KEYS, FREE_KEYS, JOINTS, PAPER_TORQUE_LIMIT, ActuatorConfig,
+from copwalk.config.schema import (FOUR_POINT_KEYS, FREE_KEYS, JOINTS, PAPER_TORQUE_LIMIT, ActuatorConfig,
                                    AnalysisConfig, Config, ControlConfig, CopConfig, FootParams, LinkError, LinkParams,
                                    MfptConfig, OptimizeConfig, PathConfig, PlantErrorConfig, PushConfig, RobotConfig,
                                    SimConfig, TerrainConfig)

@@ -66,6 +66,7 @@ def at_degree(cfg, degree: int):
     import numpy as np
 
     from copwalk.config import PathConfig
+    from copwalk.optimize.design import FOUR_POINT_FREE
     from copwalk.problem import Problem
     from copwalk.problem.paths import elevate, monomial_to_bezier
 
@@ -77,7 +78,7 @@ def at_degree(cfg, degree: int):
     rows = tuple(tuple(float(x) for x in row) for row in np.degrees(np.real(ctrl)))
     free: list[str] = []
     for item in cfg.optimize.free:
-        item = "path.bezier" if item.split("[")[0] in ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha") else item
+        item = "path.bezier" if item.split("[")[0] in FOUR_POINT_FREE else item
         if item not in free:
             free.append(item)
     return dataclasses.replace(cfg, path=PathConfig(bezier=rows),

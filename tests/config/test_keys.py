@@ -237,7 +237,7 @@ def test_the_validator_reads_every_key_of_the_schema(monkeypatch):
     real_get = validate._get
 
     def spy(sec, name, key, *default):
-        read.add(validate._join(key, name))
+        read.add(access._join(key, name))
         return real_get(sec, name, key, *default)
 
     monkeypatch.setattr(validate, "_get", spy)

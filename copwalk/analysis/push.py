@@ -83,8 +83,9 @@ def _start_state(problem: Problem) -> np.ndarray:
     return x0
 
 
-def push_vector(s: float, ix: float, iz: float, point: str) -> np.ndarray:
-    """The kernel's push array (copwalk.core.hybrid.PU_*) for a push in step 1 at phase s."""
+def push_vector(s: float, ix: float, iz: float, point: str, duration: float = 0.0) -> np.ndarray:
+    """The kernel's push array (copwalk.core.hybrid.PU_*) for a push in step 1 at phase s: the impulse
+    (ix, iz) N s, at once (duration 0) or as the force (ix, iz) / duration for ``duration`` s."""
     push = np.zeros(hy.N_PU)
     push[hy.PU_STEP] = 1
     push[hy.PU_S] = s
@@ -93,6 +94,7 @@ def push_vector(s: float, ix: float, iz: float, point: str) -> np.ndarray:
     push[hy.PU_POINT] = PUSH_TORSO if point == "torso" else PUSH_HIP
     push[hy.PU_COL] = 1e9
     push[hy.PU_FORCED] = 1e9
+    push[hy.PU_DURATION] = duration
     return push
 
 
@@ -100,7 +102,7 @@ def pushed_walk(problem: Problem, x0: np.ndarray, s: float, impulse: float, sign
     """(outcome code, 1-based step where it ended) of 1 + recovery_steps steps with the push."""
     cfg = problem.config
     a = math.radians(cfg.push.angle)
-    push = push_vector(s, sign * impulse * math.cos(a), impulse * math.sin(a), cfg.push.point)
+    push = push_vector(s, sign * impulse * math.cos(a), impulse * math.sin(a), cfg.push.point, cfg.push.duration)
     n = 1 + cfg.push.recovery_steps
     sim = cfg.sim
     code, _, step, *_ = hy.simulate_steps(

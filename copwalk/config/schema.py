@@ -201,6 +201,9 @@ class PushConfig:
     max_impulse: float = key(60.0, unit="N s", check=above(0), doc="the bisection's upper bracket")
     tolerance: float = key(0.1, unit="N s", check=above(0), doc="the bisection's resolution")
     recovery_steps: int = key(8, unit="1", check=at_least(1), doc="steps to complete after the push")
+    duration: float = key(0.0, unit="s", check=both(at_least(0), at_most(5.0, "a push, not a steady force")),
+                          since="2026-12-24",
+                          doc="0: an impulse; > 0: a constant force impulse / duration acting that long")
 
 
 @dataclass(frozen=True, slots=True)

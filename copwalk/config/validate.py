@@ -269,7 +269,7 @@ def _build_push(raw) -> PushConfig:
     sec = _section(raw, "push", PushConfig)
     point = _named(sec, PushConfig, "point", "push")
     vals = {name: _number(sec, PushConfig, name, "push")
-            for name in ("phases", "margin", "angle", "max_impulse", "tolerance", "recovery_steps")}
+            for name in ("phases", "margin", "angle", "max_impulse", "tolerance", "recovery_steps", "duration")}
     _require(vals["tolerance"] < vals["max_impulse"], "push.tolerance", "must be smaller than push.max_impulse")
     return PushConfig(point, **vals)
 

@@ -47,6 +47,7 @@ from copwalk.core.laws import LF_TRACKS_COP, LP_CODE, LP_FLAGS, LP_KVS, law_sddo
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
+from copwalk.core.push_force import add_generalised_force
 
 # ---- state -------------------------------------------------------------------------------------
 X_Q = 0
@@ -79,7 +80,10 @@ K_SER_PHI = K_SER_NU + N_SERIES  # ... for c = K_C_PHI
 K_SER_B = K_SER_PHI + N_SERIES  # ... for c = K_C_B
 K_ANKLE_BIAS = K_SER_B + N_SERIES  # a constant offset added to the plant's stance-ankle torque, N m
 K_TQ_LIMIT = K_ANKLE_BIAS + 1  # actuator limit |Gamma_i| <= K_TQ_LIMIT on the plant, N m (inf: none)
-K_SIZE = K_TQ_LIMIT + 1
+K_PUSH_FX = K_TQ_LIMIT + 1  # a finite push's force on the plant, N (0: none; copwalk.core.push_force) ...
+K_PUSH_FZ = K_PUSH_FX + 1
+K_PUSH_POINT = K_PUSH_FZ + 1  # ... and its point (copwalk.core.resets.PUSH_*); set by the hybrid loop
+K_SIZE = K_PUSH_POINT + 1
 SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
 
 # ---- auxiliary outputs of the right-hand side ------------------------------------------------------
@@ -366,8 +370,11 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
                 aux[A_TQ + i] = -lim
                 sat |= 1 << i
     aux[A_SAT] = sat
-    # the plant
-    if ctrl[K_NOMINAL] == 1.0 and sat == 0:
+    # the plant, with a finite push's force (copwalk.core.push_force) that the controller does not know
+    fx = ctrl[K_PUSH_FX]
+    fz = ctrl[K_PUSH_FZ]
+    pushed = fx != 0.0 or fz != 0.0
+    if ctrl[K_NOMINAL] == 1.0 and sat == 0 and not pushed:
         op = W_C
         for i in range(5):
             aux[A_DDQ + i] = w[W_DDQ + i]
@@ -376,6 +383,8 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         model_terms(pp, x, X_Q, w, W_P)
         for i in range(5):
             w[W_B + i] = aux[A_TQ + i] - w[W_P + TB_H + i]
+        if pushed:
+            add_generalised_force(pp, w, W_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, W_B)
         spd_solve_into(5, w, W_P + TB_M, w, W_B, aux, A_DDQ, w, W_L)
     aux[A_SDD] = sdd
     if full:
@@ -385,8 +394,8 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         for k in range(5):
             jx += w[op + TB_J + k] * aux[A_DDQ + k]
             jz += w[op + TB_J + 5 + k] * aux[A_DDQ + k]
-        rx = mp * (jx + w[op + TB_QUAD])  # (8)
-        rz = mp * (jz + w[op + TB_QUAD + 1]) + mp * pp[P_G]
+        rx = mp * (jx + w[op + TB_QUAD]) - fx  # (8), less a push's force: the ground supplies the rest
+        rz = mp * (jz + w[op + TB_QUAD + 1]) + mp * pp[P_G] - fz
         moment = aux[A_TQ + 4] + pp[P_HP] * rx  # -l R_z by the foot balance (9)
         tol = ctrl[K_COP_TOL]
         aux[A_RX] = rx

@@ -58,6 +58,7 @@ from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
                                       N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
+from copwalk.core.closed_loop import K_PUSH_FX, K_PUSH_FZ, K_PUSH_POINT
 from copwalk.core.advance import C_ACCEPTED, C_REJECTED, C_RHS, C_SWITCHES, N_C  # noqa: F401 (Result.counts' layout)
 from copwalk.core.advance import Phase, Segment, advance_to_event, limit_times
 from copwalk.core.dopri import dense_into, initial_step, tangent_error
@@ -79,7 +80,9 @@ PU_POINT = 4  # copwalk.core.resets.PUSH_HIP or PUSH_TORSO
 PU_COL = 5  # first tangent column that receives the unit-impulse responses (x, z); ncol: none
 PU_FORCED = 6  # tangent column forced by a unit offset of the stance-ankle torque (variational.field); ncol: none
 PU_STOP = 7  # 1: no impulse, the run ends (COMPLETED) at phase PU_S of step PU_STEP (a Poincare section)
-N_PU = 8
+PU_DURATION = 8  # s; > 0: a constant force (PU_IX, PU_IZ) / PU_DURATION from PU_S on for that long
+#                  (copwalk.core.push_force; plain runs only: the tangents do not see the force); 0: the impulse
+N_PU = 9
 
 # ---- linearisation at each impact (lin[step, L_*, column]; the last column: a unit ground rise) ---
 L_TIME = 0  # impact time
@@ -240,7 +243,11 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     aux = run.aux
     pc, pp, coeffs, cop, lp, ctrl = loop
     push = opt.push
-    if event == E_PHASE:
+    if event == E_PHASE and push[PU_DURATION] > 0.0:  # a finite push: its force acts on the plant from here
+        force_on(ctrl, push)
+        s_push = 2.0
+        rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
+    elif event == E_PHASE:
         ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
         s_push = 2.0
         if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
@@ -268,6 +275,38 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     if event == E_PHASE:  # the push may end the step at once (fell back, CoP out, ...)
         code = violated(run.g_old)
     return code, mode, s_push, mode_events
+
+
+@kernel
+def force_on(ctrl, push):
+    """A finite push's force F = impulse / duration on its point, into the run's control vector."""
+    ctrl[K_PUSH_FX] = push[PU_IX] / push[PU_DURATION]
+    ctrl[K_PUSH_FZ] = push[PU_IZ] / push[PU_DURATION]
+    ctrl[K_PUSH_POINT] = push[PU_POINT]
+
+
+@kernel
+def force_off(ctrl):
+    ctrl[K_PUSH_FX] = 0.0
+    ctrl[K_PUSH_FZ] = 0.0
+
+
+@inline_kernel
+def end_push(loop, opt, work, run, mode, ground, s_push, jac, grads):
+    """A finite push ends at the run's point: the force leaves the plant (the reaction jumps back by
+    it), the field and the guards there are those without it, and the integration restarts. Returns
+    (code: status.CONTINUE, or the outcome of a guard the end violates; the branch)."""
+    y = run.y
+    pc, pp, coeffs, cop, lp, ctrl = loop
+    force_off(ctrl)
+    rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
+    mode = _branch(y, work.f_ev, loop, work, opt.law2)
+    field(y, run.f, run.aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads)
+    run.counts[C_RHS] += 2
+    if not (all_finite(y) and all_finite(run.f)):
+        return status.NOT_FINITE, mode
+    guards_at(y, run.aux, ctrl, run.g_old, ground, s_push)
+    return violated(run.g_old), mode
 
 
 @inline_kernel
@@ -320,6 +359,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     n = N_X + N_V * ncol
     forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
     law2 = has_flag(lp, LF_BRANCHES)
+    ctrl = ctrl.copy()  # a finite push writes its force here (K_PUSH_*), for this run only
+    t_end = np.inf  # the end of a finite push acting (inf: none); the integrator's steps are cut to end on it
     step = 1
     row = 0
     loop = Loop(pc, pp, coeffs, cop, lp, ctrl)
@@ -341,6 +382,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     code = status.CONTINUE
     s_end = 0.0
     while True:
+        if t >= t_end:  # a finite push that ended with the impact: the step starts without it
+            t_end = np.inf
+            force_off(ctrl)
+            opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, record, ground, push)
         ground_k = ground[step - 1] if step - 1 < ground.shape[0] else 0.0
         s_push = push[PU_S] if int(push[PU_STEP]) == step else 2.0  # 2: beyond any step
         code, mode, armed, mode_events, h_abs = start_step(loop, opt, work, run, row, t, step, ground_k, s_push, jac,
@@ -365,7 +410,7 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             if seg.reason == status.RECORD_FULL:  # the accepted point, into a grown buffer
                 rec = record_point(rec, n_rec, t, y, aux, step)
                 n_rec += 1
-                if t < t_max:
+                if t < opt.t_max:
                     seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t,
                                   0.0, 0.0)
                     continue
@@ -373,6 +418,20 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 code = status.NOT_FINITE
                 s_end = y[X_S]
                 break
+            if seg.reason != status.AT_EVENT and t >= t_end and t < t_max:  # a finite push's end
+                t_end = np.inf
+                opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, record, ground,
+                              push)
+                code, mode = end_push(loop, opt, work, run, mode, ground_k, s_push, jac, grads)
+                if record:
+                    rec = record_point(rec, n_rec, t, y, aux, step)
+                    n_rec += 1
+                if code != status.CONTINUE:
+                    s_end = y[X_S]
+                    break
+                seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t, 0.0,
+                              0.0)
+                continue
             if seg.reason != status.AT_EVENT:  # AT_MAX_TIME, or RECORD_FULL at the time limit
                 code = status.MAX_TIME
                 s_end = y[X_S]
@@ -394,6 +453,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 if code != status.CONTINUE:
                     s_end = y[X_S]
                     break
+                if best == E_PHASE and push[PU_DURATION] > 0.0:  # the step size is cut to end on the push's end
+                    t_end = t + push[PU_DURATION]
+                    opt = Options(rtol, atol, min(t_end, t_max), ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart,
+                                  record, ground, push)
                 h_abs = max(h_abs, 1e3 * seg.min_step)
                 seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t, 0.0,
                               0.0)

@@ -4,6 +4,12 @@
 >>> curve = push_curve(load_config())         # law 1, phases s in [margin, 1 - margin]
 >>> curve.phases, curve.forward, curve.backward  # N s survived, forward and backward
 
+With ``push.duration`` d > 0 the same impulse I is a constant force I / d acting for d seconds from
+the phase s through the plant's dynamics, the controller unaware of it (:mod:`copwalk.core.push_force`):
+the bisection stays on I (N s), so that curves at different durations compare; the failures are
+then those of the walk under the force (the reaction with the force, the CoP, the fall), no longer
+the impulsive reaction's sign.
+
 The walk starts on the cycle (on the path at s = 0 with the reduced cycle's sdot(0); with a perfect
 model this is the full-order cycle to 1e-8) and in its first step receives, at phase s, an impulse of
 magnitude I on ``push.point`` (the hip or the torso's centre of mass) in the direction
@@ -60,9 +66,20 @@ class PushCurve:
     def bound(self, direction: str) -> np.ndarray:
         return self.forward if direction == "forward" else self.backward
 
+    @property
+    def duration(self) -> float:
+        """push.duration of the curve's config, s (0: an impulse); read from the stored config, so that
+        files written before the key keep their layout."""
+        import yaml
+
+        push = (yaml.safe_load(self.config_yaml) or {}).get("push") or {} if self.config_yaml else {}
+        return float(push.get("duration", 0.0))
+
     def summary(self) -> dict:
         out = {"law": self.law, "kvs": self.kvs, "point": self.point, "angle": self.angle,
                "phases": self.phases.tolist(), "simulations": self.simulations}
+        if self.duration > 0.0:  # absent for an impulse, as before the key
+            out["duration"] = self.duration
         for d in DIRECTIONS:
             b = self.bound(d)
             codes = getattr(self, f"{d}_outcome")

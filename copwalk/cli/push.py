@@ -22,7 +22,10 @@ def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, 
     bisect on the outcome for the largest impulse on push.point (hip or torso) that the walk survives
     (push.recovery_steps more steps), forward and backward, for each --curve.
 
-    Examples: `copwalk push`; `copwalk push --curve 1 --set push.point=torso --set push.phases=50`.
+    With push.duration > 0 the impulse is a constant force impulse / duration acting that long.
+
+    Examples: `copwalk push`; `copwalk push --curve 1 --set push.point=torso --set push.phases=50`;
+    `copwalk push --set push.duration=0.2`.
     """
     cfg = load_or_exit(config, sets)
     guard("push", cfg, output, no_save, force)  # before any work
@@ -42,7 +45,8 @@ def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, 
     from copwalk.problem.laws import law_of
 
     p = cfg.push
-    click.echo(f"copwalk push: impulse on the {p.point} at {p.angle:g} deg, survived = {p.recovery_steps} more "
+    spread = f" spread over {p.duration:g} s" if p.duration > 0 else ""
+    click.echo(f"copwalk push: impulse{spread} on the {p.point} at {p.angle:g} deg, survived = {p.recovery_steps} more "
                f"steps, bisection to {p.tolerance:g} N s in [0, {p.max_impulse:g}] N s, {len(results[0].phases)} "
                f"phases, {elapsed:.1f} s")
     for r in results:

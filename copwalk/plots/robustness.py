@@ -56,6 +56,40 @@ def plot_push(curves, ax: "Axes | None" = None) -> "Axes":
     return ax
 
 
+@figure_kind("push-durations", reads=("push",), combine=True, default=False,
+             help="survived impulse against the phase s of every push file on one figure: forward and backward "
+                  "panels, a colour per law, a line style per push.duration (impulse, finite pushes)")
+@styled
+def plot_push_durations(files, axes=None):
+    """Survivable impulse (N s) against s, forward (left) and backward (right), for the curves of every
+    file given (a file is a list of curves, e.g. one ``copwalk push`` run per push.duration): a colour
+    per (law, K_vs), a line style per duration. Censored points (the bracket survived) are open
+    markers. Returns the two axes."""
+    import matplotlib.pyplot as plt
+
+    curves = [c for f in files for c in (f if isinstance(f, (list, tuple)) else [f])]
+    if axes is None:
+        _, axes = plt.subplots(1, 2, figsize=(10.0, 3.9), sharey=True, layout="constrained")
+    laws = list(dict.fromkeys((c.law, c.kvs) for c in curves))
+    durations = sorted({c.duration for c in curves})
+    styles = ("-", "--", ":", "-.")
+    for c in curves:
+        color = f"C{laws.index((c.law, c.kvs))}"
+        ls = styles[durations.index(c.duration) % len(styles)]
+        what = "impulse" if c.duration == 0.0 else f"{c.duration:g} s"
+        for ax, b in zip(axes, (c.forward, c.backward)):
+            ax.plot(c.phases, b, ls=ls, color=color, label=f"{_name(c.law, c.kvs)}, {what}")
+            cens = b >= c.max_impulse
+            if cens.any():
+                ax.plot(c.phases[cens], b[cens], "o", mfc="none", color=color)
+    for ax, d in zip(axes, ("forward", "backward")):
+        ax.set_xlabel("phase s of the push")
+        ax.set_title(f"{d} push" + (f" on the {curves[0].point}" if curves else ""))
+    axes[0].set_ylabel("survived impulse [N s]")
+    legend(axes[1], loc="center left", bbox_to_anchor=(1.02, 0.5), fontsize="small")
+    return axes
+
+
 @figure_kind("mfpt", reads=("mfpt",), help="mean first-passage time against the terrain's sigma, log scale, "
                                            "per law and K_vs, with the Monte Carlo estimates")
 @styled

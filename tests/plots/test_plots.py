@@ -337,7 +337,7 @@ def test_every_kind_is_registered_once_with_its_function():
 
     assert list(KINDS) == ["phase", "return-map", "cop", "region", "walk", "trunk", "cop-time", "sdot", "tracking",
                            "torque", "reaction", "animation", "stick", "heatmap", "outcomes", "floquet", "sensitivity",
-                           "push", "mfpt", "convergence", "stick-compare", "torque-compare"]
+                           "push", "push-durations", "mfpt", "convergence", "stick-compare", "torque-compare"]
     for name, kind in KINDS.items():
         assert kind.name == name and callable(kind.draw) and kind.help
         assert set(kind.reads) <= {"poincare", "simulate", "sweep", "push", "mfpt", "optimize"}

@@ -32,6 +32,26 @@ def _chain(law, sigma, mfpt):
                       mc_codes=np.array([2, 2, 2]), mc_max_steps=100)
 
 
+def test_the_push_durations_kind_draws_a_style_per_duration():
+    """Two files (an impulse run and a finite one) on two panels: one line per curve and panel, the
+    finite curves in another line style, labelled with their duration."""
+    import dataclasses
+
+    impulse = [_curve(1, 20.0), _curve(2, 2.0)]
+    finite = [dataclasses.replace(c, config_yaml="push:\n  duration: 0.2\n") for c in impulse]
+    assert finite[0].duration == 0.2 and impulse[0].duration == 0.0
+    fig, axes = plt.subplots(1, 2)
+    try:
+        assert figure_kinds()["push-durations"].draw([impulse, finite], axes=axes) is axes
+        for ax in axes:
+            lines = [ln for ln in ax.lines if ln.get_label() and not ln.get_label().startswith("_")]
+            assert len(lines) == 4
+            assert {ln.get_linestyle() for ln in lines} == {"-", "--"}
+            assert any(ln.get_label().endswith("0.2 s") for ln in lines)
+    finally:
+        plt.close("all")
+
+
 def test_push_and_mfpt_kinds_draw_on_the_given_axes():
     kinds = figure_kinds()
     fig, ax = plt.subplots()

@@ -11,6 +11,7 @@ copwalk simulate configs/paper-model-error.yaml --no-save
 copwalk simulate configs/paper-model-error.yaml --set control.law=2 --no-save
 for L in 1 2; do copwalk simulate configs/paper-model-error.yaml --set sim.speed_factor=1.0 --set control.law=$L --no-save; copwalk simulate configs/paper-model-error.yaml --set sim.speed_factor=1.0 --set control.law=$L --set actuators.torque_limit=paper --no-save; done
 copwalk push --workers $W -o results/push.h5
+for D in 0.05 0.2; do copwalk push --set push.duration=$D --workers $W -o results/push-d$D.h5; done
 copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0 --sigma 0.004 --sigma 0.005 --sigma 0.006 --sigma 0.008 \
     --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-sigma.h5
 # Monte Carlo cross-check (the default chain: 1000 bins, 16 strata), the paper's restart rule, a softer joint
@@ -23,7 +24,11 @@ copwalk mfpt --curve 1 --sigma 0.006 --set control.epsilon=0.1 --set mfpt.bins=2
     --workers $W -o results/mfpt-eps01.h5
 copwalk mfpt --curve 1 --sigma 0.0014 --set mfpt.bins=200 --set mfpt.samples=8 --workers $W -o results/mfpt-small.h5
 copwalk plot results/push.h5 -d docs/figures/robustness
+copwalk plot results/push.h5 results/push-d0.05.h5 results/push-d0.2.h5 --kind push-durations --name push-finite \
+    -d docs/figures/robustness
 copwalk plot results/mfpt-sigma.h5 -d docs/figures/robustness
 python tools/robustness_tables.py results/mfpt-sigma.h5 results/mfpt-mc.h5 results/mfpt-restart-paper.h5 \
     results/mfpt-eps01.h5 results/mfpt-small.h5 results/push.h5
 python tools/mfpt_seed_check.py --sigma 0.004 --sigma 0.005 --sigma 0.006
+python tools/push_finite_table.py results/push.h5 results/push-d0.05.h5 results/push-d0.2.h5
+python tools/push_finite_cop.py

@@ -12,7 +12,10 @@ Two events do not end a step. Law 2's switch of branch of (31) (``E_MODE``): the
 at the switch in the new branch, so that no step straddles the kink of sddot and the tangents see
 each branch's own Jacobian (and the saltation matrix where sddot jumps). A push (``E_PHASE``, at a
 given s of a given step): an impulse on the hip or the torso (:mod:`copwalk.core.resets`), or, with
-``PU_STOP``, the end of the run there (a mid-step Poincare section, copwalk.analysis.mfpt).
+``PU_STOP``, the end of the run there (a mid-step Poincare section, copwalk.analysis.mfpt), or, with
+``PU_DURATION`` > 0, the start of a constant force (:mod:`copwalk.core.push_force`) whose end is a time
+event: the stretch's time limit becomes the push's end, where the step lands and :func:`end_push`
+switches the force off.
 
 At an impact the plant's impact map (12) is applied on the ground of that step (``ground``: the next
 foothold's height above the stance sole), s restarts at 0 and sdot by the restart rule of

@@ -40,6 +40,7 @@ def test_the_push_durations_kind_draws_a_style_per_duration():
     impulse = [_curve(1, 20.0), _curve(2, 2.0)]
     finite = [dataclasses.replace(c, config_yaml="push:\n  duration: 0.2\n") for c in impulse]
     assert finite[0].duration == 0.2 and impulse[0].duration == 0.0
+    assert finite[0].summary()["duration"] == 0.2 and "duration" not in impulse[0].summary()  # JSON as before
     fig, axes = plt.subplots(1, 2)
     try:
         assert figure_kinds()["push-durations"].draw([impulse, finite], axes=axes) is axes

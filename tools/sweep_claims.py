@@ -10,20 +10,22 @@ no script yet (docs/README.md).
 
 from __future__ import annotations
 
+import json
 import sys
 
 import numpy as np
 
 import copwalk
 
-CYCLE = 0  # the sweep's label index of "cycle" (flag_values of /cells/status)
 
 
 def main(path: str) -> None:
     g = copwalk.open_result(path)
     start = np.round(g["cop.start"].values, 6)
     end = np.round(g["cop.end"].values, 6)
-    cyc = g.status.values == CYCLE
+    labels = g.attrs["labels"]
+    labels = json.loads(labels) if isinstance(labels, str) else list(labels)
+    cyc = g.status.values == labels.index("cycle")
     v = np.where(cyc, g.mean_speed.values, np.nan)
     dstart = (v[1:, :] < v[:-1, :])[cyc[1:, :] & cyc[:-1, :]]
     dend = (v[:, 1:] < v[:, :-1])[cyc[:, 1:] & cyc[:, :-1]]
@@ -38,9 +40,7 @@ def main(path: str) -> None:
     print(f"   the paper's profile -0.06 -> 0.18 m: sdot_c(1) {g.fixed_point.values[p]:.2f} 1/s, Delta "
           f"{g.slope.values[p]:.3f}, {v[p]:.2f} m/s; shifted forward by 1 and 2 cm: "
           f"{v[i[-0.05], j[0.19]]:.2f} and {v[i[-0.04], j[0.20]]:.2f} m/s")
-    labels = g.attrs["labels"]
-    counts = {lab: int((g.status.values == k).sum()) for k, lab in enumerate(eval(labels) if isinstance(labels, str)
-                                                                              else labels)}
+    counts = {lab: int((g.status.values == k).sum()) for k, lab in enumerate(labels)}
     mean = (start[:, None] + end[None, :]) / 2
     print(f"2. {counts}; every start >= 0.16 m without a cycle: {bool((~cyc[start >= 0.16 - 1e-9, :]).all())}; "
           f"a cell with mean < 0.05 m without a cycle: {bool((~cyc & (mean < 0.05 - 1e-9)).any())}; "

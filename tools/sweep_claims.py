@@ -1,11 +1,12 @@
-"""Print the numbers of docs/sweeps.md's "What the shipped sweeps say" claims 1-3 from a cop-profile
-sweep file (the 27 x 27 linear l^d grid of configs/sweeps/cop-profile.yaml).
+"""Print the numbers of docs/sweeps.md's "What the shipped sweeps say" from the shipped sweeps' files:
+claims 1-3 from configs/sweeps/cop-profile.yaml's, 4 from kvs-basin.yaml's, 5 from model-error.yaml's.
 
     copwalk sweep configs/sweeps/cop-profile.yaml -o results/cop-profile.h5    # about 30 s on one core
-    python tools/sweep_claims.py results/cop-profile.h5
+    copwalk sweep configs/sweeps/kvs-basin.yaml -o results/kvs-basin.h5        # about 75 s
+    copwalk sweep configs/sweeps/model-error.yaml -o results/model-error.h5    # about 30 s
+    python tools/sweep_claims.py results/cop-profile.h5 [results/kvs-basin.h5 results/model-error.h5]
 
-Claims 4 (K_vs) and 5 (model error) read results/kvs-basin.h5 and results/model-error.h5; they have
-no script yet (docs/README.md).
+Each file is recognised by its sweep's name.
 """
 
 from __future__ import annotations
@@ -19,12 +20,15 @@ import copwalk
 
 
 
-def main(path: str) -> None:
-    g = copwalk.open_result(path)
+def _labels(g):
+    labels = g.attrs["labels"]
+    return json.loads(labels) if isinstance(labels, str) else list(labels)
+
+
+def cop_profile(g) -> None:
     start = np.round(g["cop.start"].values, 6)
     end = np.round(g["cop.end"].values, 6)
-    labels = g.attrs["labels"]
-    labels = json.loads(labels) if isinstance(labels, str) else list(labels)
+    labels = _labels(g)
     cyc = g.status.values == labels.index("cycle")
     v = np.where(cyc, g.mean_speed.values, np.nan)
     dstart = (v[1:, :] < v[:-1, :])[cyc[1:, :] & cyc[:-1, :]]
@@ -66,7 +70,56 @@ def main(path: str) -> None:
           f"slope higher in {steeper.sum()}")
 
 
+def kvs_basin(g) -> None:
+    labels = _labels(g)
+    kvs, f = g["control.kvs"].values, np.round(g["sim.speed_factor"].values, 2)
+    st = g.status.values
+    col = {round(x, 1): k for k, x in enumerate(f)}
+    conv = st == labels.index("converged")
+    print("4. K_vs | reduced slope | steps to 0.1 % from 0.5x, 1.2x, 1.6x, 1.9x | CoP on a limit from 0.5x "
+          "| sdot_1(1) from 1.6x, 1.9x | converges from (x cyclic sdot(0), 1/s)")
+    for i, k in enumerate(kvs):
+        ok = np.flatnonzero(conv[i])
+        steps = ", ".join(f"{g.steps_to_converge.values[i, col[c]]:g}" for c in (0.5, 1.2, 1.6, 1.9))
+        sd1 = ", ".join(f"{g.sdot_end.values[i, col[c], 0]:.5g}" for c in (1.6, 1.9))
+        print(f"   {k:.3g} | {g.cycle_slope.values[i, 0]:.2g} | {steps} | {g.cop_saturation.values[i, col[0.5]]:.2%} | {sd1} "
+              f"| {f[ok[0]]:g}x-{f[ok[-1]]:g}x ({g.sdot0.values[i, ok[0]]:.2f}-{g.sdot0.values[i, ok[-1]]:.2f})")
+    beyond = st[:, f > 2.05]
+    print(f"   below 0.3x: {sorted({labels[x] for x in st[:, f < 0.25].ravel()})}; from 2.1x: "
+          + ", ".join(f"{labels[x]} {int((beyond == x).sum())}" for x in np.unique(beyond)) + f" of {beyond.size}")
+
+
+def model_error(g) -> None:
+    labels = _labels(g)
+    law, torso = g["control.law"].values, np.round(g["plant_error.torso.mass"].values, 2)
+    shank_key = [d for d in g.sdot_final.dims if d.startswith("plant_error.shank")][0]
+    shank = np.round(g[shank_key].values, 2)
+    it, js = list(torso).index(0.5), list(shank).index(0.3)
+    done = labels.index("completed")
+    for a, name in enumerate(law):
+        st = g.status.values[a]
+        ok = st == done
+        sd, v = g.sdot_final.values[a], g.mean_speed.values[a]
+        fail = st != done
+        worst = {float(shank[j]): float(torso[fail[:, j]].max()) for j in range(len(shank)) if fail[:, j].any()}
+        print(f"5. law {name}: " + ", ".join(f"{lab} {int((st == k).sum())}" for k, lab in enumerate(labels) if (st == k).any())
+              + f" of {st.size}; the paper's errors (trunk +50 %, shank +30 %): sdot_20(1) {sd[it, js]:.4g} 1/s, "
+              f"{v[it, js]:.3g} m/s, CoP [{g.cop_min.values[a, it, js]:.3f}, {g.cop_max.values[a, it, js]:.3f}] m; "
+              f"completed runs: sdot_final [{sd[ok].min():.5g}, {sd[ok].max():.5g}] 1/s, mean speed "
+              f"[{v[ok].min():.3g}, {v[ok].max():.3g}] m/s; largest trunk error that fails, by shank error: {worst}")
+        print(f"   steps completed by the failing runs: {sorted(set(g.steps_completed.values[a][fail].tolist()))}")
+
+
+def main(paths) -> None:
+    for path in paths:
+        g = copwalk.open_result(path)
+        kinds = {"cop-profile": cop_profile, "kvs-basin": kvs_basin, "model-error": model_error}
+        if g.attrs.get("name") not in kinds:
+            sys.exit(f"sweep_claims: {path} is sweep {g.attrs.get('name')!r}, not one of {', '.join(kinds)}")
+        kinds[g.attrs["name"]](g)
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
-        sys.exit("usage: python tools/sweep_claims.py results/cop-profile.h5")
-    main(sys.argv[1])
+    if not sys.argv[1:]:
+        sys.exit("usage: python tools/sweep_claims.py results/cop-profile.h5 [results/kvs-basin.h5 results/model-error.h5]")
+    main(sys.argv[1:])

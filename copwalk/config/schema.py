@@ -24,6 +24,7 @@ COP_PROFILES = ("linear", "piecewise_constant", "table")
 CONTROL_LAWS = {1: "CoP tracked", 2: "CoP monitored"}
 TERRAIN_DISTRIBUTIONS = ("flat", "normal", "uniform", "table")
 RESTART_RULES = ("projection", "paper")
+CORRECTIONS = ("none", "bezier")  # the post-impact correction of the reference (core/correction.py)
 PUSH_POINTS = ("hip", "torso")
 PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
 JOINTS = ("q1", "q2", "q3", "q4", "q5")
@@ -132,6 +133,12 @@ class ControlConfig:
     target: str | float = key(unit="1/s", doc="law 2's sdot_c: 'cyclic' or a constant")
     nu: float = key(unit="1", doc="eq. (19), 0 < nu < 1")
     epsilon: float = key(unit="s", doc="eq. (18)")
+    correction: str = key("none", unit="", choices=CORRECTIONS, since="2026-12-24",
+                          doc="post-impact correction of the reference: 'none' or 'bezier' (q^d + q_c, q_c through "
+                              "the post-impact state and its velocity at s = 0, zero with two derivatives at "
+                              "s = control.blend; Westervelt et al. 6.6)")
+    blend: float = key(0.5, unit="1", check=both(above(0), at_most(1)), since="2026-12-24",
+                       doc="s_c: the phase by which the correction has blended back into q^d, 0 < s_c <= 1")
 
 
 @dataclass(frozen=True, slots=True)

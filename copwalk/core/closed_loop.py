@@ -42,6 +42,7 @@ from copwalk.core import status
 from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
+from copwalk.core.correction import C_BLEND, C_ON, N_CORR, correction_into
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.laws import LF_TRACKS_COP, LP_CODE, LP_FLAGS, LP_KVS, law_sddot, target_speed
 from copwalk.core.linalg import spd_solve_into
@@ -79,7 +80,8 @@ K_SER_PHI = K_SER_NU + N_SERIES  # ... for c = K_C_PHI
 K_SER_B = K_SER_PHI + N_SERIES  # ... for c = K_C_B
 K_ANKLE_BIAS = K_SER_B + N_SERIES  # a constant offset added to the plant's stance-ankle torque, N m
 K_TQ_LIMIT = K_ANKLE_BIAS + 1  # actuator limit |Gamma_i| <= K_TQ_LIMIT on the plant, N m (inf: none)
-K_SIZE = K_TQ_LIMIT + 1
+K_CORR = K_TQ_LIMIT + 1  # the post-impact correction's block (copwalk.core.correction.C_*, N_CORR)
+K_SIZE = K_CORR + N_CORR
 SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
 
 # ---- auxiliary outputs of the right-hand side ------------------------------------------------------
@@ -161,16 +163,20 @@ JS_SQ = JS_R + 60  # saturated torques: b-space d(M_c ddq_cmd + h_c)/db, d h_c/d
 JS_SD = JS_SQ + 25
 JS_SR = JS_SD + 25  # ... and in joint space, rows of 12 (5 x 12)
 JS_SIZE = JS_SR + 60
-W_SIZE = W_JS + JS_SIZE
+W_CB = W_JS + JS_SIZE  # the correction's Bezier basis at s (copwalk.core.correction.basis_into, 20)
+W_SIZE = W_CB + 20
 
 
 def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol, sing_tol, nominal,
-                   max_steps, ankle_bias=0.0, torque_limit=None):
+                   max_steps, ankle_bias=0.0, torque_limit=None, correction=0.0, blend=0.5):
     """The control vector ``ctrl`` (offsets ``K_*``). Plain numpy, built once per problem. An ankle
     offset makes the plant differ from the controller's model (K_NOMINAL 0: the plant's own solve).
-    ``torque_limit`` (N m, None: no limit) saturates the torques the plant receives."""
+    ``torque_limit`` (N m, None: no limit) saturates the torques the plant receives. ``correction`` 1:
+    the post-impact Bezier correction with s_c = ``blend`` (copwalk.core.correction)."""
     c = np.zeros(K_SIZE)
     c[K_TQ_LIMIT] = np.inf if torque_limit is None else float(torque_limit)
+    c[K_CORR + C_ON] = correction
+    c[K_CORR + C_BLEND] = blend
     a = nu / (2.0 - nu)
     c[K_EPS] = epsilon
     c[K_NU] = nu
@@ -258,6 +264,8 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     s = x[X_S]
     sd = x[X_SD]
     path_into(coeffs, s, w, W_QD)
+    if ctrl[K_CORR + C_ON] != 0.0:  # the reference of this step is q^d + q_c
+        correction_into(ctrl, K_CORR, s, w, W_QD, w, W_CB)
     model_terms(pc, x, X_Q, w, W_C)
     eps = ctrl[K_EPS]
     nu = ctrl[K_NU]

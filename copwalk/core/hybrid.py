@@ -69,6 +69,10 @@ from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION
                                      T_SWITCHES, T_T0, T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point,
                                      step_energy, update_stats)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
+from copwalk.core.closed_loop import K_CORR
+from copwalk.core.correction import C_ON
+from copwalk.core.correction_tangents import clear_columns, run_ctrl
+from copwalk.core.correction_tangents import start as correction_start
 
 # ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
 PU_STEP = 0  # 1-based step of the push (0: none)
@@ -151,6 +155,7 @@ def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
     stats = run.stats
     counts = run.counts
     pc, pp, coeffs, cop, lp, ctrl = loop
+    correction_start(ctrl, coeffs, y, opt.ncol)  # the post-impact correction of this step, if any
     c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, NATURAL)
     counts[C_RHS] += 1
     mode = _branch(y, f, loop, work, opt.law2)
@@ -243,6 +248,7 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     if event == E_PHASE:
         ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
         s_push = 2.0
+        clear_columns(ctrl, int(push[PU_COL]), 2, opt.ncol)  # the unit responses start mid-step: no db
         if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
             return status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE, mode, s_push, mode_events
         rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
@@ -320,6 +326,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     n = N_X + N_V * ncol
     forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
     law2 = has_flag(lp, LF_BRANCHES)
+    if ctrl[K_CORR + C_ON] != 0.0:  # the run's own copy: each step writes its correction into it
+        ctrl = run_ctrl(ctrl, ncol)
     step = 1
     row = 0
     loop = Loop(pc, pp, coeffs, cop, lp, ctrl)

@@ -17,7 +17,9 @@ J has six non-trivial rows (ddq and sddot); the others are dq/dt = dq and ds/dt 
 from __future__ import annotations
 
 from copwalk.core.biped import TB_M
-from copwalk.core.closed_loop import K_NOMINAL, N_X, W_C, W_JS, W_P, rhs
+from copwalk.core.closed_loop import K_CORR, K_NOMINAL, N_X, W_C, W_JS, W_P, rhs
+from copwalk.core.correction import C_ON
+from copwalk.core.correction_tangents import add_field_tangents
 from copwalk.core.jit import nrt_free_jit
 from copwalk.core.closed_loop_jacobian import rhs_jacobian
 from copwalk.core.linalg import spd_solve_into
@@ -57,6 +59,8 @@ def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced
                 dy[o + V_DQ + r] = acc
             else:
                 dy[o + V_SD] = acc
+    if ctrl[K_CORR + C_ON] != 0.0:  # + (df/db) db_j: the correction's coefficients are constant states
+        add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol)  # singular where rhs_jacobian is
     if forced < ncol:  # + M_p^-1 e_5, solved in rhs_jacobian's scratch (free once it has returned)
         o = N_X + N_V * forced
         for i in range(5):

@@ -102,7 +102,9 @@ class Problem:
         nominal = bool(np.array_equal(pc, pp))
         ctrl = cl.control_vector(cfg.control.epsilon, cfg.control.nu, DELTA, float(np.real(reference.impact_height)),
                                  SCUFF_S, MISSED_S, COP_TOL, SING_TOL, nominal, MAX_STEPS,
-                                 torque_limit=cfg.actuators.torque_limit)
+                                 torque_limit=cfg.actuators.torque_limit,
+                                 correction=1.0 if cfg.control.correction == "bezier" else 0.0,
+                                 blend=cfg.control.blend)
         return cls(cfg, pc, pp, reference, cop, profile, law, ctrl)
 
     def sibling(self, law: int) -> "Problem":

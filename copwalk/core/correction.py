@@ -37,12 +37,11 @@ N_B = 5 * N_BERN  # coefficients per step (and per tangent column)
 N_CORR = C_B + N_B
 N_DER = 4  # q_c and its s-derivatives to the third (the closed loop's Jacobian in s reads q''')
 
-# B_k^4(sigma) = sum_p MONO[k, p] sigma^p
-MONO = np.array([[1.0, -4.0, 6.0, -4.0, 1.0],
-                 [0.0, 4.0, -12.0, 12.0, -4.0],
-                 [0.0, 0.0, 6.0, -12.0, 6.0],
-                 [0.0, 0.0, 0.0, 4.0, -4.0],
-                 [0.0, 0.0, 0.0, 0.0, 1.0]])
+BINOM = np.array([[1.0, 0.0, 0.0, 0.0, 0.0],
+                  [1.0, 1.0, 0.0, 0.0, 0.0],
+                  [1.0, 2.0, 1.0, 0.0, 0.0],
+                  [1.0, 3.0, 3.0, 1.0, 0.0],
+                  [1.0, 4.0, 6.0, 4.0, 1.0]])  # C(n, k)
 
 
 def correction_block(kind: str, blend: float) -> np.ndarray:
@@ -57,20 +56,26 @@ def correction_block(kind: str, blend: float) -> np.ndarray:
 
 @kernel
 def basis_into(sc, s, out, o):
-    """d^m/ds^m B_k^4(s / s_c) into out[o + N_BERN * m + k], m = 0..3 (zero for s >= s_c)."""
+    """d^m/ds^m B_k^4(s / s_c) into out[o + N_BERN * m + k], m = 0..3 (zero for s >= s_c), in Bernstein
+    form (no cancellation near either end): d^m B_k^n / dsigma^m = n! / (n - m)!
+    sum_j (-1)^(m - j) C(m, j) B_{k - j}^{n - m}."""
     sig = s / sc
+    rest = 1.0 - sig
     active = s < sc
+    fall = 1.0  # 4! / (4 - m)!
     for m in range(N_DER):
-        scale = sc ** (-m)
+        n = 4 - m
+        scale = fall / sc ** m
         for k in range(N_BERN):
             acc = 0.0
             if active:
-                for p in range(N_BERN - 1, m - 1, -1):  # Horner on the m-th derivative of the monomials
-                    fac = 1.0
-                    for r in range(m):
-                        fac *= p - r
-                    acc = acc * sig + MONO[k, p] * fac
+                for j in range(m + 1):
+                    i = k - j
+                    if 0 <= i <= n:
+                        sign = 1.0 if (m - j) % 2 == 0 else -1.0
+                        acc += sign * BINOM[m, j] * BINOM[n, i] * sig ** i * rest ** (n - i)
             out[o + N_BERN * m + k] = acc * scale
+        fall *= n
 
 
 @kernel

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.linalg
 
+from copwalk.analysis.correction import correction_summary
 from copwalk.analysis.simulate import no_push
 from copwalk.config import to_yaml
 from copwalk.core import closed_loop as cl
@@ -104,7 +105,7 @@ class FloquetResult:
             "floquet_fd_change": _num(self.fd_change),
             "floquet_residual": _num(self.residual),
             "reduced_slope": _num(self.reduced_slope),
-        }
+        } | correction_summary(self.config_yaml)  # nothing at the default
 
 
 def _num(v):

@@ -54,6 +54,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 import scipy.stats
 
+from copwalk.analysis.correction import correction_summary, section_problem
 from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
@@ -316,7 +317,7 @@ class MfptResult:
                 "cycle_sdot0": self.cycle_sdot0, "failure_modes": self.failure_modes(), "clamped": self.clamped,
                 "non_interval": self.non_interval, "simulations": self.simulations,
                 "monte_carlo": {"walks": len(self.mc_steps), "mean": num(mean), "stderr": num(se), "censored": cens,
-                                "max_steps": self.mc_max_steps}}
+                                "max_steps": self.mc_max_steps}} | correction_summary(self.config_yaml)
 
 
 def grid(cfg: Config, problem: Problem, c0: float) -> np.ndarray:
@@ -440,7 +441,10 @@ def _expected_steps(Q, p_fall) -> np.ndarray:
 
 
 def mfpt(cfg: Config, map=builtins.map, monte_carlo_walks: int = 0) -> MfptResult:
-    """The chain and, with ``monte_carlo_walks`` > 0, that many full-order walks for the cross-check."""
+    """The chain and, with ``monte_carlo_walks`` > 0, that many full-order walks for the cross-check.
+    Raises ValueError for a correction that has not blended out by the section (``section_problem``)."""
+    if (why := section_problem(cfg)) is not None:
+        raise ValueError(why)
     res = build_chain(cfg, map)
     if monte_carlo_walks:
         steps, codes = monte_carlo(cfg, monte_carlo_walks, map)

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.analysis.correction import correction_summary
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
@@ -69,6 +70,7 @@ class PushCurve:
             out[d] = b.tolist()
             out[f"{d}_min"] = float(np.min(b))
             out[f"{d}_outcomes"] = [Outcome(int(c)).label for c in codes]
+        out.update(correction_summary(self.config_yaml))  # nothing at the default
         return out
 
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.analysis.correction import correction_summary
 from copwalk.analysis.joints import JointReport, limits_of, recorded_range
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
@@ -276,6 +277,7 @@ class Simulation:
             "warnings": self.torque_warnings(),
         }
         out.update(self.joints.summary())
+        out.update(correction_summary(self.config_yaml))  # nothing at the default
         return out
 
 

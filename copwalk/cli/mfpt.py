@@ -34,6 +34,11 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, q
     --monte-carlo 1000 --workers 2`.
     """
     cfg = load_or_exit(config, sets)
+    from copwalk.analysis.correction import section_problem
+    from copwalk.cli.common import ConfigFailure
+
+    if (why := section_problem(cfg)) is not None:
+        raise ConfigFailure(why)
     guard("mfpt", cfg, output, no_save, force)  # before any work
     from copwalk.analysis.mfpt import mfpt as run_mfpt
     from copwalk.storage.robustness import write_mfpt
@@ -64,6 +69,11 @@ def _line(r, seconds: float) -> str:
     text = (f"{name:16s} {r.distribution} sigma {r.sigma * 1000:g} mm, restart {r.restart}: MFPT {mf} steps, "
             f"from the cycle {r.start_expected_steps:.5g}; stationary sdot {r.stationary_mean:.5g} "
             f"(cycle {r.cycle_sdot0:.5g}) 1/s; {len(r.centres)} bins, {seconds:.1f} s")
+    from copwalk.analysis.correction import correction_of
+
+    kind, blend = correction_of(r.config_yaml)
+    if kind != "none":
+        text += f"; correction {kind}, s_c = {blend:g}"
     modes = r.failure_modes()
     if modes:
         text += "; failures " + ", ".join(f"{k} {v:.0%}" for k, v in modes.items())

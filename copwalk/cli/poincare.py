@@ -117,7 +117,11 @@ def poincare(config, sets, output, no_save, force, max_memory, as_json, full_ord
         text = _human(result, cfg, path)
         extra = []
         if full_order:
-            extra += _floquet_lines(floquet_result, result) + _gsn_lines(gsn)
+            from copwalk.analysis.correction import correction_text
+
+            corr = correction_text(cfg)
+            extra += ([f"  correction       {corr} (full order)"] if corr else []) + _floquet_lines(
+                floquet_result, result) + _gsn_lines(gsn)
         if sens is not None:
             extra += _sensitivity_lines(sens)
         if extra:

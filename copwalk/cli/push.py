@@ -45,6 +45,10 @@ def push(config, sets, curves, workers, output, no_save, force, quiet, verbose, 
     click.echo(f"copwalk push: impulse on the {p.point} at {p.angle:g} deg, survived = {p.recovery_steps} more "
                f"steps, bisection to {p.tolerance:g} N s in [0, {p.max_impulse:g}] N s, {len(results[0].phases)} "
                f"phases, {elapsed:.1f} s")
+    from copwalk.analysis.correction import correction_text
+
+    if (corr := correction_text(cfg)) is not None:
+        click.echo(f"  correction         {corr}")
     for r in results:
         name = law_of(r.law).name(r)
         click.echo(f"  {name:18s} forward  min {r.forward.min():6.3g} max {r.forward.max():6.3g} N s;  "

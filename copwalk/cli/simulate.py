@@ -68,6 +68,10 @@ def _human(sim, cfg, path: Path | None) -> str:
     limits = sim.joints.text()  # None without robot.joint_limits: the paper's output unchanged
     if limits is not None:
         lines.append(f"  joint limits     {limits}")
+    from copwalk.analysis.correction import correction_text
+
+    if (corr := correction_text(cfg)) is not None:
+        lines.append(f"  correction       {corr}")
     for w in sim.torque_warnings():
         lines.append(f"  warning          {w}")
     if path is not None:

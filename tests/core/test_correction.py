@@ -8,16 +8,14 @@ import math
 
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 from copwalk.analysis import floquet as fq
+from copwalk.analysis.correction import corrected_zero_dynamics, tracking_errors
 from copwalk.analysis.simulate import simulate
 from copwalk.config import load_config
-from copwalk.core import closed_loop as cl
 from copwalk.core import correction as co
 from copwalk.core import correction_tangents as ct
 from copwalk.core import variational as va
-from copwalk.core.laws import NATURAL
 from copwalk.problem import Problem
 
 UNEVEN = ["terrain.distribution=table", "terrain.heights=[-0.003,0.003]", "sim.speed_factor=1.0", "sim.steps=4",
@@ -53,27 +51,6 @@ def test_the_bezier_correction_meets_its_end_conditions():
     assert all(np.all(v == 0.0) for v in co.evaluate(b, sc, sc))
 
 
-def _errors(sim, problem, corrected):
-    """Per step: the tracking error q - q^d - q_c and its rate dq - (q^d' + q_c') sdot, at the start and
-    their largest over the step, from the recorded series (q_c from the step's initial state)."""
-    q0, d1, _ = problem.reference.point(0.0)
-    sc = problem.config.control.blend
-    out = []
-    for k in range(1, sim.steps_completed + 1):
-        m = sim.step == k
-        q, dq, s, sd = sim.q[m], sim.dq[m], sim.s[m], sim.ds[m]
-        b = co.coefficients(q[0], dq[0], sd[0], q0, d1, sc) if corrected else np.zeros((5, co.N_BERN))
-        e = np.empty(len(s))
-        de = np.empty(len(s))
-        for i in range(len(s)):
-            r, r1, *_ = co.evaluate(b, sc, s[i])
-            qd, qd1, _ = problem.reference.point(s[i])
-            e[i] = np.max(np.abs(q[i] - qd - r))
-            de[i] = np.max(np.abs(dq[i] - (qd1 + r1) * sd[i]))
-        out.append((e[0], de[0], e.max(), de.max()))
-    return np.array(out)
-
-
 @pytest.fixture(scope="module")
 def uneven():
     runs = {}
@@ -87,7 +64,7 @@ def test_with_the_correction_the_tracking_error_starts_and_stays_zero_on_uneven_
     sim, problem = uneven["bezier"]
     assert sim.outcome.label == "completed" and sim.steps_completed == 4
     assert np.all(np.abs(sim.ground) == 0.003) and len(set(sim.ground)) == 2  # steps up and down
-    err = _errors(sim, problem, True)
+    err = tracking_errors(sim, problem, True)
     assert np.all(err[:, 0] <= 1e-14) and np.all(err[:, 1] <= 1e-12)  # zero to round-off after each impact
     assert np.all(err[:, 2] <= 1e-10) and np.all(err[:, 3] <= 1e-8)  # and the zero dynamics stays invariant
     assert np.all(sim.steps.error_start[:4] <= 1e-14)  # the kernel's own error is against q^d + q_c
@@ -95,35 +72,11 @@ def test_with_the_correction_the_tracking_error_starts_and_stays_zero_on_uneven_
 
 def test_without_the_correction_the_post_impact_state_is_off_the_path(uneven):
     sim, problem = uneven["none"]
-    err = _errors(sim, problem, False)
+    err = tracking_errors(sim, problem, False)
     assert np.all(err[1:, 0] > 1e-3) and np.all(err[1:, 1] > 1e-2)
     assert np.all(sim.steps.error_start[1:4] > 1e-3)
     # and the transient is what the correction removes: the torques it needed
     assert sim.max_torque > 1.5 * uneven["bezier"][0].max_torque
-
-
-def _zero_dynamics_end(problem, b, sd0, s_end):
-    """sdot at s_end of the 1-DoF zero dynamics on the corrected path q^d + q_c, by solve_ivp in s on
-    zeta = sdot^2 / 2 (sddot from the closed loop at the state on the corrected path, where psi = 0)."""
-    ctrl = problem.ctrl.copy()
-    ctrl[cl.K_CORR + co.C_B: cl.K_CORR + co.C_B + co.N_B] = b.ravel()
-    sc = problem.config.control.blend
-
-    def rhs(s, zeta):
-        sd = math.sqrt(2.0 * zeta[0])
-        qd, qd1, _ = problem.reference.point(s)
-        r, r1, *_ = co.evaluate(b, sc, s)
-        x = np.zeros(cl.N_X)
-        x[cl.X_Q:cl.X_Q + 5] = qd + r
-        x[cl.X_DQ:cl.X_DQ + 5] = (qd1 + r1) * sd
-        x[cl.X_S] = s
-        x[cl.X_SD] = sd
-        _, aux, code = cl.closed_loop(x, problem.pc, problem.pp, problem.reference.coeffs, problem.cop,
-                                      problem.closed_loop_lp, ctrl, NATURAL)
-        return [aux[cl.A_SDD]]
-
-    sol = solve_ivp(rhs, (0.0, s_end), [0.5 * sd0 * sd0], method="DOP853", rtol=1e-12, atol=1e-12)
-    return math.sqrt(2.0 * sol.y[0, -1])
 
 
 def test_the_full_order_run_is_the_zero_dynamics_of_the_corrected_path(uneven):
@@ -134,10 +87,10 @@ def test_the_full_order_run_is_the_zero_dynamics_of_the_corrected_path(uneven):
         b = co.coefficients(sim.q[m], sim.dq[m], sim.ds[m], q0, d1, problem.config.control.blend)
         assert np.max(np.abs(b)) > 1e-3
         row = k - 1
-        got = _zero_dynamics_end(problem, b, sim.steps.sdot_start[row], sim.steps.s_end[row])
+        got = corrected_zero_dynamics(problem, b, sim.steps.sdot_start[row], sim.steps.s_end[row])
         assert got == pytest.approx(sim.steps.sdot_end[row], rel=1e-9)
         # the nominal path's zero dynamics from the same sdot is another speed: the check can fail
-        assert abs(_zero_dynamics_end(problem, 0 * b, sim.steps.sdot_start[row], sim.steps.s_end[row])
+        assert abs(corrected_zero_dynamics(problem, 0 * b, sim.steps.sdot_start[row], sim.steps.s_end[row])
                    - sim.steps.sdot_end[row]) > 1e-4
 
 

@@ -11,8 +11,6 @@ typed in by hand.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from copwalk.analysis import floquet as fq
@@ -66,20 +64,18 @@ CASES = [("law 1, eps 0.05", []), ("law 1, eps 0.2", ["control.epsilon=0.2"]),
 def multipliers() -> None:
     print("## Floquet multipliers and the gait sensitivity norm\n")
     print("| case | correction | dominant multiplier | reduced slope | difference | its accuracy estimate | "
-          "|2nd multiplier| | GSN ground | GSN push_x | GSN ankle_torque | floquet() + GSN [s] |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "|2nd multiplier| | GSN ground | GSN push_x | GSN ankle_torque |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for name, sets in CASES:
         for kind in ("none", "bezier"):
             cfg = load_config(None, sets + [f"control.correction={kind}"])
-            t0 = time.perf_counter()
             fl = fq.floquet(cfg)
             g = gait_sensitivity(cfg, fl)
-            dt = time.perf_counter() - t0
             norm = dict(zip(DISTURBANCES, g.norm))
             print(f"| {name} | {kind} | {fl.dominant.real:.12f} | {fl.reduced_slope:.12f} | "
                   f"{abs(fl.dominant.real - fl.reduced_slope):.1e} | {fl.multiplier_error[0]:.1e} | "
                   f"{abs(fl.multipliers[1]):.1e} | {norm['ground']:.6g} | {norm['push_x']:.4g} | "
-                  f"{norm['ankle_torque']:.4g} | {dt:.2f} |")
+                  f"{norm['ankle_torque']:.4g} |")
     print()
 
 

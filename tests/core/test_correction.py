@@ -126,3 +126,15 @@ def test_the_monodromy_with_the_correction_equals_central_differences(slow_contr
         assert np.max(np.abs(J - J_fd)) < 1e-5 * np.max(np.abs(J))
     ev = np.sort(np.abs(np.linalg.eigvals(fq.monodromy(problem, z_off)[0])))[::-1]
     assert ev[1] < 1e-10 < ev[0]
+
+
+def test_with_the_correction_the_step_map_does_not_depend_on_the_joint_controller(slow_controller):
+    """With the tracking error zero from each impact on, the motion is the corrected path's zero dynamics:
+    the finite-time controller's epsilon drops out of DP (it does not without the correction)."""
+    fl_slow, _ = slow_controller["bezier"]
+    fl_fast = fq.floquet(load_config(None, ["control.correction=bezier"]))
+    scale = np.max(np.abs(fl_fast.jacobian))
+    assert np.max(np.abs(fl_slow.jacobian - fl_fast.jacobian)) < 1e-7 * scale
+    none_slow, _ = slow_controller["none"]
+    none_fast = fq.floquet(load_config(None, []))
+    assert np.max(np.abs(none_slow.jacobian - none_fast.jacobian)) > 1e-4 * scale

@@ -64,7 +64,7 @@ CASES = [("law 1, eps 0.05", []), ("law 1, eps 0.2", ["control.epsilon=0.2"]),
 def multipliers() -> None:
     print("## Floquet multipliers and the gait sensitivity norm\n")
     print("| case | correction | dominant multiplier | reduced slope | difference | its accuracy estimate | "
-          "|2nd multiplier| | GSN ground | GSN push_x | GSN ankle_torque |")
+          "abs(2nd multiplier) | GSN ground | GSN push_x | GSN ankle_torque |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for name, sets in CASES:
         for kind in ("none", "bezier"):
@@ -87,7 +87,7 @@ def against_differences() -> None:
     z_off = z.copy()
     z_off[:5] += 1e-3 * np.array([1.0, -2.0, 0.5, 1.0, -1.0])
     z_off[5:] *= 1.02
-    print("| state | difference step | max abs(DP - DP_fd) | max abs(DP) | |2nd eigenvalue of DP| |")
+    print("| state | difference step | max abs(DP - DP_fd) | max abs(DP) | abs(2nd eigenvalue of DP) |")
     print("|---|---|---|---|---|")
     for label, state in (("the cycle", z), ("off the path (q + 1 mrad, dq x 1.02)", z_off)):
         J = fq.monodromy(problem, state)[0]
@@ -98,7 +98,19 @@ def against_differences() -> None:
     print()
 
 
+def epsilon() -> None:
+    print("## DP against the joint controller's epsilon (law 1)\n")
+    print("| correction | max abs(DP(eps 0.05) - DP(eps 0.2)) / max abs(DP) |")
+    print("|---|---|")
+    for kind in ("none", "bezier"):
+        J = [fq.floquet(load_config(None, [f"control.epsilon={e}", f"control.correction={kind}"])).jacobian
+             for e in (0.05, 0.2)]
+        print(f"| {kind} | {np.max(np.abs(J[0] - J[1])) / np.max(np.abs(J[0])):.1e} |")
+    print()
+
+
 if __name__ == "__main__":
     invariance()
     multipliers()
     against_differences()
+    epsilon()

@@ -7,6 +7,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from copwalk.core import closed_loop as cl
+from copwalk.core import correction as co
 from copwalk.core.resets import impact_restart
 from copwalk.core.laws import MODE_NATURAL
 from copwalk.outcomes import Outcome
@@ -27,8 +28,10 @@ def simulate_scipy(problem: Problem, steps: int | None = None, method: str = "RK
     rtol = sim.rtol if rtol is None else rtol
     atol = sim.atol if atol is None else atol
     n_steps = int(sim.steps if steps is None else steps)
-    args = (problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp, problem.ctrl, MODE_NATURAL)
-    ctrl = problem.ctrl
+    ctrl = problem.ctrl.copy()  # a step's post-impact correction is written into it (control.correction)
+    args = (problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp, ctrl, MODE_NATURAL)
+    corrected = ctrl[cl.K_CORR + co.C_ON] != 0.0
+    q0, d1, _ = problem.reference.point(0.0)
     closed_loop = cl.closed_loop
     guards = cl.guards
 
@@ -61,6 +64,10 @@ def simulate_scipy(problem: Problem, steps: int | None = None, method: str = "RK
            "solutions": []}
     fail_events = [ev for ev, _ in failures]
     for _ in range(n_steps):
+        if corrected:  # as core.correction_tangents.start: from the step's initial state, if it starts at s = 0
+            b = (co.coefficients(x[cl.X_Q:cl.X_Q + 5], x[cl.X_DQ:cl.X_DQ + 5], x[cl.X_SD], q0, d1,
+                                 ctrl[cl.K_CORR + co.C_BLEND]) if x[cl.X_S] == 0.0 else np.zeros((5, co.N_BERN)))
+            ctrl[cl.K_CORR + co.C_B:cl.K_CORR + co.C_B + co.N_B] = b.ravel()
         # phase 1: until the swing foot is above the impact surface (arming), phase 2: until the impact
         phases = (lift, impact) if guard(cl.E_IMPACT)(t, x) <= 0.0 else (impact,)
         for ev in phases:

@@ -138,3 +138,20 @@ def test_with_the_correction_the_step_map_does_not_depend_on_the_joint_controlle
     none_slow, _ = slow_controller["none"]
     none_fast = fq.floquet(load_config(None, []))
     assert np.max(np.abs(none_slow.jacobian - none_fast.jacobian)) > 1e-4 * scale
+
+
+def test_the_kernel_run_with_the_correction_matches_solve_ivp():
+    """An initial state off the path (sim.joint_offset, sim.velocity_error) is corrected like a post-impact
+    one: the hybrid kernel against scipy's RK45 driver of the same closed loop (analysis.scipy_check)."""
+    from copwalk.analysis.scipy_check import simulate_scipy
+
+    sets = ["control.correction=bezier", "sim.joint_offset=[0.3,-0.2,0.1,0.2,-0.1]",
+            "sim.velocity_error=[2,-1,1,0.5,-2]", "sim.speed_factor=1.0", "sim.rtol=1e-10", "sim.atol=1e-10"]
+    cfg = load_config(None, sets)
+    problem = Problem.from_config(cfg)
+    sim = simulate(cfg, steps=2)
+    ref = simulate_scipy(problem, steps=2)
+    assert sim.steps.error_start[0] <= 1e-14  # corrected at once
+    assert np.allclose(sim.sdot_end, ref["sdot_end"], rtol=1e-7, atol=0)
+    plain = simulate(load_config(None, sets[1:]), steps=2)
+    assert plain.steps.error_start[0] > 1e-3 and abs(plain.sdot_end[0] - sim.sdot_end[0]) > 1e-4

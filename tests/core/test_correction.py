@@ -155,3 +155,19 @@ def test_the_kernel_run_with_the_correction_matches_solve_ivp():
     assert np.allclose(sim.sdot_end, ref["sdot_end"], rtol=1e-7, atol=0)
     plain = simulate(load_config(None, sets[1:]), steps=2)
     assert plain.steps.error_start[0] > 1e-3 and abs(plain.sdot_end[0] - sim.sdot_end[0]) > 1e-4
+
+
+def test_with_the_correction_the_gait_sensitivity_does_not_depend_on_the_joint_controller(slow_controller):
+    from copwalk.analysis.gsn import gait_sensitivity
+
+    fl_slow, problem_slow = slow_controller["bezier"]
+    fast = Problem.from_config(load_config(None, ["control.correction=bezier"]))
+    slow_norm = gait_sensitivity(problem_slow, fl_slow).norm
+    fast_norm = gait_sensitivity(fast).norm
+    # a ground change acts at the impact, which the correction absorbs: epsilon drops out of its norm;
+    # a push or the ankle offset acts mid-step, where the joint controller's transient answers it
+    assert slow_norm[0] == pytest.approx(fast_norm[0], rel=1e-8)
+    assert np.all(np.abs(slow_norm[1:] / fast_norm[1:] - 1) > 1e-3)
+    none_slow, problem_none = slow_controller["none"]
+    none_norm = gait_sensitivity(problem_none, none_slow).norm
+    assert abs(none_norm[0] / slow_norm[0] - 1) > 1e-2  # the ground's norm: 28.11 without, 29.47 with

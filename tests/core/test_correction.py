@@ -5,6 +5,7 @@ monodromy with the correction's dependence on the post-impact state."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,6 +14,7 @@ from copwalk.analysis import floquet as fq
 from copwalk.analysis.correction import corrected_zero_dynamics, tracking_errors
 from copwalk.analysis.simulate import simulate
 from copwalk.config import load_config
+from copwalk.core import closed_loop as cl
 from copwalk.core import correction as co
 from copwalk.core import correction_tangents as ct
 from copwalk.core import variational as va
@@ -171,3 +173,20 @@ def test_with_the_correction_the_gait_sensitivity_does_not_depend_on_the_joint_c
     none_slow, problem_none = slow_controller["none"]
     none_norm = gait_sensitivity(problem_none, none_slow).norm
     assert abs(none_norm[0] / slow_norm[0] - 1) > 1e-2  # the ground's norm: 28.11 without, 29.47 with
+
+
+def test_the_monodromy_with_the_correction_and_a_plant_error_equals_central_differences():
+    """The heavier plant of Fig. 12 (the plant's own solve in the correction's tangent term): no invariance
+    (the controller's model is wrong, the second multiplier is not zero), but DP stays exact."""
+    cfg = load_config(Path(__file__).parents[2] / "configs" / "paper-model-error.yaml",
+                      ["control.correction=bezier", "control.epsilon=0.2"])
+    problem = Problem.from_config(cfg)
+    assert problem.ctrl[cl.K_NOMINAL] == 0.0
+    fl = fq.floquet(problem)
+    assert fl.converged and abs(fl.multipliers[1]) > 1e-3
+    z = fl.fixed_state.copy()
+    z[:5] += 1e-3 * np.array([1.0, -2.0, 0.5, 1.0, -1.0])
+    z[5:] *= 1.02
+    J = fq.monodromy(problem, z)[0]
+    J_fd, _ = fq.jacobian(problem, z, 1e-4)
+    assert np.max(np.abs(J - J_fd)) < 1e-6 * np.max(np.abs(J))

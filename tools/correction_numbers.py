@@ -98,6 +98,24 @@ def against_differences() -> None:
     print()
 
 
+def plant_error() -> None:
+    print("## The same with the heavier plant of Fig. 12 (configs/paper-model-error.yaml, eps 0.2, correction)\n")
+    cfg = load_config("configs/paper-model-error.yaml", ["control.correction=bezier", "control.epsilon=0.2"])
+    problem = Problem.from_config(cfg)
+    fl = fq.floquet(problem)
+    z = fl.fixed_state.copy()
+    z[:5] += 1e-3 * np.array([1.0, -2.0, 0.5, 1.0, -1.0])
+    z[5:] *= 1.02
+    J = fq.monodromy(problem, z)[0]
+    print("| multipliers at the cycle (abs, first three) | difference step | max abs(DP - DP_fd) off the path | max abs(DP) |")
+    print("|---|---|---|---|")
+    for h in (1e-4, 1e-5):
+        J_fd, _ = fq.jacobian(problem, z, h)
+        print(f"| {', '.join(f'{abs(v):.3g}' for v in fl.multipliers[:3])} | {h:g} | "
+              f"{np.max(np.abs(J - J_fd)):.1e} | {np.max(np.abs(J)):.3g} |")
+    print()
+
+
 def epsilon() -> None:
     print("## DP against the joint controller's epsilon (law 1)\n")
     print("| correction | max abs(DP(eps 0.05) - DP(eps 0.2)) / max abs(DP) |")
@@ -113,4 +131,5 @@ if __name__ == "__main__":
     invariance()
     multipliers()
     against_differences()
+    plant_error()
     epsilon()

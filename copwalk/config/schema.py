@@ -24,6 +24,8 @@ COP_PROFILES = ("linear", "piecewise_constant", "table")
 CONTROL_LAWS = {1: "CoP tracked", 2: "CoP monitored"}
 TERRAIN_DISTRIBUTIONS = ("flat", "normal", "uniform", "table")
 RESTART_RULES = ("projection", "paper")
+CORRECTIONS = ("none", "bezier")  # the reference after an impact: q^d, or q^d + the Bezier correction q_c
+MFPT_MODELS = ("full", "reduced")  # the MFPT chain's one-step map: full-order simulations or the reduced model
 PUSH_POINTS = ("hip", "torso")
 PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
 JOINTS = ("q1", "q2", "q3", "q4", "q5")
@@ -132,6 +134,11 @@ class ControlConfig:
     target: str | float = key(unit="1/s", doc="law 2's sdot_c: 'cyclic' or a constant")
     nu: float = key(unit="1", doc="eq. (19), 0 < nu < 1")
     epsilon: float = key(unit="s", doc="eq. (18)")
+    correction: str = key("none", unit="", choices=CORRECTIONS, since="2026-12-24",
+                          doc="after each impact the reference is q^d (none) or q^d + q_c (bezier: a quartic in "
+                              "s/s_c through the post-impact state with its velocity, zero with two derivatives at s_c)")
+    blend: float = key(0.5, unit="1", check=lambda x: None if 0 < x <= 1 else f"{x}: s_c must satisfy 0 < s_c <= 1",
+                       since="2026-12-24", doc="s_c, the phase where the post-impact correction has blended out")
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,6 +223,9 @@ class MfptConfig:
                         doc="steps of each Monte Carlo walk (a walk that survives them is censored)")
     section: float = key(0.5, unit="1", check=within(0.05, 0.85, "before a touch-down can end the step"),
                          doc="the chain's Poincare section: this phase s of every step")
+    model: str = key("full", unit="", choices=MFPT_MODELS, since="2026-12-24",
+                     doc="the chain's one-step map: full-order simulations or the reduced model (needs "
+                         "control.correction=bezier and control.blend <= mfpt.section)")
 
 
 @dataclass(frozen=True, slots=True)

@@ -201,7 +201,8 @@ def _build_control(raw) -> ControlConfig:
     _require(0 < nu < 1, "control.nu", f"{_fmt(nu)}: nu of eq. (19) must satisfy 0 < nu < 1")
     epsilon = _real(_get(sec, "epsilon", "control"), "control.epsilon")
     _require(epsilon > 0, "control.epsilon", f"{_q(epsilon, ControlConfig, 'epsilon')}: epsilon of eq. (18) must be > 0")
-    return ControlConfig(law, kvs, target, nu, epsilon)
+    return ControlConfig(law, kvs, target, nu, epsilon, correction=_named(sec, ControlConfig, "correction", "control"),
+                         blend=_number(sec, ControlConfig, "blend", "control"))
 
 
 def _build_plant_error(raw, robot: RobotConfig) -> PlantErrorConfig:
@@ -281,7 +282,7 @@ def _build_mfpt(raw) -> MfptConfig:
     lo, hi = vals["sdot_min"], vals["sdot_max"]
     if lo > 0 and hi > 0:
         _require(hi > lo, "mfpt.sdot_max", f"{_q(hi, MfptConfig, 'sdot_max')} must exceed mfpt.sdot_min {_fmt(lo)}")
-    return MfptConfig(**vals)
+    return MfptConfig(**vals, model=_named(sec, MfptConfig, "model", "mfpt"))
 
 
 def _build_analysis(raw) -> AnalysisConfig:

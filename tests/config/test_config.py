@@ -230,7 +230,7 @@ def test_unknown_key_suggests_nearest(tmp_path, text, key, suggestion):
 
 def test_unknown_key_without_close_match_lists_valid_keys(tmp_path):
     msg = error_of(write(tmp_path, "control: {zzzzzz: 1}\n"))
-    assert "control.zzzzzz: unknown key (valid keys: law, kvs, target, nu, epsilon)" in msg
+    assert "control.zzzzzz: unknown key (valid keys: law, kvs, target, nu, epsilon, correction, blend)" in msg
 
 
 def test_section_given_as_a_value(tmp_path):

@@ -176,25 +176,72 @@ def _sf(cfg: Config, mu: float, h: float) -> float:
     return float(np.clip((mu + t.sigma - h) / (2.0 * t.sigma), 0.0, 1.0))
 
 
-def _edge(problem: Problem, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
+def _edge(step, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
     """Bisection between a survived and a failed height: (the survivable edge, failing code there)."""
     code_bad = None
     while abs(h_bad - h_ok) > EDGE_TOL:
         mid = 0.5 * (h_ok + h_bad)
-        code, _ = one_step(problem, sdot0, mid)
+        code = step(sdot0, mid)[0]
         if code == Outcome.COMPLETED:
             h_ok = mid
         else:
             h_bad, code_bad = mid, code
     if code_bad is None:
-        code_bad, _ = one_step(problem, sdot0, h_bad)
+        code_bad = step(sdot0, h_bad)[0]
     return h_ok, int(code_bad)
 
 
-def _bin_row(cfg: Config, problem: Problem, sdot0: float):
-    """One bin: (p_fall, tail, [(next sdot, weight)], {code: probability}, non_interval, section error)."""
+def one_step_map(cfg: Config, problem: Problem):
+    """The chain's transition (sdot, h) -> (code, next sdot, tracking error at the section) of
+    ``mfpt.model``: full-order simulations (:func:`transition`) or the reduced model with the
+    post-impact correction (:class:`copwalk.problem.rough.RoughMap`, kept per config in a process);
+    an unknown model is an error."""
+    model = cfg.mfpt.model
+    if model == "full":
+        return lambda sdot, h: transition(problem, sdot, h)
+    if model == "reduced":
+        return _rough_map(cfg, problem).transition
+    raise ValueError(f"mfpt.model: unknown model {model!r}")
+
+
+_ROUGH = {}
+
+
+def _rough_map(cfg: Config, problem: Problem):
+    from copwalk.config import config_hash
+    from copwalk.problem.rough import RoughMap
+
+    key = config_hash(cfg)
+    if key not in _ROUGH:
+        _ROUGH.clear()  # one config at a time: its per-height cache is what makes it fast
+        _ROUGH[key] = RoughMap(problem)
+    return _ROUGH[key]
+
+
+def _check_model(cfg: Config) -> None:
+    """The reduced model only where it is the full-order motion (copwalk.problem.rough.refusal_of)."""
+    if cfg.mfpt.model == "reduced":
+        from copwalk.problem import ProblemError
+        from copwalk.problem.rough import refusal_of
+
+        why = refusal_of(cfg)
+        if why:
+            raise ProblemError(why)
+
+
+def section_sdot(cfg: Config, problem: Problem) -> float:
+    """sdot at the section of the flat-ground cycle, by the chain's model."""
+    if cfg.mfpt.model == "reduced":
+        return _rough_map(cfg, problem).section_sdot(problem.cycle.fixed_point / problem.alpha)
+    return cycle_section_sdot(problem)
+
+
+def _bin_row(cfg: Config, problem: Problem, sdot0: float, step=None):
+    """One bin: (p_fall, tail, [(next sdot, weight)], {code: probability}, non_interval, section error);
+    ``step``: the transition (:func:`one_step_map`, full-order by default)."""
+    step = step or one_step_map(cfg, problem)
     h, prob, kind = strata(cfg, problem)
-    full = [transition(problem, sdot0, float(x)) for x in h]
+    full = [step(sdot0, float(x)) for x in h]
     err = max([e for c, _, e in full if c == Outcome.COMPLETED], default=0.0)
     results = [(c, sd) for c, sd, _ in full]
     ok = np.array([c == Outcome.COMPLETED for c, _ in results])
@@ -215,13 +262,13 @@ def _bin_row(cfg: Config, problem: Problem, sdot0: float):
     p_fall = 0.0
     for side, idx, nbr, far in (("lo", first, first - 1, lo_far), ("hi", last, last + 1, hi_far)):
         if 0 <= nbr < len(ok):
-            edge, code = _edge(problem, sdot0, float(h[idx]), float(h[nbr]))
+            edge, code = _edge(step, sdot0, float(h[idx]), float(h[nbr]))
         else:
-            code, _ = one_step(problem, sdot0, far)
+            code = step(sdot0, far)[0]
             if code == Outcome.COMPLETED:  # survived out to the far point: the tail beyond is unresolved
                 tail += _cdf(cfg, mu, far) if side == "lo" else _sf(cfg, mu, far)
                 continue
-            edge, code = _edge(problem, sdot0, float(h[idx]), far)
+            edge, code = _edge(step, sdot0, float(h[idx]), far)
         p = _cdf(cfg, mu, edge) if side == "lo" else _sf(cfg, mu, edge)
         p_fall += p
         codes[int(code)] = codes.get(int(code), 0.0) + p
@@ -238,7 +285,8 @@ def _contiguous(ok: np.ndarray) -> bool:
 def _chunk_task(task):
     cfg, indices, centres = task
     problem = Problem.from_config(cfg)
-    return indices, [_bin_row(cfg, problem, float(c)) for c in centres]
+    step = one_step_map(cfg, problem)
+    return indices, [_bin_row(cfg, problem, float(c), step) for c in centres]
 
 
 # ---- the chain ---------------------------------------------------------------------------------------
@@ -350,7 +398,8 @@ def _reach(Q: scipy.sparse.csr_matrix, start: np.ndarray) -> np.ndarray:
 def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     """The chain of ``cfg`` (its terrain, law and mfpt sections); ``map`` runs chunks of bins."""
     problem = Problem.from_config(cfg)
-    c0 = cycle_section_sdot(problem)
+    _check_model(cfg)
+    c0 = section_sdot(cfg, problem)
     edges = grid(cfg, problem, c0)
     centres = 0.5 * (edges[1:] + edges[:-1])
     n = len(centres)
@@ -455,6 +504,8 @@ def mfpt(cfg: Config, map=builtins.map, monte_carlo_walks: int = 0) -> MfptResul
 def _walk_task(task):
     cfg, walks = task
     problem = Problem.from_config(cfg)
+    if cfg.mfpt.model == "reduced":
+        return _reduced_walks(cfg, problem, walks)
     x0 = on_path(problem, problem.cycle.fixed_point / problem.alpha)
     L = float(np.real(problem.reference.step_length))
     out = []
@@ -468,9 +519,30 @@ def _walk_task(task):
     return out
 
 
+def _reduced_walks(cfg: Config, problem: Problem, walks) -> list:
+    """Walks of the reduced map from the cycle's section sdot on the heights of the full-order walks
+    (stream k + 1): the transitions begun, the failing one included; mc_steps if none fails."""
+    step = one_step_map(cfg, problem)
+    sd0 = section_sdot(cfg, problem)
+    L = float(np.real(problem.reference.step_length))
+    out = []
+    for k in walks:
+        ground = draw_heights(cfg.terrain, cfg.mfpt.mc_steps, rng_of(cfg.terrain, int(k) + 1), L)
+        sd, n, code = sd0, len(ground), int(Outcome.COMPLETED)
+        for j, h in enumerate(ground):
+            c, sd, _ = step(sd, float(h))
+            if c != Outcome.COMPLETED:
+                n, code = j + 1, int(c)
+                break
+        out.append((int(k), n, code))
+    return out
+
+
 def monte_carlo(cfg: Config, n: int, map=builtins.map, chunk: int = 10) -> tuple[np.ndarray, np.ndarray]:
-    """(steps to failure (including the failing step; mc_steps if censored), outcome code) of n walks."""
+    """(steps to failure (including the failing step; mc_steps if censored), outcome code) of n walks
+    (full-order, or of the reduced map with ``mfpt.model`` = reduced)."""
     Problem.from_config(cfg)
+    _check_model(cfg)
     steps = np.zeros(n, np.int64)
     codes = np.zeros(n, np.int64)
     tasks = [(cfg, np.arange(i, min(i + chunk, n))) for i in range(0, n, chunk)]

@@ -1,0 +1,301 @@
+"""The reduced model on rough ground: the one-step map sdot_{k+1} = P(sdot_k, h) with the post-impact
+correction, on the zero-dynamics tables (issue 27).
+
+With ``control.correction = bezier`` the full-order closed loop stays on its reference: after an impact
+the reference becomes q^d(s) + q_c(s), which passes through the post-impact state (q+, dq+) with its
+velocity, so the tracking error starts at zero and the finite-time controller keeps it there (the
+zero dynamics is invariant). The full-order motion of a step is then the zero dynamics of the path it
+follows, and one transition of the MFPT chain needs no full-order simulation. Its section is
+s = ``mfpt.section`` on the nominal path (``control.blend`` = s_c <= section, so that the state there
+is (q^d(s), q^d'(s) sdot), sdot alone); a transition from sdot at the section with the next foothold h
+above the stance sole is:
+
+1. the zero dynamics of the nominal path from the section to the landing s*(h), where the swing foot
+   meets the raised impact surface, swing(q^d(s)) = impact_height + h: the first crossing from above
+   after the foot has been above it (the full-order guard), the path extended past s = 1 as the
+   full-order model does; a landing before ``SCUFF_S`` is a scuff, none before ``MISSED_S`` a missed
+   guard;
+2. the model's impact (12) at (q^d(s*), q^d'(s*) sdot-), and sdot+ by ``sim.restart``: both dq+ and sdot+
+   are linear in sdot-, so sdot+ = ratio(h) sdot- and dq+/sdot+ depends on h alone;
+3. the correction q_c = sum_{k<=4} b_k B_k^4(s/s_c) on [0, s_c] (b_0 = e_0 = q+ - q^d(0),
+   b_1 = e_0 + (s_c/4) e_1, e_1 = dq+/sdot+ - q^d'(0), b_2 = b_3 = b_4 = 0): a polynomial in s, so the
+   corrected path's coefficients are the nominal ones plus q_c's, and its table is
+   :func:`copwalk.core.zd_table.build_table`'s on them; the zero dynamics over it, then over the
+   nominal path from s_c to the section. The swing foot is checked against the next foothold (its
+   height 0 above the new stance sole) on the way, as the full-order guard does (a scuff).
+
+Everything of a height h that does not depend on sdot (s*, the ratio, the corrected table) is kept
+per h (:attr:`RoughMap.cache_size` heights): the chain asks the same strata in every bin, and its
+edge bisections mostly the same heights. The zero-dynamics step decides fell back, took off
+(R_z <= 0 on the reduced motion) and the law's own outcomes; the codes are the full-order ones. The
+tables are on the grid of ``analysis.grid`` intervals per unit of s, the nominal problem's knots.
+The model is the controller's (``pc``): with a plant error the reduced map is not the plant's motion.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from typing import NamedTuple
+
+import numpy as np
+
+from copwalk.core import status
+from copwalk.core import zd_table as zt
+from copwalk.core import zero_dynamics as zd
+from copwalk.core.biped import swing_heights
+from copwalk.core.impact import impact_report
+from copwalk.core.zd_laws import law_entries
+from copwalk.problem import ProblemError
+from copwalk.problem.roots import brentq
+
+SCUFF_S = 0.9  # as copwalk.problem.SCUFF_S (the full-order guard's rule)
+MISSED_S = 1.2
+KNOT_TOL = 1e-12  # knots closer than this are one
+GUARD_XTOL = 1e-15  # s, the landing's root
+CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
+
+
+def correction_coeffs(e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
+    """Monomial coefficients in s (5, 5) of q_c = e0 B_0^4 + (e0 + s_c e1 / 4) B_1^4 in sigma = s / s_c:
+    q_c = (1 - sigma)^3 (e0 (1 + 3 sigma) + s_c e1 sigma)."""
+    b0 = np.asarray(e0, float)
+    b1 = b0 + 0.25 * s_c * np.asarray(e1, float)
+    # Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
+    B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
+    B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
+    c = np.outer(b0, B0) + np.outer(b1, B1)
+    return c / s_c ** np.arange(5)
+
+
+def corrected_coeffs(coeffs: np.ndarray, e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
+    """The corrected path q^d + q_c on [0, s_c] as monomial coefficients (5, max(n, 5))."""
+    n = max(coeffs.shape[1], 5)
+    out = np.zeros((5, n))
+    out[:, : coeffs.shape[1]] += coeffs
+    out[:, :5] += correction_coeffs(e0, e1, s_c)
+    return np.ascontiguousarray(out)
+
+
+class Landing(NamedTuple):
+    """What a foothold height h fixes, whatever sdot: the landing, the impact's ratio, the corrected table."""
+
+    code: int  # status.COMPLETED, or SCUFF / GUARD_MISSED where the swing foot ends the first step
+    s_land: float  # s* (or where the first step ends)
+    rows: int  # rows of the nominal table from the section up to the last knot <= s_land
+    tail: np.ndarray  # (3, N_COLS) rows of [that knot, s_land] (0 rows if s_land is a knot)
+    ratio: float  # sdot+ / sdot-
+    code2: int  # status.COMPLETED, or SCUFF where the swing foot meets the next foothold before the section
+    s_end2: float  # the section, or that scuff's s
+    corr: np.ndarray  # table of the corrected path over [0, min(s_c, s_end2)]
+    corr_coeffs: np.ndarray
+    mid: tuple  # (rows of the nominal table from s_c, tail) up to s_end2, or None if s_end2 <= s_c
+
+
+class RoughMap:
+    """The reduced one-step map P(sdot, h) of a problem at its section; ``transition(sdot, h)`` has the
+    signature of :func:`copwalk.analysis.mfpt.transition` (code, next sdot, tracking error: 0, the model
+    is on its path)."""
+
+    def __init__(self, problem, section: float | None = None, grid: int | None = None,
+                 cache_size: int = CACHE_SIZE):
+        cfg = problem.config
+        refusal = refusal_of(cfg, section)
+        if refusal:
+            raise ProblemError(refusal)
+        self.problem = problem
+        self.section = float(cfg.mfpt.section if section is None else section)
+        self.s_c = float(cfg.control.blend)
+        self.grid = int(grid or cfg.analysis.grid)
+        ref = problem.reference
+        self.p = np.ascontiguousarray(problem.pc)
+        self.coeffs = np.ascontiguousarray(ref.coeffs)
+        self.cop = problem.cop
+        self.lp = problem.lp
+        self.l_min, self.l_max = problem.zero_dynamics().l_min, problem.zero_dynamics().l_max
+        self.impact_h = float(np.real(ref.impact_height))
+        self.restart = float(problem.restart)
+        self.d1_0 = ref.point(0.0)[1]
+        self.q_0 = ref.point(0.0)[0]
+        self._run = law_entries(self.lp).run
+        self.post_knots, self.post = self._table(self.coeffs, self.section, MISSED_S)
+        self.mid_knots, self.mid = self._table(self.coeffs, self.s_c, self.section)
+        self.pre_knots, self.pre = self._table(self.coeffs, 0.0, self.section)
+        self.post_heights = self._heights(self.coeffs, self.section, MISSED_S)  # h-independent: once
+        self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
+        self._last = None  # (sdot, code, intervals completed, zeta at their ends) of the last step from the section
+        self.cache: OrderedDict[float, Landing] = OrderedDict()
+        self.cache_size = int(cache_size)
+
+    # ---- tables -----------------------------------------------------------------------------------
+    def _knots(self, a: float, b: float) -> np.ndarray:
+        """The nominal grid's knots k / grid and l^d's breaks inside (a, b), with a and b."""
+        k = np.arange(math.floor(a * self.grid), math.ceil(b * self.grid) + 1) / self.grid
+        breaks = np.asarray(self.problem.reference.breaks, float)
+        inner = np.concatenate([k, breaks])
+        inner = inner[(inner > a + KNOT_TOL) & (inner < b - KNOT_TOL)]
+        return np.unique(np.concatenate([[a], inner, [b]]))
+
+    def _build(self, coeffs: np.ndarray, knots: np.ndarray) -> np.ndarray:
+        a, b = knots[:-1], knots[1:]
+        pts = np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
+        return zt.build_table(self.p, coeffs, self.cop, self.lp, pts)
+
+    def _table(self, coeffs, a, b):
+        knots = self._knots(a, b)
+        return knots, self._build(coeffs, knots)
+
+    def _upto(self, knots: np.ndarray, coeffs: np.ndarray, b: float) -> tuple[int, np.ndarray]:
+        """(rows of the table on ``knots`` up to the last knot <= b, the rows of the rest up to b)."""
+        j = int(np.searchsorted(knots, b + KNOT_TOL, side="right")) - 1
+        if b - knots[j] <= KNOT_TOL:
+            return 3 * j, np.zeros((0, zt.N_COLS))
+        return 3 * j, self._build(coeffs, np.array([knots[j], b]))
+
+    # ---- the swing foot against a foothold (the full-order impact guard) ----------------------------
+    def _heights(self, coeffs, a, b):
+        """(s, swing-foot height) at the grid's stage points of [a, b] on ``coeffs``."""
+        knots = self._knots(a, b)
+        s = np.ascontiguousarray(np.unique(np.concatenate([knots, 0.5 * (knots[1:] + knots[:-1])])))
+        g = np.empty(s.shape[0])
+        swing_heights(self.p, coeffs, s, g)
+        return s, g
+
+    def _guard_crossing(self, pieces, rise):
+        """First s where swing(q(s)) - impact_height - rise crosses from > 0 to <= 0 after having been
+        > 0 (armed, as the full-order guard), along ``pieces`` [(coeffs, s, heights)] of path in turn
+        (:meth:`_heights`); None if none. On the samples, then Brent's root between two."""
+        armed = False
+        for coeffs, s, hts in pieces:
+            g = hts - (self.impact_h + rise)
+            above = g > 0.0
+            # armed at sample i if some sample before it (or an earlier piece) was above
+            seen = np.logical_or.accumulate(above)
+            before = np.concatenate([[armed], seen[:-1]])
+            hit = np.flatnonzero(before & ~above)
+            if hit.size:
+                i = int(hit[0])
+                if i == 0 or g[i] == 0.0:
+                    return float(s[i])
+
+                def f(x, coeffs=coeffs):
+                    out = np.empty(1)
+                    swing_heights(self.p, coeffs, np.array([x]), out)
+                    return out[0] - self.impact_h - rise
+                return float(brentq(f, s[i - 1], s[i], xtol=GUARD_XTOL, rtol=4 * np.finfo(float).eps))
+            armed = armed or bool(seen[-1])
+        return None
+
+    def landing(self, h: float) -> Landing:
+        h = float(h)
+        hit = self.cache.get(h)
+        if hit is not None:
+            self.cache.move_to_end(h)
+            return hit
+        out = self._landing(h)
+        self.cache[h] = out
+        if len(self.cache) > self.cache_size:
+            self.cache.popitem(last=False)
+        return out
+
+    def _landing(self, h: float) -> Landing:
+        s_star = self._guard_crossing([(self.coeffs, *self.post_heights)], h)
+        empty = np.zeros((0, zt.N_COLS))
+        if s_star is None:
+            rows, tail = self._upto(self.post_knots, self.coeffs, MISSED_S)
+            return Landing(status.GUARD_MISSED, MISSED_S, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
+        rows, tail = self._upto(self.post_knots, self.coeffs, s_star)
+        if s_star < SCUFF_S:
+            return Landing(status.SCUFF, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
+        q_m, d1_m, _ = self.problem.reference.point(s_star)
+        q_p, dq_p, *_ = impact_report(self.p, np.ascontiguousarray(q_m, float), np.ascontiguousarray(d1_m, float))
+        # dq+ at sdot- = 1; sdot+ by the restart rule (resets.impact_restart), both linear in sdot-
+        ratio = 1.0 / self.restart if self.restart > 0.0 else float(self.d1_0 @ dq_p / (self.d1_0 @ self.d1_0))
+        if not ratio > 0.0:
+            return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
+        e0 = q_p - self.q_0
+        e1 = dq_p / ratio - self.d1_0
+        cc = corrected_coeffs(self.coeffs, e0, e1, self.s_c)
+        # the next foothold is level with the new stance sole (the chain's next step: ground 0)
+        pieces = [(cc, *self._heights(cc, 0.0, self.s_c))] + ([(self.coeffs, *self.mid_heights)] if self.section > self.s_c else [])
+        s_x = self._guard_crossing(pieces, 0.0)
+        code2, s_end2 = (status.SCUFF, s_x) if s_x is not None else (status.COMPLETED, self.section)
+        _, corr = self._table(cc, 0.0, min(self.s_c, s_end2))
+        mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
+        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid)
+
+    # ---- the map ------------------------------------------------------------------------------------
+    def _seg(self, table, coeffs, zeta):
+        """(code, zeta at the end) of the zero dynamics over ``table`` from zeta (no rows: unchanged)."""
+        if table.shape[0] == 0:
+            return status.COMPLETED, zeta
+        code, _, z1, *_ = self._run(table, self.lp, zeta, self.l_min, self.l_max, False, False, self.p, coeffs,
+                                    self.cop)
+        return int(code), float(z1)
+
+    def transition(self, sdot: float, h: float) -> tuple[int, float, float]:
+        """(outcome code, sdot at the next section, 0.0) from the nominal path at the section with ``sdot``,
+        through the landing on a foothold h above the stance sole."""
+        L = self.landing(h)
+        code, zeta = self._from_section(sdot, L.rows)
+        if code == status.COMPLETED:
+            code, zeta = self._seg(L.tail, self.coeffs, zeta)
+        if code != status.COMPLETED:
+            return code, math.nan, math.nan
+        if L.code != status.COMPLETED:
+            return L.code, math.nan, math.nan
+        if L.code2 == status.FELL_BACK:
+            return status.FELL_BACK, math.nan, math.nan
+        sd_plus = L.ratio * math.sqrt(2.0 * zeta)
+        zeta = 0.5 * sd_plus * sd_plus
+        segs = [(L.corr, L.corr_coeffs)]
+        if L.mid is not None:
+            segs += [(self.mid[: L.mid[0]], self.coeffs), (L.mid[1], self.coeffs)]
+        for table, coeffs in segs:
+            code, zeta = self._seg(table, coeffs, zeta)
+            if code != status.COMPLETED:
+                return code, math.nan, math.nan
+        if L.code2 != status.COMPLETED:
+            return L.code2, math.nan, math.nan
+        return status.COMPLETED, math.sqrt(2.0 * zeta), 0.0
+
+    def _from_section(self, sdot: float, rows: int) -> tuple[int, float]:
+        """(code, zeta) of the nominal zero dynamics from the section with ``sdot`` over the first
+        ``rows`` rows of the table to MISSED_S: one recorded step per sdot, read at the knot (the chain
+        asks one sdot with every height in turn; the same intervals as a step over those rows alone,
+        zeta through sdot = sqrt(2 zeta) to round-off)."""
+        if self._last is None or self._last[0] != sdot:
+            code, _, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
+                                                                self.l_max, True, False, self.p, self.coeffs, self.cop)
+            sd = rec[2::3, zd.RC_SDOT]
+            done = int(np.count_nonzero(np.isfinite(sd))) if code != status.COMPLETED else len(sd)
+            self._last = (sdot, int(code), done, 0.5 * sd[:done] ** 2)
+        _, code, done, zetas = self._last
+        j = rows // 3
+        if j == 0:
+            return status.COMPLETED, 0.5 * sdot * sdot
+        if j > done:
+            return code, math.nan
+        return status.COMPLETED, float(zetas[j - 1])
+
+    def one_step(self, sdot: float, h: float) -> tuple[int, float]:
+        code, sd, _ = self.transition(sdot, h)
+        return code, sd
+
+    def section_sdot(self, sdot0: float) -> float:
+        """sdot at the section of a nominal step started at s = 0 with sdot0 (flat ground, on the path)."""
+        code, zeta = self._seg(self.pre, self.coeffs, 0.5 * sdot0 * sdot0)
+        return math.sqrt(2.0 * zeta) if code == status.COMPLETED else math.nan
+
+
+def refusal_of(cfg, section: float | None = None) -> str | None:
+    """Why the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
+    if cfg.control.correction != "bezier":
+        return (f"mfpt.model=reduced needs control.correction=bezier (got {cfg.control.correction!r}): without "
+                "the post-impact correction the full-order motion leaves the path after an impact on uneven "
+                "ground, and the reduced model is not it")
+    sec = float(cfg.mfpt.section if section is None else section)
+    if cfg.control.blend > sec:
+        return (f"control.blend: s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
+                "model (the state at the section is then on the nominal path, sdot alone)")
+    return None

@@ -19,7 +19,7 @@ the path at s = section with sdot = the bin's centre, through the impact on a fo
   (normal, uniform; a ``table`` uses its heights with their probabilities, exactly);
 * the failure probability is not counted from the samples but computed from the survivable interval:
   the edges between failing and surviving strata are found by bisection on the outcome, and
-  p_fall = F(h_lo) + 1 - F(h_hi) from the distribution's CDF (scipy.stats), so that it resolves
+  p_fall = F(h_lo) + 1 - F(h_hi) from the distribution's CDF (scipy.special.ndtr, the bits of scipy.stats.norm), so that it resolves
   probabilities far below 1/S. Where even the extreme strata survive, the edge is searched out to
   TAIL_SIGMAS sigma; a height that far that is still survived leaves the tail beyond it unresolved
   (``tail``): the chain cannot tell an MFPT above ``resolvable_bound`` = min(1 / (pi . tail), 1e12)
@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
-import scipy.stats
+import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
 from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
@@ -156,7 +156,7 @@ def strata(cfg: Config, problem: Problem) -> tuple[np.ndarray, np.ndarray, str]:
         return h + mu, counts / counts.sum(), "discrete"
     u = (np.arange(S) + 0.5) / S
     if t.distribution == "normal":
-        h = mu + t.sigma * scipy.stats.norm.ppf(u)
+        h = mu + t.sigma * scipy.special.ndtri(u)
     else:
         h = mu + t.sigma * (2.0 * u - 1.0)
     return h, np.full(S, 1.0 / S), "continuous"
@@ -165,14 +165,14 @@ def strata(cfg: Config, problem: Problem) -> tuple[np.ndarray, np.ndarray, str]:
 def _cdf(cfg: Config, mu: float, h: float) -> float:
     t = cfg.terrain
     if t.distribution == "normal":
-        return float(scipy.stats.norm.cdf((h - mu) / t.sigma))
+        return float(scipy.special.ndtr((h - mu) / t.sigma))
     return float(np.clip((h - mu + t.sigma) / (2.0 * t.sigma), 0.0, 1.0))
 
 
 def _sf(cfg: Config, mu: float, h: float) -> float:
     t = cfg.terrain
     if t.distribution == "normal":
-        return float(scipy.stats.norm.sf((h - mu) / t.sigma))
+        return float(scipy.special.ndtr(-((h - mu) / t.sigma)))
     return float(np.clip((mu + t.sigma - h) / (2.0 * t.sigma), 0.0, 1.0))
 
 
@@ -226,7 +226,7 @@ def _check_model(cfg: Config) -> None:
 
         why = refusal_of(cfg)
         if why:
-            raise ProblemError(why)
+            raise ProblemError(cfg.source, *why)
 
 
 def section_sdot(cfg: Config, problem: Problem) -> float:

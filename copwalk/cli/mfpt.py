@@ -20,7 +20,7 @@ from copwalk.cli.pool import (curve_option, curve_sets, guard, parse_curves, poo
               help="terrain.sigma values (m; repeatable); the distribution becomes normal unless the config "
                    "sets one. Default: the config's terrain.")
 @click.option("--monte-carlo", "walks", type=click.IntRange(min=0), default=0, metavar="N",
-              help="Also run N full-order walks per chain (up to mfpt.mc_steps steps each) to cross-check.")
+              help="Also run N walks per chain (up to mfpt.mc_steps steps each; of mfpt.model) to cross-check.")
 @workers_option
 @result_options("mfpt", "Print one JSON object instead of text.")
 def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, quiet, verbose, as_json):
@@ -29,11 +29,14 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, q
     (mfpt.bins bins plus an absorbing fallen state) from one-step full-order simulations over the
     terrain distribution; MFPT = 1 / (1 - lambda_2), the expected steps to failure from each bin and
     the quasi-stationary distribution. --monte-carlo N cross-checks with N full-order walks.
+    With `--set mfpt.model=reduced` (and `--set control.correction=bezier`, control.blend <=
+    mfpt.section) the transitions and the walks are the reduced model's (docs/robustness.md).
 
     Examples: `copwalk mfpt --sigma 0.005 --sigma 0.01`; `copwalk mfpt --curve 1 --curve 2:20 --sigma 0.01
     --monte-carlo 1000 --workers 2`.
     """
     cfg = load_or_exit(config, sets)
+    _refuse_reduced(cfg)
     guard("mfpt", cfg, output, no_save, force)  # before any work
     from copwalk.analysis.mfpt import mfpt as run_mfpt
     from copwalk.storage.robustness import write_mfpt
@@ -56,11 +59,24 @@ def mfpt(config, sets, curves, sigmas, walks, workers, output, no_save, force, q
         click.echo(f"  written {path} ({elapsed:.1f} s)")
 
 
+def _refuse_reduced(cfg) -> None:
+    """mfpt.model=reduced only where the reduced model is the full-order motion: one line, exit 2."""
+    if cfg.mfpt.model == "reduced":
+        from copwalk.cli.common import ConfigFailure
+        from copwalk.problem.rough import refusal_of
+
+        why = refusal_of(cfg)
+        if why:
+            raise ConfigFailure(f"{cfg.source}: {why[0]}: {why[1]}")
+
+
 def _line(r, seconds: float) -> str:
     from copwalk.problem.laws import law_of
 
     name = law_of(r.law).name(r, sep=" ")
     mf = f"> {r.resolvable_bound:.3g} (above the resolvable bound)" if r.above_bound else f"{r.mfpt:.5g}"
+    if r.config_yaml and "model: reduced" in r.config_yaml:  # (mfpt.model is left out at its default)
+        name += " (reduced)"
     text = (f"{name:16s} {r.distribution} sigma {r.sigma * 1000:g} mm, restart {r.restart}: MFPT {mf} steps, "
             f"from the cycle {r.start_expected_steps:.5g}; stationary sdot {r.stationary_mean:.5g} "
             f"(cycle {r.cycle_sdot0:.5g}) 1/s; {len(r.centres)} bins, {seconds:.1f} s")

@@ -102,7 +102,7 @@ class RoughMap:
         cfg = problem.config
         refusal = refusal_of(cfg, section)
         if refusal:
-            raise ProblemError(refusal)
+            raise ProblemError(cfg.source, *refusal)
         self.problem = problem
         self.section = float(cfg.mfpt.section if section is None else section)
         self.s_c = float(cfg.control.blend)
@@ -154,9 +154,9 @@ class RoughMap:
 
     # ---- the swing foot against a foothold (the full-order impact guard) ----------------------------
     def _heights(self, coeffs, a, b):
-        """(s, swing-foot height) at the grid's stage points of [a, b] on ``coeffs``."""
-        knots = self._knots(a, b)
-        s = np.ascontiguousarray(np.unique(np.concatenate([knots, 0.5 * (knots[1:] + knots[:-1])])))
+        """(s, swing-foot height) at the grid's knots of [a, b] on ``coeffs`` (the full-order guard
+        looks at its integrator's accepted points, some tens a step)."""
+        s = np.ascontiguousarray(self._knots(a, b))
         g = np.empty(s.shape[0])
         swing_heights(self.p, coeffs, s, g)
         return s, g
@@ -288,14 +288,14 @@ class RoughMap:
         return math.sqrt(2.0 * zeta) if code == status.COMPLETED else math.nan
 
 
-def refusal_of(cfg, section: float | None = None) -> str | None:
-    """Why the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
+def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:
+    """(key, why) the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
     if cfg.control.correction != "bezier":
-        return (f"mfpt.model=reduced needs control.correction=bezier (got {cfg.control.correction!r}): without "
-                "the post-impact correction the full-order motion leaves the path after an impact on uneven "
-                "ground, and the reduced model is not it")
+        return ("control.correction", f"mfpt.model=reduced needs control.correction=bezier (got "
+                f"{cfg.control.correction!r}): without the post-impact correction the full-order motion leaves "
+                "the path after an impact on uneven ground, and the reduced model is not it")
     sec = float(cfg.mfpt.section if section is None else section)
     if cfg.control.blend > sec:
-        return (f"control.blend: s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
+        return ("control.blend", f"s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
                 "model (the state at the section is then on the nominal path, sdot alone)")
     return None

@@ -1,0 +1,50 @@
+"""The reduced MFPT chain (mfpt.model=reduced) against the full-order chain on the same grid.
+
+    python benchmarks/bench_mfpt_reduced.py [--bins 200] [--samples 8] [--sigma 0.006] [--law 1 [--kvs 20]]
+
+Both chains serial in this process, with control.correction=bezier (the full-order chain needs a
+closed loop that applies the correction; without it, it runs the uncorrected loop, whose cost per
+transition is the same: one simulation from the section through the impact to the next section).
+Each chain is run once after a warm-up chain of 10 bins (the kernels compiled, the problem cached),
+so the figures are the chains' own. Prints both times, their ratio and the machine's load average.
+No asserts (issue 27's target: the reduced chain >= 100x faster).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bins", type=int, default=200)
+    ap.add_argument("--samples", type=int, default=8)
+    ap.add_argument("--sigma", type=float, default=0.006)
+    ap.add_argument("--law", type=int, default=1)
+    ap.add_argument("--kvs", type=float, default=20.0)
+    ap.add_argument("--correction-full", default="bezier",
+                    help="control.correction of the full-order chain (none until the closed loop applies it)")
+    a = ap.parse_args()
+    from copwalk.analysis.mfpt import build_chain
+    from copwalk.config import load_config
+
+    base = ["terrain.distribution=normal", f"terrain.sigma={a.sigma!r}", f"control.law={a.law}",
+            f"control.kvs={a.kvs!r}", f"mfpt.samples={a.samples}"]
+    times = {}
+    for model, corr in (("reduced", "bezier"), ("full", a.correction_full)):
+        sets = base + [f"mfpt.model={model}", f"control.correction={corr}"]
+        build_chain(load_config(None, sets + ["mfpt.bins=10"]))  # warm-up
+        cfg = load_config(None, sets + [f"mfpt.bins={a.bins}"])
+        t0 = time.perf_counter()
+        res = build_chain(cfg)
+        times[model] = time.perf_counter() - t0
+        print(f"{model:8s} chain: {a.bins} bins x {a.samples} strata, sigma {a.sigma * 1e3:g} mm, law {a.law}"
+              f"{'' if a.law == 1 else f' K_vs {a.kvs:g}'}, correction {corr}: {times[model]:.3f} s, "
+              f"MFPT {res.mfpt:.6g}, load {os.getloadavg()[0]:.1f}", flush=True)
+    print(f"ratio full / reduced: {times['full'] / times['reduced']:.1f}")
+
+
+if __name__ == "__main__":
+    main()

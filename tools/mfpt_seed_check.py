@@ -26,8 +26,9 @@ from copwalk.problem import Problem
 
 
 def interval(problem, sdot, sigma):
-    lo, _ = M._edge(problem, sdot, 0.0, -M.TAIL_SIGMAS * sigma)
-    hi, _ = M._edge(problem, sdot, 0.0, M.TAIL_SIGMAS * sigma)
+    step = M.one_step_map(problem.config, problem)
+    lo, _ = M._edge(step, sdot, 0.0, -M.TAIL_SIGMAS * sigma)
+    hi, _ = M._edge(step, sdot, 0.0, M.TAIL_SIGMAS * sigma)
     return lo, hi
 
 

@@ -155,3 +155,25 @@ def test_corrected_coeffs_pad_a_low_degree_path():
     c = np.arange(15.0).reshape(5, 3)
     out = corrected_coeffs(c, np.zeros(5), np.zeros(5), 0.5)
     assert out.shape == (5, 5) and np.array_equal(out[:, :3], c) and not out[:, 3:].any()
+
+
+def test_guard_is_armed_across_pieces_and_a_second_step_scuff_ends_the_transition(monkeypatch):
+    pr = _problem()
+    R = RoughMap(pr)
+    c = R.coeffs
+    whole = R._guard_crossing([(c, *R._heights(c, 0.0, 1.2))], 0.0)
+    split = R._guard_crossing([(c, *R._heights(c, 0.0, 0.6)), (c, *R._heights(c, 0.6, 1.2))], 0.0)
+    assert abs(whole - 1.0) < 1e-9 and abs(split - whole) < 1e-14
+    assert R._guard_crossing([(c, *R._heights(c, 0.0, 1.2))], 0.2) is None  # never above it: never armed
+    # the swing foot meeting the next foothold before the section (after the impact) is a scuff there
+    real = R._guard_crossing
+    calls = []
+
+    def fake(pieces, rise):
+        calls.append(rise)
+        return real(pieces, rise) if len(calls) == 1 else 0.3
+    monkeypatch.setattr(R, "_guard_crossing", fake)
+    L = R._landing(-0.004)
+    assert L.code2 == Outcome.SCUFF and L.s_end2 == 0.3 and L.mid is None
+    R.cache[-0.004] = L
+    assert R.transition(2.3, -0.004)[0] == Outcome.SCUFF

@@ -165,6 +165,8 @@ def test_guard_is_armed_across_pieces_and_a_second_step_scuff_ends_the_transitio
     split = R._guard_crossing([(c, *R._heights(c, 0.0, 0.6)), (c, *R._heights(c, 0.6, 1.2))], 0.0)
     assert abs(whole - 1.0) < 1e-9 and abs(split - whole) < 1e-14
     assert R._guard_crossing([(c, *R._heights(c, 0.0, 1.2))], 0.2) is None  # never above it: never armed
+    # armed on the first piece, below on the second's first sample: the crossing is there
+    assert R._guard_crossing([(c, *R._heights(c, 0.0, 0.6)), (c, *R._heights(c, 1.05, 1.2))], 0.0) == 1.05
     # the swing foot meeting the next foothold before the section (after the impact) is a scuff there
     real = R._guard_crossing
     calls = []

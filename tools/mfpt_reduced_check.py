@@ -1,15 +1,15 @@
 """The reduced MFPT chain (mfpt.model=reduced) against full-order Monte Carlo walks, with the
 post-impact correction (issue 27), and the MFPT at one sigma with and without the correction.
 
-    python tools/mfpt_reduced_check.py [--sigma 0.010 --sigma 0.012 --sigma 0.015] [--walks 1000]
-        [--workers 2] [--six 0.006] [--set KEY=VALUE]
+    python tools/mfpt_reduced_check.py [--sigma 0.012 --sigma 0.013 --sigma 0.014] [--walks 1000]
+        [--workers 2] [--six 0.006 [--six-full]] [--set KEY=VALUE]
 
 For each case (law 1; law 2 K_vs = 2 and 20) and sigma: the reduced chain (control.correction=bezier,
 the default 1000 bins and 16 strata unless --set) and N full-order walks with the same correction
 (``copwalk mfpt --monte-carlo``'s walks: from the cycle, stream k + 1 of terrain.seed); the chain's
 expected steps from the cycle inside the walks' 95 % interval or not. Then, at sigma = --six, the
-MFPT of each case: the reduced chain with the correction, the full-order chain with it, and the
-full-order chain without it (today's model). Prints markdown tables and the times. First it checks
+MFPT of each case: the reduced chain with the correction and, with --six-full, the full-order chain
+with it and without it (today's model). Prints markdown tables and the times. First it checks
 that the full-order loop applies the correction (one transition against the reduced map, 1e-6):
 on a tree without it, it stops with exit 1.
 """
@@ -30,9 +30,11 @@ def main() -> None:
     ap.add_argument("--walks", type=int, default=1000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--six", type=float, default=0.006, help="the sigma of the with / without table (0: none)")
+    ap.add_argument("--six-full", action="store_true",
+                    help="also the full-order chains (with and without the correction) at --six")
     ap.add_argument("--set", action="append", default=[])
     a = ap.parse_args()
-    sigmas = a.sigma or [0.010, 0.012, 0.015]
+    sigmas = a.sigma or [0.012, 0.013, 0.014]
     from copwalk.analysis import mfpt as M
     from copwalk.cli.pool import pool_map
     from copwalk.config import load_config
@@ -73,12 +75,13 @@ def main() -> None:
                       f"{t1 - t0:.1f} / {t2 - t1:.1f} |", flush=True)
         if a.six:
             print(f"\nsigma = {a.six * 1e3:g} mm:\n")
-            print("| case | reduced chain, correction [steps] | full-order chain, correction [steps] | "
-                  "full-order chain, no correction [steps] | times [s] |")
-            print("|---|---|---|---|---|")
+            print("| case | reduced chain, correction [steps] | " + ("full-order chain, correction [steps] | "
+                  "full-order chain, no correction [steps] | " if a.six_full else "") + "times [s] |")
+            print("|---|---|" + ("---|---|" if a.six_full else "") + "---|")
             for law, kvs, name in CASES:
                 out, times = [], []
-                for model, corr in (("reduced", "bezier"), ("full", "bezier"), ("full", "none")):
+                runs = (("reduced", "bezier"), ("full", "bezier"), ("full", "none")) if a.six_full else (("reduced", "bezier"),)
+                for model, corr in runs:
                     t0 = time.perf_counter()
                     ch = M.build_chain(cfg_of(law, kvs, a.six, model, corr), pmap)
                     times.append(time.perf_counter() - t0)

@@ -54,6 +54,7 @@ import scipy.sparse
 import scipy.sparse.linalg
 import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
+from copwalk.analysis.mfpt_chain import PI_FLOOR, _expected_steps, _quasi_stationary, _reach  # noqa: F401 (the API)
 from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
@@ -61,7 +62,6 @@ from copwalk.core import hybrid as hy
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
-PI_FLOOR = 1e-13  # entries of the eigenvector below this (relative to its largest) are ARPACK's noise
 MAX_RESOLVED = 1e12  # steps: escape rates below 1e-12 are below the eigenvector's accuracy
 TAIL_SIGMAS = 10.0  # the survivable interval's edges are searched out to this many sigma
 EDGE_TOL = 1e-5  # m, bisection of the survivable interval's edges
@@ -384,17 +384,6 @@ def _hat(edges: np.ndarray, centres: np.ndarray, v: float) -> tuple[int, int, fl
     return a, a + 1, float(x - a), False
 
 
-def _reach(Q: scipy.sparse.csr_matrix, start: np.ndarray) -> np.ndarray:
-    """The states from which ``start`` (boolean) can be reached through Q's positive entries."""
-    A = (Q > 0).astype(np.int8)
-    reach = start.copy()
-    while True:
-        new = reach | (A @ reach.astype(np.int8) > 0)
-        if np.array_equal(new, reach):
-            return reach
-        reach = new
-
-
 def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     """The chain of ``cfg`` (its terrain, law and mfpt sections); ``map`` runs chunks of bins."""
     problem = Problem.from_config(cfg)
@@ -443,49 +432,6 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
                       stationary_mean=float(pi @ centres), cycle_sdot0=float(c0), start_expected_steps=float(start),
                       clamped=float(clamped), non_interval=int(sum(r[4] for r in rows)), simulations=int(sims),
                       config_yaml=to_yaml(cfg))
-
-
-def _quasi_stationary(Q, p_fall) -> tuple[np.ndarray, float, float]:
-    """(pi, lambda_2, MFPT): the left eigenvector of Q's largest eigenvalue, normalised to sum 1."""
-    n = Q.shape[0]
-    try:
-        # the Perron root is the eigenvalue of largest real part ("LM" could pick -1 of a periodic class)
-        # a fixed start vector: ARPACK's default is random, which leaves the last bits of pi (and of
-        # the MFPT) to chance from run to run
-        vals, vecs = scipy.sparse.linalg.eigs(Q.T.tocsc(), k=1, which="LR", tol=1e-14, maxiter=20 * n,
-                                              v0=np.full(n, 1.0 / n))
-        pi = np.abs(np.real(vecs[:, 0]))
-        pi[pi < PI_FLOOR * pi.max()] = 0.0
-    except scipy.sparse.linalg.ArpackNoConvergence:  # pragma: no cover: power iteration instead
-        pi = np.full(n, 1.0 / n)
-        for _ in range(100000):
-            new = Q.T @ pi
-            s = new.sum()
-            if s == 0:
-                break
-            new /= s
-            if np.max(np.abs(new - pi)) < 1e-15:
-                pi = new
-                break
-            pi = new
-    pi = pi / pi.sum()
-    esc = float(pi @ p_fall)  # 1 - lambda_2, without the cancellation
-    return pi, 1.0 - esc, (1.0 / esc if esc > 0 else math.inf)
-
-
-def _expected_steps(Q, p_fall) -> np.ndarray:
-    """(I - Q) m = 1 where failure is certain; inf where a non-failing class can be reached."""
-    n = Q.shape[0]
-    fails = _reach(Q, p_fall > 0)  # can reach a failure
-    never = ~fails
-    m = np.full(n, math.inf)
-    doomed = ~_reach(Q, never) if never.any() else np.ones(n, bool)
-    idx = np.flatnonzero(doomed)
-    if idx.size:
-        sub = Q[idx][:, idx]
-        A = scipy.sparse.identity(idx.size, format="csc") - sub.tocsc()
-        m[idx] = scipy.sparse.linalg.spsolve(A, np.ones(idx.size))
-    return m
 
 
 def mfpt(cfg: Config, map=builtins.map, monte_carlo_walks: int = 0) -> MfptResult:

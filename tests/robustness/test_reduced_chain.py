@@ -88,3 +88,14 @@ def test_unknown_model_is_an_error_not_the_full_order():
     bad = dataclasses.replace(cfg, mfpt=dataclasses.replace(cfg.mfpt, model="other"))
     with pytest.raises(ValueError, match="unknown model"):
         M.one_step_map(bad, Problem.from_config(cfg))
+
+
+def test_reduced_chain_equals_the_full_order_chain_on_a_small_grid():
+    """The same chain code on either map: the same MFPT (to the full-order integrator's 1e-7), with the
+    reduced one exactly on its path at the section."""
+    sets = BASE + ["terrain.sigma=0.012", "mfpt.bins=10", "mfpt.samples=3"]
+    red = M.build_chain(load_config(None, sets + ["mfpt.model=reduced"]))
+    full = M.build_chain(load_config(None, sets))
+    assert red.section_error == 0.0 < full.section_error < 1e-9
+    assert 10 < red.mfpt < 30 and abs(red.mfpt / full.mfpt - 1.0) < 1e-6, (red.mfpt, full.mfpt)
+    assert np.allclose(red.p_fall, full.p_fall, rtol=1e-6, atol=0)

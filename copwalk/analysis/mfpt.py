@@ -55,6 +55,7 @@ import scipy.sparse.linalg
 import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
 from copwalk.analysis.mfpt_chain import PI_FLOOR, _expected_steps, _quasi_stationary, _reach  # noqa: F401 (the API)
+from copwalk.analysis.correction import correction_summary, section_problem
 from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
@@ -192,10 +193,9 @@ def _edge(step, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
 
 
 def one_step_map(cfg: Config, problem: Problem):
-    """The chain's transition (sdot, h) -> (code, next sdot, tracking error at the section) of
-    ``mfpt.model``: full-order simulations (:func:`transition`) or the reduced model with the
-    post-impact correction (:class:`copwalk.problem.rough.RoughMap`, kept per config in a process);
-    an unknown model is an error."""
+    """The chain's transition (sdot, h) -> (code, next sdot, tracking error at the section) of ``mfpt.model``:
+    full-order simulations (:func:`transition`) or the reduced model with the post-impact correction
+    (:class:`copwalk.problem.rough.RoughMap`, one per config in a process); an unknown model is an error."""
     model = cfg.mfpt.model
     if model == "full":
         return lambda sdot, h: transition(problem, sdot, h)
@@ -204,7 +204,7 @@ def one_step_map(cfg: Config, problem: Problem):
     raise ValueError(f"mfpt.model: unknown model {model!r}")
 
 
-_ROUGH = {}
+_ROUGH = {}  # config hash -> RoughMap (its per-height cache is what makes it fast)
 
 
 def _rough_map(cfg: Config, problem: Problem):
@@ -213,20 +213,18 @@ def _rough_map(cfg: Config, problem: Problem):
 
     key = config_hash(cfg)
     if key not in _ROUGH:
-        _ROUGH.clear()  # one config at a time: its per-height cache is what makes it fast
+        _ROUGH.clear()  # one config at a time
         _ROUGH[key] = RoughMap(problem)
     return _ROUGH[key]
 
 
 def _check_model(cfg: Config) -> None:
     """The reduced model only where it is the full-order motion (copwalk.problem.rough.refusal_of)."""
-    if cfg.mfpt.model == "reduced":
-        from copwalk.problem import ProblemError
-        from copwalk.problem.rough import refusal_of
+    from copwalk.problem import ProblemError
+    from copwalk.problem.rough import refusal_of
 
-        why = refusal_of(cfg)
-        if why:
-            raise ProblemError(cfg.source, *why)
+    if cfg.mfpt.model == "reduced" and (why := refusal_of(cfg)):
+        raise ProblemError(cfg.source, *why)
 
 
 def section_sdot(cfg: Config, problem: Problem) -> float:
@@ -364,7 +362,7 @@ class MfptResult:
                 "cycle_sdot0": self.cycle_sdot0, "failure_modes": self.failure_modes(), "clamped": self.clamped,
                 "non_interval": self.non_interval, "simulations": self.simulations,
                 "monte_carlo": {"walks": len(self.mc_steps), "mean": num(mean), "stderr": num(se), "censored": cens,
-                                "max_steps": self.mc_max_steps}}
+                                "max_steps": self.mc_max_steps}} | correction_summary(self.config_yaml)
 
 
 def grid(cfg: Config, problem: Problem, c0: float) -> np.ndarray:
@@ -435,7 +433,10 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
 
 
 def mfpt(cfg: Config, map=builtins.map, monte_carlo_walks: int = 0) -> MfptResult:
-    """The chain and, with ``monte_carlo_walks`` > 0, that many full-order walks for the cross-check."""
+    """The chain and, with ``monte_carlo_walks`` > 0, that many full-order walks for the cross-check.
+    Raises ValueError for a correction that has not blended out by the section (``section_problem``)."""
+    if (why := section_problem(cfg)) is not None:
+        raise ValueError(why)
     res = build_chain(cfg, map)
     if monte_carlo_walks:
         steps, codes = monte_carlo(cfg, monte_carlo_walks, map)

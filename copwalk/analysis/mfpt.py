@@ -19,7 +19,7 @@ the path at s = section with sdot = the bin's centre, through the impact on a fo
   (normal, uniform; a ``table`` uses its heights with their probabilities, exactly);
 * the failure probability is not counted from the samples but computed from the survivable interval:
   the edges between failing and surviving strata are found by bisection on the outcome, and
-  p_fall = F(h_lo) + 1 - F(h_hi) from the distribution's CDF (scipy.stats), so that it resolves
+  p_fall = F(h_lo) + 1 - F(h_hi) from the distribution's CDF (scipy.special.ndtr, the bits of scipy.stats.norm), so that it resolves
   probabilities far below 1/S. Where even the extreme strata survive, the edge is searched out to
   TAIL_SIGMAS sigma; a height that far that is still survived leaves the tail beyond it unresolved
   (``tail``): the chain cannot tell an MFPT above ``resolvable_bound`` = min(1 / (pi . tail), 1e12)
@@ -52,8 +52,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
-import scipy.stats
+import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
+from copwalk.analysis.mfpt_chain import PI_FLOOR, _expected_steps, _quasi_stationary, _reach  # noqa: F401 (the API)
 from copwalk.analysis.correction import correction_summary, section_problem
 from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
@@ -62,7 +63,6 @@ from copwalk.core import hybrid as hy
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
-PI_FLOOR = 1e-13  # entries of the eigenvector below this (relative to its largest) are ARPACK's noise
 MAX_RESOLVED = 1e12  # steps: escape rates below 1e-12 are below the eigenvector's accuracy
 TAIL_SIGMAS = 10.0  # the survivable interval's edges are searched out to this many sigma
 EDGE_TOL = 1e-5  # m, bisection of the survivable interval's edges
@@ -157,7 +157,7 @@ def strata(cfg: Config, problem: Problem) -> tuple[np.ndarray, np.ndarray, str]:
         return h + mu, counts / counts.sum(), "discrete"
     u = (np.arange(S) + 0.5) / S
     if t.distribution == "normal":
-        h = mu + t.sigma * scipy.stats.norm.ppf(u)
+        h = mu + t.sigma * scipy.special.ndtri(u)
     else:
         h = mu + t.sigma * (2.0 * u - 1.0)
     return h, np.full(S, 1.0 / S), "continuous"
@@ -166,36 +166,80 @@ def strata(cfg: Config, problem: Problem) -> tuple[np.ndarray, np.ndarray, str]:
 def _cdf(cfg: Config, mu: float, h: float) -> float:
     t = cfg.terrain
     if t.distribution == "normal":
-        return float(scipy.stats.norm.cdf((h - mu) / t.sigma))
+        return float(scipy.special.ndtr((h - mu) / t.sigma))
     return float(np.clip((h - mu + t.sigma) / (2.0 * t.sigma), 0.0, 1.0))
 
 
 def _sf(cfg: Config, mu: float, h: float) -> float:
     t = cfg.terrain
     if t.distribution == "normal":
-        return float(scipy.stats.norm.sf((h - mu) / t.sigma))
+        return float(scipy.special.ndtr(-((h - mu) / t.sigma)))
     return float(np.clip((mu + t.sigma - h) / (2.0 * t.sigma), 0.0, 1.0))
 
 
-def _edge(problem: Problem, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
+def _edge(step, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
     """Bisection between a survived and a failed height: (the survivable edge, failing code there)."""
     code_bad = None
     while abs(h_bad - h_ok) > EDGE_TOL:
         mid = 0.5 * (h_ok + h_bad)
-        code, _ = one_step(problem, sdot0, mid)
+        code = step(sdot0, mid)[0]
         if code == Outcome.COMPLETED:
             h_ok = mid
         else:
             h_bad, code_bad = mid, code
     if code_bad is None:
-        code_bad, _ = one_step(problem, sdot0, h_bad)
+        code_bad = step(sdot0, h_bad)[0]
     return h_ok, int(code_bad)
 
 
-def _bin_row(cfg: Config, problem: Problem, sdot0: float):
-    """One bin: (p_fall, tail, [(next sdot, weight)], {code: probability}, non_interval, section error)."""
+def one_step_map(cfg: Config, problem: Problem):
+    """The chain's transition (sdot, h) -> (code, next sdot, tracking error at the section) of ``mfpt.model``:
+    full-order simulations (:func:`transition`) or the reduced model with the post-impact correction
+    (:class:`copwalk.problem.rough.RoughMap`, one per config in a process); an unknown model is an error."""
+    model = cfg.mfpt.model
+    if model == "full":
+        return lambda sdot, h: transition(problem, sdot, h)
+    if model == "reduced":
+        return _rough_map(cfg, problem).transition
+    raise ValueError(f"mfpt.model: unknown model {model!r}")
+
+
+_ROUGH = {}  # config hash -> RoughMap (its per-height cache is what makes it fast)
+
+
+def _rough_map(cfg: Config, problem: Problem):
+    from copwalk.config import config_hash
+    from copwalk.problem.rough import RoughMap
+
+    key = config_hash(cfg)
+    if key not in _ROUGH:
+        _ROUGH.clear()  # one config at a time
+        _ROUGH[key] = RoughMap(problem)
+    return _ROUGH[key]
+
+
+def _check_model(cfg: Config) -> None:
+    """The reduced model only where it is the full-order motion (copwalk.problem.rough.refusal_of)."""
+    from copwalk.problem import ProblemError
+    from copwalk.problem.rough import refusal_of
+
+    if cfg.mfpt.model == "reduced" and (why := refusal_of(cfg)):
+        raise ProblemError(cfg.source, *why)
+
+
+def section_sdot(cfg: Config, problem: Problem) -> float:
+    """sdot at the section of the flat-ground cycle, by the chain's model."""
+    if cfg.mfpt.model == "reduced":
+        return _rough_map(cfg, problem).section_sdot(problem.cycle.fixed_point / problem.alpha)
+    return cycle_section_sdot(problem)
+
+
+def _bin_row(cfg: Config, problem: Problem, sdot0: float, step=None):
+    """One bin: (p_fall, tail, [(next sdot, weight)], {code: probability}, non_interval, section error);
+    ``step``: the transition (:func:`one_step_map`, full-order by default)."""
+    step = step or one_step_map(cfg, problem)
     h, prob, kind = strata(cfg, problem)
-    full = [transition(problem, sdot0, float(x)) for x in h]
+    full = [step(sdot0, float(x)) for x in h]
     err = max([e for c, _, e in full if c == Outcome.COMPLETED], default=0.0)
     results = [(c, sd) for c, sd, _ in full]
     ok = np.array([c == Outcome.COMPLETED for c, _ in results])
@@ -216,13 +260,13 @@ def _bin_row(cfg: Config, problem: Problem, sdot0: float):
     p_fall = 0.0
     for side, idx, nbr, far in (("lo", first, first - 1, lo_far), ("hi", last, last + 1, hi_far)):
         if 0 <= nbr < len(ok):
-            edge, code = _edge(problem, sdot0, float(h[idx]), float(h[nbr]))
+            edge, code = _edge(step, sdot0, float(h[idx]), float(h[nbr]))
         else:
-            code, _ = one_step(problem, sdot0, far)
+            code = step(sdot0, far)[0]
             if code == Outcome.COMPLETED:  # survived out to the far point: the tail beyond is unresolved
                 tail += _cdf(cfg, mu, far) if side == "lo" else _sf(cfg, mu, far)
                 continue
-            edge, code = _edge(problem, sdot0, float(h[idx]), far)
+            edge, code = _edge(step, sdot0, float(h[idx]), far)
         p = _cdf(cfg, mu, edge) if side == "lo" else _sf(cfg, mu, edge)
         p_fall += p
         codes[int(code)] = codes.get(int(code), 0.0) + p
@@ -239,7 +283,8 @@ def _contiguous(ok: np.ndarray) -> bool:
 def _chunk_task(task):
     cfg, indices, centres = task
     problem = Problem.from_config(cfg)
-    return indices, [_bin_row(cfg, problem, float(c)) for c in centres]
+    step = one_step_map(cfg, problem)
+    return indices, [_bin_row(cfg, problem, float(c), step) for c in centres]
 
 
 # ---- the chain ---------------------------------------------------------------------------------------
@@ -337,21 +382,11 @@ def _hat(edges: np.ndarray, centres: np.ndarray, v: float) -> tuple[int, int, fl
     return a, a + 1, float(x - a), False
 
 
-def _reach(Q: scipy.sparse.csr_matrix, start: np.ndarray) -> np.ndarray:
-    """The states from which ``start`` (boolean) can be reached through Q's positive entries."""
-    A = (Q > 0).astype(np.int8)
-    reach = start.copy()
-    while True:
-        new = reach | (A @ reach.astype(np.int8) > 0)
-        if np.array_equal(new, reach):
-            return reach
-        reach = new
-
-
 def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     """The chain of ``cfg`` (its terrain, law and mfpt sections); ``map`` runs chunks of bins."""
     problem = Problem.from_config(cfg)
-    c0 = cycle_section_sdot(problem)
+    _check_model(cfg)
+    c0 = section_sdot(cfg, problem)
     edges = grid(cfg, problem, c0)
     centres = 0.5 * (edges[1:] + edges[:-1])
     n = len(centres)
@@ -397,49 +432,6 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
                       config_yaml=to_yaml(cfg))
 
 
-def _quasi_stationary(Q, p_fall) -> tuple[np.ndarray, float, float]:
-    """(pi, lambda_2, MFPT): the left eigenvector of Q's largest eigenvalue, normalised to sum 1."""
-    n = Q.shape[0]
-    try:
-        # the Perron root is the eigenvalue of largest real part ("LM" could pick -1 of a periodic class)
-        # a fixed start vector: ARPACK's default is random, which leaves the last bits of pi (and of
-        # the MFPT) to chance from run to run
-        vals, vecs = scipy.sparse.linalg.eigs(Q.T.tocsc(), k=1, which="LR", tol=1e-14, maxiter=20 * n,
-                                              v0=np.full(n, 1.0 / n))
-        pi = np.abs(np.real(vecs[:, 0]))
-        pi[pi < PI_FLOOR * pi.max()] = 0.0
-    except scipy.sparse.linalg.ArpackNoConvergence:  # pragma: no cover: power iteration instead
-        pi = np.full(n, 1.0 / n)
-        for _ in range(100000):
-            new = Q.T @ pi
-            s = new.sum()
-            if s == 0:
-                break
-            new /= s
-            if np.max(np.abs(new - pi)) < 1e-15:
-                pi = new
-                break
-            pi = new
-    pi = pi / pi.sum()
-    esc = float(pi @ p_fall)  # 1 - lambda_2, without the cancellation
-    return pi, 1.0 - esc, (1.0 / esc if esc > 0 else math.inf)
-
-
-def _expected_steps(Q, p_fall) -> np.ndarray:
-    """(I - Q) m = 1 where failure is certain; inf where a non-failing class can be reached."""
-    n = Q.shape[0]
-    fails = _reach(Q, p_fall > 0)  # can reach a failure
-    never = ~fails
-    m = np.full(n, math.inf)
-    doomed = ~_reach(Q, never) if never.any() else np.ones(n, bool)
-    idx = np.flatnonzero(doomed)
-    if idx.size:
-        sub = Q[idx][:, idx]
-        A = scipy.sparse.identity(idx.size, format="csc") - sub.tocsc()
-        m[idx] = scipy.sparse.linalg.spsolve(A, np.ones(idx.size))
-    return m
-
-
 def mfpt(cfg: Config, map=builtins.map, monte_carlo_walks: int = 0) -> MfptResult:
     """The chain and, with ``monte_carlo_walks`` > 0, that many full-order walks for the cross-check.
     Raises ValueError for a correction that has not blended out by the section (``section_problem``)."""
@@ -459,6 +451,8 @@ def mfpt(cfg: Config, map=builtins.map, monte_carlo_walks: int = 0) -> MfptResul
 def _walk_task(task):
     cfg, walks = task
     problem = Problem.from_config(cfg)
+    if cfg.mfpt.model == "reduced":
+        return _reduced_walks(cfg, problem, walks)
     x0 = on_path(problem, problem.cycle.fixed_point / problem.alpha)
     L = float(np.real(problem.reference.step_length))
     out = []
@@ -472,9 +466,30 @@ def _walk_task(task):
     return out
 
 
+def _reduced_walks(cfg: Config, problem: Problem, walks) -> list:
+    """Walks of the reduced map from the cycle's section sdot on the heights of the full-order walks
+    (stream k + 1): the transitions begun, the failing one included; mc_steps if none fails."""
+    step = one_step_map(cfg, problem)
+    sd0 = section_sdot(cfg, problem)
+    L = float(np.real(problem.reference.step_length))
+    out = []
+    for k in walks:
+        ground = draw_heights(cfg.terrain, cfg.mfpt.mc_steps, rng_of(cfg.terrain, int(k) + 1), L)
+        sd, n, code = sd0, len(ground), int(Outcome.COMPLETED)
+        for j, h in enumerate(ground):
+            c, sd, _ = step(sd, float(h))
+            if c != Outcome.COMPLETED:
+                n, code = j + 1, int(c)
+                break
+        out.append((int(k), n, code))
+    return out
+
+
 def monte_carlo(cfg: Config, n: int, map=builtins.map, chunk: int = 10) -> tuple[np.ndarray, np.ndarray]:
-    """(steps to failure (including the failing step; mc_steps if censored), outcome code) of n walks."""
+    """(steps to failure (including the failing step; mc_steps if censored), outcome code) of n walks
+    (full-order, or of the reduced map with ``mfpt.model`` = reduced)."""
     Problem.from_config(cfg)
+    _check_model(cfg)
     steps = np.zeros(n, np.int64)
     codes = np.zeros(n, np.int64)
     tasks = [(cfg, np.arange(i, min(i + chunk, n))) for i in range(0, n, chunk)]

@@ -25,6 +25,7 @@ CONTROL_LAWS = {1: "CoP tracked", 2: "CoP monitored"}
 TERRAIN_DISTRIBUTIONS = ("flat", "normal", "uniform", "table")
 RESTART_RULES = ("projection", "paper")
 CORRECTIONS = ("none", "bezier")  # the post-impact correction of the reference (core/correction.py)
+MFPT_MODELS = ("full", "reduced")  # the MFPT chain's one-step map: full-order simulations or the reduced model
 PUSH_POINTS = ("hip", "torso")
 PAPER_TORQUE_LIMIT = 150.0  # N m, the paper's actuators (Sect. 5.1: "maximal torque less than 150 Nm")
 JOINTS = ("q1", "q2", "q3", "q4", "q5")
@@ -226,6 +227,9 @@ class MfptConfig:
                         doc="steps of each Monte Carlo walk (a walk that survives them is censored)")
     section: float = key(0.5, unit="1", check=within(0.05, 0.85, "before a touch-down can end the step"),
                          doc="the chain's Poincare section: this phase s of every step")
+    model: str = key("full", unit="", choices=MFPT_MODELS, since="2026-12-24",
+                     doc="the chain's one-step map: full-order simulations or the reduced model (needs "
+                         "control.correction=bezier and control.blend <= mfpt.section)")
 
 
 @dataclass(frozen=True, slots=True)

@@ -282,7 +282,7 @@ def _build_mfpt(raw) -> MfptConfig:
     lo, hi = vals["sdot_min"], vals["sdot_max"]
     if lo > 0 and hi > 0:
         _require(hi > lo, "mfpt.sdot_max", f"{_q(hi, MfptConfig, 'sdot_max')} must exceed mfpt.sdot_min {_fmt(lo)}")
-    return MfptConfig(**vals)
+    return MfptConfig(**vals, model=_named(sec, MfptConfig, "model", "mfpt"))
 
 
 def _build_analysis(raw) -> AnalysisConfig:

@@ -35,7 +35,7 @@ from copwalk.config.loader import (config_from_dict, config_hash, load_config, p
                                    with_overrides)
 from copwalk.config.schema import (COP_PROFILES, PACKAGED_SOURCE, AnalysisConfig, Config, OptimizeConfig, ControlConfig,
                                    CopConfig, FootParams, LinkError, LinkParams, PathConfig, PlantErrorConfig,
-                                   RobotConfig, SimConfig, unit_of)
+                                   RobotConfig, SimConfig, ToeRollConfig, unit_of)
 from copwalk.errors import ConfigError
 
 __all__ = [
@@ -51,6 +51,7 @@ __all__ = [
     "OptimizeConfig",
     "PACKAGED_SOURCE",
     "PathConfig",
+    "ToeRollConfig",
     "PlantErrorConfig",
     "RobotConfig",
     "SimConfig",

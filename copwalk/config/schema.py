@@ -63,6 +63,15 @@ class RobotConfig:
 
 
 @dataclass(frozen=True, slots=True)
+class ToeRollConfig:
+    """The toe-rotation sub-phase of single support (docs/toe-rotation.md): the stance foot flat on
+    [0, start), rotating about its toe on [start, 1] to q_f^d(1) = ``angle``."""
+
+    start: float = key(unit="1", doc="s_r, where the stance foot starts rotating about its toe")
+    angle: float = key(unit="deg", doc="q_f^d(1), the stance foot's angle at the impact (heel up)")
+
+
+@dataclass(frozen=True, slots=True)
 class PathConfig:
     """The reference path q^d(s), deg: the paper's four-point form (q_end, dq_end, q_mid, alpha) or a
     Bezier form (``bezier``: 5 rows of M + 1 control points, M >= 3), one or the other
@@ -78,6 +87,9 @@ class PathConfig:
                          since="2026-12-24")
     tolerance: float = key(1e-6, unit="deg", doc="bezier with complete false: largest residual accepted",
                            since="2026-12-24")
+    toe_roll: ToeRollConfig | None = key(None, unit="", since="2026-12-24",
+                                         doc="null (the foot flat all step) or {start: s_r, angle: deg}: the "
+                                             "toe-rotation sub-phase (docs/toe-rotation.md)")
 
     @property
     def kind(self) -> str:

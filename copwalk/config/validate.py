@@ -9,6 +9,7 @@ built.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
 from collections.abc import Mapping
 
@@ -20,7 +21,7 @@ from copwalk.config.keys import field_of, key_of
 from copwalk.config.schema import (FOUR_POINT_KEYS, FREE_KEYS, JOINTS, PAPER_TORQUE_LIMIT, ActuatorConfig,
                                    AnalysisConfig, Config, ControlConfig, CopConfig, FootParams, LinkError, LinkParams,
                                    MfptConfig, OptimizeConfig, PathConfig, PlantErrorConfig, PushConfig, RobotConfig,
-                                   SimConfig, TerrainConfig)
+                                   SimConfig, TerrainConfig, ToeRollConfig)
 
 
 # ---------------------------------------------------------------------------------------------------
@@ -94,9 +95,30 @@ def _joint_limits(v) -> tuple[tuple[float, float] | None, ...] | None:
     return tuple(out)
 
 
+def _toe_roll(v) -> ToeRollConfig | None:
+    """null, or {start: s_r in (0, 1), angle: q_f^d(1) in (0, 90) deg}."""
+    key = "path.toe_roll"
+    if v is None:
+        return None
+    if not isinstance(v, Mapping):
+        raise _Invalid(key, f"expected null or a mapping {{start: s_r, angle: deg}}, got {_describe(v)}")
+    for k in v:
+        _require(k in ("start", "angle"), f"{key}.{k}", "unknown key (known: start, angle)")
+    for k in ("start", "angle"):
+        _require(k in v, f"{key}.{k}", "missing key")
+    start = _real(v["start"], f"{key}.start")
+    angle = _real(v["angle"], f"{key}.angle")
+    _require(0.0 < start < 1.0, f"{key}.start", f"{_fmt(start)}: s_r must be inside (0, 1)")
+    _require(0.0 < angle < 90.0, f"{key}.angle", f"{_fmt(angle)}: the foot's end angle must be in (0, 90) deg")
+    return ToeRollConfig(start=start, angle=angle)
+
+
 def _build_path(raw) -> PathConfig:
     given = set(raw) if isinstance(raw, Mapping) else set()
     sec = _section(raw, "path", PathConfig)
+    toe = _toe_roll(_get(sec, "toe_roll", "path"))
+    if toe is not None:  # the path itself as without it, then its sub-phase
+        return dataclasses.replace(_build_path({k: v for k, v in raw.items() if k != "toe_roll"}), toe_roll=toe)
     four = [k for k in FOUR_POINT_KEYS if _get(sec, k, "path") is not None]
     if _get(sec, "bezier", "path") is not None:
         _require(not four, "path", f"give either the four-point keys ({', '.join(FOUR_POINT_KEYS)}) or bezier, "

@@ -41,7 +41,11 @@ P_INERTIA = 21  # 5 inertias about that joint axis
 P_C = 26  # 5x5 kinetic-energy coefficients C_jk (row major)
 P_MU = 51  # 5 mass moments mu_j: m * f(q) = sum_j mu_j u(b_j)
 P_A = 56  # 5x5 a_ij: centre of mass of link i = sum_j a_ij u(b_j)
-P_SIZE = 81
+# the toe-rotation sub-phase (copwalk.core.toe; set from path.toe_roll by copwalk.problem.phases, zero = the
+# foot flat all step, so that a robot packed without them is today's)
+P_TOE_START = 81  # s_r
+P_TOE_ANGLE = 82  # q_f^d(1), rad
+P_SIZE = 83
 
 N_LINKS = 5
 

@@ -31,6 +31,8 @@ from copwalk.core.laws import (COMPILED, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_B
                                LF_TRACKS_COP, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL, LawKernels,
                                law2_aim, law2_branch, register_kernels, sddot_at_cop, target_speed)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
+from copwalk.core.toe import PHASE_FLAT, PHASE_TOE, foot_angle_into, in_toe_roll, toe_row_into
+from copwalk.core.biped import P_TOE_ANGLE, P_TOE_START
 
 C_S = 0  # s
 C_LD = 1  # l^d(s)
@@ -54,7 +56,8 @@ C_RX2 = 15
 C_TQ1 = 16  # Gamma = TQ1 sddot + TQ2 sdot^2 + TQ0 (5 columns each)
 C_TQ2 = 21
 C_TQ0 = 26
-N_COLS = 31
+C_PHASE = 31  # the sub-phase of single support at the row: PHASE_FLAT or PHASE_TOE (copwalk.core.toe)
+N_COLS = 32
 # rows of a one- or three-row table as runtime values (a constant argument would get a literal type, and
 # every kernel below it a compile of its own per constant)
 ROW0 = np.int64(0)
@@ -123,8 +126,18 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     sc, dsc, _ = target_speed(lp, s)
     row[C_SC] = sc
     row[C_DSC] = dsc
+    row[C_PHASE] = PHASE_FLAT
+    if in_toe_roll(p, s, side):  # the foot rotating about its toe: the moment balance there, l^d = l_max
+        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, w, TB_SIZE)
+        toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
     _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
     _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
+    if row[C_PHASE] == PHASE_TOE:  # no heel to hold the CoP at
+        row[C_UH1] = row[C_UT1]
+        row[C_UH0] = row[C_UT0]
+
+
+_TOE_COLS = (C_LD, C_D0, C_DL, C_A0, C_AL, C_G0, C_GL, C_RX1, C_RX2, C_TQ1, C_TQ2, C_PHASE)
 
 
 @kernel
@@ -150,7 +163,8 @@ def build_table(p, coeffs, cop, lp, s_points):
     w = np.empty(TB_SIZE + 12, dtype=p.dtype)
     for r in range(n):
         side = 1 if r % 3 == 2 else 0
-        if r > 0 and s_points[r] == s_points[r - 1] and cop_at(cop, s_points[r], side)[0] == table[r - 1, C_LD]:
+        if (r > 0 and s_points[r] == s_points[r - 1] and cop_at(cop, s_points[r], side)[0] == table[r - 1, C_LD]
+                and in_toe_roll(p, s_points[r], side) == (table[r - 1, C_PHASE] == PHASE_TOE)):
             for c in range(N_COLS):  # interval ends repeat the next start (by element: a row assignment
                 table[r, c] = table[r - 1, c]  # compiles numba's shape-mismatch message, ~6 CPU s cold)
             continue
@@ -292,9 +306,20 @@ register_kernels(LAW_MONITOR, LawKernels(LF_READS_SPEED | LF_BRANCHES | LF_COP_O
 
 # ---- the step's evaluations at a row, for any registered law ----------------------------------------
 @inline_kernel
+def _toe_value(R, r, zeta, mode):
+    """The toe sub-phase's sddot at row r, whatever the law: the CoP at the toe (the held value (30) on
+    the toe), in the branch the law was in (no switch inside the sub-phase)."""
+    ok = (R[r, C_D0] + R[r, C_LD] * R[r, C_DL]) != 0.0
+    return R[r, C_UT1] * zeta + R[r, C_UT0], ok, MODE_TOE if mode == MODE_NATURAL else mode, 1.0
+
+
+@inline_kernel
 def _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     """The law's sddot at row r of R for zeta = sdot^2/2 (``sd``: :func:`_speed` of it): (sddot, ok,
-    natural mode, switch value)."""
+    natural mode, switch value); in the toe sub-phase the CoP at the toe (a law that tracks l^d gets it
+    from the row's l^d = l_max)."""
+    if not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
+        return _toe_value(R, r, zeta, mode)
     return law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, False)
 
 
@@ -304,7 +329,10 @@ def _stage(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     :func:`_row_rz`'s numbers without law 2's natural branch."""
     sd2 = 2.0 * zeta
     el = R[r, C_AL] * sd2 + R[r, C_GL]
-    sdd, ok, _, _ = law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, True)
+    if not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
+        sdd, ok, _, _ = _toe_value(R, r, zeta, mode)
+    else:
+        sdd, ok, _, _ = law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, True)
     return sdd, R[r, C_DL] * sdd + el, ok
 
 
@@ -337,6 +365,8 @@ def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
     """d sddot / d zeta at row r in the branch used (``mode``, or ``natural`` for MODE_NATURAL): the
     law's row_dsdd hook."""
     m = natural if mode == MODE_NATURAL else mode
+    if not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
+        return R[r, C_UT1]
     return law_dsdd(R, r, zeta, lp, law, m)
 
 

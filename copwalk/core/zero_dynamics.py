@@ -20,7 +20,7 @@ from copwalk.core.laws import COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, 
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
-from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
+from copwalk.core.zd_table import (C_AL, C_DL, C_PHASE, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
                                    _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
                                    table_row, tracks_cop)
 
@@ -396,7 +396,8 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
             # interval's first stage (one row apart, the same coefficients for a law that does not read
             # l^d, the only column an end may differ in; checked on s, so a grid whose intervals did not
             # abut would not reuse it)
-            if not tracks_cop(law) and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]:
+            if (not tracks_cop(law) and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]
+                    and table[ra + 3, C_PHASE] == table[ra + 2, C_PHASE]):
                 k0_next = sdd_b
                 rz_next = rz_b
         else:

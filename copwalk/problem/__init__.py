@@ -32,6 +32,7 @@ from copwalk.core.path import path_point
 from copwalk.errors import ConfigError
 from copwalk.outcomes import NoCycleError
 from copwalk.problem.laws import ControlLaw, UnknownLaw, law_of
+from copwalk.problem import phases
 from copwalk.problem.model import pack_robot, value_dtype
 from copwalk.problem.profiles import CopProfile, profile_of
 from copwalk.problem.reduced import CycleSearch, ZeroDynamics, search_cycle, tabulate
@@ -85,8 +86,8 @@ class Problem:
         # one dtype for every array: complex128 when a value of the config is complex (complex-step
         # derivatives, copwalk.analysis.sensitivity), so that the kernels never mix the two
         dtype = value_dtype(cfg.robot, cfg.plant_error, cfg.path, cfg.cop, cfg.control)
-        pc = pack_robot(cfg.robot).astype(dtype)
-        pp = pack_robot(cfg.robot, cfg.plant_error).astype(dtype)
+        pc = phases.pack(pack_robot(cfg.robot).astype(dtype), cfg.path)  # P_TOE_*: the sub-phases' kernels' data
+        pp = phases.pack(pack_robot(cfg.robot, cfg.plant_error).astype(dtype), cfg.path)
         profile = profile_of(cfg.cop)
         cop = profile.pack(cfg.cop).astype(dtype)
         try:

@@ -17,6 +17,7 @@ from copwalk.core import biped as core
 from copwalk.core.cop import CP_N, CP_S, cop_breaks
 from copwalk.core.impact import impact_solve
 from copwalk.core.path import path_point
+from copwalk.problem import phases
 from copwalk.problem.paths import (FOUR_POINT, PATH_TYPES, PathError, PathType, path_coefficients,  # noqa: F401
                                    path_type_of)
 
@@ -41,6 +42,7 @@ class ReferencePath:
     breaks: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))  # interior s of l^d's jumps
     kind: str = "four_point"  # its path type (copwalk.problem.paths)
     note: str = ""  # what building it changed (a Bezier path's completion), for the commands' stderr
+    ankle_rise: float = 0.0  # the stance ankle above h_p at q^d(1) (the foot rotated about its toe), m
 
     def point(self, s: float):
         """(q^d(s), dq^d/ds, d2q^d/ds2)."""
@@ -68,30 +70,42 @@ def build_reference(p: np.ndarray, path: "PathConfig", cop: np.ndarray, check: b
     """The reference path of ``path`` on the robot ``p`` (the controller's model) with the packed CoP
     profile ``cop``; raises :class:`PathError` if ``check`` and the step is not a walking step."""
     kind = path_type_of(path)
+    path, land_note = phases.landed(p, path)
     coeffs, alpha, qe, dq_end, note = kind.construct(p, path)
+    note = "; ".join(n for n in (land_note, note) if n)
     impact_height = core.swing_foot_height(p, qe)
     s = np.linspace(0.0, 1.0, CLEARANCE_POINTS)
     heights = np.empty(s.shape, dtype=p.dtype)
     core.swing_heights(p, coeffs, s, heights)
     heights = np.real(heights)
+    shift_x, rise = phases.ankle_travel(p, path, s)  # zeros with the foot flat: the stance ankle on the foot
+    if rise is not None:  # heights above the ground, not the stance sole
+        heights = heights + rise - rise[-1]
     above = heights > np.real(impact_height)
     liftoff = float(s[np.argmax(above)]) if above.any() else 1.0
     inner = (s >= 0.1) & (s <= 0.9)
     min_clearance = float((heights[inner] - np.real(impact_height)).min())
     impulse, v_old = impact_solve(p, qe, dq_end)[1:]
+    step = core.joint_positions(p, qe)[5, 0]
+    breaks = cop_breaks(cop)
+    extra = phases.boundaries(path)
+    if extra.size:
+        breaks = np.unique(np.concatenate([breaks, extra]))
     ref = ReferencePath(
         coeffs=coeffs,
         alpha=alpha,
-        step_length=core.joint_positions(p, qe)[5, 0],
+        step_length=step if rise is None else step + shift_x,  # toe to toe: the ankle moved with the foot
         impact_height=impact_height,
         min_clearance=min_clearance,
         liftoff_s=liftoff,
         impulse_direction=impulse,
-        breaks=cop_breaks(cop),
+        breaks=breaks,
         kind=kind.name,
         note=note,
+        **({} if rise is None else {"ankle_rise": float(np.real(rise[-1]))}),
     )
     if check:
+        phases.check_landing(ref, p, path, np.real(v_old))
         check_reference(ref, p, heights, s, (np.real(impulse), np.real(v_old)), cop, kind)
     return ref
 
@@ -101,7 +115,9 @@ def check_reference(ref: ReferencePath, p: np.ndarray, heights, s, impact, cop: 
     """Raise :class:`PathError` if the path is not a walking step (Sect. 3.1 hypotheses); the keys blamed
     are the path type's."""
     h = float(np.real(ref.impact_height))
-    if not abs(h) <= DOUBLE_SUPPORT_TOL:
+    ground = h + ref.ankle_rise  # the swing ankle above the ground, h_p above the sole
+    if not abs(ground) <= DOUBLE_SUPPORT_TOL:
+        h = ground
         side = "above" if h > 0 else "below"
         raise PathError(kind.end_key, f"not a double-support configuration: swing ankle is {abs(h) * 1e3:.3g} mm "
                                       f"off the ground ({side} it; limit {DOUBLE_SUPPORT_TOL * 1e3:g} mm)")

@@ -3,5 +3,5 @@
 # pose is rebuilt from path.q_end for the landing (the stance shank and knee flex; the note on stderr).
 path:
   toe_roll:
-    start: 0.8      # s_r
-    angle: 5.0      # q_f^d(1), deg (heel up)
+    start: 0.7      # s_r
+    angle: 2.0      # q_f^d(1), deg (heel up)

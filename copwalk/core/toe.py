@@ -33,10 +33,11 @@ PHASE_TOE = 1.0  # rotating about the toe, the CoP at the toe
 
 
 @inline_kernel
-def foot_angle_into(start, angle, s, w, o):
-    """q_f^d(s) and its first three s-derivatives into ``w[o:o + FA_SIZE]`` (zeros on [0, s_r])."""
+def foot_angle_into(start, angle, s, side, w, o):
+    """q_f^d(s) and its first three s-derivatives into ``w[o:o + FA_SIZE]``: zeros on [0, s_r) and at s_r
+    from the left (``side`` 1), the right limits at s_r from the right (``side`` 0: q_f'' jumps there)."""
     zero = 0.0 * w[o]
-    if s.real <= start.real or angle.real == 0.0:
+    if s.real < start.real or (s.real == start.real and side != 0) or angle.real == 0.0:
         w[o + FA_Q] = zero
         w[o + FA_D1] = zero
         w[o + FA_D2] = zero
@@ -51,10 +52,11 @@ def foot_angle_into(start, angle, s, w, o):
 
 
 @kernel
-def foot_angle(p, s):
-    """(q_f^d, dq_f^d/ds, d2q_f^d/ds2, d3q_f^d/ds3) at s for the robot ``p``'s toe roll."""
+def foot_angle(p, s, side):
+    """(q_f^d, dq_f^d/ds, d2q_f^d/ds2, d3q_f^d/ds3) at s for the robot ``p``'s toe roll (``side`` at s_r:
+    0 the right limit, 1 the left one)."""
     w = np.zeros(FA_SIZE, dtype=p.dtype)
-    foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, w, 0)
+    foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, side, w, 0)
     return w[FA_Q], w[FA_D1], w[FA_D2], w[FA_D3]
 
 

@@ -128,7 +128,7 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     row[C_DSC] = dsc
     row[C_PHASE] = PHASE_FLAT
     if in_toe_roll(p, s, side):  # the foot rotating about its toe: the moment balance there, l^d = l_max
-        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, w, TB_SIZE)
+        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, side, w, TB_SIZE)
         toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
     _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
     _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)

@@ -162,7 +162,7 @@ class ToeRoll(PhaseKind):
         from copwalk.core.toe import foot_angle
 
         pp = pack(p, path)
-        return np.array([foot_angle(pp, x) for x in np.atleast_1d(np.asarray(s, dtype=p.dtype))]).reshape(-1, 4)
+        return np.array([foot_angle(pp, x, 0) for x in np.atleast_1d(np.asarray(s, dtype=p.dtype))]).reshape(-1, 4)
 
     def cop_at(self):
         return "toe"

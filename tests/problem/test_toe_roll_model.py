@@ -48,7 +48,7 @@ def _motion(problem, s0, v, a):
     def at(t):
         s = s0 + v * t + 0.5 * a * t * t
         q = path_point(coeffs.astype(complex), complex(s))[0] if isinstance(s, complex) else path_point(coeffs, s)[0]
-        qf = foot_angle(p.astype(complex), complex(s))[0] if isinstance(s, complex) else foot_angle(p, s)[0]
+        qf = foot_angle(p.astype(complex), complex(s), 0)[0] if isinstance(s, complex) else foot_angle(p, s, 0)[0]
         return q, qf
     return at
 

@@ -78,7 +78,12 @@ def describe_law(cfg) -> str:
     from copwalk.problem.laws import law_of
     from copwalk.problem.profiles import profile_of
 
-    return f"{law_of(cfg.control.law).label}, {profile_of(cfg.cop).describe(cfg.cop)}"
+    head = f"{law_of(cfg.control.law).label}, {profile_of(cfg.cop).describe(cfg.cop)}"
+    if getattr(cfg.path, "toe_roll", None) is not None:  # the sub-phases (copwalk.problem.phases), when not one
+        from copwalk.problem.phases import describe
+
+        head += f", {describe(cfg.path)}"
+    return head
 
 
 # ---- conventions of every command (docs/reliability.md, issue 13): -q/-v, --force, limits ---------

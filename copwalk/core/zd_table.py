@@ -132,9 +132,6 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
         toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
     _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
     _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
-    if row[C_PHASE] == PHASE_TOE:  # no heel to hold the CoP at
-        row[C_UH1] = row[C_UT1]
-        row[C_UH0] = row[C_UT0]
 
 
 _TOE_COLS = (C_LD, C_D0, C_DL, C_A0, C_AL, C_G0, C_GL, C_RX1, C_RX2, C_TQ1, C_TQ2, C_PHASE)

@@ -13,6 +13,7 @@ from scipy.integrate import solve_ivp
 from copwalk.config import load_config, with_overrides
 from copwalk.core import biped as core
 from copwalk.core import zd_laws
+from copwalk.core.laws import MODE_FREE, MODE_HEEL, MODE_TOE
 from copwalk.core import zd_table as zt
 from copwalk.core.toe import foot_angle
 from copwalk.problem import Problem, ProblemError, phases
@@ -62,14 +63,9 @@ def test_a_kind_without_its_hooks_is_refused_and_an_unknown_one_is_an_error():
 
 
 def test_toe_roll_on_a_bezier_path_is_refused_with_its_key():
-    from copwalk.config import config_from_dict
-    from copwalk.config.loader import to_yaml  # noqa: F401
-
-    cfg = load_config("configs/hzd-example.yaml") if False else None  # noqa: SIM108
     bez = with_overrides(load_config(), ["path.bezier=[[0,1,2,3],[0,1,2,3],[0,1,2,3],[0,1,2,3],[0,1,2,3]]", TOE])
     with pytest.raises(ProblemError, match="path.toe_roll: a toe roll is built on the four-point path"):
         Problem.build(bez)
-    del cfg, config_from_dict
 
 
 # ---- the path --------------------------------------------------------------------------------------
@@ -113,7 +109,8 @@ def test_an_old_toe_that_does_not_lift_is_refused_with_its_key():
     bad = with_overrides(load_config(), [TOE, "path.dq_end=[3.57, 32.60, -61.60, 0.09, -60.0]"])
     with pytest.raises(ProblemError) as err:
         Problem.build(bad)
-    assert "path" in err.value.key
+    assert err.value.key == "path.toe_roll"
+    assert err.value.problem.startswith("the old stance toe does not lift off at impact (its vertical velocity -0.1")
 
 
 # ---- the zero dynamics -----------------------------------------------------------------------------
@@ -128,8 +125,10 @@ def test_rotation_rows_are_zeta_affine_with_the_cop_at_the_toe(toe):
         slope = (sdd[1] - sdd[0]) / (z[1] - z[0])
         assert np.allclose(sdd, sdd[0] + slope * (z - z[0]), rtol=0, atol=1e-12 * np.abs(sdd).max())
         assert all(o[1] == pytest.approx(toe.pc[core.P_LMAX], rel=1e-12) for o in out)  # the CoP at the toe
-        natural = out[0][4]
-        assert zd_laws.dsddot_at_row(row, 2.0, zd.lp, zd.l_min, zd.l_max, natural) == pytest.approx(slope, rel=1e-10)
+        # one branch whatever the law: law 2's is the toe's (never its aim, whichever side of u its aim falls)
+        assert {o[4] for o in out} == ({MODE_TOE} if toe.law.code == 2 else {MODE_FREE})
+        for m in (MODE_FREE, MODE_HEEL, MODE_TOE):
+            assert zd_laws.dsddot_at_row(row, 2.0, zd.lp, zd.l_min, zd.l_max, m) == pytest.approx(slope, rel=1e-10)
 
 
 def test_law1_exact_slope_matches_central_differences_of_the_map():

@@ -1,0 +1,51 @@
+"""`copwalk poincare` with path.toe_roll: the summary names the sub-phases, the JSON holds the cycle, the
+stored file reads back, and bad toe-roll input is one line with exit 2."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from copwalk.analysis.poincare import analyse
+from copwalk.cli import main
+from copwalk.config import load_config
+
+SMALL = ["--set", "analysis.grid=200", "--set", "analysis.phase_curves=3", "--set", "analysis.map_samples=10"]
+
+
+@pytest.fixture
+def runner():
+    return CliRunner()
+
+
+@pytest.mark.parametrize("law", [1, 2])
+def test_poincare_with_toe_roll(runner, tmp_path, law):
+    out = tmp_path / "t.h5"
+    res = runner.invoke(main, ["poincare", "configs/toe-roll.yaml", *SMALL, "--set", f"control.law={law}", "-o", str(out)])
+    assert res.exit_code == 0, res.output
+    assert "foot flat, then toe roll from s = 0.7 to 2 deg" in res.stdout
+    assert "(stable)" in res.stdout
+    res = runner.invoke(main, ["poincare", "configs/toe-roll.yaml", *SMALL, "--set", f"control.law={law}", "--json",
+                               "--no-save"])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    ref = analyse(load_config("configs/toe-roll.yaml", overrides={"analysis.grid": 200, "analysis.phase_curves": 3,
+                                                                  "analysis.map_samples": 10, "control.law": law}))
+    assert data["status"] == "cycle" and data["fixed_point"] == pytest.approx(ref.fixed_point, rel=1e-12)
+    assert abs(data["slope"]) < 1
+
+
+@pytest.mark.parametrize("value, message", [
+    ("{start: 1.0, angle: 2}", "path.toe_roll.start: 1: s_r must be inside (0, 1)"),
+    ("{start: 0.7}", "path.toe_roll.angle: missing key"),
+    ("{start: 0.7, angle: 2, shape: x2}", "path.toe_roll.shape: unknown key"),
+    ("3", "path.toe_roll: expected null or a mapping"),
+    ("{start: 0.7, angle: 60}", "path: the swing foot touches the ground at s = 0.695"),
+])
+def test_bad_toe_roll_is_one_line_and_exit_2(runner, value, message):
+    res = runner.invoke(main, ["poincare", "--no-save", "--set", f"path.toe_roll={value}"])
+    assert res.exit_code == 2, res.output
+    assert message in res.output
+    assert "Traceback" not in res.output

@@ -15,7 +15,7 @@ from copwalk.cli.push import push
 from copwalk.cli.robot import robot
 from copwalk.cli.simulate import simulate
 from copwalk.cli.sweep import sweep
-from copwalk.errors import LimitError, ResultFileError
+from copwalk.errors import ConfigError, LimitError, ResultFileError
 
 CONTEXT_SETTINGS = {"help_option_names": ["-h", "--help"]}
 
@@ -28,6 +28,8 @@ class _Group(click.Group):
             return super().invoke(ctx)
         except (ResultFileError, LimitError) as exc:  # exit 2: bad input; 1: the environment
             raise _failure(str(exc), getattr(exc, "exit_code", 1)) from None
+        except ConfigError as exc:  # a key a command's analysis refuses (path.toe_roll in the full order): bad input
+            raise _failure(str(exc), 2) from None
         except OSError as exc:
             where = f"{exc.filename}: " if getattr(exc, "filename", None) else ""
             raise click.ClickException(f"{where}{exc.strerror or exc}") from None

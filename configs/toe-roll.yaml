@@ -3,5 +3,5 @@
 # pose is rebuilt from path.q_end for the landing (the stance shank and knee flex; the note on stderr).
 path:
   toe_roll:
-    start: 0.7      # s_r
+    start: 0.65     # s_r (the window at 2 deg: 0.4509 to 0.7070, tools/toe_numbers.py --window)
     angle: 2.0      # q_f^d(1), deg (heel up)

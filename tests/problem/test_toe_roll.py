@@ -19,7 +19,7 @@ from copwalk.core.toe import foot_angle
 from copwalk.problem import Problem, ProblemError, phases
 from copwalk.problem.reduced import return_map_and_slope, search_cycle
 
-S_R, ANGLE = 0.7, 2.0  # configs/toe-roll.yaml
+S_R, ANGLE = 0.7, 2.0  # near the window's upper end (configs/toe-roll.yaml has 0.65)
 TOE = f"path.toe_roll={{start: {S_R}, angle: {ANGLE}}}"
 
 
@@ -81,6 +81,9 @@ def test_the_swing_sole_lands_at_ground_height(angle):
     sole = ankle_z + core.joint_positions(p, q1)[5, 1] - hp  # the swing sole above the ground
     assert abs(sole) < 1e-12
     assert ref.ankle_rise == pytest.approx(ankle_z - hp, rel=1e-12)
+    # the step toe to toe: the old toe at the origin, the new one l_max ahead of the landing ankle
+    ankle_x = -lmax * math.cos(qf) + hp * math.sin(qf)
+    assert ref.step_length == pytest.approx(ankle_x + core.joint_positions(p, q1)[5, 0] + lmax, rel=1e-13)
     # impact invariance by construction, with the foot angle in the relabelling (q is absolute)
     from copwalk.core.impact import impact_matrix, relabel
 
@@ -147,10 +150,8 @@ def test_law1_exact_slope_matches_central_differences_of_the_map():
     assert (z1[2] - z1[1]) / (z[2] - z[1]) == pytest.approx((z1[1] - z1[0]) / (z[1] - z[0]), rel=1e-11)
 
 
-def test_law2_converges_and_its_slope_is_the_maps(toe):
-    if toe.law.code != 2:
-        pytest.skip("law 2")
-    zd = toe.zero_dynamics()
+def test_law2_converges_and_its_slope_is_the_maps():
+    zd = _problem("control.law=2").zero_dynamics()
     cyc = search_cycle(zd, basin=False)
     x = cyc.fixed_point
 

@@ -23,8 +23,8 @@ from numba import types
 from numba.core.errors import TypingError
 from numba.extending import overload
 
-from copwalk.core.biped import (P_G, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, cop_coefficients_into,
-                                model_terms)
+from copwalk.core.biped import (P_G, P_LMAX, P_LMIN, P_MASS, P_TOE_ANGLE, P_TOE_START, TB_H, TB_J, TB_M, TB_QUAD,
+                                TB_SIZE, cop_coefficients_into, model_terms)
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import cop_at
 from copwalk.core.laws import (COMPILED, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
@@ -32,7 +32,6 @@ from copwalk.core.laws import (COMPILED, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_B
                                law2_aim, law2_branch, register_kernels, sddot_at_cop, target_speed)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 from copwalk.core.toe import PHASE_FLAT, PHASE_TOE, foot_angle_into, in_toe_roll, toe_row_into
-from copwalk.core.biped import P_TOE_ANGLE, P_TOE_START
 
 C_S = 0  # s
 C_LD = 1  # l^d(s)

@@ -20,8 +20,8 @@ from copwalk.core.laws import COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, 
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
-from copwalk.core.zd_table import (C_AL, C_DL, C_PHASE, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
-                                   _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
+from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
+                                   C_PHASE, _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
                                    table_row, tracks_cop)
 
 

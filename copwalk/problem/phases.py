@@ -181,13 +181,15 @@ class ToeRoll(PhaseKind):
         c = (-rise - rest) / L[0]  # h_p - a_z = -rise
         if not -1.0 < float(np.real(c)) < 1.0:
             raise PathError("path.toe_roll", f"no end pose lands the swing foot flat with the stance foot at "
-                            f"{path.toe_roll.angle:g} deg: the stance shank cannot reach (cos = {float(np.real(c)):.3g})")
+                            f"{path.toe_roll.angle:g} deg: the stance shank cannot reach "
+                            f"(cos = {float(np.real(c)):.3g})")
         delta = np.arccos(c) - b[0]
         q = np.array(q_end, dtype=p.dtype)
         q[0] += delta
         q[4] += delta
-        return q, (f"toe roll: end pose rebuilt for the landing, stance shank and knee +{math.degrees(float(np.real(delta))):.4g} "
-                   f"deg (q1 = {math.degrees(float(np.real(q[0]))):.4g}, q5 = {math.degrees(float(np.real(q[4]))):.4g} deg)")
+        deg = [math.degrees(float(np.real(v))) for v in (delta, q[0], q[4])]
+        return q, (f"toe roll: end pose rebuilt for the landing, stance shank and knee +{deg[0]:.4g} deg "
+                   f"(q1 = {deg[1]:.4g}, q5 = {deg[2]:.4g} deg)")
 
     def describe(self, path):
         t = path.toe_roll

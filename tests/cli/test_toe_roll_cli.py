@@ -23,7 +23,8 @@ def runner():
 @pytest.mark.parametrize("law", [1, 2])
 def test_poincare_with_toe_roll(runner, tmp_path, law):
     out = tmp_path / "t.h5"
-    res = runner.invoke(main, ["poincare", "configs/toe-roll.yaml", *SMALL, "--set", f"control.law={law}", "-o", str(out)])
+    res = runner.invoke(main, ["poincare", "configs/toe-roll.yaml", *SMALL, "--set", f"control.law={law}",
+                               "-o", str(out)])
     assert res.exit_code == 0, res.output
     assert "foot flat, then toe roll from s = 0.65 to 2 deg" in res.stdout
     assert "(stable)" in res.stdout

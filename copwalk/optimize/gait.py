@@ -92,6 +92,12 @@ class Evaluator:
     packed once; a complex evaluation packs a complex copy)."""
 
     def __init__(self, cfg, grid: int, clearance_points: int = 201):
+        if getattr(cfg.path, "toe_roll", None) is not None:  # its tables are the flat foot's (issue 26)
+            from copwalk.problem import ProblemError
+
+            err = cfg.error("path.toe_roll", "copwalk optimize does not take the toe-rotation sub-phase yet "
+                                             "(docs/toe-rotation.md)")
+            raise ProblemError(err.source, err.key, err.problem)
         self.cfg = cfg
         self.p = pack_robot(cfg.robot)
         self.pc = self.p.astype(complex)

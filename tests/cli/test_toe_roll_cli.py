@@ -52,8 +52,12 @@ def test_bad_toe_roll_is_one_line_and_exit_2(runner, value, message):
     assert "Traceback" not in res.output
 
 
-@pytest.mark.parametrize("command", [["simulate", "--no-save"], ["poincare", "--no-save", "--full-order"]])
-def test_full_order_with_toe_roll_is_refused_not_run_flat(runner, command):
+@pytest.mark.parametrize("command, message", [
+    (["simulate", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
+    (["poincare", "--no-save", "--full-order"], "the full-order plant does not take the toe-rotation sub-phase yet"),
+    (["optimize", "--no-save"], "copwalk optimize does not take the toe-rotation sub-phase yet"),
+])
+def test_full_order_and_optimize_with_toe_roll_are_refused_not_run_flat(runner, command, message):
     res = runner.invoke(main, [*command, "configs/toe-roll.yaml", *SMALL[:2]])
     assert res.exit_code == 2, res.output
-    assert "path.toe_roll: the full-order plant does not take the toe-rotation sub-phase yet" in res.output
+    assert f"path.toe_roll: {message}" in res.output

@@ -113,3 +113,16 @@ def test_rotation_row_at_s_r_is_the_cop_equation_at_the_toe(problem):
     for c0, cl in ((zt.C_D0, zt.C_DL), (zt.C_G0, zt.C_GL)):
         assert math.isclose(right[c0] + lmax * right[cl], left[c0] + lmax * left[cl], rel_tol=1e-13, abs_tol=1e-12)
     assert right[zt.C_DL] == pytest.approx(left[zt.C_DL], rel=1e-13)
+
+
+def test_the_row_at_s_r_is_the_rotations_even_with_the_cop_already_at_the_toe():
+    """An interval end repeats the next start only when nothing jumps there: at s_r the foot's q_f'' does,
+    also where l^d(s_r) = l_max already (so l^d does not)."""
+    cfg = with_overrides(load_config(), ["cop.profile=table", "cop.s=[0, 0.7, 1]", "cop.l=[-0.06, 0.2, 0.2]", TOE])
+    pr = Problem.build(cfg, check=False)
+    args = (pr.pc, pr.reference.coeffs, pr.cop, pr.lp)
+    joined = zt.build_table(*args, np.array([0.6, 0.65, 0.7, 0.7, 0.75, 0.8]))
+    alone = zt.build_table(*args, np.array([0.7, 0.75, 0.8]))
+    assert joined[2, zt.C_PHASE] == 0.0 and joined[3, zt.C_PHASE] == 1.0
+    assert np.array_equal(joined[3], alone[0])
+    assert joined[3, zt.C_A0] != joined[2, zt.C_A0]  # q_f'' > 0 from the right

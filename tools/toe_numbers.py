@@ -79,10 +79,17 @@ def window(angle: float) -> None:
         for law in (1, 2):
             cfg = with_overrides(base, [f"path.toe_roll={{start: {s_r}, angle: {angle}}}", f"control.law={law}"])
             try:
-                cyc = search_cycle(Problem.build(cfg).zero_dynamics())
+                zd = Problem.build(cfg).zero_dynamics()
+                cyc = search_cycle(zd)
                 ok = cyc.fixed_point == cyc.fixed_point and abs(cyc.slope) < 1
+                why = cyc.outcome.name.lower()
+                if not ok and cyc.basin_min == cyc.basin_min:  # steps complete: which way phi(x) - x points
+                    x = np.linspace(cyc.basin_min, cyc.basin_max, 50)[1:-1]
+                    gap = zd.return_map(x) - x
+                    why += " (phi < x: every step slower)" if np.nanmax(gap) < 0 else (
+                        " (phi > x: every step faster)" if np.nanmin(gap) > 0 else "")
                 cells.append((f"{cyc.fixed_point:.4f}" if law == 1 else None,
-                              f"{cyc.slope:.4g}" if ok else cyc.outcome.name.lower(),
+                              f"{cyc.slope:.4g}" if ok else why,
                               f"[{cyc.basin_min:.3f}, {cyc.basin_max:.3f}]" if ok else "–"))
             except Exception as exc:  # noqa: BLE001 (a path refused, or law 2 without a law-1 cycle)
                 cells.append(("–", type(exc).__name__, "–"))

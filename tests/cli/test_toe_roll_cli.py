@@ -61,3 +61,25 @@ def test_full_order_and_optimize_with_toe_roll_are_refused_not_run_flat(runner, 
     res = runner.invoke(main, [*command, "configs/toe-roll.yaml", *SMALL[:2]])
     assert res.exit_code == 2, res.output
     assert f"path.toe_roll: {message}" in res.output
+
+
+def test_sensitivity_passes_through_the_toe_roll(runner):
+    """Complex-step derivatives through the rebuilt end pose and the rotation rows, against central
+    differences of the reduced analysis."""
+    from copwalk.config import with_overrides
+    from copwalk.problem import Problem
+    from copwalk.problem.reduced import search_cycle
+
+    key = "robot.foot.toe"  # l_max: in the landing's root, the foot vector and the toe rows
+    res = runner.invoke(main, ["poincare", "configs/toe-roll.yaml", "--sensitivity", key, "--json", "--no-save"])
+    assert res.exit_code == 0, res.output
+    d = json.loads(res.stdout)["sensitivities"][key]
+    base = load_config("configs/toe-roll.yaml")
+
+    def cycle(v):
+        return search_cycle(Problem.build(with_overrides(base, [f"{key}={v!r}"])).zero_dynamics())
+    h = 1e-6
+    hi, lo = cycle(0.2 + h), cycle(0.2 - h)
+    assert d["fixed_point"] == pytest.approx((hi.fixed_point - lo.fixed_point) / (2 * h), rel=1e-6)
+    assert d["slope"] == pytest.approx((hi.slope - lo.slope) / (2 * h), rel=1e-5)
+    assert d["basin_max"] == pytest.approx((hi.basin_max - lo.basin_max) / (2 * h), rel=1e-6)

@@ -42,6 +42,22 @@ def test_single_support_is_a_sequence_of_registered_kinds():
     assert [sp.kind.cop_at() for sp in parts] == ["law", "toe"]
 
 
+@pytest.mark.parametrize("name", list(phases.PHASES))
+def test_every_registered_kind_keeps_the_contract(name):
+    """Each kind answers the hooks in their documented form, and its table code is its own."""
+    kind = phases.PHASES[name]
+    path = with_overrides(load_config(), [TOE]).path
+    p = _problem().pc
+    s = np.array([0.1, S_R, 0.9])
+    fa = kind.foot_angle(p, path, s)
+    assert fa.shape == (3, 4) and np.isfinite(fa).all()
+    assert kind.cop_at() in ("law", "toe")
+    q, note = kind.land(p, path, np.asarray(path.q_end_rad))
+    assert q.shape == (5,) and isinstance(note, str) and kind.describe(path)
+    assert [k.code for k in phases.PHASES.values()].count(kind.code) == 1
+    assert set(kind.keys) <= {"start", "angle"}
+
+
 def test_a_kind_without_its_hooks_is_refused_and_an_unknown_one_is_an_error():
     class Half(phases.PhaseKind):
         name = "half"

@@ -10,6 +10,7 @@ MAX_TIME = 6  # simulated time limit reached
 GUARD_MISSED = 7  # the step ended (s >= 1 overshoot) without the impact guard being found
 NOT_FINITE = 8  # the integrator produced NaN/inf or the step size underflowed
 NO_CYCLE = 9  # the reduced model has no cyclic gait to start a simulation from (sim.speed_factor)
+HEEL_DOWN = 13  # toe rotation: the stance heel came back down (q_f back to 0)
 
 # internal codes of the hybrid loop (copwalk.core.hybrid), never returned to Python
 CONTINUE = -1  # no outcome yet: the step goes on

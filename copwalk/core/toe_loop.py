@@ -1,0 +1,280 @@
+"""The full-order closed loop while the stance foot pivots on its toe (the toe-rotation sub-phase).
+
+State ``x`` (``N_XT`` = 15): the closed loop's 13 (copwalk.core.closed_loop.X_*: q, dq, s, sdot, W),
+q_5 read as the ankle angle from the foot's normal, then the foot's angle q_f about the toe and its
+rate (``X_QF``, ``X_DQF``; copwalk.core.toe_model). With the foot flat (q_f = dq_f = 0) the first 13
+entries mean what they mean in the flat-foot loop, so the flat -> pivot switch appends two zeros.
+
+The controller (its model ``pc``) treats the six coordinates Q = (q_f, q) as it treats q in the flat
+phase (Sect. 3.2): the desired accelerations are affine in sddot,
+
+    ddQ^d = Q^d'(s) sddot + V,   V = Q^d''(s) sdot^2 + psi / eps^2   (eqs. 18-20),
+
+with the finite-time term psi of eq. (19) on every coordinate, the foot's angle included: the foot's
+angle is the sixth output, in the place the CoP holds in the flat phase. The foot row of the 6-DoF
+dynamics is unactuated, M_6[f] ddQ + h_6[f] = 0, and gives sddot (the counterpart of eq. 22):
+
+    sddot = -(M_6[f] V + h_6[f]) / (M_6[f] Q^d'),
+
+the five joint rows give the torques, Gamma = M_6[q] ddQ^d + h_6[q] (eq. 23). In the sub-phase both
+laws are the same law: the CoP is at the toe, nothing is left to choose. The plant (``pp``) turns
+about its toe: M_6 ddQ = (0, Gamma) - h_6, the toe's reaction R from copwalk.core.toe_model.
+
+The foot's reference q_f^d(s) is a polynomial in (s - s_r) with neither constant nor linear term
+(zero angle and slope at s_r, so no velocity jumps), zero before s_r: ``foot[FT_START]`` = s_r,
+``foot[FT_N]`` = n, ``foot[FT_C:FT_C + n]`` the coefficients of (s - s_r)^2 ... (s - s_r)^(n + 1).
+
+Guards (the closed loop's ``E_*`` indices, so the events machinery reads them unchanged): R_z at the
+toe (took off), q_f (the heel came down: HEEL_DOWN), sdot (fell back), the relative denominator of
+sddot minus sing_tol (singular), the swing foot's height above the ground (the impact; the ground
+is the toe's level, not h_p below the rotated ankle), s_missed - s; the CoP guard at the toe and
+law 2's switch have no meaning here and are held at 1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from copwalk.core import status
+from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, TB_SWING
+from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_GMODE, A_HEEL, A_LPLAN, A_MODE, A_POWER, A_RX, A_RZ,
+                                      A_SAT, A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
+                                      E_MISSED, E_MODE, E_SING, E_TOE, E_TOOK_OFF, K_ANKLE_BIAS, K_C_B, K_C_NU,
+                                      K_C_PHI, K_DELTA, K_EPS, K_IMPACT_H, K_MISSED_S, K_NOMINAL, K_NU, K_P_B,
+                                      K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
+                                      N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, sig)
+from copwalk.core.jit import kernel
+from copwalk.core.laws import MODE_FREE
+from copwalk.core.linalg import spd_solve_into
+from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
+from copwalk.core.toe_model import (N_Y, TT_ANK, TT_B5, TT_G, TT_H, TT_M, TT_SIZE, Y_DQ, Y_DQF, Y_Q, Y_QF, heel_height,
+                                    toe_reaction_into, toe_terms)
+
+# ---- state: the flat-foot loop's, then the foot ----------------------------------------------------
+X_QF = N_X  # q_f, rad
+X_DQF = N_X + 1
+N_XT = N_X + 2
+
+# ---- the foot's reference ----------------------------------------------------------------------------
+FT_START = 0  # s_r
+FT_N = 1  # number of coefficients
+FT_C = 2  # coefficients of (s - s_r)^2, (s - s_r)^3, ...
+
+# ---- auxiliary outputs: the closed loop's (copwalk.core.closed_loop.A_*), then -------------------
+A_DDQF = N_AUX  # plant ddq_f
+A_HEEL_Z = N_AUX + 1  # height of the stance heel, m
+A_QF_ERR = N_AUX + 2  # q_f - q_f^d(s), rad
+N_AUXT = N_AUX + 3
+
+# ---- workspace -----------------------------------------------------------------------------------------
+WT_C = 0  # controller's toe-model block (copwalk.core.toe_model.TT_*)
+WT_P = TT_SIZE  # plant's block
+WT_Y = 2 * TT_SIZE  # the state as toe_terms reads it, Q then dQ (12)
+WT_QD = WT_Y + N_Y  # path point (copwalk.core.path.PT_*)
+WT_RD = WT_QD + PT_SIZE  # Q^d, Q^d', Q^d'' in the order (q_f, q) (3 x 6)
+WT_V = WT_RD + 18  # V (6)
+WT_DDQ = WT_V + 6  # ddQ^d (6)
+WT_B = WT_DDQ + 6  # right-hand side of the plant's solve (6)
+WT_L = WT_B + 6  # Cholesky factor (36)
+WT_R = WT_L + 36  # toe reaction (2)
+WT_SIZE = WT_R + 2
+
+
+@kernel
+def foot_reference(foot, s):
+    """(q_f^d, dq_f^d/ds, d2q_f^d/ds2) at s: 0 up to s_r, then the polynomial of ``foot``."""
+    u = s - foot[FT_START]
+    if u <= 0.0:
+        return 0.0, 0.0, 0.0
+    n = int(foot[FT_N])
+    a = 0.0
+    da = 0.0
+    dda = 0.0
+    for k in range(n - 1, -1, -1):  # Horner on c_k u^(k + 2)
+        dda = dda * u + 2.0 * da
+        da = da * u + a
+        a = a * u + foot[FT_C + k]
+    # a(u) = sum c_k u^k; q_f = u^2 a, q_f' = 2 u a + u^2 a', q_f'' = 2 a + 4 u a' + u^2 a''
+    return u * u * a, 2.0 * u * a + u * u * da, 2.0 * a + 4.0 * u * da + u * u * dda
+
+
+@kernel
+def _finite_time(e, de, ctrl):
+    """psi of eq. (19) for error e = q - q^d and de = dq - q^d' sdot, regularised as in the flat loop
+    (copwalk.core.closed_loop.rhs)."""
+    eps = ctrl[K_EPS]
+    nu = ctrl[K_NU]
+    d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
+    z = eps * de
+    sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
+    phi = e + sig_b / (2.0 - nu)
+    sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+    sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
+    return -sig_nu - sig_phi
+
+
+@kernel
+def pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w):
+    """dx/dt and the auxiliary outputs (``A_*``, N_AUXT) of the pivoting closed loop at state x
+    (N_XT); returns a status code (SINGULAR on an exactly zero denominator, else COMPLETED)."""
+    s = x[X_S]
+    sd = x[X_SD]
+    # the state as the toe model reads it: Q = (q_f, q), dQ
+    w[WT_Y + Y_QF] = x[X_QF]
+    w[WT_Y + Y_DQF] = x[X_DQF]
+    for i in range(5):
+        w[WT_Y + Y_Q + i] = x[X_Q + i]
+        w[WT_Y + Y_DQ + i] = x[X_DQ + i]
+    toe_terms(pc, w, WT_Y, w, WT_C)
+    path_into(coeffs, s, w, WT_QD)
+    qf, dqf, ddqf = foot_reference(foot, s)
+    rq = WT_RD
+    rd = WT_RD + 6
+    rdd = WT_RD + 12
+    w[rq] = qf
+    w[rd] = dqf
+    w[rdd] = ddqf
+    for i in range(5):
+        w[rq + 1 + i] = w[WT_QD + PT_Q + i]
+        w[rd + 1 + i] = w[WT_QD + PT_D1 + i]
+        w[rdd + 1 + i] = w[WT_QD + PT_D2 + i]
+    inv_eps2 = 1.0 / (ctrl[K_EPS] * ctrl[K_EPS])
+    err = 0.0
+    for k in range(6):
+        e = w[WT_Y + k] - w[rq + k]
+        de = w[WT_Y + 6 + k] - w[rd + k] * sd
+        if k > 0 and abs(e) > err:
+            err = abs(e)
+        w[WT_V + k] = w[rdd + k] * sd * sd + _finite_time(e, de, ctrl) * inv_eps2  # (20)
+    # the unactuated foot row gives sddot
+    num = w[WT_C + TT_H]
+    den = 0.0
+    n2 = 0.0
+    p2 = 0.0
+    for k in range(6):
+        mk = w[WT_C + TT_M + k]
+        num += mk * w[WT_V + k]
+        den += mk * w[rd + k]
+        n2 += mk * mk
+        p2 += w[rd + k] * w[rd + k]
+    code = status.COMPLETED
+    if den == 0.0:
+        code = status.SINGULAR
+        sdd = 0.0
+    else:
+        sdd = -num / den
+    nrm = np.sqrt(n2 * p2)
+    aux[A_SING] = abs(den) / nrm if nrm > 0.0 else 0.0
+    for k in range(6):
+        w[WT_DDQ + k] = w[rd + k] * sdd + w[WT_V + k]
+    # (23) on the five joints, the controller's 6-DoF model
+    for i in range(5):
+        acc = w[WT_C + TT_H + 1 + i]
+        for k in range(6):
+            acc += w[WT_C + TT_M + 6 * (1 + i) + k] * w[WT_DDQ + k]
+        aux[A_TQ + i] = acc
+    aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
+    sat = 0
+    lim = ctrl[K_TQ_LIMIT]
+    if lim < np.inf:
+        for i in range(5):
+            if aux[A_TQ + i] > lim:
+                aux[A_TQ + i] = lim
+                sat |= 1 << i
+            elif aux[A_TQ + i] < -lim:
+                aux[A_TQ + i] = -lim
+                sat |= 1 << i
+    aux[A_SAT] = sat
+    # the plant: M_6 ddQ = (0, Gamma) - h_6
+    if ctrl[K_NOMINAL] == 1.0 and sat == 0:
+        op = WT_C
+        for k in range(6):
+            w[WT_B + k] = w[WT_DDQ + k]
+    else:
+        op = WT_P
+        toe_terms(pp, w, WT_Y, w, WT_P)
+        w[WT_DDQ] = -w[WT_P + TT_H]  # the plant's right-hand side, in WT_DDQ (ddQ^d is no longer needed)
+        for i in range(5):
+            w[WT_DDQ + 1 + i] = aux[A_TQ + i] - w[WT_P + TT_H + 1 + i]
+        spd_solve_into(6, w, WT_P + TT_M, w, WT_DDQ, w, WT_B, w, WT_L)
+    toe_reaction_into(pp, w, op, w, WT_B, w, WT_R)
+    for i in range(5):
+        aux[A_DDQ + i] = w[WT_B + 1 + i]
+    aux[A_DDQF] = w[WT_B]
+    aux[A_SDD] = sdd
+    aux[A_RX] = w[WT_R]
+    aux[A_RZ] = w[WT_R + 1]
+    aux[A_COP] = pp[P_LMAX]  # the CoP is at the toe, l = l_max (P_LMAX) from the ankle along the sole
+    aux[A_LPLAN] = pc[P_LMAX]
+    aux[A_MODE] = MODE_FREE
+    aux[A_GMODE] = 1.0
+    aux[A_HEEL] = 1.0
+    aux[A_TOE] = 1.0
+    # the swing sole above the ground: the stance ankle's height above the toe, the swing ankle above
+    # the stance ankle, h_p down to the sole
+    aux[A_SWING] = w[WT_C + TT_ANK + 1] + w[WT_C + TT_B5 + TB_SWING] - pc[P_HP]
+    aux[A_ERR] = err
+    aux[A_HEEL_Z] = heel_height(pp, x[X_QF])
+    aux[A_QF_ERR] = x[X_QF] - qf
+    power = 0.0
+    for i in range(5):
+        dx[X_Q + i] = x[X_DQ + i]
+        dx[X_DQ + i] = aux[A_DDQ + i]
+        power += aux[A_TQ + i] * x[X_DQ + i]
+    aux[A_POWER] = power
+    dx[X_S] = sd
+    dx[X_SD] = sdd
+    dx[X_W] = power
+    dx[X_QF] = x[X_DQF]
+    dx[X_DQF] = aux[A_DDQF]
+    return code
+
+
+@kernel
+def pivot_guards_into(x, aux, ctrl, g):
+    """Guard values of the pivoting loop at the closed loop's indices (module docstring)."""
+    g[E_TOOK_OFF] = aux[A_RZ]
+    g[E_HEEL] = x[X_QF]
+    g[E_TOE] = 1.0
+    g[E_FELL] = x[X_SD]
+    g[E_SING] = aux[A_SING] - ctrl[K_SING_TOL]
+    g[E_IMPACT] = aux[A_SWING] - ctrl[K_IMPACT_H]
+    g[E_MISSED] = ctrl[K_MISSED_S] - x[X_S]
+    g[E_MODE] = 1.0
+
+
+# the outcome of each guard while pivoting
+PIVOT_EVENT_CODE = np.array(
+    [status.TOOK_OFF, status.HEEL_DOWN, status.COMPLETED, status.FELL_BACK, status.SINGULAR,
+     status.COMPLETED, status.GUARD_MISSED, status.COMPLETED],
+    dtype=np.int64,
+)
+assert PIVOT_EVENT_CODE.shape[0] == N_EV
+
+
+@kernel
+def pivot_closed_loop(x, pc, pp, coeffs, foot, ctrl):
+    """(dx/dt, aux, code) of the pivoting loop at one state, allocating: Python callers and tests."""
+    dx = np.empty(N_XT)
+    aux = np.empty(N_AUXT)
+    w = np.zeros(WT_SIZE)
+    code = pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w)
+    return dx, aux, code
+
+
+@kernel
+def pivot_energy(p, x):
+    """Kinetic (rotors included) and potential energy of the pivoting robot at state x (N_XT)."""
+    y = np.empty(N_Y)
+    y[Y_QF] = x[X_QF]
+    y[Y_DQF] = x[X_DQF]
+    for i in range(5):
+        y[Y_Q + i] = x[X_Q + i]
+        y[Y_DQ + i] = x[X_DQ + i]
+    w = np.zeros(TT_SIZE)
+    toe_terms(p, y, 0, w, 0)
+    kinetic = 0.0
+    for i in range(6):
+        for k in range(6):
+            kinetic += 0.5 * y[6 + i] * w[TT_M + 6 * i + k] * y[6 + k]
+    return kinetic, p[P_G] * p[P_MASS] * w[TT_G + 1]

@@ -161,3 +161,36 @@ def test_guards(problem):
     swing = joint_positions(problem.pc, q_abs)[5]
     assert aux[cl.A_SWING] == pytest.approx(r_a[1] + swing[1] - problem.pc[P_HP], abs=1e-14)
     assert abs(aux[cl.A_SWING] - aux0[cl.A_SWING]) > 1e-3  # the foot's angle matters (3 mm at q_f = 0.04)
+
+
+def _sig(x, a, delta):
+    """sign(x) |x|^a regularised as docs/simulation.md states it: x (x^2 + delta^2)^((a - 1) / 2)."""
+    return x * (x * x + delta * delta) ** ((a - 1.0) / 2.0)
+
+
+def test_finite_time_feedback_on_all_six_coordinates(problem):
+    """Off the path, every coordinate's acceleration (the foot's too) is eq. (18)-(20):
+    ddQ_k = Q_k' sddot + Q_k'' sdot^2 + psi_k / eps^2, psi of eq. (19) on e = Q - Q^d(s) (computed
+    here from the formula, not from the kernel's series)."""
+    c = problem.ctrl
+    eps, nu, delta = c[cl.K_EPS], c[cl.K_NU], c[cl.K_DELTA]
+    rng = np.random.default_rng(23)
+    for _ in range(6):
+        x = _state(problem, rng.uniform(0.65, 0.95), rng.uniform(0.9, 1.5), rng, 0.04)
+        dx, aux, _ = _rhs(problem, x, _ctrl(problem, False))
+        s, sd, sdd = x[cl.X_S], x[cl.X_SD], aux[cl.A_SDD]
+        q, d1, d2 = problem.reference.point(s)
+        qf, df, d2f = tl.foot_reference(FOOT, s)
+        Qd = np.concatenate([[qf], q])
+        D1 = np.concatenate([[df], d1])
+        D2 = np.concatenate([[d2f], d2])
+        Q = np.concatenate([[x[tl.X_QF]], x[:5]])
+        dQ = np.concatenate([[x[tl.X_DQF]], x[5:10]])
+        e = Q - Qd
+        z = eps * (dQ - D1 * sd)
+        phi = e + _sig(z, 2.0 - nu, delta) / (2.0 - nu)
+        psi = -_sig(z, nu, delta) - _sig(phi, nu / (2.0 - nu), delta)
+        expected = D1 * sdd + D2 * sd**2 + psi / eps**2
+        got = np.concatenate([[dx[tl.X_DQF]], dx[5:10]])
+        assert abs(psi[0]) / eps**2 > 1.0  # the foot's error is fed back, visibly (rad/s^2)
+        assert np.allclose(got, expected, rtol=1e-9, atol=1e-9)

@@ -1,28 +1,27 @@
 """The full-order closed loop while the stance foot pivots on its toe (the toe-rotation sub-phase).
 
 State ``x`` (``N_XT`` = 15): the closed loop's 13 (copwalk.core.closed_loop.X_*: q, dq, s, sdot, W),
-q_5 read as the ankle angle from the foot's normal, then the foot's angle q_f about the toe and its
-rate (``X_QF``, ``X_DQF``; copwalk.core.toe_model). With the foot flat (q_f = dq_f = 0) the first 13
-entries mean what they mean in the flat-foot loop, so the flat -> pivot switch appends two zeros.
+q_5 the stance shank's angle from the vertical as in the path (docs/toe-rotation.md), then the foot's
+angle q_f about the toe and its rate (``X_QF``, ``X_DQF``). With the foot flat (q_f = dq_f = 0) the
+first 13 entries mean what they mean in the flat-foot loop, so the flat -> pivot switch appends two
+zeros. The 6-DoF model (copwalk.core.toe_model) reads Q = (q_f, q_1..q_4, q_5 - q_f), the ankle angle
+from the foot's normal.
 
-The controller (its model ``pc``) treats the six coordinates Q = (q_f, q) as it treats q in the flat
-phase (Sect. 3.2): the desired accelerations are affine in sddot,
+The controller (its model ``pc``) treats the six coordinates (q_f, q) as it treats q in the flat
+phase (Sect. 3.2): their desired accelerations are affine in sddot,
 
-    ddQ^d = Q^d'(s) sddot + V,   V = Q^d''(s) sdot^2 + psi / eps^2   (eqs. 18-20),
+    dd(q_f, q)^d = r'(s) sddot + V,   V = r''(s) sdot^2 + psi / eps^2   (eqs. 18-20),
 
-with the finite-time term psi of eq. (19) on every coordinate, the foot's angle included: the foot's
-angle is the sixth output, in the place the CoP holds in the flat phase. The foot row of the 6-DoF
-dynamics is unactuated, M_6[f] ddQ + h_6[f] = 0, and gives sddot (the counterpart of eq. 22):
+r = (q_f^d, q^d) (q_f^d of copwalk.core.toe, from ``pc``'s P_TOE_*), with the finite-time term psi of
+eq. (19) on every coordinate, the foot's angle included: the foot's angle is the sixth output, in the
+place the CoP holds in the flat phase. Mapped to Q (the ankle row minus the foot's), the foot row of
+the 6-DoF dynamics is unactuated, M_6[f] ddQ + h_6[f] = 0, and gives sddot (the counterpart of 22):
 
-    sddot = -(M_6[f] V + h_6[f]) / (M_6[f] Q^d'),
+    sddot = -(M_6[f] V_Q + h_6[f]) / (M_6[f] Q^d'),
 
 the five joint rows give the torques, Gamma = M_6[q] ddQ^d + h_6[q] (eq. 23). In the sub-phase both
 laws are the same law: the CoP is at the toe, nothing is left to choose. The plant (``pp``) turns
 about its toe: M_6 ddQ = (0, Gamma) - h_6, the toe's reaction R from copwalk.core.toe_model.
-
-The foot's reference q_f^d(s) is a polynomial in (s - s_r) with neither constant nor linear term
-(zero angle and slope at s_r, so no velocity jumps), zero before s_r: ``foot[FT_START]`` = s_r,
-``foot[FT_N]`` = n, ``foot[FT_C:FT_C + n]`` the coefficients of (s - s_r)^2 ... (s - s_r)^(n + 1).
 
 Guards (the closed loop's ``E_*`` indices, so the events machinery reads them unchanged): R_z at the
 toe (took off), q_f (the heel came down: HEEL_DOWN), sdot (fell back), the relative denominator of
@@ -36,17 +35,19 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, TB_SWING
+from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, P_TOE_ANGLE, P_TOE_START, TB_SWING
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_GMODE, A_HEEL, A_LPLAN, A_MODE, A_POWER, A_RX, A_RZ,
                                       A_SAT, A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
                                       E_MISSED, E_MODE, E_SING, E_TOE, E_TOOK_OFF, K_ANKLE_BIAS, K_C_B, K_C_NU,
                                       K_C_PHI, K_DELTA, K_EPS, K_IMPACT_H, K_MISSED_S, K_NOMINAL, K_NU, K_P_B,
                                       K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
                                       N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, sig)
+from copwalk.core.cop import RIGHT
 from copwalk.core.jit import kernel
 from copwalk.core.laws import MODE_FREE
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
+from copwalk.core.toe import FA_D1, FA_D2, FA_Q, FA_SIZE, foot_angle_into
 from copwalk.core.toe_model import (N_Y, TT_ANK, TT_B5, TT_G, TT_H, TT_M, TT_SIZE, Y_DQ, Y_DQF, Y_Q, Y_QF, heel_height,
                                     toe_reaction_into, toe_terms)
 
@@ -54,11 +55,6 @@ from copwalk.core.toe_model import (N_Y, TT_ANK, TT_B5, TT_G, TT_H, TT_M, TT_SIZ
 X_QF = N_X  # q_f, rad
 X_DQF = N_X + 1
 N_XT = N_X + 2
-
-# ---- the foot's reference ----------------------------------------------------------------------------
-FT_START = 0  # s_r
-FT_N = 1  # number of coefficients
-FT_C = 2  # coefficients of (s - s_r)^2, (s - s_r)^3, ...
 
 # ---- auxiliary outputs: the closed loop's (copwalk.core.closed_loop.A_*), then -------------------
 A_DDQF = N_AUX  # plant ddq_f
@@ -77,25 +73,8 @@ WT_DDQ = WT_V + 6  # ddQ^d (6)
 WT_B = WT_DDQ + 6  # right-hand side of the plant's solve (6)
 WT_L = WT_B + 6  # Cholesky factor (36)
 WT_R = WT_L + 36  # toe reaction (2)
-WT_SIZE = WT_R + 2
-
-
-@kernel
-def foot_reference(foot, s):
-    """(q_f^d, dq_f^d/ds, d2q_f^d/ds2) at s: 0 up to s_r, then the polynomial of ``foot``."""
-    u = s - foot[FT_START]
-    if u <= 0.0:
-        return 0.0, 0.0, 0.0
-    n = int(foot[FT_N])
-    a = 0.0
-    da = 0.0
-    dda = 0.0
-    for k in range(n - 1, -1, -1):  # Horner on c_k u^(k + 2)
-        dda = dda * u + 2.0 * da
-        da = da * u + a
-        a = a * u + foot[FT_C + k]
-    # a(u) = sum c_k u^k; q_f = u^2 a, q_f' = 2 u a + u^2 a', q_f'' = 2 a + 4 u a' + u^2 a''
-    return u * u * a, 2.0 * u * a + u * u * da, 2.0 * a + 4.0 * u * da + u * u * dda
+WT_FA = WT_R + 2  # q_f^d and its s-derivatives (copwalk.core.toe.FA_*)
+WT_SIZE = WT_FA + FA_SIZE
 
 
 @kernel
@@ -114,7 +93,7 @@ def _finite_time(e, de, ctrl):
 
 
 @kernel
-def pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w):
+def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
     """dx/dt and the auxiliary outputs (``A_*``, N_AUXT) of the pivoting closed loop at state x
     (N_XT); returns a status code (SINGULAR on an exactly zero denominator, else COMPLETED)."""
     s = x[X_S]
@@ -125,9 +104,14 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w):
     for i in range(5):
         w[WT_Y + Y_Q + i] = x[X_Q + i]
         w[WT_Y + Y_DQ + i] = x[X_DQ + i]
+    w[WT_Y + Y_Q + 4] -= x[X_QF]  # the ankle from the foot's normal
+    w[WT_Y + Y_DQ + 4] -= x[X_DQF]
     toe_terms(pc, w, WT_Y, w, WT_C)
     path_into(coeffs, s, w, WT_QD)
-    qf, dqf, ddqf = foot_reference(foot, s)
+    foot_angle_into(pc[P_TOE_START], pc[P_TOE_ANGLE], s, RIGHT, w, WT_FA)  # at s_r: the rotation's side
+    qf = w[WT_FA + FA_Q]
+    dqf = w[WT_FA + FA_D1]
+    ddqf = w[WT_FA + FA_D2]
     rq = WT_RD
     rd = WT_RD + 6
     rdd = WT_RD + 12
@@ -140,12 +124,17 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w):
         w[rdd + 1 + i] = w[WT_QD + PT_D2 + i]
     inv_eps2 = 1.0 / (ctrl[K_EPS] * ctrl[K_EPS])
     err = 0.0
-    for k in range(6):
-        e = w[WT_Y + k] - w[rq + k]
-        de = w[WT_Y + 6 + k] - w[rd + k] * sd
+    for k in range(6):  # the errors of (q_f, q), the state's own coordinates
+        xk = x[X_QF] if k == 0 else x[X_Q + k - 1]
+        dxk = x[X_DQF] if k == 0 else x[X_DQ + k - 1]
+        e = xk - w[rq + k]
+        de = dxk - w[rd + k] * sd
         if k > 0 and abs(e) > err:
             err = abs(e)
         w[WT_V + k] = w[rdd + k] * sd * sd + _finite_time(e, de, ctrl) * inv_eps2  # (20)
+    # to Q: the ankle's acceleration from the foot's normal is the shank's minus the foot's
+    w[WT_V + 5] -= w[WT_V]
+    w[rd + 5] -= w[rd]
     # the unactuated foot row gives sddot
     num = w[WT_C + TT_H]
     den = 0.0
@@ -200,6 +189,7 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w):
     toe_reaction_into(pp, w, op, w, WT_B, w, WT_R)
     for i in range(5):
         aux[A_DDQ + i] = w[WT_B + 1 + i]
+    aux[A_DDQ + 4] += w[WT_B]  # back to the shank's absolute angle
     aux[A_DDQF] = w[WT_B]
     aux[A_SDD] = sdd
     aux[A_RX] = w[WT_R]
@@ -220,7 +210,7 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w):
     for i in range(5):
         dx[X_Q + i] = x[X_DQ + i]
         dx[X_DQ + i] = aux[A_DDQ + i]
-        power += aux[A_TQ + i] * x[X_DQ + i]
+        power += aux[A_TQ + i] * w[WT_Y + Y_DQ + i]  # Gamma_5 on the ankle's rate from the foot
     aux[A_POWER] = power
     dx[X_S] = sd
     dx[X_SD] = sdd
@@ -253,12 +243,12 @@ assert PIVOT_EVENT_CODE.shape[0] == N_EV
 
 
 @kernel
-def pivot_closed_loop(x, pc, pp, coeffs, foot, ctrl):
+def pivot_closed_loop(x, pc, pp, coeffs, ctrl):
     """(dx/dt, aux, code) of the pivoting loop at one state, allocating: Python callers and tests."""
     dx = np.empty(N_XT)
     aux = np.empty(N_AUXT)
     w = np.zeros(WT_SIZE)
-    code = pivot_rhs(x, dx, aux, pc, pp, coeffs, foot, ctrl, w)
+    code = pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w)
     return dx, aux, code
 
 
@@ -271,6 +261,8 @@ def pivot_energy(p, x):
     for i in range(5):
         y[Y_Q + i] = x[X_Q + i]
         y[Y_DQ + i] = x[X_DQ + i]
+    y[Y_Q + 4] -= x[X_QF]
+    y[Y_DQ + 4] -= x[X_DQF]
     w = np.zeros(TT_SIZE)
     toe_terms(p, y, 0, w, 0)
     kinetic = 0.0

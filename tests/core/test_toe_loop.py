@@ -18,21 +18,26 @@ from copwalk.core import laws
 from copwalk.core import status
 from copwalk.core import toe_loop as tl
 from copwalk.core import toe_model as toe
+from copwalk.core.toe import foot_angle
 from copwalk.core.biped import P_HP, P_LMAX, joint_positions, swing_foot_height
 from copwalk.problem import Problem
 
-S_R = 0.6
-FOOT = np.array([S_R, 2.0, 0.9, 0.8])  # q_f^d = 0.9 u^2 + 0.8 u^3, u = s - s_r (a provisional profile)
+S_R = 0.7  # configs/toe-roll.yaml: s_r 0.7, q_f^d(1) 2 deg
 
 
 @pytest.fixture(scope="module")
 def problem():
-    return Problem.from_config(load_config())
+    return Problem.from_config(load_config("configs/toe-roll.yaml"))
+
+
+def foot_reference(problem, s):
+    """(q_f^d, its first two s-derivatives) of the controller's toe roll (copwalk.core.toe)."""
+    return foot_angle(problem.pc, s, 0)[:3]
 
 
 def _state(problem, s, sdot, rng=None, scale=0.0):
     q, d1, _ = problem.reference.point(s)
-    qf, dqf, _ = tl.foot_reference(FOOT, s)
+    qf, dqf, _ = foot_reference(problem, s)
     x = np.zeros(tl.N_XT)
     x[:5], x[5:10], x[cl.X_S], x[cl.X_SD] = q, d1 * sdot, s, sdot
     x[tl.X_QF], x[tl.X_DQF] = qf, dqf * sdot
@@ -51,22 +56,7 @@ def _ctrl(problem, nominal: bool, ankle_bias: float = 0.0):
 
 
 def _rhs(problem, x, ctrl):
-    return tl.pivot_closed_loop(x, problem.pc, problem.pp, problem.reference.coeffs, FOOT, ctrl)
-
-
-def test_foot_reference_is_flat_then_rises_with_zero_slope():
-    assert tl.foot_reference(FOOT, 0.3) == (0.0, 0.0, 0.0)
-    assert tl.foot_reference(FOOT, S_R) == (0.0, 0.0, 0.0)
-    h = 1e-6
-    for s in (0.65, 0.8, 1.0):
-        qf, d1, d2 = tl.foot_reference(FOOT, s)
-        u = s - S_R
-        assert qf == pytest.approx(0.9 * u**2 + 0.8 * u**3, rel=1e-14)
-        assert d1 == pytest.approx((tl.foot_reference(FOOT, s + h)[0] - tl.foot_reference(FOOT, s - h)[0]) / (2 * h),
-                                   rel=1e-8)
-        assert d2 == pytest.approx((tl.foot_reference(FOOT, s + h)[1] - tl.foot_reference(FOOT, s - h)[1]) / (2 * h),
-                                   rel=1e-7)
-    assert tl.foot_reference(FOOT, S_R + 1e-9)[1] < 1e-8  # the slope starts at zero
+    return tl.pivot_closed_loop(x, problem.pc, problem.pp, problem.reference.coeffs, ctrl)
 
 
 def test_the_plant_follows_the_six_desired_accelerations(problem):
@@ -81,15 +71,18 @@ def test_the_plant_follows_the_six_desired_accelerations(problem):
         assert c1 == c0 == status.COMPLETED
         assert np.max(np.abs(dx1 - dx0)) < 1e-9 * max(1.0, np.max(np.abs(dx1)))
         # the plant's foot row: M_6[f] ddQ + h_6[f] = 0
-        Q = np.concatenate([[x[tl.X_QF]], x[:5]])
+        Q = np.concatenate([[x[tl.X_QF]], x[:5]])  # the model's Q: the ankle from the foot's normal
         dQ = np.concatenate([[x[tl.X_DQF]], x[5:10]])
-        M, h, _, _, _ = toe.toe_dynamics_terms(problem.pp, Q, dQ)
         ddQ = np.concatenate([[dx0[tl.X_DQF]], dx0[5:10]])
+        Q[5] -= Q[0]
+        dQ[5] -= dQ[0]
+        ddQ[5] -= ddQ[0]
+        M, h, _, _, _ = toe.toe_dynamics_terms(problem.pp, Q, dQ)
         assert abs(M[0] @ ddQ + h[0]) < 1e-9 * np.max(np.abs(h))
         assert np.allclose(M[1:] @ ddQ + h[1:], aux0[cl.A_TQ:cl.A_TQ + 5], rtol=0, atol=1e-9)
         if k == 0:  # on the path: the errors are zero, ddQ = Q' sddot + Q'' sdot^2
             q, d1, d2 = problem.reference.point(x[cl.X_S])
-            qf, df, d2f = tl.foot_reference(FOOT, x[cl.X_S])
+            qf, df, d2f = foot_reference(problem, x[cl.X_S])
             sd, sdd = x[cl.X_SD], aux1[cl.A_SDD]
             assert np.allclose(dx1[5:10], d1 * sdd + d2 * sd**2, rtol=0, atol=1e-12)
             assert dx1[tl.X_DQF] == pytest.approx(df * sdd + d2f * sd**2, abs=1e-12)
@@ -153,12 +146,10 @@ def test_guards(problem):
     _, aux0, _ = _rhs(problem, x0, ctrl)
     assert aux0[cl.A_SWING] == pytest.approx(swing_foot_height(problem.pc, x[:5]), abs=1e-14)
     # turned, the swing sole's height is the ankle's rise above the toe plus the swing ankle's height
-    # above the stance ankle (the robot turned with the foot: shank angle q_5 + q_f) minus h_p
+    # above the stance ankle  minus h_p
     r_a = np.empty(6)
     toe.ankle_from_toe_into(problem.pc, x[tl.X_QF], r_a, 0)
-    q_abs = x[:5].copy()
-    q_abs[4] += x[tl.X_QF]
-    swing = joint_positions(problem.pc, q_abs)[5]
+    swing = joint_positions(problem.pc, x[:5])[5]  # q_5 is the shank's absolute angle
     assert aux[cl.A_SWING] == pytest.approx(r_a[1] + swing[1] - problem.pc[P_HP], abs=1e-14)
     assert abs(aux[cl.A_SWING] - aux0[cl.A_SWING]) > 1e-3  # the foot's angle matters (3 mm at q_f = 0.04)
 
@@ -180,7 +171,7 @@ def test_finite_time_feedback_on_all_six_coordinates(problem):
         dx, aux, _ = _rhs(problem, x, _ctrl(problem, False))
         s, sd, sdd = x[cl.X_S], x[cl.X_SD], aux[cl.A_SDD]
         q, d1, d2 = problem.reference.point(s)
-        qf, df, d2f = tl.foot_reference(FOOT, s)
+        qf, df, d2f = foot_reference(problem, s)
         Qd = np.concatenate([[qf], q])
         D1 = np.concatenate([[df], d1])
         D2 = np.concatenate([[d2f], d2])

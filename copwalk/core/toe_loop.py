@@ -25,8 +25,8 @@ about its toe: M_6 ddQ = (0, Gamma) - h_6, the toe's reaction R from copwalk.cor
 
 Guards (the closed loop's ``E_*`` indices, so the events machinery reads them unchanged): R_z at the
 toe (took off), q_f (the heel came down: HEEL_DOWN), sdot (fell back), the relative denominator of
-sddot minus sing_tol (singular), the swing foot's height above the ground (the impact; the ground
-is the toe's level, not h_p below the rotated ankle), s_missed - s; the CoP guard at the toe and
+sddot minus sing_tol (singular), the swing sole's height above the ground (the ground is the toe's
+level, not h_p below the rotated ankle) minus that of the path's landing (the impact), s_missed - s; the CoP guard at the toe and
 law 2's switch have no meaning here and are held at 1.
 """
 
@@ -60,7 +60,8 @@ N_XT = N_X + 2
 A_DDQF = N_AUX  # plant ddq_f
 A_HEEL_Z = N_AUX + 1  # height of the stance heel, m
 A_QF_ERR = N_AUX + 2  # q_f - q_f^d(s), rad
-N_AUXT = N_AUX + 3
+A_LAND = N_AUX + 3  # the swing sole's height above the ground at which the path lands, m
+N_AUXT = N_AUX + 4
 
 # ---- workspace -----------------------------------------------------------------------------------------
 WT_C = 0  # controller's toe-model block (copwalk.core.toe_model.TT_*)
@@ -203,6 +204,11 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
     # the swing sole above the ground: the stance ankle's height above the toe, the swing ankle above
     # the stance ankle, h_p down to the sole
     aux[A_SWING] = w[WT_C + TT_ANK + 1] + w[WT_C + TT_B5 + TB_SWING] - pc[P_HP]
+    # the path lands at q^d(1) with the foot at q_f^d(1) = P_TOE_ANGLE: its swing sole is then
+    # K_IMPACT_H (the height of the impact surface from the sole's flat-foot level) plus the stance
+    # ankle's rise above h_p above the ground
+    qe = pc[P_TOE_ANGLE]
+    aux[A_LAND] = ctrl[K_IMPACT_H] + pc[P_LMAX] * np.sin(qe) + pc[P_HP] * (np.cos(qe) - 1.0)
     aux[A_ERR] = err
     aux[A_HEEL_Z] = heel_height(pp, x[X_QF])
     aux[A_QF_ERR] = x[X_QF] - qf
@@ -228,7 +234,7 @@ def pivot_guards_into(x, aux, ctrl, g):
     g[E_TOE] = 1.0
     g[E_FELL] = x[X_SD]
     g[E_SING] = aux[A_SING] - ctrl[K_SING_TOL]
-    g[E_IMPACT] = aux[A_SWING] - ctrl[K_IMPACT_H]
+    g[E_IMPACT] = aux[A_SWING] - aux[A_LAND]
     g[E_MISSED] = ctrl[K_MISSED_S] - x[X_S]
     g[E_MODE] = 1.0
 

@@ -1,0 +1,202 @@
+"""The full-order plant with toe roll: the contact mode decided by the plant, driven by SciPy.
+
+A reference implementation of the toe-rotation sub-phase in the full-order hybrid system (the
+numba loop of copwalk.core.hybrid knows only the flat foot), in the shape of
+:mod:`copwalk.analysis.scipy_check`: ``scipy.integrate.solve_ivp`` with one terminal event per
+guard (direction -1).
+
+Modes of a step. The controller uses the flat-foot law (copwalk.core.closed_loop) while s < s_r and
+the foot is flat, the pivot law (copwalk.core.toe_loop: sddot from the foot row) once s >= s_r or the
+foot turns. The plant's contact is flat until the flat contact would need the CoP beyond the toe,
+then it pivots about the toe; it is flat again only through a heel impact (q_f back to 0), which is
+the labelled failure ``heel_down`` for now. So a step is
+
+* ``flat``: flat plant, flat law, until s = s_r (the controller's switch) or the CoP reaches the toe
+  (the plant's switch: the rotation starts early), or a failure;
+* at s = s_r with the foot flat: the pivot law's torques either need the CoP beyond the toe (the
+  flat plant's own CoP with those torques is past l_max: the plant pivots at once) or not, and then
+* ``late``: flat plant, pivot law, until the CoP reaches the toe (the rotation starts late);
+* ``pivot``: the plant turns about its toe under the pivot law until the impact or a failure
+  (the heel down, the toe lifting, ...).
+
+The impact with the foot on its toe is copwalk.core.toe_impact (the foot's rate kept across it); the
+old toe must then move upwards, else the step ends ``toe_stays`` (a label: no kernel code yet).
+Each step reports where the rotation started (s and t; NaN if it never did).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from copwalk.core import closed_loop as cl
+from copwalk.core import toe_loop as tl
+from copwalk.core.biped import P_LMAX, P_LMIN, P_TOE_START, cop_position, forward_dynamics
+from copwalk.core.laws import MODE_NATURAL
+from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
+from copwalk.problem import Problem
+
+FLAT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "cop_outside", cl.E_FELL: "fell_back",
+                 cl.E_SING: "singular", cl.E_MISSED: "guard_missed"}
+PIVOT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "heel_down", cl.E_FELL: "fell_back",
+                  cl.E_SING: "singular", cl.E_MISSED: "guard_missed"}
+
+
+def _event(fn, direction=-1):
+    fn.terminal, fn.direction = True, direction
+    return fn
+
+
+def _flat_plant_pivot_law(problem, x, ctrl):
+    """dx/dt (N_X) and the guards of the flat plant under the pivot law (the ``late`` mode): the pivot
+    law's torques at q_f = 0, the flat plant's dynamics and CoP."""
+    y = np.zeros(tl.N_XT)
+    y[:cl.N_X] = x
+    dxt, aux, _ = tl.pivot_closed_loop(y, problem.pc, problem.pp, problem.reference.coeffs, ctrl)
+    torque = aux[cl.A_TQ:cl.A_TQ + 5].copy()
+    q, dq = x[:5].copy(), x[5:10].copy()
+    ddq = forward_dynamics(problem.pp, q, dq, torque)
+    l, rz = cop_position(problem.pp, q, dq, ddq)
+    dx = np.concatenate([dq, ddq, [x[cl.X_SD], dxt[cl.X_SD], torque @ dq]])
+    g = np.ones(cl.N_EV)
+    g[cl.E_TOOK_OFF] = rz
+    g[cl.E_HEEL] = (l + problem.pp[P_LMIN]) * rz
+    g[cl.E_TOE] = (problem.pp[P_LMAX] - l) * rz
+    g[cl.E_FELL] = x[cl.X_SD]
+    g[cl.E_IMPACT] = aux[cl.A_SWING] - aux[tl.A_LAND]
+    g[cl.E_MISSED] = ctrl[cl.K_MISSED_S] - x[cl.X_S]
+    return dx, g, l
+
+
+def _run(fun, guard, t, x, t_max, rtol, atol, events):
+    """solve_ivp until the first of ``events`` ({name: (guard index or callable, direction)})."""
+    fns, names = [], []
+    for name, (which, direction) in events.items():
+        if callable(which):
+            fns.append(_event(lambda tt, xx, f=which: f(xx), direction))
+        else:
+            fns.append(_event(lambda tt, xx, i=which: guard(xx)[i], direction))
+        names.append(name)
+    sol = solve_ivp(lambda tt, xx: fun(xx), (t, t_max), x, method="RK45", rtol=rtol, atol=atol, events=fns)
+    if sol.status == -1:
+        return "not_finite", sol.t[-1], sol.y[:, -1], sol.nfev
+    hit = [(te[0], i) for i, te in enumerate(sol.t_events) if len(te)]
+    if not hit:
+        return "max_time", sol.t[-1], sol.y[:, -1], sol.nfev
+    t_ev, i_ev = min(hit)
+    return names[i_ev], t_ev, sol.y_events[i_ev][0].copy(), sol.nfev
+
+
+def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None, ctrl: np.ndarray | None = None,
+                 rtol: float | None = None, atol: float | None = None) -> dict:
+    """Run ``steps`` steps of the full-order plant with the contact modes of the module docstring.
+
+    Returns a dict: ``outcome`` (a label), ``t``, and per completed step ``sdot_end`` (sdot at the
+    impact), ``rotation_s`` and ``rotation_t`` (where the plant started pivoting), ``start_mode``
+    ("early": the CoP reached the toe before s_r, "at_s_r", "late": after it), ``qf_impact``,
+    ``v_toe`` (the old toe's velocity after the impact), ``x_impact`` (the 15-state before it)."""
+    sim = problem.config.sim
+    rtol = sim.rtol if rtol is None else rtol
+    atol = sim.atol if atol is None else atol
+    t_max = sim.max_time
+    ctrl = problem.ctrl.copy() if ctrl is None else ctrl
+    ctrl[cl.K_COP_TOL] = 0.0  # the toe itself is the switch, not a tolerance beyond it
+    pc, pp, coeffs, cop, lp = problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp
+    s_r = float(pc[P_TOE_START])
+    out = {k: [] for k in ("sdot_end", "rotation_s", "rotation_t", "start_mode", "qf_impact", "v_toe", "x_impact")}
+    out["nfev"] = 0
+
+    def flat(x):
+        return cl.closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, MODE_NATURAL)
+
+    def flat_fun(x):
+        return flat(x)[0]
+
+    def flat_guard(x):
+        return cl.guards(x, flat(x)[1], ctrl)
+
+    def pivot_fun(x):
+        return tl.pivot_closed_loop(x, pc, pp, coeffs, ctrl)[0]
+
+    def pivot_guard(x):
+        g = np.empty(cl.N_EV)
+        tl.pivot_guards_into(x, tl.pivot_closed_loop(x, pc, pp, coeffs, ctrl)[1], ctrl, g)
+        return g
+
+    def late_fun(x):
+        return _flat_plant_pivot_law(problem, x, ctrl)[0]
+
+    def late_guard(x):
+        return _flat_plant_pivot_law(problem, x, ctrl)[1]
+
+    def finish(outcome, t):
+        out.update(outcome=outcome, t=t)
+        for k in ("sdot_end", "rotation_s", "rotation_t", "qf_impact"):
+            out[k] = np.array(out[k], dtype=float)
+        return out
+
+    x = problem.initial_state() if x0 is None else np.array(x0[:cl.N_X], dtype=np.float64)
+    t = 0.0
+    for _ in range(steps):
+        mode, start_mode = "flat", ""
+        armed = flat_guard(x)[cl.E_IMPACT] > 0.0
+        while True:
+            fun, guard, fails = {"flat": (flat_fun, flat_guard, FLAT_FAILURES),
+                                 "late": (late_fun, late_guard, FLAT_FAILURES),
+                                 "pivot": (pivot_fun, pivot_guard, PIVOT_FAILURES)}[mode]
+            events = {name: (i, -1) for i, name in fails.items()}
+            events["impact" if armed else "lift"] = (cl.E_IMPACT, -1 if armed else 1)
+            if mode != "pivot":
+                events["toe"] = (cl.E_TOE, -1)
+            if mode == "flat":
+                events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
+            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events)
+            out["nfev"] += nfev
+            if name == "lift":
+                armed = True
+                continue
+            if name in ("toe", "s_r"):
+                if name == "s_r":  # the controller turns to the pivot law: does the foot have to turn?
+                    x[cl.X_S] = max(x[cl.X_S], s_r)  # the located root, taken on the rotation's side
+                    _, _, l_late = _flat_plant_pivot_law(problem, x, ctrl)
+                    if l_late < pp[P_LMAX]:
+                        mode = "late"
+                        continue
+                start_mode = start_mode or ("early" if mode == "flat" and name == "toe" else
+                                            "late" if mode == "late" else "at_s_r")
+                out["rotation_s"].append(x[cl.X_S])
+                out["rotation_t"].append(t)
+                out["start_mode"].append(start_mode)
+                x = np.concatenate([x, [0.0, 0.0]])
+                mode = "pivot"
+                continue
+            if name != "impact":
+                return finish(name, t)
+            break
+        if x[cl.X_S] < ctrl[cl.K_SCUFF_S]:
+            return finish("scuff", t)
+        out["sdot_end"].append(x[cl.X_SD])
+        out["x_impact"].append(x.copy())
+        if mode != "pivot":  # landed with the foot flat: the flat impact
+            out["rotation_s"].append(math.nan)
+            out["rotation_t"].append(math.nan)
+            out["start_mode"].append("none")
+            x = np.concatenate([x, [0.0, 0.0]])
+        Q = np.concatenate([[x[tl.X_QF]], x[:5]])
+        dQ = np.concatenate([[x[tl.X_DQF]], x[5:10]])
+        Q[5] -= Q[0]
+        dQ[5] -= dQ[0]
+        q_new, dq_new, _, _, v_toe, _ = toe_impact(pp, Q, dQ, FOOT_RATE_KEPT)
+        out["qf_impact"].append(x[tl.X_QF])
+        out["v_toe"].append(v_toe)
+        if mode == "pivot" and not v_toe[1] > 0.0:
+            return finish("toe_stays", t)
+        x_new = np.zeros(cl.N_X)
+        x_new[:5], x_new[5:10] = q_new, dq_new
+        d1 = coeffs[:, 1]
+        x_new[cl.X_SD] = x[cl.X_SD] / problem.restart if problem.restart > 0.0 else float(d1 @ dq_new / (d1 @ d1))
+        x = x_new
+    out["x_end"] = x
+    return finish("completed", t)

@@ -200,3 +200,24 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
         x = x_new
     out["x_end"] = x
     return finish("completed", t)
+
+
+def return_map_jacobian(problem: Problem, x0: np.ndarray, h: float = 1e-6, rtol: float = 1e-12,
+                        atol: float = 1e-12) -> np.ndarray:
+    """Central differences of the full-order return map at the section s = 0 after an impact, in the
+    coordinates (q, dq, sdot) (11; s = 0 and W = 0 on the section): the monodromy matrix of one step
+    with the flat -> pivot switch, the pivot sub-phase and the toe landing inside. Each column's
+    runs must end like the unperturbed one (completed); a failure is a ValueError."""
+    idx = list(range(10)) + [cl.X_SD]
+    jac = np.empty((11, 11))
+    for j, k in enumerate(idx):
+        ends = []
+        for sign in (1.0, -1.0):
+            x = np.array(x0[:cl.N_X], dtype=np.float64)
+            x[k] += sign * h
+            r = simulate_toe(problem, steps=1, x0=x, rtol=rtol, atol=atol)
+            if r["outcome"] != "completed":
+                raise ValueError(f"coordinate {k} perturbed by {sign * h:g}: the step ended {r['outcome']}")
+            ends.append(r["x_end"][idx])
+        jac[:, j] = (ends[0] - ends[1]) / (2.0 * h)
+    return jac

@@ -1,0 +1,69 @@
+"""The full-order plant with toe roll (copwalk.analysis.toe_contact) against the reduced model of the
+toe-rotation sub-phase (copwalk.core.toe, zd_table): the nominal gait pivots at s_r, lands on the
+reduced cycle with the foot at q_f^d(1) and the old toe lifting; the return map's slope by central
+differences of the full-order plant is the reduced slope."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from copwalk.analysis.toe_contact import simulate_toe
+from copwalk.config import load_config, with_overrides
+from copwalk.core import closed_loop as cl
+from copwalk.core.biped import P_TOE_ANGLE, P_TOE_START
+from copwalk.problem import Problem
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["sim.speed_factor=1"]))
+
+
+def _on_path(problem, sd0):
+    q, d1, _ = problem.reference.point(0.0)
+    x = np.zeros(cl.N_X)
+    x[:5], x[5:10], x[cl.X_SD] = q, d1 * sd0, sd0
+    return x
+
+
+def test_nominal_gait_pivots_at_s_r_on_the_reduced_cycle(problem):
+    fp = problem.cycle.fixed_point
+    r = simulate_toe(problem, steps=4, rtol=1e-11, atol=1e-12)
+    assert r["outcome"] == "completed"
+    assert np.allclose(r["sdot_end"], fp, rtol=1e-9, atol=0)
+    assert r["start_mode"] == ["at_s_r"] * 4
+    assert np.allclose(r["rotation_s"], problem.pc[P_TOE_START], rtol=0, atol=1e-12)
+    assert np.all(np.diff(r["rotation_t"]) > 0.3)  # one rotation per step
+    assert np.allclose(r["qf_impact"], problem.pc[P_TOE_ANGLE], rtol=1e-9)  # 2 deg at the landing
+    assert all(v[1] > 0.1 for v in r["v_toe"])  # the old toe lifts
+
+
+def test_central_differences_give_the_reduced_slope(problem):
+    """sdot_{k+1}(1) against sdot_k(1) on the path: (sdot(1)(+) - sdot(1)(-)) / (2 h sdot(0)) / alpha,
+    h = 1e-4 (truncation ~1e-9), equals the reduced slope to 1e-8 (the toe-rotation sub-phase and
+    the flat -> pivot switch inside the full-order step)."""
+    fp, alpha, h = problem.cycle.fixed_point, problem.alpha, 1e-4
+    sd0 = fp / alpha
+    ends = [simulate_toe(problem, steps=1, x0=_on_path(problem, sd0 * (1 + k * h)), rtol=1e-12, atol=1e-12)
+            for k in (1, -1)]
+    assert all(e["start_mode"] == ["at_s_r"] for e in ends)
+    slope = (ends[0]["sdot_end"][0] - ends[1]["sdot_end"][0]) / (2 * h * sd0) / alpha
+    assert slope == pytest.approx(problem.cycle.slope, abs=1e-8)
+
+
+def _biased(problem, bias):
+    ctrl = problem.ctrl.copy()
+    ctrl[cl.K_ANKLE_BIAS], ctrl[cl.K_NOMINAL] = bias, 0.0
+    return simulate_toe(problem, steps=1, ctrl=ctrl)
+
+
+def test_the_plant_decides_where_the_rotation_starts(problem):
+    """A model error moves the start: an ankle-torque offset of -40 N m on the plant (the CoP 11 cm
+    forward at R_z = 360 N) brings the CoP to the toe before s_r, the plant pivots early; +120 N m
+    keeps the foot flat past s_r under the pivot law until the CoP reaches the toe, late."""
+    s_r = problem.pc[P_TOE_START]
+    early = _biased(problem, -40.0)
+    assert early["start_mode"] == ["early"] and early["rotation_s"][0] < s_r - 0.05
+    late = _biased(problem, 120.0)
+    assert late["start_mode"] == ["late"] and late["rotation_s"][0] > s_r + 1e-3

@@ -37,6 +37,9 @@ def test_nominal_gait_pivots_at_s_r_on_the_reduced_cycle(problem):
     assert np.all(np.diff(r["rotation_t"]) > 0.3)  # one rotation per step
     assert np.allclose(r["qf_impact"], problem.pc[P_TOE_ANGLE], rtol=1e-9)  # 2 deg at the landing
     assert all(v[1] > 0.1 for v in r["v_toe"])  # the old toe lifts
+    # at the config's tolerances too: the controller's switch at s = s_r, located to round-off, is
+    # read on the rotation's side (else the foot would stay flat for an instant, "late" by 1e-12)
+    assert simulate_toe(problem, steps=4)["start_mode"] == ["at_s_r"] * 4
 
 
 def test_central_differences_give_the_reduced_slope(problem):
@@ -67,3 +70,18 @@ def test_the_plant_decides_where_the_rotation_starts(problem):
     assert early["start_mode"] == ["early"] and early["rotation_s"][0] < s_r - 0.05
     late = _biased(problem, 120.0)
     assert late["start_mode"] == ["late"] and late["rotation_s"][0] > s_r + 1e-3
+
+
+@pytest.mark.slow
+def test_floquet_multipliers_by_central_differences(problem):
+    """The 11 x 11 monodromy of one full-order step with toe roll (the section s = 0 after the toe
+    landing), by central differences (h = 1e-5, rtol 1e-12): its dominant multiplier is the reduced
+    slope to 1e-8, every other one is zero to the differences' accuracy (the finite-time controller
+    settles the transverse errors within the step)."""
+    from copwalk.analysis.toe_contact import return_map_jacobian
+
+    x0 = simulate_toe(problem, steps=1, rtol=1e-12, atol=1e-12)["x_end"]
+    ev = np.linalg.eigvals(return_map_jacobian(problem, x0, h=1e-5))
+    ev = ev[np.argsort(-np.abs(ev))]
+    assert abs(ev[0] - problem.cycle.slope) < 1e-8
+    assert np.all(np.abs(ev[1:]) < 1e-6)

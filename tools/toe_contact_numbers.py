@@ -1,0 +1,70 @@
+"""The numbers of docs/toe-contact.md: the pivot law against the reduced toe rows, the full-order
+toe-roll plant on the reduced cycle, the return map's slope and monodromy by central differences, and
+where a plant error starts the rotation.
+
+    PYTHONPATH=. python tools/toe_contact_numbers.py [--floquet]
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+
+from copwalk.analysis.toe_contact import return_map_jacobian, simulate_toe
+from copwalk.config import load_config, with_overrides
+from copwalk.core import closed_loop as cl
+from copwalk.core import toe_loop as tl
+from copwalk.core import zd_table as zt
+from copwalk.core.toe import foot_angle
+from copwalk.problem import Problem
+
+
+def main() -> None:
+    pr = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["sim.speed_factor=1"]))
+    p = pr.pc
+    print("s, reduced sddot, full-order sddot, reduced R_z, full-order R_z (sdot = 2, on the path)")
+    for s0 in (0.72, 0.85, 0.97):
+        v = 2.0
+        row = zt.build_table(p, pr.reference.coeffs, pr.cop, pr.lp, np.array([s0, s0, s0]))[0]
+        ld = row[zt.C_LD]
+        d, a, g = (row[zt.C_D0] + ld * row[zt.C_DL], row[zt.C_A0] + ld * row[zt.C_AL], row[zt.C_G0] + ld * row[zt.C_GL])
+        sdd = -(a * v * v + g) / d
+        rz = row[zt.C_DL] * sdd + row[zt.C_AL] * v * v + row[zt.C_GL]
+        q, d1, _ = pr.reference.point(s0)
+        qf, df, _, _ = foot_angle(p, s0, 0)
+        x = np.zeros(tl.N_XT)
+        x[:5], x[5:10], x[cl.X_S], x[cl.X_SD], x[tl.X_QF], x[tl.X_DQF] = q, d1 * v, s0, v, qf, df * v
+        _, aux, _ = tl.pivot_closed_loop(x, pr.pc, pr.pp, pr.reference.coeffs, pr.ctrl)
+        print(f"{s0} {sdd!r} {aux[cl.A_SDD]!r} {rz!r} {aux[cl.A_RZ]!r}")
+    r = simulate_toe(pr, steps=4, rtol=1e-11, atol=1e-12)
+    print("four steps:", r["outcome"], "sdot(1)", r["sdot_end"], "rotation s", r["rotation_s"], r["start_mode"],
+          "q_f at landing (deg)", np.degrees(r["qf_impact"]), "old toe v_z", [float(v[1]) for v in r["v_toe"]])
+    print("reduced fixed point", pr.cycle.fixed_point, "slope", pr.cycle.slope)
+    fp, alpha = pr.cycle.fixed_point, pr.alpha
+    q0, d10, _ = pr.reference.point(0.0)
+    for h in (1e-3, 1e-4):
+        ends = []
+        for k in (1, -1):
+            sd0 = fp / alpha * (1 + k * h)
+            x = np.zeros(cl.N_X)
+            x[:5], x[5:10], x[cl.X_SD] = q0, d10 * sd0, sd0
+            ends.append(simulate_toe(pr, steps=1, x0=x, rtol=1e-12, atol=1e-12)["sdot_end"][0])
+        print(f"central-difference slope h = {h:g}: {(ends[0] - ends[1]) / (2 * h * fp / alpha) / alpha!r}")
+    for bias in (-40.0, -34.0, -3.0, 3.0, 60.0, 120.0):
+        c = pr.ctrl.copy()
+        c[cl.K_ANKLE_BIAS], c[cl.K_NOMINAL] = bias, 0.0
+        rb = simulate_toe(pr, steps=2, ctrl=c)
+        print(f"ankle offset {bias:+g} N m: {rb['outcome']}, rotation s {rb['rotation_s']}, {rb['start_mode']}")
+    if "--floquet" in sys.argv:
+        t0 = time.time()
+        x0 = simulate_toe(pr, steps=1, rtol=1e-12, atol=1e-12)["x_end"]
+        ev = np.linalg.eigvals(return_map_jacobian(pr, x0, h=1e-5))
+        ev = ev[np.argsort(-np.abs(ev))]
+        print(f"monodromy by central differences (h = 1e-5, {time.time() - t0:.0f} s): {ev[0]!r}, "
+              f"the others below {np.max(np.abs(ev[1:])):.2g}")
+
+
+if __name__ == "__main__":
+    main()

@@ -57,6 +57,12 @@ def main() -> None:
         c[cl.K_ANKLE_BIAS], c[cl.K_NOMINAL] = bias, 0.0
         rb = simulate_toe(pr, steps=2, ctrl=c)
         print(f"ankle offset {bias:+g} N m: {rb['outcome']}, rotation s {rb['rotation_s']}, {rb['start_mode']}")
+    for factor in (1.0, 1.6):
+        p2 = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"),
+                                                ["control.law=2", f"sim.speed_factor={factor}"]))
+        r2 = simulate_toe(p2, steps=3)
+        print(f"law 2 from {factor} x the cyclic speed: {r2['outcome']}, sdot(1) {r2['sdot_end']!r}, rotation s "
+              f"{r2['rotation_s']}, {r2['start_mode']}; reduced {p2.cycle.fixed_point!r}, slope {p2.cycle.slope!r}")
     if "--floquet" in sys.argv:
         t0 = time.time()
         x0 = simulate_toe(pr, steps=1, rtol=1e-12, atol=1e-12)["x_end"]

@@ -11,8 +11,10 @@ foot turns. The plant's contact is flat until the flat contact would need the Co
 then it pivots about the toe; it is flat again only through a heel impact (q_f back to 0), which is
 the labelled failure ``heel_down`` for now. So a step is
 
-* ``flat``: flat plant, flat law, until s = s_r (the controller's switch) or the CoP reaches the toe
-  (the plant's switch: the rotation starts early), or a failure;
+* ``flat``: flat plant, flat law, until s = s_r (the controller's switch) or the CoP passes the toe
+  (the plant's switch: the rotation starts early), or a failure. "Passes" is by the closed loop's
+  K_COP_TOL (1e-6 m): law 2 holds the CoP exactly on the toe when it saturates there, which is still
+  a flat contact, and round-off must not turn it into a rotation;
 * at s = s_r with the foot flat: the pivot law's torques either need the CoP beyond the toe (the
   flat plant's own CoP with those torques is past l_max: the plant pivots at once) or not, and then
 * ``late``: flat plant, pivot law, until the CoP reaches the toe (the rotation starts late);
@@ -62,8 +64,9 @@ def _flat_plant_pivot_law(problem, x, ctrl):
     dx = np.concatenate([dq, ddq, [x[cl.X_SD], dxt[cl.X_SD], torque @ dq]])
     g = np.ones(cl.N_EV)
     g[cl.E_TOOK_OFF] = rz
-    g[cl.E_HEEL] = (l + problem.pp[P_LMIN]) * rz
-    g[cl.E_TOE] = (problem.pp[P_LMAX] - l) * rz
+    tol = ctrl[cl.K_COP_TOL]
+    g[cl.E_HEEL] = (l + problem.pp[P_LMIN] + tol) * rz
+    g[cl.E_TOE] = (problem.pp[P_LMAX] + tol - l) * rz
     g[cl.E_FELL] = x[cl.X_SD]
     g[cl.E_IMPACT] = aux[cl.A_SWING] - aux[tl.A_LAND]
     g[cl.E_MISSED] = ctrl[cl.K_MISSED_S] - x[cl.X_S]
@@ -102,7 +105,6 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     atol = sim.atol if atol is None else atol
     t_max = sim.max_time
     ctrl = problem.ctrl.copy() if ctrl is None else ctrl
-    ctrl[cl.K_COP_TOL] = 0.0  # the toe itself is the switch, not a tolerance beyond it
     pc, pp, coeffs, cop, lp = problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp
     s_r = float(pc[P_TOE_START])
     out = {k: [] for k in ("sdot_end", "rotation_s", "rotation_t", "start_mode", "qf_impact", "v_toe", "x_impact")}
@@ -161,7 +163,7 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
                 if name == "s_r":  # the controller turns to the pivot law: does the foot have to turn?
                     x[cl.X_S] = max(x[cl.X_S], s_r)  # the located root, taken on the rotation's side
                     _, _, l_late = _flat_plant_pivot_law(problem, x, ctrl)
-                    if l_late < pp[P_LMAX]:
+                    if l_late <= pp[P_LMAX] + ctrl[cl.K_COP_TOL]:
                         mode = "late"
                         continue
                 start_mode = start_mode or ("early" if mode == "flat" and name == "toe" else

@@ -85,3 +85,15 @@ def test_floquet_multipliers_by_central_differences(problem):
     ev = ev[np.argsort(-np.abs(ev))]
     assert abs(ev[0] - problem.cycle.slope) < 1e-8
     assert np.all(np.abs(ev[1:]) < 1e-6)
+
+
+def test_law_2_converges_with_toe_roll():
+    """Law 2 from 1.6 times the cyclic speed (the paper's Sect. 5 start): the full-order plant with toe
+    roll is back on the cycle within two steps, rotating at s_r every step (law 2 holds the CoP on
+    the toe edge while saturated there: a flat contact, not a rotation)."""
+    pr = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["control.law=2"]))
+    r = simulate_toe(pr, steps=3)
+    fp = pr.cycle.fixed_point
+    assert r["outcome"] == "completed" and r["start_mode"] == ["at_s_r"] * 3
+    assert abs(r["sdot_end"][0] / fp - 1) > 1e-2
+    assert abs(r["sdot_end"][1] / fp - 1) < 1e-5 and abs(r["sdot_end"][2] / fp - 1) < 1e-6

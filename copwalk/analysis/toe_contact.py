@@ -105,7 +105,9 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     atol = sim.atol if atol is None else atol
     t_max = sim.max_time
     ctrl = problem.ctrl.copy() if ctrl is None else ctrl
-    pc, pp, coeffs, cop, lp = problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp
+    if not problem.law.closed_loop:  # Problem.closed_loop_lp refuses the toe roll: the numba plant has no contact modes
+        raise ValueError(f"law {problem.law.code} has no closed-loop kernels")
+    pc, pp, coeffs, cop, lp = problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp
     s_r = float(pc[P_TOE_START])
     out = {k: [] for k in ("sdot_end", "rotation_s", "rotation_t", "start_mode", "qf_impact", "v_toe", "x_impact")}
     out["nfev"] = 0

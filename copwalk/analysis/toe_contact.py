@@ -94,7 +94,8 @@ def _run(fun, guard, t, x, t_max, rtol, atol, events):
 
 def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None, ctrl: np.ndarray | None = None,
                  rtol: float | None = None, atol: float | None = None) -> dict:
-    """Run ``steps`` steps of the full-order plant with the contact modes of the module docstring.
+    """Run ``steps`` steps of the full-order plant with the contact modes of the module docstring, from
+    ``x0``: a flat-foot state (N_X) or one already pivoting (N_XT, q_f > 0); default the problem's start.
 
     Returns a dict: ``outcome`` (a label), ``t``, and per completed step ``sdot_end`` (sdot at the
     impact), ``rotation_s`` and ``rotation_t`` (where the plant started pivoting), ``start_mode``
@@ -141,11 +142,20 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
             out[k] = np.array(out[k], dtype=float)
         return out
 
-    x = problem.initial_state() if x0 is None else np.array(x0[:cl.N_X], dtype=np.float64)
+    pivoting = x0 is not None and len(x0) == tl.N_XT and x0[tl.X_QF] > 0.0
+    if x0 is None:
+        x = problem.initial_state()
+    else:
+        x = np.array(x0[:tl.N_XT] if pivoting else x0[:cl.N_X], dtype=np.float64)
     t = 0.0
     for _ in range(steps):
-        mode, start_mode = "flat", ""
-        armed = flat_guard(x)[cl.E_IMPACT] > 0.0
+        mode, start_mode = ("pivot", "given") if pivoting else ("flat", "")
+        if pivoting:
+            out["rotation_s"].append(x[cl.X_S])
+            out["rotation_t"].append(t)
+            out["start_mode"].append(start_mode)
+            pivoting = False
+        armed = (pivot_guard(x) if mode == "pivot" else flat_guard(x))[cl.E_IMPACT] > 0.0
         while True:
             fun, guard, fails = {"flat": (flat_fun, flat_guard, FLAT_FAILURES),
                                  "late": (late_fun, late_guard, FLAT_FAILURES),
@@ -177,6 +187,7 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
                 mode = "pivot"
                 continue
             if name != "impact":
+                out["x_end"] = x  # the state at the failure
                 return finish(name, t)
             break
         if x[cl.X_S] < ctrl[cl.K_SCUFF_S]:

@@ -97,3 +97,21 @@ def test_law_2_converges_with_toe_roll():
     assert r["outcome"] == "completed" and r["start_mode"] == ["at_s_r"] * 3
     assert abs(r["sdot_end"][0] / fp - 1) > 1e-2
     assert abs(r["sdot_end"][1] / fp - 1) < 1e-5 and abs(r["sdot_end"][2] / fp - 1) < 1e-6
+
+
+def test_heel_down_is_a_labelled_failure(problem):
+    """Pivoting before s_r, where q_f^d = 0: the pivot law brings the foot back flat, the heel lands
+    (q_f crosses 0 from above) and the step ends ``heel_down`` there, with the foot flat."""
+    from copwalk.core import toe_loop as tl
+
+    s0, sd0 = 0.4, 2.0
+    q, d1, _ = problem.reference.point(s0)
+    x = np.zeros(tl.N_XT)
+    x[:5], x[5:10], x[cl.X_S], x[cl.X_SD] = q, d1 * sd0, s0, sd0
+    x[tl.X_QF] = 0.01
+    r = simulate_toe(problem, steps=1, x0=x)
+    assert r["outcome"] == "heel_down"
+    assert r["start_mode"] == ["given"] and r["rotation_s"][0] == s0
+    x_end = r["x_end"]
+    assert abs(x_end[tl.X_QF]) < 1e-10 and x_end[tl.X_DQF] < 0.0  # the heel lands, moving down
+    assert s0 < x_end[cl.X_S] < problem.pc[P_TOE_START]

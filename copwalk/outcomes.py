@@ -26,16 +26,20 @@ class Outcome(IntEnum):
     NOT_FINITE = _s.NOT_FINITE
     # outcomes of the analyses
     NO_CYCLE = _s.NO_CYCLE
-    CYCLE = 10
-    NO_STEP = 11
-    CONVERGED = 12
-    WALKING = 13
-    INVALID = 14
-    ERROR = 15
-    UNSTABLE = 16
-    OPTIMAL = 17  # copwalk optimize: a feasible optimum, passed the full-order check
-    UNVERIFIED = 18  # a feasible optimum that failed the full-order check
-    INFEASIBLE = 19  # no start ended feasible
+    SLIPPED = _s.SLIPPED
+    IMPOSSIBLE_IMPACT = _s.IMPOSSIBLE_IMPACT
+    STUBBED = _s.STUBBED
+    # outcomes of the analyses (from 20: 10-19 are the kernels'; files store the label beside the code)
+    CYCLE = 20
+    NO_STEP = 21
+    CONVERGED = 22
+    WALKING = 23
+    INVALID = 24
+    ERROR = 25
+    UNSTABLE = 26
+    OPTIMAL = 27  # copwalk optimize: a feasible optimum, passed the full-order check
+    UNVERIFIED = 28  # a feasible optimum that failed the full-order check
+    INFEASIBLE = 29  # no start ended feasible
 
     @property
     def label(self) -> str:
@@ -53,8 +57,11 @@ class Outcome(IntEnum):
 # the ways a walking step or run can fail (the kernels' failure codes)
 FAILURES = (Outcome.FELL_BACK, Outcome.TOOK_OFF, Outcome.COP_OUTSIDE, Outcome.SINGULAR, Outcome.SCUFF,
             Outcome.MAX_TIME, Outcome.GUARD_MISSED, Outcome.NOT_FINITE)
+# the failures of the plant's contact limits (terrain.friction, the ground's geometry); apart from FAILURES,
+# and after NO_CYCLE in every list, so that the sweep cells' stored codes of the older outcomes do not move
+CONTACT_FAILURES = (Outcome.SLIPPED, Outcome.IMPOSSIBLE_IMPACT, Outcome.STUBBED)
 # how a full-order simulation can end
-SIMULATION = (Outcome.COMPLETED, *FAILURES, Outcome.NO_CYCLE)
+SIMULATION = (Outcome.COMPLETED, *FAILURES, Outcome.NO_CYCLE, *CONTACT_FAILURES)
 # outcomes that are not a result of the analysis (a cell that could not be run)
 NOT_RUN = (Outcome.INVALID, Outcome.ERROR)
 
@@ -64,7 +71,10 @@ _MESSAGES = {
     Outcome.TOOK_OFF: "took off (normal ground reaction R_z <= 0)",
     Outcome.COP_OUTSIDE: "CoP left the foot (the stance foot would rotate)",
     Outcome.SINGULAR: "singular time-scaling denominator",
-    Outcome.SCUFF: "swing foot touched the ground before the end of the step",
+    Outcome.SCUFF: "swing foot touched the stance foothold's level short of the next foothold",
+    Outcome.SLIPPED: "the stance foot slipped (|R_x| > mu R_z, terrain.friction)",
+    Outcome.IMPOSSIBLE_IMPACT: "impossible landing (normal impulse <= 0 or tangential impulse > mu x normal)",
+    Outcome.STUBBED: "the swing foot struck the face of a step",
     Outcome.MAX_TIME: "simulated time limit reached",
     Outcome.GUARD_MISSED: "the step ended without the impact being detected",
     Outcome.NOT_FINITE: "numerical failure (non-finite state or step size underflow)",

@@ -184,6 +184,14 @@ class TerrainConfig:
     seed: int = key(0, unit="1", check=at_least(0), doc="numpy's default_rng seed")
     slope: float = key(0.0, unit="deg", check=lambda x: None if abs(x) < 20 else "|slope| must be < 20 deg",
                        doc="uphill positive")
+    friction: float | None = key(None, unit="1", check=above(0), since="2026-12-24",
+                                 doc="Coulomb mu at the stance foot and the landing impulse, |R_x| <= mu R_z; "
+                                     "null: no limit")
+    edge: float | None = key(None, unit="1", check=both(above(0), lambda x: None if x < 1 else
+                                                        f"must be < 1 (a fraction of the step length), got {x:.6g}"),
+                             since="2026-12-24",
+                             doc="where the height changes, from the stance ankle, in step lengths; null: midway "
+                                 "between the stance toe and the nominal landing heel")
 
 
 @dataclass(frozen=True, slots=True)

@@ -262,7 +262,9 @@ def _build_terrain(raw) -> TerrainConfig:
         _require(len(heights) >= 1, "terrain.heights", "the table distribution needs at least one height")
     seed = _number(sec, TerrainConfig, "seed", "terrain")
     slope = _number(sec, TerrainConfig, "slope", "terrain")
-    return TerrainConfig(dist, sigma, heights, seed, slope)
+    friction = _number(sec, TerrainConfig, "friction", "terrain", _optional_real)
+    edge = _number(sec, TerrainConfig, "edge", "terrain", _optional_real)
+    return TerrainConfig(dist, sigma, heights, seed, slope, friction, edge)
 
 
 def _build_push(raw) -> PushConfig:

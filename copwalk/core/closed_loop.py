@@ -39,8 +39,8 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SIZE, TB_SWING,
-                                cop_coefficients_into, model_terms)
+from copwalk.core.biped import (P_G, P_HP, P_LEN, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SB, TB_SIZE,
+                                TB_SWING, cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.laws import LF_TRACKS_COP, LP_CODE, LP_FLAGS, LP_KVS, law_sddot, target_speed
@@ -79,7 +79,9 @@ K_SER_PHI = K_SER_NU + N_SERIES  # ... for c = K_C_PHI
 K_SER_B = K_SER_PHI + N_SERIES  # ... for c = K_C_B
 K_ANKLE_BIAS = K_SER_B + N_SERIES  # a constant offset added to the plant's stance-ankle torque, N m
 K_TQ_LIMIT = K_ANKLE_BIAS + 1  # actuator limit |Gamma_i| <= K_TQ_LIMIT on the plant, N m (inf: none)
-K_SIZE = K_TQ_LIMIT + 1
+K_MU = K_TQ_LIMIT + 1  # Coulomb friction |R_x| <= K_MU R_z at the stance foot and the landing (inf: none)
+K_EDGE_X = K_MU + 1  # where the ground's height changes, ahead of the stance ankle, m (copwalk.core.footing)
+K_SIZE = K_EDGE_X + 1
 SERIES_U = 1e-2  # (1 + u)^c by its series for u = x^2 / delta^2 below this (remainder < 1e-16)
 
 # ---- auxiliary outputs of the right-hand side ------------------------------------------------------
@@ -99,7 +101,9 @@ A_ERR = 20  # max_i |q_i - q^d_i(s)|, rad
 A_MODE = 21  # law 2: the branch of (31) the target falls in at this state (copwalk.core.laws.MODE_*)
 A_GMODE = 22  # law 2: switch value of the branch in use (> 0 while it is the natural one)
 A_SAT = 23  # bit mask of the joints whose torque is saturated at K_TQ_LIMIT (0: none)
-N_AUX = 24
+A_SOLE_HEEL = 24  # swing heel x ahead of the stance ankle (the sole is h_p below the swing ankle), m
+A_SOLE_TOE = 25  # swing toe x
+N_AUX = 26
 
 # ---- guards ----------------------------------------------------------------------------------------
 E_TOOK_OFF = 0
@@ -110,12 +114,13 @@ E_SING = 4
 E_IMPACT = 5
 E_MISSED = 6
 E_MODE = 7  # law 2 leaves the branch of (31) in use: not an end of the step, a switch
-N_EV = 8
+E_SLIP = 8  # K_MU R_z - |R_x|: the stance foot leaves the friction cone
+N_EV = 9
 
 # outcome of each guard
 EVENT_CODE = np.array(
     [status.TOOK_OFF, status.COP_OUTSIDE, status.COP_OUTSIDE, status.FELL_BACK, status.SINGULAR,
-     status.COMPLETED, status.GUARD_MISSED, status.COMPLETED],
+     status.COMPLETED, status.GUARD_MISSED, status.COMPLETED, status.SLIPPED],
     dtype=np.int64,
 )
 
@@ -165,12 +170,15 @@ W_SIZE = W_JS + JS_SIZE
 
 
 def control_vector(epsilon, nu, delta, impact_height, scuff_s, missed_s, cop_tol, sing_tol, nominal,
-                   max_steps, ankle_bias=0.0, torque_limit=None):
+                   max_steps, ankle_bias=0.0, torque_limit=None, friction=None, edge_x=np.inf):
     """The control vector ``ctrl`` (offsets ``K_*``). Plain numpy, built once per problem. An ankle
     offset makes the plant differ from the controller's model (K_NOMINAL 0: the plant's own solve).
-    ``torque_limit`` (N m, None: no limit) saturates the torques the plant receives."""
+    ``torque_limit`` (N m, None: no limit) saturates the torques the plant receives. ``friction`` (mu,
+    None: no limit) bounds |R_x / R_z|; ``edge_x`` (m) is where the ground ahead changes height."""
     c = np.zeros(K_SIZE)
     c[K_TQ_LIMIT] = np.inf if torque_limit is None else float(torque_limit)
+    c[K_MU] = np.inf if friction is None else float(friction)
+    c[K_EDGE_X] = edge_x
     a = nu / (2.0 - nu)
     c[K_EPS] = epsilon
     c[K_NU] = nu
@@ -396,6 +404,10 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         aux[A_TOE] = (pp[P_LMAX] + tol) * rz + moment
         aux[A_SWING] = w[W_C + TB_SWING]
         aux[A_ERR] = err
+        sb = W_C + TB_SB  # the swing ankle's x, as TB_SWING its height (copwalk.core.biped.model_terms)
+        xa = pc[P_LEN] * w[sb] + pc[P_LEN + 1] * w[sb + 1] + pc[P_LEN + 3] * w[sb + 3] + pc[P_LEN + 4] * w[sb + 4]
+        aux[A_SOLE_HEEL] = xa - pc[P_LMIN]
+        aux[A_SOLE_TOE] = xa + pc[P_LMAX]
     power = 0.0
     for i in range(5):
         dx[X_Q + i] = x[X_DQ + i]
@@ -419,6 +431,9 @@ def guards_into(x, aux, ctrl, g):
     g[E_IMPACT] = aux[A_SWING] - ctrl[K_IMPACT_H]
     g[E_MISSED] = ctrl[K_MISSED_S] - x[X_S]
     g[E_MODE] = aux[A_GMODE]
+    mu = ctrl[K_MU]
+    # with no limit a constant, not inf * R_z: a NaN or -inf there would race the took-off guard
+    g[E_SLIP] = mu * aux[A_RZ] - abs(aux[A_RX]) if mu < np.inf else 1.0
 
 
 @kernel

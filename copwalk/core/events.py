@@ -4,8 +4,8 @@ SciPy's event semantics (``scipy/integrate/_ivp/ivp.py``: ``find_active_events``
 ``solve_event_equation``, ``handle_events``): every guard has the direction -1 (a crossing from > 0 to
 <= 0); a sign change is bracketed on the accepted step and its root located on that step's quartic
 dense output by the Illinois method; the earliest root wins, roots closer than ``TIE`` going to the
-lower guard index. The guards are the closed loop's (``copwalk.core.closed_loop.E_*``), the impact
-surface raised by the ground of the step, and ``E_PHASE``, the push's s_push - s.
+lower guard index. The guards are the closed loop's (``copwalk.core.closed_loop.E_*``), the swing
+sole's contact with the ground ahead (the impact guard, :func:`copwalk.core.footing.contact_guard`), and ``E_PHASE``, the push's s_push - s.
 
 ``loop`` and ``work`` are :class:`copwalk.core.hybrid.Loop` and :class:`copwalk.core.hybrid.Work`.
 """
@@ -19,6 +19,7 @@ from copwalk.core.jit import inline_kernel, kernel
 from copwalk.core import status
 from copwalk.core.closed_loop import E_IMPACT, E_MODE, EVENT_CODE, N_EV, RHS_FULL, X_S, guards_into, rhs
 from copwalk.core.dopri import dense_into
+from copwalk.core.footing import contact_guard
 
 E_PHASE = N_EV  # the push's guard s_push - s, beside the closed loop's own
 N_G = N_EV + 1
@@ -30,10 +31,10 @@ TIE = 1e-10  # roots closer than this (fraction of the step) are simultaneous: l
 
 @kernel
 def guards_at(y, aux, ctrl, g, ground, s_push):
-    """Every guard value: the closed loop's, the impact surface raised by the ground of the step, and
+    """Every guard value: the closed loop's, the swing sole's contact with the ground of the step, and
     the push's."""
     guards_into(y, aux, ctrl, g)
-    g[E_IMPACT] -= ground
+    g[E_IMPACT] = contact_guard(g[E_IMPACT], aux, ctrl, ground)
     g[E_PHASE] = s_push - y[X_S]
 
 

@@ -58,6 +58,9 @@ from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core import status
 from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
                                       N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
+from copwalk.core.closed_loop import A_SWING, K_IMPACT_H, K_MU
+from copwalk.core.biped import P_HP
+from copwalk.core.footing import landing_code, touchdown_code
 from copwalk.core.advance import C_ACCEPTED, C_REJECTED, C_RHS, C_SWITCHES, N_C  # noqa: F401 (Result.counts' layout)
 from copwalk.core.advance import Phase, Segment, advance_to_event, limit_times
 from copwalk.core.dopri import dense_into, initial_step, tangent_error
@@ -241,10 +244,12 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     pc, pp, coeffs, cop, lp, ctrl = loop
     push = opt.push
     if event == E_PHASE:
-        ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
+        ok, irz, l_imp = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
         s_push = 2.0
         if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
             return status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE, mode, s_push, mode_events
+        if abs(l_imp) > ctrl[K_MU] * pp[P_HP]:  # |I_Rx| > mu I_Rz, as the impulsive CoP is -h_p I_Rx / I_Rz
+            return status.SLIPPED, mode, s_push, mode_events
         rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
     new_mode = _branch(y, work.f_ev, loop, work, opt.law2)
     if event == E_MODE:
@@ -274,7 +279,9 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
 def impact(loop, opt, run, row, t, step, jac):
     """The impact at the run's point ends step ``step``: the row's impact fields, the tangents through
     the guard's saltation and the reset's Jacobian (lin, gcol of the step), the plant's impact map
-    (12) with s = 0 and sdot by the restart rule; the stance ankle moves to the landing foot."""
+    (12) with s = 0 and sdot by the restart rule; the stance ankle moves to the landing foot. Returns
+    status.IMPACT, or status.IMPOSSIBLE_IMPACT (copwalk.core.footing.landing_code: the run ends at the
+    event, the state left before the impact)."""
     y = run.y
     table = run.table
     ankle = run.ankle
@@ -293,10 +300,14 @@ def impact(loop, opt, run, row, t, step, jac):
     table[row, T_VOLD] = v_old[1]
     table[row, T_LOSS] = loss
     table[row, T_LENGTH] = pos[0]
+    code = landing_code(impulse[0], impulse[1], loop.ctrl)
+    if code != status.IMPACT:
+        return code
     ankle[0] += pos[0]
     ankle[1] += pos[1]
     for i in range(N_X):
         y[i] = x_plus[i]
+    return code
 
 
 @kernel
@@ -398,8 +409,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t, 0.0,
                               0.0)
                 continue
-            if best == E_IMPACT:
-                code = status.SCUFF if y[X_S] < ctrl[K_SCUFF_S] else status.IMPACT
+            if best == E_IMPACT:  # the sole met the ground: a landing, a stub or a short touch-down
+                code = touchdown_code(aux[A_SWING] - ctrl[K_IMPACT_H], aux, ctrl, ground_k)
+                if code == status.IMPACT and y[X_S] < ctrl[K_SCUFF_S]:  # the phase rule, off by default
+                    code = status.SCUFF
             else:
                 code = EVENT_CODE[best]
             f_ev = work.f_ev
@@ -413,8 +426,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             if code == status.SECTION:
                 code = status.COMPLETED
             break
-        impact(loop, opt, run, row, t, step, jac)
+        code = impact(loop, opt, run, row, t, step, jac)
         row += 1
+        if code != status.IMPACT:  # the landing impulse is impossible: the run ends at the impact
+            break
         if step >= n_steps:
             code = status.COMPLETED
             s_end = table[row - 1, T_S1]

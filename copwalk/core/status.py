@@ -10,6 +10,9 @@ MAX_TIME = 6  # simulated time limit reached
 GUARD_MISSED = 7  # the step ended (s >= 1 overshoot) without the impact guard being found
 NOT_FINITE = 8  # the integrator produced NaN/inf or the step size underflowed
 NO_CYCLE = 9  # the reduced model has no cyclic gait to start a simulation from (sim.speed_factor)
+SLIPPED = 10  # the stance foot left the friction cone |R_x| <= mu R_z (terrain.friction)
+IMPOSSIBLE_IMPACT = 11  # the landing impulse has I_z <= 0 or leaves the friction cone
+STUBBED = 12  # the swing foot's sole struck a step's face (copwalk.core.footing)
 
 # internal codes of the hybrid loop (copwalk.core.hybrid), never returned to Python
 CONTINUE = -1  # no outcome yet: the step goes on

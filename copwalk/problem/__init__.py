@@ -28,6 +28,7 @@ import numpy as np
 
 from copwalk.config import Config, config_hash
 from copwalk.core import closed_loop as cl
+from copwalk.core.biped import P_LMAX, P_LMIN
 from copwalk.core.path import path_point
 from copwalk.errors import ConfigError
 from copwalk.outcomes import NoCycleError
@@ -39,12 +40,24 @@ from copwalk.problem.reference import PathError, ReferencePath, build_reference
 
 # choices of the closed loop that are not configuration keys (docs/simulation.md)
 DELTA = 1e-4  # rad: sign(x)|x|^a regularised as x (x^2 + DELTA^2)^((a-1)/2)
-SCUFF_S = 0.9  # a touch-down of the swing foot before this s is a scuff
+# a touch-down on the landing's level before this s was a scuff (issue 12's rule); 0: off, the sole's
+# geometry against the ground ahead decides (copwalk.core.footing). Kept in the control vector so that a
+# comparison with the old edges is one with_ctrl(K_SCUFF_S=0.9) away.
+SCUFF_S = 0.0
 MISSED_S = 1.2  # no impact by this s: guard missed
 COP_TOL = 1e-6  # m: the CoP may exceed the foot by this much (law 2 puts it exactly on the edge)
 SING_TOL = 1e-6  # |D| / (|N0 + l Nl| |q'|) of eq. (22) below which law 1 is singular
 MAX_STEPS = 5_000_000  # integrator steps per run before giving up (NOT_FINITE)
 CACHE_SIZE = 64  # problems kept by Problem.from_config
+
+
+def edge_position(pc, step_length: float, edge: float | None) -> float:
+    """Where the ground's height changes, ahead of the stance ankle (m): ``edge`` step lengths, or by
+    default midway between the stance toe (l_max) and the nominal landing heel (step length - l_min),
+    where both feet are on their footholds with the largest margin (for this robot 0.100 m each)."""
+    if edge is not None:
+        return edge * step_length
+    return 0.5 * (float(np.real(pc[P_LMAX])) + step_length - float(np.real(pc[P_LMIN])))
 
 
 class ProblemError(ConfigError):
@@ -102,7 +115,8 @@ class Problem:
         nominal = bool(np.array_equal(pc, pp))
         ctrl = cl.control_vector(cfg.control.epsilon, cfg.control.nu, DELTA, float(np.real(reference.impact_height)),
                                  SCUFF_S, MISSED_S, COP_TOL, SING_TOL, nominal, MAX_STEPS,
-                                 torque_limit=cfg.actuators.torque_limit)
+                                 torque_limit=cfg.actuators.torque_limit, friction=cfg.terrain.friction,
+                                 edge_x=edge_position(pc, float(np.real(reference.step_length)), cfg.terrain.edge))
         return cls(cfg, pc, pp, reference, cop, profile, law, ctrl)
 
     def sibling(self, law: int) -> "Problem":

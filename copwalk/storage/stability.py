@@ -45,6 +45,13 @@ def _fresh(f: h5py.File, name: str) -> h5py.Group:
     return f.create_group(name)
 
 
+def _outcome(g) -> Outcome:
+    """The stored outcome, by its label (the codes of the analyses' outcomes moved from 10-19 to 20-29)."""
+    if "outcome_label" in g.attrs:
+        return Outcome.from_label(str(get_attr(g, "outcome_label")))
+    return Outcome(int(get_attr(g, "outcome")))
+
+
 def _put_floquet(f: h5py.File, result) -> None:
     g = _fresh(f, "floquet")
     g.attrs["outcome"] = int(result.outcome)
@@ -84,7 +91,7 @@ def read_floquet(path: str | os.PathLike):
         method = str(get_attr(g, "floquet_method")) if "floquet_method" in g.attrs else "fd"
         error = get(g, "multiplier_error") if "multiplier_error" in g else np.full(len(multipliers), np.nan)
         values.update(
-            outcome=Outcome(int(get_attr(g, "outcome"))), multipliers=multipliers,
+            outcome=_outcome(g), multipliers=multipliers,
             multipliers_half=get(g, "multipliers_half_real") + 1j * get(g, "multipliers_half_imag"),
             jacobian=get(g, "jacobian"), jacobian_half=get(g, "jacobian_half"), fixed_state=get(g, "fixed_state"),
             config_yaml=str(get_attr(f, "config")), method=method, multiplier_error=error,
@@ -126,7 +133,7 @@ def read_gsn(path: str | os.PathLike):
         g = f["gsn"]
         names = lambda ds: tuple(v.decode() if isinstance(v, bytes) else str(v) for v in get(g, ds))  # noqa: E731
         return GaitSensitivity(
-            outcome=Outcome(int(get_attr(g, "outcome"))), disturbances=names("disturbances"),
+            outcome=_outcome(g), disturbances=names("disturbances"),
             indicators=names("indicators"), norm=get(g, "norm"), pair=get(g, "pair"), error=get(g, "error"),
             spectral_radius=float(get_attr(g, "spectral_radius")),
             A=get(g, "A"), B=get(g, "B"), C=get(g, "C"), D=get(g, "D"))

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from copwalk.outcomes import FAILURES, Outcome
+from copwalk.outcomes import CONTACT_FAILURES, FAILURES, Outcome
 from copwalk.sweep.registry import CellType, Field, Option, is_int, is_real, register
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -153,6 +153,7 @@ register(CellType(
     "simulate", SIMULATE_FIELDS, (Outcome.COMPLETED, *FAILURES, Outcome.NO_CYCLE), run_simulate,
     options=(STEPS,), width=_run_width, modules=_FULL_ORDER, warm=_short_runs,
     heatmap=("sdot_final", "mean_speed", "steps_completed"), help="outcome, steps, final sdot, CoP range",
+    later=CONTACT_FAILURES,
 ))
 
 
@@ -214,6 +215,7 @@ register(CellType(
     options=(STEPS, CONVERGED_TOL), width=_run_width, modules=_FULL_ORDER, warm=_short_runs,
     reset=_REDUCED.clear, heatmap=("sdot_final", "steps_to_converge", "cycle_slope"),
     help="full simulations labelled converged / walking / fell_back / took_off / ...",
+    later=CONTACT_FAILURES,
 ))
 
 

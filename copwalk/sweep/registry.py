@@ -5,7 +5,8 @@ A new cell type is one :func:`register` call with its run function (see :mod:`co
 the spec parser, the runner, the file writer and reader, the summaries and the figures all ask this
 registry. Its labels are derived from :class:`copwalk.outcomes.Outcome`: status code ``i`` of a cell
 means ``labels[i]``, the labels of its :attr:`CellType.outcomes` followed by those of
-:data:`copwalk.outcomes.NOT_RUN` (``invalid``, ``error``).
+:data:`copwalk.outcomes.NOT_RUN` (``invalid``, ``error``) and of :attr:`CellType.later` (outcomes added
+after the cell type's files were first written, so that the stored codes of the others never move).
 """
 
 from __future__ import annotations
@@ -82,10 +83,11 @@ class CellType:
     reset: Callable[[], None] | None = None  # forget per-process memos (so that warm times a cold cell)
     heatmap: tuple[str, ...] = ()  # the fields `copwalk plot --kind heatmap` draws, in order
     help: str = ""
+    later: tuple[Outcome, ...] = ()  # outcomes added later: coded after NOT_RUN
 
     @property
     def labels(self) -> tuple[str, ...]:
-        return tuple(o.label for o in (*self.outcomes, *NOT_RUN))
+        return tuple(o.label for o in (*self.outcomes, *NOT_RUN, *self.later))
 
     def code(self, outcome: Outcome) -> int:
         """The status code of ``outcome`` (ValueError if this cell type cannot end with it)."""

@@ -29,7 +29,9 @@ def test_heights_are_seeded_stored_and_land_the_foot_there():
 
 
 def test_a_high_step_up_is_a_labelled_failure_with_where_and_when():
-    """A 5 cm step up: the swing foot meets the raised surface mid-step, a scuff (s < 0.9)."""
+    """A 5 cm step up: the swing sole clears the step's edge and lands on it mid-step, with a landing
+    impulse that would need the ground to pull (issue 12's phase rule called this a scuff)."""
     sim = simulate(load_config(None, ["terrain.distribution=table", "terrain.heights=[0.05]"]), steps=3, record=False)
-    assert sim.outcome == Outcome.SCUFF
+    assert sim.outcome == Outcome.IMPOSSIBLE_IMPACT
     assert sim.outcome_step == 1 and sim.outcome_time > 0 and 0.1 < sim.outcome_s < 0.9
+    assert sim.steps.impulse_z[0] <= 0.0

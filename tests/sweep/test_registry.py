@@ -23,13 +23,13 @@ V01_LABELS = {  # status code i of a cell of 0.1's files means this label
 def test_labels_are_those_of_0_1_in_order():
     assert tuple(CELLS)[:3] == ("poincare", "simulate", "basin")  # then mfpt and push (issue 12)
     for name, labels in V01_LABELS.items():
-        assert LABELS[name] == labels
-        assert CELLS[name].labels == labels
+        assert LABELS[name][: len(labels)] == labels  # later outcomes only after them
+        assert CELLS[name].labels[: len(labels)] == labels
 
 
 def test_labels_are_the_outcomes_of_each_cell_type_then_not_run():
     for cell in CELLS.values():
-        assert cell.labels == tuple(o.label for o in cell.outcomes) + tuple(o.label for o in NOT_RUN)
+        assert cell.labels == tuple(o.label for o in (*cell.outcomes, *NOT_RUN, *cell.later))
         for code, label in enumerate(cell.labels):
             assert cell.code(Outcome.from_label(label)) == code
     with pytest.raises(ValueError, match="returned the label 'cycle', which is not one of completed"):

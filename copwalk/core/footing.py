@@ -1,0 +1,73 @@
+"""The plant's contact limits: the ground's geometry under the swing foot and the landing impulse.
+
+**The ground ahead.** Relative to the stance ankle and sole, the stance foothold's level (0) extends
+to the step's edge at x_e = ``K_EDGE_X`` ahead of the stance ankle; from x_e on, the next foothold's
+level, ``ground`` (the height of the step's landing above the stance sole). Both are solid blocks
+below their level: A = {x < x_e, z < 0}, B = {x >= x_e, z < ground}. The swing foot's sole is the
+segment from its heel (``A_SOLE_HEEL``, l_min behind the swing ankle) to its toe (``A_SOLE_TOE``,
+l_max ahead), at z = ``A_SWING`` - ``K_IMPACT_H`` (the swing ankle's height above the one it has on
+the path's double support, where the sole is on the ground): the sole stays flat, as the paper's
+swing foot. The sole meets block A when max(x_heel - x_e, z) <= 0 and block B when
+max(x_e - x_toe, z - ground) <= 0: the contact guard is the smaller of the two, continuous in the
+state, and where the max is its face term the sole entered the block through its vertical face (a
+stub) rather than from above (a touch-down). On level ground (``ground`` exactly 0) the two blocks are
+one and the guard is z - ground, bit for bit today's swing-height guard.
+
+What it does not model: the ground behind the stance foot (the swing foot starts on the previous
+foothold; the contact guard is armed only once the sole has been clear of the ground ahead, as
+before), a foot landing across the edge (its support would shrink to the part on the foothold),
+and the heights after a short landing (the next height is relative to where the foot lands, as
+every height of copwalk.analysis.terrain is relative to the previous landing).
+
+**The landing impulse.** The impact (12) is possible only if the ground pushes, I_z > 0, and, without
+slip, within the friction cone |I_x| <= mu I_z (``K_MU``; inf: no cone, the sign is checked anyway).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from copwalk.core import status
+from copwalk.core.closed_loop import A_SOLE_HEEL, A_SOLE_TOE, K_EDGE_X, K_MU
+from copwalk.core.jit import inline_kernel
+
+
+@inline_kernel
+def contact_guard(z, aux, ctrl, ground):
+    """The swing sole's contact guard (> 0: clear of the ground ahead) from z, the sole's height above
+    the stance level."""
+    if ground == 0.0:  # one level: no edge, no face
+        return z - ground
+    x_e = ctrl[K_EDGE_X]
+    g_a = max(aux[A_SOLE_HEEL] - x_e, z)
+    g_b = max(x_e - aux[A_SOLE_TOE], z - ground)
+    return min(g_a, g_b)
+
+
+@inline_kernel
+def touchdown_code(z, aux, ctrl, ground):
+    """What the contact guard's event is: status.IMPACT (the sole lands on the next foothold, or on
+    level ground anywhere), status.STUBBED (it entered a block through the step's face) or status.SCUFF
+    (it landed on the stance foothold's level short of the edge, the next foothold being higher or
+    lower)."""
+    if ground == 0.0:
+        return status.IMPACT
+    x_e = ctrl[K_EDGE_X]
+    face_a = aux[A_SOLE_HEEL] - x_e
+    face_b = x_e - aux[A_SOLE_TOE]
+    g_a = max(face_a, z)
+    g_b = max(face_b, z - ground)
+    if g_b <= g_a:
+        return status.STUBBED if face_b > z - ground else status.IMPACT
+    return status.STUBBED if face_a > z else status.SCUFF
+
+
+@inline_kernel
+def landing_code(impulse_x, impulse_z, ctrl):
+    """status.IMPACT if the landing impulse (I_x, I_z) is possible, else status.IMPOSSIBLE_IMPACT."""
+    if not impulse_z > 0.0:
+        return status.IMPOSSIBLE_IMPACT
+    mu = ctrl[K_MU]
+    if mu < np.inf and abs(impulse_x) > mu * impulse_z:
+        return status.IMPOSSIBLE_IMPACT
+    return status.IMPACT

@@ -27,3 +27,24 @@ copwalk plot results/mfpt-sigma.h5 -d docs/figures/robustness
 python tools/robustness_tables.py results/mfpt-sigma.h5 results/mfpt-mc.h5 results/mfpt-restart-paper.h5 \
     results/mfpt-eps01.h5 results/mfpt-small.h5 results/push.h5
 python tools/mfpt_seed_check.py --sigma 0.004 --sigma 0.005 --sigma 0.006
+# issue 27: the plant's contact limits. terrain.friction none, 0.7 and 1 (the Coulomb cone at the stance foot,
+# the landing impulse and a push's impulsive reaction), the swing sole against the ground ahead (the default
+# edge). The chains at 200 bins and 4 strata (the shared machine; the issue-12 sigma table used 500 and 8).
+for MU in 0.7 1 null; do
+    copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.004 --sigma 0.006 --sigma 0.008 \
+        --set terrain.friction=$MU --set mfpt.bins=200 --set mfpt.samples=4 --workers $W -o results/mfpt-mu-$MU.h5
+    copwalk push --workers $W --set terrain.friction=$MU -o results/push-mu-$MU.h5
+done
+python tools/contact_edges.py
+python tools/contact_edges.py --friction none --curve 1 --phase-rule
+for MU in 0.7 1 null; do
+    for H in -0.004 -0.006 -0.008 0.02 0.04 0.045 0.06; do
+        copwalk simulate --set terrain.distribution=table --set "terrain.heights=[$H]" --set sim.speed_factor=1.0 \
+            --set terrain.friction=$MU --steps 2 --no-save
+    done
+    for L in 1 2; do
+        copwalk simulate configs/paper-model-error.yaml --set control.law=$L --set terrain.friction=$MU --no-save
+    done
+done
+python tools/robustness_tables.py results/mfpt-mu-0.7.h5 results/mfpt-mu-1.h5 results/mfpt-mu-null.h5 \
+    results/push-mu-0.7.h5 results/push-mu-1.h5 results/push-mu-null.h5

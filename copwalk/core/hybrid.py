@@ -301,7 +301,11 @@ def impact(loop, opt, run, row, t, step, jac):
     table[row, T_LOSS] = loss
     table[row, T_LENGTH] = pos[0]
     code = landing_code(impulse[0], impulse[1], loop.ctrl)
-    if code != status.IMPACT:
+    if code != status.IMPACT:  # not a landing: the row keeps the impulse asked for, not an impact
+        table[row, T_S1] = np.nan
+        table[row, T_SD1] = np.nan
+        table[row, T_TIMPACT] = np.nan
+        table[row, T_E1] = np.nan
         return code
     ankle[0] += pos[0]
     ankle[1] += pos[1]

@@ -134,8 +134,13 @@ OUTCOME_CASES = {
     # a lighter robot than the model: its CoP goes beyond l^d, here past the toe (Sect. 6.1's warning)
     Outcome.COP_OUTSIDE: (None, ["cop.start=-0.05", "cop.end=0.19", "plant_error.torso.mass=-0.3",
                                  "plant_error.torso.inertia=-0.3"]),
-    # a path with 30 um of clearance, followed with the tracking errors of the heavier plant
-    Outcome.SCUFF: (MODEL_ERROR, [LOW_CLEARANCE]),
+    # a path with 30 um of clearance, followed with the tracking errors of the heavier plant: the sole
+    # grazes the ground at s = 0.41, a landing whose normal impulse is not positive on level ground ...
+    Outcome.IMPOSSIBLE_IMPACT: (MODEL_ERROR, [LOW_CLEARANCE]),
+    # ... and a touch-down on the stance foothold short of the step's edge when the next foothold is 1 mm lower
+    Outcome.SCUFF: (MODEL_ERROR, [LOW_CLEARANCE, "terrain.distribution=table", "terrain.heights=[-0.001]"]),
+    Outcome.SLIPPED: (None, ["terrain.friction=0.2"]),  # step 1 needs |R_x/R_z| up to 0.268
+    Outcome.STUBBED: (None, ["terrain.distribution=table", "terrain.heights=[0.06]"]),
     Outcome.MAX_TIME: (None, ["sim.max_time=0.2"]),
     Outcome.NO_CYCLE: (None, ["cop.start=0.2", "cop.end=0.2"]),  # CoP too far forward: no cycle
 }

@@ -67,7 +67,8 @@ def test_the_landing_impulse_outside_the_cone_is_an_impossible_impact():
     mu = 0.5 * (ratio + free.friction_needed)
     sim = _sim(ON_CYCLE + [f"terrain.friction={float(mu)!r}"], 2)
     assert sim.outcome == Outcome.IMPOSSIBLE_IMPACT and sim.outcome_step == 1
-    assert sim.outcome_time == free.steps.t_impact[0]
+    assert sim.outcome_time == free.steps.t_impact[0] and sim.steps_completed == 0
+    assert sim.steps.impulse_x[0] == free.steps.impulse_x[0]  # the row keeps the impulse asked for
     assert _sim(ON_CYCLE + [f"terrain.friction={float(1.01 * ratio)!r}"], 2).outcome == Outcome.COMPLETED
 
 

@@ -18,12 +18,15 @@ def _name(law, kvs):
 
 
 def mfpt_table(chains):
-    print("| case | sigma [mm] | restart | eps [s] | MFPT 1/(1-lambda2) [steps] | expected steps from the cycle | "
+    print("| case | sigma [mm] | restart | eps [s] | mu | MFPT 1/(1-lambda2) [steps] | expected steps from the cycle | "
           "stationary mean sdot [1/s] (cycle) | failures | Monte Carlo: walks, mean +- s.e. [95 % CI] | chain inside |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in chains:
         import yaml
-        eps = yaml.safe_load(r.config_yaml)["control"]["epsilon"]
+        cfg = yaml.safe_load(r.config_yaml)
+        eps = cfg["control"]["epsilon"]
+        mu = (cfg.get("terrain") or {}).get("friction")  # left out of the stored YAML at its default, none
+        mu = "none" if mu is None else f"{mu:g}"
         mf = f"> {r.resolvable_bound:.0e} (above the bound)" if r.above_bound else f"{r.mfpt:.4g}"
         modes = ", ".join(f"{k} {v:.0%}" for k, v in r.failure_modes().items() if v >= 0.005) or "none"
         mc, inside = "", ""
@@ -32,7 +35,7 @@ def mfpt_table(chains):
             lo, hi = mean - 1.96 * se, mean + 1.96 * se
             mc = f"{len(r.mc_steps)}, {mean:.4g} +- {se:.2g} [{lo:.4g}, {hi:.4g}]" + (f", {cens} censored" if cens else "")
             inside = "yes" if lo <= r.start_expected_steps <= hi else "**no**"
-        print(f"| {_name(r.law, r.kvs)} | {r.sigma * 1000:g} | {r.restart} | {eps:g} | {mf} | "
+        print(f"| {_name(r.law, r.kvs)} | {r.sigma * 1000:g} | {r.restart} | {eps:g} | {mu} | {mf} | "
               f"{r.start_expected_steps:.4g} | {r.stationary_mean:.4g} ({r.cycle_sdot0:.4g}) | {modes} | {mc} | {inside} |")
 
 

@@ -80,7 +80,8 @@ def test_sweep_values():
 
 def test_basin_sweep_values():
     r = read_result(DATA / "sweep-basin-v0.1.h5")
-    assert r.analysis == "basin" and r.labels == LABELS["basin"]
+    # 0.1's labels, which today's begin with (the contact-limit outcomes come after invalid and error)
+    assert r.analysis == "basin" and LABELS["basin"][: len(r.labels)] == r.labels
     assert list(r.label_array()) == ["converged", "walking"]
     np.testing.assert_array_equal(r["steps_to_converge"], [1, -1])
     assert r.spec.options == (("steps", 3), ("converged_tol", 0.01))

@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from copwalk.analysis.push import _start_state, pushed_walk
-from copwalk.analysis.simulate import simulate
+from copwalk.analysis.push import _start_state, push_vector, pushed_walk
+from copwalk.analysis.simulate import run, simulate
 from copwalk.config import load_config
 from copwalk.core import closed_loop as cl
 from copwalk.core.biped import P_LMAX, P_LMIN
@@ -119,12 +119,18 @@ def test_the_sole_points_and_the_flat_contact_guard():
     assert edge - problem.pc[P_LMAX] == pytest.approx(length - problem.pc[P_LMIN] - edge, abs=1e-15)
 
 
-def test_a_push_whose_impulsive_reaction_leaves_the_cone_slips():
-    """A backward hip push mid-step that the unlimited plant survives: its impulsive ground reaction is
-    well inside the foot but not inside a cone of mu = 0.05."""
-    free = Problem.from_config(load_config())
-    code, _ = pushed_walk(free, _start_state(free), 0.5, 10.0, -1.0)
+def test_a_push_whose_impulsive_reaction_leaves_the_cone_slips_at_the_push():
+    """At s = 0.98 a horizontal hip push's impulsive ground reaction has |I_Rx / I_Rz| = 0.434 whatever
+    its size (it is linear in the impulse): with mu = 0.42 (the cycle's landing needs 0.412) a 2 N s
+    backward push slips the foot at the push, which the walk without the push and the same push
+    without a cone survive."""
+    tight = Problem.from_config(load_config(None, ["terrain.friction=0.42"]))
+    x0 = _start_state(tight)
+    code, _ = pushed_walk(tight, x0, 0.98, 0.0, -1.0)
     assert Outcome(code) == Outcome.COMPLETED
-    tight = Problem.from_config(load_config(None, ["terrain.friction=0.05"]))
-    code, _ = pushed_walk(tight, _start_state(tight), 0.5, 10.0, -1.0)
-    assert Outcome(code) == Outcome.SLIPPED
+    free = Problem.from_config(load_config())
+    code, _ = pushed_walk(free, _start_state(free), 0.98, 2.0, -1.0)
+    assert Outcome(code) == Outcome.COMPLETED
+    sim = run(tight, 2, record=False, x0=x0, push=push_vector(0.98, -2.0, 0.0, "hip"))
+    assert sim.outcome == Outcome.SLIPPED and sim.outcome_step == 1
+    assert sim.outcome_s == pytest.approx(0.98, abs=1e-12)

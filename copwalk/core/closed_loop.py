@@ -25,7 +25,8 @@ denominator of (22)), swing-foot height minus the impact height (armed once the 
 it; before s = scuff_s it is a scuff, else the impact), s_missed - s (guard missed) and law 2's switch
 value (:func:`copwalk.core.laws.law2_switch`: the branch of (31) in use stops being the natural one;
 not the end of a step but a switch of branch, located like the others so that no integrator step
-straddles the kink).
+straddles the kink), and K_MU R_z - |R_x| (slipped; a constant with no friction limit). The impact
+guard's swing height becomes the sole's contact with the ground ahead in copwalk.core.footing.
 
 Everything here works on flat arrays; offsets are the module constants; nothing allocates in the
 right-hand side (a workspace ``w`` of ``W_SIZE`` floats is passed down).

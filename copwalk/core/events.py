@@ -5,7 +5,8 @@ SciPy's event semantics (``scipy/integrate/_ivp/ivp.py``: ``find_active_events``
 <= 0); a sign change is bracketed on the accepted step and its root located on that step's quartic
 dense output by the Illinois method; the earliest root wins, roots closer than ``TIE`` going to the
 lower guard index. The guards are the closed loop's (``copwalk.core.closed_loop.E_*``), the swing
-sole's contact with the ground ahead (the impact guard, :func:`copwalk.core.footing.contact_guard`), and ``E_PHASE``, the push's s_push - s.
+sole's contact with the ground ahead as the impact guard (:func:`copwalk.core.footing.contact_guard`),
+and ``E_PHASE``, the push's s_push - s.
 
 ``loop`` and ``work`` are :class:`copwalk.core.hybrid.Loop` and :class:`copwalk.core.hybrid.Work`.
 """

@@ -38,16 +38,11 @@ positional argument of every kernel that reaches the tangents, so that a plain r
 prunes those branches before typing. The loop's internal codes are ``status.CONTINUE``, ``IMPACT``
 and ``SECTION``.
 
-The stage kernels are inlined in numba's IR (``inline_kernel``), not compiled apart: a kernel compiled
-apart links in and optimises again the whole closed loop below it (every kernel that reaches
-``rhs``), and seven of them made a cold compile of ``copwalk simulate`` 1.4 times slower (63.5 against
-44.2 CPU s, benchmarks/bench_compile.py). Inlined into the driver, which allocates and so counts
-references, every field a kernel reads from a named tuple costs a reference count per accepted step:
-20 steps of law 1 took 47 ms against main's 25 ms (commit 40ac4eb, simulate_steps timed in one
-process each, best of 30). So the stretch between two events (``advance``,
-``first_event``, ``accept``, with DOPRI5's attempt and the root search inlined) is one kernel compiled
-apart without reference counts, :func:`copwalk.core.advance.advance_to_event`, called once
-per event; it returns to the driver before an event only to grow the record buffer (``RECORD_FULL``).
+The stage kernels are inlined in numba's IR (``inline_kernel``): a kernel compiled apart links in and
+optimises again the whole closed loop below it; the stretch between two events (``advance``,
+``first_event``, ``accept``) is one kernel compiled apart without reference counts,
+:func:`copwalk.core.advance.advance_to_event`, called once per event (why, with the measurements:
+docs/compile.md, "The hybrid loop's kernels").
 """
 
 from __future__ import annotations
@@ -59,21 +54,21 @@ import numpy as np
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 
 from copwalk.core import status
-from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_CODE, K_MAX_STEPS, K_SCUFF_S, N_AUX,
-                                      N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
-from copwalk.core.closed_loop import K_PUSH_FX, K_PUSH_FZ, K_PUSH_POINT
+from copwalk.core.closed_loop import (A_ERR, A_MODE, A_SWING, E_IMPACT, E_MODE, EVENT_CODE, K_CORR, K_IMPACT_H,
+                                      K_MAX_STEPS, K_MU, K_PUSH_FX, K_PUSH_FZ, K_PUSH_POINT, K_SCUFF_S, N_AUX, N_X,
+                                      RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
+from copwalk.core.biped import P_HP
+from copwalk.core.footing import impact, touchdown_code
 from copwalk.core.advance import C_ACCEPTED, C_REJECTED, C_RHS, C_SWITCHES, N_C  # noqa: F401 (Result.counts' layout)
 from copwalk.core.advance import Phase, Segment, advance_to_event, limit_times
 from copwalk.core.dopri import dense_into, initial_step, tangent_error
 from copwalk.core.events import E_PHASE, N_G, guards_at, violated
 from copwalk.core.laws import LF_BRANCHES, MODE_FREE, MODE_NATURAL, NATURAL, has_flag
-from copwalk.core.resets import apply_push, impact_restart, impact_tangents, switch_saltation
-from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_E1, T_ERR0, T_IX, T_IZ,
-                                     T_LENGTH, T_LIMIT_TIME, T_LOSS, T_S1, T_SAT_TIME, T_SD0, T_SD1, T_STEP,
-                                     T_SWITCHES, T_T0, T_TIMPACT, T_VOLD, T_WORK, all_finite, end_step, record_point,
-                                     step_energy, update_stats)
+from copwalk.core.resets import apply_push, switch_saltation
+from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION, T_E0, T_ERR0, T_LIMIT_TIME, T_S1,
+                                     T_SAT_TIME, T_SD0, T_STEP, T_SWITCHES, T_T0, T_WORK, all_finite, end_step,
+                                     record_point, step_energy, update_stats)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
-from copwalk.core.closed_loop import K_CORR
 from copwalk.core.correction import C_ON
 from copwalk.core.correction_tangents import clear_columns, run_ctrl
 from copwalk.core.correction_tangents import start as correction_start
@@ -256,11 +251,13 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
         s_push = 2.0
         rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
     elif event == E_PHASE:
-        ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
+        ok, irz, l_imp = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
         s_push = 2.0
         clear_columns(ctrl, int(push[PU_COL]), 2, opt.ncol)  # the unit responses start mid-step: no db
         if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
             return status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE, mode, s_push, mode_events
+        if abs(l_imp) > ctrl[K_MU] * pp[P_HP]:  # |I_Rx| > mu I_Rz, as the impulsive CoP is -h_p I_Rx / I_Rz
+            return status.SLIPPED, mode, s_push, mode_events
         rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
     new_mode = _branch(y, work.f_ev, loop, work, opt.law2)
     if event == E_MODE:
@@ -316,35 +313,6 @@ def end_push(loop, opt, work, run, mode, ground, s_push, jac, grads):
         return status.NOT_FINITE, mode
     guards_at(y, run.aux, ctrl, run.g_old, ground, s_push)
     return violated(run.g_old), mode
-
-
-@inline_kernel
-def impact(loop, opt, run, row, t, step, jac):
-    """The impact at the run's point ends step ``step``: the row's impact fields, the tangents through
-    the guard's saltation and the reset's Jacobian (lin, gcol of the step), the plant's impact map
-    (12) with s = 0 and sdot by the restart rule; the stance ankle moves to the landing foot."""
-    y = run.y
-    table = run.table
-    ankle = run.ankle
-    pp = loop.pp
-    table[row, T_S1] = y[X_S]
-    table[row, T_SD1] = y[X_SD]
-    table[row, T_TIMPACT] = t
-    table[row, T_E1] = step_energy(pp, y, ankle[1])
-    if jac is not None:
-        if opt.ncol > 0:
-            impact_tangents(pp, loop.coeffs, y, run.f, y, opt.ncol, opt.restart, run.lin[step - 1],
-                            run.gcol[step - 1])
-    x_plus, impulse, v_old, loss, pos = impact_restart(pp, loop.coeffs, y, opt.restart)
-    table[row, T_IX] = impulse[0]
-    table[row, T_IZ] = impulse[1]
-    table[row, T_VOLD] = v_old[1]
-    table[row, T_LOSS] = loss
-    table[row, T_LENGTH] = pos[0]
-    ankle[0] += pos[0]
-    ankle[1] += pos[1]
-    for i in range(N_X):
-        y[i] = x_plus[i]
 
 
 @kernel
@@ -471,8 +439,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
                 seg = Segment(np.int64(status.CONTINUE), t, h_abs, tan_err, n_rec, armed, np.int64(-1), 0.0, t, 0.0,
                               0.0)
                 continue
-            if best == E_IMPACT:
-                code = status.SCUFF if y[X_S] < ctrl[K_SCUFF_S] else status.IMPACT
+            if best == E_IMPACT:  # the sole met the ground: a landing, a stub or a short touch-down
+                code = touchdown_code(aux[A_SWING] - ctrl[K_IMPACT_H], aux, ctrl, ground_k)
+                if code == status.IMPACT and y[X_S] < ctrl[K_SCUFF_S]:  # the phase rule, off by default
+                    code = status.SCUFF
             else:
                 code = EVENT_CODE[best]
             f_ev = work.f_ev
@@ -486,8 +456,10 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
             if code == status.SECTION:
                 code = status.COMPLETED
             break
-        impact(loop, opt, run, row, t, step, jac)
+        code = impact(loop, opt, run, row, t, step, jac)
         row += 1
+        if code != status.IMPACT:  # the landing impulse is impossible: the run ends at the impact
+            break
         if step >= n_steps:
             code = status.COMPLETED
             s_end = table[row - 1, T_S1]

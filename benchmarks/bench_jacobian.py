@@ -59,19 +59,19 @@ def _kernels():
     from copwalk.core.closed_loop_jacobian import rhs_jacobian
 
     @njit
-    def loop_rhs(X, n, full, pc, pp, coeffs, cop, lp, ctrl, mode):
+    def loop_rhs(X, n, full, pc, pp, coeffs, cop, lp, ctrl, mode, law):
         dx = np.empty(N_X)
         aux = np.empty(N_AUX)
         w = np.zeros(W_SIZE)
         acc = 0.0
         for _ in range(n):
             for k in range(X.shape[0]):
-                rhs(X[k], dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode)
+                rhs(X[k], dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law)
                 acc += dx[6] + dx[11]
         return acc
 
     @njit
-    def loop_jac(X, n, pc, pp, coeffs, cop, lp, ctrl, mode):
+    def loop_jac(X, n, pc, pp, coeffs, cop, lp, ctrl, mode, law):
         dx = np.empty(N_X)
         aux = np.empty(N_AUX)
         w = np.zeros(W_SIZE)
@@ -80,8 +80,8 @@ def _kernels():
         acc = 0.0
         for _ in range(n):
             for k in range(X.shape[0]):
-                rhs(X[k], dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode)
-                rhs_jacobian(X[k], aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
+                rhs(X[k], dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, True, mode, law)
+                rhs_jacobian(X[k], aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law)
                 acc += dx[6] + jac[0, 0] + jac[5, 11]
         return acc
 
@@ -130,6 +130,7 @@ def main() -> None:
         print()
 
     from copwalk.config import load_config
+    from copwalk.core.cl_laws import tag_of
     from copwalk.core.laws import MODE_NATURAL
     from copwalk.problem import Problem
 
@@ -144,7 +145,7 @@ def main() -> None:
     print(f"  {'problem':20s} {'states':11s} {'rhs(F)':>8s} {'rhs(T)':>8s} {'rhs(T)+J':>9s} {'J':>7s} "
           f"{'J/rhs(F)':>9s} {'(rhs(T)+J)/rhs(F)':>18s}")
     for name, pr in problems.items():
-        a = (pr.pc, pr.pp, pr.reference.coeffs, pr.cop, pr.lp, pr.ctrl, MODE_NATURAL)
+        a = (pr.pc, pr.pp, pr.reference.coeffs, pr.cop, pr.lp, pr.ctrl, MODE_NATURAL, tag_of(pr.lp))
         for label, off in (("on path", 0.0), ("1e-3 off", 1e-3)):
             X = states(pr, off)
             calls = X.shape[0] * args.n

@@ -40,7 +40,7 @@ GROUPS = (
     KernelGroup("reduced", "the zero dynamics and the return map (poincare)",
                 (("zd_table", "build_table"), ("zd_laws", "_batch_track"), ("zd_laws", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
-                (("hybrid", "simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
+                (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)
@@ -206,7 +206,7 @@ def _workload(name: str):
 
             from copwalk.analysis.floquet import floquet
 
-            for law in (code for code, entry in LAWS.items() if entry.closed_loop):
+            for law in LAWS:  # every registered law's closed loop (one compiled loop per law)
                 cfg = load_config(None, {**fast, "control.law": law, "sim.steps": 1})
                 simulate(cfg)
                 floquet(cfg)  # the tangent specialisation of the loop: --full-order, the GSN

@@ -1,6 +1,6 @@
 """A control law defined only here, law 3: sddot = K_3 (sdot_ref - sdot) with the CoP free, K_3 read
 from control.kvs and sdot_ref from a constant control.target (existing keys, so the config is
-untouched). Its whole definition is this file; tests/test_laws_contract.py runs the conformance suite
+untouched). Its whole definition is this file (the zero dynamics' row hooks and the closed loop's); tests/test_laws_contract.py runs the conformance suite
 on it with laws 1 and 2 (docs/architecture.md, "A control law").
 
 Its reduced step is exact in one line: with zeta = sdot^2 / 2, d zeta / ds = sddot and
@@ -34,7 +34,22 @@ def servo_dsdd(R, r, zeta, lp, law, m):
     return -lp[LP_KVS] / np.sqrt(2.0 * zeta)
 
 
-KERNELS = LawKernels(LF_READS_SPEED, servo_row, servo_dsdd)
+@njit(error_model="numpy")
+def servo_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
+    """The closed loop's sddot at the state: the same servo on the actual sdot."""
+    return lp[LP_KVS] * (lp[LP_SEG] - sd), True, MODE_FREE, 1.0
+
+
+@njit(error_model="numpy")
+def servo_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
+    """d sddot / d(q, dq, s, sdot): -K_3 on sdot, nothing else."""
+    for k in range(11):
+        w[gs + k] = 0.0
+    w[gs + 11] = -lp[LP_KVS]
+    return True
+
+
+KERNELS = LawKernels(LF_READS_SPEED, servo_row, servo_dsdd, servo_sddot, servo_gradient)
 
 
 def pack(problem):

@@ -10,7 +10,7 @@ At every evaluation, with the controller's model ``pc`` and the plant ``pp``:
   phi = e + sig(eps de, 2 - nu) / (2 - nu), so that d2e/dt2 = psi / eps^2 (eq. 18 applied to
   e = q - q^d: the printed e_q = q^d - q makes (18) destabilising). sig(x, a) = sign(x) |x|^a is
   regularised as x (x^2 + delta^2)^((a - 1) / 2), smooth and exact for |x| >> delta;
-* v = q'' sdot^2 + psi / eps^2 (eq. 20); sddot from the law (:func:`copwalk.core.laws.law_sddot`,
+* v = q'' sdot^2 + psi / eps^2 (eq. 20); sddot from the law (its ``cl_sddot``, :mod:`copwalk.core.cl_laws`,
   shared with the zero dynamics), with N0, Nl, h0, hl of eq. (11) of the controller's model at the
   actual state;
 * Gamma = M_c (q' sddot + v) + h_c (eq. 23), saturated at +-K_TQ_LIMIT on each joint (actuator limits;
@@ -43,7 +43,8 @@ from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, T
                                 cop_coefficients_into, model_terms)
 from copwalk.core.cop import cop_at
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
-from copwalk.core.laws import LF_TRACKS_COP, LP_CODE, LP_FLAGS, LP_KVS, law_sddot, target_speed
+from copwalk.core.cl_laws import law_sddot, tag_of
+from copwalk.core.laws import LF_TRACKS_COP, LP_FLAGS, target_speed
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.model_jacobian import CG_SIZE
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
@@ -247,9 +248,10 @@ RHS_LEAN = np.bool_(False)
 
 
 @nrt_free_jit
-def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
+def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
     """dx/dt and the auxiliary outputs at state x with law 2 in branch ``mode`` of (31)
-    (MODE_NATURAL: the branch the target falls in); returns a status code (SINGULAR on an exactly
+    (MODE_NATURAL: the branch the target falls in) for the law of tag ``law``
+    (:func:`copwalk.core.cl_laws.tag_of`: its hooks are chosen at compile time); returns a status code (SINGULAR on an exactly
     zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
 
     With ``full`` false (the inner Runge-Kutta stages) only dx, A_DDQ, A_TQ, A_SDD and A_POWER are
@@ -313,7 +315,6 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
         e0 += n0 * w[W_V + k]
         el += nl * w[W_V + k]
     code = status.COMPLETED
-    law = int(lp[LP_CODE])
     l_d, dl_d = cop_at(cop, s, 0)
     sc, dsc, d2sc = target_speed(lp, s)
     w[W_LAW + LW_D0] = d0
@@ -325,8 +326,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode):
     w[W_LAW + LW_SC] = sc
     w[W_LAW + LW_DSC] = dsc
     w[W_LAW + LW_D2SC] = d2sc
-    sdd, ok, natural, g_mode = law_sddot(law, lp[LP_KVS], sc, dsc, sd, d0, dl, e0, el, l_d, pc[P_LMIN],
-                                         pc[P_LMAX], mode)
+    sdd, ok, natural, g_mode = law_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, pc[P_LMIN], pc[P_LMAX], mode)
     if not ok:
         code = status.SINGULAR
     aux[A_MODE] = natural
@@ -422,14 +422,18 @@ def guards_into(x, aux, ctrl, g):
 
 
 @kernel
-def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
-    """(dx/dt, aux, code) at one state in law 2's branch ``mode``, allocating: for Python callers and
-    the SciPy cross-check."""
+def _closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode, law):
     dx = np.empty(N_X)
     aux = np.empty(N_AUX)
     w = np.zeros(W_SIZE)
-    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, law)
     return dx, aux, code
+
+
+def closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode):
+    """(dx/dt, aux, code) at one state in law 2's branch ``mode``, allocating: for Python callers and
+    the SciPy cross-check."""
+    return _closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, mode, tag_of(lp))
 
 
 @kernel

@@ -13,7 +13,8 @@ import numpy as np
 
 from copwalk.core import status
 from copwalk.core.biped import P_LMAX, P_LMIN, TB_M, link_rates_into
-from copwalk.core.laws import LP_CODE, LP_KVS, MODE_NATURAL, law_gradient
+from copwalk.core.cl_laws import law_gradient, tag_of
+from copwalk.core.laws import MODE_NATURAL
 from copwalk.core.model_jacobian import (CG_D0, CG_DL, CG_E0D, CG_E0Q, CG_ELD, CG_ELQ, cop_gradients_into,
                                          gamma_difference_b_into, gamma_jacobian_b_into, t_congruence_into)
 from copwalk.core.path import PT_D1, PT_D2, PT_D3
@@ -38,7 +39,7 @@ def dsig(x, sval, a, inv_d2, dpow):
 
 
 @nrt_free_jit
-def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
+def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law):
     """Exact Jacobian of the closed loop at x, to be called right after ``rhs(x, ..., w, full, mode)`` at
     the same x, ``mode`` and arrays (it reads what rhs left in ``w`` and ``aux``); returns a status code
     (SINGULAR on a zero denominator of the law, else COMPLETED).
@@ -120,7 +121,6 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     w[g + 47] = elsd
     # the law
     code = status.COMPLETED
-    law = int(lp[LP_CODE])
     d0 = w[W_LAW + LW_D0]
     dl = w[W_LAW + LW_DL]
     e0 = w[W_LAW + LW_E0]
@@ -132,7 +132,7 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     for k in range(12):
         w[gs + k] = 0.0
     m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
-    if not law_gradient(law, lp[LP_KVS], sd, d0, dl, e0, el, w[W_LAW + LW_LD], w[W_LAW + LW_DLD],
+    if not law_gradient(lp, law, sd, d0, dl, e0, el, w[W_LAW + LW_LD], w[W_LAW + LW_DLD],
                         w[W_LAW + LW_DSC], w[W_LAW + LW_D2SC], pc[P_LMIN], pc[P_LMAX], m, w, g, gs, gr):
         code = status.SINGULAR
     for row in range(3):
@@ -225,17 +225,21 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads):
     return code
 
 
-@kernel
 def closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode):
     """(jac (6, 12), grads (3, 12), code) of :func:`rhs_jacobian` at one state, allocating: for tests
     and Python callers."""
+    return _closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode, tag_of(lp))
+
+
+@kernel
+def _closed_loop_jacobian(x, pc, pp, coeffs, cop, lp, ctrl, mode, law):
     dx = np.empty(N_X)
     aux = np.empty(N_AUX)
     w = np.zeros(W_SIZE)
     jac = np.empty((6, 12))
     grads = np.empty((3, 12))
-    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
-    c2 = rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
+    code = rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, law)
+    c2 = rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law)
     return jac, grads, code if code != status.COMPLETED else c2
 
 

@@ -79,7 +79,7 @@ def initial_step(loop, work, y, f, rtol, atol, t_span, mode):
     right-hand side evaluation, in ``work``'s y_st, f_new, aux_tmp; tangent columns do not take part)."""
     y_st = work.y_st
     f_new = work.f_new
-    pc, pp, coeffs, cop, lp, ctrl = loop
+    pc, pp, coeffs, cop, lp, ctrl, law = loop
     n = N_X
     d0n = rms_scaled(y, y, rtol, atol, n)
     d1n = rms_scaled(f, y, rtol, atol, n)
@@ -87,7 +87,7 @@ def initial_step(loop, work, y, f, rtol, atol, t_span, mode):
     h0 = min(h0, t_span)
     for i in range(n):
         y_st[i] = y[i] + h0 * f[i]
-    rhs(y_st, f_new, work.aux_tmp, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_LEAN, mode)
+    rhs(y_st, f_new, work.aux_tmp, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_LEAN, mode, law)
     for i in range(n):
         y_st[i] = f_new[i] - f[i]
     d2n = rms_scaled(y_st, y, rtol, atol, n) / h0
@@ -115,14 +115,15 @@ def attempt(loop, work, y, f, h, rtol, atol, mode, ncol, forced, jac, grads):
     f_new = work.f_new
     aux_tmp = work.aux_tmp
     w = work.w
-    pc, pp, coeffs, cop, lp, ctrl = loop
+    pc, pp, coeffs, cop, lp, ctrl, law = loop
     n = y.shape[0]
     bad = False
     for i in range(n):
         K[0, i] = f[i]
         y_st[i] = y[i] + h * (A[1, 0] * f[i])
     for st in range(1, 6):
-        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, mode, ncol, forced, jac, grads)
+        cs = field(y_st, f_new, aux_tmp, pc, pp, coeffs, cop, lp, ctrl, w, RHS_LEAN, mode, ncol, forced, jac, grads,
+                   law)
         if cs != status.COMPLETED:
             bad = True
         for i in range(n):
@@ -137,7 +138,7 @@ def attempt(loop, work, y, f, h, rtol, atol, mode, ncol, forced, jac, grads):
         y_new[i] = y[i] + h * (B[0] * K[0, i] + B[2] * K[2, i] + B[3] * K[3, i] + B[4] * K[4, i]
                                + B[5] * K[5, i])
     cs = field(y_new, f_new, work.aux_new, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, ncol, forced, jac,
-               grads)
+               grads, law)
     if cs != status.COMPLETED:
         bad = True
     for i in range(n):

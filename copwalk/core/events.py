@@ -57,7 +57,7 @@ def _locate(ev, loop, work, x, h, g_old, mode, ground, s_push):
     g_tmp = work.g_tmp
     K = work.K
     w = work.w
-    pc, pp, coeffs, cop, lp, ctrl = loop
+    pc, pp, coeffs, cop, lp, ctrl, law = loop
     a = 0.0
     fa = g_old[ev]
     b = 1.0
@@ -71,7 +71,7 @@ def _locate(ev, loop, work, x, h, g_old, mode, ground, s_push):
         if not (a < c < b):
             c = 0.5 * (a + b)
         dense_into(x, K, h, c, y_ev)
-        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode)
+        rhs(y_ev, f_ev, aux_ev, pc, pp, coeffs, cop, lp, ctrl, w, RHS_FULL, mode, law)
         n_rhs += 1
         guards_at(y_ev, aux_ev, ctrl, g_tmp, ground, s_push)
         fc = g_tmp[ev]

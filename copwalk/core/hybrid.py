@@ -60,6 +60,7 @@ from copwalk.core.closed_loop import (A_ERR, A_MODE, E_IMPACT, E_MODE, EVENT_COD
                                       N_X, RHS_FULL, RHS_LEAN, W_SIZE, X_S, X_SD, rhs)
 from copwalk.core.advance import C_ACCEPTED, C_REJECTED, C_RHS, C_SWITCHES, N_C  # noqa: F401 (Result.counts' layout)
 from copwalk.core.advance import Phase, Segment, advance_to_event, limit_times
+from copwalk.core.cl_laws import tag_of
 from copwalk.core.dopri import dense_into, initial_step, tangent_error
 from copwalk.core.events import E_PHASE, N_G, guards_at, violated
 from copwalk.core.laws import LF_BRANCHES, MODE_FREE, MODE_NATURAL, NATURAL, has_flag
@@ -92,10 +93,10 @@ PROBE_T = 1e-7  # s: the branch of law 2 after a switch (or at a step's start) i
 MAX_SWITCHES = 10000  # branch switches per run before law 2 is left to the (continuous) projection
 
 # ---- the kernels' arguments (numba passes a named tuple of arrays as one argument) ----------------
-Loop = namedtuple("Loop", ("pc", "pp", "coeffs", "cop", "lp", "ctrl"))
+Loop = namedtuple("Loop", ("pc", "pp", "coeffs", "cop", "lp", "ctrl", "law"))
 Loop.__doc__ = """The closed loop's packed inputs, read only: the controller's and the plant's robot
 (core.biped.P_*), the path's coefficients, the CoP profile, the law (core.laws.LP_*), the control
-vector (core.closed_loop.K_*)."""
+vector (core.closed_loop.K_*), the law's tag (core.cl_laws: its type chooses the law's hooks)."""
 Options = namedtuple("Options", ("rtol", "atol", "t_max", "ncol", "forced", "law2", "max_steps", "restart",
                                  "record", "ground", "push"))
 Options.__doc__ = """What the run was asked for, read only: tolerances, time limit, tangent columns (the
@@ -125,7 +126,7 @@ def _branch(y, f, loop, work, law2):
     for i in range(N_X):
         y_st[i] = y[i] + PROBE_T * f[i]
     rhs(y_st, work.f_tmp, work.aux_tmp, loop.pc, loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w,
-        RHS_LEAN, NATURAL)
+        RHS_LEAN, NATURAL, loop.law)
     return int(work.aux_tmp[A_MODE])
 
 
@@ -150,13 +151,13 @@ def start_step(loop, opt, work, run, row, t, step, ground, s_push, jac, grads):
     table = run.table
     stats = run.stats
     counts = run.counts
-    pc, pp, coeffs, cop, lp, ctrl = loop
-    c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, NATURAL)
+    pc, pp, coeffs, cop, lp, ctrl, law = loop
+    c0 = rhs(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, NATURAL, law)
     counts[C_RHS] += 1
     mode = _branch(y, f, loop, work, opt.law2)
     if opt.law2 or opt.ncol > 0:  # the field in the branch in use, with the tangents
         c1 = field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac,
-                   grads)
+                   grads, law)
         c0 = c1 if c0 == status.COMPLETED else c0
         counts[C_RHS] += 2 if opt.law2 else 1
     table[row, T_STEP] = step
@@ -216,7 +217,7 @@ def move_to_event(loop, opt, work, run, row, t, t_new, h, theta, mode, jac, grad
     else:
         dense_into(y, K, h, theta, y_ev)
     field(y_ev, work.f_ev, aux_ev, loop.pc, loop.pp, loop.coeffs, loop.cop, loop.lp, loop.ctrl, work.w, RHS_FULL,
-          mode, opt.ncol, opt.forced, jac, grads)
+          mode, opt.ncol, opt.forced, jac, grads, loop.law)
     run.counts[C_RHS] += 1
     t_ev = t_new if theta >= 1.0 else t + theta * h
     err = tangent_error(K, h * theta, N_X, n) if opt.ncol > 0 else 0.0
@@ -238,14 +239,14 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     y = run.y
     f = run.f
     aux = run.aux
-    pc, pp, coeffs, cop, lp, ctrl = loop
+    pc, pp, coeffs, cop, lp, ctrl, law = loop
     push = opt.push
     if event == E_PHASE:
         ok, irz, _ = apply_push(pp, y, push[PU_IX], push[PU_IZ], int(push[PU_POINT]), opt.ncol, int(push[PU_COL]))
         s_push = 2.0
         if not ok:  # the foot cannot take the impulse flat: lifted (I_Rz <= 0) or tipped
             return status.TOOK_OFF if irz <= 0.0 else status.COP_OUTSIDE, mode, s_push, mode_events
-        rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode)
+        rhs(y, work.f_ev, work.aux_ev, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, law)
     new_mode = _branch(y, work.f_ev, loop, work, opt.law2)
     if event == E_MODE:
         run.counts[C_SWITCHES] += 1
@@ -254,13 +255,14 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
             mode_events = False
             new_mode = MODE_NATURAL
     mode = new_mode
-    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads)
+    field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads, law)
     run.counts[C_RHS] += 2
     if grads is not None:
         if event == E_MODE and opt.ncol > 0:
             # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
             switch_saltation(y, work.f_ev, f, grads, opt.ncol)
-            field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads)
+            field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads,
+                  law)
     if not (all_finite(y) and all_finite(f)):
         return status.NOT_FINITE, mode, s_push, mode_events
     guards_at(y, aux, ctrl, run.g_old, ground, s_push)
@@ -299,7 +301,6 @@ def impact(loop, opt, run, row, t, step, jac):
         y[i] = x_plus[i]
 
 
-@kernel
 def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record,
                    ncol, ground, restart, push, jac, grads):
     """Integrate the hybrid closed loop from (t0, y0) for up to ``n_steps`` impacts.
@@ -316,13 +317,23 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     gcol (n_steps, N_V), tangent error: the sum of the tangent columns' local error estimates,
     max-norm). ``y_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec``
     is empty unless ``record``; it holds each step's start, every accepted point and the event points.
+
+    The law of ``lp`` is compiled in (its tag, copwalk.core.cl_laws.tag_of): one loop per law, and an
+    unregistered law is an error here, before anything runs.
     """
+    return _simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record, ncol,
+                           ground, restart, push, jac, grads, tag_of(lp))
+
+
+@kernel
+def _simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record,
+                    ncol, ground, restart, push, jac, grads, law):
     n = N_X + N_V * ncol
     forced = int(min(push[PU_FORCED], ncol))  # ncol: no column is forced
     law2 = has_flag(lp, LF_BRANCHES)
     step = 1
     row = 0
-    loop = Loop(pc, pp, coeffs, cop, lp, ctrl)
+    loop = Loop(pc, pp, coeffs, cop, lp, ctrl, law)
     opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, record, ground, push)
     work = Work(np.empty((7, n)), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(n), np.empty(n),
                 np.empty(N_AUX), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.zeros(W_SIZE))

@@ -17,9 +17,11 @@ The contract of a law's kernels (what copwalk.problem.laws.ControlLaw registers)
   (:mod:`copwalk.core.zd_table`: the zero dynamics compiles one step per registered law, from these
   hooks, under :func:`compile_key`, so a law defined outside copwalk.core brings its own jitted row
   kernels);
-* the closed loop's sddot at the state and its gradient, :func:`law_sddot` and :func:`law_gradient`:
-  dispatchers on the code at run time, for the codes in :data:`CLOSED_LOOP_LAWS` only; an unknown code
-  is an error (``ok`` false, the caller refuses such a law before running), never another law.
+* the closed loop's sddot at the state and its gradient, the hooks ``cl_sddot`` and ``cl_gradient`` of
+  :class:`LawKernels`: chosen at compile time too (:mod:`copwalk.core.cl_laws`: the closed loop's
+  kernels take the law's tag, whose numba type is its compile key), so that a law defined outside
+  copwalk.core runs the full-order analyses with no edit here; an unregistered code is an error,
+  never another law.
 
 (The zero dynamics tabulates law 2's heel and toe values (30), affine in sdot^2 at a point of the
 path, and calls :func:`law2_branch` with them.)
@@ -85,13 +87,27 @@ class LawKernels(NamedTuple):
         branch and switch value need not be computed (a law with one branch returns MODE_FREE, 1.0);
     ``row_dsdd(R, r, zeta, lp, law, m) -> d sddot / d zeta`` in branch ``m`` (never MODE_NATURAL).
 
-    ``law`` is the law's code (a literal). The hooks' Python bodies are inlined into the step, so they
-    take exactly these argument names, allocate nothing and call only jitted kernels; a plain
-    function or a numba dispatcher (its ``py_func``) will do."""
+    and, in the full-order closed loop, at the actual state (eq. (11)'s d0, dl, e0, el, l_d = l^d(s),
+    sc, dsc, d2sc = :func:`target_speed` at s, sd = sdot):
+
+    ``cl_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode) -> (sddot, ok, natural
+    mode, switch)`` as ``row_sddot`` (``mode`` may be MODE_NATURAL);
+    ``cl_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr) -> ok``
+        d sddot / d(q, dq, s, sdot) in branch ``m`` (resolved) into all twelve of w[gs:gs + 12], from
+        the gradients of d0, dl, e0, el at w[g:g + 48] (rows of 12; dl_d = d l^d / ds); a law with
+        branches may put its branches' gradients (target, heel, toe) in w[gr:gr + 36] (zeroed before),
+        which the saltation at a switch reads.
+
+    ``law`` is the law's code (a literal) or its closed-loop tag (copwalk.core.cl_laws). The hooks'
+    Python bodies are inlined into the step, so they take exactly these argument names, allocate
+    nothing and call only jitted kernels; a plain function or a numba dispatcher (its ``py_func``) will
+    do."""
 
     flags: int
     row_sddot: Callable
     row_dsdd: Callable
+    cl_sddot: Callable
+    cl_gradient: Callable
 
 
 KERNELS: dict = {}  # code -> LawKernels: the laws the zero dynamics compiles a step for
@@ -112,7 +128,7 @@ def compile_key(code: int, kernels: LawKernels) -> int:
     import sys
 
     text = f"{code} {kernels.flags}"
-    for f in (kernels.row_sddot, kernels.row_dsdd):
+    for f in (kernels.row_sddot, kernels.row_dsdd, kernels.cl_sddot, kernels.cl_gradient):
         f = getattr(f, "py_func", f)
         module = sys.modules.get(f.__module__)
         text += inspect.getsource(module) if module is not None else inspect.getsource(f)
@@ -293,25 +309,20 @@ def has_flag(lp, flag):
     return (int(lp[LP_FLAGS].real) & flag) != 0
 
 
-# the codes law_sddot and law_gradient dispatch on: the laws the closed loop can run
-CLOSED_LOOP_LAWS = (LAW_TRACK, LAW_MONITOR)
+# ---- laws 1 and 2 in the closed loop (their LawKernels' cl_sddot and cl_gradient hooks) ---------------
+@inline_kernel
+def track_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
+    """Law 1 in the closed loop: (22) with the CoP at ``l_d`` = l^d(s); one mode."""
+    sdd, ok = sddot_at_cop(d0, dl, e0, el, l_d)
+    return sdd, ok, MODE_FREE, 1.0
 
 
-@kernel
-def law_sddot(code, kvs, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
-    """sddot of law ``code`` at speed sdot from the CoP relation's coefficients, in ``mode``;
-    returns (sddot, ok, natural mode, switch value).
-
-    Law 1 tracks ``l_d`` = l^d(s) and has one mode; law 2 aims at sddot^d = sdot_c' sdot
-    + K_vs (sdot_c - sdot) (28), with sc, dsc = sdot_c(s), d sdot_c/ds from :func:`target_speed`,
-    within the foot [-l_min, l_max] (:func:`law2_sddot`).
-    """
-    if code == LAW_TRACK:
-        sdd, ok = sddot_at_cop(d0, dl, e0, el, l_d)
-        return sdd, ok, MODE_FREE, 1.0
-    if code == LAW_MONITOR:
-        return law2_sddot(d0, dl, e0, el, l_min, l_max, law2_aim(kvs, sc, dsc, sd), mode)
-    return 0.0 * d0, False, MODE_FREE, 0.0
+@inline_kernel
+def monitor_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
+    """Law 2 in the closed loop: the aim sddot^d = sdot_c' sdot + K_vs (sdot_c - sdot) (28), with sc,
+    dsc = sdot_c(s), d sdot_c/ds from :func:`target_speed`, within the foot [-l_min, l_max]
+    (:func:`law2_sddot`)."""
+    return law2_sddot(d0, dl, e0, el, l_min, l_max, law2_aim(lp[LP_KVS], sc, dsc, sd), mode)
 
 
 @inline_kernel
@@ -323,33 +334,34 @@ def ratio_gradient(w, g, lam, val, inv_den, out, oo):
 
 
 @inline_kernel
-def law_gradient(code, kvs, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
-    """The closed loop's d sddot / d(q, dq, s, sdot) into w[gs:gs + 12] in branch ``m`` (the mode in
-    use, resolved), from the gradients of d0, dl, e0, el at w[g:g + 48]; law 2's gradients of its target
-    (28), u1 and u2 (30) into w[gr:gr + 36] (left zero by law 1). Returns ok (false: a singular
-    denominator or a code without a closed-loop gradient, never another law's)."""
-    if code == LAW_TRACK:  # (22) with l = l^d(s)
-        den = d0 + l_d * dl
-        if den == 0.0:
-            return False
-        val = -(e0 + l_d * el) / den
-        ratio_gradient(w, g, l_d, val, 1.0 / den, w, gs)
-        w[gs + 10] -= (el + val * dl) * dl_d / den
-        return True
-    if code == LAW_MONITOR:
-        w[gr + 10] = d2sc * sd + kvs * dsc  # (28)
-        w[gr + 11] = dsc - kvs
-        den1 = d0 - l_min * dl
-        den2 = d0 + l_max * dl
-        ok = not (den1 == 0.0 or den2 == 0.0)
-        if ok:  # (30)
-            ratio_gradient(w, g, -l_min, -(e0 - l_min * el) / den1, 1.0 / den1, w, gr + 12)
-            ratio_gradient(w, g, l_max, -(e0 + l_max * el) / den2, 1.0 / den2, w, gr + 24)
-        if m == MODE_HEEL or m == MODE_TOE or m == MODE_FREE:
-            for k in range(12):
-                w[gs + k] = w[gr + 12 * m + k]
-        return ok
-    return False
+def track_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
+    """Law 1's d sddot / d(q, dq, s, sdot): (22) with l = l^d(s)."""
+    den = d0 + l_d * dl
+    if den == 0.0:
+        return False
+    val = -(e0 + l_d * el) / den
+    ratio_gradient(w, g, l_d, val, 1.0 / den, w, gs)
+    w[gs + 10] -= (el + val * dl) * dl_d / den
+    return True
+
+
+@inline_kernel
+def monitor_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
+    """Law 2's d sddot / d(q, dq, s, sdot) in branch m, and the gradients of its target (28), u1 and
+    u2 (30) into w[gr:gr + 36]."""
+    kvs = lp[LP_KVS]
+    w[gr + 10] = d2sc * sd + kvs * dsc  # (28)
+    w[gr + 11] = dsc - kvs
+    den1 = d0 - l_min * dl
+    den2 = d0 + l_max * dl
+    ok = not (den1 == 0.0 or den2 == 0.0)
+    if ok:  # (30)
+        ratio_gradient(w, g, -l_min, -(e0 - l_min * el) / den1, 1.0 / den1, w, gr + 12)
+        ratio_gradient(w, g, l_max, -(e0 + l_max * el) / den2, 1.0 / den2, w, gr + 24)
+    if m == MODE_HEEL or m == MODE_TOE or m == MODE_FREE:
+        for k in range(12):
+            w[gs + k] = w[gr + 12 * m + k]
+    return ok
 
 
 def law_code(lp: np.ndarray) -> int:

@@ -32,16 +32,16 @@ GRAD_SHAPE = (3, N_V)  # gradients of law 2's target, u1 and u2 (rows)
 
 
 @nrt_free_jit
-def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced, jac, grads):
+def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced, jac, grads, law):
     """dy/dt of the augmented state: the closed loop (copwalk.core.closed_loop.rhs) and, for ncol > 0,
     J Phi column by column (+ df/dp on column ``forced``); ``jac``, ``grads`` None: the closed loop only.
     Returns rhs's status code."""
-    code = rhs(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode)
+    code = rhs(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law)
     if jac is None:  # a plain run (copwalk.core.hybrid.tangent_work): numba prunes the rest unseen
         return code
     if ncol == 0:
         return code
-    code_j = rhs_jacobian(y, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
+    code_j = rhs_jacobian(y, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law)
     if code == 0:
         code = code_j
     for j in range(ncol):

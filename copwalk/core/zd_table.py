@@ -29,7 +29,8 @@ from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import cop_at
 from copwalk.core.laws import (COMPILED, LAW_MONITOR, LAW_TRACK, LF_AFFINE, LF_BRANCHES, LF_COP_ON_FOOT, LF_READS_SPEED,
                                LF_TRACKS_COP, LP_KVS, MODE_FREE, MODE_HEEL, MODE_NATURAL, MODE_TOE, NATURAL, LawKernels,
-                               law2_aim, law2_branch, register_kernels, sddot_at_cop, target_speed)
+                               law2_aim, law2_branch, monitor_gradient, monitor_sddot, register_kernels, sddot_at_cop,
+                               target_speed, track_gradient, track_sddot)
 from copwalk.core.path import PT_D1, PT_D2, PT_SIZE, path_into
 
 C_S = 0  # s
@@ -286,8 +287,9 @@ def _monitor_dsdd(R, r, zeta, lp, law, m):
     return 0.0 * R[r, C_UT1] + np.nan  # no such branch: never another one's coefficient
 
 
-register_kernels(LAW_TRACK, LawKernels(LF_TRACKS_COP | LF_AFFINE, _track_row, _track_dsdd))
-register_kernels(LAW_MONITOR, LawKernels(LF_READS_SPEED | LF_BRANCHES | LF_COP_ON_FOOT, _law2_row, _monitor_dsdd))
+register_kernels(LAW_TRACK, LawKernels(LF_TRACKS_COP | LF_AFFINE, _track_row, _track_dsdd, track_sddot, track_gradient))
+register_kernels(LAW_MONITOR, LawKernels(LF_READS_SPEED | LF_BRANCHES | LF_COP_ON_FOOT, _law2_row, _monitor_dsdd,
+                                         monitor_sddot, monitor_gradient))
 
 
 # ---- the step's evaluations at a row, for any registered law ----------------------------------------

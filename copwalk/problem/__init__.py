@@ -135,13 +135,8 @@ class Problem:
 
     @property
     def closed_loop_lp(self) -> np.ndarray:
-        """:attr:`lp` for the full-order closed loop, whose law kernels are copwalk.core.laws'
-        (ControlLaw.closed_loop); another law is a ProblemError, never another law's numbers."""
-        if not self.law.closed_loop:
-            err = self.config.error("control.law", f"law {self.law.code} ({self.law.title}) has no closed-loop "
-                                    "kernels: the full-order analyses run the laws of copwalk.core.laws "
-                                    "CLOSED_LOOP_LAWS only")
-            raise ProblemError(err.source, err.key, err.problem)
+        """:attr:`lp` for the full-order closed loop (every registered law brings its closed-loop hooks,
+        copwalk.core.laws.LawKernels, so this is :attr:`lp`)."""
         return self.lp
 
     @property

@@ -55,15 +55,15 @@ class ControlLaw:
     * ``keys``: the ``control.*`` keys it reads besides law, nu and epsilon (its JSON parameters);
     * ``pack(problem) -> (lp, target label, target fit error)``: its packed parameters, header
       ``[code, K_vs, n_seg, flags]`` (:func:`header`) then its own;
-    * ``kernels``: :class:`copwalk.core.laws.LawKernels`, its flags ``LF_*`` and the zero dynamics' row
-      kernels (sddot and d sddot / d zeta at a table row), registered with the core under ``code``.
+    * ``kernels``: :class:`copwalk.core.laws.LawKernels`, its flags ``LF_*``, the zero dynamics' row
+      kernels (sddot and d sddot / d zeta at a table row) and the full-order closed loop's (sddot and
+      its gradient at the state), registered with the core under ``code``.
 
     Optional: ``shown`` (the parameters its name shows, :meth:`name`); ``example`` (``--set``
     overrides besides ``control.law`` under which it walks the paper's path: the conformance suite's
-    case). The closed loop runs the laws of
-    :data:`copwalk.core.laws.CLOSED_LOOP_LAWS` only (its sddot and gradient are dispatched on the code at
-    run time, in copwalk.core.laws); :attr:`closed_loop` says which, and a full-order analysis refuses
-    another law with one line. Presentation (:meth:`name`, :meth:`parameters`, :meth:`admissible`)
+    case). The zero dynamics and the closed loop compile
+    the law's hooks in (chosen at compile time, copwalk.core.zd_table and copwalk.core.cl_laws), so a
+    law registered here runs every analysis, reduced and full-order. Presentation (:meth:`name`, :meth:`parameters`, :meth:`admissible`)
     follows from the declaration and the flags.
     """
 
@@ -81,8 +81,12 @@ class ControlLaw:
         if missing:
             raise TypeError(f"control law {self.code}: missing {', '.join(missing)} (the ControlLaw contract)")
         k = self.kernels
-        if not (isinstance(k, LawKernels) and callable(k.row_sddot) and callable(k.row_dsdd)):
-            raise TypeError(f"control law {self.code}: kernels must be a LawKernels of two jitted row kernels")
+        if not isinstance(k, LawKernels):
+            raise TypeError(f"control law {self.code}: kernels must be a LawKernels (copwalk.core.laws)")
+        missing = [n for n in LawKernels._fields[1:] if not callable(getattr(k, n))]
+        if missing:
+            raise TypeError(f"control law {self.code}: LawKernels without the hook(s) {', '.join(missing)} "
+                            "(the zero dynamics' row_sddot, row_dsdd and the closed loop's cl_sddot, cl_gradient)")
 
     @property
     def flags(self) -> int:
@@ -91,11 +95,6 @@ class ControlLaw:
     def has(self, flag: int) -> bool:
         """Whether the law declares capability ``flag`` (copwalk.core.laws.LF_*)."""
         return bool(self.flags & flag)
-
-    @property
-    def closed_loop(self) -> bool:
-        """Whether the full-order closed loop has this law's kernels (copwalk.core.laws.CLOSED_LOOP_LAWS)."""
-        return self.code in core_laws.CLOSED_LOOP_LAWS
 
     @property
     def label(self) -> str:

@@ -13,6 +13,7 @@ from copwalk.config import load_config
 from copwalk.core import biped as core
 from copwalk.core import closed_loop as cl
 from copwalk.core import closed_loop_jacobian as clj
+from copwalk.core.cl_laws import tag_of
 from copwalk.core import laws
 from copwalk.core import model_jacobian as mj
 from copwalk.problem import Problem
@@ -31,6 +32,10 @@ def _problem(path=None, overrides=()):
 
 def _args(problem):
     return problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp, problem.ctrl
+
+
+def _tag(problem):
+    return tag_of(problem.lp)
 
 
 def _f(problem, x, mode):
@@ -191,7 +196,7 @@ def test_series_and_pow_regimes_are_exercised():
     for kind in KINDS:
         for x in _states(problem, rng, kind, N_STATES):
             w = np.zeros(cl.W_SIZE)
-            cl.rhs(x, np.empty(cl.N_X), np.empty(cl.N_AUX), *_args(problem), w, True, laws.MODE_NATURAL)
+            cl.rhs(x, np.empty(cl.N_X), np.empty(cl.N_AUX), *_args(problem), w, True, laws.MODE_NATURAL, _tag(problem))
             u = np.concatenate([w[cl.W_E:cl.W_E + 5], w[cl.W_Z:cl.W_Z + 5], w[cl.W_PHI:cl.W_PHI + 5]])**2 / delta**2
             if np.all(u < cl.SERIES_U):
                 seen.add("all-series")
@@ -244,13 +249,13 @@ def test_jacobian_reads_only_what_rhs_left():
         w = np.full(cl.W_SIZE, np.nan)
         aux = np.empty(cl.N_AUX)
         if fill is not None:
-            cl.rhs(fill, np.empty(cl.N_X), aux, *_args(problem), w, True, laws.MODE_NATURAL)
+            cl.rhs(fill, np.empty(cl.N_X), aux, *_args(problem), w, True, laws.MODE_NATURAL, _tag(problem))
             jac, grads = np.empty((6, 12)), np.empty((3, 12))
-            clj.rhs_jacobian(fill, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads)
+            clj.rhs_jacobian(fill, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads, _tag(problem))
         for full in (True, False):
-            cl.rhs(x, np.empty(cl.N_X), aux, *_args(problem), w, full, laws.MODE_NATURAL)
+            cl.rhs(x, np.empty(cl.N_X), aux, *_args(problem), w, full, laws.MODE_NATURAL, _tag(problem))
             jac, grads = np.full((6, 12), np.nan), np.full((3, 12), np.nan)
-            assert clj.rhs_jacobian(x, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads) == 0
+            assert clj.rhs_jacobian(x, aux, *_args(problem), w, laws.MODE_NATURAL, jac, grads, _tag(problem)) == 0
             np.testing.assert_array_equal(jac, ref)
 
 

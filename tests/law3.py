@@ -60,8 +60,11 @@ def pack(problem):
     return np.array(lp, dtype=problem.pc.dtype), f"{float(np.real(control.target)):g}", 0.0
 
 
+# the CoP is free: on this cycle it ranges over [-0.24, 0.52] m (poincare's cop_min, cop_max), so the
+# full-order runs need a sole that long, else they end at cop_outside (physics, not the contract)
+EXAMPLE = ("control.kvs=2", "control.target=4", "robot.foot.heel=0.3", "robot.foot.toe=0.6")
 LAW = ControlLaw(LAW_SERVO, "speed servo", "tests/law3.py", ("kvs", "target"), pack, KERNELS,
-                 shown=(Shown("kvs", "K_3", r"$K_3$"),), example=("control.kvs=5", "control.target=4"))
+                 shown=(Shown("kvs", "K_3", r"$K_3$"),), example=EXAMPLE)
 
 
 @contextmanager

@@ -4,8 +4,9 @@ that docs/architecture.md's file count for a new law is true).
 
 For each law: the exact slope of the reduced map against central differences of the map, the closed
 loop against the zero dynamics on the cycle, the full-order dominant Floquet multiplier against the
-reduced slope, and the JSON summary and titles naming the law. A law the closed loop has no kernels
-for is refused by every full-order analysis with one line, never run as another law."""
+reduced slope, and the JSON summary and titles naming the law. Every law brings its closed-loop hooks
+(LawKernels.cl_sddot, cl_gradient), compiled into the full-order loop by its tag: a law without one is
+refused at its declaration, an unregistered code before anything runs, never run as another law."""
 
 from __future__ import annotations
 
@@ -20,15 +21,19 @@ from numba.core.errors import TypingError
 
 from copwalk.analysis.floquet import floquet
 from copwalk.analysis.poincare import analyse
-from copwalk.analysis.simulate import simulate
+from copwalk.analysis.simulate import no_push, simulate
 from copwalk.cli import main
 from copwalk.config import load_config
+from copwalk.core import cl_laws
+from copwalk.core import closed_loop as cl
+from copwalk.core import closed_loop_jacobian as clj
+from copwalk.core import hybrid as hy
 from copwalk.core import laws as core_laws
 from copwalk.core import zd_laws
 from copwalk.core import zd_table as zt
 from copwalk.core.laws import LP_FLAGS, LawKernels
 from copwalk.plots.common import law_label
-from copwalk.problem import Problem, ProblemError
+from copwalk.problem import Problem
 from copwalk.problem.laws import LAWS, ControlLaw, law_of
 from tests import law3
 
@@ -60,7 +65,7 @@ def test_the_test_law_is_registered_with_the_others():
     # changed law 3 never runs a step compiled from an older one
     key = core_laws.STEP_KEYS[law3.LAW_SERVO]
     assert key not in (1, 2, 3) and core_laws.STEP_KEYS[1] == 1 and core_laws.STEP_KEYS[2] == 2
-    other = LawKernels(0, law3.servo_row, law3.servo_dsdd)
+    other = LawKernels(0, *law3.KERNELS[1:])
     assert core_laws.compile_key(law3.LAW_SERVO, other) != key
 
 
@@ -88,11 +93,6 @@ def test_law3_slope_is_its_closed_form(cycles):
 @pytest.mark.parametrize("code", CODES)
 def test_closed_loop_walks_the_reduced_cycle(code, cycles):
     cfg = config(code, "sim.speed_factor=1", "sim.steps=3")
-    if not law_of(code).closed_loop:
-        with pytest.raises(ProblemError, match=r"control\.law.*no closed-loop kernels") as err:
-            simulate(cfg)
-        assert "\n" not in str(err.value)
-        return
     sim = simulate(cfg)
     assert sim.outcome.label == "completed"
     assert sim.cycle_sdot_end == cycles[code].fixed_point
@@ -101,12 +101,7 @@ def test_closed_loop_walks_the_reduced_cycle(code, cycles):
 
 @pytest.mark.parametrize("code", CODES)
 def test_full_order_dominant_multiplier_is_the_reduced_slope(code, cycles):
-    cfg = config(code)
-    if not law_of(code).closed_loop:
-        with pytest.raises(ProblemError, match=r"control\.law"):
-            floquet(cfg)
-        return
-    fl = floquet(cfg)
+    fl = floquet(config(code))
     assert fl.converged
     slope = cycles[code].slope
     assert abs(fl.dominant.real - slope) <= fl.multiplier_error[0] + 1e-8 * abs(slope)
@@ -141,10 +136,12 @@ def test_an_unknown_code_is_one_line_and_exit_2():
 
 
 def test_a_law_without_a_hook_is_refused_at_its_declaration():
-    for kernels in (LawKernels(law3.KERNELS.flags, law3.servo_row, None),
-                    LawKernels(law3.KERNELS.flags, None, law3.servo_dsdd)):
-        with pytest.raises(TypeError, match="LawKernels"):
+    for i, hook in enumerate(LawKernels._fields[1:], start=1):  # each hook dropped in turn
+        kernels = LawKernels(*(None if j == i else k for j, k in enumerate(law3.KERNELS)))
+        with pytest.raises(TypeError, match=f"LawKernels without the hook.*{hook}"):
             ControlLaw(7, "broken", "here", (), law3.pack, kernels)
+    with pytest.raises(TypeError):  # a hook left out altogether
+        LawKernels(law3.KERNELS.flags, law3.servo_row, law3.servo_dsdd)
     with pytest.raises(TypeError, match="missing pack"):
         ControlLaw(7, "broken", "here", (), None, law3.KERNELS)
 
@@ -168,11 +165,32 @@ def test_the_step_refuses_an_unregistered_code_or_foreign_flags():
         zt.kernels_of(types.int64)
 
 
-def test_the_closed_loop_dispatchers_end_in_an_error_not_another_law():
-    args = (0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 2.0, 3.0, 0.0, 0.06, 0.18, core_laws.NATURAL)
-    for code in core_laws.CLOSED_LOOP_LAWS:
-        assert core_laws.law_sddot(code, *args)[1]
-    assert not core_laws.law_sddot(9, *args)[1]
-    w = np.ones(200)
-    assert not core_laws.law_gradient(9, 0.0, 1.0, 1.0, 0.0, 2.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.06, 0.18, 0, w, 0, 100,
-                                      150)
+def test_the_closed_loop_refuses_an_unregistered_code_or_foreign_flags():
+    """The full-order loop is compiled for the law of its tag: an unknown code or flags that are not its
+    kernels' are refused before anything runs; an untagged or unregistered law is a typing error."""
+    problem = Problem.from_config(config(1))
+    lp = problem.lp.copy()
+    lp[core_laws.LP_CODE] = 9.0
+    args = (problem.initial_state(), 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop)
+    rest = (problem.ctrl, 1, 1e-6, 1e-6, 10.0, False, 0, np.zeros(1), 0.0, no_push(), None, None)
+    with pytest.raises(cl_laws.UnknownClosedLoopLaw, match="law code 9"):
+        hy.simulate_steps(*args, lp, *rest)
+    lp = problem.lp.copy()
+    lp[LP_FLAGS] = float(core_laws.LF_READS_SPEED)
+    with pytest.raises(cl_laws.UnknownClosedLoopLaw, match="flags"):
+        hy.simulate_steps(*args, lp, *rest)
+    assert cl_laws.tag_of(problem.lp).key == core_laws.STEP_KEYS[1]
+    with pytest.raises(TypingError, match="pass its tag"):
+        cl_laws.closed_loop_kernels(types.literal(1))
+    with pytest.raises(TypingError, match="no closed-loop kernels registered for law key 9"):
+        cl_laws.closed_loop_kernels(cl_laws.LawTagType(9))
+    # law 3's closed loop is its own hooks' (a servo on sdot), not another law's
+    law = Problem.from_config(config(law3.LAW_SERVO))
+    x = law.initial_state()
+    dx, aux, code = cl.closed_loop(x, law.pc, law.pp, law.reference.coeffs, law.cop, law.lp, law.ctrl,
+                                   core_laws.NATURAL)
+    kvs, ref = law.lp[core_laws.LP_KVS], law.lp[core_laws.LP_SEG]
+    assert code == 0 and dx[cl.X_SD] == kvs * (ref - x[cl.X_SD])
+    jac, _, code = clj.closed_loop_jacobian(x, law.pc, law.pp, law.reference.coeffs, law.cop, law.lp, law.ctrl,
+                                            core_laws.NATURAL)
+    assert code == 0 and list(jac[5]) == [0.0] * 11 + [-kvs]

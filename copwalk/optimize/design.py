@@ -26,7 +26,7 @@ import numpy as np
 
 from copwalk.config.schema import JOINT_NAMES
 from copwalk.core.laws import LF_COP_ON_FOOT
-from copwalk.optimize.gait import CLOSED_FORMS, ZETA_FLOOR, Evaluator, Gait, gait_sensitivity, walked_cycle
+from copwalk.optimize.gait import CLOSED_FORMS, ZETA_FLOOR, Evaluator, Gait, _sdot, gait_sensitivity, walked_cycle
 from copwalk.problem.laws import law_of
 from copwalk.problem.paths import PathError
 
@@ -150,9 +150,13 @@ def _cached(store: dict, limit: int, x, compute) -> dict:
 
 
 def _width(g: Gait):
-    """Law 1's basin width in sdot_k(1): the zeta(0) bounds' square roots times alpha."""
+    """Law 1's basin width in sdot_k(1): the zeta(0) bounds' square roots times alpha. The upper bound
+    (take-off) is negative at some infeasible trial points (no zeta(0) walks): its root is continued
+    below ZETA_CONTINUE as the no-cycle case's sdot is (optimize.gait._sdot: finite, smooth, exact at
+    every feasible point, whose upper bound exceeds zeta_c(0) >= ZETA_FLOOR). The lower bound is >= 0
+    by construction."""
     lo, hi = g.zeta_bounds
-    return g.alpha * (np.sqrt(2.0 * hi) - np.sqrt(2.0 * lo + 0.0 * hi))
+    return g.alpha * (_sdot(hi) - np.sqrt(2.0 * lo))
 
 
 # what the solver's objective is, for each optimize.objective (Design.terms; the convergence figure)

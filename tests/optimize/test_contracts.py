@@ -95,6 +95,29 @@ def test_a_candidate_with_no_cycle_has_finite_smooth_values(no_cycle):
         assert grad["df"][j] == pytest.approx(fd, rel=1e-5)
 
 
+def test_the_basin_objective_is_finite_and_smooth_where_no_zeta_walks():
+    """A trial point of the basin objective whose take-off bound on zeta(0) is negative (start 3 of the
+    point-foot run, 1.5 times as far out; tools/pareto_bezier.py's solver meets such points): the width
+    is finite with no RuntimeWarning (the root of the bound continued as _sdot is), and smooth there."""
+    cfg = load_config(POINT_FOOT, ["optimize.starts=4", "optimize.perturb=5", "optimize.grid=60",
+                                   "optimize.objective=basin"])
+    design = Design(cfg)
+    x = 1.5 * start_points(design)[3]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        lo, hi = design.gait(x).zeta_bounds
+        e = design.evaluate(x)
+        grad = design.gradient(x)
+        assert np.real(hi) < 0.0 < np.real(lo)  # no zeta(0) walks
+        assert np.isfinite(e["f"]) and e["f"] > design.evaluate(start_points(design)[3])["f"]  # worse
+        assert np.all(np.isfinite(grad["df"]))
+        for j in range(len(x)):  # the complex-step gradient is the central difference there
+            step = np.zeros_like(x)
+            step[j] = 1e-6
+            fd = (design.evaluate(x + step)["f"] - design.evaluate(x - step)["f"]) / 2e-6
+            assert grad["df"][j] == pytest.approx(fd, rel=1e-5, abs=1e-9)
+
+
 @pytest.mark.parametrize("fn, z0", [(lambda z: og._inv_sdot(z)[0], og.ZETA_CONTINUE), (og._sdot, og.ZETA_CONTINUE),
                                     (lambda d: og._cycle_denominator(d, 0.025), 0.025)])
 def test_continuations_join_with_value_and_slope(fn, z0):

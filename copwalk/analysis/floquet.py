@@ -35,7 +35,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import scipy.linalg
 
-from copwalk.analysis.simulate import no_push
+from copwalk.analysis.joints import JointReport, limits_of, recorded_range
+from copwalk.analysis.simulate import no_push, run
 from copwalk.config import to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
@@ -84,6 +85,14 @@ class FloquetResult:
     config_yaml: str = field(default="", repr=False)
     method: str = "fd"  # how DP was computed (files written before 0.2 hold "fd")
     multiplier_error: np.ndarray = field(default_factory=lambda: np.zeros(0))  # accuracy estimate of each
+    joint_range: np.ndarray | None = None  # (5, 2) deg: q over the recorded cycle step (None: not available)
+    joint_limits: np.ndarray | None = None  # (5, 2) deg: robot.joint_limits (None: not set)
+
+    @property
+    def joints(self) -> JointReport:
+        """The full-order cycle's recorded joint range against robot.joint_limits (as simulate reports
+        its run's); not available without a converged cycle, nor for a result read back from a file."""
+        return JointReport(self.joint_range, self.joint_limits, unavailable="no full-order cycle recorded")
 
     @property
     def dominant(self) -> complex:
@@ -104,6 +113,7 @@ class FloquetResult:
             "floquet_fd_change": _num(self.fd_change),
             "floquet_residual": _num(self.residual),
             "reduced_slope": _num(self.reduced_slope),
+            **{f"floquet_{k}": v for k, v in self.joints.summary().items()},
         }
 
 
@@ -206,6 +216,13 @@ def sorted_eig(J: np.ndarray):
     return ev, cond
 
 
+def cycle_joint_range(problem: Problem, z: np.ndarray) -> np.ndarray | None:
+    """(5, 2) deg: the joints' range over one recorded full-order step from the section state z (the
+    cycle's, at the simulation's tolerances, as ``copwalk simulate`` records a run); None if it fails."""
+    sim = run(problem, steps=1, record=True, x0=problem.state(z[:5], z[5:10], 0.0))
+    return recorded_range(sim.q) if sim.outcome == Outcome.COMPLETED else None
+
+
 def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float = FD_STEP,
             rtol: float = RTOL, atol: float = ATOL, tol: float = NEWTON_TOL,
             max_iter: int = NEWTON_MAXITER) -> FloquetResult:
@@ -258,6 +275,7 @@ def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float =
         fd_change=math.nan, dominant_change=math.nan, newton_iterations=iterations, residual=residual,
         reduced_fixed_point=float(fixed_point), reduced_slope=float(slope), law=problem.law.code, rtol=rtol,
         atol=atol, config_yaml=to_yaml(problem.config), method=method, multiplier_error=nan10.copy(),
+        joint_limits=limits_of(problem.config.robot),
     )
     if converged:
         outcome, _, period, sdot_end = step_map(problem, z, rtol, atol)
@@ -276,6 +294,7 @@ def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float =
             change = two_decade_change(J, Jh, Jc, lambda d: np.linalg.norm(d, 2))
             x0 = problem.state(z[:5], z[5:10], 0.0)
             result.update(
+                joint_range=cycle_joint_range(problem, z),
                 sdot_start=float(x0[cl.X_SD]), sdot_end=sdot_end, period=period, multipliers=ev,
                 multipliers_half=evh, jacobian=J, jacobian_half=Jh,
                 fd_change=float(np.max(np.abs(J - Jh)) / max(np.max(np.abs(J)), 1e-300)),

@@ -183,7 +183,8 @@ def _floquet_lines(fl, result) -> list[str]:
     if fl is None:
         return ["  full order       no reduced cycle to start Newton from"]
     if not fl.converged:
-        return [f"  full order       Newton did not converge ({fl.outcome.label}, residual {fl.residual:.3g})"]
+        return [f"  full order       Newton did not converge ({fl.outcome.label}, residual {fl.residual:.3g})"
+                ] + _joint_lines(fl)
     mult = ", ".join(f"{abs(v):.4g}" if abs(v.imag) < 1e-12 * max(1.0, abs(v)) else f"{v.real:.3g}{v.imag:+.3g}j"
                      for v in fl.multipliers[:4])
     dom = fl.dominant
@@ -196,7 +197,12 @@ def _floquet_lines(fl, result) -> list[str]:
         f"                   (10 on the post-impact section, DP by {_METHOD_TEXT[fl.method]}; "
         f"accuracy estimate of the dominant multiplier {fl.multiplier_error[0]:.2g}; "
         f"{_CHECK_TEXT[fl.method]} changes DP by {fl.fd_change:.2g} relative)",
-    ]
+    ] + _joint_lines(fl)
+
+
+def _joint_lines(fl) -> list[str]:
+    limits = fl.joints.text()  # None without robot.joint_limits: the paper's output unchanged
+    return [] if limits is None else [f"  full-order joints {limits} (the recorded cycle step)"]
 
 
 _METHOD_TEXT = {"monodromy": "the monodromy matrix (exact)", "fd": "central differences"}

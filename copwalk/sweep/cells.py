@@ -117,6 +117,10 @@ SIMULATE_FIELDS = (
     Field("mean_speed", "f8", "m/s", "mean forward speed of the run"),
     Field("cop_saturation", "f8", "", "fraction of the run's time with the CoP within SATURATION_MARGIN "
           "(1 mm) of the heel or the toe"),
+    *(Field(f"q{i}_{end}", "f8", "deg", f"{'smallest' if end == 'min' else 'largest'} q{i} of the run (recorded)")
+      for i in range(1, 6) for end in ("min", "max")),
+    Field("joint_excess", "f8", "deg", "largest excursion of a joint beyond robot.joint_limits over the run "
+          "(negative: the smallest margin to a limit; NaN without limits)"),
 )
 
 
@@ -139,7 +143,19 @@ def _simulation(cfg: "Config", task: "ComputeTask"):
     return sim, {"outcome": int(sim.outcome), "steps_completed": int(sim.steps_completed), "sdot0": float(sim.sdot0),
                  "sdot_final": float(sdot_end[-1]) if sdot_end.size else math.nan, "sdot_end": row,
                  "cop_min": float(sim.cop_min), "cop_max": float(sim.cop_max), "mean_speed": float(sim.mean_speed),
-                 "cop_saturation": saturation}
+                 "cop_saturation": saturation, **_joint_values(sim.joints)}
+
+
+def _joint_values(report) -> dict:
+    """The run's recorded joint range (deg) and its largest excursion beyond robot.joint_limits."""
+    if report.range is None:
+        return {}
+    out = {f"q{i + 1}_{end}": float(report.range[i, k]) for i in range(5) for k, end in enumerate(("min", "max"))}
+    if report.limits is not None:
+        excess = float(np.max(np.maximum(report.limits[:, 0] - report.range[:, 0],
+                                         report.range[:, 1] - report.limits[:, 1])))
+        out["joint_excess"] = excess if math.isfinite(excess) else math.nan
+    return out
 
 
 def run_simulate(cfg: "Config", task: "ComputeTask"):

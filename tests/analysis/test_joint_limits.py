@@ -152,3 +152,58 @@ def test_recorded_range_ignores_nan_and_needs_rows():
     r = recorded_range(q)
     assert np.allclose(r, np.degrees([[0, 0.5], [-1, 1], [2, 5], [3, 9], [4, 4]]))
     assert recorded_range(np.zeros((0, 5))) is None
+
+
+# ---- the full-order cycle (poincare --full-order) and the sweep cells that simulate ------------------
+
+
+HIP = [None, [140.0, 190.0], None, None, None]  # q2, the stance hip, starts near 133 deg
+
+
+def test_poincare_full_order_reports_the_cycles_recorded_range(paper_coeffs):
+    """The full-order cycle step's recorded range, beside the path's: with no model error the joints
+    track q^d(s), so the two agree to the tracking error, and the violated joint is named in both."""
+    res = CliRunner().invoke(main, ["poincare", "--no-save", "--full-order", "--json", *SMALL_SET, *_set(HIP)])
+    assert res.exit_code == 0, res.output
+    data = json.loads(res.stdout)
+    assert data["floquet_converged"]
+    full = np.array(data["floquet_joint_range"])
+    assert full.shape == (5, 2) and not np.array_equal(full, np.array(data["joint_range"]))  # its own range
+    np.testing.assert_allclose(full, _dense(paper_coeffs), atol=0.05)  # deg
+    check = data["floquet_joint_limits"]
+    assert check["joint"] == "q2" and check["side"] == "lower" and check["within"] is False
+    assert check["value"] == pytest.approx(full[1, 0], abs=1e-12) and check["bound"] == 140.0
+    text = CliRunner().invoke(main, ["poincare", "--no-save", "--full-order", *SMALL_SET, *_set(HIP)])
+    line = [v for v in text.stdout.splitlines() if v.startswith("  full-order joints")]
+    assert line == [f"  full-order joints q2 (stance hip) reaches {full[1, 0]:.4g} deg < 140 deg "
+                    "(the recorded cycle step)"]
+
+
+def test_poincare_full_order_without_limits_adds_no_line():
+    res = CliRunner().invoke(main, ["poincare", "--no-save", "--full-order", *SMALL_SET])
+    assert res.exit_code == 0, res.output
+    assert "joint" not in res.stdout
+
+
+def test_sweep_simulate_cells_store_the_recorded_range(tmp_path):
+    from copwalk.sweep import load_spec, run_sweep
+    from tests.helpers import write_spec
+
+    path = write_spec(tmp_path, f"""\
+analysis: simulate
+steps: 1
+base: {{robot: {{joint_limits: {json.dumps(HIP)}}}}}
+axes:
+  - {{key: control.law, values: [1, 2]}}
+""")
+    result = run_sweep(load_spec(path)).result
+    for i, law in enumerate((1, 2)):
+        sim = simulate(load_config(overrides={"control.law": law, "sim.steps": 1, "robot.joint_limits": HIP}))
+        rng = sim.joints.range
+        for j in range(5):
+            assert result[f"q{j + 1}_min"][i] == rng[j, 0] and result[f"q{j + 1}_max"][i] == rng[j, 1]
+        assert result["joint_excess"][i] == 140.0 - rng[1, 0] > 0.0  # q2 below its lower bound
+    plain = write_spec(tmp_path, "analysis: simulate\nsteps: 1\naxes:\n  - {key: sim.speed_factor, values: [1.0]}\n",
+                       name="plain.yaml")
+    out = run_sweep(load_spec(plain)).result
+    assert np.isnan(out["joint_excess"][0]) and np.isfinite(out["q3_max"][0])

@@ -251,8 +251,8 @@ RHS_LEAN = np.bool_(False)
 def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
     """dx/dt and the auxiliary outputs at state x with law 2 in branch ``mode`` of (31)
     (MODE_NATURAL: the branch the target falls in) for the law of tag ``law``
-    (:func:`copwalk.core.cl_laws.tag_of`: its hooks are chosen at compile time); returns a status code (SINGULAR on an exactly
-    zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
+    (:func:`copwalk.core.cl_laws.tag_of`: its hooks are chosen at compile time); returns a status code
+    (SINGULAR on an exactly zero denominator, else COMPLETED). Non-finite values are left for the integrator to reject.
 
     With ``full`` false (the inner Runge-Kutta stages) only dx, A_DDQ, A_TQ, A_SDD and A_POWER are
     filled: the reaction, CoP, guards and error are skipped. Either way ``w`` is left as

@@ -49,8 +49,7 @@ def servo_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_m
     return True
 
 
-from copwalk.core.laws import track_sddot  # noqa: E402 (MUTANT: law 1's closed-loop sddot)
-KERNELS = LawKernels(LF_READS_SPEED, servo_row, servo_dsdd, track_sddot, servo_gradient)
+KERNELS = LawKernels(LF_READS_SPEED, servo_row, servo_dsdd, servo_sddot, servo_gradient)
 
 
 def pack(problem):

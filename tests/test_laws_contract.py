@@ -123,6 +123,9 @@ def test_json_and_titles_name_the_law(code, cycles):
     assert text.exit_code == 0 and law.label in text.stdout.splitlines()[0]
     title = law_label(cycles[code])
     assert title.startswith(f"law {code}")
+    sim = CliRunner().invoke(main, ["simulate", *sets, "--steps", "1", "--no-save", "--json"])  # the full order
+    assert sim.exit_code == 0, sim.output
+    assert json.loads(sim.stdout)["law"] == code and json.loads(sim.stdout)["outcome"] == "completed"
     for p in law.shown:
         if p.brief:
             assert p.tex in title

@@ -34,6 +34,7 @@ from copwalk.storage.labels import label_sweep
 from copwalk.storage import (FileBusy, ResultFileError, atomic_h5, check_version, get_attr, h5_open_error, put,
                              write_header)
 from copwalk.sweep import CELLS, PENDING, Axis, ChunkResult, Field, SweepResult, SweepSpec
+from copwalk.sweep.registry import empty_values
 
 KIND = "copwalk-sweep"
 MESSAGE_DTYPE = "S256"
@@ -150,7 +151,10 @@ def check_sweep_file(path: str | os.PathLike, spec: SweepSpec) -> np.ndarray:
         if int(get_attr(f, "n_cells")) != spec.n_cells or "cells/done" not in f:
             raise SweepMismatchError(f"{path}: inconsistent sweep file (cell count or /cells/done)")
         stored_fields = sorted(f["results"]) if "results" in f else []
-        if stored_fields != sorted(fld.name for fld in spec.fields):
+        # a field added after the file was written (Field.since) may be missing: resuming creates it (fill)
+        later = {fld.name for fld in spec.fields if fld.since}
+        if not (set(stored_fields) <= {fld.name for fld in spec.fields}
+                and {fld.name for fld in spec.fields} - set(stored_fields) <= later):
             raise SweepMismatchError(
                 f"{path}: same spec, but written by copwalk {get_attr(f, 'copwalk_version')} with other "
                 f"datasets ({', '.join(stored_fields)}); results are never mixed: use another -o PATH, or --force")
@@ -193,6 +197,11 @@ class SweepWriter:
         if not self.path.exists():
             _create(self.path, self.spec)
         self._f = _open(self.path, "r+")
+        results = self._f["results"]
+        for fld in self.spec.fields:  # added since the file was written (check_sweep_file): not computed
+            if fld.name not in results:
+                _dataset(results, fld.name, empty_values([fld], self.spec.n_cells, self.spec.step_width)[fld.name],
+                         fld.units, fld.description)
         # the file may have been resumed by someone else in between: trust what is on disk
         self._done = self._f["cells/done"][()].astype(bool)
 

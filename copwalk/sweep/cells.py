@@ -117,10 +117,10 @@ SIMULATE_FIELDS = (
     Field("mean_speed", "f8", "m/s", "mean forward speed of the run"),
     Field("cop_saturation", "f8", "", "fraction of the run's time with the CoP within SATURATION_MARGIN "
           "(1 mm) of the heel or the toe"),
-    *(Field(f"q{i}_{end}", "f8", "deg", f"{'smallest' if end == 'min' else 'largest'} q{i} of the run (recorded)")
-      for i in range(1, 6) for end in ("min", "max")),
+    *(Field(f"q{i}_{end}", "f8", "deg", f"{'smallest' if end == 'min' else 'largest'} q{i} of the run (recorded)",
+            since="2026-12-24") for i in range(1, 6) for end in ("min", "max")),
     Field("joint_excess", "f8", "deg", "largest excursion of a joint beyond robot.joint_limits over the run "
-          "(negative: the smallest margin to a limit; NaN without limits)"),
+          "(negative: the smallest margin to a limit; NaN without limits)", since="2026-12-24"),
 )
 
 

@@ -43,6 +43,7 @@ class Field:
     units: str
     description: str
     per_step: bool = False  # (n_cells, steps) instead of (n_cells,)
+    since: str | None = None  # added after a release: a file written before lacks it and still resumes (fill)
 
     @property
     def fill(self):

@@ -94,3 +94,18 @@ def test_a_0_1_sweep_file_is_recognised_for_resuming(name, tmp_path):
     shutil.copy(DATA / name, tmp_path / name)
     writer = SweepWriter(tmp_path / name, r.spec)
     assert not writer.fresh and writer.pending().size == 0
+
+
+def test_resuming_a_0_1_basin_sweep_adds_the_later_fields_unfilled(tmp_path):
+    """The joint fields added after 0.1 (Field.since) are created on resume at their fill value: the
+    cells 0.1 computed keep their values, and none is given a joint range it never recorded."""
+    r = read_result(DATA / "sweep-basin-v0.1.h5")
+    shutil.copy(DATA / "sweep-basin-v0.1.h5", tmp_path / "b.h5")
+    with SweepWriter(tmp_path / "b.h5", r.spec) as writer:
+        writer.begin()
+    back = read_result(tmp_path / "b.h5")
+    later = [f.name for f in r.spec.fields if f.since]
+    assert later and set(later) <= {f.name for f in back.fields}
+    for name in later:
+        assert np.isnan(back[name]).all()
+    np.testing.assert_array_equal(back["steps_to_converge"], r["steps_to_converge"])

@@ -12,7 +12,7 @@ of :func:`copwalk.core.correction.basis_into` times db), and
 
     dv_i   = sdot^2 dr''_i - (dpsi/de_i / eps^2) dr_i - (dpsi/dz_i / eps) sdot dr'_i     (v of eq. 20)
     dd0 = N0 . dr',  ddl = Nl . dr',  de0 = N0 . dv,  del = Nl . dv                     (eq. 11)
-    dsddot = the law's d sddot / d(d0, dl, e0, el) (copwalk.core.laws.law_gradient) applied to them
+    dsddot = the law's d sddot / d(d0, dl, e0, el) (copwalk.core.cl_laws.law_gradient: the law's cl_gradient hook) applied to them
     d ddq_cmd = dr' sddot + r' dsddot + dv,  M_p d ddq = S M_c d ddq_cmd                 (eq. 23, 2)
 
 S the unsaturated joints; the factors dpsi/de, dpsi/dz are those rhs_jacobian left at JS_DVQ, JS_DVD.
@@ -28,7 +28,8 @@ from copwalk.core.closed_loop import (A_MODE, A_SAT, A_SDD, JS_DVD, JS_DVQ, JS_G
                                       W_LAW, W_N, W_P, W_QD, X_DQ, X_Q, X_S, X_SD)
 from copwalk.core.correction import C_BLEND, C_ON, N_B, N_BERN, set_coefficients
 from copwalk.core.jit import kernel
-from copwalk.core.laws import LP_CODE, LP_KVS, MODE_NATURAL, law_gradient
+from copwalk.core.cl_laws import law_gradient
+from copwalk.core.laws import MODE_NATURAL
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.path import PT_D1, PT_SIZE, path_into
 
@@ -100,7 +101,7 @@ def clear_columns(ctrl, first, count, ncol):
 
 
 @kernel
-def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol):
+def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law):
     """dy of each tangent column += (df/db) db_j, right after rhs and rhs_jacobian at y (module docstring).
     Returns False where the law's gradient is singular."""
     if ctrl[K_CORR + C_ON] == 0.0 or ncol == 0:
@@ -124,7 +125,7 @@ def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol):
     w[g + 26] = 1.0
     w[g + 39] = 1.0
     m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
-    ok = law_gradient(int(lp[LP_CODE]), lp[LP_KVS], sd, w[W_LAW + LW_D0], w[W_LAW + LW_DL], w[W_LAW + LW_E0],
+    ok = law_gradient(lp, law, sd, w[W_LAW + LW_D0], w[W_LAW + LW_DL], w[W_LAW + LW_E0],
                       w[W_LAW + LW_EL], w[W_LAW + LW_LD], 0.0, 0.0, 0.0, pc[P_LMIN], pc[P_LMAX], m, w, g, gs, gr)
     s_d0 = w[gs]
     s_dl = w[gs + 1]

@@ -34,16 +34,16 @@ GRAD_SHAPE = (3, N_V)  # gradients of law 2's target, u1 and u2 (rows)
 
 
 @nrt_free_jit
-def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced, jac, grads):
+def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced, jac, grads, law):
     """dy/dt of the augmented state: the closed loop (copwalk.core.closed_loop.rhs) and, for ncol > 0,
     J Phi column by column (+ df/dp on column ``forced``); ``jac``, ``grads`` None: the closed loop only.
     Returns rhs's status code."""
-    code = rhs(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode)
+    code = rhs(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law)
     if jac is None:  # a plain run (copwalk.core.hybrid.tangent_work): numba prunes the rest unseen
         return code
     if ncol == 0:
         return code
-    code_j = rhs_jacobian(y, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads)
+    code_j = rhs_jacobian(y, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law)
     if code == 0:
         code = code_j
     for j in range(ncol):
@@ -60,7 +60,7 @@ def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced
             else:
                 dy[o + V_SD] = acc
     if ctrl[K_CORR + C_ON] != 0.0:  # + (df/db) db_j: the correction's coefficients are constant states
-        add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol)  # singular where rhs_jacobian is
+        add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law)  # singular where rhs_jacobian is
     if forced < ncol:  # + M_p^-1 e_5, solved in rhs_jacobian's scratch (free once it has returned)
         o = N_X + N_V * forced
         for i in range(5):

@@ -60,6 +60,7 @@ from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
+from copwalk.core import step_table
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
@@ -110,7 +111,7 @@ def walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray 
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time * max(n, 1), False, 0, ground, problem.restart,
         _no_push() if push is None else push, *hy.tangent_work(0))
-    done = int(np.sum(np.isfinite(table[:, hy.T_TIMPACT]))) if table.shape[0] else 0
+    done = int(np.sum(np.isfinite(table[:, step_table.T_TIMPACT]))) if table.shape[0] else 0
     return int(code), done, int(step), float(s_end), y
 
 

@@ -9,6 +9,7 @@ import numpy as np
 from copwalk.analysis.push import _start_state, push_curve, push_vector, pushed_walk, survivable
 from copwalk.config import load_config
 from copwalk.core import hybrid as hy
+from copwalk.core import step_table
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
@@ -51,7 +52,7 @@ def test_a_forward_push_speeds_law_1_up(tmp_path):
                                 problem.lp, problem.ctrl, 1, 1e-9, 1e-9, 30.0, False, 0, np.zeros(1), 0.0,
                                 push_vector(0.1, ix, 0.0, "hip"), *hy.tangent_work(0))
         assert out[0] == Outcome.COMPLETED
-        ends.append(out[6][0, hy.T_SD1])
+        ends.append(out[6][0, step_table.T_SD1])
     assert ends[0] < ends[1] < ends[2]
     curve = push_curve(cfg)
     from copwalk.storage.robustness import read_push, write_push

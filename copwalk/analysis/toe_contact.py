@@ -41,9 +41,9 @@ from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
 from copwalk.problem import Problem
 
 FLAT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "cop_outside", cl.E_FELL: "fell_back",
-                 cl.E_SING: "singular", cl.E_MISSED: "guard_missed"}
+                 cl.E_SING: "singular", cl.E_MISSED: "guard_missed", cl.E_SLIP: "slipped"}
 PIVOT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "heel_down", cl.E_FELL: "fell_back",
-                  cl.E_SING: "singular", cl.E_MISSED: "guard_missed"}
+                  cl.E_SING: "singular", cl.E_MISSED: "guard_missed", cl.E_SLIP: "slipped"}
 
 
 def _event(fn, direction=-1):
@@ -70,6 +70,7 @@ def _flat_plant_pivot_law(problem, x, ctrl):
     g[cl.E_FELL] = x[cl.X_SD]
     g[cl.E_IMPACT] = aux[cl.A_SWING] - aux[tl.A_LAND]
     g[cl.E_MISSED] = ctrl[cl.K_MISSED_S] - x[cl.X_S]
+    # E_SLIP stays 1: cop_position gives no R_x (the late mode checks no friction cone yet)
     return dx, g, l
 
 

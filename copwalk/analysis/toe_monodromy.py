@@ -1,0 +1,195 @@
+"""The monodromy of one full-order step with toe roll, with the contact-mode switch inside it.
+
+Along the SciPy-driven solution of copwalk.analysis.toe_contact (the same modes, the same guards),
+the state-transition matrix Phi is integrated beside the state, dPhi/dt = J(x) Phi, in each mode:
+
+* ``flat`` (13 states): J exact, copwalk.core.closed_loop_jacobian (the W row zero: nothing reads W);
+* ``pivot`` (15 states): J of the pivot law, copwalk.analysis.toe_tangents (the finite-time terms
+  exact, the smooth rest by fourth-order differences, ~1e-11 of |J|);
+
+and at each located switch the saltation matrix of a change of vector field at a guard g,
+
+    S = Pi + (f+(Pi x) - Pi f-(x)) grad g^T / (grad g . f-(x)),
+
+Pi the embedding of the flat state in the pivoting one (two zeros appended): at the controller's
+switch s = s_r, g = s_r - s (grad g = -e_s, exact). At the landing, the impact's Jacobian D Delta
+(copwalk.core.toe_impact, algebraic: fourth-order differences) times the impact's saltation
+I - f- grad g^T / (grad g . f-), g the swing sole's height above the landing (smooth in q, q_f: its
+gradient by fourth-order differences). The section is the one of copwalk.analysis.floquet: z = (q, dq)
+just after the impact, sdot the projection of dq on q'(0).
+
+Covered: the rotation at s_r (``at_s_r``) and a step that lands flat (no rotation). A rotation that
+starts early (the CoP guard before s_r) or late (the flat plant under the pivot law) is a ValueError
+naming the central differences (``method="fd"``) instead: their guards read the CoP, which needs the
+exact Jacobian of the flat plant under the pivot law (not built).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from copwalk.analysis.toe_contact import FLAT_FAILURES, PIVOT_FAILURES, _flat_plant_pivot_law
+from copwalk.analysis.toe_tangents import pivot_jacobian, richardson
+from copwalk.core import closed_loop as cl
+from copwalk.core import toe_loop as tl
+from copwalk.core.biped import P_LMAX, P_TOE_START
+from copwalk.core.closed_loop_jacobian import closed_loop_jacobian
+from copwalk.core.laws import MODE_NATURAL
+from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
+from copwalk.problem import Problem
+
+GUARD_H = 1e-4  # fourth-order differences of the impact guard and the impact map (smooth, algebraic)
+N_Z = 10
+
+
+class _Loop:
+    """The two modes' fields, Jacobians and guards on one problem."""
+
+    def __init__(self, problem: Problem, ctrl):
+        self.p = problem
+        self.ctrl = ctrl
+        self.args = (problem.pc, problem.pp, problem.reference.coeffs)
+
+    def flat(self, x):
+        pc, pp, co = self.args
+        return cl.closed_loop(x, pc, pp, co, self.p.cop, self.p.lp, self.ctrl, MODE_NATURAL)
+
+    def flat_f(self, x):
+        return self.flat(x)[0]
+
+    def flat_g(self, x):
+        return cl.guards(x, self.flat(x)[1], self.ctrl)
+
+    def flat_j(self, x):
+        pc, pp, co = self.args
+        jac, _, _ = closed_loop_jacobian(x, pc, pp, co, self.p.cop, self.p.lp, self.ctrl, MODE_NATURAL)
+        J = np.zeros((cl.N_X, cl.N_X))
+        for i in range(5):
+            J[cl.X_Q + i, cl.X_DQ + i] = 1.0
+        J[cl.X_DQ:cl.X_DQ + 5, :12] = jac[:5]
+        J[cl.X_S, cl.X_SD] = 1.0
+        J[cl.X_SD, :12] = jac[5]
+        return J
+
+    def pivot(self, x):
+        return tl.pivot_closed_loop(x, *self.args, self.ctrl)
+
+    def pivot_f(self, x):
+        return self.pivot(x)[0]
+
+    def pivot_g(self, x):
+        g = np.empty(cl.N_EV)
+        tl.pivot_guards_into(x, self.pivot(x)[1], self.ctrl, g)
+        return g
+
+    def pivot_j(self, x):
+        return pivot_jacobian(x, *self.args, self.ctrl)
+
+
+def _segment(f, jac, guard, events, t, x, phi, t_max, rtol, atol):
+    """Integrate (x, Phi) until the first of ``events`` ({name: (index or callable, direction)})."""
+    n, k = len(x), phi.shape[1]
+
+    def rhs(_, y):
+        xx = y[:n]
+        return np.concatenate([f(xx), (jac(xx) @ y[n:].reshape(n, k)).ravel()])
+
+    fns, names = [], []
+    for name, (which, direction) in events.items():
+        fn = (lambda tt, y, c=which: c(y[:n])) if callable(which) else (lambda tt, y, i=which: guard(y[:n])[i])
+        fn.terminal, fn.direction = True, direction
+        fns.append(fn)
+        names.append(name)
+    sol = solve_ivp(rhs, (t, t_max), np.concatenate([x, phi.ravel()]), method="DOP853", rtol=rtol, atol=atol,
+                    events=fns)
+    hit = [(te[0], i) for i, te in enumerate(sol.t_events) if len(te)]
+    if not hit:
+        raise ValueError(f"the step ended without an event ({sol.message})")
+    t_ev, i = min(hit)
+    y = sol.y_events[i][0]
+    return names[i], t_ev, y[:n].copy(), y[n:].reshape(n, k).copy()
+
+
+def switch_saltation(f_minus, f_plus, x_minus, x_plus, grad_g, embed):
+    """S (n+ x n-) of a change of vector field at the guard g (module docstring)."""
+    fm = f_minus(x_minus)
+    return embed + np.outer(f_plus(x_plus) - embed @ fm, grad_g) / float(grad_g @ fm)
+
+
+def impact_section(problem: Problem, x):
+    """z = (q, dq) (10) just after the toe landing from the pivoting state x (N_XT)."""
+    Q = np.concatenate([[x[tl.X_QF]], x[:5]])
+    dQ = np.concatenate([[x[tl.X_DQF]], x[5:10]])
+    Q[5] -= Q[0]
+    dQ[5] -= dQ[0]
+    q_new, dq_new, *_ = toe_impact(problem.pp, Q, dQ, FOOT_RATE_KEPT)
+    return np.concatenate([q_new, dq_new])
+
+
+def toe_monodromy(problem: Problem, z, rtol: float = 1e-12, atol: float = 1e-12, saltation: bool = True):
+    """(P(z) (10,), DP(z) (10, 10), info) for one step from the section state z = (q, dq).
+
+    ``info``: start_mode, rotation_s, rotation_t, sdot_end, duration. ``saltation=False`` leaves the
+    switch's saltation out (a check that it matters; not a result)."""
+    loop = _Loop(problem, problem.ctrl.copy())
+    ctrl = loop.ctrl
+    z = np.asarray(z, dtype=float)
+    x = problem.state(z[:5], z[5:10], 0.0)
+    E = np.zeros((cl.N_X, N_Z))
+    E[:10, :10] = np.eye(10)
+    d1 = np.real(problem.reference.coeffs[:, 1])
+    E[cl.X_SD, 5:10] = d1 / (d1 @ d1)
+    phi = E
+    s_r = float(problem.pc[P_TOE_START])
+    t_max = problem.config.sim.max_time
+    info = {"start_mode": "none", "rotation_s": float("nan"), "rotation_t": float("nan")}
+    mode, t = "flat", 0.0
+    armed = loop.flat_g(x)[cl.E_IMPACT] > 0.0
+    while True:
+        f, jac, guard, fails = ((loop.flat_f, loop.flat_j, loop.flat_g, FLAT_FAILURES) if mode == "flat" else
+                                (loop.pivot_f, loop.pivot_j, loop.pivot_g, PIVOT_FAILURES))
+        events = {name: (i, -1) for i, name in fails.items()}
+        events["impact" if armed else "lift"] = (cl.E_IMPACT, -1 if armed else 1)
+        if mode == "flat":
+            events["toe"] = (cl.E_TOE, -1)
+            events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
+        name, t, x, phi = _segment(f, jac, guard, events, t, x, phi, t_max, rtol, atol)
+        if name == "lift":
+            armed = True
+            continue
+        if name == "toe":
+            raise ValueError("the rotation starts early (the CoP at the toe before s_r): the exact monodromy "
+                             "covers a rotation at s_r only; method='fd'")
+        if name == "s_r":
+            x[cl.X_S] = max(x[cl.X_S], s_r)
+            if _flat_plant_pivot_law(problem, x, ctrl)[2] <= problem.pp[P_LMAX] + ctrl[cl.K_COP_TOL]:
+                raise ValueError("the rotation starts late (the foot flat under the pivot law): the exact "
+                                 "monodromy covers a rotation at s_r only; method='fd'")
+            embed = np.zeros((tl.N_XT, cl.N_X))
+            embed[:cl.N_X, :cl.N_X] = np.eye(cl.N_X)
+            xp = embed @ x
+            grad = np.zeros(cl.N_X)
+            grad[cl.X_S] = -1.0
+            S = switch_saltation(loop.flat_f, loop.pivot_f, x, xp, grad, embed) if saltation else embed
+            phi = S @ phi
+            x = xp
+            info.update(start_mode="at_s_r", rotation_s=float(x[cl.X_S]), rotation_t=float(t))
+            mode = "pivot"
+            continue
+        if name != "impact":
+            raise ValueError(f"the step ended {name}")
+        break
+    if mode == "flat":  # landed flat: the toe landing's map at q_f = dq_f = 0
+        embed = np.zeros((tl.N_XT, cl.N_X))
+        embed[:cl.N_X, :cl.N_X] = np.eye(cl.N_X)
+        x, phi = embed @ x, embed @ phi
+        f, guard = (lambda xx: embed @ loop.flat_f(xx[:cl.N_X])), (lambda xx: loop.flat_g(xx[:cl.N_X]))
+    else:
+        f, guard = loop.pivot_f, loop.pivot_g
+    fm = f(x)
+    grad = richardson(lambda xx: [guard(xx)[cl.E_IMPACT]], x, GUARD_H)[0]
+    S_imp = np.eye(len(x)) - np.outer(fm, grad) / float(grad @ fm)
+    D = richardson(lambda xx: impact_section(problem, xx), x, GUARD_H)
+    info.update(sdot_end=float(x[cl.X_SD]), duration=float(t))
+    return impact_section(problem, x), D @ S_imp @ phi, info

@@ -132,6 +132,8 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
                       pair=np.full((n_i, n_d), np.nan), error=np.full(n_d, np.nan), spectral_radius=math.nan,
                       A=np.full((10, 10), np.nan), B=np.full((10, n_d), np.nan), C=np.full((n_i, 10), np.nan),
                       D=np.full((n_i, n_d), np.nan))
+    if getattr(problem.config.path, "toe_roll", None) is not None:  # the linearised step is the numba loop's
+        return GaitSensitivity(outcome=Outcome.INVALID, **nan_result)  # (no contact modes): not built, no numbers
     if not fl.converged:
         return GaitSensitivity(outcome=fl.outcome if fl.outcome != Outcome.COMPLETED else Outcome.NO_CYCLE,
                                **nan_result)

@@ -370,16 +370,22 @@ def terrain_heights(problem: Problem, n: int) -> np.ndarray:
     return draw_heights(terrain, n, rng_of(terrain), float(np.real(problem.reference.step_length)))
 
 
-def simulate(cfg: "Config | Problem", steps: int | None = None, record: bool = True) -> Simulation:
+def simulate(cfg: "Config | Problem", steps: int | None = None, record: bool = True) -> "Simulation | ToeSimulation":
     """Simulate ``steps`` (default ``cfg.sim.steps``) walking steps of the full-order closed loop, on the
     ground of the config's ``terrain`` (heights drawn from ``terrain.seed``).
 
     ``record=False`` skips the time series (the per-step table and the outcome are always kept).
     If the reduced model has no cycle to start from, the result has outcome ``NO_CYCLE`` and no steps.
-    Raises :class:`copwalk.problem.ProblemError` only for an inadmissible path (a config error).
+    Raises :class:`copwalk.problem.ProblemError` only for an inadmissible path (a config error). With
+    ``path.toe_roll`` the run is copwalk.analysis.toe_run's (the contact-mode simulator: a
+    ToeSimulation, no time series).
     """
     problem = cfg if isinstance(cfg, Problem) else Problem.from_config(cfg)
     n = int(problem.config.sim.steps if steps is None else steps)
+    if getattr(problem.config.path, "toe_roll", None) is not None:  # contact modes: the SciPy-driven plant
+        from copwalk.analysis.toe_run import simulate_toe_roll
+
+        return simulate_toe_roll(problem, n)
     try:
         return run(problem, n, record=record, ground=terrain_heights(problem, n))
     except NoCycleError:

@@ -26,10 +26,15 @@ exact Jacobian of the flat plant under the pivot law (not built).
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from copwalk.analysis.toe_contact import FLAT_FAILURES, PIVOT_FAILURES, _flat_plant_pivot_law
+from copwalk.analysis.floquet import (ATOL, CHECK_FACTOR, FD_STEP, METHODS, NEWTON_MAXITER, NEWTON_TOL, RTOL,
+                                      FloquetResult, _num, sorted_eig, two_decade_change)
+from copwalk.analysis.toe_contact import FLAT_FAILURES, PIVOT_FAILURES, _flat_plant_pivot_law, simulate_toe
 from copwalk.analysis.toe_tangents import pivot_jacobian, richardson
 from copwalk.core import closed_loop as cl
 from copwalk.core import toe_loop as tl
@@ -37,6 +42,8 @@ from copwalk.core.biped import P_LMAX, P_TOE_START
 from copwalk.core.closed_loop_jacobian import closed_loop_jacobian
 from copwalk.core.laws import MODE_NATURAL
 from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
+from copwalk.config import to_yaml
+from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.problem import Problem
 
 GUARD_H = 1e-4  # fourth-order differences of the impact guard and the impact map (smooth, algebraic)
@@ -193,3 +200,144 @@ def toe_monodromy(problem: Problem, z, rtol: float = 1e-12, atol: float = 1e-12,
     D = richardson(lambda xx: impact_section(problem, xx), x, GUARD_H)
     info.update(sdot_end=float(x[cl.X_SD]), duration=float(t))
     return impact_section(problem, x), D @ S_imp @ phi, info
+
+
+# ---------------------------------------------------------------------------------------------------
+# the full-order cycle with toe roll and its multipliers (copwalk.analysis.floquet.floquet routes here)
+
+
+@dataclass(frozen=True)
+class ToeFloquetResult(FloquetResult):
+    """FloquetResult of the toe-roll step, with where the cycle's rotation starts."""
+
+    step_outcome: str = "completed"  # the contact-mode simulator's label of the last step evaluated
+    start_mode: str = ""  # at_s_r / none (landed flat)
+    rotation_s: float = math.nan
+    rotation_t: float = math.nan
+
+    @property
+    def method_text(self) -> str:
+        return ({"monodromy": "the monodromy matrix along the contact-mode simulator (the pivot law's Jacobian "
+                 "to ~1e-11 by differences of its smooth part), with the saltation at s_r and the toe landing's",
+                 "fd": "central differences of the contact-mode simulator"}[self.method])
+
+    @property
+    def check_text(self) -> str:
+        return {"monodromy": "10x looser integrator tolerances", "fd": "halving the difference step"}[self.method]
+
+    @property
+    def rotation_text(self) -> str:
+        if self.start_mode == "none":
+            return "the cycle's step lands with the foot flat (no rotation)"
+        if not self.start_mode:
+            return f"not available ({self.step_outcome})"
+        return (f"the cycle's foot starts turning about its toe at s = {self.rotation_s:.6g}, t = "
+                f"{self.rotation_t:.6g} s ({self.start_mode})")
+
+    def summary(self) -> dict:
+        out = super().summary()
+        out.update(floquet_outcome=self.step_outcome, floquet_rotation_start=self.start_mode,
+                   floquet_rotation_s=_num(self.rotation_s), floquet_rotation_t=_num(self.rotation_t),
+                   floquet_simulator="toe_contact (scipy)")
+        return out
+
+
+def _fd_map(problem: Problem, z, rtol, atol):
+    """(label, P(z), info) by the contact-mode simulator (copwalk.analysis.toe_contact)."""
+    r = simulate_toe(problem, steps=1, x0=problem.state(z[:5], z[5:10], 0.0), rtol=rtol, atol=atol)
+    if r["outcome"] != "completed":
+        return r["outcome"], None, {}
+    info = {"start_mode": r["start_mode"][0], "rotation_s": float(r["rotation_s"][0]),
+            "rotation_t": float(r["rotation_t"][0]), "sdot_end": float(r["sdot_end"][0]), "duration": float(r["t"])}
+    return "completed", r["x_end"][:N_Z].copy(), info
+
+
+def _fd_jacobian(problem: Problem, z, step, rtol, atol):
+    J = np.empty((N_Z, N_Z))
+    for j in range(N_Z):
+        h = step * max(1.0, abs(z[j]))
+        ends = []
+        for sign in (1.0, -1.0):
+            zz = z.copy()
+            zz[j] += sign * h
+            label, pz, _ = _fd_map(problem, zz, rtol, atol)
+            if pz is None:
+                return None, label
+            ends.append(pz)
+        J[:, j] = (ends[0] - ends[1]) / (2.0 * h)
+    return J, "completed"
+
+
+def toe_floquet(problem: Problem, method: str = "monodromy", fd_step: float = FD_STEP, rtol: float = RTOL,
+                atol: float = ATOL, tol: float = NEWTON_TOL, max_iter: int = NEWTON_MAXITER) -> ToeFloquetResult:
+    """Newton on z = P(z) from the reduced cycle, then the multipliers of DP at the fixed point, for a
+    toe-roll gait: ``monodromy`` (toe_monodromy: the reported DP at rtol, the checks 10x and 100x looser,
+    the accuracy estimate as copwalk.analysis.floquet's) or ``fd`` (central differences of the
+    contact-mode simulator, checked at half the step)."""
+    if method not in METHODS:
+        raise ValueError(f"method {method!r}: expected one of {', '.join(METHODS)}")
+    from copwalk.analysis.toe_run import check_supported
+
+    check_supported(problem)
+    fixed_point, slope = problem.cycle.fixed_point, problem.cycle.slope
+    if not math.isfinite(fixed_point):
+        raise NoCycleError("the reduced return map has no fixed point to start Newton from")
+    q0, d1, _ = problem.reference.point(0.0)
+    z = np.concatenate([q0, d1 * fixed_point / problem.alpha])
+
+    def evaluate(zz, r, a):
+        try:
+            if method == "monodromy":
+                pz, J, info = toe_monodromy(problem, zz, r, a)
+                return "completed", pz, J, info
+            label, pz, info = _fd_map(problem, zz, r, a)
+            if pz is None:
+                return label, None, None, {}
+            J, label = _fd_jacobian(problem, zz, fd_step, r, a)
+            return label, pz, J, info
+        except ValueError as exc:  # an uncovered contact sequence or a failed step of the tangent run
+            return f"not covered: {exc}", None, None, {}
+
+    label, converged, residual, iterations, J, info = "completed", False, math.nan, 0, None, {}
+    for iterations in range(max_iter + 1):
+        label, pz, J, info = evaluate(z, rtol, atol)
+        if pz is None or J is None:
+            break
+        r = pz - z
+        residual = float(np.max(np.abs(r)))
+        if residual <= tol:
+            converged = True
+            break
+        if iterations == max_iter:
+            break
+        z = z + np.linalg.solve(J - np.eye(N_Z), -r)
+    nan10 = np.full(N_Z, np.nan)
+    result = dict(
+        converged=converged, outcome=Outcome.COMPLETED if label == "completed" else Outcome.ERROR,
+        fixed_state=z.copy(), sdot_start=math.nan, sdot_end=math.nan, period=math.nan,
+        multipliers=nan10.astype(complex), multipliers_half=nan10.astype(complex), jacobian=np.full((N_Z, N_Z), np.nan),
+        jacobian_half=np.full((N_Z, N_Z), np.nan), fd_step=fd_step if method == "fd" else math.nan,
+        fd_change=math.nan, dominant_change=math.nan, newton_iterations=iterations, residual=residual,
+        reduced_fixed_point=float(fixed_point), reduced_slope=float(slope), law=problem.law.code, rtol=rtol,
+        atol=atol, config_yaml=to_yaml(problem.config), method=method, multiplier_error=nan10.copy(),
+        step_outcome=label,
+    )
+    if converged:
+        if method == "monodromy":
+            Jh = evaluate(z, rtol * CHECK_FACTOR, atol * CHECK_FACTOR)[2]
+            Jc = evaluate(z, rtol * CHECK_FACTOR ** 2, atol * CHECK_FACTOR ** 2)[2]
+        else:
+            Jh, Jc = _fd_jacobian(problem, z, 0.5 * fd_step, rtol, atol)[0], None
+        if Jh is None:
+            result.update(converged=False, step_outcome="the check's run failed")
+        else:
+            ev, cond = sorted_eig(J)
+            evh, _ = sorted_eig(Jh)
+            change = two_decade_change(J, Jh, Jc, lambda d: np.linalg.norm(d, 2))
+            result.update(
+                sdot_start=float(problem.state(z[:5], z[5:10], 0.0)[cl.X_SD]), sdot_end=info["sdot_end"],
+                period=info["duration"], multipliers=ev, multipliers_half=evh, jacobian=J, jacobian_half=Jh,
+                fd_change=float(np.max(np.abs(J - Jh)) / max(np.max(np.abs(J)), 1e-300)),
+                dominant_change=float(abs(ev[0] - evh[0])), multiplier_error=cond * change,
+                start_mode=info["start_mode"], rotation_s=info["rotation_s"], rotation_t=info["rotation_t"])
+    return ToeFloquetResult(**result)

@@ -197,10 +197,10 @@ def _floquet_lines(fl, result) -> list[str]:
         f"(Newton: {fl.newton_iterations} iterations, residual {fl.residual:.2g})",
         f"  Floquet          dominant multiplier {dom.real:.6g} beside Delta = {result.slope:.6g} "
         f"(relative difference {rel:.2g}); largest |multipliers| {mult}",
-        f"                   (10 on the post-impact section, DP by {_METHOD_TEXT[fl.method]}; "
+        f"                   (10 on the post-impact section, DP by {getattr(fl, 'method_text', _METHOD_TEXT[fl.method])}; "
         f"accuracy estimate of the dominant multiplier {fl.multiplier_error[0]:.2g}; "
-        f"{_CHECK_TEXT[fl.method]} changes DP by {fl.fd_change:.2g} relative)",
-    ]
+        f"{getattr(fl, 'check_text', _CHECK_TEXT[fl.method])} changes DP by {fl.fd_change:.2g} relative)",
+    ] + ([f"  rotation         {fl.rotation_text}"] if hasattr(fl, "rotation_text") else [])
 
 
 _METHOD_TEXT = {"monodromy": "the monodromy matrix (exact)", "fd": "central differences"}

@@ -111,6 +111,7 @@ def simulate(config, sets, steps, output, no_save, force, max_memory, as_json, q
     if steps is not None:
         sets = tuple(sets) + (f"sim.steps={steps}",)
     cfg = load_or_exit(config, sets)
+    from copwalk.cli.common import describe_law
     from copwalk.cli.poincare import default_output
     from copwalk.config import config_hash
     from copwalk.analysis.simulate import simulate as run_simulation
@@ -119,6 +120,16 @@ def simulate(config, sets, steps, output, no_save, force, max_memory, as_json, q
 
     sim = run_simulation(cfg)
     path = None
+    toe = not hasattr(sim, "t")  # path.toe_roll: the contact-mode simulator's ToeSimulation, no time series
+    if toe:
+        lines = [f"copwalk simulate: {describe_law(cfg)}, {_plant_text(cfg)}", *sim.text_lines()]
+        if not no_save:
+            lines.append("  written          nothing: the contact-mode simulator records no time series "
+                         "(--json for the per-step rotation)")
+        out = sim.summary()
+        out["output"] = None
+        click.echo(json.dumps(out) if as_json else "\n".join(lines))
+        return
     if not no_save:
         from copwalk.storage.simulate import write_simulation  # h5py: only to write
 

@@ -154,10 +154,10 @@ class Problem:
     def closed_loop_lp(self) -> np.ndarray:
         """:attr:`lp` for the full-order closed loop, whose law kernels are copwalk.core.laws'
         (ControlLaw.closed_loop); another law is a ProblemError, never another law's numbers."""
-        if getattr(self.config.path, "toe_roll", None) is not None:  # until the plant has contact modes
+        if getattr(self.config.path, "toe_roll", None) is not None:  # the numba loop has no contact modes
             err = self.config.error("path.toe_roll", "the full-order plant does not take the toe-rotation sub-phase "
-                                    "yet: the reduced analyses only (copwalk poincare without --full-order; "
-                                    "docs/toe-rotation.md)")
+                                    "yet in this analysis: copwalk poincare (reduced and --full-order) and "
+                                    "copwalk simulate run it (the contact-mode simulator; docs/toe-contact.md)")
             raise ProblemError(err.source, err.key, err.problem)
         if not self.law.closed_loop:
             err = self.config.error("control.law", f"law {self.law.code} ({self.law.title}) has no closed-loop "

@@ -124,6 +124,12 @@ def _simulation(cfg: "Config", task: "ComputeTask"):
     """The run of a simulate or basin cell and its values (the time series give the CoP saturation)."""
     from copwalk.analysis.simulate import simulate
 
+    if getattr(cfg.path, "toe_roll", None) is not None:  # the contact-mode simulator has no time series
+        from copwalk.problem import ProblemError
+
+        err = cfg.error("path.toe_roll", "the sweeps' simulate and basin cells do not take the toe-rotation "
+                        "sub-phase yet: copwalk simulate (the contact-mode simulator) one run at a time")
+        raise ProblemError(err.source, err.key, err.problem)
     sim = simulate(cfg, steps=task.option("steps"), record=True)
     sdot_end = np.asarray(sim.sdot_end, dtype=np.float64).ravel()
     row = np.full(task.width, np.nan)

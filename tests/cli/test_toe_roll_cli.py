@@ -53,8 +53,8 @@ def test_bad_toe_roll_is_one_line_and_exit_2(runner, value, message):
 
 
 @pytest.mark.parametrize("command, message", [
-    (["simulate", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
-    (["poincare", "--no-save", "--full-order"], "the full-order plant does not take the toe-rotation sub-phase yet"),
+    (["push", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
+    (["mfpt", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
     (["optimize", "--no-save"], "copwalk optimize does not take the toe-rotation sub-phase yet"),
 ])
 def test_full_order_and_optimize_with_toe_roll_are_refused_not_run_flat(runner, command, message):

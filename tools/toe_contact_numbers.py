@@ -2,7 +2,11 @@
 toe-roll plant on the reduced cycle, the return map's slope and monodromy by central differences, and
 where a plant error starts the rotation.
 
-    PYTHONPATH=. python tools/toe_contact_numbers.py [--floquet]
+    PYTHONPATH=. python tools/toe_contact_numbers.py [--floquet] [--monodromy]
+
+--monodromy: the exact monodromy (copwalk.analysis.toe_monodromy) on the cycle of both laws, its
+dominant multiplier against the reduced slope, without the switch's saltation, and against central
+differences of the simulator along two directions.
 """
 
 from __future__ import annotations
@@ -70,6 +74,34 @@ def main() -> None:
         ev = ev[np.argsort(-np.abs(ev))]
         print(f"monodromy by central differences (h = 1e-5, {time.time() - t0:.0f} s): {ev[0]!r}, "
               f"the others below {np.max(np.abs(ev[1:])):.2g}")
+    if "--monodromy" in sys.argv:
+        monodromy_numbers()
+
+
+def monodromy_numbers() -> None:
+    from copwalk.analysis.toe_monodromy import _fd_map, toe_monodromy
+
+    for law in (1, 2):
+        pl = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"),
+                                                ["sim.speed_factor=1", f"control.law={law}"]))
+        q0, d1, _ = pl.reference.point(0.0)
+        z = np.concatenate([q0, d1 * pl.cycle.fixed_point / pl.alpha])
+        for salt in (True, False):
+            t0 = time.time()
+            pz, D, info = toe_monodromy(pl, z, saltation=salt)
+            ev = np.linalg.eigvals(D)
+            ev = ev[np.argsort(-np.abs(ev))]
+            print(f"law {law} exact monodromy{'' if salt else ' WITHOUT the saltation at s_r'} ({time.time() - t0:.1f} s,"
+                  f" rotation {info['start_mode']} s = {info['rotation_s']!r}): dominant {ev[0].real!r}, reduced "
+                  f"slope {pl.cycle.slope!r}, difference {ev[0].real - pl.cycle.slope:.2g}; |others| <= "
+                  f"{np.max(np.abs(ev[1:])):.2g}; |P(z) - z| {np.max(np.abs(pz - z)):.2g}")
+            if law == 1 and salt:
+                for name, v in (("on the path (sdot)", np.concatenate([np.zeros(5), d1])), ("dq_3", np.eye(10)[7])):
+                    for h in (1e-3, 1e-4, 1e-5):
+                        e = [_fd_map(pl, z + sg * h * v, 1e-12, 1e-12)[1] for sg in (1.0, -1.0)]
+                        fd = (e[0] - e[1]) / (2.0 * h)
+                        print(f"  D v - central differences along {name}, h = {h:g}: {np.max(np.abs(D @ v - fd)):.2g}"
+                              f" (|fd| {np.max(np.abs(fd)):.3g})")
 
 
 if __name__ == "__main__":

@@ -218,10 +218,6 @@ def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float =
     if method not in METHODS:
         raise ValueError(f"method {method!r}: expected one of {', '.join(METHODS)}")
     problem = cfg if isinstance(cfg, Problem) else Problem.from_config(cfg)
-    if getattr(problem.config.path, "toe_roll", None) is not None:  # contact modes: the SciPy-driven plant
-        from copwalk.analysis.toe_monodromy import toe_floquet
-
-        return toe_floquet(problem, method, fd_step, rtol, atol, tol, max_iter)
     cycle = problem.cycle
     fixed_point, slope = cycle.fixed_point, cycle.slope
     if not math.isfinite(fixed_point):

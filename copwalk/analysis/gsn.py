@@ -126,7 +126,6 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
     """The GSN at the full-order cycle of ``source`` (Config or Problem); ``fl`` is its Floquet result
     if already computed (else found here)."""
     problem = source if isinstance(source, Problem) else Problem.from_config(source)
-    fl = fl if fl is not None else floquet(problem, rtol=rtol, atol=atol)
     n_d, n_i = len(DISTURBANCES), len(INDICATORS)
     nan_result = dict(disturbances=DISTURBANCES, indicators=INDICATORS, norm=np.full(n_d, np.nan),
                       pair=np.full((n_i, n_d), np.nan), error=np.full(n_d, np.nan), spectral_radius=math.nan,
@@ -134,6 +133,7 @@ def gait_sensitivity(source, fl: FloquetResult | None = None, rtol: float = RTOL
                       D=np.full((n_i, n_d), np.nan))
     if getattr(problem.config.path, "toe_roll", None) is not None:  # the linearised step is the numba loop's
         return GaitSensitivity(outcome=Outcome.INVALID, **nan_result)  # (no contact modes): not built, no numbers
+    fl = fl if fl is not None else floquet(problem, rtol=rtol, atol=atol)
     if not fl.converged:
         return GaitSensitivity(outcome=fl.outcome if fl.outcome != Outcome.COMPLETED else Outcome.NO_CYCLE,
                                **nan_result)

@@ -203,7 +203,7 @@ def toe_monodromy(problem: Problem, z, rtol: float = 1e-12, atol: float = 1e-12,
 
 
 # ---------------------------------------------------------------------------------------------------
-# the full-order cycle with toe roll and its multipliers (copwalk.analysis.floquet.floquet routes here)
+# the full-order cycle with toe roll and its multipliers (copwalk.analysis.full_order routes here)
 
 
 @dataclass(frozen=True)

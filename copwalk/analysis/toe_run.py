@@ -1,6 +1,6 @@
 """The full-order analyses with path.toe_roll: the contact-mode simulator behind `copwalk simulate` and
-`copwalk poincare --full-order` (copwalk.analysis.simulate.simulate and copwalk.analysis.floquet.floquet
-route here when the config has a toe roll).
+`copwalk poincare --full-order` (copwalk.analysis.simulate.simulate routes here and
+copwalk.analysis.full_order to copwalk.analysis.toe_monodromy when the config has a toe roll).
 
 The simulator is copwalk.analysis.toe_contact.simulate_toe (SciPy-driven; the plant decides the contact
 mode); each completed step reports where the rotation started (s, t and early / at_s_r / late, or none
@@ -37,9 +37,9 @@ def check_supported(problem: Problem) -> None:
                          "correction: control.correction=none"))
     if not problem.law.closed_loop:
         refusals.append(("control.law", f"law {problem.law.code} has no closed-loop kernels"))
-    from copwalk.analysis.simulate import terrain_heights
+    from copwalk.analysis.terrain import is_flat
 
-    if np.any(terrain_heights(problem, 4) != 0.0):
+    if not is_flat(cfg.terrain):
         refusals.append(("terrain", "the toe roll's contact-mode simulator walks on flat ground only"))
     for key, text in refusals:
         err = cfg.error(key, text)

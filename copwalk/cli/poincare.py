@@ -135,13 +135,13 @@ def poincare(config, sets, output, no_save, force, max_memory, as_json, full_ord
 def _full_order(cfg, result, method):
     """(the full-order cycle and its multipliers, its gait sensitivity norm), or (None, None) without a
     reduced cycle to start from."""
-    from copwalk.analysis.floquet import floquet
+    from copwalk.analysis.full_order import full_order_floquet
     from copwalk.analysis.gsn import gait_sensitivity
     from copwalk.outcomes import Outcome
 
     if result.outcome != Outcome.CYCLE:
         return None, None
-    fl = floquet(cfg, method=method)
+    fl = full_order_floquet(cfg, method=method)
     return fl, gait_sensitivity(cfg, fl)
 
 

@@ -2,7 +2,7 @@
 toe-roll plant on the reduced cycle, the return map's slope and monodromy by central differences, and
 where a plant error starts the rotation.
 
-    PYTHONPATH=. python tools/toe_contact_numbers.py [--floquet] [--monodromy]
+    PYTHONPATH=. python tools/toe_contact_numbers.py [--floquet] [--monodromy [--start=S_R]]
 
 --monodromy: the exact monodromy (copwalk.analysis.toe_monodromy) on the cycle of both laws, its
 dominant multiplier against the reduced slope, without the switch's saltation, and against central
@@ -81,9 +81,10 @@ def main() -> None:
 def monodromy_numbers() -> None:
     from copwalk.analysis.toe_monodromy import _fd_map, toe_monodromy
 
+    extra = [f"path.toe_roll={{start: {a.split('=', 1)[1]}, angle: 2.0}}" for a in sys.argv if a.startswith("--start=")]
     for law in (1, 2):
         pl = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"),
-                                                ["sim.speed_factor=1", f"control.law={law}"]))
+                                                ["sim.speed_factor=1", f"control.law={law}", *extra]))
         q0, d1, _ = pl.reference.point(0.0)
         z = np.concatenate([q0, d1 * pl.cycle.fixed_point / pl.alpha])
         for salt in (True, False):

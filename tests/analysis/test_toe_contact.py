@@ -17,7 +17,9 @@ from copwalk.problem import Problem
 
 @pytest.fixture(scope="module")
 def problem():
-    return Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["sim.speed_factor=1"]))
+    # s_r = 0.7, the start these tests' margins were measured at (docs/toe-contact.md; the config's is now 0.65)
+    return Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"),
+                                              ["sim.speed_factor=1", "path.toe_roll={start: 0.7, angle: 2.0}"]))
 
 
 def _on_path(problem, sd0):
@@ -91,7 +93,8 @@ def test_law_2_converges_with_toe_roll():
     """Law 2 from 1.6 times the cyclic speed (the paper's Sect. 5 start): the full-order plant with toe
     roll is back on the cycle within two steps, rotating at s_r every step (law 2 holds the CoP on
     the toe edge while saturated there: a flat contact, not a rotation)."""
-    pr = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["control.law=2"]))
+    pr = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"),
+                                              ["control.law=2", "path.toe_roll={start: 0.7, angle: 2.0}"]))
     r = simulate_toe(pr, steps=3)
     fp = pr.cycle.fixed_point
     assert r["outcome"] == "completed" and r["start_mode"] == ["at_s_r"] * 3

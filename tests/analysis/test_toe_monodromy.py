@@ -53,7 +53,7 @@ def test_pivot_field_is_the_kernel_and_its_jacobian_the_kernels_differences(prob
     assert np.max(np.abs(pivot_jacobian(x, *args, h=5e-4) - J)) < 1e-10 * np.max(np.abs(J))
 
 
-@pytest.mark.parametrize("law", [1, 2])
+@pytest.mark.parametrize("law", [1, pytest.param(2, marks=pytest.mark.slow)])
 def test_dominant_multiplier_is_the_reduced_slope(law):
     """With the plant the model the zero dynamics is invariant: the dominant multiplier of the exact
     monodromy (the flat -> pivot switch's saltation and the toe landing's inside) is the reduced
@@ -70,6 +70,7 @@ def test_dominant_multiplier_is_the_reduced_slope(law):
     assert abs(ev[1]) < 1e-7
 
 
+@pytest.mark.slow
 def test_monodromy_against_central_differences_of_the_simulator(problem):
     """D v against (P(z + h v) - P(z - h v)) / 2h of the contact-mode simulator (RK45, rtol 1e-12)
     along the cycle's speed (the reduced slope's direction) and a joint-velocity error."""

@@ -135,13 +135,13 @@ def poincare(config, sets, output, no_save, force, max_memory, as_json, full_ord
 def _full_order(cfg, result, method):
     """(the full-order cycle and its multipliers, its gait sensitivity norm), or (None, None) without a
     reduced cycle to start from."""
-    from copwalk.analysis.floquet import floquet
+    from copwalk.analysis.full_order import full_order_floquet
     from copwalk.analysis.gsn import gait_sensitivity
     from copwalk.outcomes import Outcome
 
     if result.outcome != Outcome.CYCLE:
         return None, None
-    fl = floquet(cfg, method=method)
+    fl = full_order_floquet(cfg, method=method)
     return fl, gait_sensitivity(cfg, fl)
 
 
@@ -198,14 +198,14 @@ def _floquet_lines(fl, result) -> list[str]:
         f"(Newton: {fl.newton_iterations} iterations, residual {fl.residual:.2g})",
         f"  Floquet          dominant multiplier {dom.real:.6g} beside Delta = {result.slope:.6g} "
         f"(relative difference {rel:.2g}); largest |multipliers| {mult}",
-        f"                   (10 on the post-impact section, DP by {_METHOD_TEXT[fl.method]}; "
+        f"                   (10 on the post-impact section, DP by {getattr(fl, 'method_text', _METHOD_TEXT[fl.method])}; "
         f"accuracy estimate of the dominant multiplier {fl.multiplier_error[0]:.2g}; "
-        f"{_CHECK_TEXT[fl.method]} changes DP by {fl.fd_change:.2g} relative)",
-    ] + _joint_lines(fl)
+        f"{getattr(fl, 'check_text', _CHECK_TEXT[fl.method])} changes DP by {fl.fd_change:.2g} relative)",
+    ] + ([f"  rotation         {fl.rotation_text}"] if hasattr(fl, "rotation_text") else []) + _joint_lines(fl)
 
 
 def _joint_lines(fl) -> list[str]:
-    limits = fl.joints.text()  # None without robot.joint_limits: the paper's output unchanged
+    limits = fl.joints.text() if hasattr(fl, "joints") else None  # None without robot.joint_limits
     return [] if limits is None else [f"  full-order joints {limits} (the recorded cycle step)"]
 
 

@@ -35,8 +35,6 @@ def check_supported(problem: Problem) -> None:
     if getattr(cfg.control, "correction", "none") != "none":
         refusals.append(("control.correction", "the toe roll's contact-mode simulator has no post-impact "
                          "correction: control.correction=none"))
-    if not problem.law.closed_loop:
-        refusals.append(("control.law", f"law {problem.law.code} has no closed-loop kernels"))
     from copwalk.analysis.terrain import is_flat
 
     if not is_flat(cfg.terrain):

@@ -60,6 +60,7 @@ from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
+from copwalk.core.step_table import T_TIMPACT
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
@@ -110,7 +111,7 @@ def walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray 
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time * max(n, 1), False, 0, ground, problem.restart,
         _no_push() if push is None else push, *hy.tangent_work(0))
-    done = int(np.sum(np.isfinite(table[:, hy.T_TIMPACT]))) if table.shape[0] else 0
+    done = int(np.sum(np.isfinite(table[:, T_TIMPACT]))) if table.shape[0] else 0
     return int(code), done, int(step), float(s_end), y
 
 
@@ -118,7 +119,9 @@ def transition(problem: Problem, sdot: float, h: float) -> tuple[int, float, flo
     """(outcome code, sdot at the next section, tracking error there) from the path at the section
     with ``sdot``, through the landing at height h and the next step's start."""
     s_sec = problem.config.mfpt.section
-    code, _, _, _, y = walk(problem, on_path(problem, sdot, s_sec), np.array([h, 0.0]), _stop_at(2, s_sec))
+    code, done, _, _, y = walk(problem, on_path(problem, sdot, s_sec), np.array([h, 0.0]), _stop_at(2, s_sec))
+    if code == Outcome.COMPLETED and done > 1:  # the next step landed (on level ground) before the section
+        return int(Outcome.SCUFF), math.nan, math.nan
     if code != Outcome.COMPLETED:
         return code, math.nan, math.nan
     q = problem.reference.point(s_sec)[0]

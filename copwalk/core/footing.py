@@ -29,8 +29,10 @@ import numpy as np
 
 from copwalk.core import status
 from copwalk.core.closed_loop import A_SOLE_HEEL, A_SOLE_TOE, K_EDGE_X, K_MU
-from copwalk.core.jit import inline_kernel
-from copwalk.core.closed_loop import N_X, X_S, X_SD
+from copwalk.core.jit import inline_kernel, kernel
+from copwalk.core.closed_loop import A_SWING, K_IMPACT_H, N_AUX, N_X, RHS_FULL, W_SIZE, X_DQ, X_Q, X_S, X_SD, rhs
+from copwalk.core.laws import NATURAL
+from copwalk.core.path import PT_D1, PT_Q, PT_SIZE, path_into
 from copwalk.core.resets import impact_restart, impact_tangents
 from copwalk.core.step_table import T_E1, T_IX, T_IZ, T_LENGTH, T_LOSS, T_S1, T_SD1, T_TIMPACT, T_VOLD, step_energy
 
@@ -113,3 +115,46 @@ def impact(loop, opt, run, row, t, step, jac):
     for i in range(N_X):
         y[i] = x_plus[i]
     return code
+
+
+@kernel
+def sole_on_path(pc, coeffs, cop, lp, ctrl, s_values, aux_rows):
+    """The closed loop's auxiliary outputs (:func:`copwalk.core.closed_loop.rhs`, the controller's model
+    as the plant) on the path ``coeffs`` at each s of ``s_values``, at (q^d(s), q^d'(s)) with sdot = 1,
+    one row of ``aux_rows`` (n, N_AUX) each: the swing sole's A_SWING, A_SOLE_HEEL, A_SOLE_TOE (which
+    depend on q alone) as the full-order guard sees them on its path (copwalk.problem.rough). ``ctrl``
+    without the correction (``coeffs`` is the path, corrected or not)."""
+    x = np.zeros(N_X)
+    dx = np.empty(N_X)
+    aux = np.empty(N_AUX)
+    w = np.zeros(W_SIZE)
+    pt = np.empty(PT_SIZE)
+    for i in range(s_values.shape[0]):
+        path_into(coeffs, s_values[i], pt, 0)
+        for k in range(5):
+            x[X_Q + k] = pt[PT_Q + k]
+            x[X_DQ + k] = pt[PT_D1 + k]
+        x[X_S] = s_values[i]
+        x[X_SD] = 1.0
+        rhs(x, dx, aux, pc, pc, coeffs, cop, lp, ctrl, w, RHS_FULL, NATURAL)
+        for k in range(N_AUX):
+            aux_rows[i, k] = aux[k]
+
+
+@kernel
+def contact_guards(aux_rows, ctrl, ground, g):
+    """:func:`contact_guard` at each row of ``aux_rows`` (:func:`sole_on_path`) into ``g``."""
+    for i in range(aux_rows.shape[0]):
+        g[i] = contact_guard(aux_rows[i, A_SWING] - ctrl[K_IMPACT_H], aux_rows[i], ctrl, ground)
+
+
+@kernel
+def touchdown_at(aux_row, ctrl, ground):
+    """:func:`touchdown_code` at one row of :func:`sole_on_path`."""
+    return touchdown_code(aux_row[A_SWING] - ctrl[K_IMPACT_H], aux_row, ctrl, ground)
+
+
+@kernel
+def landing_at(impulse, ctrl):
+    """:func:`landing_code` of an impulse (I_x, I_z)."""
+    return landing_code(impulse[0], impulse[1], ctrl)

@@ -10,13 +10,19 @@ s = ``mfpt.section`` on the nominal path (``control.blend`` = s_c <= section, so
 is (q^d(s), q^d'(s) sdot), sdot alone); a transition from sdot at the section with the next foothold h
 above the stance sole is:
 
-1. the zero dynamics of the nominal path from the section to the landing s*(h), where the swing foot
-   meets the raised impact surface, swing(q^d(s)) = impact_height + h: the first crossing from above
-   after the foot has been above it (the full-order guard), the path extended past s = 1 as the
-   full-order model does; a landing before ``SCUFF_S`` is a scuff, none before ``MISSED_S`` a missed
-   guard;
-2. the model's impact (12) at (q^d(s*), q^d'(s*) sdot-), and sdot+ by ``sim.restart``: both dq+ and sdot+
-   are linear in sdot-, so sdot+ = ratio(h) sdot- and dq+/sdot+ depends on h alone;
+1. the zero dynamics of the nominal path from the section to the landing s*(h), where the swing sole
+   meets the ground ahead: the full-order contact guard (:func:`copwalk.core.footing.contact_guard`,
+   the sole's heel and toe from the closed loop's own outputs, :func:`copwalk.core.footing.sole_on_path`,
+   with the step's edge at ``terrain.edge`` between the footholds), its first crossing from above after
+   it has been above (armed), the path extended past s = 1 as the full-order model does; what the
+   touch-down is (:func:`copwalk.core.footing.touchdown_code`: a landing, STUBBED at the step's face,
+   SCUFF short of the edge; and the control vector's K_SCUFF_S phase rule, off by default); none
+   before ``MISSED_S``: a missed guard;
+2. the model's impact (12) at (q^d(s*), q^d'(s*) sdot-) by the full-order reset itself
+   (:func:`copwalk.core.resets.impact_restart`, sdot+ by ``sim.restart``) and its impulse checked as
+   the full-order landing is (:func:`copwalk.core.footing.landing_code`: IMPOSSIBLE_IMPACT unless
+   I_z > 0 and |I_x| <= mu I_z): dq+, sdot+ and the impulse are linear in sdot-, so sdot+ = ratio(h)
+   sdot-, dq+/sdot+ and the impulse's verdict depend on h alone;
 3. the correction q_c = sum_{k<=4} b_k B_k^4(s/s_c) on [0, s_c] (b_0 = e_0 = q+ - q^d(0),
    b_1 = e_0 + (s_c/4) e_1, e_1 = dq+/sdot+ - q^d'(0), b_2 = b_3 = b_4 = 0): a polynomial in s, so the
    corrected path's coefficients are the nominal ones plus q_c's, and its table is
@@ -27,7 +33,13 @@ above the stance sole is:
 Everything of a height h that does not depend on sdot (s*, the ratio, the corrected table) is kept
 per h (:attr:`RoughMap.cache_size` heights): the chain asks the same strata in every bin, and its
 edge bisections mostly the same heights. The zero-dynamics step decides fell back, took off
-(R_z <= 0 on the reduced motion) and the law's own outcomes; the codes are the full-order ones. The
+(R_z <= 0 on the reduced motion) and the law's own outcomes; the codes are the full-order ones. With
+a friction limit (``terrain.friction`` = mu) the stance foot's cone is the full-order slip guard
+mu R_z - |R_x| at the table's rows of the recorded step (R_x, R_z of the reduced motion): SLIPPED at the
+first row outside it, and in place of TOOK_OFF (the slip guard is <= mu R_z, so it reaches 0 first),
+except where a step starts with R_z <= 0 (the full-order loop reads the guards there in their order,
+took off first). A second touch-down on level ground before the section (the full-order loop lands
+there, a short step) is a SCUFF, as :func:`copwalk.analysis.mfpt.transition` labels it. The
 tables are on the grid of ``analysis.grid`` intervals per unit of s, the nominal problem's knots.
 The model is the controller's (``pc``): with a plant error the reduced map is not the plant's motion.
 """
@@ -40,16 +52,18 @@ from typing import NamedTuple
 
 import numpy as np
 
+from copwalk.core import closed_loop as cl
 from copwalk.core import status
 from copwalk.core import zd_table as zt
 from copwalk.core import zero_dynamics as zd
 from copwalk.core.biped import swing_heights
-from copwalk.core.impact import impact_report
+from copwalk.core.correction import C_ON
+from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
+from copwalk.core.resets import impact_restart
 from copwalk.core.zd_laws import law_entries
 from copwalk.problem import ProblemError
 from copwalk.problem.roots import brentq
 
-SCUFF_S = 0.9  # as copwalk.problem.SCUFF_S (the full-order guard's rule)
 MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
@@ -118,10 +132,15 @@ class RoughMap:
         self.d1_0 = ref.point(0.0)[1]
         self.q_0 = ref.point(0.0)[0]
         self._run = law_entries(self.lp).run
+        # the full-order guards' control vector, without the correction (the path given is the reference)
+        self.ctrl = np.ascontiguousarray(problem.ctrl, float).copy()
+        self.ctrl[cl.K_CORR + C_ON] = 0.0
+        self.cl_lp = np.ascontiguousarray(problem.closed_loop_lp)
+        self.mu = float(self.ctrl[cl.K_MU])
         self.post_knots, self.post = self._table(self.coeffs, self.section, MISSED_S)
         self.mid_knots, self.mid = self._table(self.coeffs, self.s_c, self.section)
         self.pre_knots, self.pre = self._table(self.coeffs, 0.0, self.section)
-        self.post_heights = self._heights(self.coeffs, self.section, MISSED_S)  # h-independent: once
+        self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
         self._last = None  # (sdot, code, intervals completed, zeta at their ends) of the last step from the section
         self.cache: OrderedDict[float, Landing] = OrderedDict()
@@ -161,13 +180,35 @@ class RoughMap:
         swing_heights(self.p, coeffs, s, g)
         return s, g
 
-    def _guard_crossing(self, pieces, rise):
-        """First s where swing(q(s)) - impact_height - rise crosses from > 0 to <= 0 after having been
-        > 0 (armed, as the full-order guard), along ``pieces`` [(coeffs, s, heights)] of path in turn
-        (:meth:`_heights`); None if none. On the samples, then Brent's root between two."""
+    def _soles(self, coeffs, s):
+        """The closed loop's outputs (the swing sole among them) at q^d(s) for each s."""
+        s = np.ascontiguousarray(s, float)
+        out = np.empty((s.shape[0], cl.N_AUX))
+        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, s, out)
+        return out
+
+    def _guard(self, coeffs, s, ground, soles=None):
+        """The full-order contact guard at q^d(s) for the ground ``ground`` ahead (on level ground,
+        ground 0, :func:`copwalk.core.footing.contact_guard` is the swing height less the impact
+        height: from :func:`swing_heights`, the same model terms, without the rest of the loop)."""
+        s = np.ascontiguousarray(s, float)
+        g = np.empty(s.shape[0])
+        if ground == 0.0 and soles is None:
+            swing_heights(self.p, coeffs, s, g)
+            return g - self.ctrl[cl.K_IMPACT_H]
+        contact_guards(self._soles(coeffs, s) if soles is None else soles, self.ctrl, float(ground), g)
+        return g
+
+    def _piece(self, coeffs, a, b, ground):
+        s = np.ascontiguousarray(self._knots(a, b))
+        return coeffs, s, self._guard(coeffs, s, ground), ground
+
+    def _guard_crossing(self, pieces):
+        """First s where the contact guard crosses from > 0 to <= 0 after having been > 0 (armed, as the
+        full-order guard), along ``pieces`` [(coeffs, s, guard values, ground)] of path in turn
+        (:meth:`_piece`); None if none. On the samples, then Brent's root between two."""
         armed = False
-        for coeffs, s, hts in pieces:
-            g = hts - (self.impact_h + rise)
+        for coeffs, s, g, ground in pieces:
             above = g > 0.0
             # armed at sample i if some sample before it (or an earlier piece) was above
             seen = np.logical_or.accumulate(above)
@@ -178,10 +219,8 @@ class RoughMap:
                 if i == 0 or g[i] == 0.0:
                     return float(s[i])
 
-                def f(x, coeffs=coeffs):
-                    out = np.empty(1)
-                    swing_heights(self.p, coeffs, np.array([x]), out)
-                    return out[0] - self.impact_h - rise
+                def f(x, coeffs=coeffs, ground=ground):
+                    return float(self._guard(coeffs, np.array([x]), ground)[0])
                 return float(brentq(f, s[i - 1], s[i], xtol=GUARD_XTOL, rtol=4 * np.finfo(float).eps))
             armed = armed or bool(seen[-1])
         return None
@@ -199,39 +238,69 @@ class RoughMap:
         return out
 
     def _landing(self, h: float) -> Landing:
-        s_star = self._guard_crossing([(self.coeffs, *self.post_heights)], h)
+        g = self._guard(self.coeffs, self.post_knots, h, soles=self.post_soles)
+        s_star = self._guard_crossing([(self.coeffs, self.post_knots, g, h)])
         empty = np.zeros((0, zt.N_COLS))
         if s_star is None:
             rows, tail = self._upto(self.post_knots, self.coeffs, MISSED_S)
             return Landing(status.GUARD_MISSED, MISSED_S, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
         rows, tail = self._upto(self.post_knots, self.coeffs, s_star)
-        if s_star < SCUFF_S:
-            return Landing(status.SCUFF, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
+        code = int(touchdown_at(self._soles(self.coeffs, [s_star])[0], self.ctrl, h))
+        if code == status.IMPACT and s_star < self.ctrl[cl.K_SCUFF_S]:  # the phase rule, off by default
+            code = status.SCUFF
+        if code != status.IMPACT:
+            return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
         q_m, d1_m, _ = self.problem.reference.point(s_star)
-        q_p, dq_p, *_ = impact_report(self.p, np.ascontiguousarray(q_m, float), np.ascontiguousarray(d1_m, float))
-        # dq+ at sdot- = 1; sdot+ by the restart rule (resets.impact_restart), both linear in sdot-
-        ratio = 1.0 / self.restart if self.restart > 0.0 else float(self.d1_0 @ dq_p / (self.d1_0 @ self.d1_0))
+        x = np.zeros(cl.N_X)
+        x[cl.X_Q : cl.X_Q + 5] = np.real(q_m)
+        x[cl.X_DQ : cl.X_DQ + 5] = np.real(d1_m)  # at sdot- = 1: everything below is linear in sdot-
+        x[cl.X_S] = s_star
+        x[cl.X_SD] = 1.0
+        x_plus, impulse, *_ = impact_restart(self.p, self.coeffs, x, self.restart)
+        code = int(landing_at(impulse, self.ctrl))
+        if code != status.IMPACT:
+            return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
+        ratio = float(x_plus[cl.X_SD])
         if not ratio > 0.0:
             return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
-        e0 = q_p - self.q_0
-        e1 = dq_p / ratio - self.d1_0
+        e0 = x_plus[cl.X_Q : cl.X_Q + 5] - self.q_0
+        e1 = x_plus[cl.X_DQ : cl.X_DQ + 5] / ratio - self.d1_0
         cc = corrected_coeffs(self.coeffs, e0, e1, self.s_c)
         # the next foothold is level with the new stance sole (the chain's next step: ground 0)
-        pieces = [(cc, *self._heights(cc, 0.0, self.s_c))] + ([(self.coeffs, *self.mid_heights)] if self.section > self.s_c else [])
-        s_x = self._guard_crossing(pieces, 0.0)
+        pieces = [self._piece(cc, 0.0, self.s_c, 0.0)]
+        if self.section > self.s_c:
+            pieces.append((self.coeffs, self.mid_heights[0], self.mid_heights[1] - self.ctrl[cl.K_IMPACT_H], 0.0))
+        s_x = self._guard_crossing(pieces)
         code2, s_end2 = (status.SCUFF, s_x) if s_x is not None else (status.COMPLETED, self.section)
         _, corr = self._table(cc, 0.0, min(self.s_c, s_end2))
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
         return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid)
 
     # ---- the map ------------------------------------------------------------------------------------
-    def _seg(self, table, coeffs, zeta):
+    def _slip(self, rec, code, start) -> int:
+        """The friction cone's verdict on a recorded step (``rec``, rows reached) that ended with ``code``:
+        status.SLIPPED at the first row where mu R_z - |R_x| <= 0, or for a take-off (the slip guard
+        reaches 0 no later than R_z); ``code`` where the cone holds, or where the step (``start``: the
+        table begins a step) starts with R_z <= 0, a take-off the full-order loop reads first."""
+        rz = rec[:, zd.RC_RZ]
+        if start and rz.shape[0] and rz[0] <= 0.0:
+            return code
+        g = self.mu * rz - np.abs(rec[:, zd.RC_RX])
+        if np.any(g <= 0.0) or code == status.TOOK_OFF:
+            return status.SLIPPED
+        return code
+
+    def _seg(self, table, coeffs, zeta, start=False):
         """(code, zeta at the end) of the zero dynamics over ``table`` from zeta (no rows: unchanged)."""
         if table.shape[0] == 0:
             return status.COMPLETED, zeta
-        code, _, z1, *_ = self._run(table, self.lp, zeta, self.l_min, self.l_max, False, False, self.p, coeffs,
-                                    self.cop)
-        return int(code), float(z1)
+        if self.mu == math.inf:
+            code, _, z1, *_ = self._run(table, self.lp, zeta, self.l_min, self.l_max, False, False, self.p, coeffs,
+                                        self.cop)
+            return int(code), float(z1)
+        code, _, z1, _, _, _, _, _, _, rec, _, _ = self._run(table, self.lp, zeta, self.l_min, self.l_max, True, False,
+                                                             self.p, coeffs, self.cop)
+        return self._slip(rec, int(code), start), float(z1)
 
     def transition(self, sdot: float, h: float) -> tuple[int, float, float]:
         """(outcome code, sdot at the next section, 0.0) from the nominal path at the section with ``sdot``,
@@ -239,7 +308,7 @@ class RoughMap:
         L = self.landing(h)
         code, zeta = self._from_section(sdot, L.rows)
         if code == status.COMPLETED:
-            code, zeta = self._seg(L.tail, self.coeffs, zeta)
+            code, zeta = self._seg(L.tail, self.coeffs, zeta, start=L.rows == 0)
         if code != status.COMPLETED:
             return code, math.nan, math.nan
         if L.code != status.COMPLETED:
@@ -248,11 +317,11 @@ class RoughMap:
             return status.FELL_BACK, math.nan, math.nan
         sd_plus = L.ratio * math.sqrt(2.0 * zeta)
         zeta = 0.5 * sd_plus * sd_plus
-        segs = [(L.corr, L.corr_coeffs)]
+        segs = [(L.corr, L.corr_coeffs, True)]
         if L.mid is not None:
-            segs += [(self.mid[: L.mid[0]], self.coeffs), (L.mid[1], self.coeffs)]
-        for table, coeffs in segs:
-            code, zeta = self._seg(table, coeffs, zeta)
+            segs += [(self.mid[: L.mid[0]], self.coeffs, False), (L.mid[1], self.coeffs, False)]
+        for table, coeffs, start in segs:
+            code, zeta = self._seg(table, coeffs, zeta, start)
             if code != status.COMPLETED:
                 return code, math.nan, math.nan
         if L.code2 != status.COMPLETED:
@@ -265,18 +334,36 @@ class RoughMap:
         asks one sdot with every height in turn; the same intervals as a step over those rows alone,
         zeta through sdot = sqrt(2 zeta) to round-off)."""
         if self._last is None or self._last[0] != sdot:
-            code, _, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
-                                                                self.l_max, True, False, self.p, self.coeffs, self.cop)
+            code, s_ev, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
+                                                                   self.l_max, True, False, self.p, self.coeffs,
+                                                                   self.cop)
             sd = rec[2::3, zd.RC_SDOT]
-            done = int(np.count_nonzero(np.isfinite(sd))) if code != status.COMPLETED else len(sd)
-            self._last = (sdot, int(code), done, 0.5 * sd[:done] ** 2)
-        _, code, done, zetas = self._last
+            if code == status.COMPLETED:
+                done = len(sd)
+            else:  # the intervals that ended before the event (a take-off is found after its interval's rows)
+                done = int(np.count_nonzero(np.isfinite(sd) & (rec[2::3, zd.RC_S] < s_ev)))
+            slip = self._first_slip(rec[: 3 * done]) if self.mu < math.inf else None
+            if slip is None and self.mu < math.inf and code != status.COMPLETED:
+                code = self._slip(rec[: 3 * max(done, 1)], int(code), True)
+            self._last = (sdot, int(code), done, 0.5 * sd[:done] ** 2, slip)
+        _, code, done, zetas, slip = self._last
         j = rows // 3
+        if slip is not None and slip < 3 * min(j, done):
+            return status.SLIPPED, math.nan
         if j == 0:
             return status.COMPLETED, 0.5 * sdot * sdot
         if j > done:
             return code, math.nan
         return status.COMPLETED, float(zetas[j - 1])
+
+    def _first_slip(self, rec) -> int | None:
+        """The first row of a recorded step from the section outside the friction cone (None: none, or the
+        step starts with R_z <= 0, a take-off)."""
+        rz = rec[:, zd.RC_RZ]
+        if rz.shape[0] and rz[0] <= 0.0:
+            return None
+        out = np.flatnonzero(self.mu * rz - np.abs(rec[:, zd.RC_RX]) <= 0.0)
+        return int(out[0]) if out.size else None
 
     def one_step(self, sdot: float, h: float) -> tuple[int, float]:
         code, sd, _ = self.transition(sdot, h)

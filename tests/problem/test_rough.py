@@ -134,14 +134,22 @@ def test_section_after_the_blend():
 
 
 def test_outcomes():
+    """The labels of the merged plant's contact rules (the full-order comparison: tests/robustness)."""
     pr = _problem()
     R = RoughMap(pr)
-    assert R.transition(2.3, 0.05)[0] == Outcome.SCUFF  # lands before s = 0.9 (a 5 cm step up)
-    assert R.landing(0.05).s_land < 0.9
-    assert R.transition(2.3, 0.5)[0] == Outcome.GUARD_MISSED  # the foot never rises above it
+    assert R.transition(2.3, 0.045)[0] == Outcome.IMPOSSIBLE_IMPACT  # lands on the step with I_z <= 0
+    assert R.transition(2.3, 0.06)[0] == Outcome.STUBBED  # the toe meets the step's face
+    assert R.landing(0.06).s_land < R.landing(0.045).s_land < 0.9
+    assert R.transition(2.3, 0.5)[0] == Outcome.STUBBED  # a wall: the face, not a landing
     assert R.transition(2.3, -0.05)[0] == Outcome.GUARD_MISSED  # the foot is still above it at s = 1.2
     code, sd, _ = R.transition(5.0, 0.0)  # too fast: the ground would have to pull
     assert code == Outcome.TOOK_OFF and math.isnan(sd)
+    # with a friction limit the same take-off leaves the cone first, and a step too small for the cone
+    # is an impossible impact
+    Rf = RoughMap(_problem("terrain.friction=0.7"))
+    assert Rf.transition(5.0, 0.0)[0] == Outcome.SLIPPED
+    assert Rf.transition(2.3, 0.03)[0] == Outcome.IMPOSSIBLE_IMPACT and R.transition(2.3, 0.03)[0] != Outcome.IMPOSSIBLE_IMPACT
+    assert Rf.transition(2.3, 0.004) == R.transition(2.3, 0.004)  # inside the cone: the same map, bit for bit
 
 
 def test_refused_without_the_correction_or_with_a_late_blend():
@@ -161,19 +169,25 @@ def test_guard_is_armed_across_pieces_and_a_second_step_scuff_ends_the_transitio
     pr = _problem()
     R = RoughMap(pr)
     c = R.coeffs
-    whole = R._guard_crossing([(c, *R._heights(c, 0.0, 1.2))], 0.0)
-    split = R._guard_crossing([(c, *R._heights(c, 0.0, 0.6)), (c, *R._heights(c, 0.6, 1.2))], 0.0)
+    whole = R._guard_crossing([R._piece(c, 0.0, 1.2, 0.0)])
+    split = R._guard_crossing([R._piece(c, 0.0, 0.6, 0.0), R._piece(c, 0.6, 1.2, 0.0)])
     assert abs(whole - 1.0) < 1e-9 and abs(split - whole) < 1e-14
-    assert R._guard_crossing([(c, *R._heights(c, 0.0, 1.2))], 0.2) is None  # never above it: never armed
+    # level ground: the contact guard from the swing heights alone is the sole's, bit for bit
+    s = R.post_knots
+    assert np.array_equal(R._guard(c, s, 0.0), R._guard(c, s, 0.0, soles=R._soles(c, s)))
+    # a guard never above 0 is never armed: no crossing; a wall ahead is met at its face
+    assert R._guard_crossing([(c, s, -np.ones(s.shape[0]), 0.0)]) is None
+    wall = R._guard_crossing([R._piece(c, 0.0, 1.2, 0.5)])
+    assert wall < 0.9 and R.landing(0.5).code == Outcome.STUBBED
     # armed on the first piece, below on the second's first sample: the crossing is there
-    assert R._guard_crossing([(c, *R._heights(c, 0.0, 0.6)), (c, *R._heights(c, 1.05, 1.2))], 0.0) == 1.05
+    assert R._guard_crossing([R._piece(c, 0.0, 0.6, 0.0), R._piece(c, 1.05, 1.2, 0.0)]) == 1.05
     # the swing foot meeting the next foothold before the section (after the impact) is a scuff there
     real = R._guard_crossing
     calls = []
 
-    def fake(pieces, rise):
-        calls.append(rise)
-        return real(pieces, rise) if len(calls) == 1 else 0.3
+    def fake(pieces):
+        calls.append(1)
+        return real(pieces) if len(calls) == 1 else 0.3
     monkeypatch.setattr(R, "_guard_crossing", fake)
     L = R._landing(-0.004)
     assert L.code2 == Outcome.SCUFF and L.s_end2 == 0.3 and L.mid is None

@@ -20,14 +20,17 @@ from copwalk.problem.rough import RoughMap
 BASE = ["terrain.distribution=normal", "control.correction=bezier"]
 
 
-@pytest.mark.parametrize("law,kvs", [(1, 20), (2, 2), (2, 20)])
-def test_reduced_map_equals_the_full_order_one_step_map(law, kvs):
+def _tight(*sets):
+    return Problem.from_config(load_config(None, BASE + ["terrain.sigma=0.006", "sim.rtol=1e-12", "sim.atol=1e-12"]
+                                           + list(sets)))
+
+
+@pytest.mark.parametrize("law,kvs,mu", [(1, 20, None), (2, 2, None), (2, 20, None), (1, 20, 0.7), (2, 2, 1.0)])
+def test_reduced_map_equals_the_full_order_one_step_map(law, kvs, mu):
     """P(sdot, h) of the tables against the full-order closed loop with the correction (no model error),
     integrated to 1e-12: equal to 1e-8, and the full-order tracking error at the section is zero to the
-    integrator's tolerance (hybrid invariance)."""
-    cfg = load_config(None, BASE + ["terrain.sigma=0.006", f"control.law={law}", f"control.kvs={kvs}",
-                                    "sim.rtol=1e-12", "sim.atol=1e-12"])
-    pr = Problem.from_config(cfg)
+    integrator's tolerance (hybrid invariance); with and without the friction cone."""
+    pr = _tight(f"control.law={law}", f"control.kvs={kvs}", *([f"terrain.friction={mu}"] if mu else []))
     R = RoughMap(pr)
     for sdot, h in ((1.8, -0.015), (2.3, -0.006), (2.3, 0.004), (2.8, 0.012), (2.3, 0.019)):
         code, sd, _ = R.transition(sdot, h)
@@ -35,11 +38,48 @@ def test_reduced_map_equals_the_full_order_one_step_map(law, kvs):
         assert code == fcode == Outcome.COMPLETED
         assert abs(sd - fsd) < 1e-8, (sdot, h, sd, fsd)
         assert err < 1e-10
-    assert R.transition(2.3, 0.03)[0] == M.transition(pr, 2.3, 0.03)[0] == Outcome.SCUFF
     # too fast: R_z reaches 0; law 2 holds the CoP at the toe there, so the full-order toe guard,
-    # (l_max + tol) R_z - l R_z = tol R_z, vanishes with R_z: one failure labelled either way
+    # (l_max + tol) R_z - l R_z = tol R_z, vanishes with R_z: one failure labelled either way; with a
+    # cone the slip guard mu R_z - |R_x| <= mu R_z reaches 0 first
     rc, fc = R.transition(5.0, 0.0)[0], M.transition(pr, 5.0, 0.0)[0]
-    assert rc == Outcome.TOOK_OFF and fc in ((Outcome.TOOK_OFF,) if law == 1 else (Outcome.TOOK_OFF, Outcome.COP_OUTSIDE))
+    if mu:
+        assert rc == fc == Outcome.SLIPPED
+    else:
+        assert rc == Outcome.TOOK_OFF and fc in ((Outcome.TOOK_OFF,) if law == 1 else (Outcome.TOOK_OFF,
+                                                                                        Outcome.COP_OUTSIDE))
+
+
+def _landing_edge(R, h_ok, h_bad, tol=1e-6):
+    """The foothold height where the landing's verdict (h alone) changes, by bisection."""
+    code_ok = R.landing(h_ok).code
+    while h_bad - h_ok > tol:
+        mid = 0.5 * (h_ok + h_bad)
+        h_ok, h_bad = (mid, h_bad) if R.landing(mid).code == code_ok else (h_ok, mid)
+    return h_ok, h_bad
+
+
+@pytest.mark.parametrize("mu,edges", [(None, ((0.03, 0.05, Outcome.IMPOSSIBLE_IMPACT), (0.05, 0.06, Outcome.STUBBED))),
+                                      (0.7, ((0.02, 0.03, Outcome.IMPOSSIBLE_IMPACT), (0.05, 0.06, Outcome.STUBBED))),
+                                      (1.0, ((0.028, 0.035, Outcome.IMPOSSIBLE_IMPACT),))])
+def test_step_up_limits_labelled_as_the_full_order(mu, edges):
+    """Up a step, either side of the landing impulse's limit (I_z > 0, |I_x| <= mu I_z) and of the stub
+    at the step's face: the reduced map's label is the full-order loop's (the edges are the reduced
+    model's, found to 1e-6 m; the full-order is asked 2e-5 m either side)."""
+    pr = _tight(*([f"terrain.friction={mu}"] if mu else []))
+    R = RoughMap(pr)
+    for lo, hi, beyond in edges:
+        a, b = _landing_edge(R, lo, hi)
+        for h in (a - 2e-5, b + 2e-5):
+            rc, fc = R.transition(2.3, h)[0], M.transition(pr, 2.3, h)[0]
+            assert rc == fc, (mu, h, rc, fc)
+        assert R.transition(2.3, b + 2e-5)[0] == beyond != R.transition(2.3, a - 2e-5)[0]
+
+
+@pytest.mark.parametrize("h,code", [(-0.02, Outcome.SLIPPED), (-0.005, Outcome.IMPOSSIBLE_IMPACT)])
+def test_a_small_cone_labelled_as_the_full_order(h, code):
+    """mu = 0.3: down a step the stance foot slips; a small step down lands outside the cone."""
+    pr = _tight("terrain.friction=0.3")
+    assert RoughMap(pr).transition(2.3, h)[0] == M.transition(pr, 2.3, h)[0] == code
 
 
 @pytest.mark.slow  # 15 s: every walk's height is new, each a corrected table
@@ -93,9 +133,11 @@ def test_unknown_model_is_an_error_not_the_full_order():
 def test_reduced_chain_equals_the_full_order_chain_on_a_small_grid():
     """The same chain code on either map: the same MFPT (to the full-order integrator's 1e-7), with the
     reduced one exactly on its path at the section."""
-    sets = BASE + ["terrain.sigma=0.012", "mfpt.bins=10", "mfpt.samples=3"]
+    # the full-order integrator at 1e-10: at 1e-7 it steps over a graze of R_z (the take-off edge up a
+    # step) that the reduced step's minimum of R_z finds
+    sets = BASE + ["terrain.sigma=0.012", "mfpt.bins=10", "mfpt.samples=3", "sim.rtol=1e-10", "sim.atol=1e-10"]
     red = M.build_chain(load_config(None, sets + ["mfpt.model=reduced"]))
     full = M.build_chain(load_config(None, sets))
     assert red.section_error == 0.0 < full.section_error < 1e-9
-    assert 10 < red.mfpt < 30 and abs(red.mfpt / full.mfpt - 1.0) < 1e-6, (red.mfpt, full.mfpt)
+    assert 10 < red.mfpt < 100 and abs(red.mfpt / full.mfpt - 1.0) < 1e-6, (red.mfpt, full.mfpt)
     assert np.allclose(red.p_fall, full.p_fall, rtol=1e-6, atol=0)

@@ -193,3 +193,25 @@ def test_guard_is_armed_across_pieces_and_a_second_step_scuff_ends_the_transitio
     assert L.code2 == Outcome.SCUFF and L.s_end2 == 0.3 and L.mid is None
     R.cache[-0.004] = L
     assert R.transition(2.3, -0.004)[0] == Outcome.SCUFF
+
+
+def test_the_cone_reads_the_guards_in_the_full_order_loops_order():
+    """A step that starts with R_z <= 0 took off (the full-order loop reads that guard before the slip
+    guard); elsewhere a take-off is a slip (mu R_z - |R_x| <= mu R_z reaches 0 first), and so is a row
+    outside the cone."""
+    R = RoughMap(_problem("terrain.friction=0.7"))
+    rec = np.full((6, 10), np.nan)
+    rec[:3, 4] = [-1.0, 1.0, 2.0]  # RC_RZ
+    rec[:3, 5] = 0.0  # RC_RX
+    assert R._slip(rec, Outcome.TOOK_OFF, True) == Outcome.TOOK_OFF
+    assert R._slip(rec, Outcome.TOOK_OFF, False) == Outcome.SLIPPED
+    rec[0, 4] = 1.0
+    assert R._slip(rec, Outcome.TOOK_OFF, True) == Outcome.SLIPPED
+    assert R._slip(rec, Outcome.COMPLETED, True) == Outcome.COMPLETED
+    rec[2, 5] = -1.5  # |R_x| > 0.7 R_z at the third row
+    assert R._slip(rec, Outcome.COMPLETED, True) == Outcome.SLIPPED
+    assert R._slip(rec, Outcome.FELL_BACK, False) == Outcome.SLIPPED
+    assert R._first_slip(rec) == 2  # the step from the section: its first row outside
+    rec[0, 4] = -1.0
+    assert R._first_slip(rec) is None  # ... unless it starts with R_z <= 0 (took off)
+

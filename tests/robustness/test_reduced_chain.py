@@ -75,11 +75,26 @@ def test_step_up_limits_labelled_as_the_full_order(mu, edges):
         assert R.transition(2.3, b + 2e-5)[0] == beyond != R.transition(2.3, a - 2e-5)[0]
 
 
-@pytest.mark.parametrize("h,code", [(-0.02, Outcome.SLIPPED), (-0.005, Outcome.IMPOSSIBLE_IMPACT)])
-def test_a_small_cone_labelled_as_the_full_order(h, code):
-    """mu = 0.3: down a step the stance foot slips; a small step down lands outside the cone."""
-    pr = _tight("terrain.friction=0.3")
-    assert RoughMap(pr).transition(2.3, h)[0] == M.transition(pr, 2.3, h)[0] == code
+@pytest.mark.parametrize("mu,sdot,h,code", [(0.3, 2.3, -0.02, Outcome.SLIPPED), (0.3, 2.3, -0.005, Outcome.IMPOSSIBLE_IMPACT),
+                                             (0.5, 3.0, -0.028, Outcome.SLIPPED), (0.25, 4.0, 0.0, Outcome.SLIPPED)])
+def test_a_small_cone_labelled_as_the_full_order(mu, sdot, h, code):
+    """mu = 0.3: down a step the stance foot slips; a small step down lands outside the cone. mu = 0.5,
+    sdot 3: the foot slips late in the step (s = 1.14), before a deep step's landing (s = 1.17).
+    mu = 0.25, sdot 4: |R_x / R_z| peaks at 0.28 near s = 0.86 and is back inside the cone before the
+    landing (s = 1), whose impulse leaves it: a slip before the landing, not an impossible impact."""
+    pr = _tight(f"terrain.friction={mu}")
+    assert RoughMap(pr).transition(sdot, h)[0] == M.transition(pr, sdot, h)[0] == code
+
+
+def test_a_second_landing_before_the_section_is_a_scuff(monkeypatch):
+    """The full-order loop lands the next step on level ground anywhere; a transition whose walk
+    landed twice before the section ended short of it: a scuff, as the reduced map labels it."""
+    pr = _tight()
+    y = np.zeros(13)
+    monkeypatch.setattr(M, "walk", lambda *a: (int(Outcome.COMPLETED), 2, 3, 0.0, y))
+    assert M.transition(pr, 2.3, 0.0)[0] == Outcome.SCUFF
+    monkeypatch.setattr(M, "walk", lambda *a: (int(Outcome.COMPLETED), 1, 2, 0.5, y))
+    assert M.transition(pr, 2.3, 0.0)[0] == Outcome.COMPLETED
 
 
 @pytest.mark.slow  # 15 s: every walk's height is new, each a corrected table

@@ -51,7 +51,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse
-import scipy.sparse.linalg
 import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
 from copwalk.analysis.mfpt_chain import PI_FLOOR, _expected_steps, _quasi_stationary, _reach  # noqa: F401 (the API)
@@ -93,9 +92,7 @@ def on_path(problem: Problem, sdot: float, s: float = 0.0) -> np.ndarray:
 
 def _stop_at(step: int, s: float) -> np.ndarray:
     push = _no_push().copy()
-    push[hy.PU_STEP] = step
-    push[hy.PU_S] = s
-    push[hy.PU_STOP] = 1.0
+    push[hy.PU_STEP], push[hy.PU_S], push[hy.PU_STOP] = step, s, 1.0
     return push
 
 

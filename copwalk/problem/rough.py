@@ -140,6 +140,10 @@ class RoughMap:
         self.post_knots, self.post = self._table(self.coeffs, self.section, MISSED_S)
         self.mid_knots, self.mid = self._table(self.coeffs, self.s_c, self.section)
         self.pre_knots, self.pre = self._table(self.coeffs, 0.0, self.section)
+        # the corrected stretch's knots and table points, the same for every height (h-independent)
+        self.corr_knots = np.ascontiguousarray(self._knots(0.0, self.s_c))
+        a, b = self.corr_knots[:-1], self.corr_knots[1:]
+        self.corr_pts = np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
         self._last = None  # (sdot, code, intervals completed, zeta at their ends) of the last step from the section
@@ -155,9 +159,10 @@ class RoughMap:
         inner = inner[(inner > a + KNOT_TOL) & (inner < b - KNOT_TOL)]
         return np.unique(np.concatenate([[a], inner, [b]]))
 
-    def _build(self, coeffs: np.ndarray, knots: np.ndarray) -> np.ndarray:
-        a, b = knots[:-1], knots[1:]
-        pts = np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
+    def _build(self, coeffs: np.ndarray, knots: np.ndarray, pts: np.ndarray | None = None) -> np.ndarray:
+        if pts is None:
+            a, b = knots[:-1], knots[1:]
+            pts = np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
         return zt.build_table(self.p, coeffs, self.cop, self.lp, pts)
 
     def _table(self, coeffs, a, b):
@@ -267,12 +272,15 @@ class RoughMap:
         e1 = x_plus[cl.X_DQ : cl.X_DQ + 5] / ratio - self.d1_0
         cc = corrected_coeffs(self.coeffs, e0, e1, self.s_c)
         # the next foothold is level with the new stance sole (the chain's next step: ground 0)
-        pieces = [self._piece(cc, 0.0, self.s_c, 0.0)]
+        pieces = [(cc, self.corr_knots, self._guard(cc, self.corr_knots, 0.0), 0.0)]
         if self.section > self.s_c:
             pieces.append((self.coeffs, self.mid_heights[0], self.mid_heights[1] - self.ctrl[cl.K_IMPACT_H], 0.0))
         s_x = self._guard_crossing(pieces)
         code2, s_end2 = (status.SCUFF, s_x) if s_x is not None else (status.COMPLETED, self.section)
-        _, corr = self._table(cc, 0.0, min(self.s_c, s_end2))
+        if s_end2 >= self.s_c:
+            corr = self._build(cc, self.corr_knots, self.corr_pts)
+        else:  # a scuff on the corrected stretch: up to it
+            corr = self._table(cc, 0.0, s_end2)[1]
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
         return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid)
 

@@ -145,14 +145,21 @@ def test_unknown_model_is_an_error_not_the_full_order():
         M.one_step_map(bad, Problem.from_config(cfg))
 
 
-def test_reduced_chain_equals_the_full_order_chain_on_a_small_grid():
+@pytest.mark.parametrize("mu", [None, 0.7])
+def test_reduced_chain_equals_the_full_order_chain_on_a_small_grid(mu):
     """The same chain code on either map: the same MFPT (to the full-order integrator's 1e-7), with the
-    reduced one exactly on its path at the section."""
+    reduced one exactly on its path at the section, with and without the friction cone."""
     # the full-order integrator at 1e-10: at 1e-7 it steps over a graze of R_z (the take-off edge up a
     # step) that the reduced step's minimum of R_z finds
     sets = BASE + ["terrain.sigma=0.012", "mfpt.bins=10", "mfpt.samples=3", "sim.rtol=1e-10", "sim.atol=1e-10"]
+    sets += [f"terrain.friction={mu}"] if mu else []
     red = M.build_chain(load_config(None, sets + ["mfpt.model=reduced"]))
     full = M.build_chain(load_config(None, sets))
     assert red.section_error == 0.0 < full.section_error < 1e-9
     assert 10 < red.mfpt < 100 and abs(red.mfpt / full.mfpt - 1.0) < 1e-6, (red.mfpt, full.mfpt)
     assert np.allclose(red.p_fall, full.p_fall, rtol=1e-6, atol=0)
+    # the labels too, where a take-off cannot race law 1's CoP guard (R_z (l_max + tol - l^d) vanishes
+    # with R_z: the full-order loop calls some of its take-offs cop_outside); in the cone it slips first
+    if mu:
+        assert red.failure_modes().keys() == full.failure_modes().keys() == {"guard_missed", "slipped",
+                                                                             "impossible_impact"}

@@ -157,6 +157,8 @@ def test_refused_without_the_correction_or_with_a_late_blend():
         RoughMap(Problem.from_config(load_config(None, ["terrain.distribution=normal", "terrain.sigma=0.006"])))
     with pytest.raises(ProblemError, match="control.blend"):
         RoughMap(_problem("control.blend=0.7"))
+    with pytest.raises(ProblemError, match="path.toe_roll.*mfpt.model=reduced"):  # the plant's guards have no toe roll
+        RoughMap(_problem("path.toe_roll={start: 0.8, angle: 10}"))
 
 
 def test_corrected_coeffs_pad_a_low_degree_path():

@@ -51,7 +51,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse
-import scipy.sparse.linalg
 import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
 from copwalk.analysis.mfpt_chain import PI_FLOOR, _expected_steps, _quasi_stationary, _reach  # noqa: F401 (the API)
@@ -60,7 +59,7 @@ from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
-from copwalk.core import step_table
+from copwalk.core.step_table import T_TIMPACT
 from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
@@ -93,9 +92,7 @@ def on_path(problem: Problem, sdot: float, s: float = 0.0) -> np.ndarray:
 
 def _stop_at(step: int, s: float) -> np.ndarray:
     push = _no_push().copy()
-    push[hy.PU_STEP] = step
-    push[hy.PU_S] = s
-    push[hy.PU_STOP] = 1.0
+    push[hy.PU_STEP], push[hy.PU_S], push[hy.PU_STOP] = step, s, 1.0
     return push
 
 
@@ -111,7 +108,7 @@ def walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray 
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time * max(n, 1), False, 0, ground, problem.restart,
         _no_push() if push is None else push, *hy.tangent_work(0))
-    done = int(np.sum(np.isfinite(table[:, step_table.T_TIMPACT]))) if table.shape[0] else 0
+    done = int(np.sum(np.isfinite(table[:, T_TIMPACT]))) if table.shape[0] else 0
     return int(code), done, int(step), float(s_end), y
 
 
@@ -119,7 +116,9 @@ def transition(problem: Problem, sdot: float, h: float) -> tuple[int, float, flo
     """(outcome code, sdot at the next section, tracking error there) from the path at the section
     with ``sdot``, through the landing at height h and the next step's start."""
     s_sec = problem.config.mfpt.section
-    code, _, _, _, y = walk(problem, on_path(problem, sdot, s_sec), np.array([h, 0.0]), _stop_at(2, s_sec))
+    code, done, _, _, y = walk(problem, on_path(problem, sdot, s_sec), np.array([h, 0.0]), _stop_at(2, s_sec))
+    if code == Outcome.COMPLETED and done > 1:  # the next step landed (on level ground) before the section
+        return int(Outcome.SCUFF), math.nan, math.nan
     if code != Outcome.COMPLETED:
         return code, math.nan, math.nan
     q = problem.reference.point(s_sec)[0]

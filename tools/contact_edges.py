@@ -43,8 +43,9 @@ def main():
             if a.phase_rule:
                 problem = problem.with_ctrl(K_SCUFF_S=0.9)
             sdot = M.cycle_section_sdot(problem)
-            lo, lo_code = M._edge(problem, sdot, 0.0, -SEARCH)
-            hi, hi_code = M._edge(problem, sdot, 0.0, SEARCH)
+            step = lambda sd, h, problem=problem: M.transition(problem, sd, h)  # _edge takes the one-step map
+            lo, lo_code = M._edge(step, sdot, 0.0, -SEARCH)
+            hi, hi_code = M._edge(step, sdot, 0.0, SEARCH)
             case = "law 1" if law == "1" else f"law 2, K_vs = {kvs}"
             print(f"| {mu} | {case} | {lo * 1e3:.3f}, {Outcome(lo_code).label} | {hi * 1e3:.3f}, "
                   f"{Outcome(hi_code).label} |", flush=True)

@@ -53,3 +53,24 @@ for MU in 0.7 1 null; do
 done
 python tools/robustness_tables.py results/mfpt-mu-0.7.h5 results/mfpt-mu-1.h5 results/mfpt-mu-null.h5 \
     results/push-mu-0.7.h5 results/push-mu-1.h5 results/push-mu-null.h5
+# issue 27, the merged tree: finite pushes with the cone (mu = 0.7), the MFPT with and without the post-impact
+# correction (mu = 0.7, full-order chains at 200 bins and 4 strata), the figure of both against sigma
+copwalk push --set terrain.friction=0.7 --workers $W -o results/push-mu-0.7.h5
+for D in 0.05 0.2; do
+    copwalk push --set push.duration=$D --set terrain.friction=0.7 --workers $W -o results/push-d$D-mu-0.7.h5
+done
+copwalk plot results/push-mu-0.7.h5 results/push-d0.05-mu-0.7.h5 results/push-d0.2-mu-0.7.h5 --kind push-durations \
+    --name push-finite-mu-0.7 -d docs/figures/robustness
+python tools/push_finite_table.py results/push-mu-0.7.h5 results/push-d0.05-mu-0.7.h5 results/push-d0.2-mu-0.7.h5
+C="--curve 1 --curve 2:2 --curve 2:20 --set terrain.friction=0.7 --set mfpt.bins=200 --set mfpt.samples=4 --workers $W"
+copwalk mfpt $C --sigma 0.006 -o results/mfpt-six-mu-0.7.h5
+copwalk mfpt $C --sigma 0.006 --set control.correction=bezier -o results/mfpt-six-mu-0.7-bezier.h5
+copwalk mfpt $C --sigma 0.002 --sigma 0.004 --sigma 0.008 --sigma 0.012 -o results/mfpt-sigma-mu-0.7.h5
+copwalk mfpt $C --sigma 0.002 --sigma 0.004 --sigma 0.008 --sigma 0.012 --set control.correction=bezier \
+    -o results/mfpt-sigma-mu-0.7-bezier.h5
+python tools/robustness_tables.py results/mfpt-six-mu-0.7.h5 results/mfpt-six-mu-0.7-bezier.h5 \
+    results/mfpt-sigma-mu-0.7.h5 results/mfpt-sigma-mu-0.7-bezier.h5
+python tools/mfpt_correction_figure.py results/mfpt-six-mu-0.7.h5 results/mfpt-sigma-mu-0.7.h5 \
+    --corrected results/mfpt-six-mu-0.7-bezier.h5 results/mfpt-sigma-mu-0.7-bezier.h5 \
+    -o docs/figures/robustness/mfpt-correction-mu-0.7.png
+python tools/contact_edges.py --set control.correction=bezier --friction 0.7 --friction none

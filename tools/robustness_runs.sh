@@ -74,3 +74,5 @@ python tools/mfpt_correction_figure.py results/mfpt-six-mu-0.7.h5 results/mfpt-s
     --corrected results/mfpt-six-mu-0.7-bezier.h5 results/mfpt-sigma-mu-0.7-bezier.h5 \
     -o docs/figures/robustness/mfpt-correction-mu-0.7.png
 python tools/contact_edges.py --set control.correction=bezier --friction 0.7 --friction none
+python tools/mfpt_reduced_check.py --sigma 0.013 --sigma 0.014 --sigma 0.016 --walks 1000 --six 0.006 --workers $W \
+    --set terrain.friction=0.7

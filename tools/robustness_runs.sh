@@ -76,3 +76,5 @@ python tools/mfpt_correction_figure.py results/mfpt-six-mu-0.7.h5 results/mfpt-s
 python tools/contact_edges.py --set control.correction=bezier --friction 0.7 --friction none
 python tools/mfpt_reduced_check.py --sigma 0.013 --sigma 0.014 --sigma 0.016 --walks 1000 --six 0.006 --workers $W \
     --set terrain.friction=0.7
+python benchmarks/bench_mfpt_reduced.py
+python benchmarks/bench_mfpt_reduced.py --law 2 --kvs 20

@@ -40,10 +40,10 @@ from copwalk.core.laws import MODE_NATURAL
 from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
 from copwalk.problem import Problem
 
-FLAT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "cop_outside", cl.E_FELL: "fell_back",
+FLAT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "cop_outside", cl.E_FELL: "fell_back", cl.E_SLIP: "slipped",
                  cl.E_SING: "singular", cl.E_MISSED: "guard_missed"}
 PIVOT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "heel_down", cl.E_FELL: "fell_back",
-                  cl.E_SING: "singular", cl.E_MISSED: "guard_missed"}
+                  cl.E_SING: "singular", cl.E_MISSED: "guard_missed", cl.E_SLIP: "slipped"}
 
 
 def _event(fn, direction=-1):
@@ -73,8 +73,9 @@ def _flat_plant_pivot_law(problem, x, ctrl):
     return dx, g, l
 
 
-def _run(fun, guard, t, x, t_max, rtol, atol, events):
-    """solve_ivp until the first of ``events`` ({name: (guard index or callable, direction)})."""
+def _run(fun, guard, t, x, t_max, rtol, atol, events, dense=None):
+    """solve_ivp until the first of ``events`` ({name: (guard index or callable, direction)}); with a
+    list ``dense``, (t0, t_end, the interpolant) of the run is appended to it."""
     fns, names = [], []
     for name, (which, direction) in events.items():
         if callable(which):
@@ -82,7 +83,10 @@ def _run(fun, guard, t, x, t_max, rtol, atol, events):
         else:
             fns.append(_event(lambda tt, xx, i=which: guard(xx)[i], direction))
         names.append(name)
-    sol = solve_ivp(lambda tt, xx: fun(xx), (t, t_max), x, method="RK45", rtol=rtol, atol=atol, events=fns)
+    sol = solve_ivp(lambda tt, xx: fun(xx), (t, t_max), x, method="RK45", rtol=rtol, atol=atol, events=fns,
+                    dense_output=dense is not None)
+    if dense is not None and sol.sol is not None:
+        dense.append((t, sol.t[-1], sol.sol))
     if sol.status == -1:
         return "not_finite", sol.t[-1], sol.y[:, -1], sol.nfev
     hit = [(te[0], i) for i, te in enumerate(sol.t_events) if len(te)]
@@ -92,15 +96,51 @@ def _run(fun, guard, t, x, t_max, rtol, atol, events):
     return names[i_ev], t_ev, sol.y_events[i_ev][0].copy(), sol.nfev
 
 
+NEEDS_SAMPLES = 200  # points of each mode's run where the torques and the friction needed are read
+
+
+def _needs(problem, ctrl, dense, flat, pivot_aux) -> dict:
+    """max |Gamma_i| and max |R_x / R_z| over the runs in ``dense`` (per mode: (t0, t1, interpolant)):
+    the flat loop's and the pivoting loop's own torques and reactions; in the ``late`` mode (flat plant,
+    pivot law) the pivot law's torques and the flat plant's reaction (copwalk.core.biped)."""
+    from copwalk.core.biped import com_terms, ground_reaction
+    from copwalk.core.biped import forward_dynamics as fd
+
+    tq, fr = 0.0, 0.0
+    for mode, runs in dense.items():
+        for t0, t1, sol in runs:
+            for tt in np.linspace(t0, t1, NEEDS_SAMPLES):
+                x = sol(tt)
+                if mode == "flat":
+                    aux = flat(x)[1]
+                    torque, rx, rz = aux[cl.A_TQ:cl.A_TQ + 5], aux[cl.A_RX], aux[cl.A_RZ]
+                elif mode == "pivot":
+                    aux = pivot_aux(x)
+                    torque, rx, rz = aux[cl.A_TQ:cl.A_TQ + 5], aux[cl.A_RX], aux[cl.A_RZ]
+                else:
+                    y = np.zeros(tl.N_XT)
+                    y[:cl.N_X] = x
+                    torque = tl.pivot_closed_loop(y, problem.pc, problem.pp, problem.reference.coeffs, ctrl)[1][
+                        cl.A_TQ:cl.A_TQ + 5].copy()
+                    q, dq = x[:5].copy(), x[5:10].copy()
+                    _, jac, quad = com_terms(problem.pp, q, dq)
+                    rx, rz = ground_reaction(problem.pp, jac, quad, fd(problem.pp, q, dq, torque))
+                tq = max(tq, float(np.max(np.abs(torque))))
+                fr = max(fr, abs(float(rx / rz)))
+    return {"max_torque": tq, "friction_needed": fr}
+
+
 def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None, ctrl: np.ndarray | None = None,
-                 rtol: float | None = None, atol: float | None = None) -> dict:
+                 rtol: float | None = None, atol: float | None = None, needs: bool = False) -> dict:
     """Run ``steps`` steps of the full-order plant with the contact modes of the module docstring, from
     ``x0``: a flat-foot state (N_X) or one already pivoting (N_XT, q_f > 0); default the problem's start.
 
     Returns a dict: ``outcome`` (a label), ``t``, and per completed step ``sdot_end`` (sdot at the
     impact), ``rotation_s`` and ``rotation_t`` (where the plant started pivoting), ``start_mode``
     ("early": the CoP reached the toe before s_r, "at_s_r", "late": after it), ``qf_impact``,
-    ``v_toe`` (the old toe's velocity after the impact), ``x_impact`` (the 15-state before it)."""
+    ``v_toe`` (the old toe's velocity after the impact), ``x_impact`` (the 15-state before it). With
+    ``needs``, also ``max_torque`` (max |Gamma_i|, N m) and ``friction_needed`` (max |R_x / R_z|) of the
+    run, sampled at NEEDS_SAMPLES points of each mode's interpolant (copwalk optimize's check)."""
     sim = problem.config.sim
     rtol = sim.rtol if rtol is None else rtol
     atol = sim.atol if atol is None else atol
@@ -125,6 +165,9 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     def pivot_fun(x):
         return tl.pivot_closed_loop(x, pc, pp, coeffs, ctrl)[0]
 
+    def pivot_aux(x):
+        return tl.pivot_closed_loop(x, pc, pp, coeffs, ctrl)[1]
+
     def pivot_guard(x):
         g = np.empty(cl.N_EV)
         tl.pivot_guards_into(x, tl.pivot_closed_loop(x, pc, pp, coeffs, ctrl)[1], ctrl, g)
@@ -136,8 +179,12 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     def late_guard(x):
         return _flat_plant_pivot_law(problem, x, ctrl)[1]
 
+    dense = {"flat": [], "late": [], "pivot": []} if needs else None
+
     def finish(outcome, t):
         out.update(outcome=outcome, t=t)
+        if needs:
+            out.update(_needs(problem, ctrl, dense, flat, pivot_aux))
         for k in ("sdot_end", "rotation_s", "rotation_t", "qf_impact"):
             out[k] = np.array(out[k], dtype=float)
         return out
@@ -166,7 +213,7 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
                 events["toe"] = (cl.E_TOE, -1)
             if mode == "flat":
                 events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
-            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events)
+            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events, None if dense is None else dense[mode])
             out["nfev"] += nfev
             if name == "lift":
                 armed = True

@@ -262,7 +262,7 @@ class AnalysisConfig:
 # copwalk optimize: what is minimised (basin: its width in sdot_k(1) maximised; basin_ratio: basin_max / basin_min)
 OBJECTIVES = ("torque", "basin", "basin_ratio", "slope", "gsn")
 FREE_KEYS = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha", "path.bezier", "cop.start", "cop.end",
-             "control.target")
+             "control.target", "path.toe_roll.start", "path.toe_roll.angle")
 _POSITIVE, _BOUND = above(0), lambda x: None if x is None or x > 0 else f"{x}: a bound must be > 0"
 
 

@@ -38,9 +38,9 @@ from copwalk.core import status
 from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, P_TOE_ANGLE, P_TOE_START, TB_SWING
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_GMODE, A_HEEL, A_LPLAN, A_MODE, A_POWER, A_RX, A_RZ,
                                       A_SAT, A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
-                                      E_MISSED, E_MODE, E_SING, E_TOE, E_TOOK_OFF, K_ANKLE_BIAS, K_C_B, K_C_NU,
+                                      E_MISSED, E_MODE, E_SING, E_SLIP, E_TOE, E_TOOK_OFF, K_ANKLE_BIAS, K_C_B, K_C_NU,
                                       K_C_PHI, K_DELTA, K_EPS, K_IMPACT_H, K_MISSED_S, K_NOMINAL, K_NU, K_P_B,
-                                      K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
+                                      K_MU, K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
                                       N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, sig)
 from copwalk.core.cop import RIGHT
 from copwalk.core.jit import kernel
@@ -237,12 +237,14 @@ def pivot_guards_into(x, aux, ctrl, g):
     g[E_IMPACT] = aux[A_SWING] - aux[A_LAND]
     g[E_MISSED] = ctrl[K_MISSED_S] - x[X_S]
     g[E_MODE] = 1.0
+    mu = ctrl[K_MU]  # the toe's friction cone (terrain.friction; the merge with the contact limits' guard)
+    g[E_SLIP] = mu * aux[A_RZ] - abs(aux[A_RX]) if mu < np.inf else 1.0
 
 
 # the outcome of each guard while pivoting
 PIVOT_EVENT_CODE = np.array(
     [status.TOOK_OFF, status.HEEL_DOWN, status.COMPLETED, status.FELL_BACK, status.SINGULAR,
-     status.COMPLETED, status.GUARD_MISSED, status.COMPLETED],
+     status.COMPLETED, status.GUARD_MISSED, status.COMPLETED, status.SLIPPED],
     dtype=np.int64,
 )
 assert PIVOT_EVENT_CODE.shape[0] == N_EV

@@ -36,7 +36,10 @@ CLEARANCE_SAFETY = 1e-4  # m added to the sinusoid's peak on the optimiser's poi
 COP_MARGIN = 2e-3  # m: law 2's CoP stays this far inside the foot, so that its free branch is the motion
 LAW2_ALPHA_MIN = 1.01  # law 2's closed-form cycle needs alpha > 1 (sdot rises towards its target)
 SCALES = {"path.q_end": 5.0, "path.dq_end": 20.0, "path.q_mid": 5.0, "path.alpha": 0.05, "path.bezier": 5.0,
-          "cop.start": 0.02, "cop.end": 0.02, "control.target": 0.5}
+          "cop.start": 0.02, "cop.end": 0.02, "control.target": 0.5, "path.toe_roll.start": 0.05,
+          "path.toe_roll.angle": 1.0}
+TOE_KEYS = ("path.toe_roll.start", "path.toe_roll.angle")  # fields of the path.toe_roll section
+TOE_BOUNDS = {"start": (0.05, 0.95), "angle": (0.1, 20.0)}  # s_r inside the step; q_f^d(1) heel up, deg
 FOUR_POINT_FREE = ("path.q_end", "path.dq_end", "path.q_mid", "path.alpha")
 _ITEM = re.compile(r"^([a-z_.]+)(?:\[(\d+)\])?$")
 # constraint groups in the order of the stacked vector
@@ -54,9 +57,12 @@ class Variable:
     index: int | None
     scale: float
     point: int | None = None  # path.bezier[index][point]: the control point of row ``index``
+    field: str | None = None  # path.toe_roll.<field>
 
     def get(self, cfg):
         v = getattr(getattr(cfg, self.section), self.name)
+        if self.field is not None:
+            return getattr(v, self.field)
         v = v[self.index] if self.index is not None else v
         return v[self.point] if self.point is not None else v
 
@@ -95,6 +101,12 @@ def variables(cfg) -> list[Variable]:
         if cfg.path.kind == "bezier" and item.split("[")[0] in FOUR_POINT_FREE:
             raise ValueError(f"optimize.free: {item} is a four-point key and this path is path.bezier: free "
                              "path.bezier (or rows path.bezier[i], points path.bezier[i][k])")
+        if item in TOE_KEYS:
+            if getattr(cfg.path, "toe_roll", None) is None:
+                raise ValueError(f"optimize.free: {item} needs a path.toe_roll section (the foot is flat all step)")
+            if item not in [u.key for u in out]:
+                out.append(Variable(item, "path", "toe_roll", None, SCALES[item], field=item.split(".")[-1]))
+            continue
         m = _ITEM.match(item)
         base, index = m.group(1), m.group(2)
         section, name = base.split(".")
@@ -119,7 +131,10 @@ def with_values(cfg, variables_: list[Variable], values) -> "object":
     sections: dict[str, dict] = {}
     for var, v in zip(variables_, values):
         fields = sections.setdefault(var.section, {})
-        if var.point is not None:  # path.bezier[i][k]
+        if var.field is not None:  # path.toe_roll.<field>
+            fields[var.name] = dataclasses.replace(fields.get(var.name, getattr(getattr(cfg, var.section), var.name)),
+                                                   **{var.field: v})
+        elif var.point is not None:  # path.bezier[i][k]
             rows = [list(r) for r in fields.get(var.name, getattr(getattr(cfg, var.section), var.name))]
             rows[var.index][var.point] = v
             fields[var.name] = tuple(tuple(r) for r in rows)
@@ -241,6 +256,7 @@ class Design:
         self.bounds = [((-foot.heel - v0) / s, (foot.toe - v0) / s) if v.section == "cop" else
                        ((alpha_min - v0) / s, (4.0 - v0) / s) if v.name == "alpha" else
                        ((0.1 - v0) / s, None) if v.name == "target" else
+                       tuple((b - v0) / s for b in TOE_BOUNDS[v.field]) if v.field is not None else
                        (-box / s, box / s) if v.name in ("q_end", "q_mid", "bezier") else (None, None)
                        for v, v0, s in zip(self.vars, self.x0_values, self.scales)]
 

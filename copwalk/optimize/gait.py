@@ -27,6 +27,7 @@ from copwalk.core import biped as core
 from copwalk.core import zd_table as zt
 from copwalk.core.impact import impact_solve
 from copwalk.core.laws import LAW_MONITOR, LAW_TRACK
+from copwalk.problem import phases
 from copwalk.problem.laws import TRACKED_FLAGS, header
 from copwalk.problem.model import pack_robot
 from copwalk.problem.law1 import chain as _chain
@@ -73,6 +74,7 @@ class Gait:
     law: int = 1
     joints: np.ndarray | None = None  # (points, 5) q^d at :attr:`joint_s`, rad (with robot.joint_limits only)
     joint_s: np.ndarray | None = None  # s = 0, the clearance points and s = 1
+    foot_angle: np.ndarray | None = None  # q_f^d at :attr:`joint_s` with a toe roll, rad (None: flat all step)
 
     @property
     def speed(self):
@@ -92,11 +94,14 @@ class Evaluator:
     packed once; a complex evaluation packs a complex copy)."""
 
     def __init__(self, cfg, grid: int, clearance_points: int = 201):
-        if getattr(cfg.path, "toe_roll", None) is not None:  # its tables are the flat foot's (issue 26)
+        self.toe = getattr(cfg.path, "toe_roll", None) is not None
+        if self.toe and CLOSED_FORMS.get(cfg.control.law) != "tracked":
             from copwalk.problem import ProblemError
 
-            err = cfg.error("path.toe_roll", "copwalk optimize does not take the toe-rotation sub-phase yet "
-                                             "(docs/toe-rotation.md)")
+            # law 2's closed form is its free branch sddot = K_vs (c - sdot) all step; in the rotation
+            # sub-phase the CoP is at the toe and sddot is the toe row's, so Lambert's W does not hold there
+            err = cfg.error("control.law", "copwalk optimize takes path.toe_roll under law 1 only (law 2's closed "
+                                           "form, its free branch, does not hold in the rotation sub-phase)")
             raise ProblemError(err.source, err.key, err.problem)
         self.cfg = cfg
         self.p = pack_robot(cfg.robot)
@@ -108,9 +113,10 @@ class Evaluator:
         self.joint_s = np.concatenate([[0.0], self.clearance_s, [1.0]])
         # the path's angles are needed only against robot.joint_limits (the config's key, read with getattr)
         self.joint_limited = getattr(cfg.robot, "joint_limits", None) is not None
-        knots = np.linspace(0.0, 1.0, grid + 1)
-        self.s_points = np.ascontiguousarray(np.stack([knots[:-1], 0.5 * (knots[:-1] + knots[1:]), knots[1:]],
-                                                      axis=1).ravel())
+        self.s_points = _stage_points(np.linspace(0.0, 1.0, grid + 1))
+        # with a toe roll s_r is a knot (q_f^d'' jumps there) that moves with s_r: n_flat intervals on
+        # [0, s_r], the rest on [s_r, 1], fixed at the start's s_r so that the grid is smooth in s_r
+        self.n_flat = min(grid - 1, max(1, round(grid * float(cfg.path.toe_roll.start)))) if self.toe else 0
 
     def gait(self, cfg) -> Gait:
         """The cyclic step of ``cfg`` (its path, CoP profile and alpha; law 1)."""
@@ -122,16 +128,33 @@ class Evaluator:
             or np.iscomplexobj(np.asarray(cfg.control.target))
         p = self.pc if complex_run else self.p
         cop = cop.astype(p.dtype)
+        s_points = self.s_points
+        if self.toe:
+            toe = path.toe_roll
+            complex_run = complex_run or _has_complex(toe.start) or _has_complex(toe.angle)
+            p = self.pc if complex_run else self.p
+            p = phases.pack(p, path)  # P_TOE_*: the table's rows in rotation
+            path, _ = phases.landed(p, path)  # the end pose rebuilt for the flat landing on the toe
+            s_points = toe_stage_points(toe.start, self.grid, self.n_flat)
+        cop = cop.astype(p.dtype)
         coeffs, alpha, q_end, dq_end, _ = kind.construct(p, path)
         coeffs = np.ascontiguousarray(np.asarray(coeffs).astype(p.dtype))
         if cop_breaks_inside(cop):
             raise ValueError("the optimiser's tables need a CoP profile without interior breaks")
-        table = zt.build_table(p, coeffs, cop, LAW1_LP.astype(p.dtype), self.s_points)
+        if self.toe:
+            s_points = s_points.astype(p.dtype)
+        table = zt.build_table(p, coeffs, cop, LAW1_LP.astype(p.dtype), s_points)
         heights = np.empty(self.clearance_s.shape, dtype=p.dtype)
         core.swing_heights(p, coeffs, self.clearance_s, heights)
         impact_height = core.swing_foot_height(p, q_end)
         _, impulse, v_old = impact_solve(p, q_end, dq_end)
         step_length = core.joint_positions(p, q_end)[5, 0]
+        if self.toe:  # measured from the ground: the stance ankle rises as the foot turns about its toe
+            shift_x, rise_end = phases.ankle_shift(p, p[core.P_TOE_ANGLE])
+            qf = _foot_angle(p, self.clearance_s)
+            heights = heights + phases.ankle_shift(p, qf)[1]
+            impact_height = impact_height + rise_end  # the swing ankle above the ground at landing (0 by the pose)
+            step_length = step_length + shift_x  # toe to toe
         # the swing foot leaves its ground at -impact_height (s = 0: q^d(0) = E q^d(1) seen from the new
         # stance foot) and lands at +impact_height (s = 1): its clearance is measured from the line between
         above = heights - (2.0 * self.clearance_s - 1.0) * impact_height
@@ -143,10 +166,36 @@ class Evaluator:
         else:
             g = cyclic_step(table, alpha, step_length, above, self.clearance_s, impact_height,
                             impulse, v_old[1], den_floor=0.5 * (1.0 - cfg.optimize.rho_max))
+        if self.toe:  # q5 is the shank's absolute angle: the stance ankle joint's is q5 - q_f
+            g = dataclasses.replace(g, foot_angle=_foot_angle(p, self.joint_s))
         if not self.joint_limited:
             return g
         powers = self.joint_s[:, None] ** np.arange(coeffs.shape[1])  # coeffs[i, k] multiplies s**k
-        return dataclasses.replace(g, joints=powers @ coeffs.T, joint_s=self.joint_s)
+        joints = powers @ coeffs.T
+        if self.toe:  # the stance ankle joint's angle, q5 - q_f (robot.joint_limits bounds the joints)
+            joints[:, 4] = joints[:, 4] - g.foot_angle
+        return dataclasses.replace(g, joints=joints, joint_s=self.joint_s)
+
+
+def _stage_points(knots):
+    """Start, middle and end of each interval between ``knots`` (the table's rows)."""
+    return np.ascontiguousarray(np.stack([knots[:-1], 0.5 * (knots[:-1] + knots[1:]), knots[1:]], axis=1).ravel())
+
+
+def toe_stage_points(start, grid: int, n_flat: int):
+    """The table's points with s_r a knot: ``n_flat`` uniform intervals on [0, s_r], grid - n_flat on
+    [s_r, 1]; in s_r's dtype (a complex s_r moves the knots with it: the complex step's derivative is
+    the discrete objective's)."""
+    u = np.linspace(0.0, 1.0, n_flat + 1)
+    v = np.linspace(0.0, 1.0, grid - n_flat + 1)[1:]
+    return _stage_points(np.concatenate([start * u, start + (1.0 - start) * v]))
+
+
+def _foot_angle(p, s):
+    """q_f^d at each s (the rows' right limits; continuous, so either side), in p's dtype."""
+    from copwalk.core.toe import foot_angle
+
+    return np.array([foot_angle(p, p.dtype.type(x), 0)[0] for x in np.asarray(s)])
 
 
 def _has_complex(v) -> bool:

@@ -118,6 +118,8 @@ def verify(cfg) -> Verification:
     """The full-order check: VERIFY_STEPS steps from sdot(0) = 1.1 x the cyclic one must complete and
     converge, with |torque| <= optimize.torque_limit and the friction needed, max |R_x/R_z|, within
     the optimiser's optimize.mu (the CoP on the foot: else the run stops)."""
+    if getattr(cfg.path, "toe_roll", None) is not None:
+        return verify_toe(cfg)
     from copwalk.analysis.simulate import simulate
 
     sim_cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, steps=VERIFY_STEPS,
@@ -137,6 +139,36 @@ def verify(cfg) -> Verification:
                                                not friction_ok)) if bad]
     return Verification(passed, sim.outcome.label, int(sim.steps_completed), conv, float(sim.max_torque),
                         float(sim.cop_min), float(sim.cop_max), "; ".join(why) or "ok", friction)
+
+
+def verify_toe(cfg) -> Verification:
+    """:func:`verify` of a toe-roll gait through the SciPy plant with contact modes
+    (copwalk.analysis.toe_contact.simulate_toe, the numba loop having no pivot): the same start, steps
+    and limits; converged when sdot at the impact stays within 1e-6 relative of the reduced cycle's.
+    Its CoP range is the flat contact's heel to the toe (the run stops if the CoP leaves the foot)."""
+    from copwalk.analysis.toe_contact import simulate_toe
+    from copwalk.problem import Problem
+
+    sim_cfg = dataclasses.replace(cfg, sim=dataclasses.replace(cfg.sim, speed_factor=VERIFY_SPEED_FACTOR))
+    problem = Problem.from_config(sim_cfg)
+    r = simulate_toe(problem, steps=VERIFY_STEPS, needs=True)
+    ends = np.asarray(r["sdot_end"], float)
+    fp = float(problem.cycle.fixed_point)
+    close = np.abs(ends - fp) <= 1e-6 * fp
+    conv = next((k + 1 for k in range(len(ends)) if close[k:].all()), None) if len(ends) else None
+    completed = r["outcome"] == "completed"
+    torque, friction = float(r["max_torque"]), float(r["friction_needed"])
+    torque_ok, friction_ok = torque <= cfg.optimize.torque_limit, friction <= cfg.optimize.mu
+    passed = bool(completed and conv is not None and torque_ok and friction_ok)
+    starts = sorted(set(r["start_mode"]))
+    why = [w for w, bad in ((f"did not complete: {r['outcome']} in step {len(ends) + 1}", not completed),
+                            ("did not converge", completed and conv is None),
+                            (f"max |torque| {torque:.4g} N m over the limit", not torque_ok),
+                            (f"needs |R_x/R_z| = {friction:.4g} > mu = {cfg.optimize.mu:g}", not friction_ok)) if bad]
+    msg = "; ".join(why) or "ok"
+    msg += f" (rotation started: {', '.join(starts) or 'never'})"
+    foot = cfg.robot.foot
+    return Verification(passed, r["outcome"], len(ends), conv, torque, -float(foot.heel), float(foot.toe), msg, friction)
 
 
 def finite(v) -> float | None:

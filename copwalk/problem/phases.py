@@ -93,7 +93,7 @@ def single_support(path: "PathConfig") -> tuple[SubPhase, ...]:
     toe = getattr(path, "toe_roll", None)
     if toe is None:
         return (SubPhase(phase_of(FLAT), 0.0, 1.0),)
-    return (SubPhase(phase_of(FLAT), 0.0, float(toe.start)), SubPhase(phase_of(TOE), float(toe.start), 1.0))
+    return (SubPhase(phase_of(FLAT), 0.0, float(np.real(toe.start))), SubPhase(phase_of(TOE), float(np.real(toe.start)), 1.0))
 
 
 def last(path: "PathConfig") -> PhaseKind:

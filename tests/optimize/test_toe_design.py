@@ -143,3 +143,18 @@ def test_law_2_and_a_flat_gait_refuse_the_toe_keys():
         Evaluator(load_config(TOE, ["control.law=2"]), GRID)
     with pytest.raises(ValueError, match="needs a path.toe_roll section"):
         Design(load_config(None, ["optimize.free=[path.alpha, path.toe_roll.start]"]))
+
+
+def test_the_full_order_needs_are_the_reduced_cycles():
+    """simulate_toe's torque and friction needs (the optimiser's full-order check) on the cycle: the
+    reduced analysis's, through both contact modes."""
+    from copwalk.analysis.poincare import analyse
+    from copwalk.analysis.toe_contact import simulate_toe
+    from copwalk.config import with_overrides
+
+    cfg = with_overrides(load_config(TOE), ["sim.speed_factor=1"])
+    r = simulate_toe(Problem.from_config(cfg), steps=2, rtol=1e-10, atol=1e-11, needs=True)
+    assert r["outcome"] == "completed"
+    pr = analyse(cfg)
+    assert r["max_torque"] == pytest.approx(pr.max_torque, rel=1e-4)  # sampled, not refined between samples
+    assert r["friction_needed"] == pytest.approx(pr.max_friction, rel=1e-4)

@@ -55,12 +55,34 @@ def test_bad_toe_roll_is_one_line_and_exit_2(runner, value, message):
 @pytest.mark.parametrize("command, message", [
     (["simulate", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
     (["poincare", "--no-save", "--full-order"], "the full-order plant does not take the toe-rotation sub-phase yet"),
-    (["optimize", "--no-save"], "copwalk optimize does not take the toe-rotation sub-phase yet"),
 ])
 def test_full_order_and_optimize_with_toe_roll_are_refused_not_run_flat(runner, command, message):
     res = runner.invoke(main, [*command, "configs/toe-roll.yaml", *SMALL[:2]])
     assert res.exit_code == 2, res.output
     assert f"path.toe_roll: {message}" in res.output
+
+
+def test_optimize_with_toe_roll_refuses_law_2_in_one_line(runner):
+    res = runner.invoke(main, ["optimize", "--no-save", "configs/toe-roll.yaml", "--set", "control.law=2",
+                               "--set", "control.target=3.0"])
+    assert res.exit_code == 2, res.output
+    assert "control.law: copwalk optimize takes path.toe_roll under law 1 only" in res.output
+    assert "Traceback" not in res.output and sum(line.startswith("Error:") for line in res.output.splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_optimize_with_toe_roll_moves_s_r_and_checks_the_optimum_in_the_full_order(runner):
+    import json
+
+    res = runner.invoke(main, ["optimize", "configs/toe-roll.yaml", "--no-save", "--json", "--set", "optimize.grid=40",
+                               "--set", "optimize.max_iter=8", "--set",
+                               "optimize.free=[path.alpha, path.toe_roll.start, path.toe_roll.angle]"])
+    assert res.exit_code in (0, 3), res.output  # 3: a result (the full-order check failed), printed
+    out = json.loads(res.stdout)
+    assert out["keys"][-2:] == ["path.toe_roll.start", "path.toe_roll.angle"]
+    assert out["after"]["J"] < out["before"]["J"]
+    assert out["verification"]["outcome"] in ("completed", "took_off", "heel_down", "fell_back", "toe_stays")
+    assert "rotation started" in out["verification"]["message"]
 
 
 def test_sensitivity_passes_through_the_toe_roll(runner):

@@ -27,7 +27,8 @@ COMMON = ["--set", "robot.joint_limits=[[0, 70], null, [0, 70], null, [-30, 45]]
 FREE = "path.q_end, path.dq_end, path.q_mid, path.alpha"
 VARIANTS = {
     "flat foot": (None, [f"optimize.free=[{FREE}]"]),
-    "toe roll": (ROOT / "configs" / "toe-roll.yaml", [f"optimize.free=[{FREE}, path.toe_roll.start, path.toe_roll.angle]"]),
+    "toe roll": (ROOT / "configs" / "toe-roll.yaml",
+                 [f"optimize.free=[{FREE}, path.toe_roll.start, path.toe_roll.angle]"]),
 }
 
 
@@ -38,7 +39,7 @@ def run(config, sets, speed, written):
     print("$", shlex.join(cmd), flush=True)
     out = subprocess.run([sys.executable, "-m", "copwalk", *cmd[1:]], capture_output=True, text=True, cwd=ROOT)
     if out.returncode not in (0, 3, 4):  # 3: the full-order check failed, 4: no feasible start (results)
-        return {"error": (out.stderr.strip().splitlines() or ["?"])[-1]}
+        return {"refused": (out.stderr.strip().splitlines() or ["?"])[-1]}
     return json.loads(out.stdout)
 
 
@@ -59,15 +60,15 @@ def main(argv=None):
             if res.get("after") is not None and written.exists():
                 start = written  # the next speed starts from this optimum
             after = res.get("after") or {}
-            print(f"  {name} {v:g} m/s: J {after.get('J')}, outcome {res.get('outcome', res.get('error'))}", flush=True)
+            print(f"  {name} {v:g} m/s: J {after.get('J')}, outcome {res.get('outcome', res.get('refused'))}", flush=True)
     print()
     print("| speed [m/s] | gait | J [N^2 m s] | s_r, q_f^d(1) | active constraints | full-order check |")
     print("|---|---|---|---|---|---|")
     for v in speeds:
         for name in VARIANTS:
             res = rows[name, v]
-            if "error" in res:
-                print(f"| {v:g} | {name} | – | – | refused: {res['error']} | – |")
+            if "refused" in res:
+                print(f"| {v:g} | {name} | – | – | refused: {res['refused']} | – |")
                 continue
             if res["after"] is None:
                 print(f"| {v:g} | {name} | no feasible gait | – | {res['error']} | – |")

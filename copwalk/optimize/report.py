@@ -168,7 +168,8 @@ def verify_toe(cfg) -> Verification:
     msg = "; ".join(why) or "ok"
     msg += f" (rotation started: {', '.join(starts) or 'never'})"
     foot = cfg.robot.foot
-    return Verification(passed, r["outcome"], len(ends), conv, torque, -float(foot.heel), float(foot.toe), msg, friction)
+    return Verification(passed, r["outcome"], len(ends), conv, torque, -float(foot.heel), float(foot.toe), msg,
+                        friction)
 
 
 def finite(v) -> float | None:

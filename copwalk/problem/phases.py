@@ -93,7 +93,8 @@ def single_support(path: "PathConfig") -> tuple[SubPhase, ...]:
     toe = getattr(path, "toe_roll", None)
     if toe is None:
         return (SubPhase(phase_of(FLAT), 0.0, 1.0),)
-    return (SubPhase(phase_of(FLAT), 0.0, float(np.real(toe.start))), SubPhase(phase_of(TOE), float(np.real(toe.start)), 1.0))
+    s_r = float(np.real(toe.start))  # real: a complex start (the optimiser's complex step) moves the rows, not this
+    return (SubPhase(phase_of(FLAT), 0.0, s_r), SubPhase(phase_of(TOE), s_r, 1.0))
 
 
 def last(path: "PathConfig") -> PhaseKind:

@@ -158,3 +158,17 @@ def test_the_full_order_needs_are_the_reduced_cycles():
     pr = analyse(cfg)
     assert r["max_torque"] == pytest.approx(pr.max_torque, rel=1e-4)  # sampled, not refined between samples
     assert r["friction_needed"] == pytest.approx(pr.max_friction, rel=1e-4)
+
+
+def test_the_pivoting_foot_slips_out_of_its_friction_cone():
+    """The pivoting loop's slip guard (terrain.friction at the toe): the cycle needs 0.2563, so with
+    mu = 0.24 the toe slips in the rotation sub-phase, where |R_x/R_z| reaches mu."""
+    from copwalk.analysis.toe_contact import simulate_toe
+    from copwalk.config import with_overrides
+
+    cfg = with_overrides(load_config(TOE), ["sim.speed_factor=1", "terrain.friction=0.24"])
+    problem = Problem.from_config(cfg)
+    r = simulate_toe(problem, steps=2, needs=True)
+    assert r["outcome"] == "slipped"
+    assert r["x_end"][10] > float(problem.pc[P_TOE_START]) and len(r["rotation_s"]) == 1  # pivoting
+    assert r["friction_needed"] == pytest.approx(0.24, rel=1e-9)

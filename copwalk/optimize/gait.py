@@ -192,10 +192,11 @@ def toe_stage_points(start, grid: int, n_flat: int):
 
 
 def _foot_angle(p, s):
-    """q_f^d at each s (the rows' right limits; continuous, so either side), in p's dtype."""
-    from copwalk.core.toe import foot_angle
-
-    return np.array([foot_angle(p, p.dtype.type(x), 0)[0] for x in np.asarray(s)])
+    """q_f^d at each s (copwalk.core.toe.foot_angle_into's profile, continuous at s_r), in p's dtype,
+    vectorised: angle x^2 (3 - 2x), x = (s - s_r) / (1 - s_r), zero before s_r."""
+    start, angle = p[core.P_TOE_START], p[core.P_TOE_ANGLE]
+    x = (np.asarray(s) - start) / (1.0 - start)
+    return np.where(np.real(x) > 0.0, angle * x * x * (3.0 - 2.0 * x), 0.0 * x)
 
 
 def _has_complex(v) -> bool:

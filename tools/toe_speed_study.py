@@ -118,10 +118,13 @@ def main(argv=None):
                 which = "restart" if "continued_J" in res else "continued"
                 toe += f" ({which}; the other start: J {other:.6g})" if other else f" ({which})"
             ver = res["verification"]
-            check = f"{'passed' if ver['passed'] else 'failed'}: {ver['outcome']}, {ver['steps']} steps; " \
-                    f"max torque {ver['max_torque']:.4g} N m, max friction {ver['friction_needed']:.3g}" \
-                    + ("" if ver["passed"] else f" ({ver['message']})") \
-                    + (f"; {res['on_cycle']}" if "on_cycle" in res else "")
+            if ver["outcome"] != "completed":  # its needs are those of a robot leaving the ground: not shown
+                check = f"failed: {ver['outcome']} in step {ver['steps'] + 1}"
+            else:
+                check = f"{'passed' if ver['passed'] else 'failed'}: {ver['steps']} steps; " \
+                        f"max torque {ver['max_torque']:.4g} N m, max friction {ver['friction_needed']:.3g}" \
+                        + ("" if ver["passed"] else f" ({ver['message']})")
+            check += f"; {res['on_cycle']}" if "on_cycle" in res else ""
             print(f"| {v:g} | {name} | {res['after']['J']:.6g} | {toe} | {', '.join(res['active'])} | {check} |")
     figure(rows, speeds, args.figure)
     print(f"\nfigure: {args.figure}")

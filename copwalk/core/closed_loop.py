@@ -243,6 +243,23 @@ def sig(x, c, d2, dpow, ctrl, off):
 
 
 @inline_kernel
+def saturate_torques(aux, lim):
+    """Clip the five torques aux[A_TQ:] to |Gamma_i| <= lim in place; aux[A_SAT] and the return value are
+    the bit mask of the saturated joints (0 with lim = inf)."""
+    sat = 0
+    if lim < np.inf:
+        for i in range(5):
+            if aux[A_TQ + i] > lim:
+                aux[A_TQ + i] = lim
+                sat |= 1 << i
+            elif aux[A_TQ + i] < -lim:
+                aux[A_TQ + i] = -lim
+                sat |= 1 << i
+    aux[A_SAT] = sat
+    return sat
+
+
+@inline_kernel
 def _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2):
     """Joint i's finite-time terms into w (rhs_jacobian reads them back) and v of (20):
     v = q'' sdot^2 + psi / eps^2, psi = -sig(eps de, nu) - sig(phi, a)."""
@@ -377,17 +394,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
         aux[A_TQ + i] = acc
     aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
     # the actuators' limits: the plant receives the saturated torques (none with K_TQ_LIMIT = inf)
-    sat = 0
-    lim = ctrl[K_TQ_LIMIT]
-    if lim < np.inf:
-        for i in range(5):
-            if aux[A_TQ + i] > lim:
-                aux[A_TQ + i] = lim
-                sat |= 1 << i
-            elif aux[A_TQ + i] < -lim:
-                aux[A_TQ + i] = -lim
-                sat |= 1 << i
-    aux[A_SAT] = sat
+    sat = saturate_torques(aux, ctrl[K_TQ_LIMIT])
     # the plant, with a finite push's force (copwalk.core.push_force) that the controller does not know
     fx = ctrl[K_PUSH_FX]
     fz = ctrl[K_PUSH_FZ]

@@ -11,7 +11,7 @@ from copwalk.core.linalg import cholesky_solve
 
 
 @kernel
-def impact_solve(p, q, dq_minus):
+def moving_ankle_impact(p, q, dq_minus, v_ankle):
     """Flat-foot impact of the swing foot with take-off of the stance foot (eqs. 12-13), before E.
 
     The 7-DOF model adds the stance-ankle position r_A; the impulse I_R2 acts at the swing ankle (a
@@ -21,6 +21,9 @@ def impact_solve(p, q, dq_minus):
     Eliminating v_A+ = -J2 dq+ and I leaves the inertia matrix about the landing ankle,
         [M - m Jg^T Jg + m (J2 - Jg)^T (J2 - Jg)] dq+ = (M - m J2^T Jg) dq-,
     symmetric positive definite, so a 5x5 Cholesky solve replaces a 9x9 LU (and compiles 5x faster).
+    With the stance ankle moving at ``v_ankle`` (2,) before the impact (the stance foot on its toe,
+    copwalk.core.toe_impact) the right-hand side gains m (Jg - J2)^T v_A- and I_R2 = m Jg (dq+ - dq-)
+    + m (v_A+ - v_A-); a flat stance foot is v_A- = 0, the same bits.
     Returns dq+ (5,) in the old labels, the impulse I_R2 (2,) and the old stance ankle velocity (2,).
     """
     m = p[P_MASS]
@@ -40,6 +43,7 @@ def impact_solve(p, q, dq_minus):
             A[i, j] = M[i, j] - m * (jg[0, i] * jg[0, j] + jg[1, i] * jg[1, j]) + m * (d_i0 * d_j0 + d_i1 * d_j1)
             acc += M[i, j] * dq_minus[j]
         rhs[i] = acc - m * (j2[0, i] * jg_dq[0] + j2[1, i] * jg_dq[1])
+        rhs[i] += m * ((jg[0, i] - j2[0, i]) * v_ankle[0] + (jg[1, i] - j2[1, i]) * v_ankle[1])
     dq_plus = cholesky_solve(A, rhs)
     v_old = np.zeros(2, dtype=p.dtype)
     impulse = np.zeros(2, dtype=p.dtype)
@@ -47,8 +51,16 @@ def impact_solve(p, q, dq_minus):
         for k in range(5):
             v_old[r] -= j2[r, k] * dq_plus[k]
             impulse[r] += m * jg[r, k] * (dq_plus[k] - dq_minus[k])
-        impulse[r] += m * v_old[r]
+        impulse[r] += m * (v_old[r] - v_ankle[r])
     return dq_plus, impulse, v_old
+
+
+@kernel
+def impact_solve(p, q, dq_minus):
+    """Flat-foot impact of the swing foot with take-off of the stance foot (eqs. 12-13), before E: the
+    stance ankle at rest before it (:func:`moving_ankle_impact`). Returns dq+ (5,) in the old labels,
+    the impulse I_R2 (2,) and the old stance ankle velocity (2,)."""
+    return moving_ankle_impact(p, q, dq_minus, np.zeros(2, dtype=p.dtype))
 
 
 @kernel

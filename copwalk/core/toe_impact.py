@@ -21,48 +21,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.biped import P_MASS, dynamics_terms, joint_positions, swing_ankle
-from copwalk.core.impact import relabel
+from copwalk.core.biped import joint_positions
+from copwalk.core.impact import moving_ankle_impact, relabel
 from copwalk.core.jit import kernel
-from copwalk.core.linalg import cholesky_solve
 from copwalk.core.toe_model import ankle_from_toe_into
 
 FOOT_RATE_KEPT = 0
 FOOT_ANKLE_KEPT = 1
-
-
-@kernel
-def moving_ankle_impact(p, q, dq_minus, v_ankle):
-    """The flat landing of the swing foot while the stance ankle moves at ``v_ankle`` (2,), in the
-    floating coordinates of the module docstring (q = q~, absolute stance shank). Returns dq+ (5,)
-    in the old labels, the impulse I_R2 (2,) and the old stance ankle's velocity after it (2,)."""
-    m = p[P_MASS]
-    M, _, _, jg, _ = dynamics_terms(p, q, dq_minus)
-    _, _, j2, _ = swing_ankle(p, q, dq_minus)
-    A = np.empty((5, 5))
-    rhs = np.empty(5)
-    jg_dq = np.zeros(2)
-    for r in range(2):
-        for k in range(5):
-            jg_dq[r] += jg[r, k] * dq_minus[k]
-    for i in range(5):
-        acc = 0.0
-        for j in range(5):
-            d_i0, d_j0 = j2[0, i] - jg[0, i], j2[0, j] - jg[0, j]
-            d_i1, d_j1 = j2[1, i] - jg[1, i], j2[1, j] - jg[1, j]
-            A[i, j] = M[i, j] - m * (jg[0, i] * jg[0, j] + jg[1, i] * jg[1, j]) + m * (d_i0 * d_j0 + d_i1 * d_j1)
-            acc += M[i, j] * dq_minus[j]
-        rhs[i] = acc - m * (j2[0, i] * jg_dq[0] + j2[1, i] * jg_dq[1])
-        rhs[i] += m * ((jg[0, i] - j2[0, i]) * v_ankle[0] + (jg[1, i] - j2[1, i]) * v_ankle[1])
-    dq_plus = cholesky_solve(A, rhs)
-    v_old = np.zeros(2)
-    impulse = np.zeros(2)
-    for r in range(2):
-        for k in range(5):
-            v_old[r] -= j2[r, k] * dq_plus[k]
-            impulse[r] += m * jg[r, k] * (dq_plus[k] - dq_minus[k])
-        impulse[r] += m * (v_old[r] - v_ankle[r])
-    return dq_plus, impulse, v_old
 
 
 @kernel

@@ -37,11 +37,11 @@ import numpy as np
 from copwalk.core import status
 from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, P_TOE_ANGLE, P_TOE_START, TB_SWING
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_GMODE, A_HEEL, A_LPLAN, A_MODE, A_POWER, A_RX, A_RZ,
-                                      A_SAT, A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
+                                      A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
                                       E_MISSED, E_MODE, E_SING, E_SLIP, E_TOE, E_TOOK_OFF, K_ANKLE_BIAS, K_C_B, K_C_NU,
                                       K_C_PHI, K_DELTA, K_EPS, K_IMPACT_H, K_MISSED_S, K_NOMINAL, K_NU, K_P_B,
                                       K_MU, K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
-                                      N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, sig)
+                                      N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, saturate_torques, sig)
 from copwalk.core.cop import RIGHT
 from copwalk.core.jit import kernel
 from copwalk.core.laws import MODE_FREE
@@ -164,17 +164,7 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
             acc += w[WT_C + TT_M + 6 * (1 + i) + k] * w[WT_DDQ + k]
         aux[A_TQ + i] = acc
     aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
-    sat = 0
-    lim = ctrl[K_TQ_LIMIT]
-    if lim < np.inf:
-        for i in range(5):
-            if aux[A_TQ + i] > lim:
-                aux[A_TQ + i] = lim
-                sat |= 1 << i
-            elif aux[A_TQ + i] < -lim:
-                aux[A_TQ + i] = -lim
-                sat |= 1 << i
-    aux[A_SAT] = sat
+    sat = saturate_torques(aux, ctrl[K_TQ_LIMIT])  # the plant's actuator limits, as the flat loop's
     # the plant: M_6 ddQ = (0, Gamma) - h_6
     if ctrl[K_NOMINAL] == 1.0 and sat == 0:
         op = WT_C

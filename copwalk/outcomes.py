@@ -29,6 +29,7 @@ class Outcome(IntEnum):
     SLIPPED = _s.SLIPPED
     IMPOSSIBLE_IMPACT = _s.IMPOSSIBLE_IMPACT
     STUBBED = _s.STUBBED
+    HEEL_DOWN = _s.HEEL_DOWN  # the toe roll's contact-mode simulator (copwalk.analysis.toe_contact)
     # outcomes of the analyses (from 20: 10-19 are the kernels'; files store the label beside the code)
     CYCLE = 20
     NO_STEP = 21
@@ -75,6 +76,7 @@ _MESSAGES = {
     Outcome.SLIPPED: "the stance foot slipped (|R_x| > mu R_z, terrain.friction)",
     Outcome.IMPOSSIBLE_IMPACT: "impossible landing (normal impulse <= 0 or tangential impulse > mu x normal)",
     Outcome.STUBBED: "the swing foot struck the face of a step",
+    Outcome.HEEL_DOWN: "toe roll: the stance heel came back down (q_f back to 0)",
     Outcome.MAX_TIME: "simulated time limit reached",
     Outcome.GUARD_MISSED: "the step ended without the impact being detected",
     Outcome.NOT_FINITE: "numerical failure (non-finite state or step size underflow)",

@@ -118,12 +118,13 @@ def impact(loop, opt, run, row, t, step, jac):
 
 
 @kernel
-def sole_on_path(pc, coeffs, cop, lp, ctrl, s_values, aux_rows):
+def sole_on_path(pc, coeffs, cop, lp, ctrl, s_values, aux_rows, law):
     """The closed loop's auxiliary outputs (:func:`copwalk.core.closed_loop.rhs`, the controller's model
     as the plant) on the path ``coeffs`` at each s of ``s_values``, at (q^d(s), q^d'(s)) with sdot = 1,
     one row of ``aux_rows`` (n, N_AUX) each: the swing sole's A_SWING, A_SOLE_HEEL, A_SOLE_TOE (which
     depend on q alone) as the full-order guard sees them on its path (copwalk.problem.rough). ``ctrl``
-    without the correction (``coeffs`` is the path, corrected or not)."""
+    without the correction (``coeffs`` is the path, corrected or not); ``law`` the law's tag
+    (copwalk.core.cl_laws.tag_of)."""
     x = np.zeros(N_X)
     dx = np.empty(N_X)
     aux = np.empty(N_AUX)
@@ -136,7 +137,7 @@ def sole_on_path(pc, coeffs, cop, lp, ctrl, s_values, aux_rows):
             x[X_DQ + k] = pt[PT_D1 + k]
         x[X_S] = s_values[i]
         x[X_SD] = 1.0
-        rhs(x, dx, aux, pc, pc, coeffs, cop, lp, ctrl, w, RHS_FULL, NATURAL)
+        rhs(x, dx, aux, pc, pc, coeffs, cop, lp, ctrl, w, RHS_FULL, NATURAL, law)
         for k in range(N_AUX):
             aux_rows[i, k] = aux[k]
 

@@ -58,6 +58,7 @@ from copwalk.core import zd_table as zt
 from copwalk.core import zero_dynamics as zd
 from copwalk.core.biped import swing_heights
 from copwalk.core.correction import C_ON
+from copwalk.core.cl_laws import tag_of
 from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
 from copwalk.core.resets import impact_restart
 from copwalk.core.zd_laws import law_entries
@@ -189,7 +190,7 @@ class RoughMap:
         """The closed loop's outputs (the swing sole among them) at q^d(s) for each s."""
         s = np.ascontiguousarray(s, float)
         out = np.empty((s.shape[0], cl.N_AUX))
-        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, s, out)
+        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, s, out, tag_of(self.cl_lp))
         return out
 
     def _guard(self, coeffs, s, ground, soles=None):
@@ -385,6 +386,9 @@ class RoughMap:
 
 def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:
     """(key, why) the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
+    if getattr(cfg.path, "toe_roll", None) is not None:
+        return ("path.toe_roll", "mfpt.model=reduced has no toe-rotation sub-phase (the full-order plant's "
+                "rough-ground guards have none either): a flat-foot gait only")
     if cfg.control.correction != "bezier":
         return ("control.correction", f"mfpt.model=reduced needs control.correction=bezier (got "
                 f"{cfg.control.correction!r}): without the post-impact correction the full-order motion leaves "

@@ -38,6 +38,9 @@ from copwalk.problem.laws import LAWS, ControlLaw, law_of
 from tests import law3
 
 CODES = sorted({*LAWS, law3.LAW_SERVO})  # every registered law, and the test-only law 3
+# the full-order items: a law outside copwalk compiles its own closed loop (about 60 s cold, plain and with
+# tangents), so law 3's run with the slow checks (pytest -m slow); laws 1 and 2 in the fast default
+FULL_ORDER_CODES = [pytest.param(c, marks=pytest.mark.slow) if c not in LAWS else c for c in CODES]
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -90,7 +93,7 @@ def test_law3_slope_is_its_closed_form(cycles):
     assert r.slope == pytest.approx(math.exp(-k3 * r.step_duration) / r.alpha ** 2, rel=1e-8)
 
 
-@pytest.mark.parametrize("code", CODES)
+@pytest.mark.parametrize("code", FULL_ORDER_CODES)
 def test_closed_loop_walks_the_reduced_cycle(code, cycles):
     cfg = config(code, "sim.speed_factor=1", "sim.steps=3")
     sim = simulate(cfg)
@@ -99,7 +102,7 @@ def test_closed_loop_walks_the_reduced_cycle(code, cycles):
     np.testing.assert_allclose(sim.sdot_end, cycles[code].fixed_point, rtol=2e-3)
 
 
-@pytest.mark.parametrize("code", CODES)
+@pytest.mark.parametrize("code", FULL_ORDER_CODES)
 def test_full_order_dominant_multiplier_is_the_reduced_slope(code, cycles):
     fl = floquet(config(code))
     assert fl.converged
@@ -123,12 +126,18 @@ def test_json_and_titles_name_the_law(code, cycles):
     assert text.exit_code == 0 and law.label in text.stdout.splitlines()[0]
     title = law_label(cycles[code])
     assert title.startswith(f"law {code}")
-    sim = CliRunner().invoke(main, ["simulate", *sets, "--steps", "1", "--no-save", "--json"])  # the full order
-    assert sim.exit_code == 0, sim.output
-    assert json.loads(sim.stdout)["law"] == code and json.loads(sim.stdout)["outcome"] == "completed"
     for p in law.shown:
         if p.brief:
             assert p.tex in title
+
+
+@pytest.mark.parametrize("code", FULL_ORDER_CODES)
+def test_simulate_json_names_the_law(code):
+    law = law_of(code)
+    sets = [a for s in (f"control.law={code}", *law.example, *SMALL) for a in ("--set", s)]
+    sim = CliRunner().invoke(main, ["simulate", *sets, "--steps", "1", "--no-save", "--json"])  # the full order
+    assert sim.exit_code == 0, sim.output
+    assert json.loads(sim.stdout)["law"] == code and json.loads(sim.stdout)["outcome"] == "completed"
 
 
 def test_an_unknown_code_is_one_line_and_exit_2():

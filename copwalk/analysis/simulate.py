@@ -378,14 +378,14 @@ def simulate(cfg: "Config | Problem", steps: int | None = None, record: bool = T
     If the reduced model has no cycle to start from, the result has outcome ``NO_CYCLE`` and no steps.
     Raises :class:`copwalk.problem.ProblemError` only for an inadmissible path (a config error). With
     ``path.toe_roll`` the run is copwalk.analysis.toe_run's (the contact-mode simulator: a
-    ToeSimulation, no time series).
+    ToeSimulation, its time series those of copwalk.analysis.toe_record).
     """
     problem = cfg if isinstance(cfg, Problem) else Problem.from_config(cfg)
     n = int(problem.config.sim.steps if steps is None else steps)
     if getattr(problem.config.path, "toe_roll", None) is not None:  # contact modes: the SciPy-driven plant
         from copwalk.analysis.toe_run import simulate_toe_roll
 
-        return simulate_toe_roll(problem, n)
+        return simulate_toe_roll(problem, n, record=record)
     try:
         return run(problem, n, record=record, ground=terrain_heights(problem, n))
     except NoCycleError:

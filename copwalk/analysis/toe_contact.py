@@ -74,9 +74,10 @@ def _flat_plant_pivot_law(problem, x, ctrl):
     return dx, g, l
 
 
-def _run(fun, guard, t, x, t_max, rtol, atol, events, dense=None):
+def _run(fun, guard, t, x, t_max, rtol, atol, events, dense=None, record=None):
     """solve_ivp until the first of ``events`` ({name: (guard index or callable, direction)}); with a
-    list ``dense``, (t0, t_end, the interpolant) of the run is appended to it."""
+    list ``dense``, (t0, t_end, the interpolant) of the run is appended to it; with a callable
+    ``record``, it is given the accepted points (times, states) up to the event (the last at it)."""
     fns, names = [], []
     for name, (which, direction) in events.items():
         if callable(which):
@@ -88,6 +89,8 @@ def _run(fun, guard, t, x, t_max, rtol, atol, events, dense=None):
                     dense_output=dense is not None)
     if dense is not None and sol.sol is not None:
         dense.append((t, sol.t[-1], sol.sol))
+    if record is not None:
+        record(sol.t, sol.y)
     if sol.status == -1:
         return "not_finite", sol.t[-1], sol.y[:, -1], sol.nfev
     hit = [(te[0], i) for i, te in enumerate(sol.t_events) if len(te)]
@@ -132,7 +135,8 @@ def _needs(problem, ctrl, dense, flat, pivot_aux) -> dict:
 
 
 def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None, ctrl: np.ndarray | None = None,
-                 rtol: float | None = None, atol: float | None = None, needs: bool = False) -> dict:
+                 rtol: float | None = None, atol: float | None = None, needs: bool = False,
+                 record: bool = False) -> dict:
     """Run ``steps`` steps of the full-order plant with the contact modes of the module docstring, from
     ``x0``: a flat-foot state (N_X) or one already pivoting (N_XT, q_f > 0); default the problem's start.
 
@@ -141,7 +145,10 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     ("early": the CoP reached the toe before s_r, "at_s_r", "late": after it), ``qf_impact``,
     ``v_toe`` (the old toe's velocity after the impact), ``x_impact`` (the 15-state before it). With
     ``needs``, also ``max_torque`` (max |Gamma_i|, N m) and ``friction_needed`` (max |R_x / R_z|) of the
-    run, sampled at NEEDS_SAMPLES points of each mode's interpolant (copwalk optimize's check)."""
+    run, sampled at NEEDS_SAMPLES points of each mode's interpolant (copwalk optimize's check). With
+    ``record``, also ``segments``: per run of one mode, (mode, step number, times, states), the
+    integrator's accepted points (copwalk.analysis.toe_record turns them into the time series); the
+    integration is the same with or without it."""
     sim = problem.config.sim
     rtol = sim.rtol if rtol is None else rtol
     atol = sim.atol if atol is None else atol
@@ -149,8 +156,10 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     ctrl = problem.ctrl.copy() if ctrl is None else ctrl
     pc, pp, coeffs, cop, lp = problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp
     s_r = float(pc[P_TOE_START])
-    out = {k: [] for k in ("sdot_end", "rotation_s", "rotation_t", "start_mode", "qf_impact", "v_toe", "x_impact")}
+    out = {k: [] for k in ("sdot_end", "rotation_s", "rotation_t", "start_mode", "qf_impact", "v_toe", "x_impact",
+                           "t_impact")}
     out["nfev"] = 0
+    out["segments"] = []
 
     def flat(x):
         return cl.closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, MODE_NATURAL)
@@ -212,7 +221,10 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
                 events["toe"] = (cl.E_TOE, -1)
             if mode == "flat":
                 events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
-            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events, None if dense is None else dense[mode])
+            keep = (lambda ts, ys, m=mode, k=len(out["sdot_end"]) + 1: out["segments"].append((m, k, ts, ys))
+                    ) if record else None
+            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events, None if dense is None else dense[mode],
+                                    keep)
             out["nfev"] += nfev
             if name == "lift":
                 armed = True
@@ -240,6 +252,7 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
             return finish("scuff", t)
         out["sdot_end"].append(x[cl.X_SD])
         out["x_impact"].append(x.copy())
+        out["t_impact"].append(t)
         if mode != "pivot":  # landed with the foot flat: the flat impact
             out["rotation_s"].append(math.nan)
             out["rotation_t"].append(math.nan)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.analysis import toe_record
 from copwalk.analysis.toe_contact import simulate_toe
 from copwalk.config import to_yaml
 from copwalk.core import closed_loop as cl
@@ -64,6 +65,17 @@ class ToeSimulation:
     law: int
     rhs_evaluations: int = 0
     config_yaml: str = field(default="", repr=False)
+    v_toe_x: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) m/s, its horizontal velocity
+    t_impact: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) s, each completed step's landing
+    # the time series of copwalk.analysis.toe_record.SERIES ({} unless recorded: simulate_toe_roll(record=True))
+    series: dict = field(default_factory=dict, repr=False)
+
+    # the result kind `copwalk plot` draws it as (a copwalk-simulate file with a /toe_roll group)
+    plot_kind = "toe-simulate"
+
+    @property
+    def recorded(self) -> bool:
+        return bool(self.series) and len(self.series["t"]) > 0
 
     @property
     def steps_completed(self) -> int:
@@ -84,7 +96,7 @@ class ToeSimulation:
     def text_lines(self) -> list[str]:
         n = self.steps_completed
         lines = [f"  simulator        contact modes decided by the plant (toe roll from s_r = {self.s_r:g}; "
-                 "SciPy RK45, no time series)"]
+                 f"SciPy RK45, {'time series recorded' if self.series else 'no time series'})"]
         if self.outcome == "no_cycle":
             lines.append("  outcome          no_cycle: no reduced cycle to start from: nothing simulated")
             return lines
@@ -105,8 +117,9 @@ class ToeSimulation:
         return lines
 
 
-def simulate_toe_roll(problem: Problem, steps: int | None = None) -> ToeSimulation:
-    """``steps`` (default sim.steps) steps of the contact-mode simulator from the problem's start."""
+def simulate_toe_roll(problem: Problem, steps: int | None = None, record: bool = False) -> ToeSimulation:
+    """``steps`` (default sim.steps) steps of the contact-mode simulator from the problem's start; with
+    ``record``, its time series (copwalk.analysis.toe_record; the run itself is the same)."""
     check_supported(problem)
     n = int(problem.config.sim.steps if steps is None else steps)
     common = dict(steps_requested=n, s_r=float(problem.config.path.toe_roll.start), law=problem.law.code,
@@ -118,12 +131,16 @@ def simulate_toe_roll(problem: Problem, steps: int | None = None) -> ToeSimulati
         empty = np.zeros(0)
         return ToeSimulation(outcome="no_cycle", outcome_time=0.0, sdot0=math.nan, cycle_sdot_end=math.nan,
                              sdot_end=empty, rotation_s=empty, rotation_t=empty, start_mode=(), qf_impact=empty,
-                             v_toe_z=empty, **common)
-    r = simulate_toe(problem, steps=n, x0=x0)
+                             v_toe_z=empty, series=toe_record.series(problem, problem.ctrl, []) if record else {},
+                             **common)
+    r = simulate_toe(problem, steps=n, x0=x0, record=record)
     k = len(r["sdot_end"])
+    recorded = toe_record.series(problem, problem.ctrl, r["segments"]) if record else {}
     return ToeSimulation(
         outcome=r["outcome"], outcome_time=float(r["t"]), sdot0=float(x0[cl.X_SD]), cycle_sdot_end=fixed_point,
         sdot_end=np.asarray(r["sdot_end"], float), rotation_s=np.asarray(r["rotation_s"][:k], float),
         rotation_t=np.asarray(r["rotation_t"][:k], float), start_mode=tuple(r["start_mode"][:k]),
         qf_impact=np.asarray(r["qf_impact"][:k], float),
-        v_toe_z=np.array([v[1] for v in r["v_toe"][:k]], dtype=float), rhs_evaluations=int(r["nfev"]), **common)
+        v_toe_z=np.array([v[1] for v in r["v_toe"][:k]], dtype=float), rhs_evaluations=int(r["nfev"]),
+        v_toe_x=np.array([v[0] for v in r["v_toe"][:k]], dtype=float), t_impact=np.asarray(r["t_impact"][:k], float),
+        series=recorded, **common)

@@ -118,16 +118,19 @@ def simulate(config, sets, steps, output, no_save, force, max_memory, as_json, q
 
     plan_run("simulate", cfg, output, no_save, force, max_memory, quiet, verbose)
 
-    sim = run_simulation(cfg)
+    toe = cfg.path.toe_roll is not None  # the contact-mode simulator's ToeSimulation (copwalk.analysis.toe_run)
+    sim = run_simulation(cfg, record=not (toe and no_save))  # --no-save: a toe roll's run records nothing
     path = None
-    toe = not hasattr(sim, "t")  # path.toe_roll: the contact-mode simulator's ToeSimulation, no time series
     if toe:
         lines = [f"copwalk simulate: {describe_law(cfg)}, {_plant_text(cfg)}", *sim.text_lines()]
         if not no_save:
-            lines.append("  written          nothing: the contact-mode simulator records no time series "
-                         "(--json for the per-step rotation)")
+            from copwalk.storage.toe_simulate import write_toe_simulation  # h5py: only to write
+
+            path = output or default_output("simulate", cfg)
+            write_toe_simulation(path, sim, config_hash(cfg))
+            lines.append(f"  written          {path}")
         out = sim.summary()
-        out["output"] = None
+        out["output"] = str(path) if path else None
         click.echo(json.dumps(out) if as_json else "\n".join(lines))
         return
     if not no_save:

@@ -74,11 +74,18 @@ def write_simulation(path: str | os.PathLike, sim: Simulation, config_hash: str)
 
 
 def read_simulation(path: str | os.PathLike) -> Simulation:
-    """Read a ``copwalk-simulate`` file back as the :class:`~copwalk.analysis.simulate.Simulation`."""
+    """Read a ``copwalk-simulate`` file back as the :class:`~copwalk.analysis.simulate.Simulation` (a
+    toe-roll run's, with its /toe_roll group, as its ToeSimulation: copwalk.storage.toe_simulate)."""
     with h5py.File(path, "r") as f:
         fmt = str(get_attr(f, "format"))
         if fmt != "copwalk-simulate":
             raise ResultFileError(f"{path}: not a copwalk simulate file (format {fmt!r})")
+        toe = "toe_roll" in f
+    if toe:
+        from copwalk.storage.toe_simulate import read_toe_simulation
+
+        return read_toe_simulation(path)
+    with h5py.File(path, "r") as f:
         summary = group(f, "summary")
         values = read_attrs(summary, _SUMMARY)
         values["outcome"] = Outcome(int(get_attr(summary, "outcome")))

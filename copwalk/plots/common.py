@@ -61,6 +61,15 @@ def foot_limits(result) -> tuple[float, float]:
     return -float(foot.heel), float(foot.toe)
 
 
+def toe_roll_start(result) -> float | None:
+    """s_r of the result's toe roll (path.toe_roll.start), None with the foot flat (or no stored config)."""
+    try:
+        toe = getattr(result_config(result).path, "toe_roll", None)
+    except ValueError:
+        return None
+    return None if toe is None else float(toe.start)
+
+
 def law_label(result) -> str:
     """'law 1' or 'law 2, K_vs = 20' for legends and titles: the law's name (its shown parameters from
     the result, else from its stored config)."""

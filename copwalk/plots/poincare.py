@@ -19,6 +19,7 @@ from copwalk.plots.common import (
     foot_limits,
     law_label,
     lazy_module,
+    toe_roll_start,
 )
 from copwalk.plots.registry import figure_kind
 from copwalk.plots.style import (
@@ -132,6 +133,7 @@ def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, regi
                               label=name))
     if region and np.asarray(result.region).size:
         handles += [region_handle(), inadmissible_handle()]
+    handles += _sub_phase(ax, result)
     ax.set_xlim(0.0, 1.0)
     top = _top_sdot(result)
     ax.set_ylim(0.0, top)
@@ -141,6 +143,16 @@ def plot_phase_plane(result: "PoincareResult", ax: "Axes | None" = None, *, regi
     if show_legend and len(handles) > 1:
         legend(ax, handles=handles, **OUTSIDE_RIGHT)
     return ax
+
+
+def _sub_phase(ax, result) -> list:
+    """With a toe roll, the sub-phase boundary s_r marked (copwalk.plots.toe.mark_s_r); its legend handle."""
+    s_r = toe_roll_start(result)
+    if s_r is None:
+        return []
+    from copwalk.plots.toe import mark_s_r
+
+    return [mark_s_r(ax, s_r)]
 
 
 def _top_sdot(result) -> float:
@@ -271,6 +283,7 @@ def plot_cop_family(result: "PoincareResult", ax: "Axes | None" = None, *, color
         sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
         cb = ax.figure.colorbar(sm, ax=ax, pad=0.02)
         cb.set_label(r"initial $\dot s(0)$ (1/s)")
+    handles += _sub_phase(ax, result)
     span = max(toe - heel, 0.01)  # a point foot (heel = toe = 0) still gets a visible band
     ax.set_ylim(heel - 0.12 * span, toe + 0.12 * span)
     ax.set_xlim(0.0, 1.0)

@@ -21,7 +21,7 @@ FIGURE_FORMATS = ("png", "pdf", "svg")
 ANIMATION_FORMATS = ("gif", "mp4")
 # the modules whose functions are figure kinds, in the order of `copwalk plot`'s output
 MODULES = ("copwalk.plots.poincare", "copwalk.plots.simulate", "copwalk.plots.animation", "copwalk.plots.stick",
-           "copwalk.plots.sweep", "copwalk.plots.stability", "copwalk.plots.robustness", "copwalk.plots.optimize")
+           "copwalk.plots.toe", "copwalk.plots.sweep", "copwalk.plots.stability", "copwalk.plots.robustness", "copwalk.plots.optimize")
 
 
 @dataclass(frozen=True)

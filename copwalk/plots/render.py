@@ -25,7 +25,7 @@ class PlotError(ValueError):
 @dataclass(frozen=True)
 class Loaded:
     path: Path
-    kind: str  # "poincare", "simulate" or "sweep"
+    kind: str  # "poincare", "simulate", "toe-simulate" (a toe-roll run's simulate file), "sweep", ...
     result: object
 
     @property
@@ -46,7 +46,8 @@ def load_results(paths: Sequence[str | os.PathLike]) -> list[Loaded]:
         except KeyError as exc:  # h5py's "object 'x' doesn't exist" from a reader that does not check
             text = str(exc).strip("\"'")
             raise ResultFileError(f"{path}: {kind} file is missing a dataset or group: {text}") from None
-        out.append(Loaded(path, kind, result))
+        # a result may be drawn as its own kind: a toe-roll run's simulate file is a "toe-simulate"
+        out.append(Loaded(path, getattr(result, "plot_kind", kind), result))
     return out
 
 

@@ -292,9 +292,9 @@ def test_key_units():
 def test_every_plot_function_takes_ax_and_is_documented():
     import inspect
 
-    from copwalk.plots import poincare, simulate, stick, sweep
+    from copwalk.plots import poincare, simulate, stick, sweep, toe
 
-    for module in (poincare, simulate, sweep, stick):
+    for module in (poincare, simulate, sweep, stick, toe):
         for name, fn in inspect.getmembers(module, inspect.isfunction):
             if not name.startswith("plot_") or fn.__module__ != module.__name__:
                 continue
@@ -336,11 +336,11 @@ def test_every_kind_is_registered_once_with_its_function():
     from copwalk.plots import registry
 
     assert list(KINDS) == ["phase", "return-map", "cop", "region", "walk", "trunk", "cop-time", "sdot", "tracking",
-                           "torque", "reaction", "animation", "stick", "heatmap", "outcomes", "floquet", "sensitivity",
+                           "torque", "reaction", "animation", "stick", "toe-phase", "toe-cop", "toe-foot", "toe-stick", "heatmap", "outcomes", "floquet", "sensitivity",
                            "push", "push-durations", "mfpt", "convergence", "stick-compare", "torque-compare"]
     for name, kind in KINDS.items():
         assert kind.name == name and callable(kind.draw) and kind.help
-        assert set(kind.reads) <= {"poincare", "simulate", "sweep", "push", "mfpt", "optimize"}
+        assert set(kind.reads) <= {"poincare", "simulate", "toe-simulate", "sweep", "push", "mfpt", "optimize"}
         assert kind.draw.__module__ in registry.MODULES
     with pytest.raises(ValueError, match="registered twice"):
         registry.figure_kind("phase", reads=("poincare",), help="again")(lambda r: None)

@@ -134,9 +134,9 @@ def reference_foot_angles(config, problem, s_values) -> np.ndarray | None:
     """q_f^d(s) of the config's toe roll at ``s_values`` (rad), None with the foot flat throughout."""
     if getattr(config.path, "toe_roll", None) is None:
         return None
-    from copwalk.core.toe import foot_angle
+    from copwalk.problem.phases import TOE, phase_of
 
-    return np.array([float(np.real(foot_angle(problem.pc, float(v), 0)[0])) for v in s_values])
+    return np.real(phase_of(TOE).foot_angle(np.real(problem.pc), config.path, np.asarray(s_values, float))[:, 0])
 
 
 @figure_kind("stick", reads=("simulate", "poincare", "sweep", "toe-simulate"),

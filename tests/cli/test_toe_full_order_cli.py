@@ -41,18 +41,24 @@ def test_simulate_reports_where_each_rotation_started(runner):
     assert res.stdout.count("rotation from s = 0.65 at t = ") == 2 and "(at_s_r)" in res.stdout
 
 
-def test_simulate_failure_is_the_simulators_label(runner):
+def test_simulate_failure_is_the_simulators_label(runner, tmp_path):
     """The config's start (speed_factor 0.9 ... the default) takes off in the first step: the outcome is
-    simulate_toe's label, exit 0 (a result, not an error); no file is claimed."""
+    simulate_toe's label, exit 0 (a result, not an error); its file holds the run up to the failure."""
     res = runner.invoke(main, ["simulate", TOE, "--steps", "2", "--json", "--no-save"])
     assert res.exit_code == 0, res.output
     data = json.loads(res.stdout)
     ref = simulate_toe(Problem.from_config(load_config(TOE)), steps=2)
     assert data["outcome"] == ref["outcome"] != "completed"
     assert data["steps_completed"] == len(ref["sdot_end"])
-    res = runner.invoke(main, ["simulate", TOE, "--steps", "2", "-o", "unused.h5"])
+    out = tmp_path / "failed.h5"
+    res = runner.invoke(main, ["simulate", TOE, "--steps", "2", "-o", str(out)])
     assert res.exit_code == 0 and f"outcome          {ref['outcome']} in step 1" in res.stdout
-    assert "written          nothing" in res.stdout
+    assert f"written          {out}" in res.stdout
+    from copwalk.storage import read_result
+
+    back = read_result(out)
+    assert back.outcome == ref["outcome"] and back.steps_completed == 0
+    assert back.series["t"][-1] == ref["t"] and set(back.series["step"]) == {1}
 
 
 def test_simulate_refuses_what_the_contact_simulator_does_not_model(runner):

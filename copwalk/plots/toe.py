@@ -199,6 +199,6 @@ def plot_toe_stick(sim, ax: "Axes | None" = None, *, step: int | None = None, ti
                    Line2D([], [], color="black", marker="o", ls="none", markersize=4, label="stance toe")]
         ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, fontsize=8)
         ax.set_title(title if title is not None else
-                     f"step {k}: the recorded robot near s = 0, 0.1, ..., 1 (q_f at the landing "
+                     f"step {k}: the recorded robot near s = 0, 0.1, ..., 1 (q_f in the last frame "
                      f"{np.degrees(series['qf'][rows[-1]]):.3g} deg)")
     return ax

@@ -69,6 +69,10 @@ MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
 CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
+# Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
+_B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
+_B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
+_POWERS = np.arange(5)
 
 
 def correction_coeffs(e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
@@ -76,11 +80,20 @@ def correction_coeffs(e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
     q_c = (1 - sigma)^3 (e0 (1 + 3 sigma) + s_c e1 sigma)."""
     b0 = np.asarray(e0, float)
     b1 = b0 + 0.25 * s_c * np.asarray(e1, float)
-    # Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
-    B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
-    B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
-    c = np.outer(b0, B0) + np.outer(b1, B1)
-    return c / s_c ** np.arange(5)
+    # np.outer's own products (a per-height cost of the chain: no temporaries beyond these)
+    c = b0[:, None] * _B0
+    c += b1[:, None] * _B1
+    return c / s_c ** _POWERS
+
+
+def _points(knots: np.ndarray) -> np.ndarray:
+    """A table's points on ``knots``: each interval's start, middle and end."""
+    a, b = knots[:-1], knots[1:]
+    pts = np.empty(3 * a.shape[0])
+    pts[0::3] = a
+    pts[1::3] = 0.5 * (a + b)
+    pts[2::3] = b
+    return pts
 
 
 def corrected_coeffs(coeffs: np.ndarray, e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
@@ -138,13 +151,16 @@ class RoughMap:
         self.ctrl[cl.K_CORR + C_ON] = 0.0
         self.cl_lp = np.ascontiguousarray(problem.closed_loop_lp)
         self.mu = float(self.ctrl[cl.K_MU])
+        self._tag = tag_of(self.cl_lp)  # looked up once: the landing calls the closed loop some ten times a height
+        # one-point scratch of the landing's root (Brent's iterates: some tens of calls a height)
+        self._s1, self._aux1, self._g1 = np.empty(1), np.empty((1, cl.N_AUX)), np.empty(1)
         self.post_knots, self.post = self._table(self.coeffs, self.section, MISSED_S)
         self.mid_knots, self.mid = self._table(self.coeffs, self.s_c, self.section)
         self.pre_knots, self.pre = self._table(self.coeffs, 0.0, self.section)
         # the corrected stretch's knots and table points, the same for every height (h-independent)
         self.corr_knots = np.ascontiguousarray(self._knots(0.0, self.s_c))
         a, b = self.corr_knots[:-1], self.corr_knots[1:]
-        self.corr_pts = np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
+        self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
         self._last = None  # (sdot, code, intervals completed, zeta at their ends) of the last step from the section
@@ -162,8 +178,7 @@ class RoughMap:
 
     def _build(self, coeffs: np.ndarray, knots: np.ndarray, pts: np.ndarray | None = None) -> np.ndarray:
         if pts is None:
-            a, b = knots[:-1], knots[1:]
-            pts = np.ascontiguousarray(np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
+            pts = _points(knots)
         return zt.build_table(self.p, coeffs, self.cop, self.lp, pts)
 
     def _table(self, coeffs, a, b):
@@ -190,7 +205,7 @@ class RoughMap:
         """The closed loop's outputs (the swing sole among them) at q^d(s) for each s."""
         s = np.ascontiguousarray(s, float)
         out = np.empty((s.shape[0], cl.N_AUX))
-        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, s, out, tag_of(self.cl_lp))
+        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, s, out, self._tag)
         return out
 
     def _guard(self, coeffs, s, ground, soles=None):
@@ -204,6 +219,17 @@ class RoughMap:
             return g - self.ctrl[cl.K_IMPACT_H]
         contact_guards(self._soles(coeffs, s) if soles is None else soles, self.ctrl, float(ground), g)
         return g
+
+    def _guard_at(self, coeffs, x, ground) -> float:
+        """:meth:`_guard` at one s, in the map's scratch (Brent's objective; the same kernels, the
+        same value)."""
+        self._s1[0] = x
+        if ground == 0.0:
+            swing_heights(self.p, coeffs, self._s1, self._g1)
+            return float(self._g1[0] - self.ctrl[cl.K_IMPACT_H])
+        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, self._s1, self._aux1, self._tag)
+        contact_guards(self._aux1, self.ctrl, float(ground), self._g1)
+        return float(self._g1[0])
 
     def _piece(self, coeffs, a, b, ground):
         s = np.ascontiguousarray(self._knots(a, b))
@@ -226,7 +252,7 @@ class RoughMap:
                     return float(s[i])
 
                 def f(x, coeffs=coeffs, ground=ground):
-                    return float(self._guard(coeffs, np.array([x]), ground)[0])
+                    return self._guard_at(coeffs, x, ground)
                 return float(brentq(f, s[i - 1], s[i], xtol=GUARD_XTOL, rtol=4 * np.finfo(float).eps))
             armed = armed or bool(seen[-1])
         return None

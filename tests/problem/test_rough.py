@@ -217,3 +217,34 @@ def test_the_cone_reads_the_guards_in_the_full_order_loops_order():
     rec[0, 4] = -1.0
     assert R._first_slip(rec) is None  # ... unless it starts with R_z <= 0 (took off)
 
+
+
+@pytest.mark.parametrize("ground", [0.0, 0.004, -0.003])
+def test_the_landing_roots_objective_is_the_guard_bit_for_bit(ground):
+    """Brent's objective (:meth:`RoughMap._guard_at`, one s in the map's scratch) is :meth:`RoughMap._guard`
+    at that s, bit for bit, on the nominal and on a corrected path: the root, and so the map, are the
+    guard's own."""
+    R = RoughMap(_problem())
+    cc = R.landing(-0.002).corr_coeffs
+    assert not np.array_equal(cc, R.coeffs)
+    for coeffs in (R.coeffs, cc):
+        s = np.linspace(0.05, 1.15, 23)
+        whole = R._guard(coeffs, s, ground)
+        one = [R._guard_at(coeffs, float(x), ground) for x in s]
+        assert np.array_equal(whole, one)
+        assert np.ptp(whole) > 0.01  # a guard that moves: the points are not all the same value
+
+
+def test_table_points_and_correction_are_the_stacked_and_outer_forms():
+    """The per-height shortcuts (rough._points, correction_coeffs) are the textbook expressions, bit for bit."""
+    from copwalk.problem.rough import _points
+
+    knots = np.array([0.0, 0.002, 0.0035, 0.006, 0.5])
+    a, b = knots[:-1], knots[1:]
+    assert np.array_equal(_points(knots), np.stack([a, 0.5 * (a + b), b], axis=1).ravel())
+    rng = np.random.default_rng(7)
+    e0, e1, s_c = rng.normal(size=5), rng.normal(size=5), 0.43
+    B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
+    B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
+    outer = (np.outer(e0, B0) + np.outer(e0 + 0.25 * s_c * e1, B1)) / s_c ** np.arange(5)
+    assert np.array_equal(correction_coeffs(e0, e1, s_c), outer)

@@ -6,7 +6,8 @@ Both chains serial in this process, with control.correction=bezier (the full-ord
 closed loop that applies the correction; without it, it runs the uncorrected loop, whose cost per
 transition is the same: one simulation from the section through the impact to the next section).
 Each chain is run once after a warm-up chain of 10 bins (the kernels compiled, the problem cached),
-so the figures are the chains' own. Prints both times, their ratio and the machine's load average.
+so the figures are the chains' own. Prints both times (wall and this process's CPU: on a loaded machine
+the CPU time is the steadier), their ratios and the machine's load average.
 No asserts (issue 27's target: the reduced chain >= 100x faster).
 """
 
@@ -32,18 +33,21 @@ def main() -> None:
 
     base = ["terrain.distribution=normal", f"terrain.sigma={a.sigma!r}", f"control.law={a.law}",
             f"control.kvs={a.kvs!r}", f"mfpt.samples={a.samples}"]
-    times = {}
+    times, cpus = {}, {}
     for model, corr in (("reduced", "bezier"), ("full", a.correction_full)):
         sets = base + [f"mfpt.model={model}", f"control.correction={corr}"]
         build_chain(load_config(None, sets + ["mfpt.bins=10"]))  # warm-up
         cfg = load_config(None, sets + [f"mfpt.bins={a.bins}"])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = build_chain(cfg)
         times[model] = time.perf_counter() - t0
+        cpus[model] = time.process_time() - c0
         print(f"{model:8s} chain: {a.bins} bins x {a.samples} strata, sigma {a.sigma * 1e3:g} mm, law {a.law}"
-              f"{'' if a.law == 1 else f' K_vs {a.kvs:g}'}, correction {corr}: {times[model]:.3f} s, "
+              f"{'' if a.law == 1 else f' K_vs {a.kvs:g}'}, correction {corr}: {times[model]:.3f} s "
+              f"({cpus[model]:.3f} s CPU), "
               f"MFPT {res.mfpt:.6g}, load {os.getloadavg()[0]:.1f}", flush=True)
-    print(f"ratio full / reduced: {times['full'] / times['reduced']:.1f}")
+    print(f"ratio full / reduced: {times['full'] / times['reduced']:.1f} "
+          f"(CPU {cpus['full'] / cpus['reduced']:.1f})")
 
 
 if __name__ == "__main__":

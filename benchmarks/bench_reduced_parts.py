@@ -153,8 +153,9 @@ def main() -> None:
     rm.transition(sd0, 0.003)
     t_tr = per_call(lambda: rm.transition(sd0, 0.003), 3000)
     t_full = per_call(lambda: M.transition(pb, sd0, 0.003), 20)
-    print(f"one height: landing {t_land * 1e6:.0f} us (the rest of it, {(t_land - t_build - t_gc - t_root) * 1e6:.0f} us: "
-          f"Python and small kernels); corrected table {rows} rows over [0, {rm.s_c:g}] "
+    t_rest = t_land - t_build - t_gc - t_root
+    print(f"one height: landing {t_land * 1e6:.0f} us (the rest of it, {t_rest * 1e6:.0f} us: Python and small kernels);"
+          f" corrected table {rows} rows over [0, {rm.s_c:g}] "
           f"({len(rm.corr_pts)} points) {t_build * 1e6:.0f} us ({t_build / rows * 1e6:.2f} us a row); guard on "
           f"the corrected stretch {t_gc * 1e6:.0f} us; landing root {t_root * 1e6:.0f} us")
     print(f"one transition, landing cached: {t_tr * 1e6:.1f} us (RK4 over the corrected table {t_seg * 1e6:.1f} us); "

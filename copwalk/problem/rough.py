@@ -159,7 +159,6 @@ class RoughMap:
         self.pre_knots, self.pre = self._table(self.coeffs, 0.0, self.section)
         # the corrected stretch's knots and table points, the same for every height (h-independent)
         self.corr_knots = np.ascontiguousarray(self._knots(0.0, self.s_c))
-        a, b = self.corr_knots[:-1], self.corr_knots[1:]
         self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)

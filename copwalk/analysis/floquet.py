@@ -224,6 +224,33 @@ def cycle_joint_range(problem: Problem, z: np.ndarray) -> np.ndarray | None:
     return recorded_range(sim.q) if sim.outcome == Outcome.COMPLETED else None
 
 
+def newton_cycle(step, z: np.ndarray, tol: float = NEWTON_TOL, max_iter: int = NEWTON_MAXITER):
+    """Newton on z = P(z) from z: ``step(z)`` gives (status, P(z) or None if the step failed, derivative),
+    ``derivative()`` gives (DP(z) or None, status) and is called only when another iteration follows.
+    Returns (z, converged, residual max |P(z) - z|, iterations, the last status)."""
+    converged, residual, iterations, status = False, math.nan, 0, None
+    for iterations in range(max_iter + 1):
+        status, pz, derivative = step(z)
+        if pz is None:
+            break
+        r = pz - z
+        residual = float(np.max(np.abs(r)))
+        if residual <= tol:
+            converged = True
+            break
+        if iterations == max_iter:
+            break
+        J, status = derivative()
+        if J is None:
+            break
+        try:
+            dz = np.linalg.solve(J - np.eye(len(z)), -r)
+        except np.linalg.LinAlgError:
+            break
+        z = z + dz
+    return z, converged, residual, iterations, status
+
+
 def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float = FD_STEP,
             rtol: float = RTOL, atol: float = ATOL, tol: float = NEWTON_TOL,
             max_iter: int = NEWTON_MAXITER) -> FloquetResult:
@@ -241,32 +268,14 @@ def floquet(cfg: "Config | Problem", method: str = "monodromy", fd_step: float =
         raise NoCycleError("the reduced return map has no fixed point to start Newton from")
     q0, d1, _ = problem.reference.point(0.0)
     z = np.concatenate([q0, d1 * fixed_point / problem.alpha])
-    derivative = (lambda zz: monodromy(problem, zz, rtol, atol)) if method == "monodromy" else (
-        lambda zz: (*jacobian(problem, zz, fd_step, rtol, atol), None))
-    outcome = Outcome.COMPLETED
-    converged = False
-    residual = math.nan
-    iterations = 0
-    J = None
-    for iterations in range(max_iter + 1):
-        outcome, pz, _, _ = step_map(problem, z, rtol, atol)
-        if outcome != Outcome.COMPLETED:
-            break
-        r = pz - z
-        residual = float(np.max(np.abs(r)))
-        if residual <= tol:
-            converged = True
-            break
-        if iterations == max_iter:
-            break
-        J, outcome, _ = derivative(z)
-        if J is None:
-            break
-        try:
-            dz = np.linalg.solve(J - np.eye(len(z)), -r)
-        except np.linalg.LinAlgError:
-            break
-        z = z + dz
+    derivative = (lambda zz: monodromy(problem, zz, rtol, atol)[:2]) if method == "monodromy" else (
+        lambda zz: jacobian(problem, zz, fd_step, rtol, atol))
+
+    def step(zz):
+        outcome, pz, _, _ = step_map(problem, zz, rtol, atol)
+        return outcome, (pz if outcome == Outcome.COMPLETED else None), lambda: derivative(zz)
+
+    z, converged, residual, iterations, outcome = newton_cycle(step, z, tol, max_iter)
     nan10 = np.full(10, np.nan)
     nan_mat = np.full((10, 10), np.nan)
     result = dict(

@@ -1,27 +1,27 @@
-"""The monodromy of one full-order step with toe roll, with the contact-mode switch inside it.
+"""The monodromy of one full-order step with toe roll, with the contact-mode switches inside it.
 
 Along the SciPy-driven solution of copwalk.analysis.toe_contact (the same modes, the same guards),
-the state-transition matrix Phi is integrated beside the state, dPhi/dt = J(x) Phi, in each mode:
+the state-transition matrix Phi is integrated beside the state, dPhi/dt = J(x) Phi, in each mode,
+every J exact:
 
-* ``flat`` (13 states): J exact, copwalk.core.closed_loop_jacobian (the W row zero: nothing reads W);
-* ``pivot`` (15 states): J of the pivot law, copwalk.analysis.toe_tangents (the finite-time terms
-  exact, the smooth rest by fourth-order differences, ~1e-11 of |J|);
+* ``flat`` (13 states): copwalk.core.closed_loop_jacobian (the W row zero: nothing reads W);
+* ``late`` (13): the flat plant under the pivot law, copwalk.core.toe_jacobian.pivot_jacobian(late=1);
+* ``pivot`` (15): the pivot law, copwalk.core.toe_jacobian.pivot_jacobian (complex step through the
+  field, the finite-time terms' derivative exact);
 
 and at each located switch the saltation matrix of a change of vector field at a guard g,
 
     S = Pi + (f+(Pi x) - Pi f-(x)) grad g^T / (grad g . f-(x)),
 
-Pi the embedding of the flat state in the pivoting one (two zeros appended): at the controller's
-switch s = s_r, g = s_r - s (grad g = -e_s, exact). At the landing, the impact's Jacobian D Delta
-(copwalk.core.toe_impact, algebraic: fourth-order differences) times the impact's saltation
-I - f- grad g^T / (grad g . f-), g the swing sole's height above the landing (smooth in q, q_f: its
-gradient by fourth-order differences). The section is the one of copwalk.analysis.floquet: z = (q, dq)
+Pi the embedding of the flat state in the pivoting one (two zeros appended; the identity flat ->
+late). The guards: the controller's switch s = s_r, g = s_r - s (flat -> pivot, ``at_s_r``, or flat ->
+late); the plant's CoP reaching the toe, g = (l_max + tol - l) R_z of the flat plant (flat -> pivot,
+``early``; late -> pivot, ``late``), its gradient a complex step of the CoP's formula (eq. 11) on q, dq
+and the mode's exact ddq (copwalk.core.toe_jacobian.cop_guard_gradient). At the landing, the impact's
+Jacobian D Delta (copwalk.core.toe_impact, complex step) times the impact's saltation
+I - f- grad g^T / (grad g . f-), g the swing sole's height above the landing (complex step,
+toe_jacobian.swing_height_gradient). The section is the one of copwalk.analysis.floquet: z = (q, dq)
 just after the impact, sdot the projection of dq on q'(0).
-
-Covered: the rotation at s_r (``at_s_r``) and a step that lands flat (no rotation). A rotation that
-starts early (the CoP guard before s_r) or late (the flat plant under the pivot law) is a ValueError
-naming the central differences (``method="fd"``) instead: their guards read the CoP, which needs the
-exact Jacobian of the flat plant under the pivot law (not built).
 """
 
 from __future__ import annotations
@@ -33,34 +33,38 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from copwalk.analysis.floquet import (ATOL, CHECK_FACTOR, FD_STEP, METHODS, NEWTON_MAXITER, NEWTON_TOL, RTOL,
-                                      FloquetResult, _num, sorted_eig, two_decade_change)
+                                      FloquetResult, _num, newton_cycle, sorted_eig, two_decade_change)
 from copwalk.analysis.toe_contact import FLAT_FAILURES, PIVOT_FAILURES, _flat_plant_pivot_law, simulate_toe
-from copwalk.analysis.toe_tangents import pivot_jacobian, richardson
 from copwalk.core import closed_loop as cl
 from copwalk.core import toe_loop as tl
 from copwalk.core.biped import P_LMAX, P_TOE_START
-from copwalk.core.closed_loop_jacobian import closed_loop_jacobian
+from copwalk.core.cl_laws import tag_of
+from copwalk.core.closed_loop_jacobian import _closed_loop_jacobian
 from copwalk.core.laws import MODE_NATURAL
 from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
+from copwalk.core.toe_jacobian import CS_H, cop_guard_gradient, pivot_jacobian, swing_height_gradient
 from copwalk.config import to_yaml
 from copwalk.outcomes import NoCycleError, Outcome
 from copwalk.problem import Problem
 
-GUARD_H = 1e-4  # fourth-order differences of the impact guard and the impact map (smooth, algebraic)
 N_Z = 10
+# the flat state in the pivoting one (q_f = dq_f = 0 appended)
+EMBED = np.eye(tl.N_XT, cl.N_X)
 
 
 class _Loop:
-    """The two modes' fields, Jacobians and guards on one problem."""
+    """The three modes' fields, Jacobians and guards on one problem."""
 
     def __init__(self, problem: Problem, ctrl):
         self.p = problem
         self.ctrl = ctrl
         self.args = (problem.pc, problem.pp, problem.reference.coeffs)
+        self.lever = problem.pp[P_LMAX] + ctrl[cl.K_COP_TOL]
+        self.tag = tag_of(problem.lp)  # once: numba's typing of the tag costs as much as the kernel
 
     def flat(self, x):
         pc, pp, co = self.args
-        return cl.closed_loop(x, pc, pp, co, self.p.cop, self.p.lp, self.ctrl, MODE_NATURAL)
+        return cl._closed_loop(x, pc, pp, co, self.p.cop, self.p.lp, self.ctrl, MODE_NATURAL, self.tag)
 
     def flat_f(self, x):
         return self.flat(x)[0]
@@ -70,7 +74,7 @@ class _Loop:
 
     def flat_j(self, x):
         pc, pp, co = self.args
-        jac, _, _ = closed_loop_jacobian(x, pc, pp, co, self.p.cop, self.p.lp, self.ctrl, MODE_NATURAL)
+        jac, _, _ = _closed_loop_jacobian(x, pc, pp, co, self.p.cop, self.p.lp, self.ctrl, MODE_NATURAL, self.tag)
         J = np.zeros((cl.N_X, cl.N_X))
         for i in range(5):
             J[cl.X_Q + i, cl.X_DQ + i] = 1.0
@@ -78,6 +82,15 @@ class _Loop:
         J[cl.X_S, cl.X_SD] = 1.0
         J[cl.X_SD, :12] = jac[5]
         return J
+
+    def late_f(self, x):
+        return _flat_plant_pivot_law(self.p, x, self.ctrl)[0]
+
+    def late_g(self, x):
+        return _flat_plant_pivot_law(self.p, x, self.ctrl)[1]
+
+    def late_j(self, x):
+        return pivot_jacobian(x, *self.args, self.ctrl, 1)[0]
 
     def pivot(self, x):
         return tl.pivot_closed_loop(x, *self.args, self.ctrl)
@@ -91,7 +104,13 @@ class _Loop:
         return g
 
     def pivot_j(self, x):
-        return pivot_jacobian(x, *self.args, self.ctrl)
+        return pivot_jacobian(x, *self.args, self.ctrl, 0)[0]
+
+    def cop_grad(self, x, f, J):
+        """grad (N_X) of the flat plant's CoP guard at the toe, (l_max + tol - l) R_z, in the flat or the
+        late mode (its field f and Jacobian J give ddq and its gradient)."""
+        return cop_guard_gradient(self.p.pp, x, f[cl.X_DQ:cl.X_DQ + 5].copy(),
+                                  np.ascontiguousarray(J[cl.X_DQ:cl.X_DQ + 5]), self.lever)[0]
 
 
 def _segment(f, jac, guard, events, t, x, phi, t_max, rtol, atol):
@@ -124,23 +143,36 @@ def switch_saltation(f_minus, f_plus, x_minus, x_plus, grad_g, embed):
     return embed + np.outer(f_plus(x_plus) - embed @ fm, grad_g) / float(grad_g @ fm)
 
 
-def impact_section(problem: Problem, x):
-    """z = (q, dq) (10) just after the toe landing from the pivoting state x (N_XT)."""
+def impact_section(problem: Problem, x, pp=None):
+    """z = (q, dq) (10) just after the toe landing from the pivoting state x (N_XT); real or complex
+    (``pp`` the plant's parameters in x's dtype)."""
     Q = np.concatenate([[x[tl.X_QF]], x[:5]])
     dQ = np.concatenate([[x[tl.X_DQF]], x[5:10]])
     Q[5] -= Q[0]
     dQ[5] -= dQ[0]
-    q_new, dq_new, *_ = toe_impact(problem.pp, Q, dQ, FOOT_RATE_KEPT)
+    q_new, dq_new, *_ = toe_impact(problem.pp if pp is None else pp, Q, dQ, FOOT_RATE_KEPT)
     return np.concatenate([q_new, dq_new])
 
 
-def toe_monodromy(problem: Problem, z, rtol: float = 1e-12, atol: float = 1e-12, saltation: bool = True):
-    """(P(z) (10,), DP(z) (10, 10), info) for one step from the section state z = (q, dq).
+def impact_jacobian(problem: Problem, x):
+    """d z+ / d x (10, N_XT) of the toe landing, by complex step (the map is algebraic)."""
+    ppz = problem.pp.astype(np.complex128)
+    D = np.zeros((N_Z, tl.N_XT))
+    for j in list(range(10)) + [tl.X_QF, tl.X_DQF]:
+        xc = x.astype(np.complex128)
+        xc[j] += 1j * CS_H
+        D[:, j] = impact_section(problem, xc, ppz).imag / CS_H
+    return D
 
-    ``info``: start_mode, rotation_s, rotation_t, sdot_end, duration. ``saltation=False`` leaves the
-    switch's saltation out (a check that it matters; not a result)."""
-    loop = _Loop(problem, problem.ctrl.copy())
-    ctrl = loop.ctrl
+
+def toe_monodromy(problem: Problem, z, rtol: float = 1e-12, atol: float = 1e-12, saltation: bool = True,
+                  ctrl=None):
+    """(P(z) (10,), DP(z) (10, 10), info) for one step from the section state z = (q, dq), with the
+    closed loop's ``ctrl`` (default the problem's; e.g. a plant's ankle-torque offset).
+
+    ``info``: start_mode (at_s_r, early, late, none), rotation_s, rotation_t, sdot_end, duration.
+    ``saltation=False`` leaves the rotation's saltation out (a check that it matters; not a result)."""
+    loop = _Loop(problem, problem.ctrl.copy() if ctrl is None else np.array(ctrl, dtype=float))
     z = np.asarray(z, dtype=float)
     x = problem.state(z[:5], z[5:10], 0.0)
     E = np.zeros((cl.N_X, N_Z))
@@ -153,51 +185,69 @@ def toe_monodromy(problem: Problem, z, rtol: float = 1e-12, atol: float = 1e-12,
     info = {"start_mode": "none", "rotation_s": float("nan"), "rotation_t": float("nan")}
     mode, t = "flat", 0.0
     armed = loop.flat_g(x)[cl.E_IMPACT] > 0.0
+    modes = {"flat": (loop.flat_f, loop.flat_j, loop.flat_g, FLAT_FAILURES),
+             "late": (loop.late_f, loop.late_j, loop.late_g, FLAT_FAILURES),
+             "pivot": (loop.pivot_f, loop.pivot_j, loop.pivot_g, PIVOT_FAILURES)}
     while True:
-        f, jac, guard, fails = ((loop.flat_f, loop.flat_j, loop.flat_g, FLAT_FAILURES) if mode == "flat" else
-                                (loop.pivot_f, loop.pivot_j, loop.pivot_g, PIVOT_FAILURES))
+        f, jac, guard, fails = modes[mode]
         events = {name: (i, -1) for i, name in fails.items()}
         events["impact" if armed else "lift"] = (cl.E_IMPACT, -1 if armed else 1)
-        if mode == "flat":
+        if mode != "pivot":
             events["toe"] = (cl.E_TOE, -1)
+        if mode == "flat":
             events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
+        if mode == "pivot" and x[cl.X_S] < s_r:  # an early rotation: the pivot law's q_f^d'' jumps at s_r
+            events["knot"] = (lambda xx: s_r - xx[cl.X_S], -1)
         name, t, x, phi = _segment(f, jac, guard, events, t, x, phi, t_max, rtol, atol)
         if name == "lift":
             armed = True
             continue
-        if name == "toe":
-            raise ValueError("the rotation starts early (the CoP at the toe before s_r): the exact monodromy "
-                             "covers a rotation at s_r only; method='fd'")
-        if name == "s_r":
+        if name == "s_r":  # the controller's switch: flat -> pivot (at_s_r) or flat -> late
             x[cl.X_S] = max(x[cl.X_S], s_r)
-            if _flat_plant_pivot_law(problem, x, ctrl)[2] <= problem.pp[P_LMAX] + ctrl[cl.K_COP_TOL]:
-                raise ValueError("the rotation starts late (the foot flat under the pivot law): the exact "
-                                 "monodromy covers a rotation at s_r only; method='fd'")
-            embed = np.zeros((tl.N_XT, cl.N_X))
-            embed[:cl.N_X, :cl.N_X] = np.eye(cl.N_X)
-            xp = embed @ x
+            late = _flat_plant_pivot_law(problem, x, loop.ctrl)[2] <= problem.pp[P_LMAX] + loop.ctrl[cl.K_COP_TOL]
             grad = np.zeros(cl.N_X)
             grad[cl.X_S] = -1.0
-            S = switch_saltation(loop.flat_f, loop.pivot_f, x, xp, grad, embed) if saltation else embed
-            phi = S @ phi
-            x = xp
+            embed = np.eye(cl.N_X) if late else EMBED
+            f_plus = loop.late_f if late else loop.pivot_f
+            xp = embed @ x
+            S = switch_saltation(loop.flat_f, f_plus, x, xp, grad, embed) if saltation else embed
+            phi, x = S @ phi, xp
+            if late:
+                mode = "late"
+                continue
             info.update(start_mode="at_s_r", rotation_s=float(x[cl.X_S]), rotation_t=float(t))
+            mode = "pivot"
+            continue
+        if name == "knot":  # the field's jump at s = s_r (f- the limit from below), g = s_r - s
+            x[cl.X_S] = max(x[cl.X_S], s_r)
+            x_below = x.copy()
+            x_below[cl.X_S] = np.nextafter(s_r, -np.inf)
+            grad = np.zeros(tl.N_XT)
+            grad[cl.X_S] = -1.0
+            if saltation:
+                phi = switch_saltation(loop.pivot_f, loop.pivot_f, x_below, x, grad, np.eye(tl.N_XT)) @ phi
+            continue
+        if name == "toe":  # the plant's CoP at the toe: it pivots (early from flat, late from late)
+            fm = f(x)
+            grad = loop.cop_grad(x, fm, jac(x))
+            xp = EMBED @ x
+            S = switch_saltation(f, loop.pivot_f, x, xp, grad, EMBED) if saltation else EMBED
+            phi, x = S @ phi, xp
+            info.update(start_mode="early" if mode == "flat" else "late", rotation_s=float(x[cl.X_S]),
+                        rotation_t=float(t))
             mode = "pivot"
             continue
         if name != "impact":
             raise ValueError(f"the step ended {name}")
         break
-    if mode == "flat":  # landed flat: the toe landing's map at q_f = dq_f = 0
-        embed = np.zeros((tl.N_XT, cl.N_X))
-        embed[:cl.N_X, :cl.N_X] = np.eye(cl.N_X)
-        x, phi = embed @ x, embed @ phi
-        f, guard = (lambda xx: embed @ loop.flat_f(xx[:cl.N_X])), (lambda xx: loop.flat_g(xx[:cl.N_X]))
+    if mode != "pivot":  # landed flat: the toe landing's map at q_f = dq_f = 0
+        fm = EMBED @ f(x)
+        x, phi = EMBED @ x, EMBED @ phi
     else:
-        f, guard = loop.pivot_f, loop.pivot_g
-    fm = f(x)
-    grad = richardson(lambda xx: [guard(xx)[cl.E_IMPACT]], x, GUARD_H)[0]
+        fm = f(x)
+    grad = swing_height_gradient(problem.pc, x, int(mode == "pivot"))
     S_imp = np.eye(len(x)) - np.outer(fm, grad) / float(grad @ fm)
-    D = richardson(lambda xx: impact_section(problem, xx), x, GUARD_H)
+    D = impact_jacobian(problem, x)
     info.update(sdot_end=float(x[cl.X_SD]), duration=float(t))
     return impact_section(problem, x), D @ S_imp @ phi, info
 
@@ -211,14 +261,14 @@ class ToeFloquetResult(FloquetResult):
     """FloquetResult of the toe-roll step, with where the cycle's rotation starts."""
 
     step_outcome: str = "completed"  # the contact-mode simulator's label of the last step evaluated
-    start_mode: str = ""  # at_s_r / none (landed flat)
+    start_mode: str = ""  # at_s_r / early / late / none (landed flat)
     rotation_s: float = math.nan
     rotation_t: float = math.nan
 
     @property
     def method_text(self) -> str:
-        return ({"monodromy": "the monodromy matrix along the contact-mode simulator (the pivot law's Jacobian "
-                 "to ~1e-11 by differences of its smooth part), with the saltation at s_r and the toe landing's",
+        return ({"monodromy": "the monodromy matrix along the contact-mode simulator (exact Jacobians), with the "
+                 "saltation of the rotation's start and the toe landing's",
                  "fd": "central differences of the contact-mode simulator"}[self.method])
 
     @property
@@ -242,9 +292,10 @@ class ToeFloquetResult(FloquetResult):
         return out
 
 
-def _fd_map(problem: Problem, z, rtol, atol):
+def _fd_map(problem: Problem, z, rtol, atol, ctrl=None):
     """(label, P(z), info) by the contact-mode simulator (copwalk.analysis.toe_contact)."""
-    r = simulate_toe(problem, steps=1, x0=problem.state(z[:5], z[5:10], 0.0), rtol=rtol, atol=atol)
+    r = simulate_toe(problem, steps=1, x0=problem.state(z[:5], z[5:10], 0.0), ctrl=None if ctrl is None else ctrl.copy(),
+                     rtol=rtol, atol=atol)
     if r["outcome"] != "completed":
         return r["outcome"], None, {}
     info = {"start_mode": r["start_mode"][0], "rotation_s": float(r["rotation_s"][0]),
@@ -298,19 +349,17 @@ def toe_floquet(problem: Problem, method: str = "monodromy", fd_step: float = FD
         except ValueError as exc:  # an uncovered contact sequence or a failed step of the tangent run
             return f"not covered: {exc}", None, None, {}
 
-    label, converged, residual, iterations, J, info = "completed", False, math.nan, 0, None, {}
-    for iterations in range(max_iter + 1):
-        label, pz, J, info = evaluate(z, rtol, atol)
-        if pz is None or J is None:
-            break
-        r = pz - z
-        residual = float(np.max(np.abs(r)))
-        if residual <= tol:
-            converged = True
-            break
-        if iterations == max_iter:
-            break
-        z = z + np.linalg.solve(J - np.eye(N_Z), -r)
+    last = {}
+
+    def step(zz):
+        label, pz, J, info = evaluate(zz, rtol, atol)
+        last.update(J=J, info=info)
+        return label, pz, lambda: (J, label)
+
+    z, converged, residual, iterations, label = newton_cycle(step, z, tol, max_iter)
+    J, info = last["J"], last["info"]
+    if converged and J is None:  # P(z) but no DP (a differenced step failed)
+        converged = False
     nan10 = np.full(N_Z, np.nan)
     result = dict(
         converged=converged, outcome=Outcome.COMPLETED if label == "completed" else Outcome.ERROR,

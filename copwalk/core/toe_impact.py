@@ -39,16 +39,16 @@ def toe_impact(p, Q, dQ, convention):
     swing ankle's position before the impact from the old stance ankle (2,))."""
     qf = Q[0]
     dqf = dQ[0]
-    q = np.empty(5)
-    dq = np.empty(5)
+    q = np.empty(5, dtype=p.dtype)  # p's dtype: complex128 in a complex-step run
+    dq = np.empty(5, dtype=p.dtype)
     for i in range(5):
         q[i] = Q[1 + i]
         dq[i] = dQ[1 + i]
     q[4] += qf
     dq[4] += dqf
-    ank = np.empty(6)
+    ank = np.empty(6, dtype=p.dtype)
     ankle_from_toe_into(p, qf, ank, 0)
-    v_ankle = np.empty(2)
+    v_ankle = np.empty(2, dtype=p.dtype)
     v_ankle[0] = ank[2] * dqf
     v_ankle[1] = ank[3] * dqf
     dq_plus, impulse, v_old = moving_ankle_impact(p, q, dq, v_ankle)
@@ -58,7 +58,7 @@ def toe_impact(p, Q, dQ, convention):
         w_foot = dqf
     # the toe sits at -r_A from the ankle on the foot; a point d of a body turning forward at rate w
     # moves at w (d_z, -d_x)
-    v_toe = np.empty(2)
+    v_toe = np.empty(2, dtype=p.dtype)
     v_toe[0] = v_old[0] + w_foot * (-ank[1])
     v_toe[1] = v_old[1] - w_foot * (-ank[0])
     swing = joint_positions(p, q)[5].copy()

@@ -6,7 +6,9 @@ where a plant error starts the rotation.
 
 --monodromy: the exact monodromy (copwalk.analysis.toe_monodromy) on the cycle of both laws, its
 dominant multiplier against the reduced slope, without the switch's saltation, and against central
-differences of the simulator along two directions.
+differences of the simulator along two directions; then with a plant ankle-torque offset that starts
+the rotation early (-40 N m, s_r = 0.7) or late (+22 N m, s_r = 0.65) from the cycle's section state,
+against central differences; each with its time and one plain step's (the simulator, rtol 1e-12).
 """
 
 from __future__ import annotations
@@ -79,7 +81,7 @@ def main() -> None:
 
 
 def monodromy_numbers() -> None:
-    from copwalk.analysis.toe_monodromy import _fd_map, toe_monodromy
+    from copwalk.analysis.toe_monodromy import toe_monodromy
 
     extra = [f"path.toe_roll={{start: {a.split('=', 1)[1]}, angle: 2.0}}" for a in sys.argv if a.startswith("--start=")]
     for law in (1, 2):
@@ -97,12 +99,38 @@ def monodromy_numbers() -> None:
                   f"slope {pl.cycle.slope!r}, difference {ev[0].real - pl.cycle.slope:.2g}; |others| <= "
                   f"{np.max(np.abs(ev[1:])):.2g}; |P(z) - z| {np.max(np.abs(pz - z)):.2g}")
             if law == 1 and salt:
-                for name, v in (("on the path (sdot)", np.concatenate([np.zeros(5), d1])), ("dq_3", np.eye(10)[7])):
-                    for h in (1e-3, 1e-4, 1e-5):
-                        e = [_fd_map(pl, z + sg * h * v, 1e-12, 1e-12)[1] for sg in (1.0, -1.0)]
-                        fd = (e[0] - e[1]) / (2.0 * h)
-                        print(f"  D v - central differences along {name}, h = {h:g}: {np.max(np.abs(D @ v - fd)):.2g}"
-                              f" (|fd| {np.max(np.abs(fd)):.3g})")
+                _against_differences(pl, z, D, None, d1)
+    if extra:
+        return
+    for case, sets, bias in (("early", ["path.toe_roll={start: 0.7, angle: 2.0}"], -40.0), ("late", [], 22.0)):
+        pl = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["sim.speed_factor=1", *sets]))
+        q0, d1, _ = pl.reference.point(0.0)
+        z = np.concatenate([q0, d1 * pl.cycle.fixed_point / pl.alpha])
+        c = pl.ctrl.copy()
+        c[cl.K_ANKLE_BIAS], c[cl.K_NOMINAL] = bias, 0.0
+        t0 = time.perf_counter()
+        pz, D, info = toe_monodromy(pl, z, ctrl=c)
+        t_mono = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        simulate_toe(pl, steps=1, x0=pl.state(z[:5], z[5:10], 0.0), ctrl=c.copy(), rtol=1e-12, atol=1e-12)
+        t_plain = time.perf_counter() - t0
+        D0 = toe_monodromy(pl, z, ctrl=c, saltation=False)[1]
+        print(f"{case} (ankle offset {bias:+g} N m, {' '.join(sets) or 's_r = 0.65'}): rotation {info['start_mode']} "
+              f"s = {info['rotation_s']!r}, monodromy {t_mono:.2f} s, plain step {t_plain:.2f} s "
+              f"({t_mono / t_plain:.2f} plain steps); |D - D without the rotation's saltations| "
+              f"{np.max(np.abs(D - D0)):.2g}")
+        _against_differences(pl, z, D, c, d1)
+
+
+def _against_differences(pl, z, D, ctrl, d1) -> None:
+    from copwalk.analysis.toe_monodromy import _fd_map
+
+    for name, v in (("on the path (sdot)", np.concatenate([np.zeros(5), d1])), ("dq_3", np.eye(10)[7])):
+        for h in (1e-3, 1e-4, 1e-5):
+            e = [_fd_map(pl, z + sg * h * v, 1e-12, 1e-12, ctrl)[1] for sg in (1.0, -1.0)]
+            fd = (e[0] - e[1]) / (2.0 * h)
+            print(f"  D v - central differences along {name}, h = {h:g}: {np.max(np.abs(D @ v - fd)):.2g}"
+                  f" (|fd| {np.max(np.abs(fd)):.3g})")
 
 
 if __name__ == "__main__":

@@ -17,7 +17,10 @@ Pi the embedding of the flat state in the pivoting one (two zeros appended; the 
 late). The guards: the controller's switch s = s_r, g = s_r - s (flat -> pivot, ``at_s_r``, or flat ->
 late); the plant's CoP reaching the toe, g = (l_max + tol - l) R_z of the flat plant (flat -> pivot,
 ``early``; late -> pivot, ``late``), its gradient a complex step of the CoP's formula (eq. 11) on q, dq
-and the mode's exact ddq (copwalk.core.toe_jacobian.cop_guard_gradient). At the landing, the impact's
+and the mode's exact ddq (copwalk.core.toe_jacobian.cop_guard_gradient). After an early start the
+pivot law's field jumps at s = s_r while pivoting (q_f^d'' does: the profile's knot; no mode changes,
+and the simulator integrates across it): the same saltation with g = s_r - s, f- the field just below
+s_r, Pi the identity. At the landing, the impact's
 Jacobian D Delta (copwalk.core.toe_impact, complex step) times the impact's saltation
 I - f- grad g^T / (grad g . f-), g the swing sole's height above the landing (complex step,
 toe_jacobian.swing_height_gradient). The section is the one of copwalk.analysis.floquet: z = (q, dq)

@@ -306,7 +306,7 @@ def _fd_map(problem: Problem, z, rtol, atol, ctrl=None):
     return "completed", r["x_end"][:N_Z].copy(), info
 
 
-def _fd_jacobian(problem: Problem, z, step, rtol, atol):
+def _fd_jacobian(problem: Problem, z, step, rtol, atol, ctrl=None):
     J = np.empty((N_Z, N_Z))
     for j in range(N_Z):
         h = step * max(1.0, abs(z[j]))
@@ -314,7 +314,7 @@ def _fd_jacobian(problem: Problem, z, step, rtol, atol):
         for sign in (1.0, -1.0):
             zz = z.copy()
             zz[j] += sign * h
-            label, pz, _ = _fd_map(problem, zz, rtol, atol)
+            label, pz, _ = _fd_map(problem, zz, rtol, atol, ctrl)
             if pz is None:
                 return None, label
             ends.append(pz)
@@ -323,11 +323,13 @@ def _fd_jacobian(problem: Problem, z, step, rtol, atol):
 
 
 def toe_floquet(problem: Problem, method: str = "monodromy", fd_step: float = FD_STEP, rtol: float = RTOL,
-                atol: float = ATOL, tol: float = NEWTON_TOL, max_iter: int = NEWTON_MAXITER) -> ToeFloquetResult:
+                atol: float = ATOL, tol: float = NEWTON_TOL, max_iter: int = NEWTON_MAXITER,
+                ctrl=None) -> ToeFloquetResult:
     """Newton on z = P(z) from the reduced cycle, then the multipliers of DP at the fixed point, for a
     toe-roll gait: ``monodromy`` (toe_monodromy: the reported DP at rtol, the checks 10x and 100x looser,
     the accuracy estimate as copwalk.analysis.floquet's) or ``fd`` (central differences of the
-    contact-mode simulator, checked at half the step)."""
+    contact-mode simulator, checked at half the step); ``ctrl`` the closed loop's (default the
+    problem's; e.g. a plant's ankle-torque offset)."""
     if method not in METHODS:
         raise ValueError(f"method {method!r}: expected one of {', '.join(METHODS)}")
     from copwalk.analysis.toe_run import check_supported
@@ -342,12 +344,12 @@ def toe_floquet(problem: Problem, method: str = "monodromy", fd_step: float = FD
     def evaluate(zz, r, a):
         try:
             if method == "monodromy":
-                pz, J, info = toe_monodromy(problem, zz, r, a)
+                pz, J, info = toe_monodromy(problem, zz, r, a, ctrl=ctrl)
                 return "completed", pz, J, info
-            label, pz, info = _fd_map(problem, zz, r, a)
+            label, pz, info = _fd_map(problem, zz, r, a, ctrl)
             if pz is None:
                 return label, None, None, {}
-            J, label = _fd_jacobian(problem, zz, fd_step, r, a)
+            J, label = _fd_jacobian(problem, zz, fd_step, r, a, ctrl)
             return label, pz, J, info
         except ValueError as exc:  # an uncovered contact sequence or a failed step of the tangent run
             return f"not covered: {exc}", None, None, {}
@@ -379,7 +381,7 @@ def toe_floquet(problem: Problem, method: str = "monodromy", fd_step: float = FD
             Jh = evaluate(z, rtol * CHECK_FACTOR, atol * CHECK_FACTOR)[2]
             Jc = evaluate(z, rtol * CHECK_FACTOR ** 2, atol * CHECK_FACTOR ** 2)[2]
         else:
-            Jh, Jc = _fd_jacobian(problem, z, 0.5 * fd_step, rtol, atol)[0], None
+            Jh, Jc = _fd_jacobian(problem, z, 0.5 * fd_step, rtol, atol, ctrl)[0], None
         if Jh is None:
             result.update(converged=False, step_outcome="the check's run failed")
         else:

@@ -163,3 +163,24 @@ def test_basin_and_slope_are_converged_at_the_default_grid(law):
         assert getattr(default, name) == pytest.approx(getattr(fine, name), rel=1e-8), name
     assert default.slope == pytest.approx(fine.slope, rel=1e-9)
     assert default.fixed_point == pytest.approx(fine.fixed_point, rel=1e-10)
+
+
+def test_newton_cycle_solves_an_affine_map_in_one_step_and_reports_a_failed_step():
+    """The Newton loop both full-order analyses share (floquet and the toe roll's toe_floquet)."""
+    from copwalk.analysis.floquet import newton_cycle
+
+    rng = np.random.default_rng(3)
+    A, b = 0.5 * rng.standard_normal((4, 4)), rng.standard_normal(4)
+    calls = []
+
+    def step(z):
+        calls.append(z.copy())
+        return "ok", A @ z + b, lambda: (A, "ok")
+
+    z, converged, residual, iterations, status = newton_cycle(step, np.zeros(4), 1e-12, 5)
+    assert converged and iterations == 1 and status == "ok" and residual <= 1e-12
+    assert np.allclose(z, np.linalg.solve(np.eye(4) - A, b), atol=1e-13, rtol=0.0)
+    z, converged, _, iterations, status = newton_cycle(lambda z: ("fell_back", None, None), np.zeros(4), 1e-12, 5)
+    assert not converged and iterations == 0 and status == "fell_back"
+    z, converged, _, _, status = newton_cycle(lambda z: ("ok", A @ z + b, lambda: (None, "no_dp")), np.zeros(4), 1e-12, 5)
+    assert not converged and status == "no_dp"

@@ -202,6 +202,15 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
             out["start_mode"].append(start_mode)
             pivoting = False
         armed = (pivot_guard(x) if mode == "pivot" else flat_guard(x))[cl.E_IMPACT] > 0.0
+        pending = None  # never start on a guard (the numba loop's rule, core.events.violated)
+        if mode == "flat":
+            g0 = flat_guard(x)
+            failed = next((label for i, label in FLAT_FAILURES.items() if g0[i] <= 0.0), None)
+            if failed is not None:  # e.g. a lighter plant's CoP beyond the heel just after the impact
+                out["x_end"] = x
+                return finish(failed, t)
+            if g0[cl.E_TOE] <= 0.0:  # the flat contact needs the CoP beyond the toe at once: it pivots
+                pending = "toe"
         while True:
             fun, guard, fails = {"flat": (flat_fun, flat_guard, FLAT_FAILURES),
                                  "late": (late_fun, late_guard, FLAT_FAILURES),
@@ -212,8 +221,12 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
                 events["toe"] = (cl.E_TOE, -1)
             if mode == "flat":
                 events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
-            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events, None if dense is None else dense[mode])
-            out["nfev"] += nfev
+            if pending is None:
+                name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events,
+                                        None if dense is None else dense[mode])
+                out["nfev"] += nfev
+            else:
+                name, pending = pending, None
             if name == "lift":
                 armed = True
                 continue

@@ -65,13 +65,19 @@ def _biased(problem, bias):
 
 def test_the_plant_decides_where_the_rotation_starts(problem):
     """A model error moves the start: an ankle-torque offset of -40 N m on the plant (the CoP 11 cm
-    forward at R_z = 360 N) brings the CoP to the toe before s_r, the plant pivots early; +120 N m
-    keeps the foot flat past s_r under the pivot law until the CoP reaches the toe, late."""
+    forward at R_z = 360 N) brings the CoP to the toe before s_r, the plant pivots early; Sect. 6's
+    heavier plant (configs/paper-model-error.yaml) at the config's s_r = 0.65 keeps the foot flat past
+    s_r under the pivot law until the CoP reaches the toe, late (s = 0.6530). (A positive offset large
+    enough to delay it puts the CoP beyond the heel at s = 0: cop_outside there.)"""
     s_r = problem.pc[P_TOE_START]
     early = _biased(problem, -40.0)
     assert early["start_mode"] == ["early"] and early["rotation_s"][0] < s_r - 0.05
-    late = _biased(problem, 120.0)
-    assert late["start_mode"] == ["late"] and late["rotation_s"][0] > s_r + 1e-3
+    errors = [f"plant_error.{k}" for k in ("torso.mass=0.5", "torso.inertia=0.3", "thigh.mass=0.1",
+                                           "thigh.inertia=0.1", "shank.mass=0.3", "shank.inertia=0.3")]
+    heavy = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["sim.speed_factor=1", *errors]))
+    late = simulate_toe(heavy, steps=1)
+    assert late["start_mode"] == ["late"] and late["rotation_s"][0] > heavy.pc[P_TOE_START] + 2e-3
+    assert _biased(problem, 60.0)["outcome"] == "cop_outside" and _biased(problem, 60.0)["t"] == 0.0
 
 
 @pytest.mark.slow

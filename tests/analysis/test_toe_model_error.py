@@ -17,12 +17,12 @@ import pytest
 
 pin = pytest.importorskip("pinocchio")
 
-from copwalk.analysis.toe_contact import simulate_toe  # noqa: E402
+from copwalk.analysis.toe_contact import PIVOT_FAILURES, simulate_toe  # noqa: E402
 from copwalk.config import load_config, with_overrides  # noqa: E402
 from copwalk.core import closed_loop as cl  # noqa: E402
 from copwalk.core import toe_loop as tl  # noqa: E402
 from copwalk.core.cop import RIGHT  # noqa: E402
-from copwalk.core.biped import P_TOE_ANGLE, P_TOE_START, forward_dynamics  # noqa: E402
+from copwalk.core.biped import P_LMAX, P_TOE_ANGLE, P_TOE_START, forward_dynamics  # noqa: E402
 from copwalk.core.laws import MODE_NATURAL  # noqa: E402
 from copwalk.core.toe import FA_D1, FA_Q, FA_SIZE, foot_angle_into  # noqa: E402
 from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact  # noqa: E402
@@ -200,3 +200,35 @@ def test_work_of_the_torques_is_the_erroneous_robots_energy_change(heavy):
     d_pc = energy(heavy.pc, x1) - energy(heavy.pc, x0)
     assert abs(work - d_pp) <= 1e-9 * abs(energy(heavy.pp, x0)), (work, d_pp)
     assert abs(work - d_pc) > 1.0, (work, d_pc)
+
+
+LIGHTER = [k.split("=")[0] + "=" + repr(-float(k.split("=")[1])) for k in PAPER_ERROR]
+
+
+def test_a_guard_violated_at_a_step_start_ends_the_run_there_as_the_flat_plant_does():
+    """The paper's errors with the opposite sign (a lighter plant): its CoP is beyond the heel (-0.082 m,
+    l_min = 0.07) on the path at s = 0. The flat plant (the numba loop, core.events.violated) ends
+    ``cop_outside`` at t = 0; so does the contact-mode plant, instead of integrating a foot that would
+    tip about its heel (solve_ivp's events see crossings only)."""
+    from copwalk.analysis.simulate import simulate
+    from copwalk.outcomes import Outcome
+
+    flat = simulate(with_overrides(load_config(), LIGHTER), 2, record=False)
+    assert flat.outcome == Outcome.COP_OUTSIDE and flat.outcome_time == 0.0 and len(flat.sdot_end) == 0
+    r = simulate_toe(_problem(LIGHTER), steps=2)
+    assert r["outcome"] == "cop_outside" and r["t"] == 0.0 and len(r["sdot_end"]) == 0 and r["nfev"] == 0
+
+
+def test_a_cop_beyond_the_toe_at_a_step_start_pivots_at_once(nominal):
+    """An ankle-torque offset of -150 N m on the plant puts the flat contact's CoP beyond the toe at s = 0:
+    the plant pivots there (early, at the start's s) and the step fails while pivoting (q_f^d = 0 before
+    s_r; with this offset the robot falls back)."""
+    ctrl = nominal.ctrl.copy()
+    ctrl[cl.K_ANKLE_BIAS], ctrl[cl.K_NOMINAL] = -150.0, 0.0
+    x0 = nominal.initial_state()
+    aux = cl.closed_loop(x0, nominal.pc, nominal.pp, nominal.reference.coeffs, nominal.cop, nominal.lp, ctrl,
+                         MODE_NATURAL)[1]
+    assert aux[cl.A_COP] > nominal.pp[P_LMAX] + 0.05  # the premise
+    r = simulate_toe(nominal, steps=1, x0=x0, ctrl=ctrl)
+    assert r["start_mode"] == ["early"] and r["rotation_s"][0] == x0[cl.X_S] and r["rotation_t"][0] == 0.0
+    assert r["outcome"] in PIVOT_FAILURES.values() and len(r["x_end"]) == tl.N_XT  # failed pivoting

@@ -12,12 +12,13 @@ For the flat-foot gait (the paper's config, the numba plant of copwalk simulate)
 * ``lighter``: the same errors with the opposite sign (Sect. 6.1's warning: a lighter robot than the
   model may put the CoP outside the sole), and ``lighter x0.3``: 0.3 times them with the opposite sign,
 
-N steps (default 20, the paper's) from sdot(0) = F x the cyclic sdot(0) (default 1.6, the paper's start,
-1.2, inside the toe-roll gait's law-1 basin, and 1.0, on the cycle). Per run: the outcome (label, step, time), sdot_N(1) and |sdot_N(1)/sdot_c - 1|
-(sdot_c: the reduced cycle of the controller's model), the step from which every sdot_k(1) is within
-0.1 % of sdot_c ("to sdot_c") and within 0.1 % of the last one (docs/simulation.md's "converged at
-step"), and per step where the plant started rotating (the rotation's s and early / at_s_r / late,
-runs of equal steps merged).
+N steps (default 20, the paper's) from sdot(0) = F x the cyclic sdot(0) (default 1.6, the paper's
+start, 1.2, inside the toe-roll gait's law-1 basin, and 1.0, on the cycle). Per run: the outcome
+(label, step, time), sdot_N(1) and |sdot_N(1)/sdot_c - 1| (sdot_c: the reduced cycle of the
+controller's model), the step from which every sdot_k(1) is within 0.1 % of sdot_c and the step from
+which every one is within 0.1 % of the last (docs/simulation.md's "converged at step"), and per step
+where the plant started rotating (the rotation's s and early / at_s_r / late, runs of equal steps
+merged).
 """
 
 from __future__ import annotations
@@ -118,7 +119,8 @@ def _k(v) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=20)
-    ap.add_argument("--speed", type=float, action="append", help="sim.speed_factor (repeatable; default 1.6, 1.2, 1.0)")
+    ap.add_argument("--speed", type=float, action="append",
+                    help="sim.speed_factor (repeatable; default 1.6, 1.2, 1.0)")
     ap.add_argument("--markdown", action="store_true", help="the table as in docs/toe-contact.md")
     args = ap.parse_args()
     speeds = args.speed or [1.6, 1.2, 1.0]
@@ -126,7 +128,7 @@ def main() -> None:
     head = ["gait", "law", "plant error", "start", "outcome", "sdot_1(1)", "sdot_N(1)", "|sdot_N/sdot_c - 1|",
             "within 0.1 % of sdot_c from step", "converged (0.1 % of the last) at step", "rotation start (step: mode s)"]
     if args.markdown:
-        print("| " + " | ".join(head) + " |")
+        print("| " + " | ".join(h.replace("|", "\\|") for h in head) + " |")
         print("|" + "---|" * len(head))
     else:
         print("\t".join(head))

@@ -23,7 +23,10 @@ the labelled failure ``heel_down`` for now. So a step is
 
 The impact with the foot on its toe is copwalk.core.toe_impact (the foot's rate kept across it); the
 old toe must then move upwards, else the step ends ``toe_stays`` (a label: no kernel code yet).
-Each step reports where the rotation started (s and t; NaN if it never did).
+Each step reports where the rotation started (s and t; NaN if it never did). A step never starts on a
+guard (the numba loop's rule, copwalk.core.events.violated; solve_ivp's events see crossings only): a
+failure guard already violated at a step's start ends the run there, and a CoP beyond the toe there
+makes the plant pivot at once (early).
 """
 
 from __future__ import annotations

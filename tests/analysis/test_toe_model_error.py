@@ -207,8 +207,8 @@ LIGHTER = [k.split("=")[0] + "=" + repr(-float(k.split("=")[1])) for k in PAPER_
 
 def test_a_guard_violated_at_a_step_start_ends_the_run_there_as_the_flat_plant_does():
     """The paper's errors with the opposite sign (a lighter plant): its CoP is beyond the heel (-0.082 m,
-    l_min = 0.06 m, where the paper's l^d starts) on the path at s = 0. The flat plant (the numba loop, core.events.violated) ends
-    ``cop_outside`` at t = 0; so does the contact-mode plant, instead of integrating a foot that would
+    l_min = 0.06 m, where the paper's l^d starts) on the path at s = 0. The flat plant (the numba loop,
+    core.events.violated) ends ``cop_outside`` at t = 0; so does the contact-mode plant, instead of integrating a foot that would
     tip about its heel (solve_ivp's events see crossings only)."""
     from copwalk.analysis.simulate import simulate
     from copwalk.outcomes import Outcome

@@ -4,7 +4,8 @@
 
 For configs/toe-roll.yaml (sim.speed_factor = 1) on the reduced cycle's section state, law 1 and law 2
 (the rotation at s_r), and with a plant ankle-torque offset that starts the rotation early (-40 N m,
-s_r = 0.7) or late (+22 N m, s_r = 0.65), best of ``repeat`` wall-clock times of:
+s_r = 0.7) or, for Sect. 6's heavier plant (configs/paper-model-error.yaml), late (s_r = 0.65), best
+of ``repeat`` wall-clock times of:
 
   * one plain step of the contact-mode simulator (copwalk.analysis.toe_contact.simulate_toe, RK45,
     rtol = atol = 1e-12: what the central differences run 20 times);
@@ -30,6 +31,8 @@ from copwalk.core import closed_loop as cl
 from copwalk.problem import Problem
 
 TOE = Path(__file__).resolve().parent.parent / "configs" / "toe-roll.yaml"
+HEAVIER = ["plant_error.torso.mass=0.5", "plant_error.torso.inertia=0.3", "plant_error.thigh.mass=0.1",
+           "plant_error.thigh.inertia=0.1", "plant_error.shank.mass=0.3", "plant_error.shank.inertia=0.3"]
 
 
 def best(f, repeat):
@@ -47,7 +50,7 @@ def main() -> None:
     repeat = ap.parse_args().repeat
     cases = [("law 1, at s_r", ["control.law=1"], None), ("law 2, at s_r", ["control.law=2"], None),
              ("law 1, early (-40 N m)", ["path.toe_roll={start: 0.7, angle: 2.0}"], -40.0),
-             ("law 1, late (+22 N m)", [], 22.0)]
+             ("law 1, late (heavier)", HEAVIER, None)]
     print(f"{'case':24s} {'plain step':>11s} {'monodromy':>11s} {'ratio':>6s}  rotation")
     for name, sets, bias in cases:
         p = Problem.from_config(with_overrides(load_config(TOE), ["sim.speed_factor=1", *sets]))

@@ -7,7 +7,8 @@ where a plant error starts the rotation.
 --monodromy: the exact monodromy (copwalk.analysis.toe_monodromy) on the cycle of both laws, its
 dominant multiplier against the reduced slope, without the switch's saltation, and against central
 differences of the simulator along two directions; then with a plant ankle-torque offset that starts
-the rotation early (-40 N m, s_r = 0.7) or late (+22 N m, s_r = 0.65) from the cycle's section state,
+the rotation early (-40 N m, s_r = 0.7) or, for Sect. 6's heavier plant (configs/paper-model-error.yaml),
+late (s_r = 0.65) from the cycle's section state,
 against central differences; each with its time and one plain step's (the simulator, rtol 1e-12).
 """
 
@@ -102,12 +103,15 @@ def monodromy_numbers() -> None:
                 _against_differences(pl, z, D, None, d1)
     if extra:
         return
-    for case, sets, bias in (("early", ["path.toe_roll={start: 0.7, angle: 2.0}"], -40.0), ("late", [], 22.0)):
+    heavier = ["plant_error.torso.mass=0.5", "plant_error.torso.inertia=0.3", "plant_error.thigh.mass=0.1",
+               "plant_error.thigh.inertia=0.1", "plant_error.shank.mass=0.3", "plant_error.shank.inertia=0.3"]
+    for case, sets, bias in (("early", ["path.toe_roll={start: 0.7, angle: 2.0}"], -40.0), ("late", heavier, None)):
         pl = Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"), ["sim.speed_factor=1", *sets]))
         q0, d1, _ = pl.reference.point(0.0)
         z = np.concatenate([q0, d1 * pl.cycle.fixed_point / pl.alpha])
         c = pl.ctrl.copy()
-        c[cl.K_ANKLE_BIAS], c[cl.K_NOMINAL] = bias, 0.0
+        if bias is not None:
+            c[cl.K_ANKLE_BIAS], c[cl.K_NOMINAL] = bias, 0.0
         t0 = time.perf_counter()
         pz, D, info = toe_monodromy(pl, z, ctrl=c)
         t_mono = time.perf_counter() - t0
@@ -115,7 +119,8 @@ def monodromy_numbers() -> None:
         simulate_toe(pl, steps=1, x0=pl.state(z[:5], z[5:10], 0.0), ctrl=c.copy(), rtol=1e-12, atol=1e-12)
         t_plain = time.perf_counter() - t0
         D0 = toe_monodromy(pl, z, ctrl=c, saltation=False)[1]
-        print(f"{case} (ankle offset {bias:+g} N m, {' '.join(sets) or 's_r = 0.65'}): rotation {info['start_mode']} "
+        plant = "the heavier plant, s_r = 0.65" if bias is None else f"ankle offset {bias:+g} N m, {sets[0]}"
+        print(f"{case} ({plant}): rotation {info['start_mode']} "
               f"s = {info['rotation_s']!r}, monodromy {t_mono:.2f} s, plain step {t_plain:.2f} s "
               f"({t_mono / t_plain:.2f} plain steps); |D - D without the rotation's saltations| "
               f"{np.max(np.abs(D - D0)):.2g}")

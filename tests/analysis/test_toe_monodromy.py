@@ -19,6 +19,10 @@ from copwalk.core.toe_jacobian import cop_guard_gradient, pivot_jacobian, swing_
 from copwalk.problem import Problem
 
 
+PAPER_ERROR = ("plant_error.torso.mass=0.5", "plant_error.torso.inertia=0.3", "plant_error.thigh.mass=0.1",
+               "plant_error.thigh.inertia=0.1", "plant_error.shank.mass=0.3", "plant_error.shank.inertia=0.3")
+
+
 def _problem(law, *sets):
     return Problem.from_config(with_overrides(load_config("configs/toe-roll.yaml"),
                                               ["sim.speed_factor=1", f"control.law={law}", *sets]))
@@ -155,16 +159,22 @@ def test_monodromy_against_central_differences_of_the_simulator(problem):
 
 @pytest.mark.parametrize("case", ["early", "late"])
 def test_early_and_late_rotation_against_central_differences(case):
-    """A plant ankle-torque offset moves the rotation's start: -40 N m at s_r = 0.7 starts it early
-    (s = 0.605: the flat plant's CoP at the toe; the pivot law's q_f^d'' then jumps at s_r while
-    pivoting), +22 N m at s_r = 0.65 late (s = 0.6506: the flat plant under the pivot law until its CoP
-    reaches the toe). D v against central differences of the simulator along the cycle's speed
-    (measured 8.4e-9 early, 1.8e-9 late at h = 1e-4) and a joint-velocity error (4.3e-9, 4.4e-10)."""
-    p = _problem(1, "path.toe_roll={start: 0.7, angle: 2.0}") if case == "early" else _problem(1)
-    c = _ctrl(p, -40.0 if case == "early" else 22.0)
+    """A plant error moves the rotation's start: a -40 N m ankle-torque offset at s_r = 0.7 starts it
+    early (s = 0.605: the flat plant's CoP at the toe; the pivot law's q_f^d'' then jumps at s_r while
+    pivoting), Sect. 6's heavier plant (configs/paper-model-error.yaml) at s_r = 0.65 late (s = 0.6530:
+    the flat plant under the pivot law until its CoP reaches the toe; a positive ankle offset instead
+    puts the CoP behind the heel at s = 0, a run that ends there). D v against central differences of
+    the simulator along the cycle's speed (measured 8.4e-9 early, 1.4e-9 late at h = 1e-4) and a
+    joint-velocity error (4.3e-9, 1.1e-9)."""
+    if case == "early":
+        p = _problem(1, "path.toe_roll={start: 0.7, angle: 2.0}")
+        c = _ctrl(p, -40.0)
+    else:
+        p = _problem(1, *PAPER_ERROR)
+        c = None
     z = _cycle_z(p)
     _, D, info = toe_monodromy(p, z, ctrl=c)
     assert info["start_mode"] == case
-    assert info["rotation_s"] == pytest.approx(0.605050 if case == "early" else 0.650617, abs=1e-6)
+    assert info["rotation_s"] == pytest.approx(0.605050 if case == "early" else 0.652974, abs=1e-6)
     d1 = p.reference.point(0.0)[1]
     _against_differences(p, z, D, c, ((np.concatenate([np.zeros(5), d1]), 1e-4, 5e-8), (np.eye(10)[7], 1e-4, 5e-8)))

@@ -13,7 +13,7 @@ states are ``mfpt.bins`` bins of sdot(section) over [sdot_min, sdot_max] plus an
 state. Row i comes from full-order simulations (:func:`copwalk.core.hybrid.simulate_steps`) started on
 the path at s = section with sdot = the bin's centre, through the impact on a foothold at height h
 (restart by ``sim.restart``) and the next step's transient, to s = section of the next step
-(``PU_STOP``):
+(``PU_STOP``; with path.toe_roll the contact-mode simulator's, copwalk.analysis.toe_run.toe_walk):
 
 * the heights are the ``mfpt.samples`` strata midpoints of the distribution, h_j = F^-1((j + 1/2)/S)
   (normal, uniform; a ``table`` uses its heights with their probabilities, exactly);
@@ -53,9 +53,11 @@ import numpy as np
 import scipy.sparse
 import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
-from copwalk.analysis.mfpt_chain import PI_FLOOR, _expected_steps, _quasi_stationary, _reach  # noqa: F401 (the API)
+from copwalk.analysis.mfpt_chain import PI_FLOOR, _contiguous, _expected_steps, _quasi_stationary, _reach  # noqa: F401
 from copwalk.analysis.correction import correction_summary, section_problem
 from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
+from copwalk.analysis.toe_push import on_path as toe_on_path
+from copwalk.analysis.toe_run import toe_walk
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
@@ -81,6 +83,8 @@ def _no_push():
 
 
 def on_path(problem: Problem, sdot: float, s: float = 0.0) -> np.ndarray:
+    if getattr(problem.config.path, "toe_roll", None) is not None:  # the foot turned in the rotation
+        return toe_on_path(problem, sdot, s)
     q0, d1, _ = problem.reference.point(s)
     x = np.zeros(cl.N_X)
     x[cl.X_Q : cl.X_Q + 5] = q0
@@ -104,6 +108,8 @@ def walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray 
     the Monte Carlo walks once counted as falls, biasing their mean low at small sigma)."""
     sim = problem.config.sim
     n = len(ground)
+    if getattr(problem.config.path, "toe_roll", None) is not None:  # contact modes: the SciPy-driven plant
+        return toe_walk(problem, x0, ground, push, sim.max_time * max(n, 1))
     code, _, step, s_end, y, _, table, *_ = hy.simulate_steps(
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time * max(n, 1), False, 0, ground, problem.restart,
@@ -273,11 +279,6 @@ def _bin_row(cfg: Config, problem: Problem, sdot0: float, step=None):
     n_ok = int(ok.sum())
     surv = [(sd, (1.0 - p_fall) / n_ok) for (c, sd) in results if c == Outcome.COMPLETED]
     return p_fall, tail, surv, codes, False, err
-
-
-def _contiguous(ok: np.ndarray) -> bool:
-    idx = np.flatnonzero(ok)
-    return idx.size > 0 and idx[-1] - idx[0] + 1 == idx.size
 
 
 def _chunk_task(task):

@@ -64,3 +64,9 @@ def _expected_steps(Q, p_fall) -> np.ndarray:
         A = scipy.sparse.identity(idx.size, format="csc") - sub.tocsc()
         m[idx] = scipy.sparse.linalg.spsolve(A, np.ones(idx.size))
     return m
+
+
+def _contiguous(ok: np.ndarray) -> bool:
+    """Whether the surviving strata (``ok``) are one run of neighbours."""
+    idx = np.flatnonzero(ok)
+    return idx.size > 0 and idx[-1] - idx[0] + 1 == idx.size

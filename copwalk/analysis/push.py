@@ -10,6 +10,11 @@ the bisection stays on I (N s), so that curves at different durations compare; t
 then those of the walk under the force (the reaction with the force, the CoP, the fall), no longer
 the impulsive reaction's sign.
 
+With ``path.toe_roll`` the walks are the contact-mode simulator's (copwalk.analysis.toe_push: an
+impulse on the flat foot may turn it about its toe, one on the toe is the pivoting robot's jump, a
+finite push's force acts in every contact mode); outcomes as the flat walks' (``heel_down`` beside
+them; ``toe_stays`` is ``impossible_impact``).
+
 The walk starts on the cycle (on the path at s = 0 with the reduced cycle's sdot(0); with a perfect
 model this is the full-order cycle to 1e-8) and in its first step receives, at phase s, an impulse of
 magnitude I on ``push.point`` (the hip or the torso's centre of mass) in the direction
@@ -124,6 +129,12 @@ def pushed_walk(problem: Problem, x0: np.ndarray, s: float, impulse: float, sign
     push = push_vector(s, sign * impulse * math.cos(a), impulse * math.sin(a), cfg.push.point, cfg.push.duration)
     n = 1 + cfg.push.recovery_steps
     sim = cfg.sim
+    if getattr(cfg.path, "toe_roll", None) is not None:  # contact modes: copwalk.analysis.toe_push
+        from copwalk.analysis.toe_contact import simulate_toe
+        from copwalk.analysis.toe_push import outcome_code
+
+        r = simulate_toe(problem, steps=n, x0=x0, push=push, t_max=sim.max_time)
+        return outcome_code(r["outcome"]), int(r["step"])
     code, _, step, *_ = hy.simulate_steps(
         x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.closed_loop_lp,
         problem.ctrl, n, sim.rtol, sim.atol, sim.max_time, False, 0, np.zeros(n), problem.restart, push,

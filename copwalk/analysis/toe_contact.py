@@ -33,11 +33,16 @@ import math
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from copwalk.analysis import toe_push as tp
 from copwalk.core import closed_loop as cl
+from copwalk.core import hybrid as hy
+from copwalk.core import status
 from copwalk.core import toe_loop as tl
-from copwalk.core.biped import P_LMAX, P_LMIN, P_TOE_START, cop_position, forward_dynamics
+from copwalk.core.biped import P_LMAX, P_LMIN, P_TOE_START
 from copwalk.core.laws import MODE_NATURAL
+from copwalk.core.footing import contact_guard, landing_code, touchdown_code
 from copwalk.core.toe_impact import FOOT_RATE_KEPT, toe_impact
+from copwalk.core.toe_model import ankle_from_toe_into
 from copwalk.problem import Problem
 
 FLAT_FAILURES = {cl.E_TOOK_OFF: "took_off", cl.E_HEEL: "cop_outside", cl.E_FELL: "fell_back",
@@ -58,9 +63,8 @@ def _flat_plant_pivot_law(problem, x, ctrl):
     y[:cl.N_X] = x
     dxt, aux, _ = tl.pivot_closed_loop(y, problem.pc, problem.pp, problem.reference.coeffs, ctrl)
     torque = aux[cl.A_TQ:cl.A_TQ + 5].copy()
-    q, dq = x[:5].copy(), x[5:10].copy()
-    ddq = forward_dynamics(problem.pp, q, dq, torque)
-    l, rz = cop_position(problem.pp, q, dq, ddq)
+    dq = x[5:10].copy()
+    ddq, l, rz = tp.late_dynamics(problem.pp, x, torque, ctrl)  # with a finite push's force
     dx = np.concatenate([dq, ddq, [x[cl.X_SD], dxt[cl.X_SD], torque @ dq]])
     g = np.ones(cl.N_EV)
     g[cl.E_TOOK_OFF] = rz
@@ -132,25 +136,36 @@ def _needs(problem, ctrl, dense, flat, pivot_aux) -> dict:
 
 
 def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None, ctrl: np.ndarray | None = None,
-                 rtol: float | None = None, atol: float | None = None, needs: bool = False) -> dict:
+                 rtol: float | None = None, atol: float | None = None, needs: bool = False,
+                 ground: np.ndarray | None = None, push: np.ndarray | None = None, t_max: float | None = None) -> dict:
     """Run ``steps`` steps of the full-order plant with the contact modes of the module docstring, from
     ``x0``: a flat-foot state (N_X) or one already pivoting (N_XT, q_f > 0); default the problem's start.
 
-    Returns a dict: ``outcome`` (a label), ``t``, and per completed step ``sdot_end`` (sdot at the
-    impact), ``rotation_s`` and ``rotation_t`` (where the plant started pivoting), ``start_mode``
-    ("early": the CoP reached the toe before s_r, "at_s_r", "late": after it), ``qf_impact``,
-    ``v_toe`` (the old toe's velocity after the impact), ``x_impact`` (the 15-state before it). With
-    ``needs``, also ``max_torque`` (max |Gamma_i|, N m) and ``friction_needed`` (max |R_x / R_z|) of the
-    run, sampled at NEEDS_SAMPLES points of each mode's interpolant (copwalk optimize's check)."""
+    ``ground`` (per step): the landing's height above the stance sole (None: flat ground); ``push``: a
+    push array of copwalk.core.hybrid (``PU_*``: an impulse, a finite push, or with ``PU_STOP`` the run's
+    end at that phase: copwalk.analysis.toe_push); ``t_max``: the run's time limit (sim.max_time).
+
+    Returns a dict: ``outcome`` (a label), ``t``, ``step`` (1-based, where the run ended), and per
+    completed step ``sdot_end`` (sdot at the impact), ``t_impact``, ``step_length`` (flat stance ankle
+    to the next), ``rotation_s`` and ``rotation_t`` (where the plant started pivoting), ``start_mode``
+    ("early": the CoP reached the toe before s_r, "at_s_r", "late": after it, "push": an impulse turned
+    the foot), ``qf_impact``, ``v_toe`` (the old toe's velocity after the impact), ``x_impact`` (the
+    15-state before it). With ``needs``, also ``max_torque`` (max |Gamma_i|, N m) and
+    ``friction_needed`` (max |R_x / R_z|) of the run, sampled at NEEDS_SAMPLES points of each mode's
+    interpolant (copwalk optimize's check)."""
     sim = problem.config.sim
     rtol = sim.rtol if rtol is None else rtol
     atol = sim.atol if atol is None else atol
-    t_max = sim.max_time
+    t_max = sim.max_time if t_max is None else t_max
     ctrl = problem.ctrl.copy() if ctrl is None else ctrl
     pc, pp, coeffs, cop, lp = problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp
     s_r = float(pc[P_TOE_START])
-    out = {k: [] for k in ("sdot_end", "rotation_s", "rotation_t", "start_mode", "qf_impact", "v_toe", "x_impact")}
+    out = {k: [] for k in ("sdot_end", "t_impact", "step_length", "rotation_s", "rotation_t", "start_mode",
+                           "qf_impact", "v_toe", "x_impact")}
     out["nfev"] = 0
+    ground = np.zeros(0) if ground is None else np.asarray(ground, dtype=np.float64)
+    push_step = 0 if push is None else int(push[hy.PU_STEP])
+    push_end = math.inf  # a finite push's end (s)
 
     def flat(x):
         return cl.closed_loop(x, pc, pp, coeffs, cop, lp, ctrl, MODE_NATURAL)
@@ -178,15 +193,35 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     def late_guard(x):
         return _flat_plant_pivot_law(problem, x, ctrl)[1]
 
+    def soles(x):
+        aux = np.zeros(cl.N_AUX)
+        aux[cl.A_SOLE_HEEL], aux[cl.A_SOLE_TOE] = tp.sole_ends(pc, x)
+        return aux
+
+    def on_ground(gfun, h):  # the swing sole against the ground ahead (copwalk.core.footing)
+        if h == 0.0:
+            return gfun
+
+        def g(x):
+            v = gfun(x)
+            v[cl.E_IMPACT] = contact_guard(v[cl.E_IMPACT], soles(x), ctrl, h)
+            return v
+        return g
+
     dense = {"flat": [], "late": [], "pivot": []} if needs else None
 
-    def finish(outcome, t):
-        out.update(outcome=outcome, t=t)
+    def finish(outcome, t, step):
+        out.update(outcome=outcome, t=t, step=step)
         if needs:
             out.update(_needs(problem, ctrl, dense, flat, pivot_aux))
-        for k in ("sdot_end", "rotation_s", "rotation_t", "qf_impact"):
+        for k in ("sdot_end", "t_impact", "step_length", "rotation_s", "rotation_t", "qf_impact"):
             out[k] = np.array(out[k], dtype=float)
         return out
+
+    def start_rotation(x, t, how):
+        out["rotation_s"].append(x[cl.X_S])
+        out["rotation_t"].append(t)
+        out["start_mode"].append(how)
 
     pivoting = x0 is not None and len(x0) == tl.N_XT and x0[tl.X_QF] > 0.0
     if x0 is None:
@@ -194,28 +229,70 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
     else:
         x = np.array(x0[:tl.N_XT] if pivoting else x0[:cl.N_X], dtype=np.float64)
     t = 0.0
-    for _ in range(steps):
+    for k in range(1, steps + 1):
+        h = float(ground[k - 1]) if k <= len(ground) else 0.0
         mode, start_mode = ("pivot", "given") if pivoting else ("flat", "")
         if pivoting:
-            out["rotation_s"].append(x[cl.X_S])
-            out["rotation_t"].append(t)
-            out["start_mode"].append(start_mode)
+            start_rotation(x, t, start_mode)
             pivoting = False
-        armed = (pivot_guard(x) if mode == "pivot" else flat_guard(x))[cl.E_IMPACT] > 0.0
+        guards = {"flat": on_ground(flat_guard, h), "late": on_ground(late_guard, h),
+                  "pivot": on_ground(pivot_guard, h)}
+        armed = guards[mode](x)[cl.E_IMPACT] > 0.0
+        pending = None  # an event a push's jump made true at once
         while True:
-            fun, guard, fails = {"flat": (flat_fun, flat_guard, FLAT_FAILURES),
-                                 "late": (late_fun, late_guard, FLAT_FAILURES),
-                                 "pivot": (pivot_fun, pivot_guard, PIVOT_FAILURES)}[mode]
-            events = {name: (i, -1) for i, name in fails.items()}
-            events["impact" if armed else "lift"] = (cl.E_IMPACT, -1 if armed else 1)
-            if mode != "pivot":
-                events["toe"] = (cl.E_TOE, -1)
-            if mode == "flat":
-                events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
-            name, t, x, nfev = _run(fun, guard, t, x, t_max, rtol, atol, events, None if dense is None else dense[mode])
-            out["nfev"] += nfev
+            fun, guard, fails = {"flat": (flat_fun, guards["flat"], FLAT_FAILURES),
+                                 "late": (late_fun, guards["late"], FLAT_FAILURES),
+                                 "pivot": (pivot_fun, guards["pivot"], PIVOT_FAILURES)}[mode]
+            if pending is None:
+                events = {name: (i, -1) for i, name in fails.items()}
+                events["impact" if armed else "lift"] = (cl.E_IMPACT, -1 if armed else 1)
+                if mode != "pivot":
+                    events["toe"] = (cl.E_TOE, -1)
+                if mode == "flat":
+                    events["s_r"] = (lambda xx: s_r - xx[cl.X_S], -1)
+                if k == push_step:
+                    events["push"] = (lambda xx: push[hy.PU_S] - xx[cl.X_S], -1)
+                limit = min(t_max, push_end)
+                name, t, x, nfev = _run(fun, guard, t, x, limit, rtol, atol, events,
+                                        None if dense is None else dense[mode])
+                out["nfev"] += nfev
+                if name == "max_time" and t >= push_end:
+                    name = "push_end"
+            else:
+                name, pending = pending, None
             if name == "lift":
                 armed = True
+                continue
+            if name in ("push", "push_end"):
+                if name == "push" and push[hy.PU_STOP] == 1.0:  # a Poincare section: the run ends here
+                    out["x_end"] = x
+                    return finish("completed", t, k)
+                push_step = 0 if name == "push" else push_step
+                if name == "push_end":
+                    ctrl[cl.K_PUSH_FX] = ctrl[cl.K_PUSH_FZ] = 0.0
+                    push_end = math.inf
+                elif push[hy.PU_DURATION] > 0.0:  # the force I/d from here, for d
+                    ctrl[cl.K_PUSH_FX] = push[hy.PU_IX] / push[hy.PU_DURATION]
+                    ctrl[cl.K_PUSH_FZ] = push[hy.PU_IZ] / push[hy.PU_DURATION]
+                    ctrl[cl.K_PUSH_POINT] = push[hy.PU_POINT]
+                    push_end = t + push[hy.PU_DURATION]
+                else:
+                    jump = tp.pivot_impulse if mode == "pivot" else tp.flat_impulse
+                    label, x = jump(pp, x, push[hy.PU_IX], push[hy.PU_IZ], int(push[hy.PU_POINT]), ctrl[cl.K_MU])
+                    if label is not None:
+                        out["x_end"] = x
+                        return finish(label, t, k)
+                    if mode != "pivot" and len(x) == tl.N_XT:  # the impulse turned the foot about its toe
+                        start_rotation(x, t, "push")
+                        start_mode, mode = "push", "pivot"
+                        continue
+                g = guard(x)  # the jump (of the state or of the force) may end the step at once
+                bad = [nm for i, nm in fails.items() if g[i] <= 0.0]
+                if bad:
+                    out["x_end"] = x
+                    return finish(bad[0], t, k)
+                if mode != "pivot" and g[cl.E_TOE] <= 0.0:
+                    pending = "toe"
                 continue
             if name in ("toe", "s_r"):
                 if name == "s_r":  # the controller turns to the pivot law: does the foot have to turn?
@@ -226,41 +303,50 @@ def simulate_toe(problem: Problem, steps: int = 3, x0: np.ndarray | None = None,
                         continue
                 start_mode = start_mode or ("early" if mode == "flat" and name == "toe" else
                                             "late" if mode == "late" else "at_s_r")
-                out["rotation_s"].append(x[cl.X_S])
-                out["rotation_t"].append(t)
-                out["start_mode"].append(start_mode)
+                start_rotation(x, t, start_mode)
                 x = np.concatenate([x, [0.0, 0.0]])
                 mode = "pivot"
                 continue
             if name != "impact":
                 out["x_end"] = x  # the state at the failure
-                return finish(name, t)
+                return finish(name, t, k)
             break
+        if h != 0.0:  # on the next foothold, or a stub at its face, or short of the edge
+            z = {"flat": flat_guard, "late": late_guard, "pivot": pivot_guard}[mode](x)[cl.E_IMPACT]
+            code = touchdown_code(z, soles(x), ctrl, h)
+            if code != status.IMPACT:
+                out["x_end"] = x
+                return finish("stubbed" if code == status.STUBBED else "scuff", t, k)
         if x[cl.X_S] < ctrl[cl.K_SCUFF_S]:
-            return finish("scuff", t)
-        out["sdot_end"].append(x[cl.X_SD])
-        out["x_impact"].append(x.copy())
+            return finish("scuff", t, k)
+        x_pre = x
         if mode != "pivot":  # landed with the foot flat: the flat impact
             out["rotation_s"].append(math.nan)
             out["rotation_t"].append(math.nan)
             out["start_mode"].append("none")
             x = np.concatenate([x, [0.0, 0.0]])
-        Q = np.concatenate([[x[tl.X_QF]], x[:5]])
-        dQ = np.concatenate([[x[tl.X_DQF]], x[5:10]])
-        Q[5] -= Q[0]
-        dQ[5] -= dQ[0]
-        q_new, dq_new, _, _, v_toe, _ = toe_impact(pp, Q, dQ, FOOT_RATE_KEPT)
+        Q, dQ = tp.to_q(x)
+        q_new, dq_new, impulse, _, v_toe, swing = toe_impact(pp, Q, dQ, FOOT_RATE_KEPT)
+        if landing_code(impulse[0], impulse[1], ctrl) != status.IMPACT:
+            out["x_end"] = x_pre
+            return finish("impossible_impact", t, k)
+        out["sdot_end"].append(x[cl.X_SD])
+        out["t_impact"].append(t)
+        out["x_impact"].append(x_pre.copy())
+        ank = np.empty(6)
+        ankle_from_toe_into(pp, x[tl.X_QF], ank, 0)
+        out["step_length"].append(ank[0] + pp[P_LMAX] + swing[0])
         out["qf_impact"].append(x[tl.X_QF])
         out["v_toe"].append(v_toe)
         if mode == "pivot" and not v_toe[1] > 0.0:
-            return finish("toe_stays", t)
+            return finish("toe_stays", t, k)
         x_new = np.zeros(cl.N_X)
         x_new[:5], x_new[5:10] = q_new, dq_new
         d1 = coeffs[:, 1]
         x_new[cl.X_SD] = x[cl.X_SD] / problem.restart if problem.restart > 0.0 else float(d1 @ dq_new / (d1 @ d1))
         x = x_new
     out["x_end"] = x
-    return finish("completed", t)
+    return finish("completed", t, steps)
 
 
 def return_map_jacobian(problem: Problem, x0: np.ndarray, h: float = 1e-6, rtol: float = 1e-12,

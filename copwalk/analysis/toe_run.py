@@ -5,8 +5,9 @@ copwalk.analysis.full_order to copwalk.analysis.toe_monodromy when the config ha
 The simulator is copwalk.analysis.toe_contact.simulate_toe (SciPy-driven; the plant decides the contact
 mode); each completed step reports where the rotation started (s, t and early / at_s_r / late, or none
 for a step that landed flat) and the outcome is one of its labels (completed, heel_down, toe_stays,
-took_off, ...). What it does not model is refused in one line (ProblemError, exit 2): rough ground and
-the post-impact correction.
+took_off, ...). Rough ground (``terrain``) is each step's landing height (copwalk.analysis.toe_push);
+what the simulator does not model is refused in one line (ProblemError, exit 2): the post-impact
+correction.
 """
 
 from __future__ import annotations
@@ -35,10 +36,6 @@ def check_supported(problem: Problem) -> None:
     if getattr(cfg.control, "correction", "none") != "none":
         refusals.append(("control.correction", "the toe roll's contact-mode simulator has no post-impact "
                          "correction: control.correction=none"))
-    from copwalk.analysis.terrain import is_flat
-
-    if not is_flat(cfg.terrain):
-        refusals.append(("terrain", "the toe roll's contact-mode simulator walks on flat ground only"))
     for key, text in refusals:
         err = cfg.error(key, text)
         raise ProblemError(err.source, err.key, err.problem)
@@ -64,10 +61,26 @@ class ToeSimulation:
     law: int
     rhs_evaluations: int = 0
     config_yaml: str = field(default="", repr=False)
+    step_length: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) m, flat stance ankle to the next
+    t_impact: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) s
 
     @property
     def steps_completed(self) -> int:
         return len(self.sdot_end)
+
+    @property
+    def code(self) -> int:
+        """The outcome's copwalk.outcomes.Outcome code (copwalk.analysis.toe_push.outcome_code)."""
+        from copwalk.analysis.toe_push import outcome_code
+
+        return outcome_code(self.outcome)
+
+    @property
+    def mean_speed(self) -> float:
+        """Distance of the completed steps over the time to the last impact, m/s (NaN if none), as
+        copwalk.analysis.simulate.Simulation's."""
+        n = self.steps_completed
+        return float(np.sum(self.step_length[:n]) / self.t_impact[n - 1]) if n and len(self.t_impact) >= n else math.nan
 
     def summary(self) -> dict:
         return {
@@ -119,11 +132,24 @@ def simulate_toe_roll(problem: Problem, steps: int | None = None) -> ToeSimulati
         return ToeSimulation(outcome="no_cycle", outcome_time=0.0, sdot0=math.nan, cycle_sdot_end=math.nan,
                              sdot_end=empty, rotation_s=empty, rotation_t=empty, start_mode=(), qf_impact=empty,
                              v_toe_z=empty, **common)
-    r = simulate_toe(problem, steps=n, x0=x0)
+    from copwalk.analysis.simulate import terrain_heights
+
+    r = simulate_toe(problem, steps=n, x0=x0, ground=terrain_heights(problem, n))
     k = len(r["sdot_end"])
     return ToeSimulation(
         outcome=r["outcome"], outcome_time=float(r["t"]), sdot0=float(x0[cl.X_SD]), cycle_sdot_end=fixed_point,
         sdot_end=np.asarray(r["sdot_end"], float), rotation_s=np.asarray(r["rotation_s"][:k], float),
         rotation_t=np.asarray(r["rotation_t"][:k], float), start_mode=tuple(r["start_mode"][:k]),
         qf_impact=np.asarray(r["qf_impact"][:k], float),
-        v_toe_z=np.array([v[1] for v in r["v_toe"][:k]], dtype=float), rhs_evaluations=int(r["nfev"]), **common)
+        v_toe_z=np.array([v[1] for v in r["v_toe"][:k]], dtype=float), rhs_evaluations=int(r["nfev"]),
+        step_length=np.asarray(r["step_length"], float), t_impact=np.asarray(r["t_impact"], float), **common)
+
+
+def toe_walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray | None, t_max: float):
+    """copwalk.analysis.mfpt.walk with path.toe_roll: (Outcome code, steps completed, step where it
+    ended, s there, end state) of len(ground) steps of the contact-mode simulator on those heights."""
+    from copwalk.analysis.toe_push import outcome_code
+
+    r = simulate_toe(problem, steps=len(ground), x0=x0, ground=ground, push=push, t_max=t_max)
+    y = r["x_end"]
+    return outcome_code(r["outcome"]), len(r["sdot_end"]), int(r["step"]), float(y[cl.X_S]), y

@@ -33,6 +33,7 @@ import numpy as np
 
 from copwalk.core.biped import P_COM, P_LEN, TB_CB, TB_SB, TB_SIZE, model_terms
 from copwalk.core.jit import inline_kernel, kernel
+from copwalk.core.toe_model import N_Y, TT_ANK, TT_B5, TT_SIZE, toe_terms
 
 PUSH_TORSO = 1  # as copwalk.core.resets.PUSH_TORSO (the hip: any other value)
 
@@ -45,19 +46,43 @@ def add_generalised_force(p, w, o, point, fx, fz, out, oo):
     The push point is the stance ankle plus the stance shank and thigh (the hip), plus the torso's
     centre-of-mass offset for PUSH_TORSO; in link angles b its Jacobian is L_j (cos b_j, -sin b_j),
     and J_p = J_b T, so J_p^T F = T^T (J_b^T F): only links 0-2 enter."""
-    s0 = w[o + TB_SB]
-    s1 = w[o + TB_SB + 1]
-    c0 = w[o + TB_CB]
-    c1 = w[o + TB_CB + 1]
-    g0 = p[P_LEN] * (c0 * fx - s0 * fz)  # (J_b^T F)_j
-    g1 = p[P_LEN + 1] * (c1 * fx - s1 * fz)
-    g2 = 0.0
-    if point == PUSH_TORSO:
-        g2 = p[P_COM + 2] * (w[o + TB_CB + 2] * fx - w[o + TB_SB + 2] * fz)
+    g0, g1, g2 = _link_forces(p, w, o, point, fx, fz)
     # T^T: b0 = q5, b1 = q5 - q1, b2 = b1 - q2 + pi, b3 = b2 + q4, b4 = b3 + q3
     out[oo] += -(g1 + g2)
     out[oo + 1] += -g2
     out[oo + 4] += g0 + g1 + g2
+
+
+@inline_kernel
+def _link_forces(p, w, o, point, fx, fz):
+    """(J_b^T F)_j of links 0-2 (the others carry no push point), from the model block w[o:]."""
+    s0 = w[o + TB_SB]
+    s1 = w[o + TB_SB + 1]
+    c0 = w[o + TB_CB]
+    c1 = w[o + TB_CB + 1]
+    g0 = p[P_LEN] * (c0 * fx - s0 * fz)
+    g1 = p[P_LEN + 1] * (c1 * fx - s1 * fz)
+    g2 = 0.0
+    if point == PUSH_TORSO:
+        g2 = p[P_COM + 2] * (w[o + TB_CB + 2] * fx - w[o + TB_SB + 2] * fz)
+    return g0, g1, g2
+
+
+@inline_kernel
+def add_pivot_force(p, w, o, point, fx, fz, out, oo):
+    """out[oo:oo + 6] += J_p(Q)^T (fx, fz) for the robot pivoting on its toe, Q = (q_f, q_1..q_4,
+    q_5 - q_f) (copwalk.core.toe_model), with the toe-model block w[o:] (toe_terms of the same Q).
+
+    The push point is the ankle, on its circle r_A(q_f) about the toe, plus the flat-foot offset at
+    q~ = (q_1..q_4, q_5): the five joint rows are the flat J_p^T F at q~ (the block's TT_B5), and
+    the foot's row, at fixed Q, moves the ankle by r_A' and turns the shank with the foot, so it is
+    r_A' . F plus the shank's row."""
+    g0, g1, g2 = _link_forces(p, w, o + TT_B5, point, fx, fz)
+    shank = g0 + g1 + g2
+    out[oo + 1] += -(g1 + g2)
+    out[oo + 2] += -g2
+    out[oo + 5] += shank
+    out[oo] += shank + w[o + TT_ANK + 2] * fx + w[o + TT_ANK + 3] * fz
 
 
 @kernel
@@ -70,4 +95,17 @@ def generalised_force(p, q, point, fx, fz):
     model_terms(p, x, 0, w, 0)
     out = np.zeros(5)
     add_generalised_force(p, w, 0, point, fx, fz, out, 0)
+    return out
+
+
+@kernel
+def pivot_generalised_force(p, Q, point, fx, fz):
+    """J_p(Q)^T F (6,) of the pivoting robot at Q (6,), allocating: for Python callers and tests."""
+    y = np.zeros(N_Y)
+    for i in range(6):
+        y[i] = Q[i]
+    w = np.zeros(TT_SIZE)
+    toe_terms(p, y, 0, w, 0)
+    out = np.zeros(6)
+    add_pivot_force(p, w, 0, point, fx, fz, out, 0)
     return out

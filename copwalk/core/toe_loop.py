@@ -42,10 +42,12 @@ from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_GMODE, A_HEEL, A_LP
                                       K_C_PHI, K_DELTA, K_EPS, K_IMPACT_H, K_MISSED_S, K_NOMINAL, K_NU, K_P_B,
                                       K_MU, K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
                                       N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, saturate_torques, sig)
+from copwalk.core.closed_loop import K_PUSH_FX, K_PUSH_FZ, K_PUSH_POINT
 from copwalk.core.cop import RIGHT
 from copwalk.core.jit import kernel
 from copwalk.core.laws import MODE_FREE
 from copwalk.core.linalg import spd_solve_into
+from copwalk.core.push_force import add_pivot_force
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
 from copwalk.core.toe import FA_D1, FA_D2, FA_Q, FA_SIZE, foot_angle_into
 from copwalk.core.toe_model import (N_Y, TT_ANK, TT_B5, TT_G, TT_H, TT_M, TT_SIZE, Y_DQ, Y_DQF, Y_Q, Y_QF, heel_height,
@@ -165,8 +167,11 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
         aux[A_TQ + i] = acc
     aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
     sat = saturate_torques(aux, ctrl[K_TQ_LIMIT])  # the plant's actuator limits, as the flat loop's
-    # the plant: M_6 ddQ = (0, Gamma) - h_6
-    if ctrl[K_NOMINAL] == 1.0 and sat == 0:
+    # the plant: M_6 ddQ = (0, Gamma) - h_6 (+ J_p^T F of a finite push the controller does not know)
+    fx = ctrl[K_PUSH_FX]
+    fz = ctrl[K_PUSH_FZ]
+    pushed = fx != 0.0 or fz != 0.0
+    if ctrl[K_NOMINAL] == 1.0 and sat == 0 and not pushed:
         op = WT_C
         for k in range(6):
             w[WT_B + k] = w[WT_DDQ + k]
@@ -176,8 +181,13 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
         w[WT_DDQ] = -w[WT_P + TT_H]  # the plant's right-hand side, in WT_DDQ (ddQ^d is no longer needed)
         for i in range(5):
             w[WT_DDQ + 1 + i] = aux[A_TQ + i] - w[WT_P + TT_H + 1 + i]
+        if pushed:
+            add_pivot_force(pp, w, WT_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, WT_DDQ)
         spd_solve_into(6, w, WT_P + TT_M, w, WT_DDQ, w, WT_B, w, WT_L)
     toe_reaction_into(pp, w, op, w, WT_B, w, WT_R)
+    if pushed:  # the toe supplies m a_G + m g e_z less the push's force
+        w[WT_R] -= fx
+        w[WT_R + 1] -= fz
     for i in range(5):
         aux[A_DDQ + i] = w[WT_B + 1 + i]
     aux[A_DDQ + 4] += w[WT_B]  # back to the shank's absolute angle

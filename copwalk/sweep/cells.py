@@ -128,12 +128,8 @@ def _simulation(cfg: "Config", task: "ComputeTask"):
     """The run of a simulate or basin cell and its values (the time series give the CoP saturation)."""
     from copwalk.analysis.simulate import simulate
 
-    if getattr(cfg.path, "toe_roll", None) is not None:  # the contact-mode simulator has no time series
-        from copwalk.problem import ProblemError
-
-        err = cfg.error("path.toe_roll", "the sweeps' simulate and basin cells do not take the toe-rotation "
-                        "sub-phase yet: copwalk simulate (the contact-mode simulator) one run at a time")
-        raise ProblemError(err.source, err.key, err.problem)
+    if getattr(cfg.path, "toe_roll", None) is not None:  # the contact-mode simulator
+        return _toe_simulation(cfg, task)
     sim = simulate(cfg, steps=task.option("steps"), record=True)
     sdot_end = np.asarray(sim.sdot_end, dtype=np.float64).ravel()
     row = np.full(task.width, np.nan)
@@ -150,6 +146,24 @@ def _simulation(cfg: "Config", task: "ComputeTask"):
                  "sdot_final": float(sdot_end[-1]) if sdot_end.size else math.nan, "sdot_end": row,
                  "cop_min": float(sim.cop_min), "cop_max": float(sim.cop_max), "mean_speed": float(sim.mean_speed),
                  "cop_saturation": saturation, **_joint_values(sim.joints)}
+
+
+def _toe_simulation(cfg: "Config", task: "ComputeTask"):
+    """The run of a simulate or basin cell with path.toe_roll (copwalk.analysis.toe_run): the outcome,
+    steps, sdot and mean speed; it records no time series, so the CoP's and the joints' ranges and the
+    CoP saturation keep their fill (NaN)."""
+    from types import SimpleNamespace
+
+    from copwalk.analysis.simulate import simulate
+
+    sim = simulate(cfg, steps=task.option("steps"))
+    sdot_end = np.asarray(sim.sdot_end, dtype=np.float64).ravel()
+    row = np.full(task.width, np.nan)
+    row[: min(task.width, sdot_end.size)] = sdot_end[: task.width]
+    run = SimpleNamespace(outcome=Outcome(sim.code), cycle_sdot_end=sim.cycle_sdot_end, sdot_end=sdot_end)
+    return run, {"outcome": int(run.outcome), "steps_completed": int(sim.steps_completed), "sdot0": float(sim.sdot0),
+                 "sdot_final": float(sdot_end[-1]) if sdot_end.size else math.nan, "sdot_end": row,
+                 "mean_speed": float(sim.mean_speed)}
 
 
 def _joint_values(report) -> dict:
@@ -175,7 +189,7 @@ register(CellType(
     "simulate", SIMULATE_FIELDS, (Outcome.COMPLETED, *FAILURES, Outcome.NO_CYCLE), run_simulate,
     options=(STEPS,), width=_run_width, modules=_FULL_ORDER, warm=_short_runs,
     heatmap=("sdot_final", "mean_speed", "steps_completed"), help="outcome, steps, final sdot, CoP range",
-    later=CONTACT_FAILURES,
+    later=(*CONTACT_FAILURES, Outcome.HEEL_DOWN),  # heel_down: path.toe_roll
 ))
 
 
@@ -237,7 +251,7 @@ register(CellType(
     options=(STEPS, CONVERGED_TOL), width=_run_width, modules=_FULL_ORDER, warm=_short_runs,
     reset=_REDUCED.clear, heatmap=("sdot_final", "steps_to_converge", "cycle_slope"),
     help="full simulations labelled converged / walking / fell_back / took_off / ...",
-    later=CONTACT_FAILURES,
+    later=(*CONTACT_FAILURES, Outcome.HEEL_DOWN),  # heel_down: path.toe_roll
 ))
 
 

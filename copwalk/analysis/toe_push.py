@@ -4,10 +4,12 @@
 ground holding what the contact holds:
 
 * the foot flat (the ``flat`` and ``late`` modes): the flat foot's jump of the numba loop
-  (:func:`copwalk.core.resets.apply_push`, the same rules: I_Rz <= 0 took off, the impulsive CoP behind
-  the heel cop_outside, outside the friction cone slipped), except that an impulsive CoP *beyond the
-  toe* does not end the walk: the foot turns about its toe, the jump of the pivoting robot below with
-  q_f = 0, if that jump turns the heel up (dq_f+ > 0) with the toe pressed (else took_off);
+  (:func:`copwalk.core.resets.apply_push`; outside the friction cone: slipped). Where the flat contact
+  cannot take the impulse (its I_Rz <= 0, or its impulsive CoP beyond the toe) the foot may turn
+  about its toe instead: the jump of the pivoting robot below at q_f = 0 is the contact's answer if it
+  lifts the heel (dq_f+ > 0) with the toe pressed (I_Rz > 0; slipped outside the cone); else the flat
+  loop's label (took_off if the flat I_Rz <= 0, else cop_outside; behind the heel always cop_outside:
+  no rotation about the heel);
 * the foot on its toe (``pivot``): the 6-DoF jump M_6 dQ+ - M_6 dQ- = J_p(Q)^T I with the toe held,
   its impulsive reaction I_R = m J_G dQ+ - m J_G dQ- - I: took_off if I_Rz <= 0, slipped outside the
   cone |I_Rx| <= mu I_Rz.
@@ -63,6 +65,8 @@ def to_q(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def pivot_impulse(pp: np.ndarray, x: np.ndarray, ix: float, iz: float, point: int, mu: float):
     """(label or None, the state after it) of the impulse (ix, iz) N s on the pivoting robot (N_XT)."""
+    if ix == 0.0 and iz == 0.0:  # no push: nothing to take (as copwalk.core.resets.apply_push)
+        return None, x.copy()
     Q, dQ = to_q(x)
     M, _, _, jac, _ = toe_dynamics_terms(pp, Q, dQ)
     jump = np.linalg.solve(M, pivot_generalised_force(pp, Q, point, ix, iz))
@@ -85,15 +89,15 @@ def flat_impulse(pp: np.ndarray, x: np.ndarray, ix: float, iz: float, point: int
     ok, irz, l_imp = apply_push(pp, y, ix, iz, point, 0, 0)
     if ok:
         return ("slipped" if abs(l_imp) > mu * pp[P_HP] else None), y
-    if not irz > 0.0:
-        return "took_off", y
-    if l_imp < -pp[P_LMIN]:
-        return "cop_outside", y
-    # beyond the toe: the foot turns about it, if the pivoting robot's jump lifts the heel
+    flat_label = "took_off" if not irz > 0.0 else "cop_outside"
+    if irz > 0.0 and l_imp < -pp[P_LMIN]:  # behind the heel: no rotation about the heel here
+        return flat_label, y
+    # the flat contact cannot take it: the foot turns about its toe if the pivoting robot's jump, the
+    # toe held, lifts the heel with the toe pressed
     label, z = pivot_impulse(pp, np.concatenate([x[:cl.N_X], [0.0, 0.0]]), ix, iz, point, mu)
-    if label is None and not z[tl.X_DQF] > 0.0:
-        return "cop_outside", y
-    return label, z
+    if label != "took_off" and z[tl.X_DQF] > 0.0:
+        return label, z
+    return flat_label, y
 
 
 def late_dynamics(pp: np.ndarray, x: np.ndarray, torque: np.ndarray, ctrl: np.ndarray):

@@ -52,14 +52,13 @@ def test_bad_toe_roll_is_one_line_and_exit_2(runner, value, message):
     assert "Traceback" not in res.output
 
 
-@pytest.mark.parametrize("command, message", [
-    (["push", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
-    (["mfpt", "--no-save"], "the full-order plant does not take the toe-rotation sub-phase yet"),
-])
-def test_full_order_and_optimize_with_toe_roll_are_refused_not_run_flat(runner, command, message):
-    res = runner.invoke(main, [*command, "configs/toe-roll.yaml", *SMALL[:2]])
-    assert res.exit_code == 2, res.output
-    assert f"path.toe_roll: {message}" in res.output
+def test_the_numba_loop_still_refuses_a_toe_roll_rather_than_walk_it_flat():
+    """push, mfpt and the sweeps route a toe roll to the contact-mode simulator (tests/cli/
+    test_toe_commands_cli.py); the numba loop's inputs still refuse it, so no caller walks it flat."""
+    from copwalk.problem import Problem, ProblemError
+
+    with pytest.raises(ProblemError, match="path.toe_roll: the full-order plant does not take the toe-rotation"):
+        Problem.from_config(load_config("configs/toe-roll.yaml")).closed_loop_lp
 
 
 def test_optimize_with_toe_roll_refuses_law_2_in_one_line(runner):

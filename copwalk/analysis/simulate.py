@@ -25,6 +25,7 @@ import numpy as np
 
 from copwalk.analysis.correction import correction_summary
 from copwalk.analysis.joints import JointReport, limits_of, recorded_range
+from copwalk.analysis.terrain import terrain_heights
 from copwalk.config import Config, to_yaml
 from copwalk.core import closed_loop as cl
 from copwalk.core import hybrid as hy
@@ -358,16 +359,6 @@ def _no_cycle_result(cfg: "Config", steps: int | None, alpha: float) -> Simulati
         final_state=np.full(cl.N_X, np.nan), rhs_evaluations=0, accepted_steps=0, rejected_steps=0,
         config_yaml=to_yaml(cfg),
     )
-
-
-def terrain_heights(problem: Problem, n: int) -> np.ndarray:
-    """Each step's landing height from the config's ``terrain`` (zeros on flat ground)."""
-    from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
-
-    terrain = problem.config.terrain
-    if is_flat(terrain):
-        return np.zeros(n)
-    return draw_heights(terrain, n, rng_of(terrain), float(np.real(problem.reference.step_length)))
 
 
 def simulate(cfg: "Config | Problem", steps: int | None = None, record: bool = True) -> "Simulation | ToeSimulation":

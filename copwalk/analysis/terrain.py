@@ -58,3 +58,12 @@ def describe(terrain: TerrainConfig) -> str:
     if terrain.slope:
         text += f", slope {terrain.slope:g} deg"
     return text if kind == "flat" and not terrain.slope else f"{text} (seed {terrain.seed})"
+
+
+def terrain_heights(problem, n: int) -> np.ndarray:
+    """Each step's landing height from ``problem``'s config ``terrain`` (zeros on flat ground): what
+    `copwalk simulate` walks on (copwalk.analysis.simulate, copwalk.analysis.toe_run)."""
+    terrain = problem.config.terrain
+    if is_flat(terrain):
+        return np.zeros(n)
+    return draw_heights(terrain, n, rng_of(terrain), float(np.real(problem.reference.step_length)))

@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from copwalk.analysis.terrain import terrain_heights
 from copwalk.analysis.toe_contact import simulate_toe
 from copwalk.config import to_yaml
 from copwalk.core import closed_loop as cl
@@ -132,8 +133,6 @@ def simulate_toe_roll(problem: Problem, steps: int | None = None) -> ToeSimulati
         return ToeSimulation(outcome="no_cycle", outcome_time=0.0, sdot0=math.nan, cycle_sdot_end=math.nan,
                              sdot_end=empty, rotation_s=empty, rotation_t=empty, start_mode=(), qf_impact=empty,
                              v_toe_z=empty, **common)
-    from copwalk.analysis.simulate import terrain_heights
-
     r = simulate_toe(problem, steps=n, x0=x0, ground=terrain_heights(problem, n))
     k = len(r["sdot_end"])
     return ToeSimulation(

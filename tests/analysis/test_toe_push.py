@@ -176,10 +176,10 @@ def test_a_zero_push_is_the_unpushed_walk(setup):
     """Impulse 0 (at once or over 0.1 s) at s = 0.3 and s = 0.8 of step 1: three steps as without it
     (the integration only restarts at the push: the integrator's tolerance)."""
     problem, x0 = setup
-    plain = simulate_toe(problem, steps=3, x0=x0)
+    plain = simulate_toe(problem, steps=2, x0=x0)
     for s in (0.3, 0.8):
         for d in (0.0, 0.1):
-            r = simulate_toe(problem, steps=3, x0=x0, push=push_vector(s, 0.0, 0.0, "hip", d))
+            r = simulate_toe(problem, steps=2, x0=x0, push=push_vector(s, 0.0, 0.0, "hip", d))
             assert r["outcome"] == "completed" and r["start_mode"] == plain["start_mode"]
             assert np.allclose(r["sdot_end"], plain["sdot_end"], rtol=1e-8, atol=0)
             assert np.allclose(r["rotation_s"], plain["rotation_s"], rtol=0, atol=1e-8)

@@ -226,3 +226,29 @@ def test_the_landing_on_a_foothold_at_height_h(setup, h):
     assert abs(sole - h) < 1e-9
     assert (r["t_impact"][0] - flat["t_impact"][0]) * h < 0.0
     assert r["sdot_end"][1] != flat["sdot_end"][1]
+
+
+def test_the_late_modes_flat_plant_feels_the_force(setup):
+    """The ``late`` mode (flat plant, pivot law's torques): with a force, M ddq + h = Gamma + J_p^T F and
+    the CoP from the foot's balance with R = m (J_g ddq + quad) + m g e_z - F; without one, the same
+    CoP as eq. (11) of the unforced dynamics (1e-9 m): the two routes are one physics."""
+    from copwalk.core.biped import dynamics_terms
+    from copwalk.core.resets import push_jacobian
+
+    problem, x0 = setup
+    pp = problem.pp
+    x = simulate_toe(problem, steps=1, x0=x0, push=_stop(0.5))["x_end"]
+    torque = np.array([10.0, -20.0, 5.0, 8.0, -30.0])
+    q, dq = x[cl.X_Q:cl.X_Q + 5].copy(), x[cl.X_DQ:cl.X_DQ + 5].copy()
+    M, h, _, jg, quad = dynamics_terms(pp, q, dq)
+    m = pp[P_MASS]
+    ddq0, l0, rz0 = tp.late_dynamics(pp, x, torque, problem.ctrl)
+    R0 = m * (jg @ ddq0 + quad) + np.array([0.0, m * pp[P_G]])
+    assert abs(l0 - (-(torque[4] + pp[P_HP] * R0[0]) / R0[1])) < 1e-9 and abs(rz0 - R0[1]) < 1e-9 * m * pp[P_G]
+    fx, fz = 60.0, -20.0
+    ddq, l, rz = tp.late_dynamics(pp, x, torque, _ctrl(problem, fx, fz))
+    gen = push_jacobian(pp, q, PUSH_HIP).T @ np.array([fx, fz])
+    assert np.allclose(M @ ddq + h, torque + gen, rtol=0, atol=1e-9 * np.abs(torque + gen).max())
+    R = m * (jg @ ddq + quad) + np.array([0.0, m * pp[P_G]]) - np.array([fx, fz])
+    assert abs(rz - R[1]) < 1e-9 * m * pp[P_G] and abs(l - (-(torque[4] + pp[P_HP] * R[0]) / R[1])) < 1e-12
+    assert abs(l - l0) > 1e-3

@@ -35,8 +35,8 @@ import numpy as np
 
 from copwalk.core import closed_loop as cl
 from copwalk.core import toe_loop as tl
-from copwalk.core.biped import (P_HP, P_LEN, P_LMAX, P_LMIN, P_MASS, P_TOE_ANGLE, P_TOE_START, com_terms, cop_from_foot_balance, cop_position,
-                                forward_dynamics, ground_reaction, link_angles)
+from copwalk.core.biped import (P_HP, P_LEN, P_LMAX, P_LMIN, P_MASS, P_TOE_ANGLE, P_TOE_START, com_terms,
+                                cop_from_foot_balance, cop_position, forward_dynamics, ground_reaction, link_angles)
 from copwalk.core.cop import RIGHT
 from copwalk.core.push_force import generalised_force, pivot_generalised_force
 from copwalk.core.resets import apply_push

@@ -135,8 +135,8 @@ def test_a_finite_push_on_the_toe_changes_the_momentum_by_its_impulse(setup):
     sol = solve_ivp(_pivot_field(problem, ctrl), (0.0, d), x, method="DOP853", rtol=1e-12, atol=1e-12,
                     dense_output=True)
     ts = np.linspace(0.0, d, 2001)
-    R = np.array([tl.pivot_closed_loop(sol.sol(t), problem.pc, pp, problem.reference.coeffs, ctrl)[1][[cl.A_RX, cl.A_RZ]]
-                  for t in ts])
+    aux = [tl.pivot_closed_loop(sol.sol(t), problem.pc, pp, problem.reference.coeffs, ctrl)[1] for t in ts]
+    R = np.array([a[[cl.A_RX, cl.A_RZ]] for a in aux])
     w = np.full(len(ts), 2.0)
     w[1:-1:2], w[0], w[-1] = 4.0, 1.0, 1.0
     impulse_R = (d / (len(ts) - 1) / 3.0) * (w @ R)  # Simpson

@@ -92,6 +92,16 @@ def test_the_chains_section_map_has_the_cycle_as_fixed_point_with_the_reduced_sl
     assert code_up == Outcome.COMPLETED and abs(sd_up - c0) > 1e-3 * c0
 
 
+def test_a_section_in_the_rotation_starts_on_the_toe():
+    """mfpt.section = 0.8 > s_r: the chain's start is on the path with the foot at q_f^d(0.8) (a pivoting
+    state); the section map fixes the cycle's sdot there too."""
+    cfg = load_config(TOE, ["sim.rtol=1e-10", "sim.atol=1e-10", "mfpt.section=0.8"])
+    problem = Problem.from_config(cfg)
+    c0 = cycle_section_sdot(problem)
+    code, sd, err = transition(problem, c0, 0.0)
+    assert code == Outcome.COMPLETED and abs(sd - c0) < 1e-7 * c0 and err < 1e-6
+
+
 def test_sweep_simulate_and_basin_cells_with_toe_roll(tmp_path):
     """Two speed factors: the cells hold the simulator's outcome, steps and sdot_k(1); the mean speed is
     the steps' lengths over the time to the last impact; the CoP and joint ranges stay NaN (no series)."""

@@ -5,8 +5,9 @@ copwalk.analysis.full_order to copwalk.analysis.toe_monodromy when the config ha
 The simulator is copwalk.analysis.toe_contact.simulate_toe (SciPy-driven; the plant decides the contact
 mode); each completed step reports where the rotation started (s, t and early / at_s_r / late, or none
 for a step that landed flat) and the outcome is one of its labels (completed, heel_down, toe_stays,
-took_off, ...). What it does not model is refused in one line (ProblemError, exit 2): rough ground and
-the post-impact correction.
+took_off, ...). Rough ground (``terrain``) is each step's landing height (copwalk.analysis.toe_push);
+what the simulator does not model is refused in one line (ProblemError, exit 2): the post-impact
+correction.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from copwalk.analysis import toe_record
+from copwalk.analysis.terrain import terrain_heights
 from copwalk.analysis.toe_contact import simulate_toe
 from copwalk.config import to_yaml
 from copwalk.core import closed_loop as cl
@@ -36,10 +38,6 @@ def check_supported(problem: Problem) -> None:
     if getattr(cfg.control, "correction", "none") != "none":
         refusals.append(("control.correction", "the toe roll's contact-mode simulator has no post-impact "
                          "correction: control.correction=none"))
-    from copwalk.analysis.terrain import is_flat
-
-    if not is_flat(cfg.terrain):
-        refusals.append(("terrain", "the toe roll's contact-mode simulator walks on flat ground only"))
     for key, text in refusals:
         err = cfg.error(key, text)
         raise ProblemError(err.source, err.key, err.problem)
@@ -67,6 +65,7 @@ class ToeSimulation:
     config_yaml: str = field(default="", repr=False)
     v_toe_x: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) m/s, its horizontal velocity
     t_impact: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) s, each completed step's landing
+    step_length: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (n,) m, flat stance ankle to the next
     # the time series of copwalk.analysis.toe_record.SERIES ({} unless recorded: simulate_toe_roll(record=True))
     series: dict = field(default_factory=dict, repr=False)
 
@@ -80,6 +79,20 @@ class ToeSimulation:
     @property
     def steps_completed(self) -> int:
         return len(self.sdot_end)
+
+    @property
+    def code(self) -> int:
+        """The outcome's copwalk.outcomes.Outcome code (copwalk.analysis.toe_push.outcome_code)."""
+        from copwalk.analysis.toe_push import outcome_code
+
+        return outcome_code(self.outcome)
+
+    @property
+    def mean_speed(self) -> float:
+        """Distance of the completed steps over the time to the last impact, m/s (NaN if none), as
+        copwalk.analysis.simulate.Simulation's."""
+        n = self.steps_completed
+        return float(np.sum(self.step_length[:n]) / self.t_impact[n - 1]) if n and len(self.t_impact) >= n else math.nan
 
     def summary(self) -> dict:
         return {
@@ -133,7 +146,7 @@ def simulate_toe_roll(problem: Problem, steps: int | None = None, record: bool =
                              sdot_end=empty, rotation_s=empty, rotation_t=empty, start_mode=(), qf_impact=empty,
                              v_toe_z=empty, series=toe_record.series(problem, problem.ctrl, []) if record else {},
                              **common)
-    r = simulate_toe(problem, steps=n, x0=x0, record=record)
+    r = simulate_toe(problem, steps=n, x0=x0, ground=terrain_heights(problem, n), record=record)
     k = len(r["sdot_end"])
     recorded = toe_record.series(problem, problem.ctrl, r["segments"]) if record else {}
     return ToeSimulation(
@@ -143,4 +156,14 @@ def simulate_toe_roll(problem: Problem, steps: int | None = None, record: bool =
         qf_impact=np.asarray(r["qf_impact"][:k], float),
         v_toe_z=np.array([v[1] for v in r["v_toe"][:k]], dtype=float), rhs_evaluations=int(r["nfev"]),
         v_toe_x=np.array([v[0] for v in r["v_toe"][:k]], dtype=float), t_impact=np.asarray(r["t_impact"][:k], float),
-        series=recorded, **common)
+        step_length=np.asarray(r["step_length"][:k], float), series=recorded, **common)
+
+
+def toe_walk(problem: Problem, x0: np.ndarray, ground: np.ndarray, push: np.ndarray | None, t_max: float):
+    """copwalk.analysis.mfpt.walk with path.toe_roll: (Outcome code, steps completed, step where it
+    ended, s there, end state) of len(ground) steps of the contact-mode simulator on those heights."""
+    from copwalk.analysis.toe_push import outcome_code
+
+    r = simulate_toe(problem, steps=len(ground), x0=x0, ground=ground, push=push, t_max=t_max)
+    y = r["x_end"]
+    return outcome_code(r["outcome"]), len(r["sdot_end"]), int(r["step"]), float(y[cl.X_S]), y

@@ -27,7 +27,7 @@ from copwalk.core.closed_loop import (A_MODE, A_SAT, A_SDD, JS_DVD, JS_DVQ, JS_G
                                       K_NOMINAL, K_SIZE, LW_D0, LW_DL, LW_E0, LW_EL, LW_LD, N_X, W_C, W_CB, W_JS,
                                       W_LAW, W_N, W_P, W_QD, X_DQ, X_Q, X_S, X_SD)
 from copwalk.core.correction import C_BLEND, C_ON, N_B, N_BERN, set_coefficients
-from copwalk.core.jit import kernel
+from copwalk.core.jit import inline_kernel, kernel
 from copwalk.core.cl_laws import law_gradient
 from copwalk.core.laws import MODE_NATURAL
 from copwalk.core.linalg import spd_solve_into
@@ -100,17 +100,12 @@ def clear_columns(ctrl, first, count, ncol):
             ctrl[K_SIZE + N_B * j + k] = 0.0
 
 
-@kernel
-def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law):
-    """dy of each tangent column += (df/db) db_j, right after rhs and rhs_jacobian at y (module docstring).
-    Returns False where the law's gradient is singular."""
-    if ctrl[K_CORR + C_ON] == 0.0 or ncol == 0:
-        return True
-    if y[X_S] >= ctrl[K_CORR + C_BLEND]:
-        return True
-    sd = y[X_SD]
-    sdd = aux[A_SDD]
-    # d sddot / d(d0, dl, e0, el): the law's gradient of unit rows of d0, dl, e0, el on columns 0..3
+@inline_kernel
+def _law_sensitivities(aux, pc, lp, w, mode, sd, law):
+    """The law's d sddot / d(d0, dl, e0, el) at the state of the last rhs (its d0, dl, e0, el in w): unit
+    rows of d0, dl, e0, el on columns 0..3 into the law's gradient hook; a law with branches leaves its
+    target's, u1's and u2's on the same columns at w[W_JS + JS_GR:+ 36] (rows of 12). Returns (ok,
+    d sddot / d(d0, dl, e0, el))."""
     g = W_JS + JS_G
     gs = W_JS + JS_SDD
     gr = W_JS + JS_GR
@@ -127,40 +122,62 @@ def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law):
     m = int(aux[A_MODE]) if mode == MODE_NATURAL else mode
     ok = law_gradient(lp, law, sd, w[W_LAW + LW_D0], w[W_LAW + LW_DL], w[W_LAW + LW_E0],
                       w[W_LAW + LW_EL], w[W_LAW + LW_LD], 0.0, 0.0, 0.0, pc[P_LMIN], pc[P_LMAX], m, w, g, gs, gr)
-    s_d0 = w[gs]
-    s_dl = w[gs + 1]
-    s_e0 = w[gs + 2]
-    s_el = w[gs + 3]
+    return ok, w[gs], w[gs + 1], w[gs + 2], w[gs + 3]
+
+
+@inline_kernel
+def _reference_change(ctrl, t, w, sd):
+    """Column db at ctrl[t:t + N_B]: dr, dr', dr'' into w[_DR:+15], dv into w[_DV:+5]; returns (dd0, ddl,
+    de0, del) (module docstring)."""
+    for d in range(3):
+        for i in range(5):
+            acc = 0.0
+            for k in range(N_BERN):
+                acc += ctrl[t + N_BERN * i + k] * w[W_CB + N_BERN * d + k]
+            w[_DR + 5 * d + i] = acc
+    dd0 = 0.0
+    ddl = 0.0
+    de0 = 0.0
+    del_ = 0.0
+    for i in range(5):
+        dv = (sd * sd * w[_DR + 10 + i] - w[W_JS + JS_DVQ + i] * w[_DR + i]
+              - w[W_JS + JS_DVD + i] * sd * w[_DR + 5 + i])
+        w[_DV + i] = dv
+        n0 = w[W_N + i]
+        nl = w[W_N + 5 + i]
+        dd0 += n0 * w[_DR + 5 + i]
+        ddl += nl * w[_DR + 5 + i]
+        de0 += n0 * dv
+        del_ += nl * dv
+    return dd0, ddl, de0, del_
+
+
+@inline_kernel
+def _has_db(ctrl, t):
+    for k in range(N_B):
+        if ctrl[t + k] != 0.0:
+            return True
+    return False
+
+
+@kernel
+def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law):
+    """dy of each tangent column += (df/db) db_j, right after rhs and rhs_jacobian at y (module docstring).
+    Returns False where the law's gradient is singular."""
+    if ctrl[K_CORR + C_ON] == 0.0 or ncol == 0:
+        return True
+    if y[X_S] >= ctrl[K_CORR + C_BLEND]:
+        return True
+    sd = y[X_SD]
+    sdd = aux[A_SDD]
+    ok, s_d0, s_dl, s_e0, s_el = _law_sensitivities(aux, pc, lp, w, mode, sd, law)
     sat = int(aux[A_SAT])
     plant = not (ctrl[K_NOMINAL] == 1.0 and sat == 0)
     for j in range(ncol):
         t = K_SIZE + N_B * j
-        nonzero = False
-        for k in range(N_B):
-            if ctrl[t + k] != 0.0:
-                nonzero = True
-        if not nonzero:
+        if not _has_db(ctrl, t):
             continue
-        for d in range(3):
-            for i in range(5):
-                acc = 0.0
-                for k in range(N_BERN):
-                    acc += ctrl[t + N_BERN * i + k] * w[W_CB + N_BERN * d + k]
-                w[_DR + 5 * d + i] = acc
-        dd0 = 0.0
-        ddl = 0.0
-        de0 = 0.0
-        del_ = 0.0
-        for i in range(5):
-            dv = (sd * sd * w[_DR + 10 + i] - w[W_JS + JS_DVQ + i] * w[_DR + i]
-                  - w[W_JS + JS_DVD + i] * sd * w[_DR + 5 + i])
-            w[_DV + i] = dv
-            n0 = w[W_N + i]
-            nl = w[W_N + 5 + i]
-            dd0 += n0 * w[_DR + 5 + i]
-            ddl += nl * w[_DR + 5 + i]
-            de0 += n0 * dv
-            del_ += nl * dv
+        dd0, ddl, de0, del_ = _reference_change(ctrl, t, w, sd)
         dsdd = s_d0 * dd0 + s_dl * ddl + s_e0 * de0 + s_el * del_
         for i in range(5):
             w[_DC + i] = w[_DR + 5 + i] * sdd + w[W_QD + PT_D1 + i] * dsdd + w[_DV + i]
@@ -181,3 +198,30 @@ def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law):
         dy[o + V_SD] += dsdd
     return ok
 
+
+@kernel
+def switch_guard_tangents(y, aux, pc, lp, ctrl, w, mode, ncol, law, out):
+    """out[j] = (dg/db) db_j, the correction's part of the change of law 2's switch guard
+    g = sddot^d - (u1 + u2) / 2 (copwalk.core.resets.switch_saltation) along tangent column j, right after
+    the field at the switch y (its scratch in w): the saltation's grad(g) . dx_j leaves out that b, a
+    constant state of the step, moves the guard too. The target (28) depends on s and sdot only; u1, u2
+    (30) on d0, dl, e0, el, whose change with db is :func:`_reference_change`'s. Zeros without the
+    correction, past s_c, or on a column without db."""
+    for j in range(ncol):
+        out[j] = 0.0
+    if ctrl[K_CORR + C_ON] == 0.0 or ncol == 0 or y[X_S] >= ctrl[K_CORR + C_BLEND]:
+        return
+    sd = y[X_SD]
+    ok, _, _, _, _ = _law_sensitivities(aux, pc, lp, w, mode, sd, law)
+    if not ok:
+        return
+    gr = W_JS + JS_GR
+    for j in range(ncol):
+        t = K_SIZE + N_B * j
+        if not _has_db(ctrl, t):
+            continue
+        dd0, ddl, de0, del_ = _reference_change(ctrl, t, w, sd)
+        out[j] = ((w[gr] - 0.5 * (w[gr + 12] + w[gr + 24])) * dd0
+                  + (w[gr + 1] - 0.5 * (w[gr + 13] + w[gr + 25])) * ddl
+                  + (w[gr + 2] - 0.5 * (w[gr + 14] + w[gr + 26])) * de0
+                  + (w[gr + 3] - 0.5 * (w[gr + 15] + w[gr + 27])) * del_)

@@ -71,7 +71,7 @@ from copwalk.core.step_table import (N_T, N_TS, T_ANKLE_X, T_ANKLE_Z, T_DURATION
                                      record_point, step_energy, update_stats)
 from copwalk.core.variational import GRAD_SHAPE, JAC_SHAPE, N_V, field
 from copwalk.core.correction import C_ON
-from copwalk.core.correction_tangents import clear_columns, run_ctrl
+from copwalk.core.correction_tangents import clear_columns, run_ctrl, switch_guard_tangents
 from copwalk.core.correction_tangents import start as correction_start
 
 # ---- a push (E_PHASE): one impulse at a given s of a given step -------------------------------------
@@ -272,8 +272,11 @@ def switch_or_push(loop, opt, work, run, row, event, mode, ground, s_push, mode_
     run.counts[C_RHS] += 2
     if grads is not None:
         if event == E_MODE and opt.ncol > 0:
-            # f_ev: the old branch's field at the switch, f the new one's (grads: either's)
-            switch_saltation(y, work.f_ev, f, grads, opt.ncol)
+            # f_ev: the old branch's field at the switch, f the new one's (grads: either's; the guard's
+            # dependence on the correction's coefficients from the field's scratch, before it is reused)
+            g_b = np.empty(opt.ncol)
+            switch_guard_tangents(y, aux, pc, lp, ctrl, work.w, mode, opt.ncol, law, g_b)
+            switch_saltation(y, work.f_ev, f, grads, opt.ncol, g_b)
             field(y, f, aux, pc, pp, coeffs, cop, lp, ctrl, work.w, RHS_FULL, mode, opt.ncol, opt.forced, jac, grads,
                   law)
     if not (all_finite(y) and all_finite(f)):

@@ -130,11 +130,14 @@ def impact_tangents(pp, coeffs, x, f, y, ncol, restart, lin, gcol):
 
 
 @kernel
-def switch_saltation(y, f_minus, f_plus, grads, ncol):
+def switch_saltation(y, f_minus, f_plus, grads, ncol, g_extra):
     """S = I + (f+ - f-) grad(g)^T / (grad(g) . f-) on the tangent columns, for a switch of law 2's
     branch; a no-op where sddot is continuous (f+ = f-). The only discontinuous switch is at the
     middle of the gap (pole of (29) inside the foot), g = sddot^d - (u1 + u2) / 2, whose gradient
-    comes from ``grads`` (target, u1, u2; copwalk.core.closed_loop_jacobian.rhs_jacobian)."""
+    comes from ``grads`` (target, u1, u2; copwalk.core.closed_loop_jacobian.rhs_jacobian).
+    ``g_extra`` (ncol,): the guard's change along each column through what is not in the state but
+    moves with it (the post-impact correction's coefficients,
+    copwalk.core.correction_tangents.switch_guard_tangents), added to grad(g) . dx."""
     jump = 0.0
     scale = 1.0
     for i in range(N_V):
@@ -157,6 +160,7 @@ def switch_saltation(y, f_minus, f_plus, grads, ncol):
         dot = 0.0
         for c in range(N_V):
             dot += grad[c] * y[o + c]
+        dot += g_extra[j]
         for i in range(N_V):
             k = i if i < 10 else (X_S if i == V_S else X_SD)
             y[o + i] += (f_plus[k] - f_minus[k]) * dot / den

@@ -17,7 +17,7 @@ J has six non-trivial rows (ddq and sddot); the others are dq/dt = dq and ds/dt 
 from __future__ import annotations
 
 from copwalk.core.biped import TB_M
-from copwalk.core.closed_loop import K_CORR, K_NOMINAL, N_X, W_C, W_JS, W_P, rhs
+from copwalk.core.closed_loop import JS_XQ, K_CORR, K_NOMINAL, N_X, W_C, W_JS, W_P, rhs
 from copwalk.core.correction import C_ON
 from copwalk.core.correction_tangents import add_field_tangents
 from copwalk.core.jit import nrt_free_jit
@@ -61,13 +61,15 @@ def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced
                 dy[o + V_SD] = acc
     if ctrl[K_CORR + C_ON] != 0.0:  # + (df/db) db_j: the correction's coefficients are constant states
         add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law)  # singular where rhs_jacobian is
-    if forced < ncol:  # + M_p^-1 e_5, solved in rhs_jacobian's scratch (free once it has returned)
+    if forced < ncol:  # + M_p^-1 e_5, solved in rhs_jacobian's b-space scratch (free once it has returned;
+        # JS_DVQ, JS_DVD stay for a switch's saltation, copwalk.core.correction_tangents.switch_guard_tangents)
         o = N_X + N_V * forced
+        fs = W_JS + JS_XQ
         for i in range(5):
-            w[W_JS + 25 + i] = 0.0
-        w[W_JS + 29] = 1.0
+            w[fs + 25 + i] = 0.0
+        w[fs + 29] = 1.0
         m_off = (W_C if ctrl[K_NOMINAL] == 1.0 else W_P) + TB_M
-        spd_solve_into(5, w, m_off, w, W_JS + 25, w, W_JS + 30, w, W_JS)
+        spd_solve_into(5, w, m_off, w, fs + 25, w, fs + 30, w, fs)
         for i in range(5):
-            dy[o + V_DQ + i] += w[W_JS + 30 + i]
+            dy[o + V_DQ + i] += w[fs + 30 + i]
     return code

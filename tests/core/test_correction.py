@@ -190,3 +190,37 @@ def test_the_monodromy_with_the_correction_and_a_plant_error_equals_central_diff
     J = fq.monodromy(problem, z)[0]
     J_fd, _ = fq.jacobian(problem, z, 1e-4)
     assert np.max(np.abs(J - J_fd)) < 1e-6 * np.max(np.abs(J))
+
+
+# A post-impact state whose corrected path sends the pole of (29) through the foot at s = 0.025 < s_c: law 2's
+# branch switches there at the middle of the gap, where sddot jumps (between the clamps at heel and toe, of
+# order 1e7 near the pole: an artificial state, found by a seeded search over e0, e1, that no walking gait
+# meets, but a step that completes and whose switch must carry the guard's dependence on b).
+SWITCH_E0 = [-0.031992961295482694, 0.06081170867893684, -0.14200694881000026, 0.0032295383931636823,
+             0.12400181153090653]
+SWITCH_E1 = [-0.07558925779611453, 0.07016027486303744, 0.8717880978505975, 1.1196346409535214, -0.7737533393616225]
+
+
+def test_a_law2_switch_inside_the_corrected_stretch_carries_the_guards_dependence_on_b():
+    from copwalk.analysis.simulate import no_push
+    from copwalk.core import hybrid as hy
+    from copwalk.core import step_table as st
+
+    cfg = load_config(None, ["control.law=2", "control.kvs=20", "control.correction=bezier"])
+    problem = Problem.from_config(cfg)
+    q0, d1, _ = problem.reference.point(0.0)
+    sd0 = problem.initial_state()[cl.X_SD]
+    z = np.concatenate([np.real(q0) + SWITCH_E0, (np.real(d1) + SWITCH_E1) * sd0])
+    x0 = problem.state(z[:5], z[5:], 0.0)
+    code, _, _, _, _, _, table, rec, *_ = hy.simulate_steps(
+        x0, 0.0, np.zeros(2), problem.pc, problem.pp, problem.reference.coeffs, problem.cop,
+        problem.closed_loop_lp, problem.ctrl, 1, fq.RTOL, fq.ATOL, cfg.sim.max_time, True, 0, np.zeros(1),
+        problem.restart, no_push(), *hy.tangent_work(0))
+    assert code == 0 and table[0, st.T_SWITCHES] >= 1
+    s, sdd = rec[st.TS_S], rec[st.TS_SDD]
+    jump = (sdd[:-1] * sdd[1:] < 0) & (np.minimum(np.abs(sdd[:-1]), np.abs(sdd[1:])) > 1e6)
+    assert np.any(jump) and np.all(s[:-1][jump] < cfg.control.blend)  # sddot jumps heel <-> toe before s_c
+    J, outcome, _ = fq.monodromy(problem, z)
+    J_fd, outcome_fd = fq.jacobian(problem, z, 1e-5)
+    assert outcome.label == outcome_fd.label == "completed"
+    assert np.max(np.abs(J - J_fd)) < 1e-5 * np.max(np.abs(J))  # 2.0e-6; without dg/db 0.94

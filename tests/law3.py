@@ -81,4 +81,5 @@ def registered():
         LAWS.pop(LAW_SERVO, None)
         core_laws.KERNELS.pop(LAW_SERVO, None)
         core_laws.COMPILED.pop(core_laws.STEP_KEYS.pop(LAW_SERVO, None), None)
-        zd_laws._ENTRIES.pop(LAW_SERVO, None)
+        for phased in (False, True):
+            zd_laws._ENTRIES.pop((LAW_SERVO, phased), None)

@@ -17,8 +17,10 @@ import numpy as np
 from numba import njit
 
 from copwalk.core.jit import kernel
-from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LP_CODE, LP_FLAGS, STEP_KEYS
-from copwalk.core.zd_table import C_S, row_dsddot, row_sddot
+from copwalk.core.biped import P_TOE_ANGLE
+from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LF_TRACKS_COP, LP_CODE, LP_FLAGS, STEP_KEYS
+from copwalk.core.toe import PHASE_TOE
+from copwalk.core.zd_table import C_PHASE, C_S, row_dsddot, row_sddot
 from copwalk.core.zero_dynamics import N_RC, _scratch, _step, integrate_step
 
 
@@ -71,17 +73,46 @@ class LawEntries(NamedTuple):
     dsddot_at_row: Callable  # (row, zeta, lp, l_min, l_max, natural): zd_table.row_dsddot
 
 
-_ENTRIES = {LAW_TRACK: LawEntries(_run_track, _batch_track, _at_row_track, _d_at_row_track),
-            LAW_MONITOR: LawEntries(_run_monitor, _batch_monitor, _at_row_monitor, _d_at_row_monitor)}
+# law 2 on a table with toe-roll rows: its step compiled under the negated key (zd_table.phased; a global,
+# so numba types it as a literal)
+LAW_MONITOR_PHASED = -LAW_MONITOR
+
+@kernel
+def _run_monitor_phased(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
+    return integrate_step(table, lp, LAW_MONITOR_PHASED, zeta0, l_min, l_max, record, var, p, coeffs, cop)
+
+
+@kernel
+def _batch_monitor_phased(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+    _batch(table, lp, LAW_MONITOR_PHASED, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+
+
+@kernel
+def _at_row_monitor_phased(row, zeta, lp, l_min, l_max):
+    return row_sddot(row, zeta, lp, LAW_MONITOR_PHASED, l_min, l_max)
+
+
+@kernel
+def _d_at_row_monitor_phased(row, zeta, lp, l_min, l_max, natural):
+    return row_dsddot(row, zeta, lp, LAW_MONITOR_PHASED, l_min, l_max, natural)
+
+
+# (code, phased) -> entries; a law that holds the CoP at l^d (law 1) gets the toe's CoP from l^d itself,
+# so it has one entry for both
+_ENTRIES = {(LAW_TRACK, False): LawEntries(_run_track, _batch_track, _at_row_track, _d_at_row_track),
+            (LAW_MONITOR, False): LawEntries(_run_monitor, _batch_monitor, _at_row_monitor, _d_at_row_monitor),
+            (LAW_MONITOR, True): LawEntries(_run_monitor_phased, _batch_monitor_phased, _at_row_monitor_phased,
+                                            _d_at_row_monitor_phased)}
 
 
 class UnknownLawError(ValueError):
     """A packed law whose code has no registered kernels, or whose flags are not its kernels'."""
 
 
-def law_entries(lp) -> LawEntries:
+def law_entries(lp, phased: bool = False) -> LawEntries:
     """The entry points of the law packed in ``lp`` (built on first use for a law registered outside
-    copwalk.core); an unregistered code, or flags that are not the registered kernels', is an error."""
+    copwalk.core), ``phased`` for a table with toe-roll rows (:func:`phased_table`); an unregistered
+    code, or flags that are not the registered kernels', is an error."""
     code = int(lp[LP_CODE].real)
     kernels = KERNELS.get(code)
     if kernels is None:
@@ -89,10 +120,16 @@ def law_entries(lp) -> LawEntries:
     if int(lp[LP_FLAGS].real) != kernels.flags:
         raise UnknownLawError(f"law {code}: packed flags {int(lp[LP_FLAGS].real)} are not its kernels' "
                               f"{kernels.flags}")
-    found = _ENTRIES.get(code)
+    phased = bool(phased) and not kernels.flags & LF_TRACKS_COP
+    found = _ENTRIES.get((code, phased))
     if found is None:
-        found = _ENTRIES[code] = _build_entries(STEP_KEYS[code])
+        found = _ENTRIES[code, phased] = _build_entries(-STEP_KEYS[code] if phased else STEP_KEYS[code])
     return found
+
+
+def phased_table(p) -> bool:
+    """Whether the zero dynamics' table of the packed robot ``p`` has toe-roll rows."""
+    return bool(p[P_TOE_ANGLE].real != 0.0)
 
 
 def _build_entries(code: int) -> LawEntries:
@@ -115,7 +152,7 @@ def _build_entries(code: int) -> LawEntries:
 
 def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
     """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant."""
-    return law_entries(lp).run(table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
+    return law_entries(lp, phased_table(p)).run(table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
 
 
 @kernel
@@ -143,15 +180,15 @@ def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
     s_ev = np.empty(n)
     z1 = np.empty(n, dtype=table.dtype)
     dur = np.empty(n, dtype=table.dtype)
-    law_entries(lp).batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    law_entries(lp, phased_table(p)).batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
     return codes, s_ev, z1, dur
 
 
 def sddot_at_row(row, zeta, lp, l_min, l_max):
     """(sddot, l, R_z, ok, natural branch, switch value) at one table row, for the law of ``lp``."""
-    return law_entries(lp).sddot_at_row(row, zeta, lp, l_min, l_max)
+    return law_entries(lp, row[C_PHASE] == PHASE_TOE).sddot_at_row(row, zeta, lp, l_min, l_max)
 
 
 def dsddot_at_row(row, zeta, lp, l_min, l_max, natural):
     """d sddot / d zeta at one table row in branch ``natural``, for the law of ``lp``."""
-    return law_entries(lp).dsddot_at_row(row, zeta, lp, l_min, l_max, natural)
+    return law_entries(lp, row[C_PHASE] == PHASE_TOE).dsddot_at_row(row, zeta, lp, l_min, l_max, natural)

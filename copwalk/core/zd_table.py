@@ -179,7 +179,7 @@ def kernels_of(law) -> LawKernels:
     error, never another law's kernels."""
     if not isinstance(law, types.IntegerLiteral):
         raise TypingError(f"the zero dynamics compiles one step per law: its code must be a literal, got {law}")
-    found = COMPILED.get(law.literal_value)
+    found = COMPILED.get(abs(law.literal_value))  # a negative key: the same law, phased (below)
     if found is None:
         raise TypingError(f"no zero-dynamics kernels registered for law code {law.literal_value}")
     return found
@@ -187,7 +187,7 @@ def kernels_of(law) -> LawKernels:
 
 def _registered(law) -> LawKernels:
     """The kernels of a compile key given as a Python int (the stubs' bodies, for NUMBA_DISABLE_JIT)."""
-    found = COMPILED.get(int(law))
+    found = COMPILED.get(abs(int(law)))
     if found is None:
         raise ValueError(f"no zero-dynamics kernels registered for law code {law}")
     return found
@@ -207,6 +207,20 @@ def _flag_test(bit: int, doc: str):
         return lambda law: on
     test.__doc__ = doc
     return test
+
+
+def phased(law):
+    """Whether the step is compiled for a table with toe-roll rows: the law's compile key negated
+    (copwalk.core.zd_laws.law_entries picks it for such a table). A constant in jitted code, so a flat
+    foot's step holds no test of the rows' sub-phase: a test in every RK4 stage, even on a register
+    flag, cost law 2's step 14-22 % (docs/compile.md)."""
+    return int(law) < 0
+
+
+@overload(phased, prefer_literal=True, inline="always", jit_options=_OVERLOAD_FLAGS)
+def _ol_phased(law):
+    on = kernels_of(law) is not None and law.literal_value < 0
+    return lambda law: on
 
 
 reads_speed = _flag_test(LF_READS_SPEED, "Whether the law's free branch reads sdot (LF_READS_SPEED).")
@@ -316,7 +330,7 @@ def _row_value(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     """The law's sddot at row r of R for zeta = sdot^2/2 (``sd``: :func:`_speed` of it): (sddot, ok,
     natural mode, switch value); in the toe sub-phase the CoP at the toe (a law that tracks l^d gets it
     from the row's l^d = l_max)."""
-    if not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
+    if phased(law) and not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
         return _toe_value(R, r, zeta, mode)
     return law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, False)
 
@@ -327,7 +341,7 @@ def _stage(R, r, zeta, sd, lp, law, l_min, l_max, mode):
     :func:`_row_rz`'s numbers without law 2's natural branch."""
     sd2 = 2.0 * zeta
     el = R[r, C_AL] * sd2 + R[r, C_GL]
-    if not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
+    if phased(law) and not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
         sdd, ok, _, _ = _toe_value(R, r, zeta, mode)
     else:
         sdd, ok, _, _ = law_row(R, r, zeta, sd, lp, law, l_min, l_max, mode, True)
@@ -363,7 +377,7 @@ def _dsdd(R, r, zeta, lp, law, l_min, l_max, mode, natural):
     """d sddot / d zeta at row r in the branch used (``mode``, or ``natural`` for MODE_NATURAL): the
     law's row_dsdd hook."""
     m = natural if mode == MODE_NATURAL else mode
-    if not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
+    if phased(law) and not tracks_cop(law) and R[r, C_PHASE] == PHASE_TOE:
         return R[r, C_UT1]
     return law_dsdd(R, r, zeta, lp, law, m)
 

@@ -22,7 +22,7 @@ from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
                                    C_PHASE, _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
-                                   table_row, tracks_cop)
+                                   phased, table_row, tracks_cop)
 
 
 # columns of a recorded step (one row per table point)
@@ -229,7 +229,7 @@ def _failed_trial(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R,
 def _needs_sub_steps(code: int) -> bool:
     """Whether a law's interval can need sub-steps: switches of branch, or a step shortened where its
     sddot reads sdot (LF_BRANCHES, LF_READS_SPEED)."""
-    return bool(COMPILED[code].flags & (LF_BRANCHES | LF_READS_SPEED))
+    return bool(COMPILED[abs(code)].flags & (LF_BRANCHES | LF_READS_SPEED))
 
 
 def _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, code,
@@ -246,7 +246,7 @@ def _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode):
     """The branch an interval starts in: a law with branches starts in its natural one where ``mode`` is
     MODE_NATURAL, a law without keeps its one mode (and compiles no :func:`_natural_mode`); chosen
     likewise, and inlined (a step's hot loop)."""
-    if not COMPILED[law].flags & LF_BRANCHES or mode != MODE_NATURAL:
+    if not COMPILED[abs(law)].flags & LF_BRANCHES or mode != MODE_NATURAL:
         return mode
     return _natural_mode(table, ra, zeta, lp, law, l_min, l_max)
 
@@ -397,7 +397,7 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
             # l^d, the only column an end may differ in; checked on s, so a grid whose intervals did not
             # abut would not reuse it)
             if (not tracks_cop(law) and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]
-                    and table[ra + 3, C_PHASE] == table[ra + 2, C_PHASE]):
+                    and (not phased(law) or table[ra + 3, C_PHASE] == table[ra + 2, C_PHASE])):
                 k0_next = sdd_b
                 rz_next = rz_b
         else:

@@ -206,7 +206,7 @@ def _workload(name: str):
 
             from copwalk.analysis.floquet import floquet
 
-            for law in LAWS:  # every registered law's closed loop (one compiled loop per law)
+            for law in LAWS:  # every registered law's closed loop (one for the core laws, one per law outside core)
                 cfg = load_config(None, {**fast, "control.law": law, "sim.steps": 1})
                 simulate(cfg)
                 floquet(cfg)  # the tangent specialisation of the loop: --full-order, the GSN

@@ -5,14 +5,16 @@ that docs/architecture.md's file count for a new law is true).
 For each law: the exact slope of the reduced map against central differences of the map, the closed
 loop against the zero dynamics on the cycle, the full-order dominant Floquet multiplier against the
 reduced slope, and the JSON summary and titles naming the law. Every law brings its closed-loop hooks
-(LawKernels.cl_sddot, cl_gradient), compiled into the full-order loop by its tag: a law without one is
-refused at its declaration, an unregistered code before anything runs, never run as another law."""
+(LawKernels.cl_sddot, cl_gradient), compiled into the full-order loop by its tag (laws 1 and 2 of
+copwalk.core share one loop, dispatched at run time on the code; law 3 has its own): a law without one
+is refused at its declaration, an unregistered code before anything runs, never run as another law."""
 
 from __future__ import annotations
 
 import json
 import math
 
+import numba
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -29,6 +31,7 @@ from copwalk.core import closed_loop as cl
 from copwalk.core import closed_loop_jacobian as clj
 from copwalk.core import hybrid as hy
 from copwalk.core import laws as core_laws
+from copwalk.core import status
 from copwalk.core import zd_laws
 from copwalk.core import zd_table as zt
 from copwalk.core.laws import LP_FLAGS, LawKernels
@@ -191,11 +194,12 @@ def test_the_closed_loop_refuses_an_unregistered_code_or_foreign_flags():
     lp[LP_FLAGS] = float(core_laws.LF_READS_SPEED)
     with pytest.raises(cl_laws.UnknownClosedLoopLaw, match="flags"):
         hy.simulate_steps(*args, lp, *rest)
-    assert cl_laws.tag_of(problem.lp).key == core_laws.STEP_KEYS[1]
     with pytest.raises(TypingError, match="pass its tag"):
         cl_laws.closed_loop_kernels(types.literal(1))
     with pytest.raises(TypingError, match="no closed-loop kernels registered for law key 9"):
         cl_laws.closed_loop_kernels(cl_laws.LawTagType(9))
+    with pytest.raises(TypingError, match="law key 1 is a core law's"):  # no loop of its own for a core law
+        cl_laws.closed_loop_kernels(cl_laws.LawTagType(1))
     # law 3's closed loop is its own hooks' (a servo on sdot), not another law's
     law = Problem.from_config(config(law3.LAW_SERVO))
     x = law.initial_state()
@@ -206,3 +210,34 @@ def test_the_closed_loop_refuses_an_unregistered_code_or_foreign_flags():
     jac, _, code = clj.closed_loop_jacobian(x, law.pc, law.pp, law.reference.coeffs, law.cop, law.lp, law.ctrl,
                                             core_laws.NATURAL)
     assert code == 0 and list(jac[5]) == [0.0] * 11 + [-kvs]
+
+
+def test_the_core_laws_share_one_loop_and_another_law_has_its_own():
+    """Laws 1 and 2 (copwalk.core) run in one compiled closed loop, their hooks chosen at run time by
+    lp's code; law 3 (registered outside copwalk.core) in its own, under its compile key."""
+    lps = {code: Problem.from_config(config(code)).lp for code in CODES}
+    tags = {code: cl_laws.tag_of(lp) for code, lp in lps.items()}
+    assert tags[1] is tags[2] and tags[1].key == cl_laws.CORE_KEY
+    assert numba.typeof(tags[1]) == numba.typeof(tags[2]) == cl_laws.LawTagType(cl_laws.CORE_KEY)
+    assert tags[law3.LAW_SERVO].key == core_laws.STEP_KEYS[law3.LAW_SERVO]
+    assert numba.typeof(tags[law3.LAW_SERVO]) != numba.typeof(tags[1])
+
+
+@pytest.mark.parametrize("code", [9, law3.LAW_SERVO])
+def test_the_core_loop_refuses_a_code_it_does_not_dispatch(code):
+    """Inside the core laws' loop a code other than 1 or 2 (an unknown one, or law 3, which has its own
+    loop) is SINGULAR with sddot NaN, never run as law 1 or 2 (tag_of refuses it before, so this is
+    the compiled dispatch itself, called with the core tag)."""
+    problem = Problem.from_config(config(1))
+    x = problem.initial_state()
+    core = cl_laws.tag_of(problem.lp)
+    ok_dx, _, ok_code = cl._closed_loop(x, problem.pc, problem.pp, problem.reference.coeffs, problem.cop, problem.lp,
+                                        problem.ctrl, core_laws.NATURAL, core)
+    assert ok_code == 0 and np.isfinite(ok_dx[cl.X_SD])  # law 1 at the same state: a number
+    lp = problem.lp.copy()
+    lp[core_laws.LP_CODE] = float(code)
+    args = (x, problem.pc, problem.pp, problem.reference.coeffs, problem.cop, lp, problem.ctrl, core_laws.NATURAL, core)
+    dx, _, status_code = cl._closed_loop(*args)
+    assert status_code == status.SINGULAR and np.isnan(dx[cl.X_SD])
+    _, _, status_code = clj._closed_loop_jacobian(*args)
+    assert status_code == status.SINGULAR

@@ -1,29 +1,46 @@
-"""The closed loop's law, chosen at compile time: every kernel of the full-order closed loop (the
-right-hand side, its Jacobian, the integrator and the hybrid loop) takes the law's *tag*, a value
-whose numba type is :class:`LawTagType` (the law's compile key,
-:func:`copwalk.core.laws.compile_key`), and :func:`law_sddot` / :func:`law_gradient` resolve it to the
+"""The closed loop's law, chosen by its tag: every kernel of the full-order closed loop (the right-hand
+side, its Jacobian, the integrator and the hybrid loop) takes the law's *tag*, a value whose numba
+type is :class:`LawTagType`, and :func:`law_sddot` / :func:`law_gradient` resolve the tag's type to the
 law's ``cl_sddot`` / ``cl_gradient`` hooks (:class:`copwalk.core.laws.LawKernels`) when the kernel is
-compiled, as the zero dynamics does with a literal code (:mod:`copwalk.core.zd_table`).
+compiled.
 
-Why a type of its own and not a literal integer: the closed loop carries its inputs in named tuples
+The contract, by where a law is defined:
+
+* the laws shipped in copwalk.core (:data:`copwalk.core.laws.CORE_LAWS`, laws 1 and 2) share one tag,
+  :data:`CORE_KEY`, and so one compiled closed loop: its hooks dispatch at run time on
+  ``lp[LP_CODE]`` between these laws' registered ``cl_sddot`` / ``cl_gradient`` (:func:`core_hooks`).
+  A code that is not one of them gives ``ok`` false (the rhs's SINGULAR, sddot NaN), never another
+  law's numbers; :func:`tag_of` has refused such a code before anything runs. One loop for both
+  because the tangent loop is most of a cold compile (docs/compile.md: a loop per law doubled it);
+* a law registered anywhere else (tests/law3.py) gets a tag of its own, keyed by its compile key
+  (:func:`copwalk.core.laws.compile_key`, a hash of its definition), so its hooks are compiled in
+  (inlined) and numba caches its loop under that key: a changed law never runs a stale loop, and
+  adding a law needs no edit here.
+
+Why a type and not a literal integer: the closed loop carries its inputs in named tuples
 (copwalk.core.hybrid.Loop), and numba drops a literal's value in a tuple; a type keeps it, and numba
-caches a kernel per type, so each law's loop is compiled (and cached) once, under its key: a law
-outside copwalk.core under a hash of its definition, never a stale loop. The tag is passed from
-Python (:func:`tag_of` of the packed ``lp``): an unregistered code, or flags that are not its
-kernels', is an error before anything runs, never another law.
+caches a kernel per type. The tag is passed from Python (:func:`tag_of` of the packed ``lp``): an
+unregistered code, or flags that are not its kernels', is an error before anything runs, never
+another law; an untagged or unregistered law type is a typing error.
 """
 
 from __future__ import annotations
+
+import functools
+from typing import Callable, NamedTuple
 
 from numba import types
 from numba.core.errors import TypingError
 from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
 
-from copwalk.core.laws import COMPILED, KERNELS, LP_CODE, LP_FLAGS, STEP_KEYS, LawKernels
+from copwalk.core.laws import (COMPILED, CORE_LAWS, KERNELS, LAW_MONITOR, LAW_TRACK, LP_CODE, LP_FLAGS, MODE_FREE,
+                               STEP_KEYS, LawKernels)
+
+CORE_KEY = 0  # the tag key of the laws in CORE_LAWS: one closed loop for them (never a compile key)
 
 
 class LawTag:
-    """A registered law's compile key, as a Python value for the closed loop's kernels."""
+    """A closed loop's law as a Python value for its kernels: :data:`CORE_KEY` or a law's compile key."""
 
     __slots__ = ("key",)
 
@@ -35,11 +52,11 @@ class LawTag:
 
 
 class LawTagType(types.Type):
-    """numba's type of a :class:`LawTag`: one per compile key (no runtime content)."""
+    """numba's type of a :class:`LawTag`: one per key (no runtime content)."""
 
     def __init__(self, key: int):
         self.law_key = int(key)
-        super().__init__(name=f"LawTag({self.law_key})")
+        super().__init__(name="LawTag(core)" if self.law_key == CORE_KEY else f"LawTag({self.law_key})")
 
 
 register_model(LawTagType)(models.OpaqueModel)
@@ -59,11 +76,19 @@ class UnknownClosedLoopLaw(ValueError):
     """A packed law whose code has no registered kernels, or whose flags are not its kernels'."""
 
 
-_TAGS: dict = {}  # compile key -> LawTag
+class ClosedLoopHooks(NamedTuple):
+    """What a tag's loop compiles in: its ``cl_sddot`` and ``cl_gradient`` (LawKernels' signatures)."""
+
+    cl_sddot: Callable
+    cl_gradient: Callable
+
+
+_TAGS: dict = {}  # key -> LawTag
 
 
 def tag_of(lp) -> LawTag:
-    """The tag of the law packed in ``lp``, for the closed loop's kernels."""
+    """The tag of the law packed in ``lp``, for the closed loop's kernels: :data:`CORE_KEY` for a law of
+    copwalk.core, its compile key for any other."""
     code = int(lp[LP_CODE].real)
     kernels = KERNELS.get(code)
     if kernels is None:
@@ -71,46 +96,83 @@ def tag_of(lp) -> LawTag:
     if int(lp[LP_FLAGS].real) != kernels.flags:
         raise UnknownClosedLoopLaw(f"law {code}: packed flags {int(lp[LP_FLAGS].real)} are not its kernels' "
                                    f"{kernels.flags}")
-    key = STEP_KEYS[code]
+    key = CORE_KEY if code in CORE_LAWS else STEP_KEYS[code]
     tag = _TAGS.get(key)
     if tag is None:
         tag = _TAGS[key] = LawTag(key)
     return tag
 
 
-def closed_loop_kernels(law) -> LawKernels:
-    """The registered kernels of a law given as a numba type (a :class:`LawTagType`); anything else, or
-    an unregistered key, is a typing error, never another law's kernels."""
-    if not isinstance(law, LawTagType):
-        raise TypingError(f"the closed loop compiles one loop per law: pass its tag (copwalk.core.cl_laws.tag_of), "
-                          f"got {law}")
-    found = COMPILED.get(law.law_key)
-    if found is None:
-        raise TypingError(f"no closed-loop kernels registered for law key {law.law_key}")
-    return found
-
-
 def _python(f):
     return getattr(f, "py_func", f)
 
 
-def _registered(law: LawTag) -> LawKernels:
-    """The kernels of a tag as a Python value (the stubs' bodies, for NUMBA_DISABLE_JIT)."""
-    found = COMPILED.get(law.key)
+_NAN = float("nan")
+
+
+@functools.cache
+def core_hooks() -> ClosedLoopHooks:
+    """The core laws' shared hooks: laws 1 and 2's registered ``cl_sddot`` / ``cl_gradient``, chosen at
+    run time by ``lp[LP_CODE]``; any other code is ``ok`` false (sddot NaN), never one of theirs."""
+    if CORE_LAWS != (LAW_TRACK, LAW_MONITOR):  # the dispatch below names each core law
+        raise TypeError(f"the core laws' closed loop dispatches on laws 1 and 2, not {CORE_LAWS}")
+    # the registered hooks as the jitted kernels they are (inline_kernel: inlined into the loop as ever)
+    track, monitor = COMPILED[LAW_TRACK], COMPILED[LAW_MONITOR]
+    track_sddot, monitor_sddot = track.cl_sddot, monitor.cl_sddot
+    track_gradient, monitor_gradient = track.cl_gradient, monitor.cl_gradient
+
+    def core_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
+        code = int(lp[LP_CODE].real)
+        if code == LAW_TRACK:
+            return track_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode)
+        if code == LAW_MONITOR:
+            return monitor_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode)
+        return 0.0 * d0 + _NAN, False, MODE_FREE, 0.0
+
+    def core_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
+        code = int(lp[LP_CODE].real)
+        if code == LAW_TRACK:
+            return track_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr)
+        if code == LAW_MONITOR:
+            return monitor_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs,
+                                    gr)
+        return False
+
+    return ClosedLoopHooks(core_sddot, core_gradient)
+
+
+def _hooks(key: int, error) -> ClosedLoopHooks:
+    if key == CORE_KEY:
+        return core_hooks()
+    if key in CORE_LAWS:  # a core law's compile key is its code: its loop is the core tag's
+        raise error(f"law key {key} is a core law's: its closed loop is the core laws' (CORE_KEY)")
+    found = COMPILED.get(key)
     if found is None:
-        raise UnknownClosedLoopLaw(f"no closed-loop kernels registered for law key {law.key}")
-    return found
+        raise error(f"no closed-loop kernels registered for law key {key}")
+    return ClosedLoopHooks(_python(found.cl_sddot), _python(found.cl_gradient))
+
+
+def closed_loop_kernels(law) -> ClosedLoopHooks:
+    """The hooks compiled into the loop of a law given as a numba type (a :class:`LawTagType`): the core
+    laws' dispatch for :data:`CORE_KEY`, a registered law's own for its compile key; anything else, or
+    an unregistered key, is a typing error, never another law's hooks."""
+    if not isinstance(law, LawTagType):
+        raise TypingError(f"the closed loop compiles one loop per tag: pass its tag (copwalk.core.cl_laws.tag_of), "
+                          f"got {law}")
+    return _hooks(law.law_key, TypingError)
 
 
 def law_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
-    """The law's cl_sddot hook for its tag ``law``: (sddot, ok, natural mode, switch value)."""
-    return _python(_registered(law).cl_sddot)(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode)
+    """The tag ``law``'s cl_sddot: (sddot, ok, natural mode, switch value). (This Python body runs only
+    under NUMBA_DISABLE_JIT; compiled, the overload below inlines the hook.)"""
+    return _hooks(law.key, UnknownClosedLoopLaw).cl_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max,
+                                                          mode)
 
 
 def law_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
-    """The law's cl_gradient hook for its tag ``law``: ok."""
-    return _python(_registered(law).cl_gradient)(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max,
-                                                 m, w, g, gs, gr)
+    """The tag ``law``'s cl_gradient: ok."""
+    return _hooks(law.key, UnknownClosedLoopLaw).cl_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc,
+                                                             l_min, l_max, m, w, g, gs, gr)
 
 
 _FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
@@ -119,9 +181,9 @@ _FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
 # the hook's own Python body is the implementation, inlined (as copwalk.core.zd_table's row hooks)
 @overload(law_sddot, inline="always", jit_options=_FLAGS)
 def _ol_law_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
-    return _python(closed_loop_kernels(law).cl_sddot)
+    return closed_loop_kernels(law).cl_sddot
 
 
 @overload(law_gradient, inline="always", jit_options=_FLAGS)
 def _ol_law_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max, m, w, g, gs, gr):
-    return _python(closed_loop_kernels(law).cl_gradient)
+    return closed_loop_kernels(law).cl_gradient

@@ -18,10 +18,11 @@ The contract of a law's kernels (what copwalk.problem.laws.ControlLaw registers)
   hooks, under :func:`compile_key`, so a law defined outside copwalk.core brings its own jitted row
   kernels);
 * the closed loop's sddot at the state and its gradient, the hooks ``cl_sddot`` and ``cl_gradient`` of
-  :class:`LawKernels`: chosen at compile time too (:mod:`copwalk.core.cl_laws`: the closed loop's
-  kernels take the law's tag, whose numba type is its compile key), so that a law defined outside
-  copwalk.core runs the full-order analyses with no edit here; an unregistered code is an error,
-  never another law.
+  :class:`LawKernels`, compiled into the closed loop by the law's tag (:mod:`copwalk.core.cl_laws`):
+  the laws of :data:`CORE_LAWS` share one loop, which chooses between their hooks at run time by
+  ``lp[LP_CODE]``; a law defined outside copwalk.core gets a loop of its own (its tag's numba type
+  is its compile key), so it runs the full-order analyses with no edit here; an unregistered code is
+  an error, never another law.
 
 (The zero dynamics tabulates law 2's heel and toe values (30), affine in sdot^2 at a point of the
 path, and calls :func:`law2_branch` with them.)
@@ -98,7 +99,8 @@ class LawKernels(NamedTuple):
         branches may put its branches' gradients (target, heel, toe) in w[gr:gr + 36] (zeroed before),
         which the saltation at a switch reads.
 
-    ``law`` is the law's code (a literal) or its closed-loop tag (copwalk.core.cl_laws). The hooks'
+    ``law`` is the law's code (a literal) or its closed-loop tag (copwalk.core.cl_laws: for the core
+    laws the one tag they share, so a core law's hook must not tell the laws apart by it). The hooks'
     Python bodies are inlined into the step, so they take exactly these argument names, allocate
     nothing and call only jitted kernels; a plain function or a numba dispatcher (its ``py_func``) will
     do."""

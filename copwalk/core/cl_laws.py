@@ -34,7 +34,7 @@ from numba.core.errors import TypingError
 from numba.extending import NativeValue, models, overload, register_model, typeof_impl, unbox
 
 from copwalk.core.laws import (COMPILED, CORE_LAWS, KERNELS, LAW_MONITOR, LAW_TRACK, LP_CODE, LP_FLAGS, MODE_FREE,
-                               STEP_KEYS, LawKernels)
+                               STEP_KEYS)
 
 CORE_KEY = 0  # the tag key of the laws in CORE_LAWS: one closed loop for them (never a compile key)
 
@@ -178,7 +178,8 @@ def law_gradient(lp, law, sd, d0, dl, e0, el, l_d, dl_d, dsc, d2sc, l_min, l_max
 _FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
 
 
-# the hook's own Python body is the implementation, inlined (as copwalk.core.zd_table's row hooks)
+# the implementation, inlined: a law's own hook's Python body (as copwalk.core.zd_table's row hooks), or the
+# core laws' run-time dispatch (core_hooks)
 @overload(law_sddot, inline="always", jit_options=_FLAGS)
 def _ol_law_sddot(lp, law, sc, dsc, sd, d0, dl, e0, el, l_d, l_min, l_max, mode):
     return closed_loop_kernels(law).cl_sddot

@@ -335,8 +335,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     max-norm). ``y_end`` is the post-impact state for COMPLETED, else the state at the event. ``rec``
     is empty unless ``record``; it holds each step's start, every accepted point and the event points.
 
-    The law of ``lp`` is compiled in (its tag, copwalk.core.cl_laws.tag_of): one loop per law, and an
-    unregistered law is an error here, before anything runs.
+    The law of ``lp`` is compiled in (its tag, copwalk.core.cl_laws.tag_of): one loop for the core laws, one
+    per law outside core, and an unregistered law is an error here, before anything runs.
     """
     return _simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol, atol, t_max, record, ncol,
                            ground, restart, push, jac, grads, tag_of(lp))

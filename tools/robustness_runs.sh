@@ -94,3 +94,9 @@ copwalk mfpt --curve 1 --sigma 0.006 --set sim.restart=projection --set mfpt.bin
     --workers 1 -o results/mfpt-restart-projection.h5
 python tools/robustness_tables.py results/mfpt-restart-projection.h5 results/mfpt-restart-paper.h5 \
     results/mfpt-eps01.h5 results/mfpt-small.h5
+# issue 27: finite pushes at mu = 1 (the same table as mu = 0.7's)
+copwalk push --set terrain.friction=1 --workers $W -o results/push-mu-1.h5
+for D in 0.05 0.2; do
+    copwalk push --set push.duration=$D --set terrain.friction=1 --workers $W -o results/push-d$D-mu-1.h5
+done
+python tools/push_finite_table.py results/push-mu-1.h5 results/push-d0.05-mu-1.h5 results/push-d0.2-mu-1.h5

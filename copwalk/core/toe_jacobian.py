@@ -35,8 +35,8 @@ from copwalk.core.jit import kernel
 from copwalk.core.linalg import spd_solve_into
 from copwalk.core.path import PT_D1, PT_D2, PT_D3, PT_Q, PT_SIZE, path_into
 from copwalk.core.toe import FA_D1, FA_D2, FA_D3, FA_Q, FA_SIZE, foot_angle_into
-from copwalk.core.toe_loop import N_AUXT, N_XT, WT_SIZE, X_DQF, X_QF, pivot_rhs
-from copwalk.core.toe_model import TT_ANK, TT_B5, TT_H, TT_M, TT_SIZE, Y_DQ, Y_DQF, Y_Q, Y_QF, toe_terms
+from copwalk.core.toe_loop import N_AUXT, N_XT, WT_SIZE, X_DQF, X_QF, pivot_rhs, toe_coordinates_into
+from copwalk.core.toe_model import TT_ANK, TT_B5, TT_H, TT_M, TT_SIZE, Y_DQ, toe_terms
 
 CS_H = 1e-30  # imaginary step (no subtraction: any tiny value)
 
@@ -116,13 +116,7 @@ def pivot_field_into(x, psi, ref, pc, pp, ctrl, tq_sat, sat, late, w, dx):
     dtype of x, w and dx. The joints in the bit mask ``sat`` get the constant torques tq_sat (saturated)."""
     sd = x[X_SD]
     y = FW_Y
-    w[y + Y_QF] = x[X_QF]
-    w[y + Y_DQF] = x[X_DQF]
-    for i in range(5):
-        w[y + Y_Q + i] = x[X_Q + i]
-        w[y + Y_DQ + i] = x[X_DQ + i]
-    w[y + Y_Q + 4] -= x[X_QF]
-    w[y + Y_DQ + 4] -= x[X_DQF]
+    toe_coordinates_into(x, w, y)
     toe_terms(pc, w, y, w, FW_C)
     inv_eps2 = 1.0 / (ctrl[K_EPS] * ctrl[K_EPS])
     for k in range(6):
@@ -244,13 +238,7 @@ def swing_height_gradient(pc, x, pivoting):
         xc[j] += 1j * CS_H
         if pivoting == 1:
             y = FW_Y
-            w[y + Y_QF] = xc[X_QF]
-            w[y + Y_DQF] = xc[X_DQF]
-            for i in range(5):
-                w[y + Y_Q + i] = xc[X_Q + i]
-                w[y + Y_DQ + i] = xc[X_DQ + i]
-            w[y + Y_Q + 4] -= xc[X_QF]
-            w[y + Y_DQ + 4] -= xc[X_DQF]
+            toe_coordinates_into(xc, w, y)
             toe_terms(pc, w, y, w, FW_C)
             g = w[FW_C + TT_ANK + 1] + w[FW_C + TT_B5 + TB_SWING] - pc[P_HP]
         else:

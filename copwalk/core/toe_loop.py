@@ -81,6 +81,19 @@ WT_SIZE = WT_FA + FA_SIZE
 
 
 @kernel
+def toe_coordinates_into(x, w, o):
+    """The state x (N_XT: q, dq, ..., q_f, dq_f) as the toe model reads it, into w[o:o + N_Y]: Q = (q_f,
+    q) and dQ, the ankle (q5) measured from the foot's normal."""
+    w[o + Y_QF] = x[X_QF]
+    w[o + Y_DQF] = x[X_DQF]
+    for i in range(5):
+        w[o + Y_Q + i] = x[X_Q + i]
+        w[o + Y_DQ + i] = x[X_DQ + i]
+    w[o + Y_Q + 4] -= x[X_QF]
+    w[o + Y_DQ + 4] -= x[X_DQF]
+
+
+@kernel
 def _finite_time(e, de, ctrl):
     """psi of eq. (19) for error e = q - q^d and de = dq - q^d' sdot, regularised as in the flat loop
     (copwalk.core.closed_loop.rhs)."""
@@ -101,14 +114,7 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
     (N_XT); returns a status code (SINGULAR on an exactly zero denominator, else COMPLETED)."""
     s = x[X_S]
     sd = x[X_SD]
-    # the state as the toe model reads it: Q = (q_f, q), dQ
-    w[WT_Y + Y_QF] = x[X_QF]
-    w[WT_Y + Y_DQF] = x[X_DQF]
-    for i in range(5):
-        w[WT_Y + Y_Q + i] = x[X_Q + i]
-        w[WT_Y + Y_DQ + i] = x[X_DQ + i]
-    w[WT_Y + Y_Q + 4] -= x[X_QF]  # the ankle from the foot's normal
-    w[WT_Y + Y_DQ + 4] -= x[X_DQF]
+    toe_coordinates_into(x, w, WT_Y)
     toe_terms(pc, w, WT_Y, w, WT_C)
     path_into(coeffs, s, w, WT_QD)
     foot_angle_into(pc[P_TOE_START], pc[P_TOE_ANGLE], s, RIGHT, w, WT_FA)  # at s_r: the rotation's side
@@ -264,13 +270,7 @@ def pivot_closed_loop(x, pc, pp, coeffs, ctrl):
 def pivot_energy(p, x):
     """Kinetic (rotors included) and potential energy of the pivoting robot at state x (N_XT)."""
     y = np.empty(N_Y)
-    y[Y_QF] = x[X_QF]
-    y[Y_DQF] = x[X_DQF]
-    for i in range(5):
-        y[Y_Q + i] = x[X_Q + i]
-        y[Y_DQ + i] = x[X_DQ + i]
-    y[Y_Q + 4] -= x[X_QF]
-    y[Y_DQ + 4] -= x[X_DQF]
+    toe_coordinates_into(x, y, 0)
     w = np.zeros(TT_SIZE)
     toe_terms(p, y, 0, w, 0)
     kinetic = 0.0

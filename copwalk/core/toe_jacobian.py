@@ -9,8 +9,10 @@ the Jacobian is the chain rule
     df/dx_j = d/dh Im f(x + i h e_j, psi + i h dpsi/dx_j) / h,
 
 dpsi/dx exact (copwalk.core.closed_loop_jacobian.dsig: the derivative of whichever evaluation sig used)
-and everything else by complex step through :func:`pivot_field_into` (pivot_rhs's equations with psi
-given, in the buffers' dtype: the same kernels, toe_terms, model_terms, spd_solve_into, on complex128).
+and everything else by complex step through copwalk.core.toe_loop.pivot_field_into, the one kernel of
+the pivot law's equations: pivot_rhs evaluates psi and calls it, the complex step holds psi given (in
+the buffers' dtype: the same kernels, toe_terms, model_terms, spd_solve_into, a finite push's force,
+on complex128).
 The path and the foot angle enter as their s-Taylor polynomials r + i h r' (their values and
 derivatives from path_into and foot_angle_into, real), taken on the rotation's side of s_r, where
 q_f^d'' jumps. Exact to round-off: no difference step.
@@ -25,33 +27,19 @@ from __future__ import annotations
 
 import numpy as np
 
-from copwalk.core.biped import P_HP, P_TOE_ANGLE, P_TOE_START, TB_H, TB_M, TB_SIZE, TB_SWING, cop_coefficients_into, model_terms
-from copwalk.core.closed_loop import (A_SAT, A_TQ, K_ANKLE_BIAS, K_C_B, K_C_NU, K_C_PHI, K_DELTA, K_EPS, K_NOMINAL, K_NU,
-                                      K_P_B, K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, N_X, X_DQ, X_Q, X_S, X_SD,
-                                      X_W, sig)
+from copwalk.core.biped import P_HP, P_TOE_ANGLE, P_TOE_START, TB_SWING, cop_coefficients_into, model_terms
+from copwalk.core.closed_loop import (K_C_B, K_C_NU, K_C_PHI, K_DELTA, K_EPS, K_NU, K_P_B, K_P_NU, K_P_PHI, K_SER_B,
+                                      K_SER_NU, K_SER_PHI, N_X, X_DQ, X_Q, X_S, X_SD, X_W, sig)
 from copwalk.core.closed_loop_jacobian import dsig
 from copwalk.core.cop import RIGHT
 from copwalk.core.jit import kernel
-from copwalk.core.linalg import spd_solve_into
 from copwalk.core.path import PT_D1, PT_D2, PT_D3, PT_Q, PT_SIZE, path_into
 from copwalk.core.toe import FA_D1, FA_D2, FA_D3, FA_Q, FA_SIZE, foot_angle_into
-from copwalk.core.toe_loop import N_AUXT, N_XT, WT_SIZE, X_DQF, X_QF, pivot_rhs, toe_coordinates_into
-from copwalk.core.toe_model import TT_ANK, TT_B5, TT_H, TT_M, TT_SIZE, Y_DQ, toe_terms
+from copwalk.core.toe_loop import (N_XT, WT_C, WT_P, WT_PSI, WT_RD, WT_SIZE, WT_Y, X_DQF, X_QF, pivot_field_into,
+                                   toe_coordinates_into)
+from copwalk.core.toe_model import TT_ANK, TT_B5, toe_terms
 
 CS_H = 1e-30  # imaginary step (no subtraction: any tiny value)
-
-# ---- workspace of pivot_field_into (complex in a complex-step run) ------------------------------------
-FW_C = 0  # controller's toe-model block (TT_*)
-FW_P = TT_SIZE  # plant's: the 6-DoF block, or the flat model's (TB_*) in the late mode
-FW_Y = FW_P + max(TT_SIZE, TB_SIZE)  # Q, dQ (12)
-FW_RD = FW_Y + 12  # Q^d' (6)
-FW_V = FW_RD + 6  # V (6)
-FW_DDQ = FW_V + 6  # ddQ^d (6)
-FW_TQ = FW_DDQ + 6  # Gamma (5)
-FW_B = FW_TQ + 5  # right-hand side of the plant's solve (6)
-FW_A = FW_B + 6  # the plant's accelerations (6)
-FW_L = FW_A + 6  # Cholesky factor (36)
-FW_SIZE = FW_L + 36
 
 
 @kernel
@@ -110,97 +98,21 @@ def finite_time_into(x, ref, ctrl, psi, dpsi):
 
 
 @kernel
-def pivot_field_into(x, psi, ref, pc, pp, ctrl, tq_sat, sat, late, w, dx):
-    """dx/dt of the pivoting loop (N_XT; ``late``: of the flat plant under the pivot law, N_X) with the
-    finite-time terms ``psi`` given and ref = (r, r', r'') (3, 6) at s: pivot_rhs's equations in the
-    dtype of x, w and dx. The joints in the bit mask ``sat`` get the constant torques tq_sat (saturated)."""
-    sd = x[X_SD]
-    y = FW_Y
-    toe_coordinates_into(x, w, y)
-    toe_terms(pc, w, y, w, FW_C)
-    inv_eps2 = 1.0 / (ctrl[K_EPS] * ctrl[K_EPS])
-    for k in range(6):
-        w[FW_V + k] = ref[2, k] * sd * sd + psi[k] * inv_eps2
-        w[FW_RD + k] = ref[1, k]
-    w[FW_V + 5] -= w[FW_V]
-    w[FW_RD + 5] -= w[FW_RD]
-    num = w[FW_C + TT_H]
-    den = 0.0 * num
-    for k in range(6):
-        num += w[FW_C + TT_M + k] * w[FW_V + k]
-        den += w[FW_C + TT_M + k] * w[FW_RD + k]
-    sdd = -num / den
-    for k in range(6):
-        w[FW_DDQ + k] = w[FW_RD + k] * sdd + w[FW_V + k]
-    for i in range(5):
-        acc = w[FW_C + TT_H + 1 + i]
-        for k in range(6):
-            acc += w[FW_C + TT_M + 6 * (1 + i) + k] * w[FW_DDQ + k]
-        w[FW_TQ + i] = acc
-    w[FW_TQ + 4] += ctrl[K_ANKLE_BIAS]
-    for i in range(5):
-        if (sat >> i) & 1:
-            w[FW_TQ + i] = tq_sat[i]
-    dx[X_S] = sd
-    dx[X_SD] = sdd
-    power = 0.0 * num
-    if late == 1:  # the flat plant at q_f = 0: M ddq = Gamma - h
-        model_terms(pp, x, X_Q, w, FW_P)
-        for i in range(5):
-            w[FW_B + i] = w[FW_TQ + i] - w[FW_P + TB_H + i]
-        spd_solve_into(5, w, FW_P + TB_M, w, FW_B, w, FW_A, w, FW_L)
-        for i in range(5):
-            dx[X_Q + i] = x[X_DQ + i]
-            dx[X_DQ + i] = w[FW_A + i]
-            power += w[FW_TQ + i] * x[X_DQ + i]
-        dx[X_W] = power
-        return
-    if ctrl[K_NOMINAL] == 1.0 and sat == 0:
-        for k in range(6):
-            w[FW_A + k] = w[FW_DDQ + k]
-    else:
-        toe_terms(pp, w, y, w, FW_P)
-        w[FW_B] = -w[FW_P + TT_H]
-        for i in range(5):
-            w[FW_B + 1 + i] = w[FW_TQ + i] - w[FW_P + TT_H + 1 + i]
-        spd_solve_into(6, w, FW_P + TT_M, w, FW_B, w, FW_A, w, FW_L)
-    for i in range(5):
-        dx[X_Q + i] = x[X_DQ + i]
-        dx[X_DQ + i] = w[FW_A + 1 + i]
-        power += w[FW_TQ + i] * w[y + Y_DQ + i]
-    dx[X_DQ + 4] += w[FW_A]
-    dx[X_W] = power
-    dx[X_QF] = x[X_DQF]
-    dx[X_DQF] = w[FW_A]
-
-
-@kernel
 def pivot_jacobian(x, pc, pp, coeffs, ctrl, late):
     """(df/dx, f) of the pivoting loop at x (N_XT; ``late`` = 1: the flat plant under the pivot law at
-    the flat state x (N_X), the foot held at q_f = dq_f = 0), exact (module docstring); the W column is
-    zero (nothing reads W)."""
+    the flat state x (N_X), the foot held at q_f = dq_f = 0), with a finite push's force (ctrl's
+    K_PUSH_*), exact (module docstring); the W column is zero (nothing reads W)."""
     n = N_X if late == 1 else N_XT
     xr = np.zeros(N_XT)
     for j in range(n):
         xr[j] = x[j]
-    # the real run: the saturated joints and their torques, as pivot_rhs clips them
-    dxr = np.empty(N_XT)
-    aux = np.empty(N_AUXT)
-    wr = np.zeros(WT_SIZE)
-    pivot_rhs(xr, dxr, aux, pc, pp, coeffs, ctrl, wr)
-    sat = int(aux[A_SAT])
-    tq_sat = np.empty(5)
-    for i in range(5):
-        tq_sat[i] = aux[A_TQ + i]
     ref = np.empty((4, 6))
     pivot_reference_into(pc, coeffs, xr[X_S], ref)
     psi = np.empty(6)
     dpsi = np.empty((6, N_XT))
     finite_time_into(xr, ref, ctrl, psi, dpsi)
     xc = np.empty(N_XT, dtype=np.complex128)
-    psic = np.empty(6, dtype=np.complex128)
-    refc = np.empty((3, 6), dtype=np.complex128)
-    w = np.zeros(FW_SIZE, dtype=np.complex128)
+    w = np.zeros(WT_SIZE, dtype=np.complex128)
     dxc = np.zeros(N_XT, dtype=np.complex128)
     jac = np.zeros((n, n))
     f = np.empty(n)
@@ -212,10 +124,11 @@ def pivot_jacobian(x, pc, pp, coeffs, ctrl, late):
         xc[j] += 1j * CS_H
         ds = CS_H if j == X_S else 0.0
         for k in range(6):
-            psic[k] = psi[k] + 1j * CS_H * dpsi[k, j]
+            w[WT_PSI + k] = psi[k] + 1j * CS_H * dpsi[k, j]
             for r in range(3):
-                refc[r, k] = ref[r, k] + 1j * ds * ref[r + 1, k]
-        pivot_field_into(xc, psic, refc, pc, pp, ctrl, tq_sat, sat, late, w, dxc)
+                w[WT_RD + 6 * r + k] = ref[r, k] + 1j * ds * ref[r + 1, k]
+        # a saturated torque is the limit, a constant (the clip reads the real part: the real run's)
+        pivot_field_into(xc, pc, pp, ctrl, late, w, dxc)
         for i in range(n):
             jac[i, j] = dxc[i].imag / CS_H
             f[i] = dxc[i].real
@@ -229,7 +142,7 @@ def swing_height_gradient(pc, x, pivoting):
     q_f); flat, the flat loop's (TB_SWING, in q)."""
     grad = np.zeros(N_XT)
     xc = np.zeros(N_XT, dtype=np.complex128)
-    w = np.zeros(FW_SIZE, dtype=np.complex128)
+    w = np.zeros(WT_SIZE, dtype=np.complex128)
     cols = 6 if pivoting == 1 else 5
     for jj in range(cols):
         j = X_QF if jj == 5 else X_Q + jj
@@ -237,13 +150,12 @@ def swing_height_gradient(pc, x, pivoting):
             xc[i] = x[i] if pivoting == 1 or i < N_X else 0.0
         xc[j] += 1j * CS_H
         if pivoting == 1:
-            y = FW_Y
-            toe_coordinates_into(xc, w, y)
-            toe_terms(pc, w, y, w, FW_C)
-            g = w[FW_C + TT_ANK + 1] + w[FW_C + TT_B5 + TB_SWING] - pc[P_HP]
+            toe_coordinates_into(xc, w, WT_Y)
+            toe_terms(pc, w, WT_Y, w, WT_C)
+            g = w[WT_C + TT_ANK + 1] + w[WT_C + TT_B5 + TB_SWING] - pc[P_HP]
         else:
-            model_terms(pc, xc, X_Q, w, FW_P)
-            g = w[FW_P + TB_SWING]
+            model_terms(pc, xc, X_Q, w, WT_P)
+            g = w[WT_P + TB_SWING]
         grad[j] = g.imag / CS_H
     return grad
 
@@ -255,7 +167,7 @@ def cop_guard_gradient(pp, x, ddq, dddq, lever):
     dq, the plant's ddq and its exact Jacobian dddq (5, N_X); also the guard's value."""
     grad = np.zeros(N_X)
     xc = np.zeros(10, dtype=np.complex128)
-    w = np.zeros(FW_SIZE, dtype=np.complex128)
+    w = np.zeros(WT_SIZE, dtype=np.complex128)
     c = np.zeros(12, dtype=np.complex128)
     value = 0.0
     for j in range(N_X):
@@ -265,8 +177,8 @@ def cop_guard_gradient(pp, x, ddq, dddq, lever):
             xc[i] = x[i]
         if j < 10:
             xc[j] += 1j * CS_H
-        model_terms(pp, xc, 0, w, FW_P)
-        cop_coefficients_into(pp, w, FW_P, c, 0)
+        model_terms(pp, xc, 0, w, WT_P)
+        cop_coefficients_into(pp, w, WT_P, c, 0)
         num = c[10]
         den = c[11]
         for k in range(5):

@@ -35,19 +35,19 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, P_TOE_ANGLE, P_TOE_START, TB_SWING
+from copwalk.core.biped import P_G, P_HP, P_LMAX, P_MASS, P_TOE_ANGLE, P_TOE_START, TB_H, TB_M, TB_SWING, model_terms
 from copwalk.core.closed_loop import (A_COP, A_DDQ, A_ERR, A_GMODE, A_HEEL, A_LPLAN, A_MODE, A_POWER, A_RX, A_RZ,
-                                      A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
+                                      A_SAT, A_SDD, A_SING, A_SWING, A_TOE, A_TQ, E_FELL, E_HEEL, E_IMPACT,
                                       E_MISSED, E_MODE, E_SING, E_SLIP, E_TOE, E_TOOK_OFF, K_ANKLE_BIAS, K_C_B, K_C_NU,
                                       K_C_PHI, K_DELTA, K_EPS, K_IMPACT_H, K_MISSED_S, K_NOMINAL, K_NU, K_P_B,
                                       K_MU, K_P_NU, K_P_PHI, K_SER_B, K_SER_NU, K_SER_PHI, K_SING_TOL, K_TQ_LIMIT, N_AUX,
-                                      N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, saturate_torques, sig)
+                                      N_EV, N_X, X_DQ, X_Q, X_S, X_SD, X_W, sig)
 from copwalk.core.closed_loop import K_PUSH_FX, K_PUSH_FZ, K_PUSH_POINT
 from copwalk.core.cop import RIGHT
 from copwalk.core.jit import kernel
 from copwalk.core.laws import MODE_FREE
 from copwalk.core.linalg import spd_solve_into
-from copwalk.core.push_force import add_pivot_force
+from copwalk.core.push_force import add_generalised_force, add_pivot_force
 from copwalk.core.path import PT_D1, PT_D2, PT_Q, PT_SIZE, path_into
 from copwalk.core.toe import FA_D1, FA_D2, FA_Q, FA_SIZE, foot_angle_into
 from copwalk.core.toe_model import (N_Y, TT_ANK, TT_B5, TT_G, TT_H, TT_M, TT_SIZE, Y_DQ, Y_DQF, Y_Q, Y_QF, heel_height,
@@ -77,7 +77,10 @@ WT_B = WT_DDQ + 6  # right-hand side of the plant's solve (6)
 WT_L = WT_B + 6  # Cholesky factor (36)
 WT_R = WT_L + 36  # toe reaction (2)
 WT_FA = WT_R + 2  # q_f^d and its s-derivatives (copwalk.core.toe.FA_*)
-WT_SIZE = WT_FA + FA_SIZE
+WT_PSI = WT_FA + FA_SIZE  # psi of eq. (19) on (q_f, q) (6), pivot_field_into's input
+WT_RDQ = WT_PSI + 6  # Q^d' in Q's order (6)
+WT_TQ = WT_RDQ + 6  # Gamma (5)
+WT_SIZE = WT_TQ + 5
 
 
 @kernel
@@ -109,74 +112,86 @@ def _finite_time(e, de, ctrl):
 
 
 @kernel
-def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
-    """dx/dt and the auxiliary outputs (``A_*``, N_AUXT) of the pivoting closed loop at state x
-    (N_XT); returns a status code (SINGULAR on an exactly zero denominator, else COMPLETED)."""
-    s = x[X_S]
+def clip_torques(w, o, lim):
+    """Clip the five torques w[o:o + 5] to |Gamma_i| <= lim (on the real part: a complex step's
+    clipped torque is the constant lim) and return the bit mask of the saturated joints, as
+    copwalk.core.closed_loop.saturate_torques."""
+    sat = 0
+    if lim < np.inf:
+        for i in range(5):
+            if w[o + i].real > lim:
+                w[o + i] = lim
+                sat |= 1 << i
+            elif w[o + i].real < -lim:
+                w[o + i] = -lim
+                sat |= 1 << i
+    return sat
+
+
+@kernel
+def pivot_field_into(x, pc, pp, ctrl, late, w, dx):
+    """dx/dt of the pivoting loop at x (N_XT; ``late`` = 1: of the flat plant under the pivot law at
+    the flat state x, N_X, the foot held at q_f = dq_f = 0), in the dtype of x, w and dx: the pivot
+    law's equations, written once for pivot_rhs and for the complex-step Jacobian
+    (copwalk.core.toe_jacobian), which holds psi fixed where the loop evaluates it.
+
+    Inputs in w, the caller's: r, r', r'' at s (order q_f, q) in w[WT_RD:WT_RD + 18], the finite-time
+    terms psi of eq. (19) in w[WT_PSI:WT_PSI + 6]. Out in w: the controller's and the plant's
+    toe-model blocks, Gamma (WT_TQ, clipped to K_TQ_LIMIT), ddQ (WT_B). Returns (den, sat, op):
+    sddot's denominator (sddot = 0 where it is exactly zero), the bit mask of the saturated joints
+    and the block of w holding the plant's toe model (WT_C when the plant runs as the model)."""
     sd = x[X_SD]
     toe_coordinates_into(x, w, WT_Y)
     toe_terms(pc, w, WT_Y, w, WT_C)
-    path_into(coeffs, s, w, WT_QD)
-    foot_angle_into(pc[P_TOE_START], pc[P_TOE_ANGLE], s, RIGHT, w, WT_FA)  # at s_r: the rotation's side
-    qf = w[WT_FA + FA_Q]
-    dqf = w[WT_FA + FA_D1]
-    ddqf = w[WT_FA + FA_D2]
-    rq = WT_RD
-    rd = WT_RD + 6
-    rdd = WT_RD + 12
-    w[rq] = qf
-    w[rd] = dqf
-    w[rdd] = ddqf
-    for i in range(5):
-        w[rq + 1 + i] = w[WT_QD + PT_Q + i]
-        w[rd + 1 + i] = w[WT_QD + PT_D1 + i]
-        w[rdd + 1 + i] = w[WT_QD + PT_D2 + i]
     inv_eps2 = 1.0 / (ctrl[K_EPS] * ctrl[K_EPS])
-    err = 0.0
-    for k in range(6):  # the errors of (q_f, q), the state's own coordinates
-        xk = x[X_QF] if k == 0 else x[X_Q + k - 1]
-        dxk = x[X_DQF] if k == 0 else x[X_DQ + k - 1]
-        e = xk - w[rq + k]
-        de = dxk - w[rd + k] * sd
-        if k > 0 and abs(e) > err:
-            err = abs(e)
-        w[WT_V + k] = w[rdd + k] * sd * sd + _finite_time(e, de, ctrl) * inv_eps2  # (20)
+    for k in range(6):
+        w[WT_V + k] = w[WT_RD + 12 + k] * sd * sd + w[WT_PSI + k] * inv_eps2  # (20)
+        w[WT_RDQ + k] = w[WT_RD + 6 + k]
     # to Q: the ankle's acceleration from the foot's normal is the shank's minus the foot's
     w[WT_V + 5] -= w[WT_V]
-    w[rd + 5] -= w[rd]
+    w[WT_RDQ + 5] -= w[WT_RDQ]
     # the unactuated foot row gives sddot
     num = w[WT_C + TT_H]
     den = 0.0
-    n2 = 0.0
-    p2 = 0.0
     for k in range(6):
-        mk = w[WT_C + TT_M + k]
-        num += mk * w[WT_V + k]
-        den += mk * w[rd + k]
-        n2 += mk * mk
-        p2 += w[rd + k] * w[rd + k]
-    code = status.COMPLETED
-    if den == 0.0:
-        code = status.SINGULAR
-        sdd = 0.0
-    else:
+        num += w[WT_C + TT_M + k] * w[WT_V + k]
+        den += w[WT_C + TT_M + k] * w[WT_RDQ + k]
+    sdd = 0.0
+    if den != 0.0:
         sdd = -num / den
-    nrm = np.sqrt(n2 * p2)
-    aux[A_SING] = abs(den) / nrm if nrm > 0.0 else 0.0
     for k in range(6):
-        w[WT_DDQ + k] = w[rd + k] * sdd + w[WT_V + k]
+        w[WT_DDQ + k] = w[WT_RDQ + k] * sdd + w[WT_V + k]
     # (23) on the five joints, the controller's 6-DoF model
     for i in range(5):
         acc = w[WT_C + TT_H + 1 + i]
         for k in range(6):
             acc += w[WT_C + TT_M + 6 * (1 + i) + k] * w[WT_DDQ + k]
-        aux[A_TQ + i] = acc
-    aux[A_TQ + 4] += ctrl[K_ANKLE_BIAS]
-    sat = saturate_torques(aux, ctrl[K_TQ_LIMIT])  # the plant's actuator limits, as the flat loop's
-    # the plant: M_6 ddQ = (0, Gamma) - h_6 (+ J_p^T F of a finite push the controller does not know)
+        w[WT_TQ + i] = acc
+    w[WT_TQ + 4] += ctrl[K_ANKLE_BIAS]
+    sat = clip_torques(w, WT_TQ, ctrl[K_TQ_LIMIT])  # the plant's actuator limits, as the flat loop's
+    dx[X_S] = sd
+    dx[X_SD] = sdd
+    # the plant (+ J_p^T F of a finite push the controller does not know)
     fx = ctrl[K_PUSH_FX]
     fz = ctrl[K_PUSH_FZ]
     pushed = fx != 0.0 or fz != 0.0
+    power = 0.0
+    if late == 1:  # the flat plant at q_f = 0: M ddq = Gamma (+ J_p^T F) - h
+        model_terms(pp, x, X_Q, w, WT_P)
+        for i in range(5):
+            w[WT_DDQ + i] = w[WT_TQ + i]
+        if pushed:
+            add_generalised_force(pp, w, WT_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, WT_DDQ)
+        for i in range(5):
+            w[WT_DDQ + i] -= w[WT_P + TB_H + i]
+        spd_solve_into(5, w, WT_P + TB_M, w, WT_DDQ, w, WT_B, w, WT_L)
+        for i in range(5):
+            dx[X_Q + i] = x[X_DQ + i]
+            dx[X_DQ + i] = w[WT_B + i]
+            power += w[WT_TQ + i] * x[X_DQ + i]
+        dx[X_W] = power
+        return den, sat, WT_P
+    # the pivoting plant: M_6 ddQ = (0, Gamma) - h_6 (+ J_p^T F)
     if ctrl[K_NOMINAL] == 1.0 and sat == 0 and not pushed:
         op = WT_C
         for k in range(6):
@@ -186,19 +201,68 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
         toe_terms(pp, w, WT_Y, w, WT_P)
         w[WT_DDQ] = -w[WT_P + TT_H]  # the plant's right-hand side, in WT_DDQ (ddQ^d is no longer needed)
         for i in range(5):
-            w[WT_DDQ + 1 + i] = aux[A_TQ + i] - w[WT_P + TT_H + 1 + i]
+            w[WT_DDQ + 1 + i] = w[WT_TQ + i] - w[WT_P + TT_H + 1 + i]
         if pushed:
             add_pivot_force(pp, w, WT_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, WT_DDQ)
         spd_solve_into(6, w, WT_P + TT_M, w, WT_DDQ, w, WT_B, w, WT_L)
-    toe_reaction_into(pp, w, op, w, WT_B, w, WT_R)
-    if pushed:  # the toe supplies m a_G + m g e_z less the push's force
-        w[WT_R] -= fx
-        w[WT_R + 1] -= fz
     for i in range(5):
-        aux[A_DDQ + i] = w[WT_B + 1 + i]
-    aux[A_DDQ + 4] += w[WT_B]  # back to the shank's absolute angle
-    aux[A_DDQF] = w[WT_B]
-    aux[A_SDD] = sdd
+        dx[X_Q + i] = x[X_DQ + i]
+        dx[X_DQ + i] = w[WT_B + 1 + i]
+        power += w[WT_TQ + i] * w[WT_Y + Y_DQ + i]  # Gamma_5 on the ankle's rate from the foot
+    dx[X_DQ + 4] += w[WT_B]  # back to the shank's absolute angle
+    dx[X_W] = power
+    dx[X_QF] = x[X_DQF]
+    dx[X_DQF] = w[WT_B]
+    return den, sat, op
+
+
+@kernel
+def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
+    """dx/dt and the auxiliary outputs (``A_*``, N_AUXT) of the pivoting closed loop at state x
+    (N_XT); returns a status code (SINGULAR on an exactly zero denominator, else COMPLETED)."""
+    s = x[X_S]
+    sd = x[X_SD]
+    path_into(coeffs, s, w, WT_QD)
+    foot_angle_into(pc[P_TOE_START], pc[P_TOE_ANGLE], s, RIGHT, w, WT_FA)  # at s_r: the rotation's side
+    qf = w[WT_FA + FA_Q]
+    rq = WT_RD
+    rd = WT_RD + 6
+    rdd = WT_RD + 12
+    w[rq] = qf
+    w[rd] = w[WT_FA + FA_D1]
+    w[rdd] = w[WT_FA + FA_D2]
+    for i in range(5):
+        w[rq + 1 + i] = w[WT_QD + PT_Q + i]
+        w[rd + 1 + i] = w[WT_QD + PT_D1 + i]
+        w[rdd + 1 + i] = w[WT_QD + PT_D2 + i]
+    err = 0.0
+    for k in range(6):  # the errors of (q_f, q), the state's own coordinates
+        xk = x[X_QF] if k == 0 else x[X_Q + k - 1]
+        dxk = x[X_DQF] if k == 0 else x[X_DQ + k - 1]
+        e = xk - w[rq + k]
+        de = dxk - w[rd + k] * sd
+        if k > 0 and abs(e) > err:
+            err = abs(e)
+        w[WT_PSI + k] = _finite_time(e, de, ctrl)
+    den, sat, op = pivot_field_into(x, pc, pp, ctrl, 0, w, dx)
+    code = status.SINGULAR if den == 0.0 else status.COMPLETED
+    n2 = 0.0
+    p2 = 0.0
+    for k in range(6):
+        n2 += w[WT_C + TT_M + k] * w[WT_C + TT_M + k]
+        p2 += w[WT_RDQ + k] * w[WT_RDQ + k]
+    nrm = np.sqrt(n2 * p2)
+    aux[A_SING] = abs(den) / nrm if nrm > 0.0 else 0.0
+    for i in range(5):
+        aux[A_TQ + i] = w[WT_TQ + i]
+        aux[A_DDQ + i] = dx[X_DQ + i]
+    aux[A_SAT] = sat
+    toe_reaction_into(pp, w, op, w, WT_B, w, WT_R)
+    if ctrl[K_PUSH_FX] != 0.0 or ctrl[K_PUSH_FZ] != 0.0:  # the toe supplies m a_G + m g e_z less the push's force
+        w[WT_R] -= ctrl[K_PUSH_FX]
+        w[WT_R + 1] -= ctrl[K_PUSH_FZ]
+    aux[A_DDQF] = dx[X_DQF]
+    aux[A_SDD] = dx[X_SD]
     aux[A_RX] = w[WT_R]
     aux[A_RZ] = w[WT_R + 1]
     aux[A_COP] = pp[P_LMAX]  # the CoP is at the toe, l = l_max (P_LMAX) from the ankle along the sole
@@ -218,17 +282,7 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
     aux[A_ERR] = err
     aux[A_HEEL_Z] = heel_height(pp, x[X_QF])
     aux[A_QF_ERR] = x[X_QF] - qf
-    power = 0.0
-    for i in range(5):
-        dx[X_Q + i] = x[X_DQ + i]
-        dx[X_DQ + i] = aux[A_DDQ + i]
-        power += aux[A_TQ + i] * w[WT_Y + Y_DQ + i]  # Gamma_5 on the ankle's rate from the foot
-    aux[A_POWER] = power
-    dx[X_S] = sd
-    dx[X_SD] = sdd
-    dx[X_W] = power
-    dx[X_QF] = x[X_DQF]
-    dx[X_DQF] = aux[A_DDQF]
+    aux[A_POWER] = dx[X_W]
     return code
 
 

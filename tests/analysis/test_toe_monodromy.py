@@ -1,5 +1,6 @@
 """The exact monodromy of one toe-roll step (copwalk.analysis.toe_monodromy, copwalk.core.toe_jacobian):
-the complex-step Jacobians against differences of the kernels, the dominant multiplier against the
+the complex-step Jacobians against differences of the kernels (with a finite push's force and the
+actuator limit too), the dominant multiplier against the
 reduced slope (both laws, 1e-8), the monodromy against central differences of the contact-mode
 simulator, on the cycle and with a plant error that starts the rotation early or late."""
 
@@ -15,6 +16,7 @@ from copwalk.config import load_config, with_overrides
 from copwalk.core import closed_loop as cl
 from copwalk.core import toe_loop as tl
 from copwalk.core.biped import P_LMAX
+from copwalk.core.resets import PUSH_HIP, PUSH_TORSO
 from copwalk.core.toe_jacobian import cop_guard_gradient, pivot_jacobian, swing_height_gradient
 from copwalk.problem import Problem
 
@@ -86,15 +88,54 @@ def test_pivot_jacobian_is_the_kernels_derivative(problem, s):
     assert np.all(J[:, cl.X_W] == 0.0)
 
 
-def test_late_mode_jacobian_is_the_flat_plants_under_the_pivot_law(problem):
-    """The late mode (the flat plant under the pivot law), with a plant error: field to the bit."""
-    c = _ctrl(problem, 22.0)
+def _varied(problem, ctrl, case):
+    """ctrl with a finite push's force on the hip or the torso, or a 300 N m actuator limit (at the
+    states below it clips two joints' torques, the others 30 N m or more inside it)."""
+    c = ctrl.copy()
+    if case == "saturated":
+        c[cl.K_TQ_LIMIT] = 300.0
+    elif case != "plain":
+        c[cl.K_PUSH_FX], c[cl.K_PUSH_FZ] = -80.0, 30.0
+        c[cl.K_PUSH_POINT] = PUSH_TORSO if case == "torso" else PUSH_HIP
+    return c
+
+
+@pytest.mark.parametrize("case", ["hip", "torso", "saturated"])
+def test_pivot_jacobian_with_a_finite_push_or_saturation_is_the_loops_derivative(problem, case):
+    """A finite push's force (K_PUSH_*) and the actuator limit reach the complex-step field as the
+    loop: the field is pivot_rhs to the bit, the Jacobian the loop's differences (measured 5.8e-11 of
+    |J|), and the push's or the clip's term in it is far above the differences' error (2.5e6 times
+    it: the push, 1e11: the clip)."""
+    c = _varied(problem, problem.ctrl, case)
+    args = (problem.pc, problem.pp, problem.reference.coeffs, c)
+    x = _off_path(problem, 0.8)
+    J, f = pivot_jacobian(x, *args, 0)
+    dx, aux, _ = tl.pivot_closed_loop(x, *args)
+    assert np.array_equal(f, dx)
+    assert (aux[cl.A_SAT] == 0b1010) == (case == "saturated")
+    Jk = richardson(lambda xx: tl.pivot_closed_loop(xx, *args)[0], x, 3e-6)
+    assert np.max(np.abs(J - Jk)) < 1e-9 * np.max(np.abs(J)), np.max(np.abs(J - Jk)) / np.max(np.abs(J))
+    J0 = pivot_jacobian(x, problem.pc, problem.pp, problem.reference.coeffs, problem.ctrl, 0)[0]
+    assert np.max(np.abs(J - J0)) > 1e3 * np.max(np.abs(J - Jk))
+
+
+@pytest.mark.parametrize("case", ["plain", "hip", "torso", "saturated"])
+def test_late_mode_jacobian_is_the_flat_plants_under_the_pivot_law(problem, case):
+    """The late mode (the flat plant under the pivot law), with a plant error, and a finite push's
+    force or the actuator limit: field to the bit, the Jacobian the differences of the simulator's
+    late field (copwalk.analysis.toe_contact; measured 6.5e-11 of |J|), the push's or the clip's term
+    far above their error (4.4e5 times it, 9e10)."""
+    c0 = _ctrl(problem, 22.0)
+    c = _varied(problem, c0, case)
     args = (problem.pc, problem.pp, problem.reference.coeffs, c)
     x = _off_path(problem, 0.7)[:cl.N_X]
     J, f = pivot_jacobian(x, *args, 1)
     assert np.array_equal(f, _flat_plant_pivot_law(problem, x, c)[0])
     Jk = richardson(lambda xx: _flat_plant_pivot_law(problem, xx, c)[0], x, 3e-6)
     assert np.max(np.abs(J - Jk)) < 1e-9 * np.max(np.abs(J)), np.max(np.abs(J - Jk)) / np.max(np.abs(J))
+    if case != "plain":
+        J0 = pivot_jacobian(x, problem.pc, problem.pp, problem.reference.coeffs, c0, 1)[0]
+        assert np.max(np.abs(J - J0)) > 1e3 * np.max(np.abs(J - Jk))
 
 
 def test_guard_gradients_and_impact_jacobian(problem):

@@ -51,11 +51,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse
-import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
+from copwalk.analysis.mfpt_batch import (EDGE_TOL, TAIL_SIGMAS, BatchStep, _cdf, _sf, _shift, far_points,  # noqa: F401
+                                         lockstep_rows, looped, strata)
 from copwalk.analysis.mfpt_chain import PI_FLOOR, _contiguous, _expected_steps, _quasi_stationary, _reach  # noqa: F401
 from copwalk.analysis.correction import correction_summary, section_problem
-from copwalk.analysis.terrain import draw_heights, is_flat, rng_of
+from copwalk.analysis.terrain import draw_heights, rng_of
 from copwalk.analysis.toe_push import on_path as toe_on_path
 from copwalk.analysis.toe_run import toe_walk
 from copwalk.config import Config, to_yaml
@@ -66,9 +67,8 @@ from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
 MAX_RESOLVED = 1e12  # steps: escape rates below 1e-12 are below the eigenvector's accuracy
-TAIL_SIGMAS = 10.0  # the survivable interval's edges are searched out to this many sigma
-EDGE_TOL = 1e-5  # m, bisection of the survivable interval's edges
 CHUNK = 25  # bins per task
+BATCH_CHUNK = 50  # bins per task of a step map with a batch form: a few large batches, still tasks for a pool
 SDOT_RANGE = (0.4, 1.8)  # default grid, in units of the cyclic sdot(0)
 _NO_PUSH = None
 CENSORED = (Outcome.COMPLETED, Outcome.MAX_TIME)  # Monte Carlo walks that did not fall
@@ -143,46 +143,6 @@ def cycle_section_sdot(problem: Problem) -> float:
     return float(y[cl.X_SD]) if code == Outcome.COMPLETED else math.nan
 
 
-# ---- the distribution --------------------------------------------------------------------------------
-
-
-def _shift(cfg: Config, problem: Problem) -> float:
-    return math.tan(math.radians(cfg.terrain.slope)) * float(np.real(problem.reference.step_length))
-
-
-def strata(cfg: Config, problem: Problem) -> tuple[np.ndarray, np.ndarray, str]:
-    """(heights, probabilities, kind) of one step's landing: kind 'continuous' (strata midpoints) or
-    'discrete' (flat ground, a table)."""
-    t = cfg.terrain
-    mu = _shift(cfg, problem)
-    S = cfg.mfpt.samples
-    if is_flat(t) or (t.distribution in ("normal", "uniform") and t.sigma == 0.0):
-        return np.array([mu]), np.array([1.0]), "discrete"
-    if t.distribution == "table":
-        h, counts = np.unique(np.asarray(t.heights, float), return_counts=True)
-        return h + mu, counts / counts.sum(), "discrete"
-    u = (np.arange(S) + 0.5) / S
-    if t.distribution == "normal":
-        h = mu + t.sigma * scipy.special.ndtri(u)
-    else:
-        h = mu + t.sigma * (2.0 * u - 1.0)
-    return h, np.full(S, 1.0 / S), "continuous"
-
-
-def _cdf(cfg: Config, mu: float, h: float) -> float:
-    t = cfg.terrain
-    if t.distribution == "normal":
-        return float(scipy.special.ndtr((h - mu) / t.sigma))
-    return float(np.clip((h - mu + t.sigma) / (2.0 * t.sigma), 0.0, 1.0))
-
-
-def _sf(cfg: Config, mu: float, h: float) -> float:
-    t = cfg.terrain
-    if t.distribution == "normal":
-        return float(scipy.special.ndtr(-((h - mu) / t.sigma)))
-    return float(np.clip((mu + t.sigma - h) / (2.0 * t.sigma), 0.0, 1.0))
-
-
 def _edge(step, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
     """Bisection between a survived and a failed height: (the survivable edge, failing code there)."""
     code_bad = None
@@ -201,12 +161,14 @@ def _edge(step, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
 def one_step_map(cfg: Config, problem: Problem):
     """The chain's transition (sdot, h) -> (code, next sdot, tracking error at the section) of ``mfpt.model``:
     full-order simulations (:func:`transition`) or the reduced model with the post-impact correction
-    (:class:`copwalk.problem.rough.RoughMap`, one per config in a process); an unknown model is an error."""
+    (:class:`copwalk.problem.rough.RoughMap`, one per config in a process, with its batch form: a
+    :class:`copwalk.analysis.mfpt_batch.BatchStep`); an unknown model is an error."""
     model = cfg.mfpt.model
     if model == "full":
         return lambda sdot, h: transition(problem, sdot, h)
-    if model == "reduced":
-        return _rough_map(cfg, problem).transition
+    if model == "reduced":  # a batch form: the chain runs its chunks in lockstep
+        rm = _rough_map(cfg, problem)  # RoughMap.transitions where it has one (equal to looped(transition))
+        return BatchStep(rm.transition, rm.transitions if hasattr(rm, "transitions") else looped(rm.transition))
     raise ValueError(f"mfpt.model: unknown model {model!r}")
 
 
@@ -257,12 +219,10 @@ def _bin_row(cfg: Config, problem: Problem, sdot0: float, step=None):
         p_fall = float(prob[~ok].sum())
         surv = [(sd, float(p)) for (c, sd), p in zip(results, prob) if c == Outcome.COMPLETED]
         return p_fall, 0.0, surv, codes, kind == "continuous" and ok.any() and not _contiguous(ok), err
-    t = cfg.terrain
     mu = _shift(cfg, problem)
     first, last = int(np.argmax(ok)), len(ok) - 1 - int(np.argmax(ok[::-1]))
     tail = 0.0
-    lo_far = mu - TAIL_SIGMAS * t.sigma if t.distribution == "normal" else mu - t.sigma
-    hi_far = mu + TAIL_SIGMAS * t.sigma if t.distribution == "normal" else mu + t.sigma
+    lo_far, hi_far = far_points(cfg, mu)
     p_fall = 0.0
     for side, idx, nbr, far in (("lo", first, first - 1, lo_far), ("hi", last, last + 1, hi_far)):
         if 0 <= nbr < len(ok):
@@ -285,6 +245,8 @@ def _chunk_task(task):
     cfg, indices, centres = task
     problem = Problem.from_config(cfg)
     step = one_step_map(cfg, problem)
+    if isinstance(step, BatchStep):
+        return indices, lockstep_rows(cfg, problem, centres, step)
     return indices, [_bin_row(cfg, problem, float(c), step) for c in centres]
 
 
@@ -391,7 +353,8 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     edges = grid(cfg, problem, c0)
     centres = 0.5 * (edges[1:] + edges[:-1])
     n = len(centres)
-    tasks = [(cfg, np.arange(i, min(i + CHUNK, n)), centres[i : i + CHUNK]) for i in range(0, n, CHUNK)]
+    k = BATCH_CHUNK if isinstance(one_step_map(cfg, problem), BatchStep) else CHUNK
+    tasks = [(cfg, np.arange(i, min(i + k, n)), centres[i : i + k]) for i in range(0, n, k)]
     rows = [None] * n
     for indices, out in map(_chunk_task, tasks):
         for i, r in zip(indices, out):

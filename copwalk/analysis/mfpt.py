@@ -161,14 +161,14 @@ def _edge(step, sdot0: float, h_ok: float, h_bad: float) -> tuple[float, int]:
 def one_step_map(cfg: Config, problem: Problem):
     """The chain's transition (sdot, h) -> (code, next sdot, tracking error at the section) of ``mfpt.model``:
     full-order simulations (:func:`transition`) or the reduced model with the post-impact correction
-    (:class:`copwalk.problem.rough.RoughMap`, one per config in a process, with its batch form: a
+    (:class:`copwalk.problem.rough.RoughMap`, one per config in a process; with its batch form, a
     :class:`copwalk.analysis.mfpt_batch.BatchStep`); an unknown model is an error."""
     model = cfg.mfpt.model
     if model == "full":
         return lambda sdot, h: transition(problem, sdot, h)
-    if model == "reduced":  # a batch form: the chain runs its chunks in lockstep
-        rm = _rough_map(cfg, problem)  # RoughMap.transitions where it has one (equal to looped(transition))
-        return BatchStep(rm.transition, rm.transitions if hasattr(rm, "transitions") else looped(rm.transition))
+    if model == "reduced":  # with its batch form, RoughMap.transitions (= looped(transition)), chunks in lockstep;
+        rm = _rough_map(cfg, problem)  # without: bin by bin (it keeps one sdot's section step, lockstep asks all anew)
+        return BatchStep(rm.transition, rm.transitions) if hasattr(rm, "transitions") else rm.transition
     raise ValueError(f"mfpt.model: unknown model {model!r}")
 
 

@@ -146,22 +146,25 @@ def lockstep_rows(cfg, problem, centres: np.ndarray, step: BatchStep) -> list[tu
     # bin-major: each bin's sdot in one run (a scalar map keeps the zero dynamics of the last sdot asked)
     c, nxt, e = (a.reshape(B, S) for a in step.many(np.repeat(centres, S), np.tile(h, B)))
     ok = c == _OK
+    n_ok = ok.sum(axis=1)
+    first, last = ok.argmax(axis=1), S - 1 - ok[:, ::-1].argmax(axis=1)
+    interval = (n_ok > 0) & (last - first + 1 == n_ok) & (kind != "discrete")  # else counted
     rows = [None] * B
     mu = _shift(cfg, problem)
     far = far_points(cfg, mu)
-    interval = {}  # bin -> (its strata's (code, next sdot), section error): the rows with edges to find
+    strata_of = {}  # bin -> (its strata's (code, next sdot), section error), the bins whose edges are searched
     sides, probes = [], []  # each (bin, side) of those: [bin, side (0 lo, 1 hi), h_ok, h_bad, code at h_bad]
-    for b in range(B):
-        err = max(e[b, ok[b]].tolist(), default=0.0)
-        results = list(zip(c[b].tolist(), nxt[b].tolist()))
-        if kind == "discrete" or not ok[b].any() or not _contiguous(ok[b]):
+    for b, (cb, sb, eb, okb) in enumerate(zip(c.tolist(), nxt.tolist(), e.tolist(), ok.tolist())):
+        err = max([x for x, o in zip(eb, okb) if o], default=0.0)
+        results = list(zip(cb, sb))
+        if not interval[b]:
             rows[b] = _counted(results, prob, ok[b], kind, err)
             continue
-        interval[b] = results, err
-        first, last = int(np.argmax(ok[b])), S - 1 - int(np.argmax(ok[b, ::-1]))
-        for side, idx, nbr in ((0, first, first - 1), (1, last, last + 1)):
+        strata_of[b] = results, err
+        lo, hi = int(first[b]), int(last[b])
+        for side, idx, nbr in ((0, lo, lo - 1), (1, hi, hi + 1)):
             if 0 <= nbr < S:
-                sides.append([b, side, float(h[idx]), float(h[nbr]), int(c[b, nbr])])
+                sides.append([b, side, float(h[idx]), float(h[nbr]), cb[nbr]])
             else:
                 probes.append(len(sides))
                 sides.append([b, side, float(h[idx]), far[side], None])
@@ -179,7 +182,7 @@ def lockstep_rows(cfg, problem, centres: np.ndarray, step: BatchStep) -> list[tu
     code_bad = np.array([s[4] for s in open_], dtype=np.int64)
     _bisect(step, centres[[s[0] for s in open_]], h_ok, h_bad, code_bad)
     edges = {(s[0], s[1]): (edge, code) for s, edge, code in zip(open_, h_ok.tolist(), code_bad.tolist())}
-    for b, (results, err) in interval.items():
+    for b, (results, err) in strata_of.items():
         tail, p_fall, codes = 0.0, 0.0, {}
         for side in (0, 1):  # lo, then hi: _bin_row's order of the sums
             if (b, side) in tails:
@@ -189,6 +192,6 @@ def lockstep_rows(cfg, problem, centres: np.ndarray, step: BatchStep) -> list[tu
             p = _cdf(cfg, mu, edge) if side == 0 else _sf(cfg, mu, edge)
             p_fall += p
             codes[code] = codes.get(code, 0.0) + p
-        n_ok = int(ok[b].sum())
-        rows[b] = (p_fall, tail, [(sd, (1.0 - p_fall) / n_ok) for (cc, sd) in results if cc == _OK], codes, False, err)
+        w = (1.0 - p_fall) / int(n_ok[b])
+        rows[b] = (p_fall, tail, [(sd, w) for (cc, sd) in results if cc == _OK], codes, False, err)
     return rows

@@ -25,6 +25,11 @@ REDUCED = ["terrain.distribution=normal", f"terrain.sigma={SIGMA}", "control.cor
            "mfpt.bins=12", "mfpt.samples=4"]
 
 
+def as_batch(step):
+    """The step map's batch form: its own (RoughMap.transitions) or, by definition, looped over it."""
+    return step if isinstance(step, BatchStep) else BatchStep(step, looped(step))
+
+
 def _same_rows(a, b):
     """Equal, and equal in repr (the same Python types, dict order and every float's digits)."""
     assert a == b
@@ -48,8 +53,7 @@ def test_reduced_rows_equal_the_scalar_rows(reduced):
     """12 bins x 4 strata: every row of the lockstep driver is _bin_row's, bit for bit; the grid has rows
     found by bisection (not multiples of 1/S) among those counted."""
     cfg, pb = reduced
-    step = M.one_step_map(cfg, pb)
-    assert isinstance(step, BatchStep)
+    step = as_batch(M.one_step_map(cfg, pb))
     edges = M.grid(cfg, pb, M.section_sdot(cfg, pb))
     centres = 0.5 * (edges[1:] + edges[:-1])
     scalar = [M._bin_row(cfg, pb, float(c), step.one) for c in centres]
@@ -66,9 +70,10 @@ def test_reduced_chain_equals_the_scalar_chain(reduced, monkeypatch):
     """The whole MfptResult, run in lockstep (BATCH_CHUNK bins a task) and bin by bin (CHUNK): equal."""
     cfg, _ = reduced
     cfg = dataclasses.replace(cfg, mfpt=dataclasses.replace(cfg.mfpt, bins=60))
-    batched = _fields(M.build_chain(cfg))
     real = M.one_step_map
-    monkeypatch.setattr(M, "one_step_map", lambda c, p: real(c, p).one)  # the scalar map: _bin_row, CHUNK
+    monkeypatch.setattr(M, "one_step_map", lambda c, p: as_batch(real(c, p)))
+    batched = _fields(M.build_chain(cfg))
+    monkeypatch.setattr(M, "one_step_map", lambda c, p: as_batch(real(c, p)).one)  # the scalar map: _bin_row, CHUNK
     scalar = _fields(M.build_chain(cfg))
     assert batched.keys() == scalar.keys()
     for k, v in scalar.items():
@@ -82,7 +87,7 @@ def test_the_batch_form_is_the_scalar_map_elementwise(reduced):
     """The contract of BatchStep.many (RoughMap.transitions where it has one): looped(one), bit for bit,
     on a batch mixing survivals and failures, one sdot repeated and sdots alternating; and on none."""
     cfg, pb = reduced
-    step = M.one_step_map(cfg, pb)
+    step = as_batch(M.one_step_map(cfg, pb))
     sd = np.array([1.6, 2.3, 2.3, 2.3, 3.1, 1.6, 2.3, 5.0, 2.3, 0.8, 2.8, 2.8])
     h = np.array([0.0, -0.006, 0.004, 0.019, -0.02, 0.05, 0.0, 0.0, 0.06, 0.001, 0.012, -0.015])
     got, ref = step.many(sd, h), looped(step.one)(sd, h)
@@ -94,9 +99,13 @@ def test_the_batch_form_is_the_scalar_map_elementwise(reduced):
     assert [a.shape for a in empty] == [(0,)] * 3 and [a.dtype for a in empty] == [np.int64, np.float64, np.float64]
 
 
-def test_the_full_order_map_stays_scalar():
+def test_the_full_order_map_stays_scalar(reduced):
+    """Full order: scalar; reduced: a BatchStep exactly where RoughMap has its batch form."""
     cfg = load_config(None, ["terrain.distribution=normal", f"terrain.sigma={SIGMA}"])
     assert not isinstance(M.one_step_map(cfg, Problem.from_config(cfg)), BatchStep)
+    from copwalk.problem.rough import RoughMap
+
+    assert isinstance(M.one_step_map(*reduced), BatchStep) == hasattr(RoughMap, "transitions")
 
 
 # ---- synthetic maps -------------------------------------------------------------------------------

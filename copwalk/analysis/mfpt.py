@@ -67,8 +67,7 @@ from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
 MAX_RESOLVED = 1e12  # steps: escape rates below 1e-12 are below the eigenvector's accuracy
-CHUNK = 25  # bins per task
-BATCH_CHUNK = 50  # bins per task of a step map with a batch form: a few large batches, still tasks for a pool
+CHUNK = 25  # bins per task (in lockstep too: 25 to 200 made no difference, benchmarks/bench_mfpt_lockstep.py)
 SDOT_RANGE = (0.4, 1.8)  # default grid, in units of the cyclic sdot(0)
 _NO_PUSH = None
 CENSORED = (Outcome.COMPLETED, Outcome.MAX_TIME)  # Monte Carlo walks that did not fall
@@ -353,8 +352,7 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     edges = grid(cfg, problem, c0)
     centres = 0.5 * (edges[1:] + edges[:-1])
     n = len(centres)
-    k = BATCH_CHUNK if isinstance(one_step_map(cfg, problem), BatchStep) else CHUNK
-    tasks = [(cfg, np.arange(i, min(i + k, n)), centres[i : i + k]) for i in range(0, n, k)]
+    tasks = [(cfg, np.arange(i, min(i + CHUNK, n)), centres[i : i + CHUNK]) for i in range(0, n, CHUNK)]
     rows = [None] * n
     for indices, out in map(_chunk_task, tasks):
         for i, r in zip(indices, out):

@@ -17,14 +17,18 @@ edges' tolerances (copwalk.analysis.mfpt re-exports them).
 from __future__ import annotations
 
 import math
-from typing import Callable, NamedTuple
+from typing import TYPE_CHECKING, Callable, NamedTuple
 
 import numpy as np
-import scipy.special
+import scipy.special  # the normal's cdf, sf and ppf as scipy.stats.norm computes them, without its ~0.4 ms a call
 
 from copwalk.analysis.mfpt_chain import _contiguous
 from copwalk.analysis.terrain import is_flat
 from copwalk.outcomes import Outcome
+
+if TYPE_CHECKING:
+    from copwalk.config import Config
+    from copwalk.problem import Problem
 
 TAIL_SIGMAS = 10.0  # the survivable interval's edges are searched out to this many sigma
 EDGE_TOL = 1e-5  # m, bisection of the survivable interval's edges
@@ -65,11 +69,11 @@ def looped(one: Callable[[float, float], tuple]) -> Callable[[np.ndarray, np.nda
 # ---- the distribution --------------------------------------------------------------------------------
 
 
-def _shift(cfg, problem) -> float:
+def _shift(cfg: Config, problem: Problem) -> float:
     return math.tan(math.radians(cfg.terrain.slope)) * float(np.real(problem.reference.step_length))
 
 
-def strata(cfg, problem) -> tuple[np.ndarray, np.ndarray, str]:
+def strata(cfg: Config, problem: Problem) -> tuple[np.ndarray, np.ndarray, str]:
     """(heights, probabilities, kind) of one step's landing: kind 'continuous' (strata midpoints) or
     'discrete' (flat ground, a table)."""
     t = cfg.terrain
@@ -88,21 +92,21 @@ def strata(cfg, problem) -> tuple[np.ndarray, np.ndarray, str]:
     return h, np.full(S, 1.0 / S), "continuous"
 
 
-def _cdf(cfg, mu: float, h: float) -> float:
+def _cdf(cfg: Config, mu: float, h: float) -> float:
     t = cfg.terrain
     if t.distribution == "normal":
         return float(scipy.special.ndtr((h - mu) / t.sigma))
     return float(np.clip((h - mu + t.sigma) / (2.0 * t.sigma), 0.0, 1.0))
 
 
-def _sf(cfg, mu: float, h: float) -> float:
+def _sf(cfg: Config, mu: float, h: float) -> float:
     t = cfg.terrain
     if t.distribution == "normal":
         return float(scipy.special.ndtr(-((h - mu) / t.sigma)))
     return float(np.clip((mu + t.sigma - h) / (2.0 * t.sigma), 0.0, 1.0))
 
 
-def far_points(cfg, mu: float) -> tuple[float, float]:
+def far_points(cfg: Config, mu: float) -> tuple[float, float]:
     """The heights out to which the edges are searched where an extreme stratum survives."""
     t = cfg.terrain
     if t.distribution == "normal":
@@ -138,7 +142,7 @@ def _bisect(step: BatchStep, sdot: np.ndarray, h_ok: np.ndarray, h_bad: np.ndarr
         live = live[np.abs(h_bad[live] - h_ok[live]) > EDGE_TOL]
 
 
-def lockstep_rows(cfg, problem, centres: np.ndarray, step: BatchStep) -> list[tuple]:
+def lockstep_rows(cfg: Config, problem: Problem, centres: np.ndarray, step: BatchStep) -> list[tuple]:
     """``_bin_row`` of every bin centre in ``centres``, asking ``step.many`` in lockstep."""
     h, prob, kind = strata(cfg, problem)
     centres = np.asarray(centres, dtype=np.float64)

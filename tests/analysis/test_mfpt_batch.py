@@ -67,7 +67,7 @@ def _fields(res):
 
 
 def test_reduced_chain_equals_the_scalar_chain(reduced, monkeypatch):
-    """The whole MfptResult, run in lockstep (BATCH_CHUNK bins a task) and bin by bin (CHUNK): equal."""
+    """The whole MfptResult, run in lockstep and bin by bin: equal."""
     cfg, _ = reduced
     cfg = dataclasses.replace(cfg, mfpt=dataclasses.replace(cfg.mfpt, bins=60))
     real = M.one_step_map

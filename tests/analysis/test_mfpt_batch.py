@@ -186,6 +186,9 @@ CASES = {  # kind, map, what it exercises
     "hi-tail": ("normal", Bands(b=math.inf)),
     "one-code": ("normal", Bands(hi_code=LO)),  # both ends the same code: the sums' order
     "two-codes": ("normal", Bands(deep=0.001)),  # another code at the strata than at the edge
+    # the edges just inside the top stratum and the lower far point: no midpoint fails, the code is the end's
+    "edge-at-the-end": ("normal", Bands(a0=TAIL_SIGMAS * SIGMA - 1e-7, a1=0.0,
+                                        b=SIGMA * float(scipy.special.ndtri(15 / 16)) - 1e-7)),
     "not-interval": ("normal", Bands(w=0.0015)),  # fails around 1 mm: survivors on both sides
     "uniform": ("uniform", Bands(a0=-0.024, b=0.015)),
     "uniform-tail": ("uniform", Bands(a0=0.5, b=0.0185)),
@@ -219,6 +222,8 @@ def test_synthetic_branches_are_the_ones_meant(problem):
     assert all(r[1] > 0 for r in rows["hi-tail"])
     assert sum(r[4] for r in rows["not-interval"]) >= 5
     assert all(r[1] == 0.0 and 0 < r[0] < 1 for r in rows["uniform-tail"])  # its far point is the end: no tail
+    pairs = _drivers(_cfg("normal"), problem, CASES["edge-at-the-end"][1])[3]
+    assert len(pairs) > len(set(pairs))  # _edge asked its failing end again: no midpoint failed
     strata_codes = {int(c) for _, bands in [CASES["two-codes"]] for c in bands.many(np.full(8, 2.0), M.strata(
         _cfg("normal"), problem)[0])[0]}
     assert DEEP in strata_codes and DEEP not in {c for r in rows["two-codes"] if r[0] < 1 for c in r[3]}
@@ -233,7 +238,7 @@ def _inverse(cfg, p, side):
     return float(-t.sigma + 2.0 * t.sigma * p) if side == 0 else float(t.sigma - 2.0 * t.sigma * p)
 
 
-@pytest.mark.parametrize("case", ["interval", "uniform", "hi-tail", "two-codes"])
+@pytest.mark.parametrize("case", ["interval", "uniform", "hi-tail", "two-codes", "edge-at-the-end"])
 def test_edges_within_edge_tol_of_the_known_ones(case, problem):
     """The edges recovered from each row's failure probabilities by code: the lower one survivable and at
     most EDGE_TOL above -A(sdot), the upper at most EDGE_TOL below B; each failure labelled by its end."""

@@ -30,6 +30,9 @@ the path at s = section with sdot = the bin's centre, through the impact on a fo
   sdot(0), split linearly (hat functions); a next sdot outside the grid goes to the edge bin
   (``clamped`` counts the weight).
 
+A row is :func:`_bin_row`'s; a step map with a batch form (a ``BatchStep``) gets the same rows for a chunk's
+bins at once, in lockstep (:func:`copwalk.analysis.mfpt_batch.lockstep_rows`).
+
 From the transient block Q (sparse): the quasi-stationary distribution pi (left eigenvector of the
 largest eigenvalue lambda_2 of the whole chain, scipy.sparse.linalg.eigs), 1 - lambda_2 = pi.p_fall /
 pi.1 (an identity for the eigenvector, computed without the cancellation of 1 - lambda_2), the MFPT

@@ -51,7 +51,7 @@ from copwalk.core.toe import PHASE_TOE
 from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_LD, C_PHASE, C_RX1, C_RX2, N_COLS,
                                    table_row)
 
-N_NODES = 24  # Chebyshev nodes per smooth piece (4.6e-15 relative on the paper's corrected paths)
+N_NODES = 32  # Chebyshev nodes per smooth piece (24 leave the take-off bound 1.6e-9 off at h = 12.7 mm)
 ERR_TOL = 1e-12  # H_OK: the estimated errors of A and G (relative to int |e^-A b|) below this
 ALIAS = 8.0  # the quadrature error's factor on tail / N^2 (path_record)
 REFINE = 1.0 / 64.0  # the second parabola's half-width, in units of the interval
@@ -68,7 +68,8 @@ H_MU = 8  # the friction limit (inf: none)
 H_P0 = 9  # R_z at the first row: P0 zeta0 + Q0 (the start rule)
 H_Q0 = 10
 H_N = 11  # intervals
-H_SIZE = 12
+H_ERR_T = 12  # the interpolants' relative error at the check points (the bounds' accuracy): their tails
+H_SIZE = 13
 # the intervals' arrays, each n long, from H_SIZE: fell-back bound, the others' bounds, prefix extrema
 A_FB = 0
 A_LO = 1
@@ -305,6 +306,7 @@ def path_record(grid, pw, coeffs, cop, lp, mu, rec):
     err_g = 0.0
     mass_a = 0.0  # int |a|, int |e^-A b|: the rounding terms' and the tolerance's scales
     mass_g = 0.0
+    err_t = 0.0
     ok = True
     for q in range(n_pc):
         A1, G1, ok_q = _nodes_into(grid, q, pw, coeffs, cop, lp, row, pt, w, a, eb, f[q], A, G)
@@ -325,6 +327,11 @@ def path_record(grid, pw, coeffs, cop, lp, mu, rec):
         mass_a += ma
         mass_g += mg
         A, G = A1, G1
+        for c in range(N_FUN):
+            big = 0.0
+            for k in range(n):
+                big = max(big, abs(f[q, k, c]))
+            err_t = max(err_t, 2.0 * _tail(grid, f[q, :, c]) / big if big > 0.0 else 0.0)
         j0 = grid.pt_start[q]
         j1 = grid.pt_start[q + 1]
         np.dot(grid.interp[j0:j1], f[q], vals[j0:j1])  # the points' values (BLAS: 5x a loop here)
@@ -335,6 +342,7 @@ def path_record(grid, pw, coeffs, cop, lp, mu, rec):
     rec[H_ERR_A] = err_a
     rec[H_ERR_G] = err_g
     rec[H_MU] = mu
+    rec[H_ERR_T] = err_t
     rec[H_N] = n_int
     rec[H_P0] = vals[0, F_P]
     rec[H_Q0] = vals[0, F_Q]

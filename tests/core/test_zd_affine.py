@@ -1,0 +1,184 @@
+"""Law 1's corrected stretch in closed form (copwalk.core.zd_affine) against the RK4 step it replaces
+(RoughMap._seg on the corrected path's table), on the reduced rough-ground map's own landings."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from copwalk.config import load_config
+from copwalk.core import status
+from copwalk.core import zd_affine as za
+from copwalk.problem import Problem
+from copwalk.problem.rough import RoughMap, _points
+from copwalk.problem.rough_affine import AffineStretch
+
+BASE = ["mfpt.model=reduced", "control.correction=bezier", "terrain.distribution=normal", "terrain.sigma=0.006"]
+KINKS = ["cop.profile=table", "cop.s=[0, 0.15, 0.35, 1]", "cop.l=[-0.06, -0.025, 0.04, 0.18]"]
+HEIGHTS = (-0.012, 0.0, 0.012)
+REF_ROUNDING = 1e-14  # the RK4 reference's own round-off on 4000-8000 intervals
+BAND = 1e-9  # relative: the RK4 step's thresholds lie within this of the exact ones (measured <= 5.7e-10)
+
+
+def _map(*sets, grid=None):
+    rm = RoughMap(Problem.from_config(load_config(None, BASE + list(sets))))
+    if grid is not None:  # the corrected stretch on `grid` intervals per unit (the reference)
+        keep, rm.grid = rm.grid, grid
+        rm.corr_knots = np.ascontiguousarray(rm._knots(0.0, rm.s_c))
+        rm.grid = keep
+        rm.corr_pts = _points(rm.corr_knots)
+    return rm
+
+
+@pytest.fixture(scope="module")
+def maps():
+    out = {mu: _map(*(["terrain.friction=0.7"] if mu else [])) for mu in (None, 0.7)}
+    out["fine"] = _map(grid=4000)
+    return out
+
+
+def _rk4(rm, h, z):
+    L = rm.landing(h)
+    return rm._seg(L.corr, L.corr_coeffs, z, True)
+
+
+def _change_points(rec, zs):
+    """(zeta0, code below, code above) where the closed form's verdict changes, by bisection."""
+    codes = [za.verdict(rec, z)[0] for z in zs]
+    out = []
+    for i in range(len(zs) - 1):
+        if codes[i] != codes[i + 1]:
+            a, b = zs[i], zs[i + 1]
+            for _ in range(80):
+                m = 0.5 * (a + b)
+                a, b = (m, b) if za.verdict(rec, m)[0] == codes[i] else (a, m)
+            out.append((0.5 * (a + b), codes[i], codes[i + 1]))
+    return out
+
+
+@pytest.mark.parametrize("mu", [None, 0.7])
+def test_codes_are_the_rk4_steps_off_a_band_at_each_threshold(maps, mu):
+    rm = maps[mu]
+    aff = AffineStretch(rm)
+    zs = np.geomspace(1e-3, 40.0, 120)
+    seen = set()
+    for h in HEIGHTS:
+        rec = aff.record(rm.landing(h))
+        assert rec[za.H_OK] == 1.0
+        cps = _change_points(rec, zs)
+        for z in zs:
+            c_aff, z_aff = aff.seg(rec, z)
+            c_rk, z_rk = _rk4(rm, h, z)
+            seen.add(c_aff)
+            if min(abs(z - cp) / cp for cp, _, _ in cps) > BAND:
+                assert c_aff == c_rk, (h, z)
+            if c_aff == status.COMPLETED:  # RK4 on 500 intervals per unit is 1e-11 (1e-10 near a fall) off
+                z_ref = _rk4(maps["fine"], h, z)[1]
+                assert abs(z_aff - z_ref) <= 1e-12 * z_ref
+            else:
+                assert np.isnan(z_aff)
+        for cp, below, above in cps:  # either side of each threshold, just outside the band
+            assert _rk4(rm, h, cp * (1 - BAND))[0] == below
+            assert _rk4(rm, h, cp * (1 + BAND))[0] == above
+    want = {status.COMPLETED, status.FELL_BACK, status.TOOK_OFF} | ({status.SLIPPED} if mu else set())
+    assert seen == want
+
+
+def test_thresholds_are_the_continuous_ones():
+    """A finer RK4 grid moves its thresholds onto the closed form's (fell back: zeta's minimum; took off:
+    R_z's, inside an interval): 4000 intervals per unit agree to 1e-11, 500 only to ~1e-9."""
+    fine = _map(grid=4000)
+    rec = AffineStretch(fine).record(fine.landing(0.012))
+    cps = _change_points(rec, np.geomspace(1e-3, 40.0, 60))
+    assert {(b, a) for _, b, a in cps} == {(status.FELL_BACK, status.COMPLETED), (status.COMPLETED, status.TOOK_OFF)}
+    for cp, below, above in cps:
+        assert _rk4(fine, 0.012, cp * (1 - 1e-11))[0] == below
+        assert _rk4(fine, 0.012, cp * (1 + 1e-11))[0] == above
+
+
+def test_zeta_is_the_fine_rk4s_within_the_estimate():
+    """zeta(s_c) against RK4 on 4000 and 8000 intervals per unit (Richardson: the reference to ~1e-16); the
+    estimate bounds the error whether truncation (few nodes) or rounding (the default) dominates it."""
+    rm = _map()
+    refs = [_map(grid=4000), _map(grid=8000)]
+    for h in (-0.012, 0.012):
+        L = rm.landing(h)
+        for z in (0.5, 3.0):
+            r4, r8 = (_rk4(m, h, z)[1] for m in refs)
+            ref = r8 + (r8 - r4) / 15.0
+            for n in (14, 18, 24, za.N_NODES):
+                rec = AffineStretch(rm, n).record(L)
+                code, zeta = za.verdict(rec, z)
+                assert code == status.COMPLETED
+                err = abs(zeta - ref) / ref
+                if n < za.N_NODES:  # truncation dominates: the estimate bounds it
+                    assert err <= za.zeta_error(rec, z), (h, z, n)
+                else:  # both at round-off: the reference's (RK4's sum over 8000 steps) is ~1e-14
+                    assert err <= za.zeta_error(rec, z) + REF_ROUNDING, (h, z, n)
+                if n == za.N_NODES:
+                    assert abs(zeta - r4) <= 1e-12 * r4
+                    assert za.zeta_error(rec, z) < 3e-14
+
+
+def test_breaks_of_ld_cut_the_pieces():
+    """l^d with kinks inside [0, s_c]: one Chebyshev piece per smooth stretch matches the RK4 step; the
+    stretch as one piece would not, and its estimate says so."""
+    rm = _map(*KINKS)
+    fine = _map(*KINKS, grid=4000)
+    aff = AffineStretch(rm)
+    assert aff.grid.half.shape[0] == 3
+    whole = za.affine_grid(rm.corr_knots, [], za.N_NODES)
+    for h in (-0.008, 0.008):
+        L = rm.landing(h)
+        rec = aff.record(L)
+        assert rec[za.H_OK] == 1.0
+        bad = np.empty(za.record_size(whole))
+        za.path_record(whole, rm.p, L.corr_coeffs, rm.cop, rm.lp, rm.mu, bad)
+        for z in (0.5, 3.0):
+            ref = _rk4(fine, h, z)[1]
+            assert abs(aff.seg(rec, z)[1] - ref) <= 1e-12 * ref
+            err_bad = abs(za.verdict(bad, z)[1] - ref) / ref
+            assert err_bad > 1e-9 and za.zeta_error(bad, z) > 1e-9
+        assert bad[za.H_OK] == 0.0
+        for z in np.geomspace(1e-2, 20.0, 40):
+            assert aff.seg(rec, z)[0] == _rk4(rm, h, z)[0] or min(
+                abs(z - cp) / cp for cp, _, _ in _change_points(rec, np.geomspace(1e-2, 20.0, 40))) <= BAND
+
+
+def _record(n, fb, lo, hi, mu=np.inf, p0=1.0, q0=0.0):
+    """A hand-made record: n intervals with the given bounds."""
+    rec = np.zeros(za.H_SIZE + za.N_ARR * n)
+    rec[za.H_E], rec[za.H_F], rec[za.H_MU], rec[za.H_N], rec[za.H_P0], rec[za.H_Q0] = 2.0, 0.5, mu, n, p0, q0
+    arr = rec[za.H_SIZE:].reshape(za.N_ARR, n)
+    arr[za.A_FB], arr[za.A_LO], arr[za.A_HI] = fb, lo, hi
+    arr[za.A_CLO] = np.maximum.accumulate(np.maximum(fb, lo))
+    arr[za.A_CHI] = np.minimum.accumulate(hi)
+    rec[za.H_LO], rec[za.H_HI] = arr[za.A_CLO, -1], arr[za.A_CHI, -1]
+    return rec
+
+
+def test_the_first_failing_interval_decides():
+    """Fell back inside an interval first; the first interval whose bounds fail is the answer, whatever
+    later ones say; with friction a take-off is SLIPPED unless R_z <= 0 at the first row."""
+    fb = np.array([0.1, 0.0, 0.5, 0.0])
+    lo = np.array([0.0, 0.3, 0.0, 0.2])
+    hi = np.array([9.0, 8.0, 9.0, 7.0])
+    rec = _record(4, fb, lo, hi)
+    assert za.verdict(rec, 0.6) == (status.COMPLETED, 1.7)
+    assert za.verdict(rec, 0.05)[0] == status.FELL_BACK  # interval 0
+    assert za.verdict(rec, 0.2)[0] == status.TOOK_OFF  # interval 1's take-off before interval 2's fall
+    assert za.verdict(rec, 0.4)[0] == status.FELL_BACK  # interval 2
+    assert za.verdict(rec, 7.5)[0] == status.TOOK_OFF  # interval 3
+    assert za.verdict(rec, -1.0)[0] == status.FELL_BACK
+    slip = _record(4, fb, lo, hi, mu=0.7)
+    assert [za.verdict(slip, z)[0] for z in (0.05, 0.2, 0.4, 7.5)] == [1, 10, 1, 10]
+    start = _record(4, np.zeros(4), np.array([0.3, 0, 0, 0]), hi, mu=0.7, p0=1.0, q0=-0.3)  # R_z(0) <= 0 below 0.3
+    assert za.verdict(start, 0.2)[0] == status.TOOK_OFF
+    late = _record(4, np.zeros(4), np.array([0.0, 0.3, 0, 0]), hi, mu=0.7, p0=1.0, q0=-0.3)
+    assert za.verdict(late, 0.2)[0] == status.SLIPPED  # the start rule is the first row's only
+
+
+def test_record_refuses_other_laws():
+    rm = RoughMap(Problem.from_config(load_config(None, BASE + ["control.law=2"])))
+    with pytest.raises(ValueError, match="law 1"):
+        AffineStretch(rm)

@@ -176,6 +176,10 @@ def test_the_first_failing_interval_decides():
     assert za.verdict(start, 0.2)[0] == status.TOOK_OFF
     late = _record(4, np.zeros(4), np.array([0.0, 0.3, 0, 0]), hi, mu=0.7, p0=1.0, q0=-0.3)
     assert za.verdict(late, 0.2)[0] == status.SLIPPED  # the start rule is the first row's only
+    # too fast for interval 1, too slow for interval 3: interval 1 decides (a take-off, not 3's fall)
+    both = _record(4, np.array([0.0, 0.0, 0.0, 9.5]), np.zeros(4), np.array([9.0, 8.0, 9.0, 9.0]))
+    assert za.verdict(both, 8.5)[0] == status.TOOK_OFF
+    assert za.verdict(both, 9.2)[0] == status.TOOK_OFF
 
 
 def test_record_refuses_other_laws():

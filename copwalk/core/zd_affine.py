@@ -342,7 +342,7 @@ def path_record(grid, pw, coeffs, cop, lp, mu, rec):
     rec[H_ERR_A] = err_a
     rec[H_ERR_G] = err_g
     rec[H_MU] = mu
-    rec[H_ERR_T] = err_t
+    rec[H_ERR_T] = err_t + n * eps  # (the bounds' own rounding: ratios of N-term sums)
     rec[H_N] = n_int
     rec[H_P0] = vals[0, F_P]
     rec[H_Q0] = vals[0, F_Q]

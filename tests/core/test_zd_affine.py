@@ -115,6 +115,9 @@ def test_zeta_is_the_fine_rk4s_within_the_estimate():
                     assert err <= za.zeta_error(rec, z), (h, z, n)
                 else:  # both at round-off: the reference's (RK4's sum over 8000 steps) is ~1e-14
                     assert err <= za.zeta_error(rec, z) + REF_ROUNDING, (h, z, n)
+                best = AffineStretch(rm, 48).record(L)
+                for k in (za.H_LO, za.H_HI):  # the survivable bounds within the interpolants' estimate
+                    assert abs(rec[k] - best[k]) <= rec[za.H_ERR_T] * best[k], (h, n, k)
                 if n == za.N_NODES:
                     assert abs(zeta - r4) <= 1e-12 * r4
                     assert za.zeta_error(rec, z) < 3e-14

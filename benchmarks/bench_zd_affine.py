@@ -5,7 +5,9 @@
 Per foothold height (CPU time, process_time): RoughMap's corrected table (501 rows over [0, s_c]) and
 the closed form's record (the table at the Chebyshev nodes, the quadrature, the bounds per interval);
 per transition: RoughMap._seg (RK4 over the table) from Python, zd_affine.verdict from Python and in a
-compiled loop (as a batch of transitions would call it). Prints figures; no asserts.
+compiled loop (as a batch of transitions would call it). Last, the MFPT chain (mfpt.bins x mfpt.samples,
+law 1) with RoughMap and with AffineRoughMap (the closed form wired in): CPU time and the largest
+difference of the chain's mean first passage time. Prints figures; no asserts.
 """
 
 from __future__ import annotations
@@ -31,12 +33,14 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--heights", type=int, default=40)
     ap.add_argument("--friction", type=float, default=0.7)
+    ap.add_argument("--bins", type=int, default=200)
+    ap.add_argument("--samples", type=int, default=8)
     a = ap.parse_args()
     from copwalk.config import load_config
     from copwalk.core import zd_affine as za
     from copwalk.problem import Problem
     from copwalk.problem.rough import RoughMap
-    from copwalk.problem.rough_affine import AffineStretch
+    from copwalk.problem.rough_affine import AffineRoughMap, AffineStretch
 
     @njit
     def records(grid, p, ccs, cop, lp, mu, out):
@@ -87,5 +91,34 @@ def main() -> None:
               f"in a compiled loop {t_jit * 1e9:.1f} ns")
 
 
+
+
+def chain(bins: int, samples: int) -> None:
+    from copwalk.analysis import mfpt as M
+    from copwalk.config import config_hash, load_config
+    from copwalk.problem import Problem
+    from copwalk.problem.rough import RoughMap
+    from copwalk.problem.rough_affine import AffineRoughMap
+
+    sets = ["mfpt.model=reduced", "control.correction=bezier", "terrain.distribution=normal", "terrain.sigma=0.006",
+            f"mfpt.bins={bins}", f"mfpt.samples={samples}"]
+    cfg = load_config(None, sets)
+    pb = Problem.from_config(cfg)
+    out = {}
+    for kind in (RoughMap, AffineRoughMap, RoughMap, AffineRoughMap):  # twice each: the second warm
+        M._ROUGH.clear()
+        M._ROUGH[config_hash(cfg)] = kind(pb)
+        c0 = CLK()
+        res = M.build_chain(cfg)
+        out[kind.__name__] = (CLK() - c0, res)
+    (t_rk, r_rk), (t_af, r_af) = out["RoughMap"], out["AffineRoughMap"]
+    print(f"MFPT chain {bins} bins x {samples} strata: RoughMap {t_rk:.3f} s CPU, AffineRoughMap {t_af:.3f} s CPU")
+    same = np.array_equal(r_rk.q_rows, r_af.q_rows) and np.array_equal(r_rk.q_cols, r_af.q_cols)
+    dq = np.max(np.abs(r_rk.q_vals - r_af.q_vals)) if same else np.inf
+    print(f"  the chain's Q: the same entries {same}, largest difference {dq:.1e}; p_fall's "
+          f"{np.max(np.abs(r_rk.p_fall - r_af.p_fall)):.1e}; lambda2 {r_rk.lambda2:.12g} vs {r_af.lambda2:.12g}")
+
+
 if __name__ == "__main__":
     main()
+    chain(200, 8)

@@ -21,6 +21,7 @@ import numpy as np
 
 from copwalk.core import zd_affine as za
 from copwalk.core.laws import LF_AFFINE, LF_TRACKS_COP, LP_FLAGS
+from copwalk.problem.rough import RoughMap
 
 
 class AffineStretch:
@@ -61,3 +62,30 @@ class AffineStretch:
         meaning (zeta NaN unless COMPLETED)."""
         code, z = za.verdict(rec, float(zeta))
         return int(code), float(z)
+
+
+class AffineRoughMap(RoughMap):
+    """A RoughMap whose corrected stretch is the closed form where it applies (``H_OK``), RK4 elsewhere:
+    the wiring the merge makes inside RoughMap itself, here without touching its code (a landing's
+    record kept with its corrected table; the stretch's step looked up by that table)."""
+
+    def __init__(self, problem, *args, **kwargs):
+        super().__init__(problem, *args, **kwargs)
+        self.affine = AffineStretch(self)
+        self._records: dict[int, tuple] = {}  # id(Landing.corr) -> (the table, kept alive; its record)
+
+    def _landing(self, h: float):
+        L = super()._landing(h)
+        if L.corr.shape[0]:
+            rec = self.affine.record(L)
+            if rec[za.H_OK]:
+                if len(self._records) >= 2 * self.cache_size:  # (the landings' cache evicts; so do these)
+                    self._records.clear()
+                self._records[id(L.corr)] = (L.corr, rec)
+        return L
+
+    def _seg(self, table, coeffs, zeta, start=False):
+        hit = self._records.get(id(table)) if start else None
+        if hit is not None and hit[0] is table:
+            return self.affine.seg(hit[1], zeta)
+        return super()._seg(table, coeffs, zeta, start)

@@ -11,7 +11,7 @@ from copwalk.core import status
 from copwalk.core import zd_affine as za
 from copwalk.problem import Problem
 from copwalk.problem.rough import RoughMap, _points
-from copwalk.problem.rough_affine import AffineStretch
+from copwalk.problem.rough_affine import AffineRoughMap, AffineStretch
 
 BASE = ["mfpt.model=reduced", "control.correction=bezier", "terrain.distribution=normal", "terrain.sigma=0.006"]
 KINKS = ["cop.profile=table", "cop.s=[0, 0.15, 0.35, 1]", "cop.l=[-0.06, -0.025, 0.04, 0.18]"]
@@ -189,3 +189,20 @@ def test_record_refuses_other_laws():
     rm = RoughMap(Problem.from_config(load_config(None, BASE + ["control.law=2"])))
     with pytest.raises(ValueError, match="law 1"):
         AffineStretch(rm)
+
+
+def test_the_map_with_the_closed_form_is_the_rk4_maps():
+    """The whole transition P(sdot, h) (section to section) with the corrected stretch in closed form:
+    the RK4 map's codes and next sdot (the rest of the step is RK4 in both: ~1e-11 apart)."""
+    pb = Problem.from_config(load_config(None, BASE + ["terrain.friction=0.7"]))
+    rk, aff = RoughMap(pb), AffineRoughMap(pb)
+    sd0 = rk.section_sdot(pb.cycle.fixed_point / pb.alpha)
+    codes = set()
+    for h in np.linspace(-0.014, 0.014, 8):
+        for sd in sd0 * np.linspace(0.3, 2.5, 25):
+            c1, s1, _ = rk.transition(sd, h)
+            c2, s2, _ = aff.transition(sd, h)
+            codes.add(c2)
+            assert c1 == c2, (h, sd)
+            assert (np.isnan(s1) and np.isnan(s2)) or abs(s1 - s2) <= 1e-9 * s1
+    assert len(aff._records) == 8 and status.COMPLETED in codes and len(codes) >= 3

@@ -206,3 +206,80 @@ def test_the_map_with_the_closed_form_is_the_rk4_maps():
             assert c1 == c2, (h, sd)
             assert (np.isnan(s1) and np.isnan(s2)) or abs(s1 - s2) <= 1e-9 * s1
     assert len(aff._records) == 8 and status.COMPLETED in codes and len(codes) >= 3
+
+
+def _stretch_record(rm, coeffs, a, b):
+    grid = za.affine_grid(rm._knots(a, b), rm.problem.reference.breaks, za.N_NODES)
+    rec = np.empty(za.record_size(grid))
+    za.path_record(grid, rm.p, np.ascontiguousarray(coeffs), rm.cop, rm.lp, rm.mu, rec)
+    return rec
+
+
+@pytest.mark.parametrize("a, b", [(0.0, 1.0), (0.5, 1.0), (0.7, 1.0), (0.0, 0.3)])
+def test_any_stretch_of_a_path(a, b):
+    """Other stretches, as RoughMap's tables of them: the nominal step, where the friction cone is left
+    on both faces (R_x of either sign) at mu = 0.3 (from s = 0.7 the face R_x = -mu R_z first), and from
+    s = 0.5, where fast steps start with R_z <= 0 (TOOK_OFF, RoughMap's start rule); a corrected stretch cut
+    short (a scuff before s_c)."""
+    rm = _map("terrain.friction=0.3")
+    coeffs = rm.coeffs if b > 0.5 else _map().landing(0.012).corr_coeffs
+    table = rm._table(coeffs, a, b)[1]
+    rec = _stretch_record(rm, coeffs, a, b)
+    assert rec[za.H_OK] == 1.0
+    zs = np.geomspace(1e-2, 40.0, 90)
+    cps = _change_points(rec, zs)
+    seen = set()
+    for z in zs:
+        c_aff, z_aff = za.verdict(rec, z)
+        c_rk, z_rk = rm._seg(table, coeffs, z, True)
+        seen.add(c_aff)
+        if min(abs(z - cp) / cp for cp, _, _ in cps) > BAND:
+            assert c_aff == c_rk, z
+        if c_aff == status.COMPLETED:
+            assert abs(z_aff - z_rk) <= 1e-9 * z_rk
+    for cp, below, above in cps:
+        assert rm._seg(table, coeffs, cp * (1 - BAND), True)[0] == below
+        assert rm._seg(table, coeffs, cp * (1 + BAND), True)[0] == above
+    assert status.COMPLETED in seen and len(seen) >= 3
+
+
+def _upper(c1, c0):
+    """The upper bound on zeta0 of the checks c1 zeta0 + c0 > 0 (those with c1 < 0)."""
+    return min((-b / a for a, b in zip(c1, c0) if a < 0), default=np.inf)
+
+
+def test_each_intervals_bounds_are_the_rows_cone_and_reaction():
+    """Per interval, the bound on zeta0 from R_z > 0 and the cone mu R_z - |R_x| > 0 at its rows, against
+    R_z and R_x at the rows of two recorded RK4 steps (affine in zeta0: the line through them). From s = 0.7
+    at mu = 0.3 the late intervals have R_x < 0: there the face R_x = -mu R_z is the bound."""
+    from copwalk.core import zero_dynamics as zd
+
+    rm = _map("terrain.friction=0.3")
+    table = rm._table(rm.coeffs, 0.7, 1.0)[1]
+    rec = _stretch_record(rm, rm.coeffs, 0.7, 1.0)
+    z1 = 0.5 * (rec[za.H_LO] + rec[za.H_HI])
+    z2 = 0.9 * z1
+    rows = []
+    for z in (z1, z2):
+        out = rm._run(table, rm.lp, z, rm.l_min, rm.l_max, True, False, rm.p, rm.coeffs, rm.cop)
+        assert out[0] == status.COMPLETED
+        rows.append(out[9][:, [zd.RC_RZ, zd.RC_RX]])
+    slope = (rows[0] - rows[1]) / (z1 - z2)
+    icpt = rows[0] - slope * z1
+    n = int(rec[za.H_N])
+    hi_mine = rec[za.H_SIZE + za.A_HI * n : za.H_SIZE + (za.A_HI + 1) * n]
+    mu = 0.3
+    faces = 0
+    for i in range(n):
+        r = slice(3 * i, 3 * i + 3)
+        p, q = slope[r, 0], icpt[r, 0]
+        u, v = slope[r, 1], icpt[r, 1]
+        took_off = _upper(p, q)
+        face_pos = _upper(mu * p - u, mu * q - v)  # R_x = mu R_z
+        face_neg = _upper(mu * p + u, mu * q + v)  # R_x = -mu R_z
+        slip = min(face_pos, face_neg)
+        assert hi_mine[i] <= min(took_off, slip) * (1 + 1e-9)  # (R_z's minimum between the rows can only lower it)
+        if slip < took_off:  # the cone binds
+            assert abs(hi_mine[i] - slip) <= 1e-9 * slip, i
+            faces |= 1 if face_pos < face_neg else 2
+    assert faces == 3  # both faces bound some interval

@@ -283,3 +283,27 @@ def test_each_intervals_bounds_are_the_rows_cone_and_reaction():
             assert abs(hi_mine[i] - slip) <= 1e-9 * slip, i
             faces |= 1 if face_pos < face_neg else 2
     assert faces == 3  # both faces bound some interval
+
+
+def test_a_bounds_maximum_inside_an_interval_is_located():
+    """The largest of a bound over an interval whose maximum lies between its rows: the interpolant's
+    (here of a known function) to round-off, where the rows alone miss it by ~h^2."""
+    import scipy.optimize
+
+    knots = np.linspace(0.0, 1.0, 11)
+    grid = za.affine_grid(knots, [], za.N_NODES)
+    s = grid.nodes[0]
+    t = np.sin(3.0 * s) - (s - 0.437) ** 2  # the bound -Q/P with P = 1
+
+    f = np.zeros((s.shape[0], za.N_FUN))
+    f[:, za.F_P] = 1.0
+    f[:, za.F_Q] = -t
+    f[:, za.F_E] = 1.0
+    f[:, za.F_F] = -t
+    exact = -scipy.optimize.minimize_scalar(lambda x: -(np.sin(3.0 * x) - (x - 0.437) ** 2), bounds=(0.4, 0.6),
+                                            method="bounded", options={"xatol": 1e-12}).fun
+    ys = [np.sin(3.0 * x) - (x - 0.437) ** 2 for x in (0.5, 0.55, 0.6)]
+    assert exact - max(ys) > 1e-4
+    for kind in (0, 1):  # fell back (-F/E) and took off (-Q/P)
+        got = za._extremum(grid, 0, f, kind, 1.0, 0.5, 0.1, *ys)
+        assert abs(got - exact) <= 1e-14

@@ -32,8 +32,14 @@ A path's record is a flat float64 vector (offsets ``H_*``; the intervals' arrays
 quadrature's error is estimated from the Chebyshev coefficients' tail of a and e^{-A} b (plus a rounding
 term): ``H_ERR_A`` bounds the absolute error of A(s_end) (the relative error of E), ``H_ERR_G`` that of
 G(s_end); zeta(s_end) is then off by at most zeta (H_ERR_A + H_ERR_G / (zeta0 + G)) relative
-(:func:`zeta_error`). ``H_OK`` is 0 where the closed form does not apply (a denominator D0 + l Dl that
+(:func:`zeta_error`); ``H_ERR_T`` estimates the interpolants' relative error at the check points (their
+tails), so the bounds'. ``H_OK`` is 0 where the closed form does not apply (a denominator D0 + l Dl that
 vanishes or changes sign at the nodes, a toe-roll row, or an estimate above ERR_TOL): use the RK4 step.
+
+The bounds are the continuous ones: RK4 on 500 intervals per unit puts its thresholds within 6e-10
+(relative) of them, on 4000 within 1.1e-12 (tests/core/test_zd_affine.py). Entry points:
+:func:`affine_grid` (Python, once per grid), :func:`path_record` (per path), :func:`verdict` (per zeta0);
+:class:`copwalk.problem.rough_affine.AffineStretch` is the adapter from a RoughMap's landing.
 """
 
 from __future__ import annotations

@@ -113,7 +113,7 @@ def main() -> None:
     rm.transition = recording
     M.build_chain(cfg)  # every landing into the cache, every transition recorded
     rm.transition = real
-    rm._last = None
+    rm._sections.clear()
     c0 = CLK()
     M.build_chain(cfg)
     cached = CLK() - c0

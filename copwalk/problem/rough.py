@@ -69,6 +69,7 @@ MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
 CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
+SECTION_CACHE_SIZE = 4096  # sdots whose step from the section is kept (~3 kB each)
 # Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
 _B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
 _B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
@@ -146,6 +147,7 @@ class RoughMap:
         self.d1_0 = ref.point(0.0)[1]
         self.q_0 = ref.point(0.0)[0]
         self._run = law_entries(self.lp).run
+        self._batch = law_entries(self.lp).batch
         # the full-order guards' control vector, without the correction (the path given is the reference)
         self.ctrl = np.ascontiguousarray(problem.ctrl, float).copy()
         self.ctrl[cl.K_CORR + C_ON] = 0.0
@@ -162,7 +164,8 @@ class RoughMap:
         self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
-        self._last = None  # (sdot, code, intervals completed, zeta at their ends) of the last step from the section
+        self._sections: OrderedDict[float, tuple] = OrderedDict()  # sdot -> its step from the section
+        self.section_cache_size = SECTION_CACHE_SIZE
         self.cache: OrderedDict[float, Landing] = OrderedDict()
         self.cache_size = int(cache_size)
 
@@ -338,49 +341,99 @@ class RoughMap:
 
     def transition(self, sdot: float, h: float) -> tuple[int, float, float]:
         """(outcome code, sdot at the next section, 0.0) from the nominal path at the section with ``sdot``,
-        through the landing on a foothold h above the stance sole."""
-        L = self.landing(h)
-        code, zeta = self._from_section(sdot, L.rows)
-        if code == status.COMPLETED:
-            code, zeta = self._seg(L.tail, self.coeffs, zeta, start=L.rows == 0)
-        if code != status.COMPLETED:
-            return code, math.nan, math.nan
+        through the landing on a foothold h above the stance sole: :meth:`transitions` of one."""
+        codes, nxt, errs = self._group(self.landing(h), np.array([float(sdot)]))
+        return int(codes[0]), float(nxt[0]), float(errs[0])
+
+    def transitions(self, sdots, hs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`transition` elementwise over ``sdots`` and ``hs`` (1-d, one length): (codes int64,
+        next sdots, errors), bit for bit :meth:`transition`'s. Grouped by height: each distinct height's
+        landing once, then all its sdots at once through every stretch (the zero dynamics' batch entry)."""
+        sdots = np.ascontiguousarray(sdots, dtype=float).ravel()
+        hs = np.ascontiguousarray(hs, dtype=float).ravel()
+        if sdots.shape != hs.shape:
+            raise ValueError(f"transitions: {sdots.shape[0]} sdots for {hs.shape[0]} heights")
+        n = sdots.shape[0]
+        codes = np.empty(n, dtype=np.int64)
+        nxt = np.empty(n)
+        errs = np.empty(n)
+        if n == 0:
+            return codes, nxt, errs
+        order = np.argsort(hs, kind="stable")
+        sorted_h = hs[order]
+        # group starts: where the sorted height changes (-0.0 and 0.0 are one height, as in the cache)
+        new = np.empty(n, dtype=bool)
+        new[0] = True
+        np.not_equal(sorted_h[1:], sorted_h[:-1], out=new[1:])
+        starts = np.flatnonzero(new)
+        ends = np.append(starts[1:], n)
+        for a, b in zip(starts.tolist(), ends.tolist()):
+            idx = order[a:b]
+            c, x, e = self._group(self.landing(sorted_h[a]), sdots[idx])
+            codes[idx] = c
+            nxt[idx] = x
+            errs[idx] = e
+        return codes, nxt, errs
+
+    def _group(self, L: Landing, sdots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L``."""
+        n = sdots.shape[0]
+        codes = np.empty(n, dtype=np.int64)
+        zeta = np.empty(n)
+        for i in range(n):
+            codes[i], zeta[i] = self._from_section(float(sdots[i]), L.rows)
+        self._segs(L.tail, self.coeffs, zeta, codes, L.rows == 0)
+        alive = codes == status.COMPLETED
         if L.code != status.COMPLETED:
-            return L.code, math.nan, math.nan
-        if L.code2 == status.FELL_BACK:
-            return status.FELL_BACK, math.nan, math.nan
-        sd_plus = L.ratio * math.sqrt(2.0 * zeta)
-        zeta = 0.5 * sd_plus * sd_plus
-        segs = [(L.corr, L.corr_coeffs, True)]
-        if L.mid is not None:
-            segs += [(self.mid[: L.mid[0]], self.coeffs, False), (L.mid[1], self.coeffs, False)]
-        for table, coeffs, start in segs:
-            code, zeta = self._seg(table, coeffs, zeta, start)
-            if code != status.COMPLETED:
-                return code, math.nan, math.nan
-        if L.code2 != status.COMPLETED:
-            return L.code2, math.nan, math.nan
-        return status.COMPLETED, math.sqrt(2.0 * zeta), 0.0
+            codes[alive] = L.code
+        elif L.code2 == status.FELL_BACK:
+            codes[alive] = status.FELL_BACK
+        else:
+            sd_plus = L.ratio * np.sqrt(2.0 * zeta[alive])
+            zeta[alive] = 0.5 * sd_plus * sd_plus
+            self._segs(L.corr, L.corr_coeffs, zeta, codes, True)
+            if L.mid is not None:
+                self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
+                self._segs(L.mid[1], self.coeffs, zeta, codes, False)
+            if L.code2 != status.COMPLETED:
+                codes[codes == status.COMPLETED] = L.code2
+        done = codes == status.COMPLETED
+        nxt = np.full(n, math.nan)
+        errs = np.full(n, math.nan)
+        nxt[done] = np.sqrt(2.0 * zeta[done])
+        errs[done] = 0.0
+        return codes, nxt, errs
+
+    def _segs(self, table, coeffs, zeta, codes, start) -> None:
+        """:meth:`_seg` on each zeta whose code is COMPLETED, in place (codes and zeta): without a friction
+        limit all at once by the zero dynamics' batch entry (the same step as :meth:`_seg`'s)."""
+        if table.shape[0] == 0:
+            return
+        live = np.flatnonzero(codes == status.COMPLETED)
+        if live.shape[0] == 0:
+            return
+        if self.mu == math.inf:
+            z0 = np.ascontiguousarray(zeta[live])
+            m = z0.shape[0]
+            c, s_ev, z1, dur = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m), np.empty(m)
+            self._batch(table, self.lp, z0, self.l_min, self.l_max, self.p, coeffs, self.cop, c, s_ev, z1, dur)
+            codes[live] = c
+            zeta[live] = z1
+            return
+        for i in live.tolist():
+            codes[i], zeta[i] = self._seg(table, coeffs, float(zeta[i]), start)
 
     def _from_section(self, sdot: float, rows: int) -> tuple[int, float]:
         """(code, zeta) of the nominal zero dynamics from the section with ``sdot`` over the first
-        ``rows`` rows of the table to MISSED_S: one recorded step per sdot, read at the knot (the chain
-        asks one sdot with every height in turn; the same intervals as a step over those rows alone,
-        zeta through sdot = sqrt(2 zeta) to round-off)."""
-        if self._last is None or self._last[0] != sdot:
-            code, s_ev, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
-                                                                   self.l_max, True, False, self.p, self.coeffs,
-                                                                   self.cop)
-            sd = rec[2::3, zd.RC_SDOT]
-            if code == status.COMPLETED:
-                done = len(sd)
-            else:  # the intervals that ended before the event (a take-off is found after its interval's rows)
-                done = int(np.count_nonzero(np.isfinite(sd) & (rec[2::3, zd.RC_S] < s_ev)))
-            slip = self._first_slip(rec[: 3 * done]) if self.mu < math.inf else None
-            if slip is None and self.mu < math.inf and code != status.COMPLETED:
-                code = self._slip(rec[: 3 * max(done, 1)], int(code), True)
-            self._last = (sdot, int(code), done, 0.5 * sd[:done] ** 2, slip)
-        _, code, done, zetas, slip = self._last
+        ``rows`` rows of the table to MISSED_S: one recorded step per sdot (kept per sdot, the last
+        :attr:`section_cache_size`: the chain's bins are fixed centres), read at the knot (the same
+        intervals as a step over those rows alone, zeta through sdot = sqrt(2 zeta) to round-off)."""
+        hit = self._sections.get(sdot)
+        if hit is None:
+            hit = self._sections[sdot] = self._section_step(sdot)
+            if len(self._sections) > self.section_cache_size:
+                self._sections.popitem(last=False)
+        code, done, zetas, slip = hit
         j = rows // 3
         if slip is not None and slip < 3 * min(j, done):
             return status.SLIPPED, math.nan
@@ -389,6 +442,21 @@ class RoughMap:
         if j > done:
             return code, math.nan
         return status.COMPLETED, float(zetas[j - 1])
+
+    def _section_step(self, sdot: float) -> tuple:
+        """(code, intervals completed, zeta at their ends, first slip row) of the recorded step from the
+        section with ``sdot``."""
+        code, s_ev, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
+                                                               self.l_max, True, False, self.p, self.coeffs, self.cop)
+        sd = rec[2::3, zd.RC_SDOT]
+        if code == status.COMPLETED:
+            done = len(sd)
+        else:  # the intervals that ended before the event (a take-off is found after its interval's rows)
+            done = int(np.count_nonzero(np.isfinite(sd) & (rec[2::3, zd.RC_S] < s_ev)))
+        slip = self._first_slip(rec[: 3 * done]) if self.mu < math.inf else None
+        if slip is None and self.mu < math.inf and code != status.COMPLETED:
+            code = self._slip(rec[: 3 * max(done, 1)], int(code), True)
+        return int(code), done, 0.5 * sd[:done] ** 2, slip
 
     def _first_slip(self, rec) -> int | None:
         """The first row of a recorded step from the section outside the friction cone (None: none, or the

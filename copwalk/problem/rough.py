@@ -59,15 +59,15 @@ from copwalk.core import zero_dynamics as zd
 from copwalk.core.biped import swing_heights
 from copwalk.core.correction import C_ON
 from copwalk.core.cl_laws import tag_of
-from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
-from copwalk.core.resets import impact_restart
+from copwalk.core import rough_landing as rl
+from copwalk.core.footing import contact_guards, sole_on_path
 from copwalk.core.zd_laws import law_entries
 from copwalk.problem import ProblemError
-from copwalk.problem.roots import brentq
 
 MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
+RTOL = 4 * np.finfo(float).eps  # the landing's root, relative
 CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
 SECTION_CACHE_SIZE = 4096  # sdots whose step from the section is kept (~3 kB each)
 # Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
@@ -164,6 +164,9 @@ class RoughMap:
         self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
+        # the landing kernel's nominal guard after s_c (none when the section is s_c)
+        self._mid_s, self._mid_g = (self.mid_heights if self.section > self.s_c else (np.empty(0), np.empty(0)))
+        self._sc_pow = self.s_c ** _POWERS
         self._sections: OrderedDict[float, tuple] = OrderedDict()  # sdot -> its step from the section
         self.section_cache_size = SECTION_CACHE_SIZE
         self.cache: OrderedDict[float, Landing] = OrderedDict()
@@ -223,15 +226,9 @@ class RoughMap:
         return g
 
     def _guard_at(self, coeffs, x, ground) -> float:
-        """:meth:`_guard` at one s, in the map's scratch (Brent's objective; the same kernels, the
-        same value)."""
-        self._s1[0] = x
-        if ground == 0.0:
-            swing_heights(self.p, coeffs, self._s1, self._g1)
-            return float(self._g1[0] - self.ctrl[cl.K_IMPACT_H])
-        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, self._s1, self._aux1, self._tag)
-        contact_guards(self._aux1, self.ctrl, float(ground), self._g1)
-        return float(self._g1[0])
+        """:meth:`_guard` at one s (Brent's objective, :func:`copwalk.core.rough_landing.guard_at`)."""
+        return float(rl.guard_at(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, self._tag, float(x), float(ground),
+                                 self._s1, self._aux1, self._g1))
 
     def _piece(self, coeffs, a, b, ground):
         s = np.ascontiguousarray(self._knots(a, b))
@@ -240,23 +237,16 @@ class RoughMap:
     def _guard_crossing(self, pieces):
         """First s where the contact guard crosses from > 0 to <= 0 after having been > 0 (armed, as the
         full-order guard), along ``pieces`` [(coeffs, s, guard values, ground)] of path in turn
-        (:meth:`_piece`); None if none. On the samples, then Brent's root between two."""
+        (:meth:`_piece`); None if none. On the samples, then Brent's root between two
+        (:func:`copwalk.core.rough_landing.crossing`, the landing's own)."""
         armed = False
         for coeffs, s, g, ground in pieces:
-            above = g > 0.0
-            # armed at sample i if some sample before it (or an earlier piece) was above
-            seen = np.logical_or.accumulate(above)
-            before = np.concatenate([[armed], seen[:-1]])
-            hit = np.flatnonzero(before & ~above)
-            if hit.size:
-                i = int(hit[0])
-                if i == 0 or g[i] == 0.0:
-                    return float(s[i])
-
-                def f(x, coeffs=coeffs, ground=ground):
-                    return self._guard_at(coeffs, x, ground)
-                return float(brentq(f, s[i - 1], s[i], xtol=GUARD_XTOL, rtol=4 * np.finfo(float).eps))
-            armed = armed or bool(seen[-1])
+            found, x, armed, flag = rl.crossing(self.p, np.ascontiguousarray(coeffs), self.cop, self.cl_lp, self.ctrl,
+                                                self._tag, np.ascontiguousarray(s, float),
+                                                np.ascontiguousarray(g, float), float(ground), armed, GUARD_XTOL, RTOL)
+            _check_root(flag, x)
+            if found:
+                return float(x)
         return None
 
     def landing(self, h: float) -> Landing:
@@ -272,46 +262,31 @@ class RoughMap:
         return out
 
     def _landing(self, h: float) -> Landing:
-        g = self._guard(self.coeffs, self.post_knots, h, soles=self.post_soles)
-        s_star = self._guard_crossing([(self.coeffs, self.post_knots, g, h)])
-        empty = np.zeros((0, zt.N_COLS))
-        if s_star is None:
-            rows, tail = self._upto(self.post_knots, self.coeffs, MISSED_S)
-            return Landing(status.GUARD_MISSED, MISSED_S, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
+        """What h fixes: :func:`copwalk.core.rough_landing.landing_kernel` (one call), then the tables."""
+        cc = np.empty((5, max(self.coeffs.shape[1], 5)))
+        out = rl.landing_kernel(self.p, self.coeffs, self.cop, self.cl_lp, self.ctrl, self._tag, h, self.post_knots,
+                                self.post_soles, self.corr_knots, self._mid_s, self._mid_g, self.q_0, self.d1_0,
+                                self._sc_pow, self.s_c, self.section, self.restart, MISSED_S, GUARD_XTOL, RTOL, cc)
+        _check_root(int(out[rl.LD_FLAG]), float(out[rl.LD_FLAG_S]))
+        code, s_star, ratio = int(out[rl.LD_CODE]), float(out[rl.LD_S]), float(out[rl.LD_RATIO])
+        code2, s_end2 = int(out[rl.LD_CODE2]), float(out[rl.LD_S2])
         rows, tail = self._upto(self.post_knots, self.coeffs, s_star)
-        code = int(touchdown_at(self._soles(self.coeffs, [s_star])[0], self.ctrl, h))
-        if code == status.IMPACT and s_star < self.ctrl[cl.K_SCUFF_S]:  # the phase rule, off by default
-            code = status.SCUFF
-        if code != status.IMPACT:
+        empty = np.zeros((0, zt.N_COLS))
+        if code != status.COMPLETED:
             return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
-        q_m, d1_m, _ = self.problem.reference.point(s_star)
-        x = np.zeros(cl.N_X)
-        x[cl.X_Q : cl.X_Q + 5] = np.real(q_m)
-        x[cl.X_DQ : cl.X_DQ + 5] = np.real(d1_m)  # at sdot- = 1: everything below is linear in sdot-
-        x[cl.X_S] = s_star
-        x[cl.X_SD] = 1.0
-        x_plus, impulse, *_ = impact_restart(self.p, self.coeffs, x, self.restart)
-        code = int(landing_at(impulse, self.ctrl))
-        if code != status.IMPACT:
-            return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
-        ratio = float(x_plus[cl.X_SD])
-        if not ratio > 0.0:
+        if code2 == status.FELL_BACK:
             return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
-        e0 = x_plus[cl.X_Q : cl.X_Q + 5] - self.q_0
-        e1 = x_plus[cl.X_DQ : cl.X_DQ + 5] / ratio - self.d1_0
-        cc = corrected_coeffs(self.coeffs, e0, e1, self.s_c)
-        # the next foothold is level with the new stance sole (the chain's next step: ground 0)
-        pieces = [(cc, self.corr_knots, self._guard(cc, self.corr_knots, 0.0), 0.0)]
-        if self.section > self.s_c:
-            pieces.append((self.coeffs, self.mid_heights[0], self.mid_heights[1] - self.ctrl[cl.K_IMPACT_H], 0.0))
-        s_x = self._guard_crossing(pieces)
-        code2, s_end2 = (status.SCUFF, s_x) if s_x is not None else (status.COMPLETED, self.section)
         if s_end2 >= self.s_c:
-            corr = self._build(cc, self.corr_knots, self.corr_pts)
+            corr = self.zd_corrected(cc)
         else:  # a scuff on the corrected stretch: up to it
             corr = self._table(cc, 0.0, s_end2)[1]
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
         return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid)
+
+    def zd_corrected(self, cc: np.ndarray) -> np.ndarray:
+        """The zero dynamics' table of the corrected path ``cc`` over [0, s_c] (the corrected stretch's one
+        per-height computation whatever sdot; every sdot of the height then runs over it)."""
+        return self._build(cc, self.corr_knots, self.corr_pts)
 
     # ---- the map ------------------------------------------------------------------------------------
     def _slip(self, rec, code, start) -> int:
@@ -475,6 +450,16 @@ class RoughMap:
         """sdot at the section of a nominal step started at s = 0 with sdot0 (flat ground, on the path)."""
         code, zeta = self._seg(self.pre, self.coeffs, 0.5 * sdot0 * sdot0)
         return math.sqrt(2.0 * zeta) if code == status.COMPLETED else math.nan
+
+
+def _check_root(flag: int, x: float) -> None:
+    """scipy's brentq's errors where the landing's root failed (a NaN guard, no convergence)."""
+    if flag == rl.B_NAN:
+        raise ValueError(f"the function is NaN at {x!r}")
+    if flag == rl.B_NOT_CONVERGED:
+        raise RuntimeError(f"the landing's root failed to converge after 100 iterations, value is {x!r}")
+    if flag == rl.B_SIGN:
+        raise ValueError("f(a) and f(b) must have different signs")
 
 
 def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:

@@ -183,17 +183,17 @@ def test_guard_is_armed_across_pieces_and_a_second_step_scuff_ends_the_transitio
     assert wall < 0.9 and R.landing(0.5).code == Outcome.STUBBED
     # armed on the first piece, below on the second's first sample: the crossing is there
     assert R._guard_crossing([R._piece(c, 0.0, 0.6, 0.0), R._piece(c, 1.05, 1.2, 0.0)]) == 1.05
-    # the swing foot meeting the next foothold before the section (after the impact) is a scuff there
-    real = R._guard_crossing
-    calls = []
-
-    def fake(pieces):
-        calls.append(1)
-        return real(pieces) if len(calls) == 1 else 0.3
-    monkeypatch.setattr(R, "_guard_crossing", fake)
+    # the swing foot meeting the next foothold before the section (after the impact) is a scuff there: a
+    # nominal stretch after s_c whose swing heights are all below the ground is met at its first knot
+    R = RoughMap(pr, section=0.6)
+    assert R.section > R.s_c and R.landing(-0.004).code2 == Outcome.COMPLETED
+    monkeypatch.setattr(R, "_mid_g", R._mid_g - 1.0)
     L = R._landing(-0.004)
-    assert L.code2 == Outcome.SCUFF and L.s_end2 == 0.3 and L.mid is None
+    assert L.code2 == Outcome.SCUFF and L.s_end2 == R._mid_s[0] == R.s_c and L.mid is None
     R.cache[-0.004] = L
+    assert R.transition(2.3, -0.004)[0] == Outcome.SCUFF
+    # ... and one on the corrected stretch ends the transition there too
+    R.cache[-0.004] = L._replace(s_end2=0.3, corr=R._table(L.corr_coeffs, 0.0, 0.3)[1])
     assert R.transition(2.3, -0.004)[0] == Outcome.SCUFF
 
 

@@ -48,7 +48,6 @@ from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from typing import NamedTuple
 
 import numpy as np
 
@@ -62,63 +61,19 @@ from copwalk.core.cl_laws import tag_of
 from copwalk.core import rough_landing as rl
 from copwalk.core.footing import contact_guards, sole_on_path
 from copwalk.core.zd_laws import law_entries
+from copwalk.core.zd_rk4 import RZ_SAFE
 from copwalk.problem import ProblemError
+from copwalk.problem.rough_parts import (_POWERS, Landing, _check_root, _points, corrected_coeffs,  # noqa: F401
+                                         correction_coeffs, refusal_of, richardson)
 
 MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
 RTOL = 4 * np.finfo(float).eps  # the landing's root, relative
 CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
+RICH_GRID = 200  # intervals per unit of the corrected stretch's Richardson pair (RICH_GRID and its half)
+RICH_TOL = 1e-8  # relative: Richardson's error estimate above it, the problem's grid
 SECTION_CACHE_SIZE = 4096  # sdots whose step from the section is kept (~3 kB each)
-# Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
-_B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
-_B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
-_POWERS = np.arange(5)
-
-
-def correction_coeffs(e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
-    """Monomial coefficients in s (5, 5) of q_c = e0 B_0^4 + (e0 + s_c e1 / 4) B_1^4 in sigma = s / s_c:
-    q_c = (1 - sigma)^3 (e0 (1 + 3 sigma) + s_c e1 sigma)."""
-    b0 = np.asarray(e0, float)
-    b1 = b0 + 0.25 * s_c * np.asarray(e1, float)
-    # np.outer's own products (a per-height cost of the chain: no temporaries beyond these)
-    c = b0[:, None] * _B0
-    c += b1[:, None] * _B1
-    return c / s_c ** _POWERS
-
-
-def _points(knots: np.ndarray) -> np.ndarray:
-    """A table's points on ``knots``: each interval's start, middle and end."""
-    a, b = knots[:-1], knots[1:]
-    pts = np.empty(3 * a.shape[0])
-    pts[0::3] = a
-    pts[1::3] = 0.5 * (a + b)
-    pts[2::3] = b
-    return pts
-
-
-def corrected_coeffs(coeffs: np.ndarray, e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
-    """The corrected path q^d + q_c on [0, s_c] as monomial coefficients (5, max(n, 5))."""
-    n = max(coeffs.shape[1], 5)
-    out = np.zeros((5, n))
-    out[:, : coeffs.shape[1]] += coeffs
-    out[:, :5] += correction_coeffs(e0, e1, s_c)
-    return np.ascontiguousarray(out)
-
-
-class Landing(NamedTuple):
-    """What a foothold height h fixes, whatever sdot: the landing, the impact's ratio, the corrected table."""
-
-    code: int  # status.COMPLETED, or SCUFF / GUARD_MISSED where the swing foot ends the first step
-    s_land: float  # s* (or where the first step ends)
-    rows: int  # rows of the nominal table from the section up to the last knot <= s_land
-    tail: np.ndarray  # (3, N_COLS) rows of [that knot, s_land] (0 rows if s_land is a knot)
-    ratio: float  # sdot+ / sdot-
-    code2: int  # status.COMPLETED, or SCUFF where the swing foot meets the next foothold before the section
-    s_end2: float  # the section, or that scuff's s
-    corr: np.ndarray  # table of the corrected path over [0, min(s_c, s_end2)]
-    corr_coeffs: np.ndarray
-    mid: tuple  # (rows of the nominal table from s_c, tail) up to s_end2, or None if s_end2 <= s_c
 
 
 class RoughMap:
@@ -127,7 +82,7 @@ class RoughMap:
     is on its path)."""
 
     def __init__(self, problem, section: float | None = None, grid: int | None = None,
-                 cache_size: int = CACHE_SIZE):
+                 cache_size: int = CACHE_SIZE, richardson: bool = False):
         cfg = problem.config
         refusal = refusal_of(cfg, section)
         if refusal:
@@ -163,23 +118,42 @@ class RoughMap:
         self.corr_knots = np.ascontiguousarray(self._knots(0.0, self.s_c))
         self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
+        self._setup_richardson(richardson)
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
         # the landing kernel's nominal guard after s_c (none when the section is s_c)
         self._mid_s, self._mid_g = (self.mid_heights if self.section > self.s_c else (np.empty(0), np.empty(0)))
         self._sc_pow = self.s_c ** _POWERS
         self._sections: OrderedDict[float, tuple] = OrderedDict()  # sdot -> its step from the section
         self.section_cache_size = SECTION_CACHE_SIZE
+        self.fallbacks = 0  # transitions whose corrected stretch Richardson left to the fine table
         self.cache: OrderedDict[float, Landing] = OrderedDict()
         self.cache_size = int(cache_size)
 
     # ---- tables -----------------------------------------------------------------------------------
-    def _knots(self, a: float, b: float) -> np.ndarray:
+    def _knots(self, a: float, b: float, grid: int | None = None) -> np.ndarray:
         """The nominal grid's knots k / grid and l^d's breaks inside (a, b), with a and b."""
-        k = np.arange(math.floor(a * self.grid), math.ceil(b * self.grid) + 1) / self.grid
+        grid = self.grid if grid is None else grid
+        k = np.arange(math.floor(a * grid), math.ceil(b * grid) + 1) / grid
         breaks = np.asarray(self.problem.reference.breaks, float)
         inner = np.concatenate([k, breaks])
         inner = inner[(inner > a + KNOT_TOL) & (inner < b - KNOT_TOL)]
         return np.unique(np.concatenate([[a], inner, [b]]))
+
+    def _setup_richardson(self, richardson: bool) -> None:
+        """The corrected stretch by Richardson on RICH_GRID and its half (the module's docstring), where
+        asked (off by default: on the MFPT chain it costs more than it saves); it needs no friction limit,
+        a problem's grid finer than RICH_GRID and the half's knots every other knot of RICH_GRID's."""
+        self._fine: OrderedDict[float, np.ndarray] = OrderedDict()
+        self.rich_knots = np.ascontiguousarray(self._knots(0.0, self.s_c, RICH_GRID))
+        half = self._knots(0.0, self.s_c, RICH_GRID // 2)
+        clean = self.rich_knots.shape[0] == 2 * half.shape[0] - 1 and np.array_equal(self.rich_knots[::2], half)
+        self.richardson = bool(richardson)
+        if self.richardson and not (self.mu == math.inf and clean and RICH_GRID < self.grid):
+            raise ValueError("RoughMap: Richardson's corrected stretch needs no friction limit and a grid whose half "
+                             "is every other knot")
+        j = np.arange(half.shape[0] - 1)
+        # a coarse interval is two fine ones: its start and middle their starts (side 0), its end the second's end
+        self._half_rows = np.stack([6 * j, 6 * j + 3, 6 * j + 5], axis=1).ravel()
 
     def _build(self, coeffs: np.ndarray, knots: np.ndarray, pts: np.ndarray | None = None) -> np.ndarray:
         if pts is None:
@@ -276,17 +250,31 @@ class RoughMap:
             return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
         if code2 == status.FELL_BACK:
             return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
+        corr2 = None
         if s_end2 >= self.s_c:
-            corr = self.zd_corrected(cc)
-        else:  # a scuff on the corrected stretch: up to it
+            corr, corr2 = self.zd_corrected(cc)
+        else:  # a scuff on the corrected stretch: up to it, on the fine grid
             corr = self._table(cc, 0.0, s_end2)[1]
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
-        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid)
+        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid, corr2, h)
 
-    def zd_corrected(self, cc: np.ndarray) -> np.ndarray:
-        """The zero dynamics' table of the corrected path ``cc`` over [0, s_c] (the corrected stretch's one
-        per-height computation whatever sdot; every sdot of the height then runs over it)."""
-        return self._build(cc, self.corr_knots, self.corr_pts)
+    def zd_corrected(self, cc: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The zero dynamics' tables of the corrected path ``cc`` over [0, s_c], the corrected stretch's one
+        per-height computation whatever sdot (every sdot of the height then runs over them): (the table
+        on the problem's grid, None), or with :attr:`richardson` (the table on RICH_GRID, its coarse half)."""
+        if not self.richardson:
+            return self._build(cc, self.corr_knots, self.corr_pts), None
+        table = self._build(cc, self.rich_knots, _points(self.rich_knots))
+        return table, np.ascontiguousarray(table[self._half_rows])
+
+    def _fine_corr(self, L: Landing) -> np.ndarray:
+        """The corrected table on the problem's grid, where Richardson falls back (built once a height)."""
+        hit = self._fine.get(L.h)
+        if hit is None:
+            hit = self._fine[L.h] = self._build(L.corr_coeffs, self.corr_knots, self.corr_pts)
+            if len(self._fine) > self.cache_size:
+                self._fine.popitem(last=False)
+        return hit
 
     # ---- the map ------------------------------------------------------------------------------------
     def _slip(self, rec, code, start) -> int:
@@ -366,7 +354,10 @@ class RoughMap:
         else:
             sd_plus = L.ratio * np.sqrt(2.0 * zeta[alive])
             zeta[alive] = 0.5 * sd_plus * sd_plus
-            self._segs(L.corr, L.corr_coeffs, zeta, codes, True)
+            if L.corr2 is None:
+                self._segs(L.corr, L.corr_coeffs, zeta, codes, True)
+            else:
+                self._richardson_segs(L, zeta, codes)
             if L.mid is not None:
                 self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
                 self._segs(L.mid[1], self.coeffs, zeta, codes, False)
@@ -379,12 +370,39 @@ class RoughMap:
         errs[done] = 0.0
         return codes, nxt, errs
 
-    def _segs(self, table, coeffs, zeta, codes, start) -> None:
-        """:meth:`_seg` on each zeta whose code is COMPLETED, in place (codes and zeta): without a friction
-        limit all at once by the zero dynamics' batch entry (the same step as :meth:`_seg`'s)."""
+    def _richardson_segs(self, L: Landing, zeta, codes) -> None:
+        """The corrected stretch, in place, for the zetas whose code is COMPLETED: RK4 on RICH_GRID (z_f)
+        and on its half (z_c), zeta(s_c) = z_f + (z_f - z_c) / 15, its error estimated by |z_f - z_c| / 15;
+        on the problem's grid (:meth:`_fine_corr`) where the estimate exceeds RICH_TOL relative, where
+        either grid's step failed, or where R_z came below RZ_SAFE m g (a take-off near)."""
+        live = np.flatnonzero(codes == status.COMPLETED)
+        m = live.shape[0]
+        if m == 0:
+            return
+        z0 = np.ascontiguousarray(zeta[live])
+        cc = L.corr_coeffs
+        c_f, z_f, rz_f = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m)
+        for k in range(m):
+            c_f[k], _, z_f[k], _, rz_f[k], *_ = self._run(L.corr, self.lp, z0[k], self.l_min, self.l_max, False,
+                                                           False, self.p, cc, self.cop)
+        c_c, s_ev, z_c, dur = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m), np.empty(m)
+        self._batch(L.corr2, self.lp, z0, self.l_min, self.l_max, self.p, cc, self.cop, c_c, s_ev, z_c, dur)
+        z_r, est = richardson(z_f, z_c)
+        ok = ((c_f == status.COMPLETED) & (c_c == status.COMPLETED) & (rz_f >= RZ_SAFE * L.corr[0, zt.C_GL])
+              & (est <= RICH_TOL * np.abs(z_r)))
+        zeta[live[ok]] = z_r[ok]
+        self.fallbacks += m - int(np.count_nonzero(ok))
+        if not ok.all():
+            self._segs(self._fine_corr(L), cc, zeta, codes, True, live[~ok])
+
+    def _segs(self, table, coeffs, zeta, codes, start, live=None) -> None:
+        """:meth:`_seg` on each zeta whose code is COMPLETED (or at ``live``), in place (codes and zeta):
+        without a friction limit all at once by the zero dynamics' batch entry (the same step as
+        :meth:`_seg`'s)."""
         if table.shape[0] == 0:
             return
-        live = np.flatnonzero(codes == status.COMPLETED)
+        if live is None:
+            live = np.flatnonzero(codes == status.COMPLETED)
         if live.shape[0] == 0:
             return
         if self.mu == math.inf:
@@ -450,29 +468,3 @@ class RoughMap:
         """sdot at the section of a nominal step started at s = 0 with sdot0 (flat ground, on the path)."""
         code, zeta = self._seg(self.pre, self.coeffs, 0.5 * sdot0 * sdot0)
         return math.sqrt(2.0 * zeta) if code == status.COMPLETED else math.nan
-
-
-def _check_root(flag: int, x: float) -> None:
-    """scipy's brentq's errors where the landing's root failed (a NaN guard, no convergence)."""
-    if flag == rl.B_NAN:
-        raise ValueError(f"the function is NaN at {x!r}")
-    if flag == rl.B_NOT_CONVERGED:
-        raise RuntimeError(f"the landing's root failed to converge after 100 iterations, value is {x!r}")
-    if flag == rl.B_SIGN:
-        raise ValueError("f(a) and f(b) must have different signs")
-
-
-def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:
-    """(key, why) the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
-    if getattr(cfg.path, "toe_roll", None) is not None:
-        return ("path.toe_roll", "mfpt.model=reduced has no toe-rotation sub-phase (the full-order plant's "
-                "rough-ground guards have none either): a flat-foot gait only")
-    if cfg.control.correction != "bezier":
-        return ("control.correction", f"mfpt.model=reduced needs control.correction=bezier (got "
-                f"{cfg.control.correction!r}): without the post-impact correction the full-order motion leaves "
-                "the path after an impact on uneven ground, and the reduced model is not it")
-    sec = float(cfg.mfpt.section if section is None else section)
-    if cfg.control.blend > sec:
-        return ("control.blend", f"s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
-                "model (the state at the section is then on the nominal path, sdot alone)")
-    return None

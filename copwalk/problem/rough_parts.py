@@ -1,0 +1,96 @@
+"""The reduced rough-ground map's parts that are not the map (copwalk.problem.rough): the correction's
+coefficients, the tables' points, what a height fixes (:class:`Landing`), Richardson's extrapolation,
+the landing root's errors and the model's refusal."""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from copwalk.core import rough_landing as rl
+
+# Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
+_B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
+_B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
+_POWERS = np.arange(5)
+
+
+def correction_coeffs(e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
+    """Monomial coefficients in s (5, 5) of q_c = e0 B_0^4 + (e0 + s_c e1 / 4) B_1^4 in sigma = s / s_c:
+    q_c = (1 - sigma)^3 (e0 (1 + 3 sigma) + s_c e1 sigma)."""
+    b0 = np.asarray(e0, float)
+    b1 = b0 + 0.25 * s_c * np.asarray(e1, float)
+    # np.outer's own products (a per-height cost of the chain: no temporaries beyond these)
+    c = b0[:, None] * _B0
+    c += b1[:, None] * _B1
+    return c / s_c ** _POWERS
+
+
+def _points(knots: np.ndarray) -> np.ndarray:
+    """A table's points on ``knots``: each interval's start, middle and end."""
+    a, b = knots[:-1], knots[1:]
+    pts = np.empty(3 * a.shape[0])
+    pts[0::3] = a
+    pts[1::3] = 0.5 * (a + b)
+    pts[2::3] = b
+    return pts
+
+
+def corrected_coeffs(coeffs: np.ndarray, e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
+    """The corrected path q^d + q_c on [0, s_c] as monomial coefficients (5, max(n, 5))."""
+    n = max(coeffs.shape[1], 5)
+    out = np.zeros((5, n))
+    out[:, : coeffs.shape[1]] += coeffs
+    out[:, :5] += correction_coeffs(e0, e1, s_c)
+    return np.ascontiguousarray(out)
+
+
+class Landing(NamedTuple):
+    """What a foothold height h fixes, whatever sdot: the landing, the impact's ratio, the corrected table."""
+
+    code: int  # status.COMPLETED, or SCUFF / GUARD_MISSED where the swing foot ends the first step
+    s_land: float  # s* (or where the first step ends)
+    rows: int  # rows of the nominal table from the section up to the last knot <= s_land
+    tail: np.ndarray  # (3, N_COLS) rows of [that knot, s_land] (0 rows if s_land is a knot)
+    ratio: float  # sdot+ / sdot-
+    code2: int  # status.COMPLETED, or SCUFF where the swing foot meets the next foothold before the section
+    s_end2: float  # the section, or that scuff's s
+    corr: np.ndarray  # table of the corrected path over [0, min(s_c, s_end2)]: the problem's grid, or RICH_GRID's
+    corr_coeffs: np.ndarray
+    mid: tuple  # (rows of the nominal table from s_c, tail) up to s_end2, or None if s_end2 <= s_c
+    corr2: np.ndarray | None = None  # corr on half its intervals (Richardson's coarse grid), None: corr is the fine
+    h: float = math.nan  # the height (the fine table's key where Richardson falls back)
+
+
+def richardson(z_f: np.ndarray, z_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(extrapolated zeta, its error estimate) of RK4 (order 4) on a grid (z_f) and on its half (z_c)."""
+    d = z_f - z_c
+    return z_f + d / 15.0, np.abs(d) / 15.0
+
+
+def _check_root(flag: int, x: float) -> None:
+    """scipy's brentq's errors where the landing's root failed (a NaN guard, no convergence)."""
+    if flag == rl.B_NAN:
+        raise ValueError(f"the function is NaN at {x!r}")
+    if flag == rl.B_NOT_CONVERGED:
+        raise RuntimeError(f"the landing's root failed to converge after 100 iterations, value is {x!r}")
+    if flag == rl.B_SIGN:
+        raise ValueError("f(a) and f(b) must have different signs")
+
+
+def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:
+    """(key, why) the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
+    if getattr(cfg.path, "toe_roll", None) is not None:
+        return ("path.toe_roll", "mfpt.model=reduced has no toe-rotation sub-phase (the full-order plant's "
+                "rough-ground guards have none either): a flat-foot gait only")
+    if cfg.control.correction != "bezier":
+        return ("control.correction", f"mfpt.model=reduced needs control.correction=bezier (got "
+                f"{cfg.control.correction!r}): without the post-impact correction the full-order motion leaves "
+                "the path after an impact on uneven ground, and the reduced model is not it")
+    sec = float(cfg.mfpt.section if section is None else section)
+    if cfg.control.blend > sec:
+        return ("control.blend", f"s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
+                "model (the state at the section is then on the nominal path, sdot alone)")
+    return None

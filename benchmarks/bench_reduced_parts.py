@@ -12,7 +12,8 @@ root on the nominal path; one transition whose landing is cached; one full-order
 (analysis.mfpt.transition, the full-order chain's unit). Last, the error of the corrected stretch's
 zeta(s_c) against the grid (RK4 on grid intervals per unit of s, against 4000), and, for law 1, whose
 zeta equation is affine (zeta' = a(s) zeta + b(s)), the closed form zeta(s_c) = e^A (zeta0 + int e^-A b)
-by Chebyshev quadrature on N nodes of the corrected path. Prints figures; no asserts.
+by Chebyshev quadrature on N nodes of the corrected path; and Richardson on RICH_GRID and its half
+(RoughMap(richardson=True)): its error, the ratio of its estimate to it, its costs. Prints figures; no asserts.
 """
 
 from __future__ import annotations
@@ -131,7 +132,7 @@ def main() -> None:
           f"the map's answers replayed (the chain's bookkeeping): {null:.3f} s CPU")
 
     # ---- one height's parts
-    from copwalk.problem.rough import RoughMap
+    from copwalk.problem.rough import RoughMap, _points
 
     rm = RoughMap(pb)
     sd0 = rm.section_sdot(pb.cycle.fixed_point / pb.alpha)
@@ -181,6 +182,23 @@ def main() -> None:
         err = max(abs(m._seg(m.landing(h).corr, m.landing(h).corr_coeffs, z, True)[1] - zr) / zr
                   for (h, z), (_, zr) in refs.items())
         print(f"RK4 on {n} intervals per unit ({len(np.unique(m.corr_pts))} rows): zeta(s_c) rel. error {err:.1e}")
+    # Richardson on RICH_GRID and its half (RoughMap(richardson=True)): its error and estimate, and its cost
+    from copwalk.problem.rough import richardson
+
+    rr = RoughMap(pb, richardson=True)
+    worst, worst_ratio = 0.0, math.inf
+    for (h, z), (_, zr) in refs.items():
+        Lh = rr.landing(h)
+        zf = rr._seg(Lh.corr, Lh.corr_coeffs, z, True)[1]
+        zc = rr._seg(Lh.corr2, Lh.corr_coeffs, z, True)[1]
+        z_r, est = (float(v[0]) for v in richardson(np.array([zf]), np.array([zc])))
+        worst = max(worst, abs(z_r - zr) / zr)
+        worst_ratio = min(worst_ratio, est / abs(z_r - zr))
+    Lh = rr.landing(0.003)
+    t_rb = per_call(lambda: rr.zd_corrected(Lh.corr_coeffs), 200)
+    t_rs = per_call(lambda: (rr._seg(Lh.corr, Lh.corr_coeffs, 1.0, True), rr._seg(Lh.corr2, Lh.corr_coeffs, 1.0, True)), 500)
+    print(f"Richardson on {len(np.unique(_points(rr.rich_knots)))} rows and their half: zeta(s_c) rel. error {worst:.1e}, "
+          f"estimate / error >= {worst_ratio:.1f}; tables {t_rb * 1e6:.0f} us a height, the two RK4 {t_rs * 1e6:.1f} us")
     if a.law == 1:
         for n in (12, 16, 24, 32):
             op = chebyshev_operator(n)

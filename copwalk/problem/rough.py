@@ -42,6 +42,28 @@ took off first). A second touch-down on level ground before the section (the ful
 there, a short step) is a SCUFF, as :func:`copwalk.analysis.mfpt.transition` labels it. The
 tables are on the grid of ``analysis.grid`` intervals per unit of s, the nominal problem's knots.
 The model is the controller's (``pc``): with a plant error the reduced map is not the plant's motion.
+
+**Batches.** :meth:`RoughMap.transitions` is :meth:`RoughMap.transition` elementwise, bit for bit
+(``transition`` is the batch of one): grouped by height, each distinct height's landing once, then all
+its sdots at once through the tail, the impact's ratio, the corrected stretch and the nominal one after
+it, by the zero dynamics' batch entry (the same step as one call's); with a friction limit the slip rule
+reads each step's recorded rows, one sdot at a time. The step from the section is kept per sdot (the
+chain's bins are fixed centres). A height's landing, everything of it but its tables, is one compiled
+call (:func:`copwalk.core.rough_landing.landing_kernel`, Brent's root in scipy's arithmetic: s* bit for
+bit); :meth:`RoughMap.zd_corrected` is the one place where the corrected stretch's zero dynamics is
+prepared per height (its table, whatever sdot).
+
+**Richardson (an option, off).** ``RoughMap(..., richardson=True)`` (no friction limit) runs the corrected
+stretch on RICH_GRID = 200 intervals per unit (201 rows instead of the problem grid's 501) and on its half
+(every other knot: rows of the same table), zeta(s_c) = z_f + (z_f - z_c) / 15 with the error estimate
+|z_f - z_c| / 15 (law 2, 25 cases against 4000 intervals per unit: the error below the estimate, at most
+1.4e-10 relative), and the fine table (built once a height, only where needed) where the estimate exceeds
+RICH_TOL = 1e-8 relative, where either grid's step failed, or where R_z came below RZ_SAFE m g (the
+fine table decides every take-off near: there the two grids' min R_z differ from the fine one's by up
+to 4.8e-5 m g, and completed steps come within 3e-6 m g of 0 on the fine table). It is off because on the
+MFPT chain it costs more than it saves: the edge bisections put some 45 % of the transitions near a
+failure or above the tolerance (benchmarks/bench_rough_batch.py counts them), which touches nearly every
+height's fine table as well.
 """
 
 from __future__ import annotations
@@ -305,8 +327,8 @@ class RoughMap:
     def transition(self, sdot: float, h: float) -> tuple[int, float, float]:
         """(outcome code, sdot at the next section, 0.0) from the nominal path at the section with ``sdot``,
         through the landing on a foothold h above the stance sole: :meth:`transitions` of one."""
-        codes, nxt, errs = self._group(self.landing(h), np.array([float(sdot)]))
-        return int(codes[0]), float(nxt[0]), float(errs[0])
+        codes, nxt, errs = self._group(self.landing(h), [float(sdot)])
+        return codes[0], nxt[0], errs[0]
 
     def transitions(self, sdots, hs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`transition` elementwise over ``sdots`` and ``hs`` (1-d, one length): (codes int64,
@@ -332,54 +354,48 @@ class RoughMap:
         ends = np.append(starts[1:], n)
         for a, b in zip(starts.tolist(), ends.tolist()):
             idx = order[a:b]
-            c, x, e = self._group(self.landing(sorted_h[a]), sdots[idx])
+            c, x, e = self._group(self.landing(sorted_h[a]), sdots[idx].tolist())
             codes[idx] = c
             nxt[idx] = x
             errs[idx] = e
         return codes, nxt, errs
 
-    def _group(self, L: Landing, sdots: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L``."""
-        n = sdots.shape[0]
-        codes = np.empty(n, dtype=np.int64)
-        zeta = np.empty(n)
-        for i in range(n):
-            codes[i], zeta[i] = self._from_section(float(sdots[i]), L.rows)
+    def _group(self, L: Landing, sdots: list) -> tuple[list, list, list]:
+        """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L`` (lists: a batch of one
+        costs no arrays)."""
+        n = len(sdots)
+        codes, zeta = [0] * n, [0.0] * n
+        for i, sd in enumerate(sdots):
+            codes[i], zeta[i] = self._from_section(sd, L.rows)
         self._segs(L.tail, self.coeffs, zeta, codes, L.rows == 0)
-        alive = codes == status.COMPLETED
-        if L.code != status.COMPLETED:
-            codes[alive] = L.code
-        elif L.code2 == status.FELL_BACK:
-            codes[alive] = status.FELL_BACK
-        else:
-            sd_plus = L.ratio * np.sqrt(2.0 * zeta[alive])
-            zeta[alive] = 0.5 * sd_plus * sd_plus
+        alive = [i for i, c in enumerate(codes) if c == status.COMPLETED]
+        if L.code != status.COMPLETED or L.code2 == status.FELL_BACK:
+            for i in alive:
+                codes[i] = L.code if L.code != status.COMPLETED else status.FELL_BACK
+        elif alive:
+            for i in alive:
+                sd_plus = L.ratio * math.sqrt(2.0 * zeta[i])
+                zeta[i] = 0.5 * sd_plus * sd_plus
             if L.corr2 is None:
-                self._segs(L.corr, L.corr_coeffs, zeta, codes, True)
+                self._segs(L.corr, L.corr_coeffs, zeta, codes, True, alive)
             else:
-                self._richardson_segs(L, zeta, codes)
+                self._richardson_segs(L, zeta, codes, alive)
             if L.mid is not None:
                 self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
                 self._segs(L.mid[1], self.coeffs, zeta, codes, False)
             if L.code2 != status.COMPLETED:
-                codes[codes == status.COMPLETED] = L.code2
-        done = codes == status.COMPLETED
-        nxt = np.full(n, math.nan)
-        errs = np.full(n, math.nan)
-        nxt[done] = np.sqrt(2.0 * zeta[done])
-        errs[done] = 0.0
+                codes = [L.code2 if c == status.COMPLETED else c for c in codes]
+        nxt = [math.sqrt(2.0 * z) if c == status.COMPLETED else math.nan for c, z in zip(codes, zeta)]
+        errs = [0.0 if c == status.COMPLETED else math.nan for c in codes]
         return codes, nxt, errs
 
-    def _richardson_segs(self, L: Landing, zeta, codes) -> None:
-        """The corrected stretch, in place, for the zetas whose code is COMPLETED: RK4 on RICH_GRID (z_f)
-        and on its half (z_c), zeta(s_c) = z_f + (z_f - z_c) / 15, its error estimated by |z_f - z_c| / 15;
-        on the problem's grid (:meth:`_fine_corr`) where the estimate exceeds RICH_TOL relative, where
-        either grid's step failed, or where R_z came below RZ_SAFE m g (a take-off near)."""
-        live = np.flatnonzero(codes == status.COMPLETED)
-        m = live.shape[0]
-        if m == 0:
-            return
-        z0 = np.ascontiguousarray(zeta[live])
+    def _richardson_segs(self, L: Landing, zeta: list, codes: list, live: list) -> None:
+        """The corrected stretch, in place, at ``live``: RK4 on RICH_GRID (z_f) and on its half (z_c),
+        zeta(s_c) = z_f + (z_f - z_c) / 15, its error estimated by |z_f - z_c| / 15; on the problem's grid
+        (:meth:`_fine_corr`) where the estimate exceeds RICH_TOL relative, where either grid's step failed,
+        or where R_z came below RZ_SAFE m g (a take-off near)."""
+        m = len(live)
+        z0 = np.array([zeta[i] for i in live])
         cc = L.corr_coeffs
         c_f, z_f, rz_f = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m)
         for k in range(m):
@@ -389,32 +405,35 @@ class RoughMap:
         self._batch(L.corr2, self.lp, z0, self.l_min, self.l_max, self.p, cc, self.cop, c_c, s_ev, z_c, dur)
         z_r, est = richardson(z_f, z_c)
         ok = ((c_f == status.COMPLETED) & (c_c == status.COMPLETED) & (rz_f >= RZ_SAFE * L.corr[0, zt.C_GL])
-              & (est <= RICH_TOL * np.abs(z_r)))
-        zeta[live[ok]] = z_r[ok]
-        self.fallbacks += m - int(np.count_nonzero(ok))
-        if not ok.all():
-            self._segs(self._fine_corr(L), cc, zeta, codes, True, live[~ok])
+              & (est <= RICH_TOL * np.abs(z_r))).tolist()
+        back = []
+        for k, i in enumerate(live):
+            if ok[k]:
+                zeta[i] = float(z_r[k])
+            else:
+                back.append(i)
+        self.fallbacks += len(back)
+        if back:
+            self._segs(self._fine_corr(L), cc, zeta, codes, True, back)
 
-    def _segs(self, table, coeffs, zeta, codes, start, live=None) -> None:
+    def _segs(self, table, coeffs, zeta: list, codes: list, start, live: list | None = None) -> None:
         """:meth:`_seg` on each zeta whose code is COMPLETED (or at ``live``), in place (codes and zeta):
         without a friction limit all at once by the zero dynamics' batch entry (the same step as
-        :meth:`_seg`'s)."""
+        :meth:`_seg`'s, whose answers tests/problem/test_rough_batch.py checks bit for bit)."""
         if table.shape[0] == 0:
             return
         if live is None:
-            live = np.flatnonzero(codes == status.COMPLETED)
-        if live.shape[0] == 0:
-            return
-        if self.mu == math.inf:
-            z0 = np.ascontiguousarray(zeta[live])
+            live = [i for i, c in enumerate(codes) if c == status.COMPLETED]
+        if self.mu == math.inf and len(live) > 1:  # (one: the step itself, no batch's arrays)
+            z0 = np.array([zeta[i] for i in live])
             m = z0.shape[0]
             c, s_ev, z1, dur = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m), np.empty(m)
             self._batch(table, self.lp, z0, self.l_min, self.l_max, self.p, coeffs, self.cop, c, s_ev, z1, dur)
-            codes[live] = c
-            zeta[live] = z1
+            for i, ci, zi in zip(live, c.tolist(), z1.tolist()):
+                codes[i], zeta[i] = ci, zi
             return
-        for i in live.tolist():
-            codes[i], zeta[i] = self._seg(table, coeffs, float(zeta[i]), start)
+        for i in live:
+            codes[i], zeta[i] = self._seg(table, coeffs, zeta[i], start)
 
     def _from_section(self, sdot: float, rows: int) -> tuple[int, float]:
         """(code, zeta) of the nominal zero dynamics from the section with ``sdot`` over the first

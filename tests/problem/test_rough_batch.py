@@ -173,7 +173,7 @@ def test_richardsons_estimate_bounds_its_error():
     ref.grid = keep
     ref.corr_pts = np.ascontiguousarray(np.stack([ref.corr_knots[:-1], 0.5 * (ref.corr_knots[:-1] + ref.corr_knots[1:]),
                                                   ref.corr_knots[1:]], axis=1).ravel())
-    ratios = []
+    ratios, e_f, e_r = [], [], []
     for h in (-0.006, -0.002, 0.0, 0.004, 0.008):
         L, Lr = R.landing(h), ref.landing(h)
         assert _same(L.corr_coeffs, Lr.corr_coeffs) and L.corr2 is not None and Lr.corr2 is None
@@ -183,7 +183,11 @@ def test_richardsons_estimate_bounds_its_error():
             z_r, est = (float(v[0]) for v in richardson(np.array([z_f]), np.array([z_c])))
             assert abs(z_r - z_ref) <= est and abs(z_r - z_ref) < abs(z_f - z_ref), (h, sd)
             ratios.append(est / abs(z_r - z_ref))
+            e_f.append(abs(z_f - z_ref))
+            e_r.append(abs(z_r - z_ref))
     assert min(ratios) < 100  # an estimate that is not vacuous
+    # the extrapolation is RK4's (order 4: 1/15): it gains a factor 43 here (1/16 would gain 22)
+    assert max(e_f) > 30 * max(e_r)
 
 
 def test_richardsons_coarse_table_is_the_half_grids_own():

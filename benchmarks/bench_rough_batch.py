@@ -33,6 +33,8 @@ def main() -> None:
     ap.add_argument("--law", type=int, default=1)
     ap.add_argument("--kvs", type=float, default=20.0)
     ap.add_argument("--friction", type=float, default=None)
+    ap.add_argument("--richardson", action="store_true",
+                    help="replay on RoughMap(richardson=True): the answers compared to the fine table's, not asserted")
     a = ap.parse_args()
     from copwalk.analysis import mfpt as M
     from copwalk.config import config_hash, load_config
@@ -80,7 +82,7 @@ def main() -> None:
                           equal_nan=True)
 
     # ---- lockstep batches: the strata, then level by level
-    R = RoughMap(pb)
+    R = RoughMap(pb, richardson=a.richardson)
     R.cache_size = 10**9
     batches = [[(sd, h) for sd, hs in bins.items() for h in hs[:S]]]
     depth = max(len(hs) for hs in bins.values())
@@ -90,8 +92,14 @@ def main() -> None:
     c0 = CLK()
     outs = [R.transitions(sd, h) for sd, h in arrays]
     t_batch = CLK() - c0
+    differ, worst = 0, 0.0
     for (sd, h), (c, x, e) in zip(arrays, outs):
         want = np.array([answers[p] for p in zip(sd.tolist(), h.tolist())])
+        if a.richardson:
+            differ += int(np.count_nonzero(c != want[:, 0]))
+            ok = (c == 0) & (want[:, 0] == 0)
+            worst = max(worst, float(np.max(np.abs(x[ok] - want[ok, 1]) / want[ok, 1], initial=0.0)))
+            continue
         assert np.array_equal(c, want[:, 0].astype(np.int64))
         assert np.array_equal(x, want[:, 1], equal_nan=True) and np.array_equal(e, want[:, 2], equal_nan=True)
     fallbacks = R.fallbacks
@@ -110,6 +118,8 @@ def main() -> None:
           f"landing cached {t_cached:.3f} s ({t_cached / n_tr * 1e6:.1f} us a transition), so the landings "
           f"{(t_batch - t_cached) / n_h * 1e6:.0f} us a height; corrected stretch "
           f"{'by Richardson, ' + str(fallbacks) + ' transitions on the fine table' if R.richardson else 'on the fine table'}")
+    if a.richardson:
+        print(f"  Richardson against the fine table: {differ} codes differ, next sdot within {worst:.1e} relative")
     print(f"  the chain's bookkeeping {null:.3f} s CPU: a merged chain ~ {t_batch + null:.3f} s CPU")
 
 

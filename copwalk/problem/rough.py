@@ -56,14 +56,15 @@ prepared per height (its table, whatever sdot).
 **Richardson (an option, off).** ``RoughMap(..., richardson=True)`` (no friction limit) runs the corrected
 stretch on RICH_GRID = 200 intervals per unit (201 rows instead of the problem grid's 501) and on its half
 (every other knot: rows of the same table), zeta(s_c) = z_f + (z_f - z_c) / 15 with the error estimate
-|z_f - z_c| / 15 (law 2, 25 cases against 4000 intervals per unit: the error below the estimate, at most
-1.4e-10 relative), and the fine table (built once a height, only where needed) where the estimate exceeds
-RICH_TOL = 1e-8 relative, where either grid's step failed, or where R_z came below RZ_SAFE m g (the
-fine table decides every take-off near: there the two grids' min R_z differ from the fine one's by up
-to 4.8e-5 m g, and completed steps come within 3e-6 m g of 0 on the fine table). It is off because on the
-MFPT chain it costs more than it saves: the edge bisections put some 45 % of the transitions near a
-failure or above the tolerance (benchmarks/bench_rough_batch.py counts them), which touches nearly every
-height's fine table as well.
+|z_f - z_c| / 15 (against 4000 intervals per unit, benchmarks/bench_reduced_parts.py: relative error
+4.9e-11 for law 1 and 9.1e-11 for law 2, the estimate at least 11 and 18 times the error), and the fine
+table (built once a height, only where needed) where the estimate exceeds RICH_TOL = 1e-8 relative,
+where either grid's step failed, or where R_z came below RZ_SAFE m g: the fine table decides every
+failure and every take-off near, so the codes are the fine table's. It is off because on the MFPT chain
+it costs more than it saves: the edge bisections put 51 % (law 1) and 43 % (law 2) of the transitions near
+a failure or above the tolerance, which touches nearly every height's fine table as well: the chain's
+requests in lockstep batches take 0.61 s CPU instead of 0.34 s (law 1), 0.99 s instead of 0.49 s (law 2),
+the same codes, next sdots within 2.5e-9 relative (benchmarks/bench_rough_batch.py --richardson).
 """
 
 from __future__ import annotations

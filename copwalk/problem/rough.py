@@ -42,13 +42,35 @@ took off first). A second touch-down on level ground before the section (the ful
 there, a short step) is a SCUFF, as :func:`copwalk.analysis.mfpt.transition` labels it. The
 tables are on the grid of ``analysis.grid`` intervals per unit of s, the nominal problem's knots.
 The model is the controller's (``pc``): with a plant error the reduced map is not the plant's motion.
+
+**Batches.** :meth:`RoughMap.transitions` is :meth:`RoughMap.transition` elementwise, bit for bit
+(``transition`` is the batch of one): grouped by height, each distinct height's landing once, then all
+its sdots at once through the tail, the impact's ratio, the corrected stretch and the nominal one after
+it, by the zero dynamics' batch entry (the same step as one call's); with a friction limit the slip rule
+reads each step's recorded rows, one sdot at a time. The step from the section is kept per sdot (the
+chain's bins are fixed centres). A height's landing, everything of it but its tables, is one compiled
+call (:func:`copwalk.core.rough_landing.landing_kernel`, Brent's root in scipy's arithmetic: s* bit for
+bit); :meth:`RoughMap.zd_corrected` is the one place where the corrected stretch's zero dynamics is
+prepared per height (its table, whatever sdot).
+
+**Richardson (an option, off).** ``RoughMap(..., richardson=True)`` (no friction limit) runs the corrected
+stretch on RICH_GRID = 200 intervals per unit (201 rows instead of the problem grid's 501) and on its half
+(every other knot: rows of the same table), zeta(s_c) = z_f + (z_f - z_c) / 15 with the error estimate
+|z_f - z_c| / 15 (against 4000 intervals per unit, benchmarks/bench_reduced_parts.py: relative error
+4.9e-11 for law 1 and 9.1e-11 for law 2, the estimate at least 11 and 18 times the error), and the fine
+table (built once a height, only where needed) where the estimate exceeds RICH_TOL = 1e-8 relative,
+where either grid's step failed, or where R_z came below RZ_SAFE m g: the fine table decides every
+failure and every take-off near, so the codes are the fine table's. It is off because on the MFPT chain
+it costs more than it saves: the edge bisections put 51 % (law 1) and 43 % (law 2) of the transitions near
+a failure or above the tolerance, which touches nearly every height's fine table as well: the chain's
+requests in lockstep batches take 0.61 s CPU instead of 0.34 s (law 1), 0.99 s instead of 0.49 s (law 2),
+the same codes, next sdots within 2.5e-9 relative (benchmarks/bench_rough_batch.py --richardson).
 """
 
 from __future__ import annotations
 
 import math
 from collections import OrderedDict
-from typing import NamedTuple
 
 import numpy as np
 
@@ -59,65 +81,22 @@ from copwalk.core import zero_dynamics as zd
 from copwalk.core.biped import swing_heights
 from copwalk.core.correction import C_ON
 from copwalk.core.cl_laws import tag_of
-from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
-from copwalk.core.resets import impact_restart
+from copwalk.core import rough_landing as rl
+from copwalk.core.footing import contact_guards, sole_on_path
 from copwalk.core.zd_laws import law_entries
+from copwalk.core.zd_rk4 import RZ_SAFE
 from copwalk.problem import ProblemError
-from copwalk.problem.roots import brentq
+from copwalk.problem.rough_parts import (_POWERS, Landing, _check_root, _points, corrected_coeffs,  # noqa: F401
+                                         correction_coeffs, refusal_of, richardson)
 
 MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
+RTOL = 4 * np.finfo(float).eps  # the landing's root, relative
 CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
-# Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
-_B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
-_B1 = np.array([0.0, 4.0, -12.0, 12.0, -4.0])
-_POWERS = np.arange(5)
-
-
-def correction_coeffs(e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
-    """Monomial coefficients in s (5, 5) of q_c = e0 B_0^4 + (e0 + s_c e1 / 4) B_1^4 in sigma = s / s_c:
-    q_c = (1 - sigma)^3 (e0 (1 + 3 sigma) + s_c e1 sigma)."""
-    b0 = np.asarray(e0, float)
-    b1 = b0 + 0.25 * s_c * np.asarray(e1, float)
-    # np.outer's own products (a per-height cost of the chain: no temporaries beyond these)
-    c = b0[:, None] * _B0
-    c += b1[:, None] * _B1
-    return c / s_c ** _POWERS
-
-
-def _points(knots: np.ndarray) -> np.ndarray:
-    """A table's points on ``knots``: each interval's start, middle and end."""
-    a, b = knots[:-1], knots[1:]
-    pts = np.empty(3 * a.shape[0])
-    pts[0::3] = a
-    pts[1::3] = 0.5 * (a + b)
-    pts[2::3] = b
-    return pts
-
-
-def corrected_coeffs(coeffs: np.ndarray, e0: np.ndarray, e1: np.ndarray, s_c: float) -> np.ndarray:
-    """The corrected path q^d + q_c on [0, s_c] as monomial coefficients (5, max(n, 5))."""
-    n = max(coeffs.shape[1], 5)
-    out = np.zeros((5, n))
-    out[:, : coeffs.shape[1]] += coeffs
-    out[:, :5] += correction_coeffs(e0, e1, s_c)
-    return np.ascontiguousarray(out)
-
-
-class Landing(NamedTuple):
-    """What a foothold height h fixes, whatever sdot: the landing, the impact's ratio, the corrected table."""
-
-    code: int  # status.COMPLETED, or SCUFF / GUARD_MISSED where the swing foot ends the first step
-    s_land: float  # s* (or where the first step ends)
-    rows: int  # rows of the nominal table from the section up to the last knot <= s_land
-    tail: np.ndarray  # (3, N_COLS) rows of [that knot, s_land] (0 rows if s_land is a knot)
-    ratio: float  # sdot+ / sdot-
-    code2: int  # status.COMPLETED, or SCUFF where the swing foot meets the next foothold before the section
-    s_end2: float  # the section, or that scuff's s
-    corr: np.ndarray  # table of the corrected path over [0, min(s_c, s_end2)]
-    corr_coeffs: np.ndarray
-    mid: tuple  # (rows of the nominal table from s_c, tail) up to s_end2, or None if s_end2 <= s_c
+RICH_GRID = 200  # intervals per unit of the corrected stretch's Richardson pair (RICH_GRID and its half)
+RICH_TOL = 1e-8  # relative: Richardson's error estimate above it, the problem's grid
+SECTION_CACHE_SIZE = 4096  # sdots whose step from the section is kept (~3 kB each)
 
 
 class RoughMap:
@@ -126,7 +105,7 @@ class RoughMap:
     is on its path)."""
 
     def __init__(self, problem, section: float | None = None, grid: int | None = None,
-                 cache_size: int = CACHE_SIZE):
+                 cache_size: int = CACHE_SIZE, richardson: bool = False):
         cfg = problem.config
         refusal = refusal_of(cfg, section)
         if refusal:
@@ -146,6 +125,7 @@ class RoughMap:
         self.d1_0 = ref.point(0.0)[1]
         self.q_0 = ref.point(0.0)[0]
         self._run = law_entries(self.lp).run
+        self._batch = law_entries(self.lp).batch
         # the full-order guards' control vector, without the correction (the path given is the reference)
         self.ctrl = np.ascontiguousarray(problem.ctrl, float).copy()
         self.ctrl[cl.K_CORR + C_ON] = 0.0
@@ -161,19 +141,42 @@ class RoughMap:
         self.corr_knots = np.ascontiguousarray(self._knots(0.0, self.s_c))
         self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
+        self._setup_richardson(richardson)
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
-        self._last = None  # (sdot, code, intervals completed, zeta at their ends) of the last step from the section
+        # the landing kernel's nominal guard after s_c (none when the section is s_c)
+        self._mid_s, self._mid_g = (self.mid_heights if self.section > self.s_c else (np.empty(0), np.empty(0)))
+        self._sc_pow = self.s_c ** _POWERS
+        self._sections: OrderedDict[float, tuple] = OrderedDict()  # sdot -> its step from the section
+        self.section_cache_size = SECTION_CACHE_SIZE
+        self.fallbacks = 0  # transitions whose corrected stretch Richardson left to the fine table
         self.cache: OrderedDict[float, Landing] = OrderedDict()
         self.cache_size = int(cache_size)
 
     # ---- tables -----------------------------------------------------------------------------------
-    def _knots(self, a: float, b: float) -> np.ndarray:
+    def _knots(self, a: float, b: float, grid: int | None = None) -> np.ndarray:
         """The nominal grid's knots k / grid and l^d's breaks inside (a, b), with a and b."""
-        k = np.arange(math.floor(a * self.grid), math.ceil(b * self.grid) + 1) / self.grid
+        grid = self.grid if grid is None else grid
+        k = np.arange(math.floor(a * grid), math.ceil(b * grid) + 1) / grid
         breaks = np.asarray(self.problem.reference.breaks, float)
         inner = np.concatenate([k, breaks])
         inner = inner[(inner > a + KNOT_TOL) & (inner < b - KNOT_TOL)]
         return np.unique(np.concatenate([[a], inner, [b]]))
+
+    def _setup_richardson(self, richardson: bool) -> None:
+        """The corrected stretch by Richardson on RICH_GRID and its half (the module's docstring), where
+        asked (off by default: on the MFPT chain it costs more than it saves); it needs no friction limit,
+        a problem's grid finer than RICH_GRID and the half's knots every other knot of RICH_GRID's."""
+        self._fine: OrderedDict[float, np.ndarray] = OrderedDict()
+        self.rich_knots = np.ascontiguousarray(self._knots(0.0, self.s_c, RICH_GRID))
+        half = self._knots(0.0, self.s_c, RICH_GRID // 2)
+        clean = self.rich_knots.shape[0] == 2 * half.shape[0] - 1 and np.array_equal(self.rich_knots[::2], half)
+        self.richardson = bool(richardson)
+        if self.richardson and not (self.mu == math.inf and clean and RICH_GRID < self.grid):
+            raise ValueError("RoughMap: Richardson's corrected stretch needs no friction limit and a grid whose half "
+                             "is every other knot")
+        j = np.arange(half.shape[0] - 1)
+        # a coarse interval is two fine ones: its start and middle their starts (side 0), its end the second's end
+        self._half_rows = np.stack([6 * j, 6 * j + 3, 6 * j + 5], axis=1).ravel()
 
     def _build(self, coeffs: np.ndarray, knots: np.ndarray, pts: np.ndarray | None = None) -> np.ndarray:
         if pts is None:
@@ -220,15 +223,9 @@ class RoughMap:
         return g
 
     def _guard_at(self, coeffs, x, ground) -> float:
-        """:meth:`_guard` at one s, in the map's scratch (Brent's objective; the same kernels, the
-        same value)."""
-        self._s1[0] = x
-        if ground == 0.0:
-            swing_heights(self.p, coeffs, self._s1, self._g1)
-            return float(self._g1[0] - self.ctrl[cl.K_IMPACT_H])
-        sole_on_path(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, self._s1, self._aux1, self._tag)
-        contact_guards(self._aux1, self.ctrl, float(ground), self._g1)
-        return float(self._g1[0])
+        """:meth:`_guard` at one s (Brent's objective, :func:`copwalk.core.rough_landing.guard_at`)."""
+        return float(rl.guard_at(self.p, coeffs, self.cop, self.cl_lp, self.ctrl, self._tag, float(x), float(ground),
+                                 self._s1, self._aux1, self._g1))
 
     def _piece(self, coeffs, a, b, ground):
         s = np.ascontiguousarray(self._knots(a, b))
@@ -237,23 +234,16 @@ class RoughMap:
     def _guard_crossing(self, pieces):
         """First s where the contact guard crosses from > 0 to <= 0 after having been > 0 (armed, as the
         full-order guard), along ``pieces`` [(coeffs, s, guard values, ground)] of path in turn
-        (:meth:`_piece`); None if none. On the samples, then Brent's root between two."""
+        (:meth:`_piece`); None if none. On the samples, then Brent's root between two
+        (:func:`copwalk.core.rough_landing.crossing`, the landing's own)."""
         armed = False
         for coeffs, s, g, ground in pieces:
-            above = g > 0.0
-            # armed at sample i if some sample before it (or an earlier piece) was above
-            seen = np.logical_or.accumulate(above)
-            before = np.concatenate([[armed], seen[:-1]])
-            hit = np.flatnonzero(before & ~above)
-            if hit.size:
-                i = int(hit[0])
-                if i == 0 or g[i] == 0.0:
-                    return float(s[i])
-
-                def f(x, coeffs=coeffs, ground=ground):
-                    return self._guard_at(coeffs, x, ground)
-                return float(brentq(f, s[i - 1], s[i], xtol=GUARD_XTOL, rtol=4 * np.finfo(float).eps))
-            armed = armed or bool(seen[-1])
+            found, x, armed, flag = rl.crossing(self.p, np.ascontiguousarray(coeffs), self.cop, self.cl_lp, self.ctrl,
+                                                self._tag, np.ascontiguousarray(s, float),
+                                                np.ascontiguousarray(g, float), float(ground), armed, GUARD_XTOL, RTOL)
+            _check_root(flag, x)
+            if found:
+                return float(x)
         return None
 
     def landing(self, h: float) -> Landing:
@@ -269,46 +259,45 @@ class RoughMap:
         return out
 
     def _landing(self, h: float) -> Landing:
-        g = self._guard(self.coeffs, self.post_knots, h, soles=self.post_soles)
-        s_star = self._guard_crossing([(self.coeffs, self.post_knots, g, h)])
-        empty = np.zeros((0, zt.N_COLS))
-        if s_star is None:
-            rows, tail = self._upto(self.post_knots, self.coeffs, MISSED_S)
-            return Landing(status.GUARD_MISSED, MISSED_S, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
+        """What h fixes: :func:`copwalk.core.rough_landing.landing_kernel` (one call), then the tables."""
+        cc = np.empty((5, max(self.coeffs.shape[1], 5)))
+        out = rl.landing_kernel(self.p, self.coeffs, self.cop, self.cl_lp, self.ctrl, self._tag, h, self.post_knots,
+                                self.post_soles, self.corr_knots, self._mid_s, self._mid_g, self.q_0, self.d1_0,
+                                self._sc_pow, self.s_c, self.section, self.restart, MISSED_S, GUARD_XTOL, RTOL, cc)
+        _check_root(int(out[rl.LD_FLAG]), float(out[rl.LD_FLAG_S]))
+        code, s_star, ratio = int(out[rl.LD_CODE]), float(out[rl.LD_S]), float(out[rl.LD_RATIO])
+        code2, s_end2 = int(out[rl.LD_CODE2]), float(out[rl.LD_S2])
         rows, tail = self._upto(self.post_knots, self.coeffs, s_star)
-        code = int(touchdown_at(self._soles(self.coeffs, [s_star])[0], self.ctrl, h))
-        if code == status.IMPACT and s_star < self.ctrl[cl.K_SCUFF_S]:  # the phase rule, off by default
-            code = status.SCUFF
-        if code != status.IMPACT:
+        empty = np.zeros((0, zt.N_COLS))
+        if code != status.COMPLETED:
             return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
-        q_m, d1_m, _ = self.problem.reference.point(s_star)
-        x = np.zeros(cl.N_X)
-        x[cl.X_Q : cl.X_Q + 5] = np.real(q_m)
-        x[cl.X_DQ : cl.X_DQ + 5] = np.real(d1_m)  # at sdot- = 1: everything below is linear in sdot-
-        x[cl.X_S] = s_star
-        x[cl.X_SD] = 1.0
-        x_plus, impulse, *_ = impact_restart(self.p, self.coeffs, x, self.restart)
-        code = int(landing_at(impulse, self.ctrl))
-        if code != status.IMPACT:
-            return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
-        ratio = float(x_plus[cl.X_SD])
-        if not ratio > 0.0:
+        if code2 == status.FELL_BACK:
             return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
-        e0 = x_plus[cl.X_Q : cl.X_Q + 5] - self.q_0
-        e1 = x_plus[cl.X_DQ : cl.X_DQ + 5] / ratio - self.d1_0
-        cc = corrected_coeffs(self.coeffs, e0, e1, self.s_c)
-        # the next foothold is level with the new stance sole (the chain's next step: ground 0)
-        pieces = [(cc, self.corr_knots, self._guard(cc, self.corr_knots, 0.0), 0.0)]
-        if self.section > self.s_c:
-            pieces.append((self.coeffs, self.mid_heights[0], self.mid_heights[1] - self.ctrl[cl.K_IMPACT_H], 0.0))
-        s_x = self._guard_crossing(pieces)
-        code2, s_end2 = (status.SCUFF, s_x) if s_x is not None else (status.COMPLETED, self.section)
+        corr2 = None
         if s_end2 >= self.s_c:
-            corr = self._build(cc, self.corr_knots, self.corr_pts)
-        else:  # a scuff on the corrected stretch: up to it
+            corr, corr2 = self.zd_corrected(cc)
+        else:  # a scuff on the corrected stretch: up to it, on the fine grid
             corr = self._table(cc, 0.0, s_end2)[1]
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
-        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid)
+        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid, corr2, h)
+
+    def zd_corrected(self, cc: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The zero dynamics' tables of the corrected path ``cc`` over [0, s_c], the corrected stretch's one
+        per-height computation whatever sdot (every sdot of the height then runs over them): (the table
+        on the problem's grid, None), or with :attr:`richardson` (the table on RICH_GRID, its coarse half)."""
+        if not self.richardson:
+            return self._build(cc, self.corr_knots, self.corr_pts), None
+        table = self._build(cc, self.rich_knots, _points(self.rich_knots))
+        return table, np.ascontiguousarray(table[self._half_rows])
+
+    def _fine_corr(self, L: Landing) -> np.ndarray:
+        """The corrected table on the problem's grid, where Richardson falls back (built once a height)."""
+        hit = self._fine.get(L.h)
+        if hit is None:
+            hit = self._fine[L.h] = self._build(L.corr_coeffs, self.corr_knots, self.corr_pts)
+            if len(self._fine) > self.cache_size:
+                self._fine.popitem(last=False)
+        return hit
 
     # ---- the map ------------------------------------------------------------------------------------
     def _slip(self, rec, code, start) -> int:
@@ -338,49 +327,126 @@ class RoughMap:
 
     def transition(self, sdot: float, h: float) -> tuple[int, float, float]:
         """(outcome code, sdot at the next section, 0.0) from the nominal path at the section with ``sdot``,
-        through the landing on a foothold h above the stance sole."""
-        L = self.landing(h)
-        code, zeta = self._from_section(sdot, L.rows)
-        if code == status.COMPLETED:
-            code, zeta = self._seg(L.tail, self.coeffs, zeta, start=L.rows == 0)
-        if code != status.COMPLETED:
-            return code, math.nan, math.nan
-        if L.code != status.COMPLETED:
-            return L.code, math.nan, math.nan
-        if L.code2 == status.FELL_BACK:
-            return status.FELL_BACK, math.nan, math.nan
-        sd_plus = L.ratio * math.sqrt(2.0 * zeta)
-        zeta = 0.5 * sd_plus * sd_plus
-        segs = [(L.corr, L.corr_coeffs, True)]
-        if L.mid is not None:
-            segs += [(self.mid[: L.mid[0]], self.coeffs, False), (L.mid[1], self.coeffs, False)]
-        for table, coeffs, start in segs:
-            code, zeta = self._seg(table, coeffs, zeta, start)
-            if code != status.COMPLETED:
-                return code, math.nan, math.nan
-        if L.code2 != status.COMPLETED:
-            return L.code2, math.nan, math.nan
-        return status.COMPLETED, math.sqrt(2.0 * zeta), 0.0
+        through the landing on a foothold h above the stance sole: :meth:`transitions` of one."""
+        codes, nxt, errs = self._group(self.landing(h), [float(sdot)])
+        return codes[0], nxt[0], errs[0]
+
+    def transitions(self, sdots, hs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`transition` elementwise over ``sdots`` and ``hs`` (1-d, one length): (codes int64,
+        next sdots, errors), bit for bit :meth:`transition`'s. Grouped by height: each distinct height's
+        landing once, then all its sdots at once through every stretch (the zero dynamics' batch entry)."""
+        sdots = np.ascontiguousarray(sdots, dtype=float).ravel()
+        hs = np.ascontiguousarray(hs, dtype=float).ravel()
+        if sdots.shape != hs.shape:
+            raise ValueError(f"transitions: {sdots.shape[0]} sdots for {hs.shape[0]} heights")
+        n = sdots.shape[0]
+        codes = np.empty(n, dtype=np.int64)
+        nxt = np.empty(n)
+        errs = np.empty(n)
+        if n == 0:
+            return codes, nxt, errs
+        order = np.argsort(hs, kind="stable")
+        sorted_h = hs[order]
+        # group starts: where the sorted height changes (-0.0 and 0.0 are one height, as in the cache)
+        new = np.empty(n, dtype=bool)
+        new[0] = True
+        np.not_equal(sorted_h[1:], sorted_h[:-1], out=new[1:])
+        starts = np.flatnonzero(new)
+        ends = np.append(starts[1:], n)
+        for a, b in zip(starts.tolist(), ends.tolist()):
+            idx = order[a:b]
+            c, x, e = self._group(self.landing(sorted_h[a]), sdots[idx].tolist())
+            codes[idx] = c
+            nxt[idx] = x
+            errs[idx] = e
+        return codes, nxt, errs
+
+    def _group(self, L: Landing, sdots: list) -> tuple[list, list, list]:
+        """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L`` (lists: a batch of one
+        costs no arrays)."""
+        n = len(sdots)
+        codes, zeta = [0] * n, [0.0] * n
+        for i, sd in enumerate(sdots):
+            codes[i], zeta[i] = self._from_section(sd, L.rows)
+        self._segs(L.tail, self.coeffs, zeta, codes, L.rows == 0)
+        alive = [i for i, c in enumerate(codes) if c == status.COMPLETED]
+        if L.code != status.COMPLETED or L.code2 == status.FELL_BACK:
+            for i in alive:
+                codes[i] = L.code if L.code != status.COMPLETED else status.FELL_BACK
+        elif alive:
+            for i in alive:
+                sd_plus = L.ratio * math.sqrt(2.0 * zeta[i])
+                zeta[i] = 0.5 * sd_plus * sd_plus
+            if L.corr2 is None:
+                self._segs(L.corr, L.corr_coeffs, zeta, codes, True, alive)
+            else:
+                self._richardson_segs(L, zeta, codes, alive)
+            if L.mid is not None:
+                self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
+                self._segs(L.mid[1], self.coeffs, zeta, codes, False)
+            if L.code2 != status.COMPLETED:
+                codes = [L.code2 if c == status.COMPLETED else c for c in codes]
+        nxt = [math.sqrt(2.0 * z) if c == status.COMPLETED else math.nan for c, z in zip(codes, zeta)]
+        errs = [0.0 if c == status.COMPLETED else math.nan for c in codes]
+        return codes, nxt, errs
+
+    def _richardson_segs(self, L: Landing, zeta: list, codes: list, live: list) -> None:
+        """The corrected stretch, in place, at ``live``: RK4 on RICH_GRID (z_f) and on its half (z_c),
+        zeta(s_c) = z_f + (z_f - z_c) / 15, its error estimated by |z_f - z_c| / 15; on the problem's grid
+        (:meth:`_fine_corr`) where the estimate exceeds RICH_TOL relative, where either grid's step failed,
+        or where R_z came below RZ_SAFE m g (a take-off near)."""
+        m = len(live)
+        z0 = np.array([zeta[i] for i in live])
+        cc = L.corr_coeffs
+        c_f, z_f, rz_f = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m)
+        for k in range(m):
+            c_f[k], _, z_f[k], _, rz_f[k], *_ = self._run(L.corr, self.lp, z0[k], self.l_min, self.l_max, False,
+                                                           False, self.p, cc, self.cop)
+        c_c, s_ev, z_c, dur = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m), np.empty(m)
+        self._batch(L.corr2, self.lp, z0, self.l_min, self.l_max, self.p, cc, self.cop, c_c, s_ev, z_c, dur)
+        z_r, est = richardson(z_f, z_c)
+        ok = ((c_f == status.COMPLETED) & (c_c == status.COMPLETED) & (rz_f >= RZ_SAFE * L.corr[0, zt.C_GL])
+              & (est <= RICH_TOL * np.abs(z_r))).tolist()
+        back = []
+        for k, i in enumerate(live):
+            if ok[k]:
+                zeta[i] = float(z_r[k])
+            else:
+                back.append(i)
+        self.fallbacks += len(back)
+        if back:
+            self._segs(self._fine_corr(L), cc, zeta, codes, True, back)
+
+    def _segs(self, table, coeffs, zeta: list, codes: list, start, live: list | None = None) -> None:
+        """:meth:`_seg` on each zeta whose code is COMPLETED (or at ``live``), in place (codes and zeta):
+        without a friction limit all at once by the zero dynamics' batch entry (the same step as
+        :meth:`_seg`'s, whose answers tests/problem/test_rough_batch.py checks bit for bit)."""
+        if table.shape[0] == 0:
+            return
+        if live is None:
+            live = [i for i, c in enumerate(codes) if c == status.COMPLETED]
+        if self.mu == math.inf and len(live) > 1:  # (one: the step itself, no batch's arrays)
+            z0 = np.array([zeta[i] for i in live])
+            m = z0.shape[0]
+            c, s_ev, z1, dur = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m), np.empty(m)
+            self._batch(table, self.lp, z0, self.l_min, self.l_max, self.p, coeffs, self.cop, c, s_ev, z1, dur)
+            for i, ci, zi in zip(live, c.tolist(), z1.tolist()):
+                codes[i], zeta[i] = ci, zi
+            return
+        for i in live:
+            codes[i], zeta[i] = self._seg(table, coeffs, zeta[i], start)
 
     def _from_section(self, sdot: float, rows: int) -> tuple[int, float]:
         """(code, zeta) of the nominal zero dynamics from the section with ``sdot`` over the first
-        ``rows`` rows of the table to MISSED_S: one recorded step per sdot, read at the knot (the chain
-        asks one sdot with every height in turn; the same intervals as a step over those rows alone,
-        zeta through sdot = sqrt(2 zeta) to round-off)."""
-        if self._last is None or self._last[0] != sdot:
-            code, s_ev, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
-                                                                   self.l_max, True, False, self.p, self.coeffs,
-                                                                   self.cop)
-            sd = rec[2::3, zd.RC_SDOT]
-            if code == status.COMPLETED:
-                done = len(sd)
-            else:  # the intervals that ended before the event (a take-off is found after its interval's rows)
-                done = int(np.count_nonzero(np.isfinite(sd) & (rec[2::3, zd.RC_S] < s_ev)))
-            slip = self._first_slip(rec[: 3 * done]) if self.mu < math.inf else None
-            if slip is None and self.mu < math.inf and code != status.COMPLETED:
-                code = self._slip(rec[: 3 * max(done, 1)], int(code), True)
-            self._last = (sdot, int(code), done, 0.5 * sd[:done] ** 2, slip)
-        _, code, done, zetas, slip = self._last
+        ``rows`` rows of the table to MISSED_S: one recorded step per sdot (kept per sdot, the last
+        :attr:`section_cache_size`: the chain's bins are fixed centres), read at the knot (the same
+        intervals as a step over those rows alone, zeta through sdot = sqrt(2 zeta) to round-off)."""
+        hit = self._sections.get(sdot)
+        if hit is None:
+            hit = self._sections[sdot] = self._section_step(sdot)
+            if len(self._sections) > self.section_cache_size:
+                self._sections.popitem(last=False)
+        code, done, zetas, slip = hit
         j = rows // 3
         if slip is not None and slip < 3 * min(j, done):
             return status.SLIPPED, math.nan
@@ -389,6 +455,21 @@ class RoughMap:
         if j > done:
             return code, math.nan
         return status.COMPLETED, float(zetas[j - 1])
+
+    def _section_step(self, sdot: float) -> tuple:
+        """(code, intervals completed, zeta at their ends, first slip row) of the recorded step from the
+        section with ``sdot``."""
+        code, s_ev, _, _, _, _, _, _, _, rec, _, _ = self._run(self.post, self.lp, 0.5 * sdot * sdot, self.l_min,
+                                                               self.l_max, True, False, self.p, self.coeffs, self.cop)
+        sd = rec[2::3, zd.RC_SDOT]
+        if code == status.COMPLETED:
+            done = len(sd)
+        else:  # the intervals that ended before the event (a take-off is found after its interval's rows)
+            done = int(np.count_nonzero(np.isfinite(sd) & (rec[2::3, zd.RC_S] < s_ev)))
+        slip = self._first_slip(rec[: 3 * done]) if self.mu < math.inf else None
+        if slip is None and self.mu < math.inf and code != status.COMPLETED:
+            code = self._slip(rec[: 3 * max(done, 1)], int(code), True)
+        return int(code), done, 0.5 * sd[:done] ** 2, slip
 
     def _first_slip(self, rec) -> int | None:
         """The first row of a recorded step from the section outside the friction cone (None: none, or the
@@ -407,19 +488,3 @@ class RoughMap:
         """sdot at the section of a nominal step started at s = 0 with sdot0 (flat ground, on the path)."""
         code, zeta = self._seg(self.pre, self.coeffs, 0.5 * sdot0 * sdot0)
         return math.sqrt(2.0 * zeta) if code == status.COMPLETED else math.nan
-
-
-def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:
-    """(key, why) the reduced rough-ground model is not the full-order motion of ``cfg`` (None: it is)."""
-    if getattr(cfg.path, "toe_roll", None) is not None:
-        return ("path.toe_roll", "mfpt.model=reduced has no toe-rotation sub-phase (the full-order plant's "
-                "rough-ground guards have none either): a flat-foot gait only")
-    if cfg.control.correction != "bezier":
-        return ("control.correction", f"mfpt.model=reduced needs control.correction=bezier (got "
-                f"{cfg.control.correction!r}): without the post-impact correction the full-order motion leaves "
-                "the path after an impact on uneven ground, and the reduced model is not it")
-    sec = float(cfg.mfpt.section if section is None else section)
-    if cfg.control.blend > sec:
-        return ("control.blend", f"s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
-                "model (the state at the section is then on the nominal path, sdot alone)")
-    return None

@@ -12,8 +12,10 @@ root on the nominal path; one transition whose landing is cached; one full-order
 (analysis.mfpt.transition, the full-order chain's unit). Last, the error of the corrected stretch's
 zeta(s_c) against the grid (RK4 on grid intervals per unit of s, against 4000), and, for law 1, whose
 zeta equation is affine (zeta' = a(s) zeta + b(s)), the closed form zeta(s_c) = e^A (zeta0 + int e^-A b)
-by Chebyshev quadrature on N nodes of the corrected path; and Richardson on RICH_GRID and its half
-(RoughMap(richardson=True)): its error, the ratio of its estimate to it, its costs. Prints figures; no asserts.
+by Chebyshev quadrature on N nodes of the corrected path, and the cost of the map's own closed form
+(copwalk.core.zd_affine: a height's record, a transition's verdict). The parts are timed on a map without
+the closed form (RoughMap(closed_form=False), every law's path: the fine table and RK4). Prints figures;
+no asserts.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ def with_grid(pb, n: int):
     """A RoughMap whose corrected stretch is on n intervals per unit of s (the rest on the problem's grid)."""
     from copwalk.problem.rough import RoughMap, _points
 
-    rm = RoughMap(pb)
+    rm = RoughMap(pb, closed_form=False)
     keep, rm.grid = rm.grid, n
     rm.corr_knots = np.ascontiguousarray(rm._knots(0.0, rm.s_c))
     rm.grid = keep
@@ -105,20 +107,27 @@ def main() -> None:
     rm.cache_size = 10**9
     rm.cache.clear()
     seen, asked = {}, []
-    real = rm.transition
+    real = rm.transitions  # the chain asks its batches (analysis.mfpt_batch)
 
-    def recording(sd, h):
-        asked.append(h)
-        seen[sd, h] = out = real(sd, h)
+    def recording(sds, hs):
+        out = real(sds, hs)
+        for k, (sd, h) in enumerate(zip(sds.tolist(), hs.tolist())):
+            asked.append(h)
+            seen[sd, h] = (int(out[0][k]), float(out[1][k]), float(out[2][k]))
         return out
-    rm.transition = recording
+
+    def replaying(sds, hs):  # the same answers for nothing: the chain's own bookkeeping
+        got = [seen[k] for k in zip(sds.tolist(), hs.tolist())]
+        return (np.array([g[0] for g in got], dtype=np.int64), np.array([g[1] for g in got]),
+                np.array([g[2] for g in got]))
+    rm.transitions = recording
     M.build_chain(cfg)  # every landing into the cache, every transition recorded
-    rm.transition = real
+    rm.transitions = real
     rm._sections.clear()
     c0 = CLK()
     M.build_chain(cfg)
     cached = CLK() - c0
-    rm.transition = lambda sd, h: seen[sd, h]  # the same answers for nothing: the chain's own bookkeeping
+    rm.transitions = replaying
     c0 = CLK()
     M.build_chain(cfg)
     null = CLK() - c0
@@ -134,7 +143,7 @@ def main() -> None:
     # ---- one height's parts
     from copwalk.problem.rough import RoughMap, _points
 
-    rm = RoughMap(pb)
+    rm = RoughMap(pb, closed_form=False)
     sd0 = rm.section_sdot(pb.cycle.fixed_point / pb.alpha)
     hs = np.linspace(-0.008, 0.012, 200)
     for h in hs:
@@ -182,29 +191,21 @@ def main() -> None:
         err = max(abs(m._seg(m.landing(h).corr, m.landing(h).corr_coeffs, z, True)[1] - zr) / zr
                   for (h, z), (_, zr) in refs.items())
         print(f"RK4 on {n} intervals per unit ({len(np.unique(m.corr_pts))} rows): zeta(s_c) rel. error {err:.1e}")
-    # Richardson on RICH_GRID and its half (RoughMap(richardson=True)): its error and estimate, and its cost
-    from copwalk.problem.rough import richardson
-
-    rr = RoughMap(pb, richardson=True)
-    worst, worst_ratio = 0.0, math.inf
-    for (h, z), (_, zr) in refs.items():
-        Lh = rr.landing(h)
-        zf = rr._seg(Lh.corr, Lh.corr_coeffs, z, True)[1]
-        zc = rr._seg(Lh.corr2, Lh.corr_coeffs, z, True)[1]
-        z_r, est = (float(v[0]) for v in richardson(np.array([zf]), np.array([zc])))
-        worst = max(worst, abs(z_r - zr) / zr)
-        worst_ratio = min(worst_ratio, est / abs(z_r - zr))
-    Lh = rr.landing(0.003)
-    t_rb = per_call(lambda: rr.zd_corrected(Lh.corr_coeffs), 200)
-    t_rs = per_call(lambda: (rr._seg(Lh.corr, Lh.corr_coeffs, 1.0, True), rr._seg(Lh.corr2, Lh.corr_coeffs, 1.0, True)), 500)
-    print(f"Richardson on {len(np.unique(_points(rr.rich_knots)))} rows and their half: zeta(s_c) rel. error {worst:.1e}, "
-          f"estimate / error >= {worst_ratio:.1f}; tables {t_rb * 1e6:.0f} us a height, the two RK4 {t_rs * 1e6:.1f} us")
     if a.law == 1:
         for n in (12, 16, 24, 32):
             op = chebyshev_operator(n)
             err = max(abs(chebyshev_zeta(ref, Lr.corr_coeffs, z, op) - zr) / zr for (h, z), (Lr, zr) in refs.items())
             t_n = per_call(lambda: chebyshev_zeta(ref, cc, 1.0, op), 1000)
             print(f"law 1 closed form, Chebyshev on {n} rows: zeta(s_c) rel. error {err:.1e}, {t_n * 1e6:.0f} us")
+        from copwalk.core import zd_affine as za
+
+        cf = RoughMap(pb)  # the map's own closed form (copwalk.problem.rough_affine, copwalk.core.zd_affine)
+        rec = cf.affine.record(cc, cf.section)
+        t_rec = per_call(lambda: cf.affine.record(cc, cf.section), 1000)
+        t_ver = per_call(lambda: za.verdict(rec, 1.0), 20000)
+        print(f"the map's closed form ({za.N_NODES} nodes a piece): a height's record {t_rec * 1e6:.0f} us (for the "
+              f"table's {t_build * 1e6:.0f} us), a transition's verdict from Python {t_ver * 1e6:.2f} us (for RK4's "
+              f"{t_seg * 1e6:.1f} us)")
 
 
 if __name__ == "__main__":

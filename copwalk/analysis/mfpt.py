@@ -168,9 +168,9 @@ def one_step_map(cfg: Config, problem: Problem):
     model = cfg.mfpt.model
     if model == "full":
         return lambda sdot, h: transition(problem, sdot, h)
-    if model == "reduced":  # with its batch form, RoughMap.transitions (= looped(transition)), chunks in lockstep;
-        rm = _rough_map(cfg, problem)  # without: bin by bin (it keeps one sdot's section step, lockstep asks all anew)
-        return BatchStep(rm.transition, rm.transitions) if hasattr(rm, "transitions") else rm.transition
+    if model == "reduced":  # its batch form, RoughMap.transitions (= looped(transition)): chunks in lockstep
+        rm = _rough_map(cfg, problem)
+        return BatchStep(rm.transition, rm.transitions)
     raise ValueError(f"mfpt.model: unknown model {model!r}")
 
 

@@ -53,18 +53,18 @@ call (:func:`copwalk.core.rough_landing.landing_kernel`, Brent's root in scipy's
 bit); :meth:`RoughMap.zd_corrected` is the one place where the corrected stretch's zero dynamics is
 prepared per height (its table, whatever sdot).
 
-**Richardson (an option, off).** ``RoughMap(..., richardson=True)`` (no friction limit) runs the corrected
-stretch on RICH_GRID = 200 intervals per unit (201 rows instead of the problem grid's 501) and on its half
-(every other knot: rows of the same table), zeta(s_c) = z_f + (z_f - z_c) / 15 with the error estimate
-|z_f - z_c| / 15 (against 4000 intervals per unit, benchmarks/bench_reduced_parts.py: relative error
-4.9e-11 for law 1 and 9.1e-11 for law 2, the estimate at least 11 and 18 times the error), and the fine
-table (built once a height, only where needed) where the estimate exceeds RICH_TOL = 1e-8 relative,
-where either grid's step failed, or where R_z came below RZ_SAFE m g: the fine table decides every
-failure and every take-off near, so the codes are the fine table's. It is off because on the MFPT chain
-it costs more than it saves: the edge bisections put 51 % (law 1) and 43 % (law 2) of the transitions near
-a failure or above the tolerance, which touches nearly every height's fine table as well: the chain's
-requests in lockstep batches take 0.61 s CPU instead of 0.34 s (law 1), 0.99 s instead of 0.49 s (law 2),
-the same codes, next sdots within 2.5e-9 relative (benchmarks/bench_rough_batch.py --richardson).
+**Law 1's corrected stretch in closed form.** For a law whose zero dynamics is affine in zeta (law 1,
+the CoP held at l^d: ``LF_AFFINE`` and ``LF_TRACKS_COP``), a height's corrected stretch is one record
+(:class:`copwalk.problem.rough_affine.AffineStretch`, :func:`copwalk.core.zd_affine.path_record`: the
+table at 32 Chebyshev nodes of each smooth piece, zeta(s_c) = E zeta+ + F by spectral quadrature, and
+per interval of the fine grid the zeta+ that pass every check there) and each transition one verdict
+(:func:`copwalk.core.zd_affine.verdict`): the same codes as the RK4 step over the fine table but
+within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). The
+fine table is built only where the record is not exact (``H_OK`` 0: a vanishing denominator, a toe
+row, an error estimate above 1e-12). Other laws run RK4 over the fine table. Richardson's
+extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
+half of its transitions near a failure, where the fine table decides, so it cost more than it saved
+(docs/robustness.md, "Where the time goes").
 """
 
 from __future__ import annotations
@@ -76,6 +76,7 @@ import numpy as np
 
 from copwalk.core import closed_loop as cl
 from copwalk.core import status
+from copwalk.core import zd_affine as za
 from copwalk.core import zd_table as zt
 from copwalk.core import zero_dynamics as zd
 from copwalk.core.biped import swing_heights
@@ -84,18 +85,16 @@ from copwalk.core.cl_laws import tag_of
 from copwalk.core import rough_landing as rl
 from copwalk.core.footing import contact_guards, sole_on_path
 from copwalk.core.zd_laws import law_entries
-from copwalk.core.zd_rk4 import RZ_SAFE
 from copwalk.problem import ProblemError
+from copwalk.problem.rough_affine import AffineStretch
 from copwalk.problem.rough_parts import (_POWERS, Landing, _check_root, _points, corrected_coeffs,  # noqa: F401
-                                         correction_coeffs, refusal_of, richardson)
+                                         correction_coeffs, refusal_of)
 
 MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
 GUARD_XTOL = 1e-15  # s, the landing's root
 RTOL = 4 * np.finfo(float).eps  # the landing's root, relative
 CACHE_SIZE = 256  # heights kept (a corrected table is ~0.2 MB at 500 intervals)
-RICH_GRID = 200  # intervals per unit of the corrected stretch's Richardson pair (RICH_GRID and its half)
-RICH_TOL = 1e-8  # relative: Richardson's error estimate above it, the problem's grid
 SECTION_CACHE_SIZE = 4096  # sdots whose step from the section is kept (~3 kB each)
 
 
@@ -105,7 +104,7 @@ class RoughMap:
     is on its path)."""
 
     def __init__(self, problem, section: float | None = None, grid: int | None = None,
-                 cache_size: int = CACHE_SIZE, richardson: bool = False):
+                 cache_size: int = CACHE_SIZE, closed_form: bool = True):
         cfg = problem.config
         refusal = refusal_of(cfg, section)
         if refusal:
@@ -141,16 +140,17 @@ class RoughMap:
         self.corr_knots = np.ascontiguousarray(self._knots(0.0, self.s_c))
         self.corr_pts = _points(self.corr_knots)
         self.post_soles = self._soles(self.coeffs, self.post_knots)  # h-independent: once
-        self._setup_richardson(richardson)
         self.mid_heights = self._heights(self.coeffs, self.s_c, self.section)
         # the landing kernel's nominal guard after s_c (none when the section is s_c)
         self._mid_s, self._mid_g = (self.mid_heights if self.section > self.s_c else (np.empty(0), np.empty(0)))
         self._sc_pow = self.s_c ** _POWERS
         self._sections: OrderedDict[float, tuple] = OrderedDict()  # sdot -> its step from the section
         self.section_cache_size = SECTION_CACHE_SIZE
-        self.fallbacks = 0  # transitions whose corrected stretch Richardson left to the fine table
         self.cache: OrderedDict[float, Landing] = OrderedDict()
         self.cache_size = int(cache_size)
+        # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
+        # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
+        self.affine = AffineStretch(self) if closed_form and AffineStretch.holds(self.lp) else None
 
     # ---- tables -----------------------------------------------------------------------------------
     def _knots(self, a: float, b: float, grid: int | None = None) -> np.ndarray:
@@ -161,22 +161,6 @@ class RoughMap:
         inner = np.concatenate([k, breaks])
         inner = inner[(inner > a + KNOT_TOL) & (inner < b - KNOT_TOL)]
         return np.unique(np.concatenate([[a], inner, [b]]))
-
-    def _setup_richardson(self, richardson: bool) -> None:
-        """The corrected stretch by Richardson on RICH_GRID and its half (the module's docstring), where
-        asked (off by default: on the MFPT chain it costs more than it saves); it needs no friction limit,
-        a problem's grid finer than RICH_GRID and the half's knots every other knot of RICH_GRID's."""
-        self._fine: OrderedDict[float, np.ndarray] = OrderedDict()
-        self.rich_knots = np.ascontiguousarray(self._knots(0.0, self.s_c, RICH_GRID))
-        half = self._knots(0.0, self.s_c, RICH_GRID // 2)
-        clean = self.rich_knots.shape[0] == 2 * half.shape[0] - 1 and np.array_equal(self.rich_knots[::2], half)
-        self.richardson = bool(richardson)
-        if self.richardson and not (self.mu == math.inf and clean and RICH_GRID < self.grid):
-            raise ValueError("RoughMap: Richardson's corrected stretch needs no friction limit and a grid whose half "
-                             "is every other knot")
-        j = np.arange(half.shape[0] - 1)
-        # a coarse interval is two fine ones: its start and middle their starts (side 0), its end the second's end
-        self._half_rows = np.stack([6 * j, 6 * j + 3, 6 * j + 5], axis=1).ravel()
 
     def _build(self, coeffs: np.ndarray, knots: np.ndarray, pts: np.ndarray | None = None) -> np.ndarray:
         if pts is None:
@@ -273,31 +257,21 @@ class RoughMap:
             return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
         if code2 == status.FELL_BACK:
             return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
-        corr2 = None
-        if s_end2 >= self.s_c:
-            corr, corr2 = self.zd_corrected(cc)
-        else:  # a scuff on the corrected stretch: up to it, on the fine grid
-            corr = self._table(cc, 0.0, s_end2)[1]
+        corr, record = self.zd_corrected(cc, s_end2)
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
-        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid, corr2, h)
+        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid, record)
 
-    def zd_corrected(self, cc: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        """The zero dynamics' tables of the corrected path ``cc`` over [0, s_c], the corrected stretch's one
-        per-height computation whatever sdot (every sdot of the height then runs over them): (the table
-        on the problem's grid, None), or with :attr:`richardson` (the table on RICH_GRID, its coarse half)."""
-        if not self.richardson:
+    def zd_corrected(self, cc: np.ndarray, s_end: float) -> tuple[np.ndarray, np.ndarray | None]:
+        """The corrected path ``cc``'s zero dynamics over [0, min(s_c, s_end)] (s_end < s_c: a scuff on the
+        corrected stretch), the one per-height computation whatever sdot: (an empty table, law 1's closed-form
+        record) where :attr:`affine` holds exactly there, else (the table on the problem's grid, None)."""
+        if self.affine is not None:
+            record = self.affine.record(cc, s_end)
+            if record[za.H_OK]:
+                return np.zeros((0, zt.N_COLS)), record
+        if s_end >= self.s_c:
             return self._build(cc, self.corr_knots, self.corr_pts), None
-        table = self._build(cc, self.rich_knots, _points(self.rich_knots))
-        return table, np.ascontiguousarray(table[self._half_rows])
-
-    def _fine_corr(self, L: Landing) -> np.ndarray:
-        """The corrected table on the problem's grid, where Richardson falls back (built once a height)."""
-        hit = self._fine.get(L.h)
-        if hit is None:
-            hit = self._fine[L.h] = self._build(L.corr_coeffs, self.corr_knots, self.corr_pts)
-            if len(self._fine) > self.cache_size:
-                self._fine.popitem(last=False)
-        return hit
+        return self._table(cc, 0.0, s_end)[1], None
 
     # ---- the map ------------------------------------------------------------------------------------
     def _slip(self, rec, code, start) -> int:
@@ -377,10 +351,12 @@ class RoughMap:
             for i in alive:
                 sd_plus = L.ratio * math.sqrt(2.0 * zeta[i])
                 zeta[i] = 0.5 * sd_plus * sd_plus
-            if L.corr2 is None:
+            if L.affine is None:
                 self._segs(L.corr, L.corr_coeffs, zeta, codes, True, alive)
             else:
-                self._richardson_segs(L, zeta, codes, alive)
+                for i in alive:
+                    c, z = za.verdict(L.affine, zeta[i])
+                    codes[i], zeta[i] = int(c), float(z)
             if L.mid is not None:
                 self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
                 self._segs(L.mid[1], self.coeffs, zeta, codes, False)
@@ -389,33 +365,6 @@ class RoughMap:
         nxt = [math.sqrt(2.0 * z) if c == status.COMPLETED else math.nan for c, z in zip(codes, zeta)]
         errs = [0.0 if c == status.COMPLETED else math.nan for c in codes]
         return codes, nxt, errs
-
-    def _richardson_segs(self, L: Landing, zeta: list, codes: list, live: list) -> None:
-        """The corrected stretch, in place, at ``live``: RK4 on RICH_GRID (z_f) and on its half (z_c),
-        zeta(s_c) = z_f + (z_f - z_c) / 15, its error estimated by |z_f - z_c| / 15; on the problem's grid
-        (:meth:`_fine_corr`) where the estimate exceeds RICH_TOL relative, where either grid's step failed,
-        or where R_z came below RZ_SAFE m g (a take-off near)."""
-        m = len(live)
-        z0 = np.array([zeta[i] for i in live])
-        cc = L.corr_coeffs
-        c_f, z_f, rz_f = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m)
-        for k in range(m):
-            c_f[k], _, z_f[k], _, rz_f[k], *_ = self._run(L.corr, self.lp, z0[k], self.l_min, self.l_max, False,
-                                                           False, self.p, cc, self.cop)
-        c_c, s_ev, z_c, dur = np.empty(m, dtype=np.int64), np.empty(m), np.empty(m), np.empty(m)
-        self._batch(L.corr2, self.lp, z0, self.l_min, self.l_max, self.p, cc, self.cop, c_c, s_ev, z_c, dur)
-        z_r, est = richardson(z_f, z_c)
-        ok = ((c_f == status.COMPLETED) & (c_c == status.COMPLETED) & (rz_f >= RZ_SAFE * L.corr[0, zt.C_GL])
-              & (est <= RICH_TOL * np.abs(z_r))).tolist()
-        back = []
-        for k, i in enumerate(live):
-            if ok[k]:
-                zeta[i] = float(z_r[k])
-            else:
-                back.append(i)
-        self.fallbacks += len(back)
-        if back:
-            self._segs(self._fine_corr(L), cc, zeta, codes, True, back)
 
     def _segs(self, table, coeffs, zeta: list, codes: list, start, live: list | None = None) -> None:
         """:meth:`_seg` on each zeta whose code is COMPLETED (or at ``live``), in place (codes and zeta):

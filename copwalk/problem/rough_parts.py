@@ -1,10 +1,9 @@
 """The reduced rough-ground map's parts that are not the map (copwalk.problem.rough): the correction's
-coefficients, the tables' points, what a height fixes (:class:`Landing`), Richardson's extrapolation,
+coefficients, the tables' points, what a height fixes (:class:`Landing`),
 the landing root's errors and the model's refusal."""
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
@@ -57,17 +56,10 @@ class Landing(NamedTuple):
     ratio: float  # sdot+ / sdot-
     code2: int  # status.COMPLETED, or SCUFF where the swing foot meets the next foothold before the section
     s_end2: float  # the section, or that scuff's s
-    corr: np.ndarray  # table of the corrected path over [0, min(s_c, s_end2)]: the problem's grid, or RICH_GRID's
+    corr: np.ndarray  # table of the corrected path over [0, min(s_c, s_end2)] (0 rows where ``affine`` holds it)
     corr_coeffs: np.ndarray
     mid: tuple  # (rows of the nominal table from s_c, tail) up to s_end2, or None if s_end2 <= s_c
-    corr2: np.ndarray | None = None  # corr on half its intervals (Richardson's coarse grid), None: corr is the fine
-    h: float = math.nan  # the height (the fine table's key where Richardson falls back)
-
-
-def richardson(z_f: np.ndarray, z_c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(extrapolated zeta, its error estimate) of RK4 (order 4) on a grid (z_f) and on its half (z_c)."""
-    d = z_f - z_c
-    return z_f + d / 15.0, np.abs(d) / 15.0
+    affine: np.ndarray | None = None  # law 1's closed-form record of the corrected stretch (copwalk.core.zd_affine)
 
 
 def _check_root(flag: int, x: float) -> None:

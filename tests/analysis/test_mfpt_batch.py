@@ -100,12 +100,11 @@ def test_the_batch_form_is_the_scalar_map_elementwise(reduced):
 
 
 def test_the_full_order_map_stays_scalar(reduced):
-    """Full order: scalar; reduced: a BatchStep exactly where RoughMap has its batch form."""
+    """Full order: scalar; reduced: a BatchStep, RoughMap's own transition and transitions."""
     cfg = load_config(None, ["terrain.distribution=normal", f"terrain.sigma={SIGMA}"])
     assert not isinstance(M.one_step_map(cfg, Problem.from_config(cfg)), BatchStep)
-    from copwalk.problem.rough import RoughMap
-
-    assert isinstance(M.one_step_map(*reduced), BatchStep) == hasattr(RoughMap, "transitions")
+    step = M.one_step_map(*reduced)
+    assert isinstance(step, BatchStep) and step.many.__func__ is type(step.many.__self__).transitions
 
 
 # ---- synthetic maps -------------------------------------------------------------------------------

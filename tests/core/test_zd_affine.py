@@ -11,7 +11,7 @@ from copwalk.core import status
 from copwalk.core import zd_affine as za
 from copwalk.problem import Problem
 from copwalk.problem.rough import RoughMap, _points
-from copwalk.problem.rough_affine import AffineRoughMap, AffineStretch
+from copwalk.problem.rough_affine import AffineStretch
 
 BASE = ["mfpt.model=reduced", "control.correction=bezier", "terrain.distribution=normal", "terrain.sigma=0.006"]
 KINKS = ["cop.profile=table", "cop.s=[0, 0.15, 0.35, 1]", "cop.l=[-0.06, -0.025, 0.04, 0.18]"]
@@ -21,7 +21,7 @@ BAND = 1e-9  # relative: the RK4 step's thresholds lie within this of the exact 
 
 
 def _map(*sets, grid=None):
-    rm = RoughMap(Problem.from_config(load_config(None, BASE + list(sets))))
+    rm = RoughMap(Problem.from_config(load_config(None, BASE + list(sets))), closed_form=False)
     if grid is not None:  # the corrected stretch on `grid` intervals per unit (the reference)
         keep, rm.grid = rm.grid, grid
         rm.corr_knots = np.ascontiguousarray(rm._knots(0.0, rm.s_c))
@@ -63,7 +63,7 @@ def test_codes_are_the_rk4_steps_off_a_band_at_each_threshold(maps, mu):
     zs = np.geomspace(1e-3, 40.0, 120)
     seen = set()
     for h in HEIGHTS:
-        rec = aff.record(rm.landing(h))
+        rec = aff.record(*_stretch(rm.landing(h)))
         assert rec[za.H_OK] == 1.0
         cps = _change_points(rec, zs)
         for z in zs:
@@ -88,7 +88,7 @@ def test_thresholds_are_the_continuous_ones():
     """A finer RK4 grid moves its thresholds onto the closed form's (fell back: zeta's minimum; took off:
     R_z's, inside an interval): 4000 intervals per unit agree to 1e-11, 500 only to ~1e-9."""
     fine = _map(grid=4000)
-    rec = AffineStretch(fine).record(fine.landing(0.012))
+    rec = AffineStretch(fine).record(*_stretch(fine.landing(0.012)))
     cps = _change_points(rec, np.geomspace(1e-3, 40.0, 60))
     assert {(b, a) for _, b, a in cps} == {(status.FELL_BACK, status.COMPLETED), (status.COMPLETED, status.TOOK_OFF)}
     for cp, below, above in cps:
@@ -107,7 +107,7 @@ def test_zeta_is_the_fine_rk4s_within_the_estimate():
             r4, r8 = (_rk4(m, h, z)[1] for m in refs)
             ref = r8 + (r8 - r4) / 15.0
             for n in (14, 18, 24, za.N_NODES):
-                rec = AffineStretch(rm, n).record(L)
+                rec = AffineStretch(rm, n).record(*_stretch(L))
                 code, zeta = za.verdict(rec, z)
                 assert code == status.COMPLETED
                 err = abs(zeta - ref) / ref
@@ -115,7 +115,7 @@ def test_zeta_is_the_fine_rk4s_within_the_estimate():
                     assert err <= za.zeta_error(rec, z), (h, z, n)
                 else:  # both at round-off: the reference's (RK4's sum over 8000 steps) is ~1e-14
                     assert err <= za.zeta_error(rec, z) + REF_ROUNDING, (h, z, n)
-                best = AffineStretch(rm, 48).record(L)
+                best = AffineStretch(rm, 48).record(*_stretch(L))
                 for k in (za.H_LO, za.H_HI):  # the survivable bounds within the interpolants' estimate
                     assert abs(rec[k] - best[k]) <= rec[za.H_ERR_T] * best[k], (h, n, k)
                 if n == za.N_NODES:
@@ -133,7 +133,7 @@ def test_breaks_of_ld_cut_the_pieces():
     whole = za.affine_grid(rm.corr_knots, [], za.N_NODES)
     for h in (-0.008, 0.008):
         L = rm.landing(h)
-        rec = aff.record(L)
+        rec = aff.record(*_stretch(L))
         assert rec[za.H_OK] == 1.0
         bad = np.empty(za.record_size(whole))
         za.path_record(whole, rm.p, L.corr_coeffs, rm.cop, rm.lp, rm.mu, bad)
@@ -146,6 +146,11 @@ def test_breaks_of_ld_cut_the_pieces():
         for z in np.geomspace(1e-2, 20.0, 40):
             assert aff.seg(rec, z)[0] == _rk4(rm, h, z)[0] or min(
                 abs(z - cp) / cp for cp, _, _ in _change_points(rec, np.geomspace(1e-2, 20.0, 40))) <= BAND
+
+
+def _stretch(L):
+    """(the corrected path, the stretch's end) of a Landing: AffineStretch.record's arguments."""
+    return L.corr_coeffs, L.s_end2
 
 
 def _record(n, fb, lo, hi, mu=np.inf, p0=1.0, q0=0.0):
@@ -195,7 +200,9 @@ def test_the_map_with_the_closed_form_is_the_rk4_maps():
     """The whole transition P(sdot, h) (section to section) with the corrected stretch in closed form:
     the RK4 map's codes and next sdot (the rest of the step is RK4 in both: ~1e-11 apart)."""
     pb = Problem.from_config(load_config(None, BASE + ["terrain.friction=0.7"]))
-    rk, aff = RoughMap(pb), AffineRoughMap(pb)
+    rk, aff = RoughMap(pb, closed_form=False), RoughMap(pb)
+    L = aff.landing(0.003)  # RoughMap holds law 1's corrected stretch in closed form: no fine table built
+    assert rk.affine is None and L.affine is not None and L.affine[za.H_OK] and L.corr.shape[0] == 0
     sd0 = rk.section_sdot(pb.cycle.fixed_point / pb.alpha)
     codes = set()
     for h in np.linspace(-0.014, 0.014, 8):
@@ -205,7 +212,7 @@ def test_the_map_with_the_closed_form_is_the_rk4_maps():
             codes.add(c2)
             assert c1 == c2, (h, sd)
             assert (np.isnan(s1) and np.isnan(s2)) or abs(s1 - s2) <= 1e-9 * s1
-    assert len(aff._records) == 8 and status.COMPLETED in codes and len(codes) >= 3
+    assert sum(L.affine is not None for L in aff.cache.values()) >= 8 and status.COMPLETED in codes and len(codes) >= 3
 
 
 def _stretch_record(rm, coeffs, a, b):

@@ -147,81 +147,11 @@ def test_the_compiled_landing_is_the_python_one(law, sets, scuff_s, section):
         assert _same(L.s_land, s_star) and _same(L.ratio, ratio) and _same(L.s_end2, s_end2), h
         if cc is not None:
             assert _same(L.corr_coeffs, cc), h
-            assert _same(L.corr, zt.build_table(R.p, cc, R.cop, R.lp, R.corr_pts))
+            if L.affine is None:  # the fine table (law 2), or law 1's closed-form record and no table
+                assert _same(L.corr, zt.build_table(R.p, cc, R.cop, R.lp, R.corr_pts))
+            else:
+                assert law == 1 and L.corr.shape[0] == 0 and _same(L.affine, R.affine.record(cc, s_end2))
         seen.add(code)
     # (with the phase rule a step up lands early: a scuff, the rule read before the impulse)
     want = {status.GUARD_MISSED, status.STUBBED} | ({status.SCUFF} if scuff_s else {status.IMPOSSIBLE_IMPACT})
     assert want | ({status.COMPLETED} if "terrain.friction=0.3" not in sets else set()) <= seen, seen
-
-
-# ---- the corrected stretch by Richardson (RoughMap(richardson=True)) ------------------------------------
-def _zeta_sc(R, table, L, z0):
-    code, _, z1, *_ = R._run(table, R.lp, z0, R.l_min, R.l_max, False, False, R.p, L.corr_coeffs, R.cop)
-    assert code == status.COMPLETED
-    return z1
-
-
-def test_richardsons_estimate_bounds_its_error():
-    """Against the corrected stretch on 4000 intervals per unit (the fine table's error is 1e-10 itself),
-    the extrapolated zeta(s_c)'s error is below its estimate |z_f - z_c| / 15, and below z_f's."""
-    from copwalk.problem.rough import richardson
-
-    R = RoughMap(_map(2).problem, richardson=True)
-    ref = RoughMap(R.problem)
-    ref.grid, keep = 4000, ref.grid
-    ref.corr_knots = np.ascontiguousarray(ref._knots(0.0, ref.s_c))
-    ref.grid = keep
-    ref.corr_pts = np.ascontiguousarray(np.stack([ref.corr_knots[:-1], 0.5 * (ref.corr_knots[:-1] + ref.corr_knots[1:]),
-                                                  ref.corr_knots[1:]], axis=1).ravel())
-    ratios, e_f, e_r = [], [], []
-    for h in (-0.006, -0.002, 0.0, 0.004, 0.008):
-        L, Lr = R.landing(h), ref.landing(h)
-        assert _same(L.corr_coeffs, Lr.corr_coeffs) and L.corr2 is not None and Lr.corr2 is None
-        for sd in (1.5, 2.0, 2.3, 2.6, 3.0):
-            z0 = 0.5 * sd * sd
-            z_f, z_c, z_ref = _zeta_sc(R, L.corr, L, z0), _zeta_sc(R, L.corr2, L, z0), _zeta_sc(ref, Lr.corr, Lr, z0)
-            z_r, est = (float(v[0]) for v in richardson(np.array([z_f]), np.array([z_c])))
-            assert abs(z_r - z_ref) <= est and abs(z_r - z_ref) < abs(z_f - z_ref), (h, sd)
-            ratios.append(est / abs(z_r - z_ref))
-            e_f.append(abs(z_f - z_ref))
-            e_r.append(abs(z_r - z_ref))
-    assert min(ratios) < 100  # an estimate that is not vacuous
-    # the extrapolation is RK4's (order 4: 1/15): it gains a factor 43 here (1/16 would gain 22)
-    assert max(e_f) > 30 * max(e_r)
-
-
-def test_richardsons_coarse_table_is_the_half_grids_own():
-    """The coarse table is the fine one's rows on every other knot: the half grid's table, its middles at the
-    fine knots between (the half grid's own middles to round-off)."""
-    R = RoughMap(_map(1).problem, richardson=True)
-    L = R.landing(0.003)
-    knots = R._knots(0.0, R.s_c, 100)
-    assert _same(knots, R.rich_knots[::2])
-    pts = np.stack([knots[:-1], R.rich_knots[1::2], knots[1:]], axis=1).ravel()
-    assert _same(L.corr2, zt.build_table(R.p, L.corr_coeffs, R.cop, R.lp, np.ascontiguousarray(pts)))
-    assert np.max(np.abs(R.rich_knots[1::2] - 0.5 * (knots[:-1] + knots[1:]))) < 1e-16
-
-
-@pytest.mark.parametrize("law", [1, 2])
-def test_richardson_falls_back_where_it_must_and_is_the_fine_map_elsewhere(law, monkeypatch):
-    """Where the estimate exceeds RICH_TOL (a deep step down) the corrected stretch is the fine table's;
-    elsewhere the next sdot is the fine map's to RICH_TOL, and the codes are the fine map's; with a
-    tolerance of 0 every transition falls back: the fine map bit for bit."""
-    import copwalk.problem.rough as rough
-
-    fine = _map(law)
-    R = RoughMap(fine.problem, richardson=True)
-    S, H = (a.ravel() for a in np.meshgrid(np.linspace(1.0, 4.6, 19), [-0.03, -0.027, -0.012, 0.0, 0.004, 0.01]))
-    c, x, e = R.transitions(S, H)
-    cf, xf, ef = fine.transitions(S, H)
-    assert _same(c, cf) and _same(e, ef)
-    assert status.TOOK_OFF in set(c.tolist()) and 0 < R.fallbacks < S.shape[0] // 2
-    done = c == status.COMPLETED
-    rel = np.abs(x[done] - xf[done]) / xf[done]
-    assert rel.max() < rough.RICH_TOL and np.count_nonzero(rel) > done.sum() // 2  # not the fine table everywhere
-    monkeypatch.setattr(rough, "RICH_TOL", 0.0)
-    R0 = RoughMap(fine.problem, richardson=True)
-    assert all(_same(a, b) for a, b in zip(R0.transitions(S, H), (cf, xf, ef)))
-    assert R0.fallbacks == done.sum()  # (no corrected stretch failed on this grid)
-    with pytest.raises(ValueError, match="no friction limit"):
-        RoughMap(_map(law, "terrain.friction=0.7").problem, richardson=True)

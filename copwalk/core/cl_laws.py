@@ -62,9 +62,16 @@ class LawTagType(types.Type):
 register_model(LawTagType)(models.OpaqueModel)
 
 
+_TAG_TYPES: dict = {}  # key -> LawTagType: numba types a tag at every call of a kernel taking one (the reduced
+# rough map's landing, ~1000 calls a chain); a new type each time cost ~20 us a call
+
+
 @typeof_impl.register(LawTag)
 def _typeof_tag(val, c):
-    return LawTagType(val.key)
+    typ = _TAG_TYPES.get(val.key)
+    if typ is None:
+        typ = _TAG_TYPES[val.key] = LawTagType(val.key)
+    return typ
 
 
 @unbox(LawTagType)

@@ -110,23 +110,44 @@ class AffineGrid(NamedTuple):
     pt_s: np.ndarray  # (M,) the points' s
 
 
-def affine_grid(knots: np.ndarray, breaks: np.ndarray, n: int = N_NODES) -> AffineGrid:
+class ChebOperator(NamedTuple):
+    """The n-node operators on [-1, 1], whatever the stretch (:func:`cheb_operator`)."""
+
+    u: np.ndarray  # (n,) first-kind Chebyshev nodes, ascending
+    bary: np.ndarray  # (n,) their barycentric weights
+    cumint: np.ndarray  # (n, n) values at the nodes -> int_{-1}^{u_j} of the interpolant
+    weights: np.ndarray  # (n,) values at the nodes -> int_{-1}^{1} of the interpolant
+    to_cheb: np.ndarray  # (n, n) values at the nodes -> Chebyshev coefficients
+
+
+def cheb_operator(n: int) -> ChebOperator:
+    """The :class:`ChebOperator` of n nodes (the same for every grid: its caller keeps it)."""
+    cheb = np.polynomial.chebyshev
+    u = np.cos(np.pi * (np.arange(n)[::-1] + 0.5) / n)  # ascending
+    k = np.arange(n)[::-1]
+    bary = (-1.0) ** k * np.sin(np.pi * (k + 0.5) / n)
+    to_cheb = np.linalg.inv(cheb.chebvander(u, n - 1))
+    ints = cheb.chebint(to_cheb, lbnd=-1, axis=0)  # column j: the integral of cardinal function j
+    cumint = cheb.chebvander(u, n) @ ints
+    weights = (cheb.chebvander(np.ones(1), n) @ ints)[0]
+    return ChebOperator(u, bary, np.ascontiguousarray(cumint), weights, np.ascontiguousarray(to_cheb))
+
+
+def affine_grid(knots: np.ndarray, breaks: np.ndarray, n: int = N_NODES,
+                op: ChebOperator | None = None) -> AffineGrid:
     """The :class:`AffineGrid` of a stretch on the grid ``knots`` (the RK4 step's interval ends) cut at
-    ``breaks`` (l^d's, each a knot; those outside (knots[0], knots[-1]) are ignored)."""
+    ``breaks`` (l^d's, each a knot; those outside (knots[0], knots[-1]) are ignored); ``op``: the
+    n-node operator (:func:`cheb_operator`, built here if not given)."""
     knots = np.asarray(knots, float)
     inner = [b for b in np.asarray(breaks, float) if knots[0] < b < knots[-1]]
     cuts = [0] + [int(np.argmin(np.abs(knots - b))) for b in inner] + [knots.shape[0] - 1]
     for b, c in zip(inner, cuts[1:-1]):
         if abs(knots[c] - b) > 1e-12:
             raise ValueError(f"l^d's break {b!r} is not a knot of the grid")
-    u = np.cos(np.pi * (np.arange(n)[::-1] + 0.5) / n)  # ascending
-    k = np.arange(n)[::-1]
-    bary = (-1.0) ** k * np.sin(np.pi * (k + 0.5) / n)
-    V = np.polynomial.chebyshev.chebvander(u, n - 1)
-    to_cheb = np.linalg.inv(V)
-    cols = [np.polynomial.chebyshev.chebint(c, lbnd=-1) for c in to_cheb.T]  # each cardinal function's integral
-    cumint = np.array([np.polynomial.chebyshev.chebval(u, c) for c in cols]).T
-    weights = np.array([np.polynomial.chebyshev.chebval(1.0, c) for c in cols])
+    op = cheb_operator(n) if op is None else op
+    if op.u.shape[0] != n:
+        raise ValueError(f"an operator of {op.u.shape[0]} nodes for a grid of {n}")
+    u, bary, cumint, weights, to_cheb = op
     nodes, half, pts, starts = [], [], [], [0]
     for c0, c1 in zip(cuts[:-1], cuts[1:]):
         kn = knots[c0 : c1 + 1]
@@ -149,8 +170,8 @@ def affine_grid(knots: np.ndarray, breaks: np.ndarray, n: int = N_NODES) -> Affi
         hit = on.any(axis=1)
         c[hit] = on[hit].astype(float)
         interp[starts[i] : starts[i + 1]] = c
-    return AffineGrid(np.ascontiguousarray(nodes), np.array(half), u, bary, np.ascontiguousarray(cumint),
-                      weights, np.ascontiguousarray(to_cheb), np.ascontiguousarray(interp),
+    return AffineGrid(np.ascontiguousarray(nodes), np.array(half), u, bary, cumint,
+                      weights, to_cheb, np.ascontiguousarray(interp),
                       np.array(starts, dtype=np.int64), np.concatenate(pts))
 
 

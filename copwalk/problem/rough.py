@@ -59,9 +59,10 @@ the CoP held at l^d: ``LF_AFFINE`` and ``LF_TRACKS_COP``), a height's corrected 
 table at 32 Chebyshev nodes of each smooth piece, zeta(s_c) = E zeta+ + F by spectral quadrature, and
 per interval of the fine grid the zeta+ that pass every check there) and each transition one verdict
 (:func:`copwalk.core.zd_affine.verdict`): the same codes as the RK4 step over the fine table but
-within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). The
-fine table is built only where the record is not exact (``H_OK`` 0: a vanishing denominator, a toe
-row, an error estimate above 1e-12). Other laws run RK4 over the fine table. Richardson's
+within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). Where
+the record on 32 nodes is not exact (``H_OK`` 0: its error estimates above 1e-12, on the strongly bent
+corrected paths of far footholds, beyond about +-25 mm) it is made on 64; the fine table is built only
+where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table. Richardson's
 extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
 half of its transitions near a failure, where the fine table decides, so it cost more than it saved
 (docs/robustness.md, "Where the time goes").
@@ -150,7 +151,7 @@ class RoughMap:
         self.cache_size = int(cache_size)
         # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
         # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
-        self.affine = AffineStretch(self) if closed_form and AffineStretch.holds(self.lp) else None
+        self.affine = AffineStretch(self, 48, refine=1) if closed_form and AffineStretch.holds(self.lp) else None
 
     # ---- tables -----------------------------------------------------------------------------------
     def _knots(self, a: float, b: float, grid: int | None = None) -> np.ndarray:

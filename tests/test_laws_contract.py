@@ -200,7 +200,11 @@ def test_the_closed_loop_refuses_an_unregistered_code_or_foreign_flags():
         cl_laws.closed_loop_kernels(cl_laws.LawTagType(9))
     with pytest.raises(TypingError, match="law key 1 is a core law's"):  # no loop of its own for a core law
         cl_laws.closed_loop_kernels(cl_laws.LawTagType(1))
-    # law 3's closed loop is its own hooks' (a servo on sdot), not another law's
+
+
+@pytest.mark.slow  # 7 s cold: law 3's own closed loop and its Jacobian, compiled for this test alone
+def test_law3s_closed_loop_is_its_own_hooks():
+    """Law 3's closed loop is its own hooks' (a servo on sdot), not another law's."""
     law = Problem.from_config(config(law3.LAW_SERVO))
     x = law.initial_state()
     dx, aux, code = cl.closed_loop(x, law.pc, law.pp, law.reference.coeffs, law.cop, law.lp, law.ctrl,

@@ -46,10 +46,15 @@ def assert_agrees(sens, cfg, key, quantities=QUANTITIES, one_sided=False):
         assert abs(exact - ref) <= TOL * max(abs(ref), floor), (key, q, exact, ref)
 
 
+# Law 2's complex-typed step (its sub-steps and switches in complex arithmetic) is a compile of its own,
+# about 20 CPU s cold, that nothing else in the fast suite needs: the complex step keeps law 1 (the
+# default) in the fast suite (here, and `poincare --sensitivity` in tests/cli), law 2's cases are slow
+# checks (docs/compile.md).
+LAW2_SLOW = pytest.mark.slow
 FAST_CASES = [  # law, key, quantities
     (1, "robot.shank.inertia", ("fixed_point", "slope", "basin_max")),  # the upper edge's binding s moves
-    (2, "control.kvs", ("slope", "fixed_point")),
-    (2, "cop.end", ("fixed_point", "mean_speed", "step_duration")),
+    pytest.param(2, "control.kvs", ("slope", "fixed_point"), marks=LAW2_SLOW),
+    pytest.param(2, "cop.end", ("fixed_point", "mean_speed", "step_duration"), marks=LAW2_SLOW),
 ]
 
 
@@ -73,6 +78,7 @@ def test_every_quantity_on_eleven_keys(law):
         assert_agrees(sens, cfg, key, one_sided=key == "cop.start")
 
 
+@LAW2_SLOW
 def test_slope_derivative_in_kvs_is_the_closed_form():
     """Delta = exp(-K_vs T) / alpha with T the step duration: d Delta / d K_vs = -(T + K_vs dT/dK_vs) Delta."""
     cfg = load_config(None, ["control.law=2", "control.kvs=2"])

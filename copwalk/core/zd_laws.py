@@ -151,7 +151,12 @@ def _build_entries(code: int) -> LawEntries:
 
 
 def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
-    """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant."""
+    """:func:`integrate_step` for the law of ``lp``, passed to the kernel as a constant. On a complex
+    table (a complex-step run) zeta(0) goes in complex even when it is real: a float zeta(0) would
+    compile a second complex step per law (the kernel promotes it at its first complex operation,
+    to the same value)."""
+    if table.dtype.kind == "c":
+        zeta0 = complex(zeta0)
     return law_entries(lp, phased_table(p)).run(table, lp, zeta0, l_min, l_max, bool(record), True, p, coeffs, cop)
 
 

@@ -64,6 +64,22 @@ def test_derivatives_equal_central_differences(law, key, quantities):
     assert_agrees(sensitivities(cfg, [key]), cfg, key, quantities)
 
 
+def test_a_complex_step_compiles_one_complex_step_per_law():
+    """A key that leaves alpha real (a robot key) starts the complex table's step from a real zeta(0) (the
+    real fixed point); it goes in complex, so the law's step has one complex specialisation, not two
+    (docs/compile.md: a second one was about a third of the complex step's compile)."""
+    from numba import types
+
+    from copwalk.core import zd_laws
+    from copwalk.problem import Problem
+
+    cfg = load_config(None, ["control.law=1"])
+    sensitivities(cfg, ["robot.shank.inertia", "path.alpha"])  # alpha real, then complex
+    run = zd_laws.law_entries(Problem.from_config(cfg).lp).run
+    complex_table = [sig for sig in run.signatures if sig[0].dtype == types.complex128]
+    assert complex_table and all(sig[2] == types.complex128 for sig in complex_table), run.signatures
+
+
 KEYS = ["robot.thigh.mass", "robot.torso.com", "robot.shank.inertia", "robot.foot.height", "robot.rotor_inertia",
         "path.alpha", "path.q_end[1]", "path.q_mid[2]", "path.dq_end[4]", "cop.start", "cop.end"]
 

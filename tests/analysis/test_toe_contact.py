@@ -95,7 +95,6 @@ def test_floquet_multipliers_by_central_differences(problem):
     assert np.all(np.abs(ev[1:]) < 1e-6)
 
 
-@pytest.mark.slow  # 16 s cold: law 2 in the toe loop; law 2's phased step stays fast in tests/optimize/test_toe_law2_composite.py
 def test_law_2_converges_with_toe_roll():
     """Law 2 from 1.6 times the cyclic speed (the paper's Sect. 5 start): the full-order plant with toe
     roll is back on the cycle within two steps, rotating at s_r every step (law 2 holds the CoP on

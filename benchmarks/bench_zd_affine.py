@@ -6,7 +6,7 @@ Per foothold height (CPU time, process_time): RoughMap's corrected table (501 ro
 the closed form's record (the table at the Chebyshev nodes, the quadrature, the bounds per interval);
 per transition: RoughMap._seg (RK4 over the table) from Python, zd_affine.verdict from Python and in a
 compiled loop (as a batch of transitions would call it). Last, the MFPT chain (mfpt.bins x mfpt.samples,
-law 1) with RoughMap and with AffineRoughMap (the closed form wired in): CPU time and the largest
+law 1) with RoughMap(closed_form=False) (RK4 over the fine table) and RoughMap (the closed form): CPU time and the largest
 difference of the chain's mean first passage time. Prints figures; no asserts.
 """
 
@@ -40,7 +40,7 @@ def main() -> None:
     from copwalk.core import zd_affine as za
     from copwalk.problem import Problem
     from copwalk.problem.rough import RoughMap
-    from copwalk.problem.rough_affine import AffineRoughMap, AffineStretch
+    from copwalk.problem.rough_affine import AffineStretch
 
     @njit
     def records(grid, p, ccs, cop, lp, mu, out):
@@ -54,17 +54,17 @@ def main() -> None:
 
     base = ["mfpt.model=reduced", "control.correction=bezier", "terrain.distribution=normal", "terrain.sigma=0.006"]
     for sets in ([], [f"terrain.friction={a.friction!r}"]):
-        rm = RoughMap(Problem.from_config(load_config(None, base + sets)))
+        rm = RoughMap(Problem.from_config(load_config(None, base + sets)), closed_form=False)
         aff = AffineStretch(rm)
         hs = np.linspace(-0.012, 0.012, a.heights)
         Ls = [rm.landing(float(h)) for h in hs]
-        aff.record(Ls[0])
+        aff.record(Ls[0].corr_coeffs, Ls[0].s_end2)
         c0 = CLK()
         for L in Ls:
             rm._build(L.corr_coeffs, rm.corr_knots, rm.corr_pts)
         t_table = (CLK() - c0) / len(Ls)
         c0 = CLK()
-        recs = [aff.record(L) for L in Ls]
+        recs = [aff.record(L.corr_coeffs, L.s_end2) for L in Ls]
         t_rec = (CLK() - c0) / len(Ls)
         ccs = np.ascontiguousarray([L.corr_coeffs for L in Ls])
         outs = np.empty((len(Ls), recs[0].shape[0]))
@@ -98,21 +98,20 @@ def chain(bins: int, samples: int) -> None:
     from copwalk.config import config_hash, load_config
     from copwalk.problem import Problem
     from copwalk.problem.rough import RoughMap
-    from copwalk.problem.rough_affine import AffineRoughMap
 
     sets = ["mfpt.model=reduced", "control.correction=bezier", "terrain.distribution=normal", "terrain.sigma=0.006",
             f"mfpt.bins={bins}", f"mfpt.samples={samples}"]
     cfg = load_config(None, sets)
     pb = Problem.from_config(cfg)
     out = {}
-    for kind in (RoughMap, AffineRoughMap, RoughMap, AffineRoughMap):  # twice each: the second warm
+    for closed in (False, True, False, True):  # twice each: the second warm
         M._ROUGH.clear()
-        M._ROUGH[config_hash(cfg)] = kind(pb)
+        M._ROUGH[config_hash(cfg)] = RoughMap(pb, closed_form=closed)
         c0 = CLK()
         res = M.build_chain(cfg)
-        out[kind.__name__] = (CLK() - c0, res)
-    (t_rk, r_rk), (t_af, r_af) = out["RoughMap"], out["AffineRoughMap"]
-    print(f"MFPT chain {bins} bins x {samples} strata: RoughMap {t_rk:.3f} s CPU, AffineRoughMap {t_af:.3f} s CPU")
+        out[closed] = (CLK() - c0, res)
+    (t_rk, r_rk), (t_af, r_af) = out[False], out[True]
+    print(f"MFPT chain {bins} bins x {samples} strata: RK4 {t_rk:.3f} s CPU, closed form {t_af:.3f} s CPU")
     same = np.array_equal(r_rk.q_rows, r_af.q_rows) and np.array_equal(r_rk.q_cols, r_af.q_cols)
     dq = np.max(np.abs(r_rk.q_vals - r_af.q_vals)) if same else np.inf
     print(f"  the chain's Q: the same entries {same}, largest difference {dq:.1e}; p_fall's "

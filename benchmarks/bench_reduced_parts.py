@@ -203,7 +203,7 @@ def main() -> None:
         rec = cf.affine.record(cc, cf.section)
         t_rec = per_call(lambda: cf.affine.record(cc, cf.section), 1000)
         t_ver = per_call(lambda: za.verdict(rec, 1.0), 20000)
-        print(f"the map's closed form ({za.N_NODES} nodes a piece): a height's record {t_rec * 1e6:.0f} us (for the "
+        print(f"the map's closed form ({cf.affine.n_nodes} nodes a piece, {2 * cf.affine.n_nodes} where not exact): a height's record {t_rec * 1e6:.0f} us (for the "
               f"table's {t_build * 1e6:.0f} us), a transition's verdict from Python {t_ver * 1e6:.2f} us (for RK4's "
               f"{t_seg * 1e6:.1f} us)")
 

@@ -13,7 +13,7 @@ for L in 1 2; do copwalk simulate configs/paper-model-error.yaml --set sim.speed
 copwalk push --workers $W -o results/push.h5
 for D in 0.05 0.2; do copwalk push --set push.duration=$D --workers $W -o results/push-d$D.h5; done
 copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0 --sigma 0.004 --sigma 0.005 --sigma 0.006 --sigma 0.008 \
-    --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-sigma.h5
+    --set mfpt.bins=500 --set mfpt.samples=8 --workers $W -o results/mfpt-sigma.h5  # (rerun on the merged plant: no cone)
 # Monte Carlo cross-check (the default chain: 1000 bins, 16 strata), the paper's restart rule, a softer joint
 # controller and a long MFPT (200 bins: the machine was shared by four jobs; the sigma sweep above uses 500)
 copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.004 --sigma 0.005 --sigma 0.006 --monte-carlo 1000 \

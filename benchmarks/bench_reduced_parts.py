@@ -29,15 +29,7 @@ from collections import Counter
 import numpy as np
 from numpy.polynomial import chebyshev as C
 
-CLK = time.process_time
-
-
-def per_call(f, n: int) -> float:
-    f()
-    t0 = CLK()
-    for _ in range(n):
-        f()
-    return (CLK() - t0) / n
+from cpu_timing import CLK, per_call  # noqa: E402  (benchmarks/cpu_timing.py, beside this script)
 
 
 def with_grid(pb, n: int):

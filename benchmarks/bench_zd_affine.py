@@ -13,20 +13,11 @@ difference of the chain's mean first passage time. Prints figures; no asserts.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 from numba import njit
 
-CLK = time.process_time
-
-
-def per_call(f, n: int) -> float:
-    f()
-    t0 = CLK()
-    for _ in range(n):
-        f()
-    return (CLK() - t0) / n
+from cpu_timing import CLK, per_call  # noqa: E402  (benchmarks/cpu_timing.py, beside this script)
 
 
 def main() -> None:

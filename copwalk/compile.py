@@ -33,7 +33,8 @@ class KernelGroup:
 
 # Seconds: CPU time of a cold compile on the 2-core reference machine (benchmarks/bench_compile.py,
 # 2026-12-21: config 6.4 s, poincare 27.9 s, simulate 63.7 s in all; each group the difference of two
-# commands); the notice rounds their sum.
+# commands; rough, 2026-12-24: 19.7 s after model and reduced on the machine loaded 1.4-1.6x, the other
+# groups' ratio then); the notice rounds their sum.
 GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
                 (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 6.0),
@@ -41,6 +42,8 @@ GROUPS = (
                 (("zd_table", "build_table"), ("zd_laws", "_batch_track"), ("zd_laws", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
                 (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
+    KernelGroup("rough", "the reduced rough-ground map and law 1's closed form (mfpt with mfpt.model=reduced)",
+                (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict")), 13.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)
@@ -199,7 +202,16 @@ def _workload(name: str):
 
             for law in LAWS:  # every registered law's zero-dynamics entries
                 analyse(load_config(None, {**fast, "control.law": law}))
-    else:
+    elif name == "rough":
+        def run():
+            from copwalk.analysis.mfpt import build_chain
+            from copwalk.problem.laws import LAWS
+
+            for law in LAWS:  # the landing's kernel takes the law's closed-loop tag; law 1 the closed form
+                build_chain(load_config(None, {**fast, "control.law": law, "mfpt.model": "reduced",
+                                                "control.correction": "bezier", "terrain.distribution": "normal",
+                                                "terrain.sigma": 0.006, "mfpt.bins": 10, "mfpt.samples": 2}))
+    elif name == "hybrid":
         def run():
             from copwalk.analysis.simulate import simulate
             from copwalk.problem.laws import LAWS
@@ -210,6 +222,8 @@ def _workload(name: str):
                 cfg = load_config(None, {**fast, "control.law": law, "sim.steps": 1})
                 simulate(cfg)
                 floquet(cfg)  # the tangent specialisation of the loop: --full-order, the GSN
+    else:
+        raise ValueError(f"no kernel group {name!r}")
     return run
 
 

@@ -79,7 +79,7 @@ def test_cold_and_warm_from_index_files(tmp_path, monkeypatch):
     tag = f"py{sys.version_info[0]}{sys.version_info[1]}"
     for module, kernel in cc.GROUP["model"].markers:
         (folder / f"{module}.{kernel}-10.{tag}.nbi").write_bytes(b"")
-    assert [g.name for g in cc.cold_groups()] == ["reduced", "hybrid"]
+    assert [g.name for g in cc.cold_groups()] == ["reduced", "hybrid", "rough"]
     assert cc.cold_groups(["model"]) == []
     # an index older than its source is stale: numba would compile again
     old = time.time() - 10 * 365 * 86400
@@ -176,3 +176,10 @@ def test_cold_cache_prints_the_notice_then_the_result(tmp_path):
     probe = subprocess.run([sys.executable, "-c", "from copwalk.compile import cold_groups; print(cold_groups())"],
                            env=env, capture_output=True, text=True, check=True)
     assert probe.stdout.strip() == "[]"
+
+
+def test_an_unknown_group_is_an_error():
+    """The workloads are chosen by name, none falls through to another group's (the hybrid loop's)."""
+    with pytest.raises(ValueError, match="no kernel group 'toe'"):
+        cc._workload("toe")
+    assert {g.name for g in cc.GROUPS} == {"model", "reduced", "hybrid", "rough"}

@@ -18,7 +18,7 @@ def compile_cmd(quiet, verbose):
     numerical kernels (once, about N s)…" says so on stderr), then loads them from the cache in about a
     second. This does all of it ahead of time, one progress line per group on stderr: the model (any
     command), the zero dynamics (poincare), the full-order closed loop (simulate, sweep, poincare
-    --full-order). The cache lives in a folder named after a hash of copwalk's core sources
+    --full-order), the reduced rough-ground map (mfpt with mfpt.model=reduced). The cache lives in a folder named after a hash of copwalk's core sources
     (~/.cache/copwalk/numba/<hash>, or $NUMBA_CACHE_DIR), so an upgrade or an edit compiles again.
     """
     from copwalk import compile as cc

@@ -356,8 +356,7 @@ class RoughMap:
                 self._segs(L.corr, L.corr_coeffs, zeta, codes, True, alive)
             else:
                 for i in alive:
-                    c, z = za.verdict(L.affine, zeta[i])
-                    codes[i], zeta[i] = int(c), float(z)
+                    codes[i], zeta[i] = self.affine.seg(L.affine, zeta[i])
             if L.mid is not None:
                 self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
                 self._segs(L.mid[1], self.coeffs, zeta, codes, False)

@@ -296,10 +296,10 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
     :func:`rhs_jacobian` reads it (with A_MODE, A_SDD and A_DDQ of ``aux``)."""
     s = x[X_S]
     sd = x[X_SD]
-    path_into(coeffs, s, w, W_QD)
+    path_into(coeffs, s, w, np.int64(W_QD))
     if ctrl[K_CORR + C_ON] != 0.0:  # the reference of this step is q^d + q_c
         correction_into(ctrl, K_CORR, s, w, W_QD, w, W_CB)
-    model_terms(pc, x, X_Q, w, W_C)
+    model_terms(pc, x, np.int64(X_Q), w, np.int64(W_C))
     eps = ctrl[K_EPS]
     nu = ctrl[K_NU]
     d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
@@ -354,7 +354,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
         e0 += n0 * w[W_V + k]
         el += nl * w[W_V + k]
     code = status.COMPLETED
-    l_d, dl_d = cop_at(cop, s, 0)
+    l_d, dl_d = cop_at(cop, s, np.int64(0))
     sc, dsc, d2sc = target_speed(lp, s)
     w[W_LAW + LW_D0] = d0
     w[W_LAW + LW_DL] = dl
@@ -405,12 +405,12 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
             aux[A_DDQ + i] = w[W_DDQ + i]
     else:
         op = W_P
-        model_terms(pp, x, X_Q, w, W_P)
+        model_terms(pp, x, np.int64(X_Q), w, np.int64(W_P))
         for i in range(5):
             w[W_B + i] = aux[A_TQ + i] - w[W_P + TB_H + i]
         if pushed:
             add_generalised_force(pp, w, W_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, W_B)
-        spd_solve_into(5, w, W_P + TB_M, w, W_B, aux, A_DDQ, w, W_L)
+        spd_solve_into(5, w, W_P + TB_M, w, np.int64(W_B), aux, np.int64(A_DDQ), w, np.int64(W_L))
     aux[A_SDD] = sdd
     if full:
         mp = pp[P_MASS]

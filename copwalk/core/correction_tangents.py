@@ -73,7 +73,7 @@ def start(ctrl, coeffs, y, ncol):
             ctrl[K_SIZE + k] = 0.0
         return
     pt = np.empty(PT_SIZE)
-    path_into(coeffs, 0.0, pt, 0)
+    path_into(coeffs, 0.0, pt, np.int64(0))
     sd = y[X_SD]
     set_coefficients(ctrl, kb, y[X_Q:X_Q + 5], y[X_DQ:X_DQ + 5], sd, pt[0:5], pt[PT_D1:PT_D1 + 5])
     sc = ctrl[kb + C_BLEND]
@@ -189,7 +189,7 @@ def add_field_tangents(y, dy, aux, pc, lp, ctrl, w, mode, ncol, law):
                     for k in range(5):
                         acc += w[W_C + TB_M + 5 * i + k] * w[_DC + k]
                 w[_RB + i] = acc
-            spd_solve_into(5, w, W_P + TB_M, w, _RB, w, _DX, w, _L)
+            spd_solve_into(5, w, W_P + TB_M, w, np.int64(_RB), w, np.int64(_DX), w, np.int64(_L))
             for i in range(5):
                 dy[o + V_DQ + i] += w[_DX + i]
         else:

@@ -354,8 +354,8 @@ def _simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol
     # the run's own control vector: a finite push writes its force here (K_PUSH_*), each step its correction
     ctrl = run_ctrl(ctrl, ncol) if ctrl[K_CORR + C_ON] != 0.0 else ctrl.copy()
     t_end = np.inf  # the end of a finite push acting (inf: none); the integrator's steps are cut to end on it
-    step = 1
-    row = 0
+    step = np.int64(1)  # run-time ints: a literal 1 or 0 compiles the record kernels once more (docs/compile.md)
+    row = np.int64(0)
     loop = Loop(pc, pp, coeffs, cop, lp, ctrl, law)
     opt = Options(rtol, atol, t_max, ncol, forced, law2, int(ctrl[K_MAX_STEPS]), restart, record, ground, push)
     work = Work(np.empty((7, n)), np.empty(n), np.empty(n), np.empty(N_AUX), np.empty(N_G), np.empty(n), np.empty(n),
@@ -369,7 +369,7 @@ def _simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol
     counts = run.counts
     table = run.table
     rec = np.empty((N_TS, min(1024 * n_steps, 65536) if record else 0))  # grows by doubling
-    n_rec = 0
+    n_rec = np.int64(0)
     t = t0
     tan_err = 0.0
     code = status.CONTINUE

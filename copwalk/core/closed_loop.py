@@ -325,20 +325,20 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
         for i in range(5):  # no early exit, so that the five joints overlap in the pipeline
             z = w[W_Z + i]
             uz = z * z * inv_d2
-            sig_b = z * ctrl[K_P_B] * series(uz, ctrl, K_SER_B)
+            sig_b = z * ctrl[K_P_B] * series(uz, ctrl, np.int64(K_SER_B))
             phi = w[W_E + i] + sig_b * inv_2mnu
             uphi = phi * phi * inv_d2
             small = small and uphi < SERIES_U
-            sig_nu = z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU)
-            sig_phi = phi * ctrl[K_P_PHI] * series(uphi, ctrl, K_SER_PHI)
+            sig_nu = z * ctrl[K_P_NU] * series(uz, ctrl, np.int64(K_SER_NU))
+            sig_phi = phi * ctrl[K_P_PHI] * series(uphi, ctrl, np.int64(K_SER_PHI))
             _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2)
     if not small:
         for i in range(5):
             z = w[W_Z + i]
-            sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
+            sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, np.int64(K_SER_B))
             phi = w[W_E + i] + sig_b * inv_2mnu
-            sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
-            sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
+            sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, np.int64(K_SER_NU))
+            sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, np.int64(K_SER_PHI))
             _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2)
     # eq. (11) with the controller's model at the actual state
     cop_coefficients_into(pc, w, W_C, w, W_N)

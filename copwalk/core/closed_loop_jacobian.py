@@ -82,7 +82,7 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law
         w[js + JS_DVS + i] = w[W_QD + PT_D3 + i] * sd * sd - (pe * q1 + pz * eps * q2 * sd) * inv_eps2
         w[js + JS_DVSD + i] = 2.0 * q2 * sd - pz * q1 * inv_eps
     # gradients of d0 = N0 q', dl = Nl q', e0 = N0 v + h0, el = Nl v + hl (rows of 12)
-    cop_gradients_into(pc, w, W_C, w, W_QD + PT_D1, w, W_V, w, js + JS_CG, w, js + JS_TMP)
+    cop_gradients_into(pc, w, np.int64(W_C), w, W_QD + PT_D1, w, np.int64(W_V), w, js + JS_CG, w, js + JS_TMP)
     g = js + JS_G
     cg = js + JS_CG
     n0q2 = 0.0
@@ -165,7 +165,7 @@ def rhs_jacobian(x, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law
         for k in range(25):
             w[js + JS_SQ + k] = 0.0
             w[js + JS_SD + k] = 0.0
-        gamma_jacobian_b_into(pc, w, W_C, w, ub, 1.0, w, js + JS_SQ, w, js + JS_SD)
+        gamma_jacobian_b_into(pc, w, np.int64(W_C), w, ub, 1.0, w, js + JS_SQ, w, js + JS_SD)
         t_congruence_into(w, js + JS_SQ, w, js + JS_TMP, w, js + JS_SR, 12)
         t_congruence_into(w, js + JS_SD, w, js + JS_TMP, w, js + JS_SR + 5, 12)
     mc = W_C + TB_M

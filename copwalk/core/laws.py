@@ -259,7 +259,7 @@ def target_speed(lp, s):
     if nseg == 0:
         return zero, zero, zero
     # the segment that holds s (the first or last one outside them)
-    o = LP_SEG
+    o = np.int64(LP_SEG)  # a run-time int: a literal first segment compiles _chebyshev3 once more
     for _ in range(nseg - 1):
         n = int(lp[o + 2].real)
         if s.real <= lp[o + 1].real:

@@ -47,7 +47,7 @@ def toe_impact(p, Q, dQ, convention):
     q[4] += qf
     dq[4] += dqf
     ank = np.empty(6, dtype=p.dtype)
-    ankle_from_toe_into(p, qf, ank, 0)
+    ankle_from_toe_into(p, qf, ank, np.int64(0))
     v_ankle = np.empty(2, dtype=p.dtype)
     v_ankle[0] = ank[2] * dqf
     v_ankle[1] = ank[3] * dqf

@@ -80,10 +80,10 @@ def finite_time_into(x, ref, ctrl, psi, dpsi):
         e = x[col] - ref[0, k]
         de = x[rcol] - ref[1, k] * sd
         z = eps * de
-        sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
+        sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, np.int64(K_SER_B))
         phi = e + sig_b / (2.0 - nu)
-        sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
-        sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
+        sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, np.int64(K_SER_NU))
+        sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, np.int64(K_SER_PHI))
         psi[k] = -sig_nu - sig_phi
         dsb = dsig(z, sig_b, a_b, inv_d2, ctrl[K_P_B])
         dsn = dsig(z, sig_nu, nu, inv_d2, ctrl[K_P_NU])

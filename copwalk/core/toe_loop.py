@@ -104,10 +104,10 @@ def _finite_time(e, de, ctrl):
     nu = ctrl[K_NU]
     d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
     z = eps * de
-    sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
+    sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, np.int64(K_SER_B))
     phi = e + sig_b / (2.0 - nu)
-    sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
-    sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
+    sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, np.int64(K_SER_NU))
+    sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, np.int64(K_SER_PHI))
     return -sig_nu - sig_phi
 
 

@@ -1,7 +1,8 @@
 """numba compiles a kernel once more for every literal int a caller passes (docs/compile.md): the offsets
 into the model's and the loop's work arrays are run-time ints (``np.int64(W_P)``), so that the biped's
-model terms, the toe model's, the SPD solve, a table row, the path point and the CoP profile are each
-compiled once per dtype, whichever block they fill. A bare int constant at one of those places is a
+model terms, the toe model's, the SPD solve, a table row, the path point, the CoP profile, the
+finite-time term's series and the model Jacobian's blocks are each compiled once per dtype, whichever
+block they fill. A bare int constant at one of those places is a
 second specialisation of a large kernel (model_terms was compiled four times for floats)."""
 
 from __future__ import annotations
@@ -22,6 +23,11 @@ OFFSETS = {
     "table_row": (5,),
     "path_into": (3,),
     "cop_at": (2,),
+    "series": (2,),
+    "sig": (5,),
+    "cop_gradients_into": (2, 4, 6, 8, 10),
+    "gamma_jacobian_b_into": (2, 4, 7, 9),
+    "ankle_from_toe_into": (3,),
 }
 
 

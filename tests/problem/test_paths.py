@@ -83,7 +83,9 @@ def test_completion_restores_eq_15(paper):
     done = paths.complete_bezier(problem.pc, bent)
     assert done.moved_c0 == pytest.approx(np.radians(2.0), rel=1e-12)
     M = done.ctrl.shape[1] - 1
-    q1, dq1 = done.ctrl[:, M], M * (done.ctrl[:, M] - done.ctrl[:, M - 1])
+    # contiguous, as the package passes it (paths.BezierPath.construct): a column view is another
+    # specialisation of the impact kernels, compiled for this test alone (docs/compile.md)
+    q1, dq1 = np.ascontiguousarray(done.ctrl[:, M]), M * (done.ctrl[:, M] - done.ctrl[:, M - 1])
     assert np.allclose(done.ctrl[:, 0], relabel(q1), atol=1e-15)
     # dq(0)/ds = alpha E Delta(q(1)) dq(1)/ds (eq. 15), alpha the fit of the given c_1
     expected = done.alpha * relabel(impact_matrix(problem.pc, q1) @ dq1)

@@ -315,7 +315,7 @@ def _terms_block(p, q, dq):
         x[i] = q[i]
         x[5 + i] = dq[i]
     w = np.empty(TB_SIZE, dtype=p.dtype)
-    model_terms(p, x, np.int64(0), w, np.int64(0))
+    model_terms(p, x, 0, w, 0)
     return w
 
 
@@ -376,8 +376,8 @@ def swing_heights(p, coeffs, s_values, heights):
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     w = np.empty(TB_SIZE, dtype=p.dtype)
     for i in range(s_values.shape[0]):
-        path_into(coeffs, s_values[i], pt, np.int64(0))
-        model_terms(p, pt, np.int64(0), w, np.int64(0))
+        path_into(coeffs, s_values[i], pt, 0)
+        model_terms(p, pt, 0, w, 0)
         heights[i] = w[TB_SWING]
 
 

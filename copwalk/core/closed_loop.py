@@ -296,10 +296,10 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
     :func:`rhs_jacobian` reads it (with A_MODE, A_SDD and A_DDQ of ``aux``)."""
     s = x[X_S]
     sd = x[X_SD]
-    path_into(coeffs, s, w, np.int64(W_QD))
+    path_into(coeffs, s, w, W_QD)
     if ctrl[K_CORR + C_ON] != 0.0:  # the reference of this step is q^d + q_c
         correction_into(ctrl, K_CORR, s, w, W_QD, w, W_CB)
-    model_terms(pc, x, np.int64(X_Q), w, np.int64(W_C))
+    model_terms(pc, x, X_Q, w, W_C)
     eps = ctrl[K_EPS]
     nu = ctrl[K_NU]
     d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
@@ -325,20 +325,20 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
         for i in range(5):  # no early exit, so that the five joints overlap in the pipeline
             z = w[W_Z + i]
             uz = z * z * inv_d2
-            sig_b = z * ctrl[K_P_B] * series(uz, ctrl, np.int64(K_SER_B))
+            sig_b = z * ctrl[K_P_B] * series(uz, ctrl, K_SER_B)
             phi = w[W_E + i] + sig_b * inv_2mnu
             uphi = phi * phi * inv_d2
             small = small and uphi < SERIES_U
-            sig_nu = z * ctrl[K_P_NU] * series(uz, ctrl, np.int64(K_SER_NU))
-            sig_phi = phi * ctrl[K_P_PHI] * series(uphi, ctrl, np.int64(K_SER_PHI))
+            sig_nu = z * ctrl[K_P_NU] * series(uz, ctrl, K_SER_NU)
+            sig_phi = phi * ctrl[K_P_PHI] * series(uphi, ctrl, K_SER_PHI)
             _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2)
     if not small:
         for i in range(5):
             z = w[W_Z + i]
-            sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, np.int64(K_SER_B))
+            sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
             phi = w[W_E + i] + sig_b * inv_2mnu
-            sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, np.int64(K_SER_NU))
-            sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, np.int64(K_SER_PHI))
+            sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+            sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
             _store_v(w, i, phi, sig_b, sig_nu, sig_phi, sd, inv_eps2)
     # eq. (11) with the controller's model at the actual state
     cop_coefficients_into(pc, w, W_C, w, W_N)
@@ -354,7 +354,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
         e0 += n0 * w[W_V + k]
         el += nl * w[W_V + k]
     code = status.COMPLETED
-    l_d, dl_d = cop_at(cop, s, np.int64(0))
+    l_d, dl_d = cop_at(cop, s, 0)
     sc, dsc, d2sc = target_speed(lp, s)
     w[W_LAW + LW_D0] = d0
     w[W_LAW + LW_DL] = dl
@@ -405,12 +405,12 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
             aux[A_DDQ + i] = w[W_DDQ + i]
     else:
         op = W_P
-        model_terms(pp, x, np.int64(X_Q), w, np.int64(W_P))
+        model_terms(pp, x, X_Q, w, W_P)
         for i in range(5):
             w[W_B + i] = aux[A_TQ + i] - w[W_P + TB_H + i]
         if pushed:
             add_generalised_force(pp, w, W_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, W_B)
-        spd_solve_into(5, w, W_P + TB_M, w, np.int64(W_B), aux, np.int64(A_DDQ), w, np.int64(W_L))
+        spd_solve_into(5, w, W_P + TB_M, w, W_B, aux, A_DDQ, w, W_L)
     aux[A_SDD] = sdd
     if full:
         mp = pp[P_MASS]

@@ -73,7 +73,7 @@ def start(ctrl, coeffs, y, ncol):
             ctrl[K_SIZE + k] = 0.0
         return
     pt = np.empty(PT_SIZE)
-    path_into(coeffs, 0.0, pt, np.int64(0))
+    path_into(coeffs, 0.0, pt, 0)
     sd = y[X_SD]
     set_coefficients(ctrl, kb, y[X_Q:X_Q + 5], y[X_DQ:X_DQ + 5], sd, pt[0:5], pt[PT_D1:PT_D1 + 5])
     sc = ctrl[kb + C_BLEND]

@@ -131,7 +131,7 @@ def sole_on_path(pc, coeffs, cop, lp, ctrl, s_values, aux_rows, law):
     w = np.zeros(W_SIZE)
     pt = np.empty(PT_SIZE)
     for i in range(s_values.shape[0]):
-        path_into(coeffs, s_values[i], pt, np.int64(0))
+        path_into(coeffs, s_values[i], pt, 0)
         for k in range(5):
             x[X_Q + k] = pt[PT_Q + k]
             x[X_DQ + k] = pt[PT_D1 + k]

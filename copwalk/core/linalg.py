@@ -51,5 +51,5 @@ def cholesky_solve(A, rhs):
             flat[n * i + j] = A[i, j]
     x = np.empty(n, dtype=A.dtype)
     L = np.zeros(n * n, dtype=A.dtype)
-    spd_solve_into(n, flat, np.int64(0), rhs, np.int64(0), x, np.int64(0), L, np.int64(0))
+    spd_solve_into(n, flat, 0, rhs, 0, x, 0, L, 0)
     return x

@@ -209,7 +209,7 @@ def model_jacobian(p, q, dq, ddq, u, v):
         x[i] = q[i]
         x[5 + i] = dq[i]
     w = np.empty(TB_SIZE)
-    model_terms(p, x, np.int64(0), w, np.int64(0))
+    model_terms(p, x, 0, w, 0)
     tmp = np.empty(35)
     link_rates_into(ddq, 0, tmp, 0)
     X = np.zeros(25)

@@ -42,5 +42,5 @@ def path_into(coeffs, s, w, o):
 def path_point(coeffs, s):
     """q^d(s), dq^d/ds, d2q^d/ds2 (each (5,))."""
     w = np.empty(PT_SIZE, dtype=coeffs.dtype)
-    path_into(coeffs, s, w, np.int64(0))
+    path_into(coeffs, s, w, 0)
     return w[PT_Q : PT_Q + 5].copy(), w[PT_D1 : PT_D1 + 5].copy(), w[PT_D2 : PT_D2 + 5].copy()

@@ -92,7 +92,7 @@ def generalised_force(p, q, point, fx, fz):
     for i in range(5):
         x[i] = q[i]
     w = np.empty(TB_SIZE)
-    model_terms(p, x, np.int64(0), w, np.int64(0))
+    model_terms(p, x, 0, w, 0)
     out = np.zeros(5)
     add_generalised_force(p, w, 0, point, fx, fz, out, 0)
     return out
@@ -105,7 +105,7 @@ def pivot_generalised_force(p, Q, point, fx, fz):
     for i in range(6):
         y[i] = Q[i]
     w = np.zeros(TT_SIZE)
-    toe_terms(p, y, np.int64(0), w, np.int64(0))
+    toe_terms(p, y, 0, w, 0)
     out = np.zeros(6)
     add_pivot_force(p, w, 0, point, fx, fz, out, 0)
     return out

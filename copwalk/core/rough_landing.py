@@ -179,7 +179,7 @@ def landing_kernel(pc, coeffs, cop, cl_lp, ctrl, tag, h, post_knots, post_soles,
         out[LD_CODE] = code
         return out
     pt = np.empty(PT_SIZE)
-    path_into(coeffs, s_star, pt, np.int64(0))
+    path_into(coeffs, s_star, pt, 0)
     x = np.zeros(N_X)
     for k in range(5):
         x[X_Q + k] = pt[PT_Q + k]

@@ -47,7 +47,7 @@ def pivot_reference_into(pc, coeffs, s, ref):
     """ref (4, 6): r, r', r'', r''' at s in the order (q_f, q) (r = (q_f^d, q^d)), on the rotation's
     side of s_r."""
     pt = np.empty(PT_SIZE)
-    path_into(coeffs, s, pt, np.int64(0))
+    path_into(coeffs, s, pt, 0)
     fa = np.empty(FA_SIZE)
     foot_angle_into(pc[P_TOE_START], pc[P_TOE_ANGLE], s, RIGHT, fa, 0)
     ref[0, 0] = fa[FA_Q]
@@ -80,10 +80,10 @@ def finite_time_into(x, ref, ctrl, psi, dpsi):
         e = x[col] - ref[0, k]
         de = x[rcol] - ref[1, k] * sd
         z = eps * de
-        sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, np.int64(K_SER_B))
+        sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
         phi = e + sig_b / (2.0 - nu)
-        sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, np.int64(K_SER_NU))
-        sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, np.int64(K_SER_PHI))
+        sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+        sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
         psi[k] = -sig_nu - sig_phi
         dsb = dsig(z, sig_b, a_b, inv_d2, ctrl[K_P_B])
         dsn = dsig(z, sig_nu, nu, inv_d2, ctrl[K_P_NU])
@@ -151,10 +151,10 @@ def swing_height_gradient(pc, x, pivoting):
         xc[j] += 1j * CS_H
         if pivoting == 1:
             toe_coordinates_into(xc, w, WT_Y)
-            toe_terms(pc, w, np.int64(WT_Y), w, np.int64(WT_C))
+            toe_terms(pc, w, WT_Y, w, WT_C)
             g = w[WT_C + TT_ANK + 1] + w[WT_C + TT_B5 + TB_SWING] - pc[P_HP]
         else:
-            model_terms(pc, xc, np.int64(X_Q), w, np.int64(WT_P))
+            model_terms(pc, xc, X_Q, w, WT_P)
             g = w[WT_P + TB_SWING]
         grad[j] = g.imag / CS_H
     return grad
@@ -177,7 +177,7 @@ def cop_guard_gradient(pp, x, ddq, dddq, lever):
             xc[i] = x[i]
         if j < 10:
             xc[j] += 1j * CS_H
-        model_terms(pp, xc, np.int64(0), w, np.int64(WT_P))
+        model_terms(pp, xc, 0, w, WT_P)
         cop_coefficients_into(pp, w, WT_P, c, 0)
         num = c[10]
         den = c[11]

@@ -104,10 +104,10 @@ def _finite_time(e, de, ctrl):
     nu = ctrl[K_NU]
     d2 = ctrl[K_DELTA] * ctrl[K_DELTA]
     z = eps * de
-    sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, np.int64(K_SER_B))
+    sig_b = sig(z, ctrl[K_C_B], d2, ctrl[K_P_B], ctrl, K_SER_B)
     phi = e + sig_b / (2.0 - nu)
-    sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, np.int64(K_SER_NU))
-    sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, np.int64(K_SER_PHI))
+    sig_nu = sig(z, ctrl[K_C_NU], d2, ctrl[K_P_NU], ctrl, K_SER_NU)
+    sig_phi = sig(phi, ctrl[K_C_PHI], d2, ctrl[K_P_PHI], ctrl, K_SER_PHI)
     return -sig_nu - sig_phi
 
 
@@ -142,7 +142,7 @@ def pivot_field_into(x, pc, pp, ctrl, late, w, dx):
     and the block of w holding the plant's toe model (WT_C when the plant runs as the model)."""
     sd = x[X_SD]
     toe_coordinates_into(x, w, WT_Y)
-    toe_terms(pc, w, np.int64(WT_Y), w, np.int64(WT_C))
+    toe_terms(pc, w, WT_Y, w, WT_C)
     inv_eps2 = 1.0 / (ctrl[K_EPS] * ctrl[K_EPS])
     for k in range(6):
         w[WT_V + k] = w[WT_RD + 12 + k] * sd * sd + w[WT_PSI + k] * inv_eps2  # (20)
@@ -177,14 +177,14 @@ def pivot_field_into(x, pc, pp, ctrl, late, w, dx):
     pushed = fx != 0.0 or fz != 0.0
     power = 0.0
     if late == 1:  # the flat plant at q_f = 0: M ddq = Gamma (+ J_p^T F) - h
-        model_terms(pp, x, np.int64(X_Q), w, np.int64(WT_P))
+        model_terms(pp, x, X_Q, w, WT_P)
         for i in range(5):
             w[WT_DDQ + i] = w[WT_TQ + i]
         if pushed:
             add_generalised_force(pp, w, WT_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, WT_DDQ)
         for i in range(5):
             w[WT_DDQ + i] -= w[WT_P + TB_H + i]
-        spd_solve_into(5, w, WT_P + TB_M, w, np.int64(WT_DDQ), w, np.int64(WT_B), w, np.int64(WT_L))
+        spd_solve_into(5, w, WT_P + TB_M, w, WT_DDQ, w, WT_B, w, WT_L)
         for i in range(5):
             dx[X_Q + i] = x[X_DQ + i]
             dx[X_DQ + i] = w[WT_B + i]
@@ -198,13 +198,13 @@ def pivot_field_into(x, pc, pp, ctrl, late, w, dx):
             w[WT_B + k] = w[WT_DDQ + k]
     else:
         op = WT_P
-        toe_terms(pp, w, np.int64(WT_Y), w, np.int64(WT_P))
+        toe_terms(pp, w, WT_Y, w, WT_P)
         w[WT_DDQ] = -w[WT_P + TT_H]  # the plant's right-hand side, in WT_DDQ (ddQ^d is no longer needed)
         for i in range(5):
             w[WT_DDQ + 1 + i] = w[WT_TQ + i] - w[WT_P + TT_H + 1 + i]
         if pushed:
             add_pivot_force(pp, w, WT_P, int(ctrl[K_PUSH_POINT]), fx, fz, w, WT_DDQ)
-        spd_solve_into(6, w, WT_P + TT_M, w, np.int64(WT_DDQ), w, np.int64(WT_B), w, np.int64(WT_L))
+        spd_solve_into(6, w, WT_P + TT_M, w, WT_DDQ, w, WT_B, w, WT_L)
     for i in range(5):
         dx[X_Q + i] = x[X_DQ + i]
         dx[X_DQ + i] = w[WT_B + 1 + i]
@@ -222,7 +222,7 @@ def pivot_rhs(x, dx, aux, pc, pp, coeffs, ctrl, w):
     (N_XT); returns a status code (SINGULAR on an exactly zero denominator, else COMPLETED)."""
     s = x[X_S]
     sd = x[X_SD]
-    path_into(coeffs, s, w, np.int64(WT_QD))
+    path_into(coeffs, s, w, WT_QD)
     foot_angle_into(pc[P_TOE_START], pc[P_TOE_ANGLE], s, RIGHT, w, WT_FA)  # at s_r: the rotation's side
     qf = w[WT_FA + FA_Q]
     rq = WT_RD
@@ -326,7 +326,7 @@ def pivot_energy(p, x):
     y = np.empty(N_Y)
     toe_coordinates_into(x, y, 0)
     w = np.zeros(TT_SIZE)
-    toe_terms(p, y, np.int64(0), w, np.int64(0))
+    toe_terms(p, y, 0, w, 0)
     kinetic = 0.0
     for i in range(6):
         for k in range(6):

@@ -154,7 +154,7 @@ def _toe_block(p, Q, dQ):
         y[i] = Q[i]
         y[6 + i] = dQ[i]
     w = np.zeros(TT_SIZE, dtype=p.dtype)
-    toe_terms(p, y, np.int64(0), w, np.int64(0))
+    toe_terms(p, y, 0, w, 0)
     return w
 
 
@@ -182,7 +182,7 @@ def toe_forward_dynamics(p, Q, dQ, torque):
         b[1 + i] = torque[i] - w[TT_H + 1 + i]
     ddq = np.empty(6, dtype=p.dtype)
     L = np.zeros(36, dtype=p.dtype)
-    spd_solve_into(6, w, np.int64(TT_M), b, np.int64(0), ddq, np.int64(0), L, np.int64(0))
+    spd_solve_into(6, w, TT_M, b, 0, ddq, 0, L, 0)
     return ddq
 
 

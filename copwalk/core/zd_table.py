@@ -76,9 +76,9 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     ``pt`` (PT_SIZE) and ``w`` (TB_SIZE + 12) are scratch."""
     m = p[P_MASS]
     g = p[P_G]
-    path_into(coeffs, s, pt, np.int64(0))
+    path_into(coeffs, s, pt, 0)
     # quadratic parts from the terms at dq = q' (sdot = 1) minus those at rest
-    model_terms(p, pt, np.int64(0), w, np.int64(0))
+    model_terms(p, pt, 0, w, 0)
     cop_coefficients_into(p, w, 0, w, TB_SIZE)
     n0 = TB_SIZE
     nl = TB_SIZE + 5
@@ -107,7 +107,7 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     # the gravity parts, from the same model at rest (dq = 0)
     for k in range(5):
         pt[5 + k] = zero
-    model_terms(p, pt, np.int64(0), w, np.int64(0))
+    model_terms(p, pt, 0, w, 0)
     for i in range(5):
         row[C_TQ0 + i] = w[TB_H + i]
         row[C_TQ2 + i] -= w[TB_H + i]

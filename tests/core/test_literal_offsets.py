@@ -1,9 +1,10 @@
-"""numba compiles a kernel once more for every literal int a caller passes (docs/compile.md): the offsets
-into the model's and the loop's work arrays are run-time ints (``np.int64(W_P)``), so that the biped's
-model terms, the toe model's, the SPD solve, a table row, the path point, the CoP profile, the
-finite-time term's series and the model Jacobian's blocks are each compiled once per dtype, whichever
-block they fill. A bare int constant at one of those places is a
-second specialisation of a large kernel (model_terms was compiled four times for floats)."""
+"""numba compiles a kernel once more for every literal int a caller passes (docs/compile.md). Where
+two callers of a kernel differ only by such a constant, the offset is a run-time int (``np.int64(W_C)``),
+so that the kernel is compiled once per dtype: a table row (the basin's and the closed form's rows with
+the table's), the CoP gradients and the torque Jacobian of the model (the model Jacobian's test entry
+and the closed loop's Jacobian), the toe landing's ankle. The right-hand sides of the flat and the toe
+loops keep their literal offsets into the model's and the solve's blocks: run-time ones cost 1.03-1.07x
+on a 20-step ``simulate`` (``benchmarks/bench_ab.py``), for a few seconds of compile."""
 
 from __future__ import annotations
 
@@ -17,14 +18,7 @@ import copwalk.core
 
 # kernel name -> the positions of its offset arguments
 OFFSETS = {
-    "model_terms": (2, 4),
-    "toe_terms": (2, 4),
-    "spd_solve_into": (2, 4, 6, 8),
     "table_row": (5,),
-    "path_into": (3,),
-    "cop_at": (2,),
-    "series": (2,),
-    "sig": (5,),
     "cop_gradients_into": (2, 4, 6, 8, 10),
     "gamma_jacobian_b_into": (2, 4, 7, 9),
     "ankle_from_toe_into": (3,),
@@ -64,9 +58,8 @@ def test_the_cores_offsets_are_run_time_ints():
 
 
 def test_a_literal_offset_is_found():
-    names = {"X_Q": 0, "W_P": 125, "B": 3, "RIGHT": np.int64(0)}
-    assert literal_offsets("model_terms(p, x, X_Q, w, np.int64(W_P))", names) == [(1, "model_terms", 2)]
-    assert literal_offsets("spd_solve_into(5, w, W_P + TB_M, w, 0, b, np.int64(B), L, n)", names) == [
-        (1, "spd_solve_into", 4)]
-    assert literal_offsets("cop_at(cop, s, side)", names) == []
+    names = {"W_C": 0, "W_V": 203, "RIGHT": np.int64(0)}
+    assert literal_offsets("cop_gradients_into(p, w, W_C, u, 0, v, np.int64(W_V), g, js + 3, t, o)", names) == [
+        (1, "cop_gradients_into", 2), (1, "cop_gradients_into", 4)]
     assert literal_offsets("table_row(p, c, cop, lp, s, RIGHT, pt, w, r)", names) == []
+    assert literal_offsets("table_row(p, c, cop, lp, s, 0, pt, w, r)", names) == [(1, "table_row", 5)]

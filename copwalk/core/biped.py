@@ -127,6 +127,14 @@ def link_angles_into(src, so, b, bo):
 
 
 @inline_kernel
+def swing_of_cosines(p, c, o):
+    """The swing sole's height above the stance sole from the links' cos b_j in c[o:o + 5] (the torso's,
+    j = 2, unused): the one formula of :func:`model_terms` and :func:`swing_heights`."""
+    L = P_LEN
+    return p[L] * c[o] + p[L + 1] * c[o + 1] + p[L + 3] * c[o + 3] + p[L + 4] * c[o + 4]
+
+
+@inline_kernel
 def link_rates_into(src, so, db, dbo):
     """Absolute link angular velocities db = T dq of dq = src[so:so + 5] into db[dbo:dbo + 5]."""
     db[dbo] = src[so + 4]
@@ -292,8 +300,7 @@ def model_terms(p, src, so, w, o):
     transpose_t_into(w, jb + 5, w, o + TB_J + 5, inv_m)
     w[o + TB_QUAD] = qx * inv_m
     w[o + TB_QUAD + 1] = qz * inv_m
-    L = P_LEN
-    w[o + TB_SWING] = p[L] * w[cb] + p[L + 1] * w[cb + 1] + p[L + 3] * w[cb + 3] + p[L + 4] * w[cb + 4]
+    w[o + TB_SWING] = swing_of_cosines(p, w, cb)
 
 
 @inline_kernel
@@ -372,13 +379,18 @@ def swing_foot_height(p, q):
 
 @kernel
 def swing_heights(p, coeffs, s_values, heights):
-    """Swing-foot height at q^d(s) for each s of ``s_values`` into ``heights`` (path admissibility)."""
+    """Swing-foot height at q^d(s) for each s of ``s_values`` into ``heights`` (path admissibility; the
+    rough-ground landing's guard): :func:`model_terms`' TB_SWING by its own two steps (the link directions,
+    :func:`swing_of_cosines`) without the rest of the model's terms, bit for bit (tests/core/test_biped.py),
+    a third of the time."""
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
-    w = np.empty(TB_SIZE, dtype=p.dtype)
+    c = np.empty(5, dtype=p.dtype)
     for i in range(s_values.shape[0]):
         path_into(coeffs, s_values[i], pt, 0)
-        model_terms(p, pt, 0, w, 0)
-        heights[i] = w[TB_SWING]
+        link_angles_into(pt, 0, c, 0)
+        for j in range(5):
+            c[j] = np.cos(c[j])
+        heights[i] = swing_of_cosines(p, c, 0)
 
 
 @kernel

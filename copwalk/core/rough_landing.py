@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import swing_heights
+from copwalk.core.biped import P_LEN, swing_heights
 from copwalk.core.closed_loop import K_IMPACT_H, K_SCUFF_S, N_AUX, N_X, X_DQ, X_Q, X_S, X_SD
 from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
 from copwalk.core.jit import kernel
@@ -37,6 +37,10 @@ LD_S2 = 4
 LD_FLAG = 5  # brent's verdict on the last root found (B_*)
 LD_FLAG_S = 6  # where it failed
 LD_SIZE = 7
+
+# m: what the swing sole's computed height may lack of the bound level_crossing proves on it (the computed
+# height's own rounding, path_into's Horner sums, the cosines and the four-term sum, is below 1e-13 m)
+GUARD_SLACK = 1e-9
 
 # Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x (copwalk.problem.rough's)
 _B0 = (1.0, -4.0, 6.0, -4.0, 1.0)
@@ -146,6 +150,93 @@ def crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, g, ground, armed, xtol, rtol)
 
 
 @kernel
+def poly_bound(a, s0, s1):
+    """An upper bound of |sum_k a_k s^k| over [s0, s1]: the largest modulus of its Bernstein coefficients
+    there (the polynomial is their convex combination)."""
+    d = a.shape[0] - 1
+    c = a.copy()
+    for i in range(d):  # Taylor shift to s0 (repeated synthetic division)
+        for k in range(d - 1, i - 1, -1):
+            c[k] += s0 * c[k + 1]
+    scale = 1.0
+    for k in range(d + 1):  # to x = (s - s0) / (s1 - s0) in [0, 1]
+        c[k] *= scale
+        scale *= s1 - s0
+    best = 0.0
+    for i in range(d + 1):  # beta_i = sum_k C(i, k) / C(d, k) c_k
+        beta = 0.0
+        c_ik = 1.0
+        c_dk = 1.0
+        for k in range(i + 1):
+            beta += c_ik / c_dk * c[k]
+            c_ik = c_ik * (i - k) / (k + 1)
+            c_dk = c_dk * (d - k) / (k + 1)
+        best = max(best, abs(beta))
+    return best
+
+
+@kernel
+def swing_rate_bound(pc, coeffs, s0, s1):
+    """An upper bound of |d/ds| of the swing sole's height sum_j L_j cos b_j
+    (:func:`copwalk.core.biped.swing_of_cosines`) on the path ``coeffs`` over [s0, s1]: sum_j L_j max |b_j'|,
+    each link direction's b_j' = T_j q' (:func:`copwalk.core.biped.link_angles_into`) a polynomial bounded
+    by :func:`poly_bound`."""
+    n = coeffs.shape[1]
+    if n < 2:
+        return 0.0
+    d = np.empty((5, n - 1))
+    for i in range(5):
+        for k in range(1, n):
+            d[i, k - 1] = k * coeffs[i, k]
+    db = np.empty(n - 1)
+    out = 0.0
+    for j in (0, 1, 3, 4):  # b_0 = q_4, b_1 = b_0 - q_0, b_3 = b_1 - q_1 + q_3, b_4 = b_3 + q_2 (+ constants)
+        for k in range(n - 1):
+            x = d[4, k]
+            if j >= 1:
+                x = x - d[0, k]
+            if j >= 3:
+                x = x - d[1, k] + d[3, k]
+            if j == 4:
+                x = x + d[2, k]
+            db[k] = x
+        out += abs(pc[P_LEN + j]) * poly_bound(db, s0, s1)
+    return out
+
+
+@kernel
+def level_crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, armed, rate, xtol, rtol):
+    """:func:`crossing` of the guard against level ground (the swing height less the impact height,
+    :func:`guard_at` at ground 0) at the ascending samples ``s``, the guard evaluated only where its
+    sign matters and is not proven: from a sample where the guard is g, the samples closer than
+    (|g| - GUARD_SLACK) / ``rate`` (:func:`swing_rate_bound` over the samples) have its sign, so after one
+    above none of them is the first crossing (each would only arm), and before the guard is armed, after
+    one at or below 0, none arms it. The same (found, s, armed, verdict) as :func:`crossing` on all the
+    samples' values (tests/problem/test_rough_batch.py); GUARD_SLACK covers the computed heights' rounding
+    and the bound's."""
+    s1 = np.empty(1)
+    g1 = np.empty(1)
+    n = s.shape[0]
+    i = 0
+    while i < n:
+        s1[0] = s[i]
+        swing_heights(pc, coeffs, s1, g1)
+        g = g1[0] - ctrl[K_IMPACT_H]
+        above = g > 0.0
+        if armed and not above:
+            if i == 0 or g == 0.0:
+                return True, s[i], armed, B_CONVERGED
+            x, flag = brent(pc, coeffs, cop, cl_lp, ctrl, tag, 0.0, s[i - 1], s[i], xtol, rtol, 100)
+            return True, x, armed, flag
+        armed = armed or above
+        reach = (abs(g) - GUARD_SLACK) / rate
+        i += 1
+        while i < n and s[i] - s1[0] < reach:
+            i += 1
+    return False, 0.0, armed, B_CONVERGED
+
+
+@kernel
 def landing_kernel(pc, coeffs, cop, cl_lp, ctrl, tag, h, post_knots, post_soles, corr_knots, mid_s, mid_g, q_0,
                    d1_0, sc_pow, s_c, section, restart, missed_s, xtol, rtol, cc):
     """Everything of a foothold h but its tables, in ``out`` (LD_*) and the corrected path's coefficients
@@ -211,11 +302,8 @@ def landing_kernel(pc, coeffs, cop, cl_lp, ctrl, tag, h, post_knots, post_soles,
         for k in range(5):
             cc[i, k] += (e0 * _B0[k] + b1 * _B1[k]) / sc_pow[k]
     # the next foothold is level with the new stance sole (the chain's next step: ground 0)
-    gc = np.empty(corr_knots.shape[0])
-    swing_heights(pc, cc, corr_knots, gc)
-    for i in range(gc.shape[0]):
-        gc[i] -= ctrl[K_IMPACT_H]
-    found, s_x, armed, flag = crossing(pc, cc, cop, cl_lp, ctrl, tag, corr_knots, gc, 0.0, False, xtol, rtol)
+    rate = swing_rate_bound(pc, cc, corr_knots[0], corr_knots[-1])
+    found, s_x, armed, flag = level_crossing(pc, cc, cop, cl_lp, ctrl, tag, corr_knots, False, rate, xtol, rtol)
     if not found and mid_s.shape[0] > 0:
         gm = np.empty(mid_s.shape[0])
         for i in range(gm.shape[0]):

@@ -386,11 +386,17 @@ def swing_heights(p, coeffs, s_values, heights):
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     c = np.empty(5, dtype=p.dtype)
     for i in range(s_values.shape[0]):
-        path_into(coeffs, s_values[i], pt, 0)
-        link_angles_into(pt, 0, c, 0)
-        for j in range(5):
-            c[j] = np.cos(c[j])
-        heights[i] = swing_of_cosines(p, c, 0)
+        heights[i] = swing_height_at(p, coeffs, s_values[i], pt, c)
+
+
+@inline_kernel
+def swing_height_at(p, coeffs, s, pt, c):
+    """:func:`swing_heights` at one s, in the scratch ``pt`` (PT_SIZE) and ``c`` (5)."""
+    path_into(coeffs, s, pt, 0)
+    link_angles_into(pt, 0, c, 0)
+    for j in range(5):
+        c[j] = np.cos(c[j])
+    return swing_of_cosines(p, c, 0)
 
 
 @kernel

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import P_LEN, swing_heights
+from copwalk.core.biped import P_LEN, swing_height_at, swing_heights
 from copwalk.core.closed_loop import K_IMPACT_H, K_SCUFF_S, N_AUX, N_X, X_DQ, X_Q, X_S, X_SD
 from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
 from copwalk.core.jit import kernel
@@ -214,14 +214,12 @@ def level_crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, armed, rate, xtol, rtol
     one at or below 0, none arms it. The same (found, s, armed, verdict) as :func:`crossing` on all the
     samples' values (tests/problem/test_rough_batch.py); GUARD_SLACK covers the computed heights' rounding
     and the bound's."""
-    s1 = np.empty(1)
-    g1 = np.empty(1)
+    pt = np.empty(PT_SIZE)
+    c = np.empty(5)
     n = s.shape[0]
     i = 0
     while i < n:
-        s1[0] = s[i]
-        swing_heights(pc, coeffs, s1, g1)
-        g = g1[0] - ctrl[K_IMPACT_H]
+        g = swing_height_at(pc, coeffs, s[i], pt, c) - ctrl[K_IMPACT_H]
         above = g > 0.0
         if armed and not above:
             if i == 0 or g == 0.0:
@@ -230,8 +228,9 @@ def level_crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, armed, rate, xtol, rtol
             return True, x, armed, flag
         armed = armed or above
         reach = (abs(g) - GUARD_SLACK) / rate
+        s_e = s[i]
         i += 1
-        while i < n and s[i] - s1[0] < reach:
+        while i < n and s[i] - s_e < reach:
             i += 1
     return False, 0.0, armed, B_CONVERGED
 

@@ -83,7 +83,9 @@ from copwalk.core import zero_dynamics as zd
 from copwalk.core.biped import swing_heights
 from copwalk.core.correction import C_ON
 from copwalk.core.cl_laws import tag_of
+from copwalk.core import rough_groups as rg
 from copwalk.core import rough_landing as rl
+from copwalk.core import zd_laws
 from copwalk.core.footing import contact_guards, sole_on_path
 from copwalk.core.zd_laws import law_entries
 from copwalk.problem import ProblemError
@@ -152,6 +154,21 @@ class RoughMap:
         # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
         # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
         self.affine = AffineStretch(self, 48, refine=1) if closed_form and AffineStretch.holds(self.lp) else None
+        # law 1's batch in one compiled call a batch (copwalk.core.rough_groups) where the closed form holds
+        # and the section is s_c (no nominal stretch after the corrected one); its arrays once here
+        self._ctx = None
+        if self.affine is not None and self.section == self.s_c and self._run is zd_laws._run_track:
+            scal = np.empty(rg.N_SCAL)
+            scal[[rg.S_C, rg.S_SECTION, rg.S_RESTART, rg.S_MISSED, rg.S_XTOL, rg.S_RTOL, rg.S_LMIN, rg.S_LMAX, rg.S_MU,
+                  rg.S_KNOT_TOL]] = (self.s_c, self.section, self.restart, MISSED_S, GUARD_XTOL, RTOL, self.l_min,
+                                     self.l_max, self.mu, KNOT_TOL)
+            f = np.ascontiguousarray
+            self._ctx = rg.RoughCtx(self.p, self.coeffs, self.cop, self.cl_lp, self.ctrl, self.lp, self.post_knots,
+                                    self.post, self.post_soles, self.corr_knots, f(self._mid_s, float),
+                                    f(self._mid_g, float), f(self.q_0, float), f(self.d1_0, float),
+                                    f(self._sc_pow, float), scal)
+        self._sec_rows: dict[float, int] = {}  # sdot -> its row of the steps from the section (the compiled batch's)
+        self._sec = None
 
     # ---- tables -----------------------------------------------------------------------------------
     def _knots(self, a: float, b: float, grid: int | None = None) -> np.ndarray:
@@ -280,13 +297,7 @@ class RoughMap:
         status.SLIPPED at the first row where mu R_z - |R_x| <= 0, or for a take-off (the slip guard
         reaches 0 no later than R_z); ``code`` where the cone holds, or where the step (``start``: the
         table begins a step) starts with R_z <= 0, a take-off the full-order loop reads first."""
-        rz = rec[:, zd.RC_RZ]
-        if start and rz.shape[0] and rz[0] <= 0.0:
-            return code
-        g = self.mu * rz - np.abs(rec[:, zd.RC_RX])
-        if np.any(g <= 0.0) or code == status.TOOK_OFF:
-            return status.SLIPPED
-        return code
+        return int(rg.slip_code(np.ascontiguousarray(rec, float), int(code), bool(start), self.mu))
 
     def _seg(self, table, coeffs, zeta, start=False):
         """(code, zeta at the end) of the zero dynamics over ``table`` from zeta (no rows: unchanged)."""
@@ -328,13 +339,54 @@ class RoughMap:
         np.not_equal(sorted_h[1:], sorted_h[:-1], out=new[1:])
         starts = np.flatnonzero(new)
         ends = np.append(starts[1:], n)
-        for a, b in zip(starts.tolist(), ends.tolist()):
+        todo = zip(starts.tolist(), ends.tolist())
+        if self._ctx is not None:
+            todo = self._compiled_groups(sdots, order, sorted_h, starts, codes, nxt, errs)
+        for a, b in todo:
             idx = order[a:b]
             c, x, e = self._group(self.landing(sorted_h[a]), sdots[idx].tolist())
             codes[idx] = c
             nxt[idx] = x
             errs[idx] = e
         return codes, nxt, errs
+
+    def _compiled_groups(self, sdots, order, sorted_h, starts, codes, nxt, errs) -> list:
+        """The groups of a batch by :func:`copwalk.core.rough_groups.affine_groups`, in place; returns the
+        (start, end) of those it leaves to :meth:`_group`."""
+        n = sdots.shape[0]
+        uniq, inv = np.unique(sdots, return_inverse=True)
+        if len(self._sec_rows) + uniq.shape[0] > self.section_cache_size:
+            self._sec_rows.clear()
+        rows = np.array([self._sec_row(sd) for sd in uniq.tolist()], dtype=np.int64)
+        bounds = np.append(starts, n).astype(np.int64)
+        batch = rg.GroupBatch(sorted_h[starts], order.astype(np.int64), bounds, rows[inv.ravel()], sdots)
+        done = np.zeros(starts.shape[0], dtype=np.int64)
+        rg.affine_groups(self._ctx, self._tag, self.affine.grid, self.affine.finer.grid, batch, self._sec,
+                         rg.GroupOut(codes, nxt, errs, done))
+        left = np.flatnonzero(done == 0)
+        return [(int(bounds[g]), int(bounds[g + 1])) for g in left.tolist()]
+
+    def _sec_row(self, sdot: float) -> int:
+        """The row of ``sdot``'s step from the section in the compiled batch's :class:`rough_groups.Sections`
+        (recorded on first use; the table grows by doubling)."""
+        row = self._sec_rows.get(sdot)
+        if row is not None:
+            return row
+        code, done, zetas, slip = self._section_step(sdot)
+        row = len(self._sec_rows)
+        sec = self._sec
+        if sec is None or row >= sec.code.shape[0]:  # (done <= the table's intervals: the width)
+            cap = max(64, 2 * row)
+            grown = rg.Sections(np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.full(cap, -1, np.int64),
+                                np.full((cap, self.post.shape[0] // 3), np.nan))
+            if sec is not None:
+                for a, b in zip(grown, sec):
+                    a[:row] = b[:row]
+            sec = self._sec = grown
+        sec.code[row], sec.done[row], sec.slip[row] = code, done, -1 if slip is None else slip
+        sec.zetas[row, :done] = zetas
+        self._sec_rows[sdot] = row
+        return row
 
     def _group(self, L: Landing, sdots: list) -> tuple[list, list, list]:
         """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L`` (lists: a batch of one
@@ -396,14 +448,8 @@ class RoughMap:
             if len(self._sections) > self.section_cache_size:
                 self._sections.popitem(last=False)
         code, done, zetas, slip = hit
-        j = rows // 3
-        if slip is not None and slip < 3 * min(j, done):
-            return status.SLIPPED, math.nan
-        if j == 0:
-            return status.COMPLETED, 0.5 * sdot * sdot
-        if j > done:
-            return code, math.nan
-        return status.COMPLETED, float(zetas[j - 1])
+        c, z = rg.from_section(code, done, -1 if slip is None else slip, zetas, float(sdot), int(rows))
+        return int(c), float(z)
 
     def _section_step(self, sdot: float) -> tuple:
         """(code, intervals completed, zeta at their ends, first slip row) of the recorded step from the

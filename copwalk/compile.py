@@ -43,7 +43,8 @@ GROUPS = (
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
                 (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
     KernelGroup("rough", "the reduced rough-ground map and law 1's closed form (mfpt with mfpt.model=reduced)",
-                (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict")), 13.0),
+                (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict"),
+                 ("rough_groups", "affine_groups")), 13.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)

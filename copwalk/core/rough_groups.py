@@ -202,22 +202,26 @@ def _group(ctx, tag, grid, finer, h, idx, sec, sec_of, sdots, codes, zeta, rec, 
         pts[1] = 0.5 * (knots[j] + s_star)
         pts[2] = s_star
         tail = build_table(ctx.pc, ctx.coeffs, ctx.cop, ctx.lp, pts)
-    if on_corr:  # the corrected stretch's record first: where it is not exact the map does the height
-        za.path_record(grid, ctx.pc, cc, ctx.cop, ctx.lp, scal[S_MU], rec)
-        if not rec[za.H_OK]:
-            za.path_record(finer, ctx.pc, cc, ctx.cop, ctx.lp, scal[S_MU], rec2)
-            if not rec2[za.H_OK]:
-                return False
-            rec = rec2
     for i in idx:
         u = sec_of[i]
         codes[i], zeta[i] = from_section(sec.code[u], sec.done[u], sec.slip[u], sec.zetas[u], sdots[i], rows)
     _tail(ctx, tail, zeta, codes, idx, rows == 0)
+    alive = False
+    for i in idx:
+        alive = alive or codes[i] == status.COMPLETED
     if not on_corr:
         for i in idx:
             if codes[i] == status.COMPLETED:
                 codes[i] = code if code != status.COMPLETED else status.FELL_BACK
         return True
+    if not alive:  # none reaches the corrected stretch: its record is not needed
+        return True
+    za.path_record(grid, ctx.pc, cc, ctx.cop, ctx.lp, scal[S_MU], rec)
+    if not rec[za.H_OK]:  # where it is not exact on either grid the map does the height
+        za.path_record(finer, ctx.pc, cc, ctx.cop, ctx.lp, scal[S_MU], rec2)
+        if not rec2[za.H_OK]:
+            return False
+        rec = rec2
     for i in idx:
         if codes[i] == status.COMPLETED:
             sd_plus = ratio * math.sqrt(2.0 * zeta[i])

@@ -56,16 +56,26 @@ prepared per height (its table, whatever sdot).
 **Law 1's corrected stretch in closed form.** For a law whose zero dynamics is affine in zeta (law 1,
 the CoP held at l^d: ``LF_AFFINE`` and ``LF_TRACKS_COP``), a height's corrected stretch is one record
 (:class:`copwalk.problem.rough_affine.AffineStretch`, :func:`copwalk.core.zd_affine.path_record`: the
-table at 32 Chebyshev nodes of each smooth piece, zeta(s_c) = E zeta+ + F by spectral quadrature, and
+table at 48 Chebyshev nodes of each smooth piece, zeta(s_c) = E zeta+ + F by spectral quadrature, and
 per interval of the fine grid the zeta+ that pass every check there) and each transition one verdict
 (:func:`copwalk.core.zd_affine.verdict`): the same codes as the RK4 step over the fine table but
 within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). Where
-the record on 32 nodes is not exact (``H_OK`` 0: its error estimates above 1e-12, on the strongly bent
-corrected paths of far footholds, beyond about +-25 mm) it is made on 64; the fine table is built only
+the record on 48 nodes is not exact (``H_OK`` 0: its error estimates above 1e-12, on the strongly bent
+corrected paths of far footholds) it is made on 96; the fine table is built only
 where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table. Richardson's
 extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
 half of its transitions near a failure, where the fine table decides, so it cost more than it saved
 (docs/robustness.md, "Where the time goes").
+
+**Law 1's batch compiled.** Where the closed form holds and the section is s_c, :meth:`RoughMap.transitions`
+hands every height group of a batch to one compiled call (:func:`copwalk.core.rough_groups.affine_groups`:
+the landing kernel, the tail's 2-knot table and its step, the ratio, the record on 48 nodes or 96, each
+sdot's verdict; the steps from the section as arrays, :meth:`RoughMap._sec_row`), the kernels the Python path
+calls in its order, so bit for bit the same (tests/problem/test_rough_groups.py); the groups it leaves (a
+record exact on neither grid, a scuff on the corrected stretch, a failed landing root) go the Python path
+(:meth:`RoughMap._group`), which ``transition`` always takes. The landing's guard on the corrected stretch is
+evaluated only where its sign is not proven by a bound on the swing sole's rate
+(:func:`copwalk.core.rough_landing.level_crossing`): the same first crossing on the samples.
 """
 
 from __future__ import annotations

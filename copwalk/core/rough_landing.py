@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import P_LEN, swing_height_at, swing_heights
+from copwalk.core.biped import P_LEN, link_angles_into, link_rates_into, swing_height_at, swing_heights
 from copwalk.core.closed_loop import K_IMPACT_H, K_SCUFF_S, N_AUX, N_X, X_DQ, X_Q, X_S, X_SD
 from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
 from copwalk.core.jit import kernel
@@ -176,20 +176,23 @@ def poly_bound(a, s0, s1):
 
 
 @kernel
-def swing_rate_bound(pc, coeffs, s0, s1):
-    """An upper bound of |d/ds| of the swing sole's height sum_j L_j cos b_j
-    (:func:`copwalk.core.biped.swing_of_cosines`) on the path ``coeffs`` over [s0, s1]: sum_j L_j max |b_j'|,
-    each link direction's b_j' = T_j q' (:func:`copwalk.core.biped.link_angles_into`) a polynomial bounded
-    by :func:`poly_bound`."""
+def swing_bounds(pc, coeffs, s0, s1):
+    """Upper bounds of |d/ds| and |d2/ds2| of the swing sole's height sum_j L_j cos b_j
+    (:func:`copwalk.core.biped.swing_of_cosines`) on the path ``coeffs`` over [s0, s1]: sum_j L_j B1_j and
+    sum_j L_j (B1_j^2 + B2_j), B1_j and B2_j the :func:`poly_bound` of the link direction's b_j' and b_j''
+    (b = T q + c, :func:`copwalk.core.biped.link_angles_into`: polynomials in s)."""
     n = coeffs.shape[1]
     if n < 2:
-        return 0.0
+        return 0.0, 0.0
     d = np.empty((5, n - 1))
     for i in range(5):
         for k in range(1, n):
             d[i, k - 1] = k * coeffs[i, k]
     db = np.empty(n - 1)
-    out = 0.0
+    ddb = np.empty(max(n - 2, 1))
+    ddb[0] = 0.0
+    rate = 0.0
+    curv = 0.0
     for j in (0, 1, 3, 4):  # b_0 = q_4, b_1 = b_0 - q_0, b_3 = b_1 - q_1 + q_3, b_4 = b_3 + q_2 (+ constants)
         for k in range(n - 1):
             x = d[4, k]
@@ -200,22 +203,29 @@ def swing_rate_bound(pc, coeffs, s0, s1):
             if j == 4:
                 x = x + d[2, k]
             db[k] = x
-        out += abs(pc[P_LEN + j]) * poly_bound(db, s0, s1)
-    return out
+        for k in range(1, n - 1):
+            ddb[k - 1] = k * db[k]
+        b1 = poly_bound(db, s0, s1)
+        length = abs(pc[P_LEN + j])
+        rate += length * b1
+        curv += length * (b1 * b1 + poly_bound(ddb, s0, s1))
+    return rate, curv
 
 
 @kernel
-def level_crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, armed, rate, xtol, rtol):
+def level_crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, armed, rate, curv, xtol, rtol):
     """:func:`crossing` of the guard against level ground (the swing height less the impact height,
     :func:`guard_at` at ground 0) at the ascending samples ``s``, the guard evaluated only where its
-    sign matters and is not proven: from a sample where the guard is g, the samples closer than
-    (|g| - GUARD_SLACK) / ``rate`` (:func:`swing_rate_bound` over the samples) have its sign, so after one
-    above none of them is the first crossing (each would only arm), and before the guard is armed, after
-    one at or below 0, none arms it. The same (found, s, armed, verdict) as :func:`crossing` on all the
-    samples' values (tests/problem/test_rough_batch.py); GUARD_SLACK covers the computed heights' rounding
-    and the bound's."""
+    sign matters and is not proven: from a sample where the guard is g with slope g', the samples closer
+    than t, where |g'| t + ``curv`` t^2 / 2 = |g| - GUARD_SLACK (Taylor's, with :func:`swing_bounds` over
+    the samples; or |g| - GUARD_SLACK = ``rate`` t), have its sign, so after one above none of them is the
+    first crossing (each would only arm), and before the guard is armed, after one at or below 0, none arms
+    it. The same (found, s, armed, verdict) as :func:`crossing` on all the samples' values
+    (tests/problem/test_rough_guard.py); GUARD_SLACK covers the computed heights' and slopes' rounding."""
     pt = np.empty(PT_SIZE)
     c = np.empty(5)
+    b = np.empty(5)
+    db = np.empty(5)
     n = s.shape[0]
     i = 0
     while i < n:
@@ -227,7 +237,15 @@ def level_crossing(pc, coeffs, cop, cl_lp, ctrl, tag, s, armed, rate, xtol, rtol
             x, flag = brent(pc, coeffs, cop, cl_lp, ctrl, tag, 0.0, s[i - 1], s[i], xtol, rtol, 100)
             return True, x, armed, flag
         armed = armed or above
-        reach = (abs(g) - GUARD_SLACK) / rate
+        r = abs(g) - GUARD_SLACK
+        reach = r / rate
+        if r > 0.0:
+            link_angles_into(pt, PT_Q, b, 0)
+            link_rates_into(pt, PT_D1, db, 0)
+            slope = 0.0
+            for j in (0, 1, 3, 4):  # |d/ds sum_j L_j cos b_j| <= sum_j L_j |sin b_j b_j'|
+                slope += abs(pc[P_LEN + j]) * abs(np.sin(b[j]) * db[j])
+            reach = max(reach, 2.0 * r / (slope + np.sqrt(slope * slope + 2.0 * curv * r)))
         s_e = s[i]
         i += 1
         while i < n and s[i] - s_e < reach:
@@ -301,8 +319,9 @@ def landing_kernel(pc, coeffs, cop, cl_lp, ctrl, tag, h, post_knots, post_soles,
         for k in range(5):
             cc[i, k] += (e0 * _B0[k] + b1 * _B1[k]) / sc_pow[k]
     # the next foothold is level with the new stance sole (the chain's next step: ground 0)
-    rate = swing_rate_bound(pc, cc, corr_knots[0], corr_knots[-1])
-    found, s_x, armed, flag = level_crossing(pc, cc, cop, cl_lp, ctrl, tag, corr_knots, False, rate, xtol, rtol)
+    rate, curv = swing_bounds(pc, cc, corr_knots[0], corr_knots[-1])
+    found, s_x, armed, flag = level_crossing(pc, cc, cop, cl_lp, ctrl, tag, corr_knots, False, rate, curv, xtol,
+                                             rtol)
     if not found and mid_s.shape[0] > 0:
         gm = np.empty(mid_s.shape[0])
         for i in range(gm.shape[0]):

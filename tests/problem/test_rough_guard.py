@@ -2,7 +2,7 @@
 (copwalk.core.rough_landing.level_crossing) against the guard at every sample (crossing), on corrected
 paths of the reduced map's own landings and on the ground raised and lowered (the impact height moved), so
 that the first crossing falls before, inside and after the samples the bound skips; and the bound itself
-(swing_rate_bound) against the heights' slopes on a fine grid."""
+(swing_bounds) against the heights' slopes on a fine grid."""
 
 from __future__ import annotations
 
@@ -42,21 +42,24 @@ def _paths(rm, wavy=0):
     return out
 
 
-def test_the_rate_bound_bounds_the_slope(rm):
+def test_the_bounds_bound_the_slope_and_the_curvature(rm):
     s = np.linspace(0.0, rm.s_c, 20001)
+    ds = s[1] - s[0]
     for cc in _paths(rm, wavy=12):
         g = np.empty(s.shape[0])
         swing_heights(rm.p, cc, s, g)
-        slope = np.abs(np.diff(g)) / np.diff(s)
-        rate = rl.swing_rate_bound(rm.p, cc, 0.0, rm.s_c)
-        assert slope.max() <= rate < 10.0 * slope.max()  # a bound, and one that lets samples be skipped
+        slope = np.abs(np.diff(g)) / ds
+        curvature = np.abs(np.diff(g, 2)) / ds**2
+        rate, curv = rl.swing_bounds(rm.p, cc, 0.0, rm.s_c)
+        assert slope.max() <= rate < 10.0 * slope.max()  # bounds, and ones that let samples be skipped
+        assert curvature.max() <= curv < 50.0 * curvature.max()
 
 
 def test_level_crossing_is_crossing_on_every_sample(rm):
     knots = rm.corr_knots
     seen = {"none": 0, "root": 0, "skipped": 0, "armed late": 0}
     for cc in _paths(rm, wavy=12):
-        rate = rl.swing_rate_bound(rm.p, cc, knots[0], knots[-1])
+        rate, curv = rl.swing_bounds(rm.p, cc, knots[0], knots[-1])
         heights = np.empty(knots.shape[0])
         swing_heights(rm.p, cc, knots, heights)
         for lift in np.linspace(heights.min() - 0.01, heights.max(), 41) - rm.ctrl[cl.K_IMPACT_H]:  # the ground moved
@@ -65,8 +68,8 @@ def test_level_crossing_is_crossing_on_every_sample(rm):
             for armed in (False, True):
                 g = heights - ctrl[cl.K_IMPACT_H]
                 want = rl.crossing(rm.p, cc, rm.cop, rm.cl_lp, ctrl, rm._tag, knots, g, 0.0, armed, GUARD_XTOL, RTOL)
-                got = rl.level_crossing(rm.p, cc, rm.cop, rm.cl_lp, ctrl, rm._tag, knots, armed, rate, GUARD_XTOL,
-                                        RTOL)
+                got = rl.level_crossing(rm.p, cc, rm.cop, rm.cl_lp, ctrl, rm._tag, knots, armed, rate, curv,
+                                        GUARD_XTOL, RTOL)
                 assert got[0] == want[0] and got[2] == want[2] and got[3] == want[3]
                 assert np.float64(got[1]).tobytes() == np.float64(want[1]).tobytes()
                 if not want[0]:

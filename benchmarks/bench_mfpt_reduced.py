@@ -1,6 +1,7 @@
 """The reduced MFPT chain (mfpt.model=reduced) against the full-order chain on the same grid.
 
     python benchmarks/bench_mfpt_reduced.py [--bins 200] [--samples 8] [--sigma 0.006] [--law 1 [--kvs 20]]
+                                            [--reduced-only REPS]
 
 Both chains serial in this process, with control.correction=bezier (the full-order chain needs a
 closed loop that applies the correction; without it, it runs the uncorrected loop, whose cost per
@@ -8,7 +9,9 @@ transition is the same: one simulation from the section through the impact to th
 Each chain is run once after a warm-up chain of 10 bins (the kernels compiled, the problem cached),
 so the figures are the chains' own. Prints both times (wall and this process's CPU: on a loaded machine
 the CPU time is the steadier), their ratios and the machine's load average.
-No asserts (issue 27's target: the reduced chain >= 100x faster).
+No asserts (issue 27's target: the reduced chain >= 100x faster). ``--reduced-only REPS``: the reduced chain
+alone, REPS times, each on a new map (every height new), its fastest and median CPU time (the steady figure
+on a machine shared with other runs; any tree's copwalk by PYTHONPATH).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ def main() -> None:
     ap.add_argument("--sigma", type=float, default=0.006)
     ap.add_argument("--law", type=int, default=1)
     ap.add_argument("--kvs", type=float, default=20.0)
+    ap.add_argument("--reduced-only", type=int, default=0, metavar="REPS")
     ap.add_argument("--correction-full", default="bezier",
                     help="control.correction of the full-order chain (none until the closed loop applies it)")
     a = ap.parse_args()
@@ -33,6 +37,22 @@ def main() -> None:
 
     base = ["terrain.distribution=normal", f"terrain.sigma={a.sigma!r}", f"control.law={a.law}",
             f"control.kvs={a.kvs!r}", f"mfpt.samples={a.samples}"]
+    if a.reduced_only:
+        from copwalk.analysis import mfpt as M
+
+        sets = base + ["mfpt.model=reduced", "control.correction=bezier"]
+        build_chain(load_config(None, sets + ["mfpt.bins=10"]))  # warm-up
+        cfg = load_config(None, sets + [f"mfpt.bins={a.bins}"])
+        cpu = []
+        for _ in range(a.reduced_only):
+            M._ROUGH.clear()  # a new map, as a new config gets
+            c0 = time.process_time()
+            res = build_chain(cfg)
+            cpu.append(time.process_time() - c0)
+        cpu.sort()
+        print(f"reduced  chain: law {a.law}, {a.reduced_only} runs: fastest {cpu[0]:.4f} s CPU, median "
+              f"{cpu[len(cpu) // 2]:.4f} s, MFPT {res.mfpt!r}, load {os.getloadavg()[0]:.1f}")
+        return
     times, cpus = {}, {}
     for model, corr in (("reduced", "bezier"), ("full", a.correction_full)):
         sets = base + [f"mfpt.model={model}", f"control.correction={corr}"]

@@ -65,7 +65,7 @@ corrected paths of far footholds) it is made on 96; the fine table is built only
 where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table. Richardson's
 extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
 half of its transitions near a failure, where the fine table decides, so it cost more than it saved
-(docs/robustness.md, "Where the time goes").
+(docs/robustness.md, "Speed, the stage before").
 
 **Law 1's batch compiled.** Where the closed form holds and the section is s_c, :meth:`RoughMap.transitions`
 hands every height group of a batch to one compiled call (:func:`copwalk.core.rough_groups.affine_groups`:

@@ -42,6 +42,10 @@ S_LMAX = 7
 S_MU = 8
 S_KNOT_TOL = 9
 N_SCAL = 10
+# the step's flags as run-time booleans: a literal True or False would compile law 1's whole step once more
+# per constant (beside the map's own call with Python bools), ~6 s of CPU each
+_YES = np.bool_(True)
+_NO = np.bool_(False)
 
 
 class RoughCtx(NamedTuple):
@@ -161,11 +165,11 @@ def _tail(ctx, table, zeta, codes, idx, start):
         if codes[i] != status.COMPLETED:
             continue
         if mu == np.inf:
-            out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, False, False, ctx.pc, ctx.coeffs, ctx.cop)
+            out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, _NO, _NO, ctx.pc, ctx.coeffs, ctx.cop)
             codes[i] = out[0]
             zeta[i] = out[2]
         else:
-            out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, True, False, ctx.pc, ctx.coeffs, ctx.cop)
+            out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, _YES, _NO, ctx.pc, ctx.coeffs, ctx.cop)
             codes[i] = slip_code(out[9], out[0], start, mu)
             zeta[i] = out[2]
 

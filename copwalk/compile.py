@@ -34,8 +34,8 @@ class KernelGroup:
 # Seconds: CPU time of a cold compile on the 2-core reference machine (benchmarks/bench_compile.py,
 # 2026-12-21: config 6.4 s, poincare 27.9 s, simulate 63.7 s in all; each group the difference of two
 # commands; rough, 2026-12-24: 19.7 s after model and reduced on the machine loaded 1.4-1.6x, the other
-# groups' ratio then; with law 1's compiled batch, core/rough_groups.py, 54.7 s after model 8.7 s and
-# reduced 39.3 s, the same ratio 1.6-1.8x); the notice rounds their sum.
+# groups' ratio then; with law 1's compiled batch, core/rough_groups.py, 33.6 s after model 10.0 s and
+# reduced 42.0 s, ratio 1.9x, machine quiet); the notice rounds their sum.
 GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
                 (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 6.0),
@@ -45,7 +45,7 @@ GROUPS = (
                 (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
     KernelGroup("rough", "the reduced rough-ground map and law 1's closed form (mfpt with mfpt.model=reduced)",
                 (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict"),
-                 ("rough_groups", "affine_groups")), 32.0),
+                 ("rough_groups", "affine_groups")), 18.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)

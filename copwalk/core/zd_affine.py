@@ -262,7 +262,7 @@ def _nodes_into(grid, q, pw, coeffs, cop, lp, row, pt, w, a, eb, f, A0, G0):
     sign = 0.0
     ok = True
     for k in range(n):
-        table_row(pw, coeffs, cop, lp, grid.nodes[q, k], np.int64(0), pt, w, row)
+        table_row(pw, coeffs, cop, lp, grid.nodes[q, k], 0, pt, w, row)
         l = row[C_LD]
         den = row[C_D0] + l * row[C_DL]
         if den == 0.0 or row[C_PHASE] == PHASE_TOE or (sign != 0.0 and den * sign < 0.0):

@@ -78,7 +78,7 @@ def _value(rec, quantity, s, p, coeffs, cop, lp, l_min, l_max, pt, w, row):
         return z, dz
     # zd_table.sddot_at_row and dsddot_at_row, on a one-row table kept across calls (they copy the row
     # into a new one: an allocation each, a fifth of the time here)
-    table_row(p, coeffs, cop, lp, s, np.int64(0), pt, w, row[0])
+    table_row(p, coeffs, cop, lp, s, 0, pt, w, row[0])
     # law 1's row kernels, chosen at compile time (the law's code a literal: copwalk.core.zd_laws); this
     # module serves only laws whose step is affine in zeta(0)
     _, _, rz, _, natural, _ = _sddot(row, ROW0, z, lp, LAW_TRACK, l_min, l_max, NATURAL)

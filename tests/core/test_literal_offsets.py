@@ -1,10 +1,12 @@
 """numba compiles a kernel once more for every literal int a caller passes (docs/compile.md). Where
 two callers of a kernel differ only by such a constant, the offset is a run-time int (``np.int64(W_C)``),
-so that the kernel is compiled once per dtype: a table row (the basin's and the closed form's rows with
-the table's), the CoP gradients and the torque Jacobian of the model (the model Jacobian's test entry
+so that the kernel is compiled once per dtype: the CoP gradients and the torque Jacobian of the model (the model Jacobian's test entry
 and the closed loop's Jacobian), the toe landing's ankle. The right-hand sides of the flat and the toe
 loops keep their literal offsets into the model's and the solve's blocks: run-time ones cost 1.03-1.07x
-on a 20-step ``simulate`` (``benchmarks/bench_ab.py``), for a few seconds of compile."""
+on a 20-step ``simulate`` (``benchmarks/bench_ab.py``), for a few seconds of compile; so do the one-row
+callers of ``table_row`` (the closed form's nodes, the basin's rows): with ``side`` a run-time int law 1's
+reduced MFPT chain ran 1.4x slower (``benchmarks/bench_mfpt_reduced.py --reduced-only 7``: 0.1375 against
+0.0996 s fastest), the l^d side and toe-roll tests no longer folded."""
 
 from __future__ import annotations
 
@@ -18,7 +20,6 @@ import copwalk.core
 
 # kernel name -> the positions of its offset arguments
 OFFSETS = {
-    "table_row": (5,),
     "cop_gradients_into": (2, 4, 6, 8, 10),
     "gamma_jacobian_b_into": (2, 4, 7, 9),
     "ankle_from_toe_into": (3,),
@@ -61,5 +62,5 @@ def test_a_literal_offset_is_found():
     names = {"W_C": 0, "W_V": 203, "RIGHT": np.int64(0)}
     assert literal_offsets("cop_gradients_into(p, w, W_C, u, 0, v, np.int64(W_V), g, js + 3, t, o)", names) == [
         (1, "cop_gradients_into", 2), (1, "cop_gradients_into", 4)]
-    assert literal_offsets("table_row(p, c, cop, lp, s, RIGHT, pt, w, r)", names) == []
-    assert literal_offsets("table_row(p, c, cop, lp, s, 0, pt, w, r)", names) == [(1, "table_row", 5)]
+    assert literal_offsets("ankle_from_toe_into(p, c, w, RIGHT, r)", names) == []
+    assert literal_offsets("ankle_from_toe_into(p, c, w, 0, r)", names) == [(1, "ankle_from_toe_into", 3)]

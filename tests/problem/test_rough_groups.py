@@ -34,6 +34,19 @@ def _bits(a):
     return np.asarray(a, dtype=np.float64).view(np.int64)
 
 
+def _spy_groups(monkeypatch) -> list:
+    """The ``done`` flags of every compiled batch call from now on (a list the calls append to)."""
+    done = []
+    real = rough.rg.affine_groups
+
+    def spy(*args):
+        real(*args)
+        done.append(args[-1].done.copy())
+
+    monkeypatch.setattr(rough.rg, "affine_groups", spy)
+    return done
+
+
 @pytest.mark.parametrize("sets,scuff_s,needed", [
     ((), None, {status.COMPLETED, status.FELL_BACK, status.TOOK_OFF, status.GUARD_MISSED, status.IMPOSSIBLE_IMPACT,
                 status.STUBBED}),
@@ -46,14 +59,7 @@ def test_compiled_groups_are_the_python_path(sets, scuff_s, needed, monkeypatch)
     S, H = (a.ravel() for a in np.meshgrid(SDOTS, HEIGHTS))
     perm = rng.permutation(S.shape[0])
     S, H = S[perm], H[perm]
-    done = []
-    real = rough.rg.affine_groups
-
-    def spy(*args):
-        real(*args)
-        done.append(args[-1].done.copy())
-
-    monkeypatch.setattr(rough.rg, "affine_groups", spy)
+    done = _spy_groups(monkeypatch)
     R = _map(sets, scuff_s)
     assert R._ctx is not None
     got = R.transitions(S, H)
@@ -78,14 +84,7 @@ def test_groups_left_to_the_map(monkeypatch):
     """Where the record is exact on neither grid (here: closed forms on 4 and 8 nodes, every corrected
     stretch) the compiled call leaves the height to the map (the fine table's RK4): the same answers as the
     Python path on the same closed forms; a section past s_c: no compiled call."""
-    done = []
-    real = rough.rg.affine_groups
-
-    def spy(*args):
-        real(*args)
-        done.append(args[-1].done.copy())
-
-    monkeypatch.setattr(rough.rg, "affine_groups", spy)
+    done = _spy_groups(monkeypatch)
     maps = [_map((), None), _map((), None, compiled=False)]
     for R in maps:
         R.affine = AffineStretch(R, 4, refine=1)

@@ -381,8 +381,8 @@ def swing_foot_height(p, q):
 def swing_heights(p, coeffs, s_values, heights):
     """Swing-foot height at q^d(s) for each s of ``s_values`` into ``heights`` (path admissibility; the
     rough-ground landing's guard): :func:`model_terms`' TB_SWING by its own two steps (the link directions,
-    :func:`swing_of_cosines`) without the rest of the model's terms, bit for bit (tests/core/test_biped.py),
-    a third of the time."""
+    :func:`swing_of_cosines`) without the rest of the model's terms, bit for bit
+    (tests/core/test_swing_heights.py), about twice as fast."""
     pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
     c = np.empty(5, dtype=p.dtype)
     for i in range(s_values.shape[0]):

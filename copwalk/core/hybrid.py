@@ -34,8 +34,9 @@ and :func:`impact` (the impact map, the tangents' saltation, the restart); ``acc
 carry a stretch between events in and out of ``advance_to_event`` (:mod:`copwalk.core.advance`).
 Their arguments are named tuples: :class:`Loop` and :class:`Options` read only, :class:`Work`
 scratch, :class:`Run` the run's state and records. The tangent scratch ``jac``, ``grads`` stays a
-positional argument of every kernel that reaches the tangents, so that a plain run (None) still
-prunes those branches before typing. The loop's internal codes are ``status.CONTINUE``, ``IMPACT``
+positional argument of every kernel that reaches the tangents; a plain run passes the arrays too and
+skips the tangents at run time (``ncol`` 0), so that plain and tangent runs are one compiled loop
+(docs/compile.md, "The cold test suite"). The loop's internal codes are ``status.CONTINUE``, ``IMPACT``
 and ``SECTION``.
 
 The stage kernels are inlined in numba's IR (``inline_kernel``): a kernel compiled apart links in and
@@ -136,10 +137,8 @@ def _branch(y, f, loop, work, law2):
 
 
 def tangent_work(ncol: int):
-    """(jac, grads) for :func:`simulate_steps`: scratch arrays when ``ncol`` tangent columns ride along,
-    (None, None) for a plain run."""
-    if ncol == 0:
-        return None, None
+    """(jac, grads) for :func:`simulate_steps`: the tangents' scratch arrays, for a plain run (``ncol``
+    0) as well, so that plain and tangent runs share one compiled loop (docs/compile.md)."""
     return np.zeros(JAC_SHAPE), np.zeros(GRAD_SHAPE)
 
 
@@ -329,8 +328,8 @@ def simulate_steps(y0, t0, ankle0, pc, pp, coeffs, cop, lp, ctrl, n_steps, rtol,
     for a plain run). ``ankle0``: world position of the stance ankle. ``ground`` (n_steps,): height of
     each step's landing above its stance sole. ``restart``: RESTART_PROJECT or alpha (resets).
     ``push`` (N_PU,): the push, if any. ``jac``, ``grads``: the tangents' scratch (:func:`tangent_work`),
-    None for a plain run: numba then prunes every tangent branch before typing, so that a plain run
-    never compiles the Jacobians, the saltations and the impact's complex-step derivatives. Returns a
+    arrays for a plain run as well (None would prune every tangent branch before typing: a second
+    compiled loop, which the commands do not use). Returns a
     :class:`Result`: (code, t_end, step (1-based, the step in which the run ended), s_end, y_end,
     ankle_end, table (rows, N_T), rec (N_TS, points): one row per recorded quantity, counts (C_*:
     rhs evaluations, accepted, rejected steps, branch switches), lin (n_steps, N_L, ncol + 1),

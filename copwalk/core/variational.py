@@ -39,10 +39,18 @@ def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced
     J Phi column by column (+ df/dp on column ``forced``); ``jac``, ``grads`` None: the closed loop only.
     Returns rhs's status code."""
     code = rhs(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law)
-    if jac is None:  # a plain run (copwalk.core.hybrid.tangent_work): numba prunes the rest unseen
+    if jac is None:  # no scratch: numba prunes the rest unseen (copwalk.core.hybrid passes arrays, ncol 0)
         return code
     if ncol == 0:
         return code
+    return _tangent_field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, ncol, forced, jac, grads, law, code)
+
+
+@nrt_free_jit
+def _tangent_field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, ncol, forced, jac, grads, law, code):
+    """:func:`field`'s tangent columns, after rhs (status ``code``) at y: a kernel of its own, so that
+    :func:`field` stays small for a plain run (ncol 0) through the same compiled loop (docs/compile.md,
+    "The cold test suite")."""
     code_j = rhs_jacobian(y, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law)
     if code == 0:
         code = code_j

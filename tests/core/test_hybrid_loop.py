@@ -118,3 +118,22 @@ def test_a_grown_record_buffer_loses_no_point():
     assert points > 1024 and points == 1 + one.counts[hy.C_ACCEPTED]
     assert np.array_equal(one.rec, three.rec[:, :points])
     assert np.array_equal(one.table[0], three.table[0], equal_nan=True)
+
+
+def test_plain_and_tangent_runs_share_one_compiled_loop(result):
+    """A plain run passes the tangents' scratch arrays too (hy.tangent_work(0)) and prunes its tangents at
+    run time (ncol = 0), so the core laws' plain runs and their runs with tangent columns are one
+    specialisation of the driver, not two (docs/compile.md: the plain one was a fifth of the cold suite's
+    compile)."""
+    import numba
+
+    from copwalk.analysis.floquet import one_step
+    from copwalk.core.cl_laws import tag_of
+
+    law, _ = result
+    problem = Problem.from_config(load_config(None, [f"control.law={law}", "control.kvs=2"]))
+    outcome, *_ = one_step(problem, problem.initial_state()[:10], np.eye(12)[:, :2])
+    assert outcome == Outcome.COMPLETED
+    core = numba.typeof(tag_of(problem.closed_loop_lp))
+    loops = [sig for sig in hy._simulate_steps.signatures if sig[-1] == core]
+    assert len(loops) == 1, loops

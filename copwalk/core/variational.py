@@ -20,7 +20,7 @@ from copwalk.core.biped import TB_M
 from copwalk.core.closed_loop import JS_XQ, K_CORR, K_NOMINAL, N_X, W_C, W_JS, W_P, rhs
 from copwalk.core.correction import C_ON
 from copwalk.core.correction_tangents import add_field_tangents
-from copwalk.core.jit import nrt_free_jit
+from copwalk.core.jit import inline_kernel, nrt_free_jit
 from copwalk.core.closed_loop_jacobian import rhs_jacobian
 from copwalk.core.linalg import spd_solve_into
 
@@ -33,7 +33,7 @@ JAC_SHAPE = (6, N_V)  # the non-trivial rows: d ddq (5 x 12), d sddot (1 x 12)
 GRAD_SHAPE = (3, N_V)  # gradients of law 2's target, u1 and u2 (rows)
 
 
-@nrt_free_jit
+@inline_kernel
 def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced, jac, grads, law):
     """dy/dt of the augmented state: the closed loop (copwalk.core.closed_loop.rhs) and, for ncol > 0,
     J Phi column by column (+ df/dp on column ``forced``); ``jac``, ``grads`` None: the closed loop only.
@@ -48,9 +48,10 @@ def field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, ncol, forced
 
 @nrt_free_jit
 def _tangent_field(y, dy, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, ncol, forced, jac, grads, law, code):
-    """:func:`field`'s tangent columns, after rhs (status ``code``) at y: a kernel of its own, so that
-    :func:`field` stays small for a plain run (ncol 0) through the same compiled loop (docs/compile.md,
-    "The cold test suite")."""
+    """:func:`field`'s tangent columns, after rhs (status ``code``) at y: a kernel of its own, and
+    :func:`field` inlined into its callers, so that a plain run (ncol 0) through the loop compiled for
+    tangents calls rhs as before, its arguments without the tangents' (docs/compile.md, "The cold test
+    suite")."""
     code_j = rhs_jacobian(y, aux, pc, pp, coeffs, cop, lp, ctrl, w, mode, jac, grads, law)
     if code == 0:
         code = code_j

@@ -35,14 +35,15 @@ class KernelGroup:
 # 2026-12-21: config 6.4 s, poincare 27.9 s, simulate 63.7 s in all; each group the difference of two
 # commands; rough, 2026-12-24: 19.7 s after model and reduced on the machine loaded 1.4-1.6x, the other
 # groups' ratio then; with law 1's compiled batch, core/rough_groups.py, 33.6 s after model 10.0 s and
-# reduced 42.0 s, ratio 1.9x, machine quiet); the notice rounds their sum.
+# reduced 42.0 s, ratio 1.9x, machine quiet); hybrid, 2026-12-25, one loop for plain and tangent runs:
+# simulate 100.4 s cold at load about 2, less model and reduced; the notice rounds their sum.
 GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
                 (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 6.0),
     KernelGroup("reduced", "the zero dynamics and the return map (poincare)",
                 (("zd_table", "build_table"), ("zd_laws", "_batch_track"), ("zd_laws", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
-                (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
+                (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 72.0),
     KernelGroup("rough", "the reduced rough-ground map and law 1's closed form (mfpt with mfpt.model=reduced)",
                 (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict"),
                  ("rough_groups", "affine_groups")), 18.0),

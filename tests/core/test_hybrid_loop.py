@@ -123,8 +123,8 @@ def test_a_grown_record_buffer_loses_no_point():
 def test_plain_and_tangent_runs_share_one_compiled_loop(result):
     """A plain run passes the tangents' scratch arrays too (hy.tangent_work(0)) and prunes its tangents at
     run time (ncol = 0), so the core laws' plain runs and their runs with tangent columns are one
-    specialisation of the driver, not two (docs/compile.md: the plain one was a fifth of the cold suite's
-    compile)."""
+    specialisation of the driver, not two (docs/compile.md, "The cold test suite": the suite's Floquet
+    setup 104.2 -> 84.4 s CPU cold)."""
     import numba
 
     from copwalk.analysis.floquet import one_step

@@ -100,6 +100,7 @@ from copwalk.core.footing import contact_guards, sole_on_path
 from copwalk.core.zd_laws import law_entries
 from copwalk.problem import ProblemError
 from copwalk.problem.rough_affine import AffineStretch
+from copwalk.problem.rough_cheb import ChebTable
 from copwalk.problem.rough_parts import (_POWERS, Landing, _check_root, _points, corrected_coeffs,  # noqa: F401
                                          correction_coeffs, refusal_of)
 
@@ -164,6 +165,8 @@ class RoughMap:
         # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
         # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
         self.affine = AffineStretch(self, 48, refine=1) if closed_form and AffineStretch.holds(self.lp) else None
+        # any other law's corrected table from 24 Chebyshev nodes where its error estimate allows (rough_cheb)
+        self.cheb = ChebTable(self) if closed_form and self.affine is None and self.s_c > 0 else None
         # law 1's batch in one compiled call a batch (copwalk.core.rough_groups) where the closed form holds
         # and the section is s_c (no nominal stretch after the corrected one); its arrays once here
         self._ctx = None
@@ -298,7 +301,8 @@ class RoughMap:
             if record[za.H_OK]:
                 return np.zeros((0, zt.N_COLS)), record
         if s_end >= self.s_c:
-            return self._build(cc, self.corr_knots, self.corr_pts), None
+            table = None if self.cheb is None else self.cheb.table(cc)
+            return (self._build(cc, self.corr_knots, self.corr_pts) if table is None else table), None
         return self._table(cc, 0.0, s_end)[1], None
 
     # ---- the map ------------------------------------------------------------------------------------

@@ -1,0 +1,171 @@
+"""A corrected path's zero-dynamics table from its rows at Chebyshev nodes, with its error estimate (issue 27).
+
+The reduced rough-ground map (copwalk.problem.rough) needs, per foothold height, the table
+(:func:`copwalk.core.zd_table.build_table`) of the corrected path q^d + q_c over [0, s_c] at the fine
+grid's points (3 an interval): for law 2, ~500 distinct points, one model evaluation (two calls of the
+model's terms) each, the map's largest cost. The columns split in two:
+
+- the path's **model columns** (``MODEL_COLS``: D0, Dl, A0, Al, G0, R_x's and the torques'): functions of
+  q, q', q'' of the one polynomial path, so analytic in s over the whole stretch (l^d does not enter them,
+  its breaks cut nothing): interpolated from the rows at ``n`` first-kind Chebyshev nodes of [0, s_c], one
+  matrix product to every point;
+- the **path-independent columns** (s, l^d with its side at a break, m g, law 2's target and its slope, the
+  sub-phase): the same for every height, so copied from a table the map builds once (``base``);
+
+and the held-CoP columns (30) (C_UH*, C_UT*) are computed from the interpolated ones by the kernel
+``build_table`` uses (``zd_table._held_cop``).
+
+The **error estimate** (returned; the caller uses the exact table where it is above its tolerance): for
+each model column, ALIAS times its Chebyshev coefficients' tail |c_{n-1}| + |c_{n-2}| plus the
+interpolation's rounding, n eps max|column| (absolute; the columns are entire functions of s, whose
+coefficients fall geometrically, so the tail bounds the rest), relative to the column's largest value; for
+the held columns that error carried through U1 = -2 (A0 + l Al) / den, U0 = -(G0 + l Gl) / den, den = D0 + l Dl,
+row by row (inf where |den| is within its error of 0: the law's singular-row test needs the exact zero).
+The largest of these is the estimate. tests/core/test_zd_cheb_table.py holds it against the exact table
+(every column's error below it) and the map against the exact-table map.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from copwalk.core.biped import P_LMAX, P_LMIN, TB_SIZE
+from copwalk.core.jit import kernel
+from copwalk.core.path import PT_SIZE
+from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_RX1, C_RX2, C_TQ0, C_TQ1, C_TQ2, C_UH0,
+                                   C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, table_row)
+
+# the columns that depend on the path (interpolated); every other column is the base table's
+MODEL_COLS = np.array([C_D0, C_DL, C_A0, C_AL, C_G0, C_RX1, C_RX2] + list(range(C_TQ1, C_TQ1 + 5))
+                      + list(range(C_TQ2, C_TQ2 + 5)) + list(range(C_TQ0, C_TQ0 + 5)), dtype=np.int64)
+# the estimate's positions of D0, Dl, A0, Al, G0 in MODEL_COLS
+_I_D0, _I_DL, _I_A0, _I_AL, _I_G0 = 0, 1, 2, 3, 4
+_HELD = np.array([C_UH1, C_UH0, C_UT1, C_UT0], dtype=np.int64)
+ALIAS = 4.0  # the truncation error's factor on the coefficients' tail
+N_NODES = 24  # nodes of the stretch (the model columns' tails ~1e-15 relative on the chain's footholds)
+
+
+class ChebTableGrid(NamedTuple):
+    """What the interpolated table needs of a stretch's points, whatever the path (:func:`cheb_table_grid`)."""
+
+    nodes: np.ndarray  # (n,) s of the Chebyshev nodes of [a, b], ascending
+    to_cheb: np.ndarray  # (n, n) values at the nodes -> Chebyshev coefficients
+    interp: np.ndarray  # (n, m) values at the nodes -> values at the m distinct points (its transpose)
+    pt_of_row: np.ndarray  # (rows,) int64: each table row's distinct point
+    base: np.ndarray  # (rows, N_COLS) the path-independent columns (the rest are overwritten)
+
+
+def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary: np.ndarray,
+                    to_cheb: np.ndarray) -> ChebTableGrid:
+    """The :class:`ChebTableGrid` of the table points ``s_points`` (build_table's, ascending) on their span,
+    from a table ``base`` at those points on any path (its path-independent columns are kept) and the
+    n-node operator's ``u``, ``bary``, ``to_cheb`` (copwalk.core.zd_affine.cheb_operator)."""
+    s_points = np.asarray(s_points, float)
+    a, b = float(s_points[0]), float(s_points[-1])
+    if not b > a:
+        raise ValueError(f"cheb_table_grid: an empty stretch [{a!r}, {b!r}]")
+    half, mid = 0.5 * (b - a), 0.5 * (a + b)
+    pts, pt_of_row = np.unique(s_points, return_inverse=True)
+    d = (pts - mid)[:, None] / half - u[None, :]
+    on = d == 0.0
+    d[on] = 1.0
+    c = bary[None, :] / d
+    c /= c.sum(axis=1, keepdims=True)
+    hit = on.any(axis=1)
+    c[hit] = on[hit].astype(float)
+    return ChebTableGrid(np.ascontiguousarray(mid + half * u), np.ascontiguousarray(to_cheb), np.ascontiguousarray(c.T),
+                         np.ascontiguousarray(pt_of_row.ravel(), dtype=np.int64),
+                         np.ascontiguousarray(base, dtype=float))
+
+
+@kernel
+def _held_error(row, e, l, c1, c0, out):
+    """The errors of the held columns c1, c0 at ``row`` given the model columns' errors ``e`` into out[0:2]
+    (inf where den = D0 + l Dl is within its error of 0)."""
+    den = row[C_D0] + l * row[C_DL]
+    eden = e[_I_D0] + abs(l) * e[_I_DL]
+    if not abs(den) > eden:
+        out[0] = np.inf
+        out[1] = np.inf
+        return
+    out[0] = (2.0 * (e[_I_A0] + abs(l) * e[_I_AL]) + abs(row[c1]) * eden) / abs(den)
+    out[1] = (e[_I_G0] + abs(row[c0]) * eden) / abs(den)
+
+
+@kernel
+def cheb_table_into(grid, p, coeffs, cop, lp, table):
+    """The table of the path ``coeffs`` at ``grid``'s points into ``table`` (rows, N_COLS) from its rows at the
+    grid's nodes; returns the estimate of its largest relative error (the module's docstring)."""
+    n = grid.nodes.shape[0]
+    nc = MODEL_COLS.shape[0]
+    vals = np.empty((n, nc))
+    row = np.empty(N_COLS)
+    pt = np.empty(PT_SIZE)
+    w = np.empty(TB_SIZE + 12)
+    for k in range(n):
+        table_row(p, coeffs, cop, lp, grid.nodes[k], 0, pt, w, row)
+        for j in range(nc):
+            vals[k, j] = row[MODEL_COLS[j]]
+    eps = np.finfo(np.float64).eps
+    err = np.empty(nc)
+    worst = 0.0
+    for j in range(nc):
+        tail = 0.0
+        for i in range(n - 2, n):
+            c = 0.0
+            for k in range(n):
+                c += grid.to_cheb[i, k] * vals[k, j]
+            tail += abs(c)
+        scale = 0.0
+        for k in range(n):
+            scale = max(scale, abs(vals[k, j]))
+        err[j] = ALIAS * tail + n * eps * scale
+        if scale > 0.0:
+            worst = max(worst, err[j] / scale)
+    m = grid.interp.shape[1]
+    at = np.zeros((nc, m))  # the model columns at the distinct points, one column a row (long inner loops)
+    for j in range(nc):
+        for k in range(n):
+            c = vals[k, j]
+            for i in range(m):
+                at[j, i] += c * grid.interp[k, i]
+    l_heel = -p[P_LMIN].real
+    l_toe = p[P_LMAX].real
+    # the held columns (30) and their errors at each distinct point, from a row of its model columns
+    held = np.empty((4, m))
+    big = np.zeros(4)  # the held columns' largest errors and values (UH1, UH0, UT1, UT0)
+    top = np.zeros(4)
+    e2 = np.empty(2)
+    for i in range(m):
+        for j in range(nc):
+            row[MODEL_COLS[j]] = at[j, i]
+        row[C_GL] = grid.base[0, C_GL]
+        _held_cop(row, C_UH1, C_UH0, l_heel)
+        _held_cop(row, C_UT1, C_UT0, l_toe)
+        _held_error(row, err, l_heel, C_UH1, C_UH0, e2)
+        big[0] = max(big[0], e2[0])
+        big[1] = max(big[1], e2[1])
+        _held_error(row, err, l_toe, C_UT1, C_UT0, e2)
+        big[2] = max(big[2], e2[0])
+        big[3] = max(big[3], e2[1])
+        for c in range(4):
+            held[c, i] = row[_HELD[c]]
+            top[c] = max(top[c], abs(row[_HELD[c]]))
+    for c in range(4):
+        if big[c] > 0.0:
+            worst = max(worst, big[c] / top[c] if top[c] > 0.0 else np.inf)
+    # the table: the base's rows, the model and held columns at each row's point (flat loops: a row
+    # assignment compiles numba's shape-mismatch message)
+    flat = table.ravel()
+    src = grid.base.ravel()
+    for k in range(flat.shape[0]):
+        flat[k] = src[k]
+    for r in range(table.shape[0]):
+        i = grid.pt_of_row[r]
+        for j in range(nc):
+            table[r, MODEL_COLS[j]] = at[j, i]
+        for c in range(4):
+            table[r, _HELD[c]] = held[c, i]
+    return worst

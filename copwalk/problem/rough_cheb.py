@@ -1,0 +1,58 @@
+"""The reduced map's corrected-stretch table from Chebyshev nodes (:mod:`copwalk.core.zd_cheb_table`): the
+adapter between :class:`copwalk.problem.rough.RoughMap` and the kernel (issue 27).
+
+Per foothold height, where a law without the closed form (law 2) needs the corrected path's table at the
+fine grid's ~500 distinct points (``RoughMap._build``, ~260 us), :meth:`ChebTable.table` evaluates the rows
+at 24 Chebyshev nodes of [0, s_c] and interpolates the path's columns to every point (~60 us), with the
+kernel's error estimate: the table is used where the estimate is at most :data:`TOL` (relative to each
+column's largest value), the exact one otherwise. The RK4 step then runs over it unchanged; on the chain's
+footholds the estimates are 1e-14 to 1e-13 and the map's codes and sdots those of the exact table's map
+(``RoughMap(closed_form=False)``) to ~1e-12 (tests/problem/test_rough_cheb.py).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from copwalk.core import zd_cheb_table as zc
+from copwalk.core import zd_table as zt
+from copwalk.core.toe import PHASE_FLAT
+from copwalk.problem.rough_affine import _operator
+
+TOL = 1e-12  # the largest estimated relative error of a table used
+
+
+class ChebTable:
+    """The interpolated table of a RoughMap's corrected stretch [0, s_c]; :attr:`worst` is the largest
+    estimate of a table it returned, :attr:`exact` how many it left to the exact table."""
+
+    @staticmethod
+    def holds(base: np.ndarray) -> bool:
+        """Whether the stretch's table ``base`` (on any path) is one smooth piece: no toe-roll row."""
+        return bool(np.all(base[:, zt.C_PHASE] == PHASE_FLAT))
+
+    def __init__(self, rm, n_nodes: int = zc.N_NODES, base: np.ndarray | None = None):
+        self.rm = rm
+        base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts) if base is None else base
+        if not self.holds(base):
+            raise ValueError("the interpolated table needs a stretch without toe-roll rows")
+        op = _operator(int(n_nodes))
+        self.grid = zc.cheb_table_grid(rm.corr_pts, base, op.u, op.bary, op.to_cheb)
+        self.worst = 0.0
+        self.exact = 0
+
+    def estimate(self, coeffs: np.ndarray) -> tuple[np.ndarray, float]:
+        """(the interpolated table of the path ``coeffs``, its error estimate)."""
+        rm = self.rm
+        out = np.empty(self.grid.base.shape)
+        est = zc.cheb_table_into(self.grid, rm.p, np.ascontiguousarray(coeffs), rm.cop, rm.lp, out)
+        return out, float(est)
+
+    def table(self, coeffs: np.ndarray) -> np.ndarray | None:
+        """The interpolated table where its estimate is within :data:`TOL`, else None (use the exact one)."""
+        out, est = self.estimate(coeffs)
+        if not est <= TOL:
+            self.exact += 1
+            return None
+        self.worst = max(self.worst, est)
+        return out

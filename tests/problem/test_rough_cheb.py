@@ -1,0 +1,125 @@
+"""Law 2's corrected-stretch table from Chebyshev nodes (copwalk.core.zd_cheb_table, copwalk.problem.rough_cheb)
+against the exact table (copwalk.core.zd_table.build_table at every point) and the map on it against the
+exact-table map (RoughMap(closed_form=False))."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from copwalk.analysis import mfpt as M
+from copwalk.config import load_config
+from copwalk.core import zd_cheb_table as zc
+from copwalk.core import zd_table as zt
+from copwalk.core.toe import PHASE_TOE
+from copwalk.outcomes import Outcome
+from copwalk.problem import Problem
+from copwalk.problem import rough_cheb
+from copwalk.problem.rough import RoughMap
+from copwalk.problem.rough_cheb import ChebTable
+
+BASE = ["terrain.distribution=normal", "terrain.sigma=0.006", "control.correction=bezier", "control.law=2",
+        "control.kvs=20"]
+# footholds from far below to far above (the corrected path bends most for the far ones)
+HEIGHTS = (-0.03, -0.015, -0.006, -0.001, 0.0, 0.003, 0.008, 0.015, 0.025)
+# the columns that do not depend on the path: copied, never interpolated
+EXACT_COLS = [zt.C_S, zt.C_LD, zt.C_GL, zt.C_SC, zt.C_DSC, zt.C_PHASE]
+
+
+@pytest.fixture(scope="module")
+def maps():
+    cfg = load_config(None, BASE)
+    pr = Problem.from_config(cfg)
+    return cfg, pr, RoughMap(pr), RoughMap(pr, closed_form=False)
+
+
+def _corrected(rm, h):
+    L = rm.landing(h)
+    assert L.code == Outcome.COMPLETED and L.code2 == Outcome.COMPLETED, h
+    return L.corr_coeffs
+
+
+@pytest.mark.parametrize("n_nodes", [24, 14])
+def test_the_estimate_bounds_every_columns_error(maps, n_nodes):
+    """Every column of the interpolated table within the estimate of the exact one (relative to the column's
+    largest value), on 24 nodes (the map's: the estimates below the map's tolerance) and on 14 (above it)."""
+    _, _, rm, _ = maps
+    ct = ChebTable(rm, n_nodes)
+    for h in HEIGHTS:
+        cc = _corrected(rm, h)
+        exact = rm._build(cc, rm.corr_knots, rm.corr_pts)
+        table, est = ct.estimate(cc)
+        assert np.array_equal(table[:, EXACT_COLS], exact[:, EXACT_COLS])
+        err = np.abs(table - exact).max(axis=0) / np.abs(exact).max(axis=0).clip(1e-300)
+        assert err.max() <= est, (h, n_nodes, err.max(), est, int(err.argmax()))
+        if n_nodes == 24:
+            assert est <= rough_cheb.TOL and err.max() > 0.0
+        else:
+            assert est > rough_cheb.TOL and err.max() > 1e-12  # the tolerance bites: not a too loose estimate
+
+
+def test_above_the_tolerance_the_exact_table(maps):
+    _, _, rm, _ = maps
+    ct = ChebTable(rm, 14)
+    cc = _corrected(rm, 0.015)
+    assert ct.table(cc) is None and ct.exact == 1 and ct.worst == 0.0
+    ct24 = ChebTable(rm)
+    out = ct24.table(cc)
+    assert out is not None and ct24.exact == 0 and 0.0 < ct24.worst == ct24.estimate(cc)[1]
+    # the map: the same height through its own ChebTable, or with every estimate refused the exact table
+    rm.cheb, keep = ct, rm.cheb
+    try:
+        corr, rec = rm.zd_corrected(cc, rm.s_c)
+    finally:
+        rm.cheb = keep
+    assert rec is None and np.array_equal(corr, rm._build(cc, rm.corr_knots, rm.corr_pts))
+
+
+def test_a_vanishing_denominator_is_no_estimate():
+    """|D0 + l Dl| within its error: the law's singular-row test needs the exact zero, so the estimate is inf."""
+    row = np.zeros(zt.N_COLS)
+    e = np.full(zc.MODEL_COLS.shape[0], 1e-16)
+    out = np.empty(2)
+    row[zt.C_D0], row[zt.C_DL] = 1e-17, 0.0
+    zc._held_error(row, e, 0.1, zt.C_UH1, zt.C_UH0, out)
+    assert np.all(np.isinf(out))
+    row[zt.C_D0], row[zt.C_DL], row[zt.C_A0], row[zt.C_G0] = 2.0, 1.0, 3.0, 4.0
+    row[zt.C_UH1], row[zt.C_UH0] = -2.0 * 3.0 / 2.1, -4.0 / 2.1
+    zc._held_error(row, e, 0.1, zt.C_UH1, zt.C_UH0, out)
+    eden = 1e-16 * 1.1
+    assert out[0] == pytest.approx((2.0 * 1e-16 * 1.1 + abs(row[zt.C_UH1]) * eden) / 2.1, rel=1e-12)
+    assert out[1] == pytest.approx((1e-16 + abs(row[zt.C_UH0]) * eden) / 2.1, rel=1e-12)
+
+
+def test_a_toe_roll_stretch_is_refused(maps):
+    _, _, rm, _ = maps
+    base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts)
+    assert ChebTable.holds(base)
+    base[-1, zt.C_PHASE] = PHASE_TOE
+    assert not ChebTable.holds(base)
+    with pytest.raises(ValueError, match="toe-roll"):
+        ChebTable(rm, base=base)
+
+
+def test_the_map_on_it_is_the_exact_tables_map(maps):
+    """The chain's range of sdots against footholds from -45 to +45 mm: the same codes (fell back,
+    stubbed and impossible impacts among them), the next sdots to 1e-12 relative; law 1's map does not use it."""
+    cfg, pr, rm, exact = maps
+    assert rm.cheb is not None and exact.cheb is None
+    c0 = M.section_sdot(cfg, pr)
+    edges = M.grid(cfg, pr, c0)
+    sd = np.tile(np.linspace(edges[0], edges[-1], 50), 40)
+    hs = np.repeat(np.linspace(-0.045, 0.045, 40), 50)
+    ca, xa, ea = rm.transitions(sd, hs)
+    cb, xb, eb = exact.transitions(sd, hs)
+    assert np.array_equal(ca, cb)
+    assert len(set(ca.tolist())) >= 3 and np.count_nonzero(ca == Outcome.COMPLETED) > 100
+    ok = ca == Outcome.COMPLETED
+    assert np.all(np.isnan(xa[~ok])) and np.array_equal(np.isnan(ea), np.isnan(eb))
+    assert np.max(np.abs(xa[ok] - xb[ok]) / xb[ok]) < 1e-12
+    assert rm.cheb.exact == 0 and 0.0 < rm.cheb.worst <= rough_cheb.TOL
+    law1 = RoughMap(Problem.from_config(load_config(None, BASE[:3])))
+    assert law1.cheb is None and law1.affine is not None
+    assert math.isfinite(rm.transition(float(sd[0]), 0.002)[1])

@@ -175,32 +175,32 @@ def _tail(ctx, table, zeta, codes, idx, start):
 
 
 @kernel
-def _group(ctx, tag, grid, finer, h, idx, sec, sec_of, sdots, codes, zeta, rec, rec2):
-    """One height's transitions ``idx`` into ``codes`` and ``zeta`` (zeta at the next section): True, or
-    False where this height is left to the map (the module's docstring)."""
+def land(ctx, tag, h, idx, sec, sec_of, sdots, codes, zeta):
+    """One height's landing and its transitions ``idx`` from the section up to the last knot <= s* into
+    ``codes`` and ``zeta``: (go on: 0 where this height is left to the map, the landing's code, the impact's
+    ratio, the second step's code, whether the transitions reach the corrected stretch, the corrected path's
+    coefficients, the tail's table to s* and whether the tail starts the step), any law."""
     scal = ctx.scal
     s_c = scal[S_C]
     cc = np.empty((5, max(ctx.coeffs.shape[1], 5)))
     out = landing_kernel(ctx.pc, ctx.coeffs, ctx.cop, ctx.cl_lp, ctx.ctrl, tag, h, ctx.post_knots, ctx.post_soles,
                          ctx.corr_knots, ctx.mid_s, ctx.mid_g, ctx.q_0, ctx.d1_0, ctx.sc_pow, s_c, scal[S_SECTION],
                          scal[S_RESTART], scal[S_MISSED], scal[S_XTOL], scal[S_RTOL], cc)
-    if out[LD_FLAG] != B_CONVERGED:
-        return False
     code = int(out[LD_CODE])
-    s_star = out[LD_S]
     ratio = out[LD_RATIO]
     code2 = int(out[LD_CODE2])
-    s_end2 = out[LD_S2]
     on_corr = code == status.COMPLETED and code2 != status.FELL_BACK
-    if on_corr and s_end2 != s_c:  # a scuff on the corrected stretch (its record on a shorter grid), or the
-        return False  # nominal path after it before the section
+    tail = np.zeros((0, N_COLS))
+    # a failed root, or a scuff on the corrected stretch (its record on a shorter grid), or the nominal path
+    # after it before the section: the map's
+    if out[LD_FLAG] != B_CONVERGED or (on_corr and out[LD_S2] != s_c):
+        return 0, code, ratio, code2, on_corr, cc, tail, False
+    s_star = out[LD_S]
     # the rows up to the last knot <= s* and the tail's table (RoughMap._upto)
     knots = ctx.post_knots
     j = np.searchsorted(knots, s_star + scal[S_KNOT_TOL], side="right") - 1
     rows = 3 * j
-    if s_star - knots[j] <= scal[S_KNOT_TOL]:
-        tail = np.zeros((0, N_COLS))
-    else:
+    if s_star - knots[j] > scal[S_KNOT_TOL]:
         pts = np.empty(3)
         pts[0] = knots[j]
         pts[1] = 0.5 * (knots[j] + s_star)
@@ -209,14 +209,32 @@ def _group(ctx, tag, grid, finer, h, idx, sec, sec_of, sdots, codes, zeta, rec, 
     for i in idx:
         u = sec_of[i]
         codes[i], zeta[i] = from_section(sec.code[u], sec.done[u], sec.slip[u], sec.zetas[u], sdots[i], rows)
-    _tail(ctx, tail, zeta, codes, idx, rows == 0)
+    return 1, code, ratio, code2, on_corr, cc, tail, rows == 0
+
+
+@kernel
+def fail_off_stretch(code, codes, idx):
+    """The live transitions ``idx`` of a height whose landing does not reach the corrected stretch: its code,
+    or FELL_BACK (RoughMap._group)."""
+    for i in idx:
+        if codes[i] == status.COMPLETED:
+            codes[i] = code if code != status.COMPLETED else status.FELL_BACK
+
+
+@kernel
+def _group(ctx, tag, grid, finer, h, idx, sec, sec_of, sdots, codes, zeta, rec, rec2):
+    """One height's transitions ``idx`` into ``codes`` and ``zeta`` (zeta at the next section): True, or
+    False where this height is left to the map (the module's docstring)."""
+    go, code, ratio, code2, on_corr, cc, tail, start = land(ctx, tag, h, idx, sec, sec_of, sdots, codes, zeta)
+    if go == 0:
+        return False
+    scal = ctx.scal
+    _tail(ctx, tail, zeta, codes, idx, start)
     alive = False
     for i in idx:
         alive = alive or codes[i] == status.COMPLETED
     if not on_corr:
-        for i in idx:
-            if codes[i] == status.COMPLETED:
-                codes[i] = code if code != status.COMPLETED else status.FELL_BACK
+        fail_off_stretch(code, codes, idx)
         return True
     if not alive:  # none reaches the corrected stretch: its record is not needed
         return True

@@ -165,12 +165,11 @@ class RoughMap:
         # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
         # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
         self.affine = AffineStretch(self, 48, refine=1) if closed_form and AffineStretch.holds(self.lp) else None
-        # any other law's corrected table from 24 Chebyshev nodes where its error estimate allows (rough_cheb)
-        self.cheb = ChebTable(self) if closed_form and self.affine is None and self.s_c > 0 else None
-        # law 1's batch in one compiled call a batch (copwalk.core.rough_groups) where the closed form holds
-        # and the section is s_c (no nominal stretch after the corrected one); its arrays once here
+        self.cheb = ChebTable(self) if closed_form and self.affine is None else None  # other laws' (rough_cheb)
+        # the batch in one compiled call (law 1's rough_groups, law 2's rough_cheb_groups) where the section is s_c
         self._ctx = None
-        if self.affine is not None and self.section == self.s_c and self._run is zd_laws._run_track:
+        if self.section == self.s_c and (self.affine is not None and self._run is zd_laws._run_track
+                                         or self.cheb is not None and self._run is zd_laws._run_monitor):
             scal = np.empty(rg.N_SCAL)
             scal[[rg.S_C, rg.S_SECTION, rg.S_RESTART, rg.S_MISSED, rg.S_XTOL, rg.S_RTOL, rg.S_LMIN, rg.S_LMAX, rg.S_MU,
                   rg.S_KNOT_TOL]] = (self.s_c, self.section, self.restart, MISSED_S, GUARD_XTOL, RTOL, self.l_min,
@@ -365,8 +364,8 @@ class RoughMap:
         return codes, nxt, errs
 
     def _compiled_groups(self, sdots, order, sorted_h, starts, codes, nxt, errs) -> list:
-        """The groups of a batch by :func:`copwalk.core.rough_groups.affine_groups`, in place; returns the
-        (start, end) of those it leaves to :meth:`_group`."""
+        """The groups of a batch by :func:`copwalk.core.rough_groups.affine_groups` (law 2: ChebTable.groups), in
+        place; returns the (start, end) of those it leaves to :meth:`_group`."""
         n = sdots.shape[0]
         uniq, inv = np.unique(sdots, return_inverse=True)
         if len(self._sec_rows) + uniq.shape[0] > self.section_cache_size:
@@ -374,10 +373,12 @@ class RoughMap:
         rows = np.array([self._sec_row(sd) for sd in uniq.tolist()], dtype=np.int64)
         bounds = np.append(starts, n).astype(np.int64)
         batch = rg.GroupBatch(sorted_h[starts], order.astype(np.int64), bounds, rows[inv.ravel()], sdots)
-        done = np.zeros(starts.shape[0], dtype=np.int64)
-        rg.affine_groups(self._ctx, self._tag, self.affine.grid, self.affine.finer.grid, batch, self._sec,
-                         rg.GroupOut(codes, nxt, errs, done))
-        left = np.flatnonzero(done == 0)
+        out = rg.GroupOut(codes, nxt, errs, np.zeros(starts.shape[0], dtype=np.int64))
+        if self.affine is None:  # law 2's (rough_cheb)
+            self.cheb.groups(self._ctx, self._tag, batch, self._sec, out)
+        else:
+            rg.affine_groups(self._ctx, self._tag, self.affine.grid, self.affine.finer.grid, batch, self._sec, out)
+        left = np.flatnonzero(out.done == 0)
         return [(int(bounds[g]), int(bounds[g + 1])) for g in left.tolist()]
 
     def _sec_row(self, sdot: float) -> int:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from copwalk.core import rough_cheb_groups as rcg
 from copwalk.core import zd_cheb_table as zc
 from copwalk.core import zd_table as zt
 from copwalk.core.toe import PHASE_FLAT
@@ -56,3 +57,13 @@ class ChebTable:
             return None
         self.worst = max(self.worst, est)
         return out
+
+    def groups(self, ctx, tag, batch, sec, out) -> None:
+        """A batch's height groups by :func:`copwalk.core.rough_cheb_groups.cheb_groups` (RoughMap's compiled
+        call for law 2), the estimates of the tables it made counted as :meth:`table` counts them."""
+        ests = np.full(batch.hs.shape[0], -1.0)
+        rcg.cheb_groups(ctx, tag, self.grid, TOL, self.rm.corr_pts, batch, sec, out, ests)
+        made = ests[(ests >= 0.0) & (out.done == 1)]
+        self.exact += int(np.count_nonzero(made == np.inf))
+        if np.any(made < np.inf):
+            self.worst = max(self.worst, float(made[made < np.inf].max()))

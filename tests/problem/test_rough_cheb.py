@@ -123,3 +123,49 @@ def test_the_map_on_it_is_the_exact_tables_map(maps):
     law1 = RoughMap(Problem.from_config(load_config(None, BASE[:3])))
     assert law1.cheb is None and law1.affine is not None
     assert math.isfinite(rm.transition(float(sd[0]), 0.002)[1])
+
+
+SDOTS = [0.2, 0.9, 1.5, 2.3, 2.3 + 1e-9, 2.8, 3.6, 5.0]
+GRID_H = np.concatenate([np.linspace(-0.08, 0.08, 33), [-0.0, 0.0, 0.5, -0.2]])
+
+
+def _bits(a):
+    return np.asarray(a, dtype=np.float64).view(np.int64)
+
+
+@pytest.mark.parametrize("sets,scuff_s,n_nodes,needed", [
+    ((), None, 24, {Outcome.COMPLETED, Outcome.TOOK_OFF, Outcome.GUARD_MISSED, Outcome.STUBBED,
+                    Outcome.IMPOSSIBLE_IMPACT}),
+    ((), None, 14, {Outcome.COMPLETED, Outcome.TOOK_OFF}),  # every estimate above the tolerance: the exact tables
+    (("terrain.friction=0.7",), 0.97, 24, {Outcome.COMPLETED, Outcome.SLIPPED, Outcome.SCUFF})])
+def test_law2s_compiled_groups_are_the_python_path(sets, scuff_s, n_nodes, needed, monkeypatch):
+    """rough_cheb_groups.cheb_groups (the batch in one call) against the map's Python path, bit for bit; the
+    tables' estimates counted as the Python path counts them (it makes a table for every height that reaches
+    the corrected stretch, the compiled call only where a transition is still alive there)."""
+    from copwalk.core import closed_loop as cl
+    from copwalk.problem import rough
+
+    done, real = [], rough_cheb.rcg.cheb_groups
+    monkeypatch.setattr(rough_cheb.rcg, "cheb_groups", lambda *a: (real(*a), done.append(a[-2].done.copy())))
+    cfg = load_config(None, BASE + list(sets))
+    maps = [RoughMap(Problem.from_config(cfg)) for _ in range(2)]
+    for R in maps:
+        R.cheb = ChebTable(R, n_nodes)
+        if scuff_s is not None:
+            R.ctrl[cl.K_SCUFF_S] = scuff_s
+    maps[1]._ctx = None
+    assert maps[0]._ctx is not None
+    S, H = (a.ravel() for a in np.meshgrid(SDOTS, GRID_H))
+    perm = np.random.default_rng(2).permutation(S.shape[0])
+    got, want = (R.transitions(S[perm], H[perm]) for R in maps)
+    assert np.array_equal(got[0], want[0])
+    assert all(np.array_equal(_bits(a), _bits(b)) for a, b in zip(got[1:], want[1:]))
+    assert needed <= set(got[0].tolist()), set(got[0].tolist())
+    d = np.concatenate(done)
+    assert d.sum() >= 0.8 * d.shape[0]
+    fast, slow = maps[0].cheb, maps[1].cheb
+    if n_nodes == 24:
+        assert fast.exact == slow.exact == 0 and 0.0 < fast.worst <= slow.worst <= rough_cheb.TOL
+    else:
+        assert 0 < fast.exact <= slow.exact and fast.worst == slow.worst == 0.0
+    assert rough.RoughMap(maps[0].problem, section=maps[0].s_c + 0.1)._ctx is None

@@ -43,9 +43,9 @@ GROUPS = (
                 (("zd_table", "build_table"), ("zd_laws", "_batch_track"), ("zd_laws", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
                 (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 42.0),
-    KernelGroup("rough", "the reduced rough-ground map and law 1's closed form (mfpt with mfpt.model=reduced)",
+    KernelGroup("rough", "the reduced rough-ground map, its closed form and batches (mfpt with mfpt.model=reduced)",
                 (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict"),
-                 ("rough_groups", "affine_groups")), 18.0),
+                 ("rough_groups", "affine_groups"), ("rough_cheb_groups", "cheb_groups")), 18.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)

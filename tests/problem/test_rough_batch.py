@@ -17,7 +17,6 @@ import pytest
 from copwalk.config import load_config
 from copwalk.core import closed_loop as cl
 from copwalk.core import status
-from copwalk.core import zd_table as zt
 from copwalk.core.footing import landing_at, touchdown_at
 from copwalk.core.resets import impact_restart
 from copwalk.problem import Problem
@@ -147,8 +146,8 @@ def test_the_compiled_landing_is_the_python_one(law, sets, scuff_s, section):
         assert _same(L.s_land, s_star) and _same(L.ratio, ratio) and _same(L.s_end2, s_end2), h
         if cc is not None:
             assert _same(L.corr_coeffs, cc), h
-            if L.affine is None:  # the fine table (law 2), or law 1's closed-form record and no table
-                assert _same(L.corr, zt.build_table(R.p, cc, R.cop, R.lp, R.corr_pts))
+            if L.affine is None:  # law 2's table from Chebyshev nodes (rough_cheb), or law 1's record and no table
+                assert law == 2 and _same(L.corr, R.cheb.estimate(cc)[0]), h
             else:
                 assert law == 1 and L.corr.shape[0] == 0 and _same(L.affine, R.affine.record(cc, s_end2))
         seen.add(code)

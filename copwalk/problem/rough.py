@@ -62,7 +62,8 @@ per interval of the fine grid the zeta+ that pass every check there) and each tr
 within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). Where
 the record on 48 nodes is not exact (``H_OK`` 0: its error estimates above 1e-12, on the strongly bent
 corrected paths of far footholds) it is made on 96; the fine table is built only
-where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table. Richardson's
+where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table, law
+2's from 24 Chebyshev nodes (``rough_cheb.ChebTable``: exact above its 1e-12 estimate), batched as law 1's. Richardson's
 extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
 half of its transitions near a failure, where the fine table decides, so it cost more than it saved
 (docs/robustness.md, "Speed, the stage before").
@@ -97,7 +98,6 @@ from copwalk.core import rough_groups as rg
 from copwalk.core import rough_landing as rl
 from copwalk.core import zd_laws
 from copwalk.core.footing import contact_guards, sole_on_path
-from copwalk.core.zd_laws import law_entries
 from copwalk.problem import ProblemError
 from copwalk.problem.rough_affine import AffineStretch
 from copwalk.problem.rough_cheb import ChebTable
@@ -137,8 +137,8 @@ class RoughMap:
         self.restart = float(problem.restart)
         self.d1_0 = ref.point(0.0)[1]
         self.q_0 = ref.point(0.0)[0]
-        self._run = law_entries(self.lp).run
-        self._batch = law_entries(self.lp).batch
+        self._run = zd_laws.law_entries(self.lp).run
+        self._batch = zd_laws.law_entries(self.lp).batch
         # the full-order guards' control vector, without the correction (the path given is the reference)
         self.ctrl = np.ascontiguousarray(problem.ctrl, float).copy()
         self.ctrl[cl.K_CORR + C_ON] = 0.0

@@ -1,7 +1,7 @@
 """The reduced MFPT chain (mfpt.model=reduced) against the full-order chain on the same grid.
 
     python benchmarks/bench_mfpt_reduced.py [--bins 200] [--samples 8] [--sigma 0.006] [--law 1 [--kvs 20]]
-                                            [--reduced-only REPS]
+                                            [--reduced-only REPS] [--python-groups]
 
 Both chains serial in this process, with control.correction=bezier (the full-order chain needs a
 closed loop that applies the correction; without it, it runs the uncorrected loop, whose cost per
@@ -11,7 +11,8 @@ so the figures are the chains' own. Prints both times (wall and this process's C
 the CPU time is the steadier), their ratios and the machine's load average.
 No asserts (issue 27's target: the reduced chain >= 100x faster). ``--reduced-only REPS``: the reduced chain
 alone, REPS times, each on a new map (every height new), its fastest and median CPU time (the steady figure
-on a machine shared with other runs; any tree's copwalk by PYTHONPATH).
+on a machine shared with other runs; any tree's copwalk by PYTHONPATH). ``--python-groups``: the map's groups by
+its Python path, without the compiled batch (what the batch alone brings).
 """
 
 from __future__ import annotations
@@ -29,6 +30,8 @@ def main() -> None:
     ap.add_argument("--law", type=int, default=1)
     ap.add_argument("--kvs", type=float, default=20.0)
     ap.add_argument("--reduced-only", type=int, default=0, metavar="REPS")
+    ap.add_argument("--python-groups", action="store_true",
+                    help="the map's height groups by its Python path (RoughMap._group), not the compiled batch")
     ap.add_argument("--correction-full", default="bezier",
                     help="control.correction of the full-order chain (none until the closed loop applies it)")
     a = ap.parse_args()
@@ -37,6 +40,16 @@ def main() -> None:
 
     base = ["terrain.distribution=normal", f"terrain.sigma={a.sigma!r}", f"control.law={a.law}",
             f"control.kvs={a.kvs!r}", f"mfpt.samples={a.samples}"]
+    if a.python_groups:
+        from copwalk.problem import rough
+
+        init = rough.RoughMap.__init__
+
+        def no_batch(self, *args, **kw):
+            init(self, *args, **kw)
+            self._ctx = None
+
+        rough.RoughMap.__init__ = no_batch
     if a.reduced_only:
         from copwalk.analysis import mfpt as M
 

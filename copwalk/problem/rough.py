@@ -165,7 +165,7 @@ class RoughMap:
         # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
         # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
         self.affine = AffineStretch(self, 48, refine=1) if closed_form and AffineStretch.holds(self.lp) else None
-        self.cheb = ChebTable(self) if closed_form and self.affine is None else None  # other laws' (rough_cheb)
+        self.cheb = ChebTable.of(self) if closed_form and self.affine is None else None  # other laws' (rough_cheb)
         # the batch in one compiled call (law 1's rough_groups, law 2's rough_cheb_groups) where the section is s_c
         self._ctx = None
         if self.section == self.s_c and (self.affine is not None and self._run is zd_laws._run_track

@@ -32,6 +32,15 @@ class ChebTable:
         """Whether the stretch's table ``base`` (on any path) is one smooth piece: no toe-roll row."""
         return bool(np.all(base[:, zt.C_PHASE] == PHASE_FLAT))
 
+    @classmethod
+    def of(cls, rm, base: np.ndarray | None = None) -> "ChebTable | None":
+        """The map ``rm``'s ChebTable, or None where it does not hold (toe-roll rows, a complex problem: the
+        exact table)."""
+        if np.iscomplexobj(rm.p) or np.iscomplexobj(rm.coeffs):
+            return None
+        base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts) if base is None else base
+        return cls(rm, base=base) if cls.holds(base) else None
+
     def __init__(self, rm, n_nodes: int = zc.N_NODES, base: np.ndarray | None = None):
         self.rm = rm
         base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts) if base is None else base

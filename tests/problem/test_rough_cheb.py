@@ -101,6 +101,7 @@ def test_a_toe_roll_stretch_is_refused(maps):
     assert not ChebTable.holds(base)
     with pytest.raises(ValueError, match="toe-roll"):
         ChebTable(rm, base=base)
+    assert ChebTable.of(rm, base=base) is None and isinstance(ChebTable.of(rm), ChebTable)
 
 
 def test_the_map_on_it_is_the_exact_tables_map(maps):

@@ -16,7 +16,8 @@ from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
 from copwalk.core.jit import kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
-from copwalk.core.laws import COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_NATURAL, NATURAL
+from copwalk.core.laws import (COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_HEEL, MODE_NATURAL,
+                               MODE_TOE, NATURAL)
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
@@ -66,40 +67,73 @@ def _rz_refined(rz_min, u_min, samples_min, s_a, h, z, zb, k0, k3, lp, law, l_mi
 
 
 @_kernel
+def _heel_minus_toe(R, r, zeta, lp, law, l_min, l_max):
+    """sddot on the heel minus on the toe (30) at row r: smooth in s, zero where the two swap order,
+    which is where law 2's switch value jumps (held clamped outside both, the clamp changes side)."""
+    sd = _speed(zeta, law)
+    return (_row_value(R, r, zeta, sd, lp, law, l_min, l_max, MODE_HEEL)[0]
+            - _row_value(R, r, zeta, sd, lp, law, l_min, l_max, MODE_TOE)[0]).real
+
+
+@_kernel
 def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w):
     """Where ``mode`` stops being the natural branch on the trial step R[0] -> R[2] (its interpolant):
-    the first root of the switch value, by the Illinois method on rows computed at each s."""
+    the first root of the switch value, by the Illinois method on rows computed at each s; returns
+    (s, whether ``row`` holds the row there).
+
+    The bracket is always the switch value's sign change; where the switch value jumps instead of
+    crossing zero (heel and toe swap order, :func:`_heel_minus_toe` changes sign in the bracket) its
+    secant would only halve the bracket (~40 rows), so the iterates then follow that smooth
+    difference's Illinois step instead, with a bisection after any such step that did not halve it."""
     sa = R[0, C_S].real
     h = (R[2, C_S] - R[0, C_S]).real
     a = 0.0
     fa = _sddot(R, ROW0, zeta, lp, law, l_min, l_max, mode)[5]
     g_mid = _sddot(R, ROW1, zm, lp, law, l_min, l_max, mode)[5]
+    da = _heel_minus_toe(R, ROW0, zeta, lp, law, l_min, l_max)
+    d_mid = _heel_minus_toe(R, ROW1, zm, lp, law, l_min, l_max)
     if g_mid <= 0.0:  # the first switch is in the first half
-        b, fb = 0.5, g_mid
+        b, fb, db = 0.5, g_mid, d_mid
     else:
-        a, fa = 0.5, g_mid
+        a, fa, da = 0.5, g_mid, d_mid
         b, fb = 1.0, _sddot(R, ROW2, zb, lp, law, l_min, l_max, mode)[5]
+        db = _heel_minus_toe(R, ROW2, zb, lp, law, l_min, l_max)
     side = 0
+    at_b = False
+    bisect = False
     for _ in range(SWITCH_MAXITER):
         if (b - a) * h <= SWITCH_STOL or fb == 0.0:
             break
-        c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        jump = (da > 0.0) != (db > 0.0) and da != db
+        if bisect:
+            c = 0.5 * (a + b)
+        elif jump:
+            c = (a * db - b * da) / (db - da)
+        else:
+            c = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
         if not (a < c < b):
             c = 0.5 * (a + b)
+        width = b - a
         table_row(p, coeffs, cop, lp, sa + c * h, RIGHT, pt, w, row[0])
         zc = hermite(zeta, zb, k0, k3, h, c)
         fc = _row_value(row, ROW0, zc, _speed(zc, law), lp, law, l_min, l_max, mode)[3]
+        dc = _heel_minus_toe(row, ROW0, zc, lp, law, l_min, l_max)
         if fc > 0.0:
-            a, fa = c, fc
+            a, fa, da = c, fc, dc
             if side == 1:
                 fb *= 0.5
+                db *= 0.5
             side = 1
+            at_b = False
         else:
-            b, fb = c, fc
+            b, fb, db = c, fc, dc
             if side == -1:
                 fa *= 0.5
+                da *= 0.5
             side = -1
-    return sa + b * h
+            at_b = True
+        bisect = jump and not bisect and b - a > 0.5 * width
+    return sa + b * h, at_b
 
 
 @_kernel
@@ -113,6 +147,18 @@ def _sub_rows(R, s_a, s_b, table, rb, p, coeffs, cop, lp, pt, w):
             R[2, c] = table[rb, c]
     else:
         table_row(p, coeffs, cop, lp, s_b, RIGHT, pt, w, R[2])
+
+
+@_kernel
+def _sub_rows_at(R, s_a, s_b, src, at_b, p, coeffs, cop, lp, pt, w):
+    """:func:`_sub_rows` of [s_a, s_b], its end copied from ``src`` (a row computed at s_b) when ``at_b``."""
+    if not at_b:
+        _sub_rows(R, s_a, s_b, src, NO_ROW, p, coeffs, cop, lp, pt, w)
+        return
+    table_row(p, coeffs, cop, lp, s_a, RIGHT, pt, w, R[0])
+    table_row(p, coeffs, cop, lp, 0.5 * (s_a + s_b), RIGHT, pt, w, R[1])
+    for c in range(N_COLS):
+        R[2, c] = src[0, c]
 
 
 @_kernel
@@ -163,14 +209,15 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             return code, s_ev, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
         switch = has_branches(law) and (nat_m != mode or nat_b != mode)
         if switch:
-            s_star = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w)
+            s_star, at_b = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt,
+                                         w)
             if s_star - s_cur <= SWITCH_STOL:  # the switch is at the start: change branch, integrate nothing
                 table_row(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
                 mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
                 _sub_rows(R, s_cur, s_end, table, ra + 2 if s_end == s_b else -1, p, coeffs, cop, lp, pt, w)
                 continue
             s_end = s_star
-            _sub_rows(R, s_cur, s_end, table, NO_ROW, p, coeffs, cop, lp, pt, w)
+            _sub_rows_at(R, s_cur, s_end, row, at_b, p, coeffs, cop, lp, pt, w)
             (code, s_ev, zb, zm, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, ztb, ztm, dra, drm,
              drb, sub_dt, _) = _rk4(R, ROW0, z, zt, lp, law, l_min, l_max, mode, var, none, none)
             if code == HALVE:
@@ -195,14 +242,18 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
         s_cur = s_end
         if s_cur >= s_b:
             return -1, s_b, z, zeta_mid, dt, rz_min, s_rz, nat_b, zt, zt_mid, drz_min
-        # on to the interval's end, in the branch that holds from here on
+        # on to the interval's end, in the branch that holds from here on (R[2], the row at s_cur: this
+        # shortened sub-step ended there, its row computed at that s, so the start's row is a copy)
+        for c in range(N_COLS):
+            R[0, c] = R[2, c]
         if switch:
-            table_row(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
             mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
         elif has_branches(law):
             mode = nat_b
         s_end = s_b
-        _sub_rows(R, s_cur, s_end, table, ra + 2, p, coeffs, cop, lp, pt, w)
+        table_row(p, coeffs, cop, lp, 0.5 * (s_cur + s_end), RIGHT, pt, w, R[1])
+        for c in range(N_COLS):
+            R[2, c] = table[ra + 2, c]
     return status.NOT_FINITE, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
 
 

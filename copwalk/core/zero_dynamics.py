@@ -76,9 +76,27 @@ def _heel_minus_toe(R, r, zeta, lp, law, l_min, l_max):
 
 
 @_kernel
+def _ab_scale(fc, f_old):
+    """Anderson and Bjorck's factor for the end kept twice: 1 - f(c) / f(replaced end), or 1/2 (Illinois)
+    where that is not positive."""
+    m = 1.0 - fc / f_old if f_old != 0.0 else 0.5
+    return m if m > 0.0 else 0.5
+
+
+@_kernel
+def _iqi(f0, fm, f1):
+    """Where the quadratic u(f) through (f0, 0), (fm, 1/2), (f1, 1) is at f = 0 (NaN where two f agree)."""
+    if f0 == fm or fm == f1 or f0 == f1:
+        return np.nan
+    return (0.5 * f0 * f1 / ((fm - f0) * (fm - f1)) + f0 * fm / ((f1 - f0) * (f1 - fm)))
+
+
+@_kernel
 def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w):
     """Where ``mode`` stops being the natural branch on the trial step R[0] -> R[2] (its interpolant):
-    the first root of the switch value, by the Illinois method on rows computed at each s; returns
+    the first root of the switch value, by the Anderson-Bjorck method (Illinois with a better factor for
+    the end kept twice) on rows computed at each s, from a first iterate by inverse quadratic
+    interpolation through the three rows; returns
     (s, whether ``row`` holds the row there).
 
     The bracket is always the switch value's sign change; where the switch value jumps instead of
@@ -92,20 +110,27 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
     g_mid = _sddot(R, ROW1, zm, lp, law, l_min, l_max, mode)[5]
     da = _heel_minus_toe(R, ROW0, zeta, lp, law, l_min, l_max)
     d_mid = _heel_minus_toe(R, ROW1, zm, lp, law, l_min, l_max)
+    g_end = _sddot(R, ROW2, zb, lp, law, l_min, l_max, mode)[5]
+    d_end = _heel_minus_toe(R, ROW2, zb, lp, law, l_min, l_max)
+    jump0 = (da > 0.0) != (d_end > 0.0)
+    # the first iterate: inverse quadratic interpolation through the three rows (of the jump's smooth
+    # difference or of the switch value), O(h^3) from the root where the function is smooth
+    c0 = _iqi(da, d_mid, d_end) if jump0 else _iqi(fa, g_mid, g_end)
     if g_mid <= 0.0:  # the first switch is in the first half
         b, fb, db = 0.5, g_mid, d_mid
     else:
         a, fa, da = 0.5, g_mid, d_mid
-        b, fb = 1.0, _sddot(R, ROW2, zb, lp, law, l_min, l_max, mode)[5]
-        db = _heel_minus_toe(R, ROW2, zb, lp, law, l_min, l_max)
+        b, fb, db = 1.0, g_end, d_end
     side = 0
     at_b = False
     bisect = False
-    for _ in range(SWITCH_MAXITER):
+    for it in range(SWITCH_MAXITER):
         if (b - a) * h <= SWITCH_STOL or fb == 0.0:
             break
         jump = (da > 0.0) != (db > 0.0) and da != db
-        if bisect:
+        if it == 0 and a < c0 < b:
+            c = c0
+        elif bisect:
             c = 0.5 * (a + b)
         elif jump:
             c = (a * db - b * da) / (db - da)
@@ -119,17 +144,17 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
         fc = _row_value(row, ROW0, zc, _speed(zc, law), lp, law, l_min, l_max, mode)[3]
         dc = _heel_minus_toe(row, ROW0, zc, lp, law, l_min, l_max)
         if fc > 0.0:
+            if side == 1:  # the same end again: the other one's value scaled (Anderson-Bjorck)
+                fb *= _ab_scale(fc, fa)
+                db *= _ab_scale(dc, da)
             a, fa, da = c, fc, dc
-            if side == 1:
-                fb *= 0.5
-                db *= 0.5
             side = 1
             at_b = False
         else:
-            b, fb, db = c, fc, dc
             if side == -1:
-                fa *= 0.5
-                da *= 0.5
+                fa *= _ab_scale(fc, fb)
+                da *= _ab_scale(dc, db)
+            b, fb, db = c, fc, dc
             side = -1
             at_b = True
         bisect = jump and not bisect and b - a > 0.5 * width

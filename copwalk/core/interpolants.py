@@ -95,3 +95,12 @@ def hermite(za, zb, k0, k3, h, u):
     u3 = u2 * u
     return ((2 * u3 - 3 * u2 + 1) * za + (u3 - 2 * u2 + u) * h * k0 + (-2 * u3 + 3 * u2) * zb
             + (u3 - u2) * h * k3)
+
+
+@nrt_free_jit
+def quadratic_root(f0, fm, f1):
+    """Inverse quadratic interpolation: where the quadratic u(f) through (f0, 0), (fm, 1/2), (f1, 1) is at
+    f = 0 (NaN where two f agree)."""
+    if f0 == fm or fm == f1 or f0 == f1:
+        return np.nan
+    return 0.5 * f0 * f1 / ((fm - f0) * (fm - f1)) + f0 * fm / ((f1 - f0) * (f1 - fm))

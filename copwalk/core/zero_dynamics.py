@@ -19,7 +19,7 @@ from copwalk.core.cop import RIGHT
 from copwalk.core.laws import (COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_HEEL, MODE_NATURAL,
                                MODE_TOE, NATURAL)
 from copwalk.core.path import PT_SIZE
-from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min
+from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min, quadratic_root
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
                                    C_PHASE, _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
@@ -84,14 +84,6 @@ def _ab_scale(fc, f_old):
 
 
 @_kernel
-def _iqi(f0, fm, f1):
-    """Where the quadratic u(f) through (f0, 0), (fm, 1/2), (f1, 1) is at f = 0 (NaN where two f agree)."""
-    if f0 == fm or fm == f1 or f0 == f1:
-        return np.nan
-    return (0.5 * f0 * f1 / ((fm - f0) * (fm - f1)) + f0 * fm / ((f1 - f0) * (f1 - fm)))
-
-
-@_kernel
 def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w):
     """Where ``mode`` stops being the natural branch on the trial step R[0] -> R[2] (its interpolant):
     the first root of the switch value, by the Anderson-Bjorck method (Illinois with a better factor for
@@ -115,7 +107,7 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
     jump0 = (da > 0.0) != (d_end > 0.0)
     # the first iterate: inverse quadratic interpolation through the three rows (of the jump's smooth
     # difference or of the switch value), O(h^3) from the root where the function is smooth
-    c0 = _iqi(da, d_mid, d_end) if jump0 else _iqi(fa, g_mid, g_end)
+    c0 = quadratic_root(da, d_mid, d_end) if jump0 else quadratic_root(fa, g_mid, g_end)
     if g_mid <= 0.0:  # the first switch is in the first half
         b, fb, db = 0.5, g_mid, d_mid
     else:

@@ -211,3 +211,11 @@ def _rows_of(path):
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     done = subprocess.run([sys.executable, "-c", _COUNT, path], env=env, capture_output=True, text=True, check=True)
     return int(done.stdout.split()[-1])
+
+
+def test_quadratic_root_is_exact_for_a_quadratic_inverse():
+    """u(f) = 0.3 + 0.5 f + 0.2 f^2 sampled where u = 0, 1/2, 1: its value at f = 0 is 0.3 to round-off."""
+    from copwalk.core.interpolants import quadratic_root
+    f = [(-0.5 + np.sqrt(0.25 - 0.8 * (0.3 - u))) / 0.4 for u in (0.0, 0.5, 1.0)]
+    assert quadratic_root(*f) == pytest.approx(0.3, abs=1e-14)
+    assert np.isnan(quadratic_root(1.0, 1.0, 2.0))

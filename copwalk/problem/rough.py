@@ -62,7 +62,8 @@ per interval of the fine grid the zeta+ that pass every check there) and each tr
 within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). Where
 the record on 48 nodes is not exact (``H_OK`` 0: its error estimates above 1e-12, on the strongly bent
 corrected paths of far footholds) it is made on 96; the fine table is built only
-where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table. Richardson's
+where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table, law
+2's from 24 Chebyshev nodes (``rough_cheb.ChebTable``: exact above its 1e-12 estimate), batched as law 1's. Richardson's
 extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
 half of its transitions near a failure, where the fine table decides, so it cost more than it saved
 (docs/robustness.md, "Speed, the stage before").
@@ -97,9 +98,9 @@ from copwalk.core import rough_groups as rg
 from copwalk.core import rough_landing as rl
 from copwalk.core import zd_laws
 from copwalk.core.footing import contact_guards, sole_on_path
-from copwalk.core.zd_laws import law_entries
 from copwalk.problem import ProblemError
 from copwalk.problem.rough_affine import AffineStretch
+from copwalk.problem.rough_cheb import ChebTable
 from copwalk.problem.rough_parts import (_POWERS, Landing, _check_root, _points, corrected_coeffs,  # noqa: F401
                                          correction_coeffs, refusal_of)
 
@@ -136,8 +137,8 @@ class RoughMap:
         self.restart = float(problem.restart)
         self.d1_0 = ref.point(0.0)[1]
         self.q_0 = ref.point(0.0)[0]
-        self._run = law_entries(self.lp).run
-        self._batch = law_entries(self.lp).batch
+        self._run = zd_laws.law_entries(self.lp).run
+        self._batch = zd_laws.law_entries(self.lp).batch
         # the full-order guards' control vector, without the correction (the path given is the reference)
         self.ctrl = np.ascontiguousarray(problem.ctrl, float).copy()
         self.ctrl[cl.K_CORR + C_ON] = 0.0
@@ -164,10 +165,11 @@ class RoughMap:
         # law 1's corrected stretch in closed form (the module's docstring); None (or closed_form=False, the
         # RK4 step over the fine table the closed form is tested against): RK4 over the fine table
         self.affine = AffineStretch(self, 48, refine=1) if closed_form and AffineStretch.holds(self.lp) else None
-        # law 1's batch in one compiled call a batch (copwalk.core.rough_groups) where the closed form holds
-        # and the section is s_c (no nominal stretch after the corrected one); its arrays once here
+        self.cheb = ChebTable.of(self) if closed_form and self.affine is None else None  # other laws' (rough_cheb)
+        # the batch in one compiled call (law 1's rough_groups, law 2's rough_cheb_groups) where the section is s_c
         self._ctx = None
-        if self.affine is not None and self.section == self.s_c and self._run is zd_laws._run_track:
+        if self.section == self.s_c and (self.affine is not None and self._run is zd_laws._run_track
+                                         or self.cheb is not None and self._run is zd_laws._run_monitor):
             scal = np.empty(rg.N_SCAL)
             scal[[rg.S_C, rg.S_SECTION, rg.S_RESTART, rg.S_MISSED, rg.S_XTOL, rg.S_RTOL, rg.S_LMIN, rg.S_LMAX, rg.S_MU,
                   rg.S_KNOT_TOL]] = (self.s_c, self.section, self.restart, MISSED_S, GUARD_XTOL, RTOL, self.l_min,
@@ -298,7 +300,8 @@ class RoughMap:
             if record[za.H_OK]:
                 return np.zeros((0, zt.N_COLS)), record
         if s_end >= self.s_c:
-            return self._build(cc, self.corr_knots, self.corr_pts), None
+            table = None if self.cheb is None else self.cheb.table(cc)
+            return (self._build(cc, self.corr_knots, self.corr_pts) if table is None else table), None
         return self._table(cc, 0.0, s_end)[1], None
 
     # ---- the map ------------------------------------------------------------------------------------
@@ -361,8 +364,8 @@ class RoughMap:
         return codes, nxt, errs
 
     def _compiled_groups(self, sdots, order, sorted_h, starts, codes, nxt, errs) -> list:
-        """The groups of a batch by :func:`copwalk.core.rough_groups.affine_groups`, in place; returns the
-        (start, end) of those it leaves to :meth:`_group`."""
+        """The groups of a batch by :func:`copwalk.core.rough_groups.affine_groups` (law 2: ChebTable.groups), in
+        place; returns the (start, end) of those it leaves to :meth:`_group`."""
         n = sdots.shape[0]
         uniq, inv = np.unique(sdots, return_inverse=True)
         if len(self._sec_rows) + uniq.shape[0] > self.section_cache_size:
@@ -370,10 +373,12 @@ class RoughMap:
         rows = np.array([self._sec_row(sd) for sd in uniq.tolist()], dtype=np.int64)
         bounds = np.append(starts, n).astype(np.int64)
         batch = rg.GroupBatch(sorted_h[starts], order.astype(np.int64), bounds, rows[inv.ravel()], sdots)
-        done = np.zeros(starts.shape[0], dtype=np.int64)
-        rg.affine_groups(self._ctx, self._tag, self.affine.grid, self.affine.finer.grid, batch, self._sec,
-                         rg.GroupOut(codes, nxt, errs, done))
-        left = np.flatnonzero(done == 0)
+        out = rg.GroupOut(codes, nxt, errs, np.zeros(starts.shape[0], dtype=np.int64))
+        if self.affine is None:  # law 2's (rough_cheb)
+            self.cheb.groups(self._ctx, self._tag, batch, self._sec, out)
+        else:
+            rg.affine_groups(self._ctx, self._tag, self.affine.grid, self.affine.finer.grid, batch, self._sec, out)
+        left = np.flatnonzero(out.done == 0)
         return [(int(bounds[g]), int(bounds[g + 1])) for g in left.tolist()]
 
     def _sec_row(self, sdot: float) -> int:

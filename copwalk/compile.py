@@ -36,7 +36,8 @@ class KernelGroup:
 # commands; rough, 2026-12-24: 19.7 s after model and reduced on the machine loaded 1.4-1.6x, the other
 # groups' ratio then; with law 1's compiled batch, core/rough_groups.py, 33.6 s after model 10.0 s and
 # reduced 42.0 s, ratio 1.9x, machine quiet); hybrid, 2026-12-25, one loop for plain and tangent runs:
-# simulate 100.4 s cold at load about 2, less model and reduced; rough with law 2's compiled batch,
+# simulate 100.4 s cold at load about 2, then 80.5 s against poincare's 24.6 s (bench_compile, load about
+# 1.5, 2026-12-25: 56 s); rough with law 2's compiled batch,
 # core/rough_cheb_groups.py, 2026-12-25: copwalk compile's rough group 27.7 -> 43.8 s at load about 2,
 # so 18 + 16 s); the notice rounds their sum.
 GROUPS = (
@@ -45,7 +46,7 @@ GROUPS = (
     KernelGroup("reduced", "the zero dynamics and the return map (poincare)",
                 (("zd_table", "build_table"), ("zd_laws", "_batch_track"), ("zd_laws", "_run_track")), 22.0),
     KernelGroup("hybrid", "the full-order closed loop and its variational equations (simulate, --full-order)",
-                (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 72.0),
+                (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 56.0),
     KernelGroup("rough", "the reduced rough-ground map, its closed form and batches (mfpt with mfpt.model=reduced)",
                 (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict"),
                  ("rough_groups", "affine_groups"), ("rough_cheb_groups", "cheb_groups")), 34.0),

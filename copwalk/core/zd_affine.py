@@ -133,6 +133,19 @@ def cheb_operator(n: int) -> ChebOperator:
     return ChebOperator(u, bary, np.ascontiguousarray(cumint), weights, np.ascontiguousarray(to_cheb))
 
 
+def bary_matrix(x: np.ndarray, u: np.ndarray, bary: np.ndarray) -> np.ndarray:
+    """The barycentric interpolation matrix (len(x), len(u)) from values at the Chebyshev nodes ``u`` (their
+    weights ``bary``) to the points ``x`` of [-1, 1]; a point on a node takes that node's value exactly."""
+    d = x[:, None] - u[None, :]
+    on = d == 0.0
+    d[on] = 1.0
+    c = bary[None, :] / d
+    c /= c.sum(axis=1, keepdims=True)
+    hit = on.any(axis=1)
+    c[hit] = on[hit].astype(float)
+    return c
+
+
 def affine_grid(knots: np.ndarray, breaks: np.ndarray, n: int = N_NODES,
                 op: ChebOperator | None = None) -> AffineGrid:
     """The :class:`AffineGrid` of a stretch on the grid ``knots`` (the RK4 step's interval ends) cut at
@@ -161,15 +174,7 @@ def affine_grid(knots: np.ndarray, breaks: np.ndarray, n: int = N_NODES,
         starts.append(starts[-1] + p.shape[0])
     interp = np.empty((starts[-1], n))
     for i, p in enumerate(pts):
-        x = (p - (knots[cuts[i]] + half[i])) / half[i]  # on [-1, 1]
-        d = x[:, None] - u[None, :]
-        on = d == 0.0
-        d[on] = 1.0
-        c = bary[None, :] / d
-        c /= c.sum(axis=1, keepdims=True)
-        hit = on.any(axis=1)
-        c[hit] = on[hit].astype(float)
-        interp[starts[i] : starts[i + 1]] = c
+        interp[starts[i] : starts[i + 1]] = bary_matrix((p - (knots[cuts[i]] + half[i])) / half[i], u, bary)
     return AffineGrid(np.ascontiguousarray(nodes), np.array(half), u, bary, cumint,
                       weights, to_cheb, np.ascontiguousarray(interp),
                       np.array(starts, dtype=np.int64), np.concatenate(pts))

@@ -34,6 +34,7 @@ import numpy as np
 from copwalk.core.biped import P_LMAX, P_LMIN, TB_SIZE
 from copwalk.core.jit import kernel
 from copwalk.core.path import PT_SIZE
+from copwalk.core.zd_affine import bary_matrix
 from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_RX1, C_RX2, C_TQ0, C_TQ1, C_TQ2, C_UH0,
                                    C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, table_row)
 
@@ -68,13 +69,7 @@ def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary:
         raise ValueError(f"cheb_table_grid: an empty stretch [{a!r}, {b!r}]")
     half, mid = 0.5 * (b - a), 0.5 * (a + b)
     pts, pt_of_row = np.unique(s_points, return_inverse=True)
-    d = (pts - mid)[:, None] / half - u[None, :]
-    on = d == 0.0
-    d[on] = 1.0
-    c = bary[None, :] / d
-    c /= c.sum(axis=1, keepdims=True)
-    hit = on.any(axis=1)
-    c[hit] = on[hit].astype(float)
+    c = bary_matrix((pts - mid) / half, u, bary)
     return ChebTableGrid(np.ascontiguousarray(mid + half * u), np.ascontiguousarray(to_cheb), np.ascontiguousarray(c.T),
                          np.ascontiguousarray(pt_of_row.ravel(), dtype=np.int64),
                          np.ascontiguousarray(base, dtype=float))

@@ -8,7 +8,8 @@ closed loop that applies the correction; without it, it runs the uncorrected loo
 transition is the same: one simulation from the section through the impact to the next section).
 Each chain is run once after a warm-up chain of 10 bins (the kernels compiled, the problem cached),
 so the figures are the chains' own. Prints both times (wall and this process's CPU: on a loaded machine
-the CPU time is the steadier), their ratios and the machine's load average.
+the CPU time is the steadier), their ratios and the machine's load average. BLAS on one thread, as
+copwalk's command line runs it (copwalk.threads), unless a thread count is set.
 No asserts (issue 27's target: the reduced chain >= 100x faster). ``--reduced-only REPS``: the reduced chain
 alone, REPS times, each on a new map (every height new), its fastest and median CPU time (the steady figure
 on a machine shared with other runs; any tree's copwalk by PYTHONPATH). ``--python-groups``: the map's groups by
@@ -35,6 +36,9 @@ def main() -> None:
     ap.add_argument("--correction-full", default="bezier",
                     help="control.correction of the full-order chain (none until the closed loop applies it)")
     a = ap.parse_args()
+    from copwalk.threads import one_blas_thread
+
+    one_blas_thread()  # as copwalk's command line runs (copwalk.threads): BLAS's threads slowed law 2's setup 1.3x
     from copwalk.analysis.mfpt import build_chain
     from copwalk.config import load_config
 

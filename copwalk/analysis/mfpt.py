@@ -70,7 +70,9 @@ from copwalk.outcomes import Outcome
 from copwalk.problem import Problem
 
 MAX_RESOLVED = 1e12  # steps: escape rates below 1e-12 are below the eigenvector's accuracy
-CHUNK = 25  # bins per task (in lockstep too: 25 to 200 made no difference, benchmarks/bench_mfpt_lockstep.py)
+CHUNK = 25  # bins per task of the full-order chain (in lockstep: 25 to 200 made no difference, bench_mfpt_lockstep.py)
+# the reduced chain is one task: its cost is per height (a landing, a table) and the bins' shallow bisection levels
+# share heights, so one lockstep over every bin asks ~20 % fewer heights in 8x fewer calls (docs/robustness.md)
 SDOT_RANGE = (0.4, 1.8)  # default grid, in units of the cyclic sdot(0)
 _NO_PUSH = None
 CENSORED = (Outcome.COMPLETED, Outcome.MAX_TIME)  # Monte Carlo walks that did not fall
@@ -355,7 +357,8 @@ def build_chain(cfg: Config, map=builtins.map) -> MfptResult:
     edges = grid(cfg, problem, c0)
     centres = 0.5 * (edges[1:] + edges[:-1])
     n = len(centres)
-    tasks = [(cfg, np.arange(i, min(i + CHUNK, n)), centres[i : i + CHUNK]) for i in range(0, n, CHUNK)]
+    chunk = n if cfg.mfpt.model == "reduced" else CHUNK
+    tasks = [(cfg, np.arange(i, min(i + chunk, n)), centres[i : i + chunk]) for i in range(0, n, chunk)]
     rows = [None] * n
     for indices, out in map(_chunk_task, tasks):
         for i, r in zip(indices, out):

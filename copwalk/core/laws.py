@@ -281,21 +281,32 @@ def _chebyshev3(lp, o, n, s):
     sa = lp[o]
     sb = lp[o + 1]
     x = (2.0 * s - (sa + sb)) / (sb - sa)
-    out0 = _clenshaw(lp, o + SEG_HEAD, n, x)
-    out1 = _clenshaw(lp, o + SEG_HEAD + n, n, x)
-    out2 = _clenshaw(lp, o + SEG_HEAD + 2 * n, n, x)
-    return out0, out1, out2
+    return _clenshaw3(lp, o + SEG_HEAD, n, x)
 
 
 @kernel
-def _clenshaw(c, o, n, x):
-    b1 = 0.0 * c[o]
-    b2 = b1
+def _clenshaw3(c, o, n, x):
+    """Clenshaw's recurrence for the three series of n coefficients from c[o] on, side by side: each is a
+    chain of dependent operations, so one loop runs the three in the time of one (each series' arithmetic,
+    and so its value, is its own loop's)."""
+    p1 = 0.0 * c[o]
+    p2 = p1
+    q1 = p1
+    q2 = p1
+    r1 = p1
+    r2 = p1
+    two_x = 2.0 * x
     for k in range(n - 1, 0, -1):
-        b0 = 2.0 * x * b1 - b2 + c[o + k]
-        b2 = b1
-        b1 = b0
-    return x * b1 - b2 + c[o]
+        p0 = two_x * p1 - p2 + c[o + k]
+        q0 = two_x * q1 - q2 + c[o + n + k]
+        r0 = two_x * r1 - r2 + c[o + 2 * n + k]
+        p2 = p1
+        p1 = p0
+        q2 = q1
+        q1 = q0
+        r2 = r1
+        r1 = r0
+    return x * p1 - p2 + c[o], x * q1 - q2 + c[o + n], x * r1 - r2 + c[o + 2 * n]
 
 
 @kernel

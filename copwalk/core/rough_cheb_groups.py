@@ -5,7 +5,7 @@ group of a batch by the kernels the map's Python path calls, in its order: the h
 transitions from the section to it (:func:`copwalk.core.rough_groups.land`), the tail to s* and the
 corrected stretch by law 2's own entries (one step or the batch as RoughMap._segs takes them, the slip rule
 :func:`copwalk.core.rough_groups.slip_code` with a friction limit), the corrected table from Chebyshev nodes
-(:func:`copwalk.core.zd_cheb_table.cheb_table_into`) where its estimate is within the map's tolerance, else the
+(:func:`copwalk.core.zd_cheb_table.cheb_cols_into`, into one table a batch) where its estimate is within the map's tolerance, else the
 exact one (:func:`copwalk.core.zd_table.build_table`), as :class:`copwalk.problem.rough_cheb.ChebTable` decides.
 A group it does not finish (a failed landing root, a scuff on the corrected stretch) is left to the map
 (``done[g]`` 0); tests/problem/test_rough_cheb.py holds it to the Python path bit for bit.
@@ -20,9 +20,9 @@ import numpy as np
 from copwalk.core import status
 from copwalk.core.jit import kernel
 from copwalk.core.rough_groups import _NO, _YES, S_LMAX, S_LMIN, S_MU, fail_off_stretch, land, slip_code
-from copwalk.core.zd_cheb_table import cheb_table_into
+from copwalk.core.zd_cheb_table import cheb_cols_into
 from copwalk.core.zd_laws import _batch_monitor, _run_monitor
-from copwalk.core.zd_table import N_COLS, build_table
+from copwalk.core.zd_table import build_table
 
 
 @kernel
@@ -70,9 +70,10 @@ def _segs(ctx, table, coeffs, zeta, codes, idx, start):
 
 
 @kernel
-def _group(ctx, tag, grid, tol, corr_pts, h, idx, sec, sec_of, sdots, codes, zeta):
+def _group(ctx, tag, grid, tol, corr_pts, h, idx, sec, sec_of, sdots, codes, zeta, buf):
     """One height's transitions ``idx`` into ``codes`` and ``zeta``: (done, the corrected table's estimate:
-    -1 where none was made, inf where it was above ``tol`` and the exact table was used)."""
+    -1 where none was made, inf where it was above ``tol`` and the exact table was used); ``buf``: the batch's
+    table, the grid's base in every column but those the interpolation writes."""
     go, code, ratio, code2, on_corr, cc, tail, start = land(ctx, tag, h, idx, sec, sec_of, sdots, codes, zeta)
     if go == 0:
         return False, -1.0
@@ -85,8 +86,8 @@ def _group(ctx, tag, grid, tol, corr_pts, h, idx, sec, sec_of, sdots, codes, zet
         alive = alive or codes[i] == status.COMPLETED
     if not alive:  # none reaches the corrected stretch: its table is not needed
         return True, -1.0
-    table = np.empty((corr_pts.shape[0], N_COLS))
-    est = cheb_table_into(grid, ctx.pc, cc, ctx.cop, ctx.lp, table)
+    table = buf
+    est = cheb_cols_into(grid, ctx.pc, cc, table)
     if not est <= tol:
         table = build_table(ctx.pc, cc, ctx.cop, ctx.lp, corr_pts)
         est = np.inf
@@ -110,9 +111,11 @@ def cheb_groups(ctx, tag, grid, tol, corr_pts, batch, sec, out, ests):
     sdots = batch.sdots
     zeta = np.empty(sdots.shape[0])
     codes = out.codes
+    buf = grid.base.copy()  # once a batch: every group rewrites only the interpolated and held columns
     for g in range(batch.hs.shape[0]):
         idx = batch.order[batch.starts[g] : batch.starts[g + 1]]
-        ok, ests[g] = _group(ctx, tag, grid, tol, corr_pts, batch.hs[g], idx, sec, batch.sec_of, sdots, codes, zeta)
+        ok, ests[g] = _group(ctx, tag, grid, tol, corr_pts, batch.hs[g], idx, sec, batch.sec_of, sdots, codes, zeta,
+                             buf)
         out.done[g] = 1 if ok else 0
         if not ok:
             continue

@@ -36,13 +36,16 @@ from copwalk.core.jit import kernel
 from copwalk.core.path import PT_SIZE
 from copwalk.core.zd_affine import bary_matrix
 from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_RX1, C_RX2, C_TQ0, C_TQ1, C_TQ2, C_UH0,
-                                   C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, table_row)
+                                   C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, model_row)
 
 # the columns that depend on the path (interpolated); every other column is the base table's
 MODEL_COLS = np.array([C_D0, C_DL, C_A0, C_AL, C_G0, C_RX1, C_RX2] + list(range(C_TQ1, C_TQ1 + 5))
                       + list(range(C_TQ2, C_TQ2 + 5)) + list(range(C_TQ0, C_TQ0 + 5)), dtype=np.int64)
-# the estimate's positions of D0, Dl, A0, Al, G0 in MODEL_COLS
+# the estimate's positions of D0, Dl, A0, Al, G0 in MODEL_COLS (and in any grid's ``cols``)
 _I_D0, _I_DL, _I_A0, _I_AL, _I_G0 = 0, 1, 2, 3, 4
+# the model columns a run of the zero dynamics reads, recorded or not, but for the torques (the rough-ground
+# map's, which holds no actuator limit): a grid on these leaves the torques NaN, at a third of the cost
+RUN_COLS = MODEL_COLS[:7].copy()
 _HELD = np.array([C_UH1, C_UH0, C_UT1, C_UT0], dtype=np.int64)
 ALIAS = 4.0  # the truncation error's factor on the coefficients' tail
 N_NODES = 24  # nodes of the stretch (the model columns' tails ~1e-15 relative on the chain's footholds)
@@ -55,14 +58,22 @@ class ChebTableGrid(NamedTuple):
     to_cheb: np.ndarray  # (n, n) values at the nodes -> Chebyshev coefficients
     interp: np.ndarray  # (n, m) values at the nodes -> values at the m distinct points (its transpose)
     pt_of_row: np.ndarray  # (rows,) int64: each table row's distinct point
-    base: np.ndarray  # (rows, N_COLS) the path-independent columns (the rest are overwritten)
+    base: np.ndarray  # (rows, N_COLS) the path-independent columns (the rest overwritten, or NaN: not in cols)
+    cols: np.ndarray  # int64: the model columns interpolated (MODEL_COLS or its first ones, RUN_COLS)
 
 
 def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary: np.ndarray,
-                    to_cheb: np.ndarray) -> ChebTableGrid:
+                    to_cheb: np.ndarray, cols: np.ndarray = MODEL_COLS) -> ChebTableGrid:
     """The :class:`ChebTableGrid` of the table points ``s_points`` (build_table's, ascending) on their span,
-    from a table ``base`` at those points on any path (its path-independent columns are kept) and the
-    n-node operator's ``u``, ``bary``, ``to_cheb`` (copwalk.core.zd_affine.cheb_operator)."""
+    from a table ``base`` at those points on any path (its path-independent columns are kept), the
+    n-node operator's ``u``, ``bary``, ``to_cheb`` (copwalk.core.zd_affine.cheb_operator) and the model
+    columns to interpolate, ``cols`` (MODEL_COLS's first k, k >= 5: the held columns need D0 .. G0; the
+    others NaN)."""
+    cols = np.ascontiguousarray(cols, dtype=np.int64)
+    if not (5 <= cols.shape[0] <= MODEL_COLS.shape[0] and np.array_equal(cols, MODEL_COLS[: cols.shape[0]])):
+        raise ValueError(f"cheb_table_grid: cols must be MODEL_COLS's first k >= 5 columns, not {cols.tolist()}")
+    base = np.array(base, dtype=float)
+    base[:, MODEL_COLS[cols.shape[0]:]] = np.nan
     s_points = np.asarray(s_points, float)
     a, b = float(s_points[0]), float(s_points[-1])
     if not b > a:
@@ -71,8 +82,7 @@ def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary:
     pts, pt_of_row = np.unique(s_points, return_inverse=True)
     c = bary_matrix((pts - mid) / half, u, bary)
     return ChebTableGrid(np.ascontiguousarray(mid + half * u), np.ascontiguousarray(to_cheb), np.ascontiguousarray(c.T),
-                         np.ascontiguousarray(pt_of_row.ravel(), dtype=np.int64),
-                         np.ascontiguousarray(base, dtype=float))
+                         np.ascontiguousarray(pt_of_row.ravel(), dtype=np.int64), np.ascontiguousarray(base), cols)
 
 
 @kernel
@@ -90,19 +100,32 @@ def _held_error(row, e, l, c1, c0, out):
 
 
 @kernel
-def cheb_table_into(grid, p, coeffs, cop, lp, table):
-    """The table of the path ``coeffs`` at ``grid``'s points into ``table`` (rows, N_COLS) from its rows at the
-    grid's nodes; returns the estimate of its largest relative error (the module's docstring)."""
+def cheb_table_into(grid, p, coeffs, table):
+    """The table of the path ``coeffs`` at ``grid``'s points into ``table`` (rows, N_COLS): the base's rows, then
+    :func:`cheb_cols_into`; returns its estimate."""
+    flat = table.ravel()  # (flat loops: a row assignment compiles numba's shape-mismatch message)
+    src = grid.base.ravel()
+    for k in range(flat.shape[0]):
+        flat[k] = src[k]
+    return cheb_cols_into(grid, p, coeffs, table)
+
+
+@kernel
+def cheb_cols_into(grid, p, coeffs, table):
+    """The interpolated columns (``grid.cols``) and the held ones of the path ``coeffs`` into ``table``, whose
+    other columns are the grid's base already (a batch copies it once), from the rows at the grid's nodes;
+    returns the estimate of its largest relative error (the module's docstring)."""
     n = grid.nodes.shape[0]
-    nc = MODEL_COLS.shape[0]
+    cols = grid.cols
+    nc = cols.shape[0]
     vals = np.empty((n, nc))
     row = np.empty(N_COLS)
     pt = np.empty(PT_SIZE)
     w = np.empty(TB_SIZE + 12)
     for k in range(n):
-        table_row(p, coeffs, cop, lp, grid.nodes[k], 0, pt, w, row)
+        model_row(p, coeffs, grid.nodes[k], pt, w, row)
         for j in range(nc):
-            vals[k, j] = row[MODEL_COLS[j]]
+            vals[k, j] = row[cols[j]]
     eps = np.finfo(np.float64).eps
     err = np.empty(nc)
     worst = 0.0
@@ -135,7 +158,7 @@ def cheb_table_into(grid, p, coeffs, cop, lp, table):
     e2 = np.empty(2)
     for i in range(m):
         for j in range(nc):
-            row[MODEL_COLS[j]] = at[j, i]
+            row[cols[j]] = at[j, i]
         row[C_GL] = grid.base[0, C_GL]
         _held_cop(row, C_UH1, C_UH0, l_heel)
         _held_cop(row, C_UT1, C_UT0, l_toe)
@@ -151,16 +174,10 @@ def cheb_table_into(grid, p, coeffs, cop, lp, table):
     for c in range(4):
         if big[c] > 0.0:
             worst = max(worst, big[c] / top[c] if top[c] > 0.0 else np.inf)
-    # the table: the base's rows, the model and held columns at each row's point (flat loops: a row
-    # assignment compiles numba's shape-mismatch message)
-    flat = table.ravel()
-    src = grid.base.ravel()
-    for k in range(flat.shape[0]):
-        flat[k] = src[k]
     for r in range(table.shape[0]):
         i = grid.pt_of_row[r]
         for j in range(nc):
-            table[r, MODEL_COLS[j]] = at[j, i]
+            table[r, cols[j]] = at[j, i]
         for c in range(4):
             table[r, _HELD[c]] = held[c, i]
     return worst

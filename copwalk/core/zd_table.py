@@ -74,6 +74,25 @@ _kernel = nrt_free_jit
 def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     """One row of the table at s into ``row`` (``side`` picks the limit of l^d at a jump);
     ``pt`` (PT_SIZE) and ``w`` (TB_SIZE + 12) are scratch."""
+    model_row(p, coeffs, s, pt, w, row)
+    row[C_S] = s
+    row[C_LD] = cop_at(cop, s, side)[0]
+    sc, dsc, _ = target_speed(lp, s)
+    row[C_SC] = sc
+    row[C_DSC] = dsc
+    row[C_PHASE] = PHASE_FLAT
+    if in_toe_roll(p, s, side):  # the foot rotating about its toe: the moment balance there, l^d = l_max
+        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, side, w, TB_SIZE)
+        toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
+    _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
+    _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
+
+
+@inline_kernel
+def model_row(p, coeffs, s, pt, w, row):
+    """The path's model columns at s into ``row`` (D0 .. G0, GL, R_x's and the torques': what depends on the
+    robot and the path, not on l^d, the law or the sub-phase); ``w`` is left holding the model's terms at
+    rest (toe_row_into's input). :func:`table_row` is this and the rest of the row."""
     m = p[P_MASS]
     g = p[P_G]
     path_into(coeffs, s, pt, 0)
@@ -113,8 +132,6 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
         row[C_TQ2 + i] -= w[TB_H + i]
     g0 = w[TB_H + 4]
     gl = m * g
-    row[C_S] = s
-    row[C_LD] = cop_at(cop, s, side)[0]
     row[C_D0] = d0
     row[C_DL] = dl
     row[C_A0] = a0 - g0
@@ -123,15 +140,6 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     row[C_GL] = gl
     row[C_RX1] = m * rx1
     row[C_RX2] = m * rx2
-    sc, dsc, _ = target_speed(lp, s)
-    row[C_SC] = sc
-    row[C_DSC] = dsc
-    row[C_PHASE] = PHASE_FLAT
-    if in_toe_roll(p, s, side):  # the foot rotating about its toe: the moment balance there, l^d = l_max
-        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, side, w, TB_SIZE)
-        toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
-    _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
-    _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
 
 
 _TOE_COLS = (C_LD, C_D0, C_DL, C_A0, C_AL, C_G0, C_GL, C_RX1, C_RX2, C_TQ1, C_TQ2, C_PHASE)

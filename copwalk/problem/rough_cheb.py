@@ -41,13 +41,14 @@ class ChebTable:
         base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts) if base is None else base
         return cls(rm, base=base) if cls.holds(base) else None
 
-    def __init__(self, rm, n_nodes: int = zc.N_NODES, base: np.ndarray | None = None):
+    def __init__(self, rm, n_nodes: int = zc.N_NODES, base: np.ndarray | None = None, cols: np.ndarray = zc.RUN_COLS):
         self.rm = rm
         base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts) if base is None else base
         if not self.holds(base):
             raise ValueError("the interpolated table needs a stretch without toe-roll rows")
         op = _operator(int(n_nodes))
-        self.grid = zc.cheb_table_grid(rm.corr_pts, base, op.u, op.bary, op.to_cheb)
+        # the map's runs read no torque (it holds no actuator limit): RUN_COLS, the torques NaN
+        self.grid = zc.cheb_table_grid(rm.corr_pts, base, op.u, op.bary, op.to_cheb, cols)
         self.worst = 0.0
         self.exact = 0
 
@@ -55,7 +56,7 @@ class ChebTable:
         """(the interpolated table of the path ``coeffs``, its error estimate)."""
         rm = self.rm
         out = np.empty(self.grid.base.shape)
-        est = zc.cheb_table_into(self.grid, rm.p, np.ascontiguousarray(coeffs), rm.cop, rm.lp, out)
+        est = zc.cheb_table_into(self.grid, rm.p, np.ascontiguousarray(coeffs), out)
         return out, float(est)
 
     def table(self, coeffs: np.ndarray) -> np.ndarray | None:

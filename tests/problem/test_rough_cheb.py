@@ -42,16 +42,26 @@ def _corrected(rm, h):
 
 
 @pytest.mark.parametrize("n_nodes", [24, 14])
-def test_the_estimate_bounds_every_columns_error(maps, n_nodes):
+@pytest.mark.parametrize("cols", ["all", "run"])
+def test_the_estimate_bounds_every_columns_error(maps, n_nodes, cols):
     """Every column of the interpolated table within the estimate of the exact one (relative to the column's
-    largest value), on 24 nodes (the map's: the estimates below the map's tolerance) and on 14 (above it)."""
+    largest value), on 24 nodes (the map's: the estimates below the map's tolerance) and on 14 (above it);
+    with every model column interpolated, or the map's (RUN_COLS: the torques NaN, the rest as with all)."""
     _, _, rm, _ = maps
-    ct = ChebTable(rm, n_nodes)
+    ct = ChebTable(rm, n_nodes, cols=zc.MODEL_COLS if cols == "all" else zc.RUN_COLS)
+    torques = np.setdiff1d(zc.MODEL_COLS, zc.RUN_COLS)
+    assert torques.size == 15 and zt.C_TQ1 in torques and zt.C_RX1 not in torques
+    full = ChebTable(rm, n_nodes, cols=zc.MODEL_COLS)
     for h in HEIGHTS:
         cc = _corrected(rm, h)
         exact = rm._build(cc, rm.corr_knots, rm.corr_pts)
         table, est = ct.estimate(cc)
         assert np.array_equal(table[:, EXACT_COLS], exact[:, EXACT_COLS])
+        if cols == "run":
+            assert np.all(np.isnan(table[:, torques]))
+            kept = np.setdiff1d(np.arange(zt.N_COLS), torques)
+            assert np.array_equal(table[:, kept], full.estimate(cc)[0][:, kept])
+            table[:, torques] = exact[:, torques]
         err = np.abs(table - exact).max(axis=0) / np.abs(exact).max(axis=0).clip(1e-300)
         assert err.max() <= est, (h, n_nodes, err.max(), est, int(err.argmax()))
         if n_nodes == 24:
@@ -170,3 +180,12 @@ def test_law2s_compiled_groups_are_the_python_path(sets, scuff_s, n_nodes, neede
     else:
         assert 0 < fast.exact <= slow.exact and fast.worst == slow.worst == 0.0
     assert rough.RoughMap(maps[0].problem, section=maps[0].s_c + 0.1)._ctx is None
+
+
+def test_the_interpolated_columns_are_a_prefix_of_the_model_columns(maps):
+    """The held columns need D0 .. G0 (the estimate's positions): any other choice of columns is refused."""
+    _, _, rm, _ = maps
+    for bad in (zc.MODEL_COLS[:4], zc.MODEL_COLS[1:8], zc.MODEL_COLS[::-1], np.array([zt.C_S, zt.C_LD, 2, 3, 4])):
+        with pytest.raises(ValueError, match="first k >= 5"):
+            ChebTable(rm, cols=bad)
+    assert np.array_equal(ChebTable(rm).grid.cols, zc.RUN_COLS)

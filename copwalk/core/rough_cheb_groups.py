@@ -20,7 +20,7 @@ import numpy as np
 from copwalk.core import status
 from copwalk.core.jit import kernel
 from copwalk.core.rough_groups import _NO, _YES, S_LMAX, S_LMIN, S_MU, fail_off_stretch, land, slip_code
-from copwalk.core.zd_cheb_table import cheb_cols_into
+from copwalk.core.zd_cheb_table import ChebRows, cheb_cols_into
 from copwalk.core.zd_laws import _batch_monitor, _run_monitor
 from copwalk.core.zd_table import build_table
 
@@ -70,10 +70,11 @@ def _segs(ctx, table, coeffs, zeta, codes, idx, start):
 
 
 @kernel
-def _group(ctx, tag, grid, tol, corr_pts, h, idx, sec, sec_of, sdots, codes, zeta, buf):
+def _group(ctx, tag, grid, tol, corr_pts, h, idx, sec, sec_of, sdots, codes, zeta, buf, rows):
     """One height's transitions ``idx`` into ``codes`` and ``zeta``: (done, the corrected table's estimate:
     -1 where none was made, inf where it was above ``tol`` and the exact table was used); ``buf``: the batch's
-    table, the grid's base in every column but those the interpolation writes."""
+    table, the grid's base in every column but those the interpolation writes, ``rows``: the batch's ChebRows
+    (its node values rewritten with the table's: the step's rows between table points)."""
     go, code, ratio, code2, on_corr, cc, tail, start = land(ctx, tag, h, idx, sec, sec_of, sdots, codes, zeta)
     if go == 0:
         return False, -1.0
@@ -86,16 +87,16 @@ def _group(ctx, tag, grid, tol, corr_pts, h, idx, sec, sec_of, sdots, codes, zet
         alive = alive or codes[i] == status.COMPLETED
     if not alive:  # none reaches the corrected stretch: its table is not needed
         return True, -1.0
-    table = buf
-    est = cheb_cols_into(grid, ctx.pc, cc, table)
-    if not est <= tol:
-        table = build_table(ctx.pc, cc, ctx.cop, ctx.lp, corr_pts)
-        est = np.inf
+    est = cheb_cols_into(grid, ctx.pc, cc, buf, rows.vals)
     for i in idx:
         if codes[i] == status.COMPLETED:
             sd_plus = ratio * math.sqrt(2.0 * zeta[i])
             zeta[i] = 0.5 * sd_plus * sd_plus
-    _segs(ctx, table, cc, zeta, codes, idx, True)
+    if est <= tol:
+        _segs(ctx, buf, rows, zeta, codes, idx, True)
+    else:
+        _segs(ctx, build_table(ctx.pc, cc, ctx.cop, ctx.lp, corr_pts), cc, zeta, codes, idx, True)
+        est = np.inf
     if code2 != status.COMPLETED:
         for i in idx:
             if codes[i] == status.COMPLETED:
@@ -112,10 +113,11 @@ def cheb_groups(ctx, tag, grid, tol, corr_pts, batch, sec, out, ests):
     zeta = np.empty(sdots.shape[0])
     codes = out.codes
     buf = grid.base.copy()  # once a batch: every group rewrites only the interpolated and held columns
+    rows = ChebRows(grid.u, grid.bary, grid.span, np.empty((grid.nodes.shape[0], grid.cols.shape[0])), grid.cols)
     for g in range(batch.hs.shape[0]):
         idx = batch.order[batch.starts[g] : batch.starts[g + 1]]
         ok, ests[g] = _group(ctx, tag, grid, tol, corr_pts, batch.hs[g], idx, sec, batch.sec_of, sdots, codes, zeta,
-                             buf)
+                             buf, rows)
         out.done[g] = 1 if ok else 0
         if not ok:
             continue

@@ -31,12 +31,20 @@ from typing import NamedTuple
 
 import numpy as np
 
-from copwalk.core.biped import P_LMAX, P_LMIN, TB_SIZE
+from numba import types
+from numba.core.errors import TypingError
+from numba.extending import overload
+
+from copwalk.core.biped import P_G, P_LMAX, P_LMIN, P_MASS, TB_SIZE
+from copwalk.core.cop import cop_at
 from copwalk.core.jit import kernel
+from copwalk.core.laws import target_speed
 from copwalk.core.path import PT_SIZE
+from copwalk.core.toe import PHASE_FLAT
 from copwalk.core.zd_affine import bary_matrix
-from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_RX1, C_RX2, C_TQ0, C_TQ1, C_TQ2, C_UH0,
-                                   C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, model_row)
+from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_DSC, C_G0, C_GL, C_LD, C_PHASE, C_RX1, C_RX2, C_S, C_SC,
+                                   C_TQ0, C_TQ1, C_TQ2, C_UH0, C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, model_row,
+                                   table_row)
 
 # the columns that depend on the path (interpolated); every other column is the base table's
 MODEL_COLS = np.array([C_D0, C_DL, C_A0, C_AL, C_G0, C_RX1, C_RX2] + list(range(C_TQ1, C_TQ1 + 5))
@@ -60,6 +68,21 @@ class ChebTableGrid(NamedTuple):
     pt_of_row: np.ndarray  # (rows,) int64: each table row's distinct point
     base: np.ndarray  # (rows, N_COLS) the path-independent columns (the rest overwritten, or NaN: not in cols)
     cols: np.ndarray  # int64: the model columns interpolated (MODEL_COLS or its first ones, RUN_COLS)
+    u: np.ndarray  # (n,) the nodes on [-1, 1]
+    bary: np.ndarray  # (n,) their barycentric weights
+    span: np.ndarray  # (2,) the stretch's middle and half-length: s = mid + half u
+
+
+class ChebRows(NamedTuple):
+    """A path's rows anywhere on a stretch from its model columns at the Chebyshev nodes (:func:`cheb_row`): what a
+    step on an interpolated table is given in place of the path's coefficients, so that the rows it computes
+    between table points (law 2's switches of branch) come from the same interpolant as the table's own."""
+
+    u: np.ndarray
+    bary: np.ndarray
+    span: np.ndarray
+    vals: np.ndarray  # (n, len(cols)) the model columns at the nodes (cheb_cols_into's)
+    cols: np.ndarray  # int64
 
 
 def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary: np.ndarray,
@@ -74,6 +97,8 @@ def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary:
         raise ValueError(f"cheb_table_grid: cols must be MODEL_COLS's first k >= 5 columns, not {cols.tolist()}")
     base = np.array(base, dtype=float)
     base[:, MODEL_COLS[cols.shape[0]:]] = np.nan
+    if u.shape[0] > TB_SIZE + 12:  # cheb_row's weights live in a step's model scratch
+        raise ValueError(f"cheb_table_grid: at most {TB_SIZE + 12} nodes, not {u.shape[0]}")
     s_points = np.asarray(s_points, float)
     a, b = float(s_points[0]), float(s_points[-1])
     if not b > a:
@@ -82,7 +107,14 @@ def cheb_table_grid(s_points: np.ndarray, base: np.ndarray, u: np.ndarray, bary:
     pts, pt_of_row = np.unique(s_points, return_inverse=True)
     c = bary_matrix((pts - mid) / half, u, bary)
     return ChebTableGrid(np.ascontiguousarray(mid + half * u), np.ascontiguousarray(to_cheb), np.ascontiguousarray(c.T),
-                         np.ascontiguousarray(pt_of_row.ravel(), dtype=np.int64), np.ascontiguousarray(base), cols)
+                         np.ascontiguousarray(pt_of_row.ravel(), dtype=np.int64), np.ascontiguousarray(base), cols,
+                         np.ascontiguousarray(u, dtype=float), np.ascontiguousarray(bary, dtype=float),
+                         np.array([mid, half]))
+
+
+def rows_of(grid: ChebTableGrid, vals: np.ndarray) -> ChebRows:
+    """The :class:`ChebRows` of ``grid`` for the model columns ``vals`` at its nodes (cheb_cols_into's)."""
+    return ChebRows(grid.u, grid.bary, grid.span, vals, grid.cols)
 
 
 @kernel
@@ -100,25 +132,25 @@ def _held_error(row, e, l, c1, c0, out):
 
 
 @kernel
-def cheb_table_into(grid, p, coeffs, table):
+def cheb_table_into(grid, p, coeffs, table, vals):
     """The table of the path ``coeffs`` at ``grid``'s points into ``table`` (rows, N_COLS): the base's rows, then
     :func:`cheb_cols_into`; returns its estimate."""
     flat = table.ravel()  # (flat loops: a row assignment compiles numba's shape-mismatch message)
     src = grid.base.ravel()
     for k in range(flat.shape[0]):
         flat[k] = src[k]
-    return cheb_cols_into(grid, p, coeffs, table)
+    return cheb_cols_into(grid, p, coeffs, table, vals)
 
 
 @kernel
-def cheb_cols_into(grid, p, coeffs, table):
+def cheb_cols_into(grid, p, coeffs, table, vals):
     """The interpolated columns (``grid.cols``) and the held ones of the path ``coeffs`` into ``table``, whose
-    other columns are the grid's base already (a batch copies it once), from the rows at the grid's nodes;
-    returns the estimate of its largest relative error (the module's docstring)."""
+    other columns are the grid's base already (a batch copies it once), from the rows at the grid's nodes (their
+    model columns into ``vals``, (n, len(cols)): :func:`rows_of`); returns the estimate of its largest relative
+    error (the module's docstring)."""
     n = grid.nodes.shape[0]
     cols = grid.cols
     nc = cols.shape[0]
-    vals = np.empty((n, nc))
     row = np.empty(N_COLS)
     pt = np.empty(PT_SIZE)
     w = np.empty(TB_SIZE + 12)
@@ -181,3 +213,82 @@ def cheb_cols_into(grid, p, coeffs, table):
         for c in range(4):
             table[r, _HELD[c]] = held[c, i]
     return worst
+
+
+@kernel
+def cheb_row(p, rows, cop, lp, s, side, pt, w, row):
+    """:func:`copwalk.core.zd_table.table_row` at s with the model columns from the interpolant ``rows``
+    (:class:`ChebRows`; the columns it does not hold NaN), the others as table_row computes them: a stretch
+    without toe roll (ChebTable refuses one). ``w``: table_row's scratch (TB_SIZE + 12 >= the nodes), the
+    barycentric weights at s; ``pt`` unused. Allocates nothing (a step's kernels count no references)."""
+    x = (s - rows.span[0]) / rows.span[1]
+    n = rows.u.shape[0]
+    c = w
+    hit = -1
+    tot = 0.0
+    for k in range(n):
+        d = x - rows.u[k]
+        if d == 0.0:
+            hit = k
+            break
+        c[k] = rows.bary[k] / d
+        tot += c[k]
+    for j in range(N_COLS):
+        row[j] = np.nan
+    cols = rows.cols
+    for j in range(cols.shape[0]):
+        if hit >= 0:
+            row[cols[j]] = rows.vals[hit, j]
+            continue
+        v = 0.0
+        for k in range(n):
+            v += rows.vals[k, j] * c[k]
+        row[cols[j]] = v / tot
+    row[C_GL] = p[P_MASS] * p[P_G]
+    row[C_S] = s
+    row[C_LD] = cop_at(cop, s, side)[0]
+    sc, dsc, _ = target_speed(lp, s)
+    row[C_SC] = sc
+    row[C_DSC] = dsc
+    row[C_PHASE] = PHASE_FLAT
+    _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
+    _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
+
+
+def row_at(p, coeffs, cop, lp, s, side, pt, w, row):
+    """A row at s for a step between its table's points: :func:`copwalk.core.zd_table.table_row` of the path
+    ``coeffs`` (its polynomial coefficients), or :func:`cheb_row` of an interpolated table's :class:`ChebRows`;
+    chosen by type when a step is compiled (anything else is a typing error)."""
+    if isinstance(coeffs, ChebRows):
+        return cheb_row(p, coeffs, cop, lp, s, side, pt, w, row)
+    return table_row(p, coeffs, cop, lp, s, side, pt, w, row)
+
+
+def path_scratch(coeffs):
+    """The path point's scratch (PT_SIZE) of a step given ``coeffs`` (row_at's): the path's dtype, or float."""
+    return np.empty(PT_SIZE, dtype=float if isinstance(coeffs, ChebRows) else coeffs.dtype)
+
+
+_OVERLOAD_FLAGS = {"error_model": "numpy"}  # the kernels' flags (copwalk.core.jit)
+
+
+def _is_rows(coeffs) -> bool:
+    return isinstance(coeffs, types.BaseNamedTuple) and coeffs.instance_class is ChebRows
+
+
+@overload(row_at, inline="always", jit_options=_OVERLOAD_FLAGS)
+def _ol_row_at(p, coeffs, cop, lp, s, side, pt, w, row):
+    if _is_rows(coeffs):
+        return lambda p, coeffs, cop, lp, s, side, pt, w, row: cheb_row(p, coeffs, cop, lp, s, side, pt, w, row)
+    if isinstance(coeffs, types.Array) and coeffs.ndim == 2:
+        return lambda p, coeffs, cop, lp, s, side, pt, w, row: table_row(p, coeffs, cop, lp, s, side, pt, w, row)
+    raise TypingError(f"row_at: a path's coefficients (2-d array) or ChebRows, not {coeffs}")
+
+
+@overload(path_scratch, inline="always", jit_options=_OVERLOAD_FLAGS)
+def _ol_path_scratch(coeffs):
+    if _is_rows(coeffs):
+        return lambda coeffs: np.empty(PT_SIZE)
+    if isinstance(coeffs, types.Array) and coeffs.ndim == 2:
+        return lambda coeffs: np.empty(PT_SIZE, dtype=coeffs.dtype)
+    raise TypingError(f"path_scratch: a path's coefficients (2-d array) or ChebRows, not {coeffs}")

@@ -23,7 +23,8 @@ from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min, quad
 from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
                                    C_PHASE, _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
-                                   phased, table_row, tracks_cop)
+                                   phased, tracks_cop)
+from copwalk.core.zd_cheb_table import path_scratch, row_at
 
 
 # columns of a recorded step (one row per table point)
@@ -61,7 +62,7 @@ def _rz_refined(rz_min, u_min, samples_min, s_a, h, z, zb, k0, k3, lp, law, l_mi
     vertex. ``samples_min``: the smallest of the three samples."""
     if rz_min >= RZ_SAFE * mg or not 0.0 < u_min < 1.0:
         return rz_min
-    table_row(p, coeffs, cop, lp, s_a + u_min * h, RIGHT, pt, w, row[0])
+    row_at(p, coeffs, cop, lp, s_a + u_min * h, RIGHT, pt, w, row[0])
     zv = hermite(z, zb, k0, k3, h, u_min)
     return min(samples_min, _sddot(row, ROW0, zv, lp, law, l_min, l_max, mode)[2].real)
 
@@ -131,7 +132,7 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
         if not (a < c < b):
             c = 0.5 * (a + b)
         width = b - a
-        table_row(p, coeffs, cop, lp, sa + c * h, RIGHT, pt, w, row[0])
+        row_at(p, coeffs, cop, lp, sa + c * h, RIGHT, pt, w, row[0])
         zc = hermite(zeta, zb, k0, k3, h, c)
         fc = _row_value(row, ROW0, zc, _speed(zc, law), lp, law, l_min, l_max, mode)[3]
         dc = _heel_minus_toe(row, ROW0, zc, lp, law, l_min, l_max)
@@ -157,13 +158,13 @@ def _switch_point(R, zeta, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeff
 def _sub_rows(R, s_a, s_b, table, rb, p, coeffs, cop, lp, pt, w):
     """Rows of a sub-step [s_a, s_b] into R (its end from the table row ``rb`` when it is the
     interval's own end, rb < 0 otherwise)."""
-    table_row(p, coeffs, cop, lp, s_a, RIGHT, pt, w, R[0])
-    table_row(p, coeffs, cop, lp, 0.5 * (s_a + s_b), RIGHT, pt, w, R[1])
+    row_at(p, coeffs, cop, lp, s_a, RIGHT, pt, w, R[0])
+    row_at(p, coeffs, cop, lp, 0.5 * (s_a + s_b), RIGHT, pt, w, R[1])
     if rb >= 0:
         for c in range(N_COLS):
             R[2, c] = table[rb, c]
     else:
-        table_row(p, coeffs, cop, lp, s_b, RIGHT, pt, w, R[2])
+        row_at(p, coeffs, cop, lp, s_b, RIGHT, pt, w, R[2])
 
 
 @_kernel
@@ -172,8 +173,8 @@ def _sub_rows_at(R, s_a, s_b, src, at_b, p, coeffs, cop, lp, pt, w):
     if not at_b:
         _sub_rows(R, s_a, s_b, src, NO_ROW, p, coeffs, cop, lp, pt, w)
         return
-    table_row(p, coeffs, cop, lp, s_a, RIGHT, pt, w, R[0])
-    table_row(p, coeffs, cop, lp, 0.5 * (s_a + s_b), RIGHT, pt, w, R[1])
+    row_at(p, coeffs, cop, lp, s_a, RIGHT, pt, w, R[0])
+    row_at(p, coeffs, cop, lp, 0.5 * (s_a + s_b), RIGHT, pt, w, R[1])
     for c in range(N_COLS):
         R[2, c] = src[0, c]
 
@@ -229,7 +230,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
             s_star, at_b = _switch_point(R, z, zb, zm, k0, k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt,
                                          w)
             if s_star - s_cur <= SWITCH_STOL:  # the switch is at the start: change branch, integrate nothing
-                table_row(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
+                row_at(p, coeffs, cop, lp, s_cur, RIGHT, pt, w, R[0])
                 mode = _after_switch(R, z, lp, law, l_min, l_max, mode, s_cur, s_b, p, coeffs, cop, row, pt, w)
                 _sub_rows(R, s_cur, s_end, table, ra + 2 if s_end == s_b else -1, p, coeffs, cop, lp, pt, w)
                 continue
@@ -268,7 +269,7 @@ def _interval(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row
         elif has_branches(law):
             mode = nat_b
         s_end = s_b
-        table_row(p, coeffs, cop, lp, 0.5 * (s_cur + s_end), RIGHT, pt, w, R[1])
+        row_at(p, coeffs, cop, lp, 0.5 * (s_cur + s_end), RIGHT, pt, w, R[1])
         for c in range(N_COLS):
             R[2, c] = table[ra + 2, c]
     return status.NOT_FINITE, s_cur, z, zeta_mid, dt, rz_min, s_rz, mode, zt, zt_mid, drz_min
@@ -280,7 +281,7 @@ def _after_switch(R, z, lp, law, l_min, l_max, mode, s_star, s_b, p, coeffs, cop
     (the branches' fields agree at the switch, so zeta there is z + probe x the old branch's slope)."""
     slope = _sddot(R, ROW0, z, lp, law, l_min, l_max, mode)[0]
     probe = min(SWITCH_PROBE, 0.5 * (s_b - s_star))
-    table_row(p, coeffs, cop, lp, s_star + probe, RIGHT, pt, w, row[0])
+    row_at(p, coeffs, cop, lp, s_star + probe, RIGHT, pt, w, row[0])
     zp = z + probe * slope
     return _row_value(row, ROW0, zp, _speed(zp, law), lp, law, l_min, l_max, NATURAL)[2]
 
@@ -378,7 +379,7 @@ def _scratch(table, p, coeffs, wide):
     """The step's work arrays: rows of a sub-step (3) and of a probe (1), the path point and the model's
     terms behind a row, the recorded stage values."""
     return (np.empty((3, N_COLS), dtype=table.dtype), np.empty((1, N_COLS), dtype=table.dtype),
-            np.empty(PT_SIZE, dtype=coeffs.dtype), np.empty(TB_SIZE + 12, dtype=p.dtype), np.full(3, wide),
+            path_scratch(coeffs), np.empty(TB_SIZE + 12, dtype=p.dtype), np.full(3, wide),
             np.full(3, wide))
 
 

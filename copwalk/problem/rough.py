@@ -287,22 +287,25 @@ class RoughMap:
             return Landing(code, s_star, rows, tail, math.nan, 0, math.nan, empty, self.coeffs, None)
         if code2 == status.FELL_BACK:
             return Landing(status.COMPLETED, s_star, rows, tail, ratio, status.FELL_BACK, 0.0, empty, self.coeffs, None)
-        corr, record = self.zd_corrected(cc, s_end2)
+        corr, record, path = self.zd_corrected(cc, s_end2)
         mid = self._upto(self.mid_knots, self.coeffs, s_end2) if s_end2 > self.s_c else None
-        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid, record)
+        return Landing(status.COMPLETED, s_star, rows, tail, ratio, code2, s_end2, corr, cc, mid, record, path)
 
-    def zd_corrected(self, cc: np.ndarray, s_end: float) -> tuple[np.ndarray, np.ndarray | None]:
+    def zd_corrected(self, cc: np.ndarray, s_end: float) -> tuple[np.ndarray, np.ndarray | None, object]:
         """The corrected path ``cc``'s zero dynamics over [0, min(s_c, s_end)] (s_end < s_c: a scuff on the
         corrected stretch), the one per-height computation whatever sdot: (an empty table, law 1's closed-form
-        record) where :attr:`affine` holds exactly there, else (the table on the problem's grid, None)."""
+        record, None) where :attr:`affine` holds exactly there, else (the table on the problem's grid, None, the
+        interpolated table's ChebRows for a step's rows between its points, or None: the path's own)."""
         if self.affine is not None:
             record = self.affine.record(cc, s_end)
             if record[za.H_OK]:
-                return np.zeros((0, zt.N_COLS)), record
+                return np.zeros((0, zt.N_COLS)), record, None
         if s_end >= self.s_c:
-            table = None if self.cheb is None else self.cheb.table(cc)
-            return (self._build(cc, self.corr_knots, self.corr_pts) if table is None else table), None
-        return self._table(cc, 0.0, s_end)[1], None
+            got = None if self.cheb is None else self.cheb.table(cc)
+            if got is not None:
+                return got[0], None, got[1]
+            return self._build(cc, self.corr_knots, self.corr_pts), None, None
+        return self._table(cc, 0.0, s_end)[1], None, None
 
     # ---- the map ------------------------------------------------------------------------------------
     def _slip(self, rec, code, start) -> int:
@@ -420,7 +423,7 @@ class RoughMap:
                 sd_plus = L.ratio * math.sqrt(2.0 * zeta[i])
                 zeta[i] = 0.5 * sd_plus * sd_plus
             if L.affine is None:
-                self._segs(L.corr, L.corr_coeffs, zeta, codes, True, alive)
+                self._segs(L.corr, L.corr_step_path, zeta, codes, True, alive)
             else:
                 for i in alive:
                     codes[i], zeta[i] = self.affine.seg(L.affine, zeta[i])

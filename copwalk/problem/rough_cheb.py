@@ -52,21 +52,24 @@ class ChebTable:
         self.worst = 0.0
         self.exact = 0
 
-    def estimate(self, coeffs: np.ndarray) -> tuple[np.ndarray, float]:
-        """(the interpolated table of the path ``coeffs``, its error estimate)."""
+    def estimate(self, coeffs: np.ndarray) -> tuple[np.ndarray, float, zc.ChebRows]:
+        """(the interpolated table of the path ``coeffs``, its error estimate, its rows anywhere on the stretch:
+        what a step on the table is given in place of ``coeffs``)."""
         rm = self.rm
         out = np.empty(self.grid.base.shape)
-        est = zc.cheb_table_into(self.grid, rm.p, np.ascontiguousarray(coeffs), out)
-        return out, float(est)
+        vals = np.empty((self.grid.nodes.shape[0], self.grid.cols.shape[0]))
+        est = zc.cheb_table_into(self.grid, rm.p, np.ascontiguousarray(coeffs), out, vals)
+        return out, float(est), zc.rows_of(self.grid, vals)
 
-    def table(self, coeffs: np.ndarray) -> np.ndarray | None:
-        """The interpolated table where its estimate is within :data:`TOL`, else None (use the exact one)."""
-        out, est = self.estimate(coeffs)
+    def table(self, coeffs: np.ndarray) -> tuple[np.ndarray, zc.ChebRows] | None:
+        """(the interpolated table, its rows) where its estimate is within :data:`TOL`, else None (use the
+        exact one)."""
+        out, est, rows = self.estimate(coeffs)
         if not est <= TOL:
             self.exact += 1
             return None
         self.worst = max(self.worst, est)
-        return out
+        return out, rows
 
     def groups(self, ctx, tag, batch, sec, out) -> None:
         """A batch's height groups by :func:`copwalk.core.rough_cheb_groups.cheb_groups` (RoughMap's compiled

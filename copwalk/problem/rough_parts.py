@@ -60,6 +60,13 @@ class Landing(NamedTuple):
     corr_coeffs: np.ndarray
     mid: tuple  # (rows of the nominal table from s_c, tail) up to s_end2, or None if s_end2 <= s_c
     affine: np.ndarray | None = None  # law 1's closed-form record of the corrected stretch (copwalk.core.zd_affine)
+    # what a step on ``corr`` is given for its rows between table points: ``corr_coeffs``, or the interpolated
+    # table's ChebRows (copwalk.core.zd_cheb_table: law 2's)
+    corr_path: object = None
+
+    @property
+    def corr_step_path(self):
+        return self.corr_coeffs if self.corr_path is None else self.corr_path
 
 
 def _check_root(flag: int, x: float) -> None:

@@ -180,18 +180,19 @@ def test_a_switch_value_that_jumps_is_located_in_a_few_rows_to_its_tolerance():
 _COUNT = """
 import sys
 import numpy as np
+from copwalk.core import zd_cheb_table as zc
 from copwalk.core import zero_dynamics as zd
 from copwalk.core.laws import LP_CODE
 calls = [0]
-table_row = zd.table_row
+row_at = zd.row_at
 
 
 def counting(*args):
     calls[0] += 1
-    return table_row(*args)
+    return row_at(*args)
 
 
-zd.table_row = counting
+zd.row_at = counting
 d = np.load(sys.argv[1])
 out = []
 for i in range(4):
@@ -206,8 +207,8 @@ print(max(out))
 
 
 def _rows_of(path):
-    """The most table_row calls of a switch location among the stored intervals: its Python body, run with
-    a counting table_row (NUMBA_DISABLE_JIT in a subprocess; no compile)."""
+    """The most rows a switch location computes among the stored intervals: its Python body, run with a
+    counting row_at (NUMBA_DISABLE_JIT in a subprocess; no compile)."""
     env = dict(os.environ, NUMBA_DISABLE_JIT="1")
     done = subprocess.run([sys.executable, "-c", _COUNT, path], env=env, capture_output=True, text=True, check=True)
     return int(done.stdout.split()[-1])

@@ -148,6 +148,7 @@ def test_the_compiled_landing_is_the_python_one(law, sets, scuff_s, section):
             assert _same(L.corr_coeffs, cc), h
             if L.affine is None:  # law 2's table from Chebyshev nodes (rough_cheb), or law 1's record and no table
                 assert law == 2 and _same(L.corr, R.cheb.estimate(cc)[0]), h
+                assert type(L.corr_path).__name__ == "ChebRows" and _same(L.corr_path.vals, R.cheb.estimate(cc)[2].vals)
             else:
                 assert law == 1 and L.corr.shape[0] == 0 and _same(L.affine, R.affine.record(cc, s_end2))
         seen.add(code)

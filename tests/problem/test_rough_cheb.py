@@ -55,7 +55,7 @@ def test_the_estimate_bounds_every_columns_error(maps, n_nodes, cols):
     for h in HEIGHTS:
         cc = _corrected(rm, h)
         exact = rm._build(cc, rm.corr_knots, rm.corr_pts)
-        table, est = ct.estimate(cc)
+        table, est, _ = ct.estimate(cc)
         assert np.array_equal(table[:, EXACT_COLS], exact[:, EXACT_COLS])
         if cols == "run":
             assert np.all(np.isnan(table[:, torques]))
@@ -81,10 +81,11 @@ def test_above_the_tolerance_the_exact_table(maps):
     # the map: the same height through its own ChebTable, or with every estimate refused the exact table
     rm.cheb, keep = ct, rm.cheb
     try:
-        corr, rec = rm.zd_corrected(cc, rm.s_c)
+        corr, rec, path = rm.zd_corrected(cc, rm.s_c)
     finally:
         rm.cheb = keep
     assert rec is None and np.array_equal(corr, rm._build(cc, rm.corr_knots, rm.corr_pts))
+    assert path is None  # the exact table's step: the path's own rows
 
 
 def test_a_vanishing_denominator_is_no_estimate():

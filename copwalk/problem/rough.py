@@ -61,9 +61,10 @@ per interval of the fine grid the zeta+ that pass every check there) and each tr
 (:func:`copwalk.core.zd_affine.verdict`): the same codes as the RK4 step over the fine table but
 within the RK4's own ~1e-10 of each threshold, zeta(s_c) to 1e-13 (tests/core/test_zd_affine.py). Where
 the record on 48 nodes is not exact (``H_OK`` 0: its error estimates above 1e-12, on the strongly bent
-corrected paths of far footholds) it is made on 96; the fine table is built only
-where that is not exact either (or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table, law
-2's from 24 Chebyshev nodes (``rough_cheb.ChebTable``: exact above its 1e-12 estimate), batched as law 1's. Richardson's
+corrected paths of far footholds) it is made on 96; the fine table is built only where that is not exact either
+(or a denominator vanishes, or a toe row). Other laws run RK4 over the fine table, law 2's from 24 Chebyshev nodes
+(``rough_cheb.ChebTable``: exact above its 1e-12 estimate; its switches' rows from the same interpolant), batched
+as law 1's. Richardson's
 extrapolation on two coarser grids was measured and not kept: the chain's edge bisections put about
 half of its transitions near a failure, where the fine table decides, so it cost more than it saved
 (docs/robustness.md, "Speed, the stage before").
@@ -294,17 +295,15 @@ class RoughMap:
     def zd_corrected(self, cc: np.ndarray, s_end: float) -> tuple[np.ndarray, np.ndarray | None, object]:
         """The corrected path ``cc``'s zero dynamics over [0, min(s_c, s_end)] (s_end < s_c: a scuff on the
         corrected stretch), the one per-height computation whatever sdot: (an empty table, law 1's closed-form
-        record, None) where :attr:`affine` holds exactly there, else (the table on the problem's grid, None, the
-        interpolated table's ChebRows for a step's rows between its points, or None: the path's own)."""
+        record, None) where :attr:`affine` holds exactly there, else (the table on the grid, None, the ChebRows
+        of an interpolated table, its step's rows between table points, or None: the path's own)."""
         if self.affine is not None:
             record = self.affine.record(cc, s_end)
             if record[za.H_OK]:
                 return np.zeros((0, zt.N_COLS)), record, None
         if s_end >= self.s_c:
             got = None if self.cheb is None else self.cheb.table(cc)
-            if got is not None:
-                return got[0], None, got[1]
-            return self._build(cc, self.corr_knots, self.corr_pts), None, None
+            return (got[0], None, got[1]) if got else (self._build(cc, self.corr_knots, self.corr_pts), None, None)
         return self._table(cc, 0.0, s_end)[1], None, None
 
     # ---- the map ------------------------------------------------------------------------------------
@@ -407,8 +406,7 @@ class RoughMap:
         return row
 
     def _group(self, L: Landing, sdots: list) -> tuple[list, list, list]:
-        """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L`` (lists: a batch of one
-        costs no arrays)."""
+        """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L`` (lists: no arrays)."""
         n = len(sdots)
         codes, zeta = [0] * n, [0.0] * n
         for i, sd in enumerate(sdots):
@@ -427,9 +425,8 @@ class RoughMap:
             else:
                 for i in alive:
                     codes[i], zeta[i] = self.affine.seg(L.affine, zeta[i])
-            if L.mid is not None:
-                self._segs(self.mid[: L.mid[0]], self.coeffs, zeta, codes, False)
-                self._segs(L.mid[1], self.coeffs, zeta, codes, False)
+            for mid in ((self.mid[: L.mid[0]], L.mid[1]) if L.mid is not None else ()):
+                self._segs(mid, self.coeffs, zeta, codes, False)
             if L.code2 != status.COMPLETED:
                 codes = [L.code2 if c == status.COMPLETED else c for c in codes]
         nxt = [math.sqrt(2.0 * z) if c == status.COMPLETED else math.nan for c, z in zip(codes, zeta)]

@@ -68,12 +68,22 @@ def calls(package: str):
     load_config = mod("config").load_config
     try:  # 0.2
         problem = mod("problem")
-        return _calls(load_config, lambda c: problem.Problem.from_config(c).zero_dynamics(),
+        rows = _calls(load_config, lambda c: problem.Problem.from_config(c).zero_dynamics(),
                       mod("analysis.poincare").analyse, mod("analysis.simulate").simulate,
                       _tangent_step(problem.Problem.from_config, mod("analysis.floquet").one_step))
+        rows["law 2 K_vs=2: a table of 1500 rows"] = _table(load_config, problem.Problem.from_config,
+                                                            mod("core.zd_table").build_table)
+        return rows
     except ImportError:  # 0.1
         return _calls(load_config, mod("poincare").zero_dynamics, mod("poincare").analyse,
                       mod("simulate").simulate)
+
+
+def _table(load_config, from_config, build_table):
+    """The nominal path's table at 1500 points (zd_table.build_table: 1500 rows by table_row)."""
+    pb = from_config(load_config(None, ["control.law=2", "control.kvs=2"]))
+    coeffs, pts = np.ascontiguousarray(pb.reference.coeffs), np.linspace(0.0, 1.0, 1500)
+    return lambda: build_table(pb.pc, coeffs, pb.cop, pb.lp, pts)
 
 
 def _tangent_step(from_config, one_step):

@@ -39,7 +39,8 @@ class KernelGroup:
 # simulate 100.4 s cold at load about 2, then 80.5 s against poincare's 24.6 s (bench_compile, load about
 # 1.5, 2026-12-25: 56 s); rough with law 2's compiled batch,
 # core/rough_cheb_groups.py, 2026-12-25: copwalk compile's rough group 27.7 -> 43.8 s at load about 2,
-# so 18 + 16 s); the notice rounds their sum.
+# so 18 + 16 s; law 2's step for an interpolated table's rows, zd_cheb_table.ChebRows, the morning of
+# 2026-12-25: 49.1 -> 69.2 s, d2957cb against this tree back to back, so 54 s); the notice rounds their sum.
 GROUPS = (
     KernelGroup("model", "the biped's dynamics, impact and path checks",
                 (("biped", "dynamics_terms"), ("biped", "swing_heights"), ("impact", "impact_matrix")), 6.0),
@@ -49,7 +50,7 @@ GROUPS = (
                 (("hybrid", "_simulate_steps"), ("impact", "impact_report"), ("impact", "impact_jacobian")), 56.0),
     KernelGroup("rough", "the reduced rough-ground map, its closed form and batches (mfpt with mfpt.model=reduced)",
                 (("rough_landing", "landing_kernel"), ("zd_affine", "path_record"), ("zd_affine", "verdict"),
-                 ("rough_groups", "affine_groups"), ("rough_cheb_groups", "cheb_groups")), 34.0),
+                 ("rough_groups", "affine_groups"), ("rough_cheb_groups", "cheb_groups")), 54.0),
 )
 GROUP = {g.name: g for g in GROUPS}
 # which groups each command compiles (poincare does not touch the hybrid integrator: a test pins it)

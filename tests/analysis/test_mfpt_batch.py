@@ -62,6 +62,28 @@ def test_reduced_rows_equal_the_scalar_rows(reduced):
     assert any(0 < r[0] < 1 and abs(r[0] * S - round(r[0] * S)) > 1e-9 for r in scalar)
 
 
+def test_the_reduced_chain_is_one_lockstep_over_every_bin(reduced):
+    """The reduced chain is one task of all its bins (its cost is per height, shared across bins), and its rows
+    are those of the full-order chain's 25-bin tasks (CHUNK), bit for bit: a bin's row is its own."""
+    cfg, pb = reduced
+    cfg = dataclasses.replace(cfg, mfpt=dataclasses.replace(cfg.mfpt, bins=30))
+    tasks = []
+
+    def spy(f, ts):
+        ts = list(ts)
+        tasks.extend(ts)
+        return map(f, ts)
+
+    M.build_chain(cfg, map=spy)
+    assert len(tasks) == 1 and len(tasks[0][1]) == 30
+    _, idx, centres = tasks[0]
+    one = M._chunk_task(tasks[0])[1]
+    assert M.CHUNK < 30
+    chunked = [r for i in range(0, 30, M.CHUNK) for r in M._chunk_task((cfg, idx[i:i + M.CHUNK],
+                                                                        centres[i:i + M.CHUNK]))[1]]
+    _same_rows(one, chunked)
+
+
 def _fields(res):
     return {f.name: getattr(res, f.name) for f in dataclasses.fields(res)}
 

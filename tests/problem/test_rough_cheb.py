@@ -190,3 +190,54 @@ def test_the_interpolated_columns_are_a_prefix_of_the_model_columns(maps):
         with pytest.raises(ValueError, match="first k >= 5"):
             ChebTable(rm, cols=bad)
     assert np.array_equal(ChebTable(rm).grid.cols, zc.RUN_COLS)
+
+
+def test_a_row_between_table_points_is_the_interpolant_of_the_tables_columns(maps):
+    """cheb_row (law 2's switches on an interpolated table): its model columns within the table's estimate of
+    table_row's anywhere on the stretch, on a node exactly the node's values, its other columns table_row's
+    bit for bit; the torques it does not hold NaN; row_at dispatches on type and refuses anything else."""
+    import numba
+    from numba.core.errors import TypingError
+
+    from copwalk.core.biped import TB_SIZE
+    from copwalk.core.path import PT_SIZE
+
+    _, _, rm, _ = maps
+    ct = ChebTable(rm)
+    cc = _corrected(rm, 0.008)
+    _, est, rows = ct.estimate(cc)
+    pt, w = np.empty(PT_SIZE), np.empty(TB_SIZE + 12)
+    exact, got = np.empty(zt.N_COLS), np.empty(zt.N_COLS)
+    torques = np.setdiff1d(zc.MODEL_COLS, zc.RUN_COLS)
+    kept = np.setdiff1d(np.arange(zt.N_COLS), np.concatenate([zc.MODEL_COLS, [zt.C_UH1, zt.C_UH0, zt.C_UT1,
+                                                                               zt.C_UT0]]))
+    mid, half = rows.span
+    k = 7
+    s_node = mid + half * rows.u[k]
+    while (s_node - mid) / half != rows.u[k]:  # an s whose x is the node itself
+        s_node = np.nextafter(s_node, np.inf if (s_node - mid) / half < rows.u[k] else -np.inf)
+    scale = None
+    for s in list(np.linspace(0.0, rm.s_c, 37)) + [0.123456789, s_node]:
+        zt.table_row(rm.p, cc, rm.cop, rm.lp, s, 0, pt, w, exact)
+        zc.cheb_row(rm.p, rows, rm.cop, rm.lp, s, 0, pt, w, got)
+        if scale is None:
+            full = rm._build(cc, rm.corr_knots, rm.corr_pts)
+            scale = np.abs(full).max(axis=0).clip(1e-300)
+        assert np.all(np.isnan(got[torques]))
+        assert np.array_equal(got[kept], exact[kept]), s
+        err = np.abs(got[zc.RUN_COLS] - exact[zc.RUN_COLS]) / scale[zc.RUN_COLS]
+        assert err.max() <= est, (s, err.max(), est)
+    assert np.array_equal(got[zc.RUN_COLS], rows.vals[k]), "a node's row is its values"
+
+    @numba.njit
+    def via(p, coeffs, cop, lp, s, out):
+        zc.row_at(p, coeffs, cop, lp, s, 0, np.empty(PT_SIZE), np.empty(TB_SIZE + 12), out)
+
+    via(rm.p, rows, rm.cop, rm.lp, 0.2, got)
+    via(rm.p, cc, rm.cop, rm.lp, 0.2, exact)
+    zc.cheb_row(rm.p, rows, rm.cop, rm.lp, 0.2, 0, pt, w, full[0])
+    assert np.array_equal(got, full[0], equal_nan=True)
+    zt.table_row(rm.p, cc, rm.cop, rm.lp, 0.2, 0, pt, w, full[1])
+    assert np.array_equal(exact, full[1])
+    with pytest.raises(TypingError, match="ChebRows"):
+        via(rm.p, cc[0], rm.cop, rm.lp, 0.2, got)

@@ -36,14 +36,11 @@ from numba.core.errors import TypingError
 from numba.extending import overload
 
 from copwalk.core.biped import P_G, P_LMAX, P_LMIN, P_MASS, TB_SIZE
-from copwalk.core.cop import cop_at
 from copwalk.core.jit import kernel
-from copwalk.core.laws import target_speed
 from copwalk.core.path import PT_SIZE
-from copwalk.core.toe import PHASE_FLAT
 from copwalk.core.zd_affine import bary_matrix
-from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_DSC, C_G0, C_GL, C_LD, C_PHASE, C_RX1, C_RX2, C_S, C_SC,
-                                   C_TQ0, C_TQ1, C_TQ2, C_UH0, C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, model_row,
+from copwalk.core.zd_table import (C_A0, C_AL, C_D0, C_DL, C_G0, C_GL, C_RX1, C_RX2, C_TQ0, C_TQ1, C_TQ2, C_UH0,
+                                   C_UH1, C_UT0, C_UT1, N_COLS, _held_cop, held_cops, model_row, path_free_row,
                                    table_row)
 
 # the columns that depend on the path (interpolated); every other column is the base table's
@@ -245,14 +242,8 @@ def cheb_row(p, rows, cop, lp, s, side, pt, w, row):
             v += rows.vals[k, j] * c[k]
         row[cols[j]] = v / tot
     row[C_GL] = p[P_MASS] * p[P_G]
-    row[C_S] = s
-    row[C_LD] = cop_at(cop, s, side)[0]
-    sc, dsc, _ = target_speed(lp, s)
-    row[C_SC] = sc
-    row[C_DSC] = dsc
-    row[C_PHASE] = PHASE_FLAT
-    _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
-    _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
+    path_free_row(cop, lp, s, side, row)
+    held_cops(p, row)
 
 
 def row_at(p, coeffs, cop, lp, s, side, pt, w, row):

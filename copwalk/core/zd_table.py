@@ -75,15 +75,28 @@ def table_row(p, coeffs, cop, lp, s, side, pt, w, row):
     """One row of the table at s into ``row`` (``side`` picks the limit of l^d at a jump);
     ``pt`` (PT_SIZE) and ``w`` (TB_SIZE + 12) are scratch."""
     model_row(p, coeffs, s, pt, w, row)
+    path_free_row(cop, lp, s, side, row)
+    if in_toe_roll(p, s, side):  # the foot rotating about its toe: the moment balance there, l^d = l_max
+        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, side, w, TB_SIZE)
+        toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
+    held_cops(p, row)
+
+
+@inline_kernel
+def path_free_row(cop, lp, s, side, row):
+    """The row's columns that do not depend on the path: s, l^d (``side`` at a jump), law 2's target and its
+    slope, the flat sub-phase (table_row's, and zd_cheb_table.cheb_row's)."""
     row[C_S] = s
     row[C_LD] = cop_at(cop, s, side)[0]
     sc, dsc, _ = target_speed(lp, s)
     row[C_SC] = sc
     row[C_DSC] = dsc
     row[C_PHASE] = PHASE_FLAT
-    if in_toe_roll(p, s, side):  # the foot rotating about its toe: the moment balance there, l^d = l_max
-        foot_angle_into(p[P_TOE_START], p[P_TOE_ANGLE], s, side, w, TB_SIZE)
-        toe_row_into(p, w[TB_SIZE:], w, row, _TOE_COLS)
+
+
+@inline_kernel
+def held_cops(p, row):
+    """The row's sddot with the CoP held at the heel and at the toe (30), from its model columns."""
     _held_cop(row, C_UH1, C_UH0, -p[P_LMIN].real)
     _held_cop(row, C_UT1, C_UT0, p[P_LMAX].real)
 

@@ -21,8 +21,13 @@ interpolation's rounding, n eps max|column| (absolute; the columns are entire fu
 coefficients fall geometrically, so the tail bounds the rest), relative to the column's largest value; for
 the held columns that error carried through U1 = -2 (A0 + l Al) / den, U0 = -(G0 + l Gl) / den, den = D0 + l Dl,
 row by row (inf where |den| is within its error of 0: the law's singular-row test needs the exact zero).
-The largest of these is the estimate. tests/core/test_zd_cheb_table.py holds it against the exact table
-(every column's error below it) and the map against the exact-table map.
+The largest of these is the estimate (over the columns interpolated: all, or ``RUN_COLS``, the ones a run
+of the zero dynamics reads, the torques then NaN). tests/problem/test_rough_cheb.py holds it against the
+exact table (every column's error below it) and the map against the exact-table map.
+
+The same interpolant gives a row anywhere on the stretch (:func:`cheb_row`, from :class:`ChebRows`): law 2's
+switches of branch compute rows between table points, and on an interpolated table they read these instead
+of the path's model (:func:`row_at`, chosen by type when a step is compiled), within the same estimate.
 """
 
 from __future__ import annotations

@@ -5,8 +5,10 @@ group of a batch by the kernels the map's Python path calls, in its order: the h
 transitions from the section to it (:func:`copwalk.core.rough_groups.land`), the tail to s* and the
 corrected stretch by law 2's own entries (one step or the batch as RoughMap._segs takes them, the slip rule
 :func:`copwalk.core.rough_groups.slip_code` with a friction limit), the corrected table from Chebyshev nodes
-(:func:`copwalk.core.zd_cheb_table.cheb_cols_into`, into one table a batch) where its estimate is within the map's tolerance, else the
-exact one (:func:`copwalk.core.zd_table.build_table`), as :class:`copwalk.problem.rough_cheb.ChebTable` decides.
+(:func:`copwalk.core.zd_cheb_table.cheb_cols_into`, into one table a batch) and the step's rows between its
+points from the same interpolant (``ChebRows``) where its estimate is within the map's tolerance, else the
+exact one (:func:`copwalk.core.zd_table.build_table`) and the path's own rows, as
+:class:`copwalk.problem.rough_cheb.ChebTable` decides.
 A group it does not finish (a failed landing root, a scuff on the corrected stretch) is left to the map
 (``done[g]`` 0); tests/problem/test_rough_cheb.py holds it to the Python path bit for bit.
 """
@@ -19,7 +21,7 @@ import numpy as np
 
 from copwalk.core import status
 from copwalk.core.jit import kernel
-from copwalk.core.rough_groups import _NO, _YES, S_LMAX, S_LMIN, S_MU, fail_off_stretch, land, slip_code
+from copwalk.core.rough_groups import _NO, _YES, S_LMAX, S_LMIN, S_MU, fail_off_stretch, land, live_zetas, slip_code
 from copwalk.core.zd_cheb_table import ChebRows, cheb_cols_into
 from copwalk.core.zd_laws import _batch_monitor, _run_monitor
 from copwalk.core.zd_table import build_table
@@ -29,24 +31,16 @@ from copwalk.core.zd_table import build_table
 def _segs(ctx, table, coeffs, zeta, codes, idx, start):
     """Law 2's zero dynamics over ``table`` (the path ``coeffs``) of the live transitions ``idx`` (codes
     COMPLETED), in place: RoughMap._segs (the batch entry for more than one without a friction limit)."""
-    m = 0
-    for i in idx:
-        if codes[i] == status.COMPLETED:
-            m += 1
-    if table.shape[0] == 0 or m == 0:
+    if table.shape[0] == 0:
+        return
+    live, z0 = live_zetas(codes, idx, zeta)
+    m = live.shape[0]
+    if m == 0:
         return
     l_min = ctx.scal[S_LMIN]
     l_max = ctx.scal[S_LMAX]
     mu = ctx.scal[S_MU]
     if mu == np.inf and m > 1:
-        live = np.empty(m, dtype=np.int64)
-        z0 = np.empty(m)
-        k = 0
-        for i in idx:
-            if codes[i] == status.COMPLETED:
-                live[k] = i
-                z0[k] = zeta[i]
-                k += 1
         c = np.empty(m, dtype=np.int64)
         s_ev = np.empty(m)
         z1 = np.empty(m)
@@ -56,9 +50,7 @@ def _segs(ctx, table, coeffs, zeta, codes, idx, start):
             codes[live[k]] = c[k]
             zeta[live[k]] = z1[k]
         return
-    for i in idx:
-        if codes[i] != status.COMPLETED:
-            continue
+    for i in live:
         if mu == np.inf:
             out = _run_monitor(table, ctx.lp, zeta[i], l_min, l_max, _NO, _NO, ctx.pc, coeffs, ctx.cop)
             codes[i] = out[0]

@@ -131,27 +131,38 @@ def slip_code(rec, code, start, mu):
 
 
 @kernel
-def _tail(ctx, table, zeta, codes, idx, start):
-    """The zero dynamics over ``table`` (the nominal path) of the live transitions ``idx`` (codes COMPLETED),
-    in place: as RoughMap._segs (the batch entry for more than one without a friction limit)."""
+def live_zetas(codes, idx, zeta):
+    """(the transitions of ``idx`` still live, codes COMPLETED, in idx's order; their zetas): what a stretch's
+    zero dynamics runs on (law 1's tail here, law 2's stretches in rough_cheb_groups)."""
     m = 0
     for i in idx:
         if codes[i] == status.COMPLETED:
             m += 1
-    if table.shape[0] == 0 or m == 0:
+    live = np.empty(m, dtype=np.int64)
+    z0 = np.empty(m)
+    k = 0
+    for i in idx:
+        if codes[i] == status.COMPLETED:
+            live[k] = i
+            z0[k] = zeta[i]
+            k += 1
+    return live, z0
+
+
+@kernel
+def _tail(ctx, table, zeta, codes, idx, start):
+    """The zero dynamics over ``table`` (the nominal path) of the live transitions ``idx`` (codes COMPLETED),
+    in place: as RoughMap._segs (the batch entry for more than one without a friction limit)."""
+    if table.shape[0] == 0:
+        return
+    live, z0 = live_zetas(codes, idx, zeta)
+    m = live.shape[0]
+    if m == 0:
         return
     l_min = ctx.scal[S_LMIN]
     l_max = ctx.scal[S_LMAX]
     mu = ctx.scal[S_MU]
     if mu == np.inf and m > 1:
-        live = np.empty(m, dtype=np.int64)
-        z0 = np.empty(m)
-        k = 0
-        for i in idx:
-            if codes[i] == status.COMPLETED:
-                live[k] = i
-                z0[k] = zeta[i]
-                k += 1
         c = np.empty(m, dtype=np.int64)
         s_ev = np.empty(m)
         z1 = np.empty(m)
@@ -161,9 +172,7 @@ def _tail(ctx, table, zeta, codes, idx, start):
             codes[live[k]] = c[k]
             zeta[live[k]] = z1[k]
         return
-    for i in idx:
-        if codes[i] != status.COMPLETED:
-            continue
+    for i in live:
         if mu == np.inf:
             out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, _NO, _NO, ctx.pc, ctx.coeffs, ctx.cop)
             codes[i] = out[0]

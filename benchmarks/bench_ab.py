@@ -73,6 +73,9 @@ def calls(package: str):
                       _tangent_step(problem.Problem.from_config, mod("analysis.floquet").one_step))
         rows["law 2 K_vs=2: a table of 1500 rows"] = _table(load_config, problem.Problem.from_config,
                                                             mod("core.zd_table").build_table)
+        chain = _reduced_chain(load_config, mod("analysis.mfpt"), mod("errors").ConfigError)
+        if chain is not None:
+            rows["law 2 K_vs=20: reduced MFPT chain"] = chain
         return rows
     except ImportError:  # 0.1
         return _calls(load_config, mod("poincare").zero_dynamics, mod("poincare").analyse,
@@ -84,6 +87,21 @@ def _table(load_config, from_config, build_table):
     pb = from_config(load_config(None, ["control.law=2", "control.kvs=2"]))
     coeffs, pts = np.ascontiguousarray(pb.reference.coeffs), np.linspace(0.0, 1.0, 1500)
     return lambda: build_table(pb.pc, coeffs, pb.cop, pb.lp, pts)
+
+
+def _reduced_chain(load_config, mfpt, config_error):
+    """The reduced MFPT chain of benchmarks/bench_mfpt_reduced.py (law 2, K_vs 20, 200 bins), each call on a new
+    map (every height new; the problem cached); None for a tree without the reduced model."""
+    try:
+        cfg = load_config(None, ["terrain.distribution=normal", "terrain.sigma=0.006", "control.law=2", "control.kvs=20",
+                                 "mfpt.model=reduced", "control.correction=bezier", "mfpt.bins=200"])
+    except config_error:  # no mfpt.model
+        return None
+
+    def run():
+        mfpt._ROUGH.clear()
+        return mfpt.build_chain(cfg)
+    return run
 
 
 def _tangent_step(from_config, one_step):

@@ -33,6 +33,9 @@ def main() -> None:
     ap.add_argument("--reduced-only", type=int, default=0, metavar="REPS")
     ap.add_argument("--python-groups", action="store_true",
                     help="the map's height groups by its Python path (RoughMap._group), not the compiled batch")
+    ap.add_argument("--repeat", type=int, default=0, metavar="N",
+                    help="both chains N times, alternating, each on a new map and a new config: their fastest and "
+                         "median CPU times and the ratios of those")
     ap.add_argument("--correction-full", default="bezier",
                     help="control.correction of the full-order chain (none until the closed loop applies it)")
     a = ap.parse_args()
@@ -70,6 +73,9 @@ def main() -> None:
         print(f"reduced  chain: law {a.law}, {a.reduced_only} runs: fastest {cpu[0]:.4f} s CPU, median "
               f"{cpu[len(cpu) // 2]:.4f} s, MFPT {res.mfpt!r}, load {os.getloadavg()[0]:.1f}")
         return
+    if a.repeat:
+        _repeated(a, base)
+        return
     times, cpus = {}, {}
     for model, corr in (("reduced", "bezier"), ("full", a.correction_full)):
         sets = base + [f"mfpt.model={model}", f"control.correction={corr}"]
@@ -85,6 +91,38 @@ def main() -> None:
               f"MFPT {res.mfpt:.6g}, load {os.getloadavg()[0]:.1f}", flush=True)
     print(f"ratio full / reduced: {times['full'] / times['reduced']:.1f} "
           f"(CPU {cpus['full'] / cpus['reduced']:.1f})")
+
+
+def _repeated(a, base) -> None:
+    """``--repeat``: the chains alternating, so that a slow spell of the machine falls on both; each run a new
+    config (its own Problem, map and section steps, as a command's one run builds them)."""
+    from copwalk.analysis import mfpt as M
+    from copwalk.analysis.mfpt import build_chain
+    from copwalk.config import load_config
+
+    models = (("reduced", "bezier"), ("full", a.correction_full))
+    for model, corr in models:  # warm-up: the kernels compiled
+        build_chain(load_config(None, base + [f"mfpt.model={model}", f"control.correction={corr}", "mfpt.bins=10"]))
+    cpu = {m: [] for m, _ in models}
+    mfpts = {}
+    for k in range(a.repeat):
+        for model, corr in models:
+            # a new config each run (mfpt.sdot_max a hair off its default's value would change the grid: the
+            # bins' count differs instead, by one, which keeps the chain's work the same to ~0.5 %)
+            cfg = load_config(None, base + [f"mfpt.model={model}", f"control.correction={corr}",
+                                            f"mfpt.bins={a.bins + k}"])
+            M._ROUGH.clear()
+            c0 = time.process_time()
+            mfpts[model] = build_chain(cfg).mfpt
+            cpu[model].append(time.process_time() - c0)
+            print(f"  run {k + 1}: {model:8s} {cpu[model][-1]:.3f} s CPU, load {os.getloadavg()[0]:.1f}", flush=True)
+    stat = {m: (min(v), sorted(v)[len(v) // 2]) for m, v in cpu.items()}
+    for m, (lo, med) in stat.items():
+        print(f"{m:8s} chain: {a.bins}..{a.bins + a.repeat - 1} bins x {a.samples} strata, sigma {a.sigma * 1e3:g} mm, "
+              f"law {a.law}: fastest {lo:.3f} s CPU, median {med:.3f} s (MFPT {mfpts[m]:.6g})")
+    print(f"ratio full / reduced: fastest {stat['full'][0] / stat['reduced'][0]:.1f}, median "
+          f"{stat['full'][1] / stat['reduced'][1]:.1f}, by run "
+          + ", ".join(f"{f / r:.1f}" for f, r in zip(cpu["full"], cpu["reduced"])))
 
 
 if __name__ == "__main__":

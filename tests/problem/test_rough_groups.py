@@ -96,3 +96,35 @@ def test_groups_left_to_the_map(monkeypatch):
     d = np.concatenate(done)
     assert 0 < d.sum() < d.shape[0], d  # the failed landings done here, the landed ones left to the map
     assert RoughMap(maps[0].problem, section=maps[0].s_c + 0.1)._ctx is None
+
+
+@pytest.mark.parametrize("law", ["1", "2"])
+def test_a_scuff_on_the_corrected_stretch_is_left_to_the_map(law, monkeypatch):
+    """The swing foot meeting the next foothold before s_c (a scuff on the corrected stretch: its table ends there)
+    is the one landing the compiled calls (law 1's affine_groups, law 2's cheb_groups) hand to the map's Python
+    path. No shipped gait reaches it at any foothold within 80 mm; the paper's does with the correction blended over
+    s_c = 0.8 and the swing foot's contact counted 40 mm above the ground (K_IMPACT_H), after step downs of 19-30 mm.
+    The answers are the Python path's bit for bit, the scuff among them, and only those heights are left
+    (the others here missed guards, which the compiled calls finish)."""
+    from copwalk.problem import rough_cheb
+
+    done = []
+    for mod, name in ((rough.rg, "affine_groups"), (rough_cheb.rcg, "cheb_groups")):
+        real = getattr(mod, name)
+        monkeypatch.setattr(mod, name, lambda *a, real=real: (real(*a), done.extend(
+            x.done.copy() for x in a if isinstance(x, rough.rg.GroupOut))))
+    sets = [f"control.law={law}", "control.kvs=20", "control.blend=0.8", "mfpt.section=0.8"]
+    problem = Problem.from_config(load_config(None, BASE + sets)).with_ctrl(K_IMPACT_H=0.04)
+    maps = [RoughMap(problem) for _ in range(2)]
+    maps[1]._ctx = None
+    assert maps[0]._ctx is not None
+    hs = np.linspace(-0.03, 0.0, 13)
+    scuffed = [h for h in hs if maps[1].landing(h).code2 == status.SCUFF and maps[1].landing(h).s_end2 < 0.8]
+    assert 0 < len(scuffed) < len(hs)
+    S, H = (a.ravel() for a in np.meshgrid([1.0, 1.8, 2.3, 2.6, 3.0], hs))
+    got, want = (R.transitions(S, H) for R in maps)
+    assert np.array_equal(got[0], want[0])
+    assert all(np.array_equal(_bits(a), _bits(b)) for a, b in zip(got[1:], want[1:]))
+    assert status.SCUFF in set(got[0].tolist()) and len(set(got[0].tolist())) > 1
+    done = np.concatenate(done)
+    assert np.count_nonzero(done == 0) == len(scuffed) < done.shape[0]

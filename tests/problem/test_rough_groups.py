@@ -102,8 +102,9 @@ def test_groups_left_to_the_map(monkeypatch):
 def test_a_scuff_on_the_corrected_stretch_is_left_to_the_map(law, monkeypatch):
     """The swing foot meeting the next foothold before s_c (a scuff on the corrected stretch: its table ends there)
     is the one landing the compiled calls (law 1's affine_groups, law 2's cheb_groups) hand to the map's Python
-    path. No shipped gait reaches it at any foothold within 80 mm; the paper's does with the correction blended over
-    s_c = 0.8 and the swing foot's contact counted 40 mm above the ground (K_IMPACT_H), after step downs of 19-30 mm.
+    path. No shipped gait reaches it on a 0.5 mm grid of footholds within 80 mm (tools/corrected_scuff_scan.py); the
+    paper's does with the correction blended over s_c = 0.8 and the swing foot's contact counted 40 mm above the
+    ground (K_IMPACT_H), after step downs of 20-30 mm (the same tool, ``--impact-h 0.04``).
     The answers are the Python path's bit for bit, the scuff among them, and only those heights are left
     (the others here missed guards, which the compiled calls finish)."""
     from copwalk.problem import rough_cheb

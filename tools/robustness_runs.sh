@@ -35,9 +35,11 @@ python tools/push_finite_cop.py
 # issue 27: the plant's contact limits. terrain.friction none, 0.7 and 1 (the Coulomb cone at the stance foot,
 # the landing impulse and a push's impulsive reaction), the swing sole against the ground ahead (the default
 # edge). The chains at 200 bins and 4 strata (the shared machine; the issue-12 sigma table used 500 and 8).
+# With a cone, each chain against 1000 full-order walks (short: 3-10 steps).
 for MU in 0.7 1 null; do
+    MC=""; [ "$MU" = null ] || MC="--monte-carlo 1000"
     copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.004 --sigma 0.006 --sigma 0.008 \
-        --set terrain.friction=$MU --set mfpt.bins=200 --set mfpt.samples=4 --workers $W -o results/mfpt-mu-$MU.h5
+        --set terrain.friction=$MU --set mfpt.bins=200 --set mfpt.samples=4 $MC --workers $W -o results/mfpt-mu-$MU.h5
     copwalk push --workers $W --set terrain.friction=$MU -o results/push-mu-$MU.h5
 done
 python tools/contact_edges.py

@@ -1,7 +1,7 @@
 """The reduced MFPT chain (mfpt.model=reduced) against the full-order chain on the same grid.
 
     python benchmarks/bench_mfpt_reduced.py [--bins 200] [--samples 8] [--sigma 0.006] [--law 1 [--kvs 20]]
-                                            [--reduced-only REPS] [--python-groups]
+                                            [--reduced-only REPS] [--python-groups] [--repeat N]
 
 Both chains serial in this process, with control.correction=bezier (the full-order chain needs a
 closed loop that applies the correction; without it, it runs the uncorrected loop, whose cost per
@@ -13,7 +13,9 @@ copwalk's command line runs it (copwalk.threads), unless a thread count is set.
 No asserts (issue 27's target: the reduced chain >= 100x faster). ``--reduced-only REPS``: the reduced chain
 alone, REPS times, each on a new map (every height new), its fastest and median CPU time (the steady figure
 on a machine shared with other runs; any tree's copwalk by PYTHONPATH). ``--python-groups``: the map's groups by
-its Python path, without the compiled batch (what the batch alone brings).
+its Python path, without the compiled batch (what the batch alone brings). ``--repeat N``: both chains N times,
+alternating (a slow spell of the machine falls on both), each run on a new config; their fastest and median CPU
+times, and the ratio by run.
 """
 
 from __future__ import annotations
@@ -107,8 +109,7 @@ def _repeated(a, base) -> None:
     mfpts = {}
     for k in range(a.repeat):
         for model, corr in models:
-            # a new config each run (mfpt.sdot_max a hair off its default's value would change the grid: the
-            # bins' count differs instead, by one, which keeps the chain's work the same to ~0.5 %)
+            # a new config each run: one bin more each time (the chain's work grows by 1/200 a run)
             cfg = load_config(None, base + [f"mfpt.model={model}", f"control.correction={corr}",
                                             f"mfpt.bins={a.bins + k}"])
             M._ROUGH.clear()

@@ -82,14 +82,15 @@ python benchmarks/bench_mfpt_reduced.py
 python benchmarks/bench_mfpt_reduced.py --law 2 --kvs 20
 # issue 27, mu = 1 with the correction: the reduced chain (mfpt.model=reduced, equal to the full-order one-step map
 # to 1e-8: tests/robustness/test_reduced_chain.py) at the sigmas of the mu = 0.7 figure, the one-step edges and the
-# full-order chain at 6 mm (200 bins, 4 strata, as for mu = 0.7)
+# full-order chains at 4-12 mm (200 bins, 4 strata, as for mu = 0.7)
 copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.002 --sigma 0.004 --sigma 0.006 --sigma 0.008 --sigma 0.012 \
     --set mfpt.model=reduced --set control.correction=bezier --set terrain.friction=1 --workers 1 \
     -o results/mfpt-sigma-mu-1-bezier-reduced.h5
 python tools/contact_edges.py --set control.correction=bezier --friction 1
-copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.006 --set terrain.friction=1 --set control.correction=bezier \
-    --set mfpt.bins=200 --set mfpt.samples=4 --workers $W -o results/mfpt-six-mu-1-bezier.h5
-python tools/mfpt_correction_figure.py results/mfpt-sigma-mu-1-bezier-reduced.h5 results/mfpt-six-mu-1-bezier.h5
+copwalk mfpt --curve 1 --curve 2:2 --curve 2:20 --sigma 0.004 --sigma 0.006 --sigma 0.008 --sigma 0.012 \
+    --set terrain.friction=1 --set control.correction=bezier --set mfpt.bins=200 --set mfpt.samples=4 --workers $W \
+    -o results/mfpt-sigma-mu-1-bezier-full.h5
+python tools/mfpt_correction_figure.py results/mfpt-sigma-mu-1-bezier-reduced.h5 results/mfpt-sigma-mu-1-bezier-full.h5
 # issue 12's restart-rule and epsilon chains (the commands above: mfpt-restart-paper, mfpt-eps01, mfpt-small) rerun on
 # the merged plant (no cone, the swing sole against the ground), with the projection rule on the same grid beside them
 copwalk mfpt --curve 1 --sigma 0.006 --set sim.restart=projection --set mfpt.bins=200 --set mfpt.samples=8 \

@@ -277,13 +277,20 @@ def to_yaml(cfg: Config) -> str:
         return _dump(cfg)
 
 
+# PyYAML's C emitter (libyaml) where its extension is built, the faster one. The two write the
+# same text but for characters beyond the Basic Multilingual Plane (libyaml escapes them), which no Config holds:
+# its strings are validated choices and key names (tests/config/test_yaml_emitter.py holds the shipped configs to
+# the Python emitter's text, so that no config's hash moves).
+_DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
 def _dump(cfg: Config) -> str:
-    return yaml.safe_dump(cfg.to_dict(), sort_keys=False, default_flow_style=None, width=1000,
-                          allow_unicode=True)
+    return yaml.dump(cfg.to_dict(), Dumper=_DUMPER, sort_keys=False, default_flow_style=None, width=1000,
+                     allow_unicode=True)
 
 
-# Every analysis hashes its config (the Problem cache, the result's provenance) and PyYAML takes
-# ~12 ms to emit one: memoised on the frozen Config, whose equality is its YAML's (``source`` and
+# Every analysis hashes its config (the Problem cache, the result's provenance), milliseconds a config to
+# emit: memoised on the frozen Config, whose equality is its YAML's (``source`` and
 # ``overrides`` take part in neither; a value of -0.0 would share 0.0's entry).
 _canonical_yaml = functools.lru_cache(maxsize=512)(_dump)
 

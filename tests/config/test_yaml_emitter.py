@@ -11,7 +11,6 @@ import yaml
 
 from copwalk.config import load_config
 from copwalk.config import loader
-from copwalk.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIGS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "configs").rglob("*.yaml") if "sweeps" not in p.parts)
@@ -19,7 +18,7 @@ CONFIGS = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "configs").rglob("*.y
 OVERRIDES = [
     (), ("control.law=2", "control.kvs=-0.0", "control.correction=bezier", "control.blend=0.8"),
     ("terrain.distribution=table", "terrain.heights=[-0.006, 0.0, 1e-300, 123456789.0]", "terrain.friction=0.7"),
-    ("cop.profile=table", "cop.s=[0,0.5,1]", "cop.l=[0,0.1,-0.05]"), ("sim.restart=paper", "push.point=torso"),
+    ("cop.profile=table", "cop.s=[0,0.5,1]", "cop.l=[0,-0.0,0]"), ("sim.restart=paper", "push.point=torso"),
     ("mfpt.model=reduced", "optimize.objective=basin", "actuators.torque_limit=paper"),
 ]
 
@@ -32,10 +31,7 @@ def _python_text(cfg) -> str:
 @pytest.mark.parametrize("path", [None, *CONFIGS])
 @pytest.mark.parametrize("sets", OVERRIDES)
 def test_the_canonical_yaml_is_the_python_emitters(path, sets):
-    try:
-        cfg = load_config(path, list(sets))
-    except ConfigError as exc:  # an override a config does not take: not this test's
-        pytest.skip(f"{path} {sets}: {exc}")
+    cfg = load_config(path, list(sets))
     assert loader._dump(cfg) == _python_text(cfg)
 
 

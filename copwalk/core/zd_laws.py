@@ -21,7 +21,7 @@ from copwalk.core.biped import P_TOE_ANGLE
 from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LF_TRACKS_COP, LP_CODE, LP_FLAGS, STEP_KEYS
 from copwalk.core.toe import PHASE_TOE
 from copwalk.core.zd_table import C_PHASE, C_S, row_dsddot, row_sddot
-from copwalk.core.zero_dynamics import N_RC, _scratch, _step, integrate_step
+from copwalk.core.zero_dynamics import _lockstep, _scratch, integrate_step, lockstep_work
 
 
 @kernel
@@ -162,19 +162,13 @@ def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
 
 @kernel
 def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    off = zeta0s.shape[0] < 0  # False, but typed as run_step's bools: one compiled step per law, not two
     if zeta0s.shape[0] == 0:
         return
     wide = 0.0 * zeta0s[0] * table[0, C_S]
-    rec = np.full((0, N_RC), np.nan + wide)
-    R, row, pt, w, zp, zt_p = _scratch(table, p, coeffs, wide)
-    for i in range(zeta0s.shape[0]):  # neither recorded nor differentiated: codes, events, zeta(1), durations
-        code, s_event, zeta1, t, _, _, _, _, _, _, _ = _step(table, lp, law, zeta0s[i], l_min, l_max, off, off, p,
-                                                             coeffs, cop, rec, R, row, pt, w, zp, zt_p)
-        codes[i] = code
-        s_ev[i] = s_event
-        z1[i] = zeta1
-        dur[i] = t
+    R, row, pt, w, _, _ = _scratch(table, p, coeffs, wide)
+    wf, wi = lockstep_work(zeta0s.shape[0], wide)
+    # neither recorded nor differentiated: codes, events, zeta(1), durations
+    _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur)
 
 
 def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):

@@ -30,52 +30,48 @@ def _halted(code, s_ev, zeta, k0, zt, mode):
     return code, s_ev, zeta, zeta, k0, k0, zero, zero, zero, mode, mode, zt, zt, zero, zero, zero, zero, zero + np.nan
 
 
-def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
-    """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
-
-    ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages when ``var`` is true
-    (the variational equation, so the result is the exact derivative of the step; otherwise zt and the
-    dR_z come back as zt and 0). Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start,
-    middle and end, natural branch at the middle and the end, zt_b, zt_m, dR_z at the start, middle and
-    end, duration by Simpson's rule on 1/sdot), code -1 when the step went through and HALVE when a
-    stage value left zeta > 0 in the free branch of a law that reads sdot (law 2's aim (28) needs
-    sqrt(2 zeta)):
-    the step must be shortened, not failed, since RK4's stage values are not the solution. (On the
-    heel or the toe law 2's sddot is affine in zeta, as law 1's, and a stage value past zeta = 0 is
-    harmless: halving there would close in on the fall-back point geometrically, never reaching it.)
-    zeta_m is the cubic Hermite interpolant's value at the middle. The step falls back where that
-    interpolant (4th-order accurate) reaches zero.
-
-    ``k0_in``, ``rz_in``: sddot and R_z at the start when the previous step's end already gave them in
-    ``mode`` (law 2's accepted end values, the same numbers to the bit), NaN otherwise. Also returns
-    sddot at the end (NaN where it was not computed).
-    """
+def _rk4_stages(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode, k0_in, rz_in):
+    """The four stages of :func:`_rk4_step` from row R[r0] (``sd_a`` = sqrt(2 zeta)): (code, s_event, k0,
+    R_z at the start, z1, k1, z2, k2, z3, k3, zeta_b), code -1 where the stages went through, else the
+    first of what stops them in :func:`_rk4_step`'s order (a singular start, a stage value left zeta > 0
+    in the free branch: HALVE, a singular middle or end). Every stage is computed (the values after a
+    stop are not read), so that the batch's first pass (:func:`copwalk.core.zero_dynamics._lockstep`)
+    is a short loop body without early exits."""
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real
-    zero = 0.0 * zeta
     free = reads_speed(law) and mode == MODE_FREE
-    sd_a = np.sqrt(2.0 * zeta)
     if np.isnan(k0_in):
         k0, rz_a, ok0 = _stage(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode)
     else:
         k0, rz_a, ok0 = k0_in, rz_in, True
-    if not ok0:
-        return _halted(status.SINGULAR, s_a, zeta, k0, zt, mode)
     z1 = zeta + 0.5 * h * k0
-    if free and z1.real <= 0.0:
-        return _halted(HALVE, s_a, zeta, k0, zt, mode)
     k1, _, ok1 = _stage(R, r0 + 1, z1, _speed(z1, law), lp, law, l_min, l_max, mode)
     z2 = zeta + 0.5 * h * k1
-    if free and z2.real <= 0.0:
-        return _halted(HALVE, s_a, zeta, k0, zt, mode)
     k2, _, _ = _stage(R, r0 + 1, z2, _speed(z2, law), lp, law, l_min, l_max, mode)
     z3 = zeta + h * k2
-    if free and z3.real <= 0.0:
-        return _halted(HALVE, s_a, zeta, k0, zt, mode)
     k3, _, ok3 = _stage(R, r0 + 2, z3, _speed(z3, law), lp, law, l_min, l_max, mode)
-    if not (ok1 and ok3):
-        return _halted(status.SINGULAR, R[r0 + 1, C_S].real, zeta, k0, zt, mode)
     zeta_b = zeta + h * (k0 + 2.0 * k1 + 2.0 * k2 + k3) / 6.0
+    code = -1
+    s_ev = s_a
+    if not ok0:
+        code = status.SINGULAR
+    elif free and (z1.real <= 0.0 or z2.real <= 0.0 or z3.real <= 0.0):
+        code = HALVE
+    elif not (ok1 and ok3):
+        code = status.SINGULAR
+        s_ev = R[r0 + 1, C_S].real
+    return code, s_ev, k0, rz_a, z1, k1, z2, k2, z3, k3, zeta_b
+
+
+def _rk4_close(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, sd_a, code, s_ev, k0, rz_a, z1, k1, z2, k2, z3,
+               k3, zeta_b):
+    """:func:`_rk4_step` after its stages (:func:`_rk4_stages`' values): the variational equation, the
+    checks, the middle and end values."""
+    if code != -1:
+        return _halted(code, s_ev, zeta, k0, zt, mode)
+    h = R[r0 + 2, C_S] - R[r0, C_S]
+    s_a = R[r0, C_S].real
+    zero = 0.0 * zeta
     j0 = zero
     kt0 = zero
     kt3 = zero
@@ -125,7 +121,37 @@ def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
             sdd_b)
 
 
+def _rk4_step(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, k0_in, rz_in):
+    """Classical RK4 from row R[r0] to R[r0 + 2] (middle R[r0 + 1]) in a fixed mode.
+
+    ``zt`` is d zeta / d zeta(0) at the start, carried through the same stages when ``var`` is true
+    (the variational equation, so the result is the exact derivative of the step; otherwise zt and the
+    dR_z come back as zt and 0). Returns (code, s_event, zeta_b, zeta_m, k0, k3, R_z at the start,
+    middle and end, natural branch at the middle and the end, zt_b, zt_m, dR_z at the start, middle and
+    end, duration by Simpson's rule on 1/sdot), code -1 when the step went through and HALVE when a
+    stage value left zeta > 0 in the free branch of a law that reads sdot (law 2's aim (28) needs
+    sqrt(2 zeta)):
+    the step must be shortened, not failed, since RK4's stage values are not the solution. (On the
+    heel or the toe law 2's sddot is affine in zeta, as law 1's, and a stage value past zeta = 0 is
+    harmless: halving there would close in on the fall-back point geometrically, never reaching it.)
+    zeta_m is the cubic Hermite interpolant's value at the middle. The step falls back where that
+    interpolant (4th-order accurate) reaches zero.
+
+    ``k0_in``, ``rz_in``: sddot and R_z at the start when the previous step's end already gave them in
+    ``mode`` (law 2's accepted end values, the same numbers to the bit), NaN otherwise. Also returns
+    sddot at the end (NaN where it was not computed).
+    """
+    sd_a = np.sqrt(2.0 * zeta)
+    code, s_ev, k0, rz_a, z1, k1, z2, k2, z3, k3, zeta_b = _rk4_stages(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode,
+                                                                       k0_in, rz_in)
+    return _rk4_close(R, r0, zeta, zt, lp, law, l_min, l_max, mode, var, sd_a, code, s_ev, k0, rz_a, z1, k1, z2, k2,
+                      z3, k3, zeta_b)
+
+
 # one formula, compiled twice: inlined into the step's loop (its hot path: 12 % of law 2's step), called
-# from the sub-steps of an interval (rare; inlining it there too would only add compile time)
+# from the sub-steps of an interval (rare; inlining it there too would only add compile time); its two
+# halves inlined into the two passes of the batch's loop
+_rk4_stages = inline_kernel(_rk4_stages)
+_rk4_close = inline_kernel(_rk4_close)
 _rk4 = _kernel(_rk4_step)
 _rk4_inline = inline_kernel(_rk4_step)

@@ -14,13 +14,13 @@ from numba.extending import overload
 
 from copwalk.core import status
 from copwalk.core.biped import TB_SIZE
-from copwalk.core.jit import kernel, nrt_free_jit
+from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
 from copwalk.core.laws import (COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_HEEL, MODE_NATURAL,
                                MODE_TOE, NATURAL)
 from copwalk.core.path import PT_SIZE
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min, quadratic_root
-from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
+from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_close, _rk4_inline, _rk4_stages
 from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
                                    C_PHASE, _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
                                    phased, tracks_cop)
@@ -422,6 +422,44 @@ def _record_rows(table, ra, zp, zt_p, lp, law, l_min, l_max, rec, min_rz, max_fr
     return min_rz, max_fric, max_tq, l_lo, l_hi
 
 
+@inline_kernel
+def _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, none, rk):
+    """One interval of the step from its RK4 trial ``rk`` (:func:`_rk4`'s values) in ``mode``: the trial
+    accepted where nothing happens inside the interval, else its sub-steps (:func:`_interval`). Returns
+    (code, s_event, zeta_b, zeta_m, duration, smallest R_z and where, the branch that goes on, zt_b, zt_m,
+    dR_z there, the next interval's first stage: sddot and R_z, ``none`` where not carried); code -1
+    where the interval went through. The step's loop and the batch's (:func:`_lockstep`) both end an
+    interval here."""
+    (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
+     dt, sdd_b) = rk
+    k0_next = none
+    rz_next = none
+    if code == -1 and (not has_branches(law) or (nat_m == mode and nat_b == mode)):
+        s_a = table[ra, C_S].real
+        h = table[ra + 2, C_S].real - s_a
+        rz_here, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
+        if rz_here < RZ_SAFE * table[ra, C_GL].real:  # (else _rz_refined keeps it: no call on the hot path)
+            rz_here = _rz_refined(rz_here, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zeta_b, k0,
+                                  k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
+        s_rz = s_a + u_min * h
+        drz_here = quadratic_at(dra, drm, drb, u_min)
+        mode = nat_b
+        # the accepted end (law 2's always, others' near take-off), in the branch that goes on: the next
+        # interval's first stage (one row apart, the same coefficients for a law that does not read
+        # l^d, the only column an end may differ in; checked on s, so a grid whose intervals did not
+        # abut would not reuse it)
+        n_rows = table.shape[0]
+        if (not tracks_cop(law) and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]
+                and (not phased(law) or table[ra + 3, C_PHASE] == table[ra + 2, C_PHASE])):
+            k0_next = sdd_b
+            rz_next = rz_b
+    else:
+        (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
+         drz_here) = _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode,
+                                    var, code, s_ev, zeta_m, zt_m)
+    return code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m, drz_here, k0_next, rz_next
+
+
 @_kernel
 def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec, R, row, pt, w, zp, zt_p):
     """:func:`integrate_step` in work arrays the caller allocated (``rec``: the recorded step, zero rows
@@ -448,31 +486,10 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
         ra = 3 * i
         mode = _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, mode)
         # RK4 on the table's own rows; sub-steps (_interval) when something happens inside the interval
-        (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
-         dt, sdd_b) = _rk4_inline(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
-        k0_next = none
-        if code == -1 and (not has_branches(law) or (nat_m == mode and nat_b == mode)):
-            s_a = table[ra, C_S].real
-            h = table[ra + 2, C_S].real - s_a
-            rz_here, u_min = quadratic_min(rz_a.real, rz_m.real, rz_b.real)
-            if rz_here < RZ_SAFE * table[ra, C_GL].real:  # (else _rz_refined keeps it: no call on the hot path)
-                rz_here = _rz_refined(rz_here, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zeta_b, k0,
-                                      k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
-            s_rz = s_a + u_min * h
-            drz_here = quadratic_at(dra, drm, drb, u_min)
-            mode = nat_b
-            # the accepted end (law 2's always, others' near take-off), in the branch that goes on: the next
-            # interval's first stage (one row apart, the same coefficients for a law that does not read
-            # l^d, the only column an end may differ in; checked on s, so a grid whose intervals did not
-            # abut would not reuse it)
-            if (not tracks_cop(law) and ra + 3 < n_rows and table[ra + 3, C_S] == table[ra + 2, C_S]
-                    and (not phased(law) or table[ra + 3, C_PHASE] == table[ra + 2, C_PHASE])):
-                k0_next = sdd_b
-                rz_next = rz_b
-        else:
-            (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m,
-             drz_here) = _law_sub_steps(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode,
-                                        var, code, s_ev, zeta_m, zt_m)
+        rk = _rk4_inline(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, k0_next, rz_next)
+        (code, s_ev, zeta_b, zeta_m, dt, rz_here, s_rz, mode, zt_b, zt_m, drz_here, k0_next,
+         rz_next) = _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, none,
+                             rk)
         if code != -1:
             return code, s_ev, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, drz_here
         if record:
@@ -498,3 +515,89 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
         zeta = zeta_b
         zt = zt_b
     return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, 0.0 * wide
+
+
+# the batch's work arrays (:func:`lockstep_work`): rows of its float array, per transition
+W_ZETA, W_T, W_ZT, W_K0N, W_RZN = 0, 1, 2, 3, 4  # the state: zeta, time, d zeta / d zeta(0), carried first stage
+W_SDA, W_SEV, W_K0, W_RZA, W_Z1, W_K1, W_Z2, W_K2, W_Z3, W_K3, W_ZB = 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15  # stages
+N_W = 16
+I_MODE, I_LIVE, I_CODE = 0, 1, 2  # rows of its int array: the branch, the live transitions, the stages' code
+N_I = 3
+
+
+@kernel
+def lockstep_work(n, wide):
+    """The work arrays of :func:`_lockstep` for ``n`` transitions (``wide``: a zero of the step's dtype)."""
+    return np.full((N_W, n), wide), np.zeros((N_I, n), dtype=np.int64)
+
+
+@_kernel
+def _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur):
+    """:func:`_step` of every zeta(0) in ``zeta0s``, neither recorded nor differentiated, interval by interval:
+    each interval's RK4 stages for every live transition (a short loop body, whose dependent chains of
+    square roots the processor overlaps across transitions), then the interval's end for each
+    (:func:`_rk4_close`, :func:`_advance`), the functions and the order of operations of :func:`_step`'s own
+    interval, so each transition's (code, s_event, zeta(1), duration) is its :func:`_step`'s bit for bit
+    (tests/core/test_zd_batch.py). ``wf``, ``wi``: :func:`lockstep_work`'s arrays."""
+    n_int = table.shape[0] // 3
+    var = zeta0s.shape[0] < 0  # False, typed as _step's: its interval compiled once
+    live = wi[I_LIVE]
+    n_live = 0
+    for j in range(zeta0s.shape[0]):
+        z0 = zeta0s[j]
+        if z0.real <= 0.0:
+            codes[j], s_ev[j], z1[j], dur[j] = status.FELL_BACK, 0.0, z0, 0.0 * z0
+            continue
+        live[n_live] = j
+        n_live += 1
+        wf[W_ZETA, j] = z0
+        wf[W_T, j] = 0.0 * z0
+        wf[W_ZT, j] = 1.0 + 0.0 * z0
+        wf[W_K0N, j] = np.nan + z0
+        wf[W_RZN, j] = np.nan + z0
+        wi[I_MODE, j] = MODE_NATURAL if has_branches(law) else MODE_FREE
+    none = np.nan + wf[W_ZETA, 0]
+    for i in range(n_int):
+        if n_live == 0:
+            break
+        ra = 3 * i
+        for q in range(n_live):
+            j = live[q]
+            zeta = wf[W_ZETA, j]
+            mode = _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, wi[I_MODE, j])
+            wi[I_MODE, j] = mode
+            sd_a = np.sqrt(2.0 * zeta)
+            (wi[I_CODE, q], wf[W_SEV, q], wf[W_K0, q], wf[W_RZA, q], wf[W_Z1, q], wf[W_K1, q], wf[W_Z2, q], wf[W_K2, q],
+             wf[W_Z3, q], wf[W_K3, q], wf[W_ZB, q]) = _rk4_stages(table, ra, zeta, sd_a, lp, law, l_min, l_max, mode,
+                                                                  wf[W_K0N, j], wf[W_RZN, j])
+            wf[W_SDA, q] = sd_a
+        keep = 0
+        for q in range(n_live):
+            j = live[q]
+            zeta = wf[W_ZETA, j]
+            zt = wf[W_ZT, j]
+            mode = wi[I_MODE, j]
+            rk = _rk4_close(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, wf[W_SDA, q], wi[I_CODE, q],
+                            wf[W_SEV, q], wf[W_K0, q], wf[W_RZA, q], wf[W_Z1, q], wf[W_K1, q], wf[W_Z2, q],
+                            wf[W_K2, q], wf[W_Z3, q], wf[W_K3, q], wf[W_ZB, q])
+            (code, sev, zeta_b, _, dt, rz_here, s_rz, mode, zt_b, _, _, k0_next,
+             rz_next) = _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var,
+                                 none, rk)
+            if code != -1:
+                codes[j], s_ev[j], z1[j], dur[j] = code, sev, zeta, wf[W_T, j]
+                continue
+            if rz_here <= 0.0:
+                codes[j], s_ev[j], z1[j], dur[j] = status.TOOK_OFF, s_rz, zeta, wf[W_T, j]
+                continue
+            wf[W_T, j] += dt
+            wf[W_ZETA, j] = zeta_b
+            wf[W_ZT, j] = zt_b
+            wf[W_K0N, j] = k0_next
+            wf[W_RZN, j] = rz_next
+            wi[I_MODE, j] = mode
+            live[keep] = j
+            keep += 1
+        n_live = keep
+    for q in range(n_live):
+        j = live[q]
+        codes[j], s_ev[j], z1[j], dur[j] = status.COMPLETED, 1.0, wf[W_ZETA, j], wf[W_T, j]

@@ -45,7 +45,7 @@ def _segs(ctx, table, coeffs, zeta, codes, idx, start):
         s_ev = np.empty(m)
         z1 = np.empty(m)
         dur = np.empty(m)
-        _batch_monitor(table, ctx.lp, z0, l_min, l_max, ctx.pc, coeffs, ctx.cop, c, s_ev, z1, dur)
+        _batch_monitor(table, ctx.lp, z0, l_min, l_max, ctx.pc, coeffs, ctx.cop, c, s_ev, z1, dur, np.empty((m, 0)))
         for k in range(m):
             codes[live[k]] = c[k]
             zeta[live[k]] = z1[k]

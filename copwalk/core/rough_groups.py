@@ -167,7 +167,7 @@ def _tail(ctx, table, zeta, codes, idx, start):
         s_ev = np.empty(m)
         z1 = np.empty(m)
         dur = np.empty(m)
-        _batch_track(table, ctx.lp, z0, l_min, l_max, ctx.pc, ctx.coeffs, ctx.cop, c, s_ev, z1, dur)
+        _batch_track(table, ctx.lp, z0, l_min, l_max, ctx.pc, ctx.coeffs, ctx.cop, c, s_ev, z1, dur, np.empty((m, 0)))
         for k in range(m):
             codes[live[k]] = c[k]
             zeta[live[k]] = z1[k]

@@ -35,13 +35,13 @@ def _run_monitor(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
 
 
 @kernel
-def _batch_track(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+def _batch_track(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends):
+    _batch(table, lp, LAW_TRACK, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends)
 
 
 @kernel
-def _batch_monitor(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+def _batch_monitor(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends):
+    _batch(table, lp, LAW_MONITOR, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends)
 
 
 @kernel
@@ -68,7 +68,7 @@ class LawEntries(NamedTuple):
     """A law's compiled entry points, called from Python with its code as a constant."""
 
     run: Callable  # (table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop): integrate_step
-    batch: Callable  # (table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    batch: Callable  # (table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends)
     sddot_at_row: Callable  # (row, zeta, lp, l_min, l_max): zd_table.row_sddot
     dsddot_at_row: Callable  # (row, zeta, lp, l_min, l_max, natural): zd_table.row_dsddot
 
@@ -83,8 +83,8 @@ def _run_monitor_phased(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, 
 
 
 @kernel
-def _batch_monitor_phased(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-    _batch(table, lp, LAW_MONITOR_PHASED, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+def _batch_monitor_phased(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends):
+    _batch(table, lp, LAW_MONITOR_PHASED, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends)
 
 
 @kernel
@@ -139,8 +139,8 @@ def _build_entries(code: int) -> LawEntries:
     def run(table, lp, zeta0, l_min, l_max, record, var, p, coeffs, cop):
         return integrate_step(table, lp, code, zeta0, l_min, l_max, record, var, p, coeffs, cop)
 
-    def batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
-        _batch(table, lp, code, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
+    def batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends):
+        _batch(table, lp, code, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends)
 
     def at_row(row, zeta, lp, l_min, l_max):
         return row_sddot(row, zeta, lp, code, l_min, l_max)
@@ -161,26 +161,29 @@ def run_step(table, lp, zeta0, l_min, l_max, record, p, coeffs, cop):
 
 
 @kernel
-def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur):
+def _batch(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, ends):
     if zeta0s.shape[0] == 0:
         return
     wide = 0.0 * zeta0s[0] * table[0, C_S]
     R, row, pt, w, _, _ = _scratch(table, p, coeffs, wide)
     wf, wi = lockstep_work(zeta0s.shape[0], wide)
     # neither recorded nor differentiated: codes, events, zeta(1), durations
-    _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur)
+    _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur, ends)
 
 
-def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop):
-    """:func:`integrate_step` for many zeta(0) at once; returns (codes, s_events, zeta1s, durations)."""
+def step_batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, ends: bool = False):
+    """:func:`integrate_step` for many zeta(0) at once; returns (codes, s_events, zeta1s, durations), and with
+    ``ends`` sdot at the end of each interval each step went through, (len(zeta0s), intervals), NaN elsewhere:
+    its recorded step's RC_SDOT at the intervals' ends."""
     zeta0s = np.ascontiguousarray(zeta0s)
     n = zeta0s.shape[0]
     codes = np.empty(n, dtype=np.int64)
     s_ev = np.empty(n)
     z1 = np.empty(n, dtype=table.dtype)
     dur = np.empty(n, dtype=table.dtype)
-    law_entries(lp, phased_table(p)).batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur)
-    return codes, s_ev, z1, dur
+    at = np.full((n, table.shape[0] // 3 if ends else 0), np.nan, dtype=table.dtype)
+    law_entries(lp, phased_table(p)).batch(table, lp, zeta0s, l_min, l_max, p, coeffs, cop, codes, s_ev, z1, dur, at)
+    return (codes, s_ev, z1, dur, at) if ends else (codes, s_ev, z1, dur)
 
 
 def sddot_at_row(row, zeta, lp, l_min, l_max):

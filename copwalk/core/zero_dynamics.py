@@ -532,13 +532,16 @@ def lockstep_work(n, wide):
 
 
 @_kernel
-def _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur):
+def _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur,
+              ends):
     """:func:`_step` of every zeta(0) in ``zeta0s``, neither recorded nor differentiated, interval by interval:
     each interval's RK4 stages for every live transition (a short loop body, whose dependent chains of
     square roots the processor overlaps across transitions), then the interval's end for each
     (:func:`_rk4_close`, :func:`_advance`), the functions and the order of operations of :func:`_step`'s own
     interval, so each transition's (code, s_event, zeta(1), duration) is its :func:`_step`'s bit for bit
-    (tests/core/test_zd_batch.py). ``wf``, ``wi``: :func:`lockstep_work`'s arrays."""
+    (tests/core/test_zd_batch.py). ``wf``, ``wi``: :func:`lockstep_work`'s arrays. ``ends``: (len(zeta0s),
+    intervals) for sdot at the end of every interval a step went through, as its recorded step has it there
+    (RC_SDOT; NaN where it did not: the array as given), or (len(zeta0s), 0): none."""
     n_int = table.shape[0] // 3
     var = zeta0s.shape[0] < 0  # False, typed as _step's: its interval compiled once
     live = wi[I_LIVE]
@@ -586,6 +589,8 @@ def _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, 
             if code != -1:
                 codes[j], s_ev[j], z1[j], dur[j] = code, sev, zeta, wf[W_T, j]
                 continue
+            if ends.shape[1] > 0:  # where _step records the interval: before its take-off check
+                ends[j, i] = np.sqrt(2.0 * zeta_b)
             if rz_here <= 0.0:
                 codes[j], s_ev[j], z1[j], dur[j] = status.TOOK_OFF, s_rz, zeta, wf[W_T, j]
                 continue

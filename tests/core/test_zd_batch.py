@@ -28,13 +28,20 @@ def _zetas(sd_cycle: float) -> np.ndarray:
 
 
 def _same(table, lp, l_min, l_max, p, coeffs, cop, z0) -> np.ndarray:
-    """Asserts the batch equals the step elementwise; returns the batch's codes."""
+    """Asserts the batch equals the step elementwise, and its sdots at the intervals' ends (``ends``) the recorded
+    step's; returns the batch's codes."""
     codes, s_ev, z1, dur = zd_laws.step_batch(table, lp, z0, l_min, l_max, p, coeffs, cop)
+    again = zd_laws.step_batch(table, lp, z0, l_min, l_max, p, coeffs, cop, ends=True)
+    assert all(np.array_equal(a, b, equal_nan=True) for a, b in zip(again[:4], (codes, s_ev, z1, dur)))
+    ends = again[4]
+    assert ends.shape == (z0.shape[0], table.shape[0] // 3)
     for k, z in enumerate(z0.tolist()):
         want = zd_laws.run_step(table, lp, z, l_min, l_max, False, p, coeffs, cop)[:4]
         got = (codes[k], s_ev[k], z1[k], dur[k])
         assert np.array_equal(np.array(got[1:]), np.array(want[1:], dtype=float), equal_nan=True) and got[0] == want[0], \
             (k, z, got, want)
+        rec = zd_laws.run_step(table, lp, z, l_min, l_max, True, p, coeffs, cop)[9]
+        assert np.array_equal(ends[k], rec[2::3, zd.RC_SDOT], equal_nan=True), (k, z)
     return codes
 
 

@@ -79,6 +79,25 @@ def test_transitions_are_transition_elementwise(law, sets, scuff_s, needed):
     assert all(a.shape == (0,) for a in R.transitions([], []))
 
 
+@pytest.mark.parametrize("law", [1, 2])
+def test_the_steps_from_the_section_made_together_are_each_ones(law):
+    """Without a friction limit the map makes the new sdots' steps from the section in one batch (sdot at the
+    intervals' ends, RoughMap._section_steps): each the recorded step's (code, intervals done, zeta at their ends)
+    bit for bit, where it completes or takes off (past the section, at mid-step, the nominal step falls forward
+    at any sdot)."""
+    R = _map(law)
+    sdots = np.linspace(0.05, 8.0, 80).tolist()
+    codes = set()
+    for sd, got in zip(sdots, R._section_steps(sdots)):
+        want = R._section_step(sd)
+        assert got[0] == want[0] and got[1] == want[1] and got[3] is want[3] is None, (sd, got[:2], want[:2])
+        assert got[2].dtype == want[2].dtype and np.array_equal(got[2], want[2]), sd
+        codes.add(got[0])
+        if got[0] != status.COMPLETED:
+            assert 0 <= got[1] < R.post.shape[0] // 3
+    assert {status.COMPLETED, status.TOOK_OFF} <= codes, codes
+
+
 def test_transitions_refuse_unequal_lengths():
     R = _map(1)
     with pytest.raises(ValueError, match="2 sdots for 1 heights"):

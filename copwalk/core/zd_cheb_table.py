@@ -56,6 +56,9 @@ _I_D0, _I_DL, _I_A0, _I_AL, _I_G0 = 0, 1, 2, 3, 4
 # the model columns a run of the zero dynamics reads, recorded or not, but for the torques (the rough-ground
 # map's, which holds no actuator limit): a grid on these leaves the torques NaN, at a third of the cost
 RUN_COLS = MODEL_COLS[:7].copy()
+# those an unrecorded run reads (the rough-ground map's without a friction limit: R_x is read only by the slip rule
+# on a recorded step): R_x NaN too
+STEP_COLS = MODEL_COLS[:5].copy()
 _HELD = np.array([C_UH1, C_UH0, C_UT1, C_UT0], dtype=np.int64)
 ALIAS = 4.0  # the truncation error's factor on the coefficients' tail
 N_NODES = 24  # nodes of the stretch (the model columns' tails ~1e-15 relative on the chain's footholds)

@@ -442,7 +442,7 @@ def _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row,
             rz_here = _rz_refined(rz_here, u_min, min(rz_a.real, rz_m.real, rz_b.real), s_a, h, zeta, zeta_b, k0,
                                   k3, lp, law, l_min, l_max, mode, p, coeffs, cop, row, pt, w, table[ra, C_GL].real)
         s_rz = s_a + u_min * h
-        drz_here = quadratic_at(dra, drm, drb, u_min)
+        drz_here = quadratic_at(dra, drm, drb, u_min) if var else dra  # (dR_z is 0 without the variational equation)
         mode = nat_b
         # the accepted end (law 2's always, others' near take-off), in the branch that goes on: the next
         # interval's first stage (one row apart, the same coefficients for a law that does not read

@@ -12,6 +12,8 @@ footholds the estimates are 1e-14 to 1e-13 and the map's codes and sdots those o
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from copwalk.core import rough_cheb_groups as rcg
@@ -39,7 +41,11 @@ class ChebTable:
         if np.iscomplexobj(rm.p) or np.iscomplexobj(rm.coeffs):
             return None
         base = rm._build(rm.coeffs, rm.corr_knots, rm.corr_pts) if base is None else base
-        return cls(rm, base=base) if cls.holds(base) else None
+        if not cls.holds(base):
+            return None
+        # without a friction limit the map's runs are never recorded: the columns an unrecorded run reads (a recorded
+        # run on such a table has no R_x: its friction metric is not computed, as the torques' are not on RUN_COLS)
+        return cls(rm, base=base, cols=zc.STEP_COLS if rm.mu == math.inf else zc.RUN_COLS)
 
     def __init__(self, rm, n_nodes: int = zc.N_NODES, base: np.ndarray | None = None, cols: np.ndarray = zc.RUN_COLS):
         self.rm = rm

@@ -42,22 +42,25 @@ def _corrected(rm, h):
 
 
 @pytest.mark.parametrize("n_nodes", [24, 14])
-@pytest.mark.parametrize("cols", ["all", "run"])
+@pytest.mark.parametrize("cols", ["all", "run", "step"])
 def test_the_estimate_bounds_every_columns_error(maps, n_nodes, cols):
     """Every column of the interpolated table within the estimate of the exact one (relative to the column's
     largest value), on 24 nodes (the map's: the estimates below the map's tolerance) and on 14 (above it);
     with every model column interpolated, or the map's (RUN_COLS: the torques NaN, the rest as with all)."""
     _, _, rm, _ = maps
-    ct = ChebTable(rm, n_nodes, cols=zc.MODEL_COLS if cols == "all" else zc.RUN_COLS)
+    ct = ChebTable(rm, n_nodes, cols={"all": zc.MODEL_COLS, "run": zc.RUN_COLS, "step": zc.STEP_COLS}[cols])
     torques = np.setdiff1d(zc.MODEL_COLS, zc.RUN_COLS)
     assert torques.size == 15 and zt.C_TQ1 in torques and zt.C_RX1 not in torques
+    if cols == "step":  # and R_x: NaN with the torques
+        torques = np.setdiff1d(zc.MODEL_COLS, zc.STEP_COLS)
+        assert torques.size == 17 and {zt.C_RX1, zt.C_RX2} <= set(torques.tolist())
     full = ChebTable(rm, n_nodes, cols=zc.MODEL_COLS)
     for h in HEIGHTS:
         cc = _corrected(rm, h)
         exact = rm._build(cc, rm.corr_knots, rm.corr_pts)
         table, est, _ = ct.estimate(cc)
         assert np.array_equal(table[:, EXACT_COLS], exact[:, EXACT_COLS])
-        if cols == "run":
+        if cols != "all":
             assert np.all(np.isnan(table[:, torques]))
             kept = np.setdiff1d(np.arange(zt.N_COLS), torques)
             assert np.array_equal(table[:, kept], full.estimate(cc)[0][:, kept])
@@ -68,6 +71,19 @@ def test_the_estimate_bounds_every_columns_error(maps, n_nodes, cols):
             assert est <= rough_cheb.TOL and err.max() > 0.0
         else:
             assert est > rough_cheb.TOL and err.max() > 1e-12  # the tolerance bites: not a too loose estimate
+
+
+def test_the_maps_table_holds_the_columns_its_runs_read(maps):
+    """Without a friction limit the map's runs are unrecorded: its table interpolates STEP_COLS (R_x NaN); with one
+    the slip rule reads R_x on recorded runs: RUN_COLS."""
+    _, _, rm, _ = maps
+    assert rm.mu == math.inf and np.array_equal(rm.cheb.grid.cols, zc.STEP_COLS)
+    cc = _corrected(rm, 0.008)
+    table, _ = rm.cheb.table(cc)
+    assert np.all(np.isnan(table[:, [zt.C_RX1, zt.C_RX2]])) and np.all(np.isfinite(table[:, [zt.C_D0, zt.C_G0]]))
+    slip = RoughMap(Problem.from_config(load_config(None, BASE + ["terrain.friction=0.7"])))
+    assert np.array_equal(slip.cheb.grid.cols, zc.RUN_COLS)
+    assert np.all(np.isfinite(slip.cheb.table(cc)[0][:, [zt.C_RX1, zt.C_RX2]]))
 
 
 def test_above_the_tolerance_the_exact_table(maps):

@@ -127,6 +127,15 @@ def link_angles_into(src, so, b, bo):
 
 
 @inline_kernel
+def sole_x_of_sines(p, sn, o):
+    """The swing ankle's x ahead of the stance ankle from the links' sin b_j in sn[o:o + 5] (the torso's, j = 2,
+    unused): the one formula of the closed loop's swing sole (copwalk.core.closed_loop.rhs, A_SOLE_HEEL and
+    A_SOLE_TOE) and of :func:`copwalk.core.footing.soles_on_path`."""
+    L = P_LEN
+    return p[L] * sn[o] + p[L + 1] * sn[o + 1] + p[L + 3] * sn[o + 3] + p[L + 4] * sn[o + 4]
+
+
+@inline_kernel
 def swing_of_cosines(p, c, o):
     """The swing sole's height above the stance sole from the links' cos b_j in c[o:o + 5] (the torso's,
     j = 2, unused): the one formula of :func:`model_terms` and :func:`swing_heights`."""

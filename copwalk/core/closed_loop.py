@@ -40,8 +40,8 @@ from __future__ import annotations
 import numpy as np
 
 from copwalk.core import status
-from copwalk.core.biped import (P_G, P_HP, P_LEN, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SB, TB_SIZE,
-                                TB_SWING, cop_coefficients_into, model_terms)
+from copwalk.core.biped import (P_G, P_HP, P_LMAX, P_LMIN, P_MASS, TB_H, TB_J, TB_M, TB_QUAD, TB_SB, TB_SIZE, TB_SWING,
+                                cop_coefficients_into, model_terms, sole_x_of_sines)
 from copwalk.core.cop import cop_at
 from copwalk.core.correction import C_BLEND, C_ON, N_CORR, correction_into
 from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
@@ -431,7 +431,7 @@ def rhs(x, dx, aux, pc, pp, coeffs, cop, lp, ctrl, w, full, mode, law):
         aux[A_SWING] = w[W_C + TB_SWING]
         aux[A_ERR] = err
         sb = W_C + TB_SB  # the swing ankle's x, as TB_SWING its height (copwalk.core.biped.model_terms)
-        xa = pc[P_LEN] * w[sb] + pc[P_LEN + 1] * w[sb + 1] + pc[P_LEN + 3] * w[sb + 3] + pc[P_LEN + 4] * w[sb + 4]
+        xa = sole_x_of_sines(pc, w, sb)
         aux[A_SOLE_HEEL] = xa - pc[P_LMIN]
         aux[A_SOLE_TOE] = xa + pc[P_LMAX]
     power = 0.0

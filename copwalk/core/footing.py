@@ -29,6 +29,7 @@ import numpy as np
 
 from copwalk.core import status
 from copwalk.core.closed_loop import A_SOLE_HEEL, A_SOLE_TOE, K_EDGE_X, K_MU
+from copwalk.core.biped import P_LMAX, P_LMIN, link_angles_into, sole_x_of_sines, swing_of_cosines
 from copwalk.core.jit import inline_kernel, kernel
 from copwalk.core.closed_loop import A_SWING, K_IMPACT_H, N_AUX, N_X, RHS_FULL, W_SIZE, X_DQ, X_Q, X_S, X_SD, rhs
 from copwalk.core.laws import NATURAL
@@ -140,6 +141,29 @@ def sole_on_path(pc, coeffs, cop, lp, ctrl, s_values, aux_rows, law):
         rhs(x, dx, aux, pc, pc, coeffs, cop, lp, ctrl, w, RHS_FULL, NATURAL, law)
         for k in range(N_AUX):
             aux_rows[i, k] = aux[k]
+
+
+@kernel
+def soles_on_path(pc, coeffs, s_values, aux_rows):
+    """:func:`sole_on_path`'s A_SWING, A_SOLE_HEEL and A_SOLE_TOE alone (all the guard and the touch-down read;
+    the other columns are left as they are), from the links' directions at q^d(s) as the closed loop's model
+    terms compute them (:func:`copwalk.core.biped.model_terms`, its formulas for the two:
+    :func:`copwalk.core.biped.swing_of_cosines`, :func:`copwalk.core.biped.sole_x_of_sines`), without the rest
+    of the closed loop: bit for bit (tests/core/test_swing_heights.py)."""
+    pt = np.empty(PT_SIZE, dtype=coeffs.dtype)
+    sn = np.empty(5, dtype=pc.dtype)
+    cs = np.empty(5, dtype=pc.dtype)
+    for i in range(s_values.shape[0]):
+        path_into(coeffs, s_values[i], pt, 0)
+        link_angles_into(pt, PT_Q, sn, 0)
+        for j in range(5):
+            b = sn[j]
+            sn[j] = np.sin(b)
+            cs[j] = np.cos(b)
+        aux_rows[i, A_SWING] = swing_of_cosines(pc, cs, 0)
+        xa = sole_x_of_sines(pc, sn, 0)
+        aux_rows[i, A_SOLE_HEEL] = xa - pc[P_LMIN]
+        aux_rows[i, A_SOLE_TOE] = xa + pc[P_LMAX]
 
 
 @kernel

@@ -16,7 +16,7 @@ import numpy as np
 from copwalk.core import status
 from copwalk.core.biped import P_LEN, link_angles_into, link_rates_into, swing_height_at, swing_heights
 from copwalk.core.closed_loop import K_IMPACT_H, K_SCUFF_S, N_AUX, N_X, X_DQ, X_Q, X_S, X_SD
-from copwalk.core.footing import contact_guards, landing_at, sole_on_path, touchdown_at
+from copwalk.core.footing import contact_guards, landing_at, soles_on_path, touchdown_at
 from copwalk.core.jit import kernel
 from copwalk.core.path import PT_D1, PT_Q, PT_SIZE, path_into
 from copwalk.core.resets import impact_restart
@@ -56,7 +56,7 @@ def guard_at(pc, coeffs, cop, cl_lp, ctrl, tag, x, ground, s1, aux1, g1):
     if ground == 0.0:
         swing_heights(pc, coeffs, s1, g1)
         return g1[0] - ctrl[K_IMPACT_H]
-    sole_on_path(pc, coeffs, cop, cl_lp, ctrl, s1, aux1, tag)
+    soles_on_path(pc, coeffs, s1, aux1)
     contact_guards(aux1, ctrl, ground, g1)
     return g1[0]
 
@@ -279,7 +279,7 @@ def landing_kernel(pc, coeffs, cop, cl_lp, ctrl, tag, h, post_knots, post_soles,
     s1 = np.empty(1)
     s1[0] = s_star
     aux1 = np.empty((1, N_AUX))
-    sole_on_path(pc, coeffs, cop, cl_lp, ctrl, s1, aux1, tag)
+    soles_on_path(pc, coeffs, s1, aux1)
     code = touchdown_at(aux1[0], ctrl, h)
     if code == status.IMPACT and s_star < ctrl[K_SCUFF_S]:  # the phase rule, off by default
         code = status.SCUFF

@@ -103,8 +103,11 @@ def _repeated(a, base) -> None:
     from copwalk.config import load_config
 
     models = (("reduced", "bezier"), ("full", a.correction_full))
-    for model, corr in models:  # warm-up: the kernels compiled
-        build_chain(load_config(None, base + [f"mfpt.model={model}", f"control.correction={corr}", "mfpt.bins=10"]))
+    # warm-up: the kernels compiled, and loaded from numba's cache: the reduced chain's at full size (a chain of
+    # 10 bins left some of them to the first timed run, 0.116 s against 0.066-0.075 s after it, law 1)
+    for model, corr in models:
+        bins = a.bins - 1 if model == "reduced" else 10
+        build_chain(load_config(None, base + [f"mfpt.model={model}", f"control.correction={corr}", f"mfpt.bins={bins}"]))
     cpu = {m: [] for m, _ in models}
     mfpts = {}
     for k in range(a.repeat):

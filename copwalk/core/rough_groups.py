@@ -26,9 +26,10 @@ from copwalk.core import status
 from copwalk.core import zd_affine as za
 from copwalk.core.jit import kernel
 from copwalk.core.rough_landing import B_CONVERGED, LD_CODE, LD_CODE2, LD_FLAG, LD_RATIO, LD_S, LD_S2, landing_kernel
-from copwalk.core.zd_laws import _batch_track, _run_track
+from copwalk.core.laws import LAW_TRACK
+from copwalk.core.zd_laws import _batch
 from copwalk.core.zd_table import N_COLS, build_table
-from copwalk.core.zero_dynamics import RC_RX, RC_RZ
+from copwalk.core.zero_dynamics import RC_RX, RC_RZ, integrate_step
 
 # the scalars of a map (RoughCtx.scal)
 S_C = 0
@@ -150,9 +151,11 @@ def live_zetas(codes, idx, zeta):
 
 
 @kernel
-def _tail(ctx, table, zeta, codes, idx, start):
-    """The zero dynamics over ``table`` (the nominal path) of the live transitions ``idx`` (codes COMPLETED),
-    in place: as RoughMap._segs (the batch entry for more than one without a friction limit)."""
+def run_live(ctx, law, table, coeffs, zeta, codes, idx, start):
+    """The zero dynamics of ``law`` (its literal compile key, copwalk.core.laws) over ``table`` (the path
+    ``coeffs``) of the live transitions ``idx`` (codes COMPLETED), in place: RoughMap._segs (the batch entry for
+    more than one without a friction limit, else one step each, recorded for the slip rule with one); the
+    tail to s* and the corrected stretch of laws 1 and 2's batches."""
     if table.shape[0] == 0:
         return
     live, z0 = live_zetas(codes, idx, zeta)
@@ -167,18 +170,18 @@ def _tail(ctx, table, zeta, codes, idx, start):
         s_ev = np.empty(m)
         z1 = np.empty(m)
         dur = np.empty(m)
-        _batch_track(table, ctx.lp, z0, l_min, l_max, ctx.pc, ctx.coeffs, ctx.cop, c, s_ev, z1, dur, np.empty((m, 0)))
+        _batch(table, ctx.lp, law, z0, l_min, l_max, ctx.pc, coeffs, ctx.cop, c, s_ev, z1, dur, np.empty((m, 0)))
         for k in range(m):
             codes[live[k]] = c[k]
             zeta[live[k]] = z1[k]
         return
     for i in live:
         if mu == np.inf:
-            out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, _NO, _NO, ctx.pc, ctx.coeffs, ctx.cop)
+            out = integrate_step(table, ctx.lp, law, zeta[i], l_min, l_max, _NO, _NO, ctx.pc, coeffs, ctx.cop)
             codes[i] = out[0]
             zeta[i] = out[2]
         else:
-            out = _run_track(table, ctx.lp, zeta[i], l_min, l_max, _YES, _NO, ctx.pc, ctx.coeffs, ctx.cop)
+            out = integrate_step(table, ctx.lp, law, zeta[i], l_min, l_max, _YES, _NO, ctx.pc, coeffs, ctx.cop)
             codes[i] = slip_code(out[9], out[0], start, mu)
             zeta[i] = out[2]
 
@@ -238,7 +241,7 @@ def _group(ctx, tag, grid, finer, h, idx, sec, sec_of, sdots, codes, zeta, rec, 
     if go == 0:
         return False
     scal = ctx.scal
-    _tail(ctx, tail, zeta, codes, idx, start)
+    run_live(ctx, LAW_TRACK, tail, ctx.coeffs, zeta, codes, idx, start)
     alive = False
     for i in idx:
         alive = alive or codes[i] == status.COMPLETED

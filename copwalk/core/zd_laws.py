@@ -21,7 +21,8 @@ from copwalk.core.biped import P_TOE_ANGLE
 from copwalk.core.laws import KERNELS, LAW_MONITOR, LAW_TRACK, LF_TRACKS_COP, LP_CODE, LP_FLAGS, STEP_KEYS
 from copwalk.core.toe import PHASE_TOE
 from copwalk.core.zd_table import C_PHASE, C_S, row_dsddot, row_sddot
-from copwalk.core.zero_dynamics import _lockstep, _scratch, integrate_step, lockstep_work
+from copwalk.core.zd_batch import _lockstep, lockstep_work
+from copwalk.core.zero_dynamics import _scratch, integrate_step
 
 
 @kernel

@@ -35,7 +35,7 @@ def _rk4_stages(R, r0, zeta, sd_a, lp, law, l_min, l_max, mode, k0_in, rz_in):
     R_z at the start, z1, k1, z2, k2, z3, k3, zeta_b), code -1 where the stages went through, else the
     first of what stops them in :func:`_rk4_step`'s order (a singular start, a stage value left zeta > 0
     in the free branch: HALVE, a singular middle or end). Every stage is computed (the values after a
-    stop are not read), so that the batch's first pass (:func:`copwalk.core.zero_dynamics._lockstep`)
+    stop are not read), so that the batch's first pass (:func:`copwalk.core.zd_batch._lockstep`)
     is a short loop body without early exits."""
     h = R[r0 + 2, C_S] - R[r0, C_S]
     s_a = R[r0, C_S].real

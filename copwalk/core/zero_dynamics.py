@@ -18,28 +18,15 @@ from copwalk.core.jit import inline_kernel, kernel, nrt_free_jit
 from copwalk.core.cop import RIGHT
 from copwalk.core.laws import (COMPILED, LF_BRANCHES, LF_READS_SPEED, MODE_FREE, MODE_HEEL, MODE_NATURAL,
                                MODE_TOE, NATURAL)
-from copwalk.core.path import PT_SIZE
+from copwalk.core.path import PT_SIZE  # noqa: F401 (zero_dynamics.PT_SIZE: the tests' scratch)
 from copwalk.core.interpolants import hermite, quadratic_at, quadratic_min, quadratic_root
-from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_close, _rk4_inline, _rk4_stages
-from copwalk.core.zd_table import (C_AL, C_DL, C_GL, C_RX1, C_RX2, C_S, C_TQ0, C_TQ1, C_TQ2, N_COLS, ROW0, ROW1, ROW2,
-                                   C_PHASE, _dsdd, _natural_mode, _row_value, _sddot, _speed, has_branches, kernels_of,
-                                   phased, tracks_cop)
+from copwalk.core.zd_rk4 import HALVE, RZ_SAFE, _rk4, _rk4_inline
+from copwalk.core.zd_table import (C_GL, C_PHASE, C_S, N_COLS, ROW0, ROW1, ROW2, _natural_mode, _row_value, _sddot,
+                                   _speed, has_branches, kernels_of, phased, tracks_cop)
 from copwalk.core.zd_cheb_table import path_scratch, row_at
-
-
-# columns of a recorded step (one row per table point)
-RC_S = 0
-RC_SDOT = 1
-RC_SDDOT = 2
-RC_COP = 3
-RC_RZ = 4
-RC_RX = 5
-RC_TIME = 6
-RC_DZETA = 7  # d zeta / d zeta(0): the variational equation of the zero dynamics
-RC_DRZ = 8  # d R_z / d zeta(0)
-RC_DSDD = 9  # d sddot / d zeta, the variational equation's coefficient (its slope in s: RC_DSDD x RC_DZETA)
-N_RC = 10
-N_RC_CURVE = 7  # the columns a stored curve keeps (s .. t; the variational ones serve the analyses)
+# the recorded step's columns and rows (copwalk.core.zd_record; its columns are read as zero_dynamics.RC_*)
+from copwalk.core.zd_record import (N_RC, N_RC_CURVE, RC_COP, RC_DRZ, RC_DSDD, RC_DZETA, RC_RX, RC_RZ, RC_S,  # noqa: F401
+                                    RC_SDDOT, RC_SDOT, RC_TIME, _record_rows)
 
 # The step's inner functions allocate nothing and take arrays: compiled without numba's reference
 # counting (see copwalk.core.closed_loop), a call costs no atomic increments and decrements per array.
@@ -383,45 +370,6 @@ def _scratch(table, p, coeffs, wide):
             np.full(3, wide))
 
 
-@_kernel
-def _record_rows(table, ra, zp, zt_p, lp, law, l_min, l_max, rec, min_rz, max_fric, max_tq, l_lo, l_hi):
-    """The recorded step at an interval's three rows (``zp``, ``zt_p``: zeta and d zeta / d zeta(0) there)
-    and the step's metrics updated over them: (min R_z, max |R_x / R_z|, max |Gamma|, l min, l max). A
-    kernel of its own, so that the step's loop holds no recording code (no speed change measured)."""
-    for j in range(3):
-        r = ra + j
-        z = zp[j]
-        sdd, l, rz, _, natural, _ = _sddot(table, r, z, lp, law, l_min, l_max, NATURAL)
-        jz = _dsdd(table, r, z, lp, law, l_min, l_max, NATURAL, natural)
-        rec[r, RC_DZETA] = zt_p[j]
-        rec[r, RC_DSDD] = jz
-        rec[r, RC_DRZ] = (table[r, C_DL] * jz + 2.0 * table[r, C_AL]) * zt_p[j]
-        rx = table[r, C_RX1] * sdd + table[r, C_RX2] * 2.0 * z
-        rzr = rz.real
-        if rzr < min_rz:
-            min_rz = rzr
-        if rzr > 0.0:
-            fric = abs(rx.real / rzr)
-            if fric > max_fric:
-                max_fric = fric
-        for jj in range(5):
-            tq = abs((table[r, C_TQ1 + jj] * sdd + table[r, C_TQ2 + jj] * 2.0 * z
-                      + table[r, C_TQ0 + jj]).real)
-            if tq > max_tq:
-                max_tq = tq
-        if l.real < l_lo:
-            l_lo = l.real
-        if l.real > l_hi:
-            l_hi = l.real
-        rec[r, RC_S] = table[r, C_S]
-        rec[r, RC_SDOT] = np.sqrt(2.0 * z)
-        rec[r, RC_SDDOT] = sdd
-        rec[r, RC_COP] = l
-        rec[r, RC_RZ] = rz
-        rec[r, RC_RX] = rx
-    return min_rz, max_fric, max_tq, l_lo, l_hi
-
-
 @inline_kernel
 def _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var, none, rk):
     """One interval of the step from its RK4 trial ``rk`` (:func:`_rk4`'s values) in ``mode``: the trial
@@ -516,93 +464,3 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
         zt = zt_b
     return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, 0.0 * wide
 
-
-# the batch's work arrays (:func:`lockstep_work`): rows of its float array, per transition
-W_ZETA, W_T, W_ZT, W_K0N, W_RZN = 0, 1, 2, 3, 4  # the state: zeta, time, d zeta / d zeta(0), carried first stage
-W_SDA, W_SEV, W_K0, W_RZA, W_Z1, W_K1, W_Z2, W_K2, W_Z3, W_K3, W_ZB = 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15  # stages
-N_W = 16
-I_MODE, I_LIVE, I_CODE = 0, 1, 2  # rows of its int array: the branch, the live transitions, the stages' code
-N_I = 3
-
-
-@kernel
-def lockstep_work(n, wide):
-    """The work arrays of :func:`_lockstep` for ``n`` transitions (``wide``: a zero of the step's dtype)."""
-    return np.full((N_W, n), wide), np.zeros((N_I, n), dtype=np.int64)
-
-
-@_kernel
-def _lockstep(table, lp, law, zeta0s, l_min, l_max, p, coeffs, cop, R, row, pt, w, wf, wi, codes, s_ev, z1, dur,
-              ends):
-    """:func:`_step` of every zeta(0) in ``zeta0s``, neither recorded nor differentiated, interval by interval:
-    each interval's RK4 stages for every live transition (a short loop body, whose dependent chains of
-    square roots the processor overlaps across transitions), then the interval's end for each
-    (:func:`_rk4_close`, :func:`_advance`), the functions and the order of operations of :func:`_step`'s own
-    interval, so each transition's (code, s_event, zeta(1), duration) is its :func:`_step`'s bit for bit
-    (tests/core/test_zd_batch.py). ``wf``, ``wi``: :func:`lockstep_work`'s arrays. ``ends``: (len(zeta0s),
-    intervals) for sdot at the end of every interval a step went through, as its recorded step has it there
-    (RC_SDOT; NaN where it did not: the array as given), or (len(zeta0s), 0): none."""
-    n_int = table.shape[0] // 3
-    var = zeta0s.shape[0] < 0  # False, typed as _step's: its interval compiled once
-    live = wi[I_LIVE]
-    n_live = 0
-    for j in range(zeta0s.shape[0]):
-        z0 = zeta0s[j]
-        if z0.real <= 0.0:
-            codes[j], s_ev[j], z1[j], dur[j] = status.FELL_BACK, 0.0, z0, 0.0 * z0
-            continue
-        live[n_live] = j
-        n_live += 1
-        wf[W_ZETA, j] = z0
-        wf[W_T, j] = 0.0 * z0
-        wf[W_ZT, j] = 1.0 + 0.0 * z0
-        wf[W_K0N, j] = np.nan + z0
-        wf[W_RZN, j] = np.nan + z0
-        wi[I_MODE, j] = MODE_NATURAL if has_branches(law) else MODE_FREE
-    none = np.nan + wf[W_ZETA, 0]
-    for i in range(n_int):
-        if n_live == 0:
-            break
-        ra = 3 * i
-        for q in range(n_live):
-            j = live[q]
-            zeta = wf[W_ZETA, j]
-            mode = _law_start_mode(table, ra, zeta, lp, law, l_min, l_max, wi[I_MODE, j])
-            wi[I_MODE, j] = mode
-            sd_a = np.sqrt(2.0 * zeta)
-            (wi[I_CODE, q], wf[W_SEV, q], wf[W_K0, q], wf[W_RZA, q], wf[W_Z1, q], wf[W_K1, q], wf[W_Z2, q], wf[W_K2, q],
-             wf[W_Z3, q], wf[W_K3, q], wf[W_ZB, q]) = _rk4_stages(table, ra, zeta, sd_a, lp, law, l_min, l_max, mode,
-                                                                  wf[W_K0N, j], wf[W_RZN, j])
-            wf[W_SDA, q] = sd_a
-        keep = 0
-        for q in range(n_live):
-            j = live[q]
-            zeta = wf[W_ZETA, j]
-            zt = wf[W_ZT, j]
-            mode = wi[I_MODE, j]
-            rk = _rk4_close(table, ra, zeta, zt, lp, law, l_min, l_max, mode, var, wf[W_SDA, q], wi[I_CODE, q],
-                            wf[W_SEV, q], wf[W_K0, q], wf[W_RZA, q], wf[W_Z1, q], wf[W_K1, q], wf[W_Z2, q],
-                            wf[W_K2, q], wf[W_Z3, q], wf[W_K3, q], wf[W_ZB, q])
-            (code, sev, zeta_b, _, dt, rz_here, s_rz, mode, zt_b, _, _, k0_next,
-             rz_next) = _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row, pt, w, mode, var,
-                                 none, rk)
-            if code != -1:
-                codes[j], s_ev[j], z1[j], dur[j] = code, sev, zeta, wf[W_T, j]
-                continue
-            if ends.shape[1] > 0:  # where _step records the interval: before its take-off check
-                ends[j, i] = np.sqrt(2.0 * zeta_b)
-            if rz_here <= 0.0:
-                codes[j], s_ev[j], z1[j], dur[j] = status.TOOK_OFF, s_rz, zeta, wf[W_T, j]
-                continue
-            wf[W_T, j] += dt
-            wf[W_ZETA, j] = zeta_b
-            wf[W_ZT, j] = zt_b
-            wf[W_K0N, j] = k0_next
-            wf[W_RZN, j] = rz_next
-            wi[I_MODE, j] = mode
-            live[keep] = j
-            keep += 1
-        n_live = keep
-    for q in range(n_live):
-        j = live[q]
-        codes[j], s_ev[j], z1[j], dur[j] = status.COMPLETED, 1.0, wf[W_ZETA, j], wf[W_T, j]

@@ -72,7 +72,7 @@ half of its transitions near a failure, where the fine table decides, so it cost
 **Law 1's batch compiled.** Where the closed form holds and the section is s_c, :meth:`RoughMap.transitions`
 hands every height group of a batch to one compiled call (:func:`copwalk.core.rough_groups.affine_groups`:
 the landing kernel, the tail's 2-knot table and its step, the ratio, the record on 48 nodes or 96, each
-sdot's verdict; the steps from the section as arrays, :meth:`RoughMap._sec_rows_of`), the kernels the Python path
+sdot's verdict; the steps from the section as arrays, :func:`copwalk.problem.rough_parts.section_rows`), the kernels the Python path
 calls in its order, so bit for bit the same (tests/problem/test_rough_groups.py); the groups it leaves (a
 record exact on neither grid, a scuff on the corrected stretch, a failed landing root) go the Python path
 (:meth:`RoughMap._group`), which ``transition`` always takes. The landing's guard on the corrected stretch is
@@ -103,7 +103,7 @@ from copwalk.problem import ProblemError
 from copwalk.problem.rough_affine import AffineStretch
 from copwalk.problem.rough_cheb import ChebTable
 from copwalk.problem.rough_parts import (_POWERS, Landing, _check_root, _points, corrected_coeffs,  # noqa: F401
-                                         correction_coeffs, refusal_of)
+                                         correction_coeffs, refusal_of, section_rows)
 
 MISSED_S = 1.2
 KNOT_TOL = 1e-12  # knots closer than this are one
@@ -372,7 +372,7 @@ class RoughMap:
         uniq, inv = np.unique(sdots, return_inverse=True)
         if len(self._sec_rows) + uniq.shape[0] > self.section_cache_size:
             self._sec_rows.clear()
-        rows = self._sec_rows_of(uniq)
+        rows = section_rows(self, uniq)
         bounds = np.append(starts, n).astype(np.int64)
         batch = rg.GroupBatch(sorted_h[starts], order.astype(np.int64), bounds, rows[inv.ravel()], sdots)
         out = rg.GroupOut(codes, nxt, errs, np.zeros(starts.shape[0], dtype=np.int64))
@@ -382,27 +382,6 @@ class RoughMap:
             rg.affine_groups(self._ctx, self._tag, self.affine.grid, self.affine.finer.grid, batch, self._sec, out)
         left = np.flatnonzero(out.done == 0)
         return [(int(bounds[g]), int(bounds[g + 1])) for g in left.tolist()]
-
-    def _sec_rows_of(self, uniq: np.ndarray) -> np.ndarray:
-        """The rows of the distinct sdots ``uniq`` in the compiled batch's :class:`rough_groups.Sections`, the new
-        ones' steps from the section made together (:meth:`_section_steps`) and recorded (the table grows by
-        doubling)."""
-        new = [sd for sd in uniq.tolist() if sd not in self._sec_rows]
-        for sdot, (code, done, zetas, slip) in zip(new, self._section_steps(new)):
-            row = len(self._sec_rows)
-            sec = self._sec
-            if sec is None or row >= sec.code.shape[0]:  # (done <= the table's intervals: the width)
-                cap = max(64, 2 * row)
-                grown = rg.Sections(np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.full(cap, -1, np.int64),
-                                    np.full((cap, self.post.shape[0] // 3), np.nan))
-                if sec is not None:
-                    for a, b in zip(grown, sec):
-                        a[:row] = b[:row]
-                sec = self._sec = grown
-            sec.code[row], sec.done[row], sec.slip[row] = code, done, -1 if slip is None else slip
-            sec.zetas[row, :done] = zetas
-            self._sec_rows[sdot] = row
-        return np.array([self._sec_rows[sd] for sd in uniq.tolist()], dtype=np.int64)
 
     def _group(self, L: Landing, sdots: list) -> tuple[list, list, list]:
         """(codes, next sdots, errors) of ``sdots`` through one height's landing ``L`` (lists: no arrays)."""
@@ -480,26 +459,6 @@ class RoughMap:
         if slip is None and self.mu < math.inf and code != status.COMPLETED:
             code = self._slip(rec[: 3 * max(done, 1)], int(code), True)
         return int(code), done, 0.5 * sd[:done] ** 2, slip
-
-    def _section_steps(self, sdots: list) -> list:
-        """:meth:`_section_step` of each of ``sdots``, bit for bit: without a friction limit (which reads the
-        recorded rows) by the zero dynamics' batch, sdot at its intervals' ends (zd_laws.step_batch's ``ends``,
-        the recorded step's RC_SDOT there)."""
-        if self.mu < math.inf or len(sdots) < 2:
-            return [self._section_step(sd) for sd in sdots]
-        sd0 = np.array(sdots, dtype=float)
-        n = sd0.shape[0]
-        codes, s_ev = np.empty(n, dtype=np.int64), np.empty(n)
-        ends = np.full((n, self.post.shape[0] // 3), np.nan)
-        self._batch(self.post, self.lp, 0.5 * sd0 * sd0, self.l_min, self.l_max, self.p, self.coeffs, self.cop, codes,
-                    s_ev, np.empty(n), np.empty(n), ends)
-        s_end = self.post[2::3, zt.C_S]
-        out = []
-        for code, s_e, sd in zip(codes.tolist(), s_ev.tolist(), ends):
-            # the intervals that ended before the event (a take-off is found after its interval's rows)
-            done = len(sd) if code == status.COMPLETED else int(np.count_nonzero(np.isfinite(sd) & (s_end < s_e)))
-            out.append((code, done, 0.5 * sd[:done] ** 2, None))
-        return out
 
     def _first_slip(self, rec) -> int | None:
         """The first row of a recorded step from the section outside the friction cone (None: none, or the

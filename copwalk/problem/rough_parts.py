@@ -1,14 +1,18 @@
 """The reduced rough-ground map's parts that are not the map (copwalk.problem.rough): the correction's
-coefficients, the tables' points, what a height fixes (:class:`Landing`),
-the landing root's errors and the model's refusal."""
+coefficients, the tables' points, what a height fixes (:class:`Landing`), the landing root's errors, the
+model's refusal, and the compiled batch's steps from the section (:func:`section_rows`)."""
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 
+from copwalk.core import rough_groups as rg
 from copwalk.core import rough_landing as rl
+from copwalk.core import status
+from copwalk.core import zd_table as zt
 
 # Bernstein B_0^4 = (1-x)^4, B_1^4 = 4 x (1-x)^3 in monomials of x
 _B0 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
@@ -93,3 +97,46 @@ def refusal_of(cfg, section: float | None = None) -> tuple[str, str] | None:
         return ("control.blend", f"s_c = {cfg.control.blend:g} must be <= mfpt.section = {sec:g} for the reduced "
                 "model (the state at the section is then on the nominal path, sdot alone)")
     return None
+
+
+def section_rows(rm, uniq: np.ndarray) -> np.ndarray:
+    """The rows of the distinct sdots ``uniq`` in the map ``rm``'s compiled batch's :class:`rough_groups.Sections`,
+    the new ones' steps from the section made together (:func:`section_steps`) and recorded (the table grows by
+    doubling)."""
+    new = [sd for sd in uniq.tolist() if sd not in rm._sec_rows]
+    for sdot, (code, done, zetas, slip) in zip(new, section_steps(rm, new)):
+        row = len(rm._sec_rows)
+        sec = rm._sec
+        if sec is None or row >= sec.code.shape[0]:  # (done <= the table's intervals: the width)
+            cap = max(64, 2 * row)
+            grown = rg.Sections(np.zeros(cap, np.int64), np.zeros(cap, np.int64), np.full(cap, -1, np.int64),
+                                np.full((cap, rm.post.shape[0] // 3), np.nan))
+            if sec is not None:
+                for a, b in zip(grown, sec):
+                    a[:row] = b[:row]
+            sec = rm._sec = grown
+        sec.code[row], sec.done[row], sec.slip[row] = code, done, -1 if slip is None else slip
+        sec.zetas[row, :done] = zetas
+        rm._sec_rows[sdot] = row
+    return np.array([rm._sec_rows[sd] for sd in uniq.tolist()], dtype=np.int64)
+
+
+def section_steps(rm, sdots: list) -> list:
+    """The map ``rm``'s :meth:`RoughMap._section_step` of each of ``sdots``, bit for bit: without a friction limit
+    (which reads the recorded rows) by the zero dynamics' batch, sdot at its intervals' ends (zd_laws.step_batch's
+    ``ends``, the recorded step's RC_SDOT there)."""
+    if rm.mu < math.inf or len(sdots) < 2:
+        return [rm._section_step(sd) for sd in sdots]
+    sd0 = np.array(sdots, dtype=float)
+    n = sd0.shape[0]
+    codes, s_ev = np.empty(n, dtype=np.int64), np.empty(n)
+    ends = np.full((n, rm.post.shape[0] // 3), np.nan)
+    rm._batch(rm.post, rm.lp, 0.5 * sd0 * sd0, rm.l_min, rm.l_max, rm.p, rm.coeffs, rm.cop, codes, s_ev, np.empty(n),
+              np.empty(n), ends)
+    s_end = rm.post[2::3, zt.C_S]
+    out = []
+    for code, s_e, sd in zip(codes.tolist(), s_ev.tolist(), ends):
+        # the intervals that ended before the event (a take-off is found after its interval's rows)
+        done = len(sd) if code == status.COMPLETED else int(np.count_nonzero(np.isfinite(sd) & (s_end < s_e)))
+        out.append((code, done, 0.5 * sd[:done] ** 2, None))
+    return out

@@ -1,5 +1,5 @@
 """The zero dynamics' batch entry (copwalk.core.zd_laws.step_batch, its interval-by-interval loop
-copwalk.core.zero_dynamics._lockstep) against the step itself (integrate_step, one zeta(0) at a time):
+copwalk.core.zd_batch._lockstep) against the step itself (integrate_step, one zeta(0) at a time):
 every transition's (code, s_event, zeta(1), duration) the same bit for bit, on the tables the batch is
 given: a whole step of laws 1 and 2, law 2 on a toe-roll table (its phased step), law 2's corrected
 stretch of the rough-ground map (its rows from Chebyshev nodes, copwalk.problem.rough_cheb), and the

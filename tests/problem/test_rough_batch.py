@@ -22,6 +22,7 @@ from copwalk.core.resets import impact_restart
 from copwalk.problem import Problem
 from copwalk.problem.roots import brentq
 from copwalk.problem.rough import GUARD_XTOL, MISSED_S, RoughMap, corrected_coeffs
+from copwalk.problem.rough_parts import section_steps
 
 BASE = ["terrain.distribution=normal", "terrain.sigma=0.006", "control.correction=bezier", "control.kvs=20"]
 SDOTS = [0.2, 0.5, 1.0, 1.8, 2.3, 2.3 + 1e-9, 2.6, 3.0, 5.0]
@@ -82,13 +83,13 @@ def test_transitions_are_transition_elementwise(law, sets, scuff_s, needed):
 @pytest.mark.parametrize("law", [1, 2])
 def test_the_steps_from_the_section_made_together_are_each_ones(law):
     """Without a friction limit the map makes the new sdots' steps from the section in one batch (sdot at the
-    intervals' ends, RoughMap._section_steps): each the recorded step's (code, intervals done, zeta at their ends)
+    intervals' ends, rough_parts.section_steps): each the recorded step's (code, intervals done, zeta at their ends)
     bit for bit, where it completes or takes off (past the section, at mid-step, the nominal step falls forward
     at any sdot)."""
     R = _map(law)
     sdots = np.linspace(0.05, 8.0, 80).tolist()
     codes = set()
-    for sd, got in zip(sdots, R._section_steps(sdots)):
+    for sd, got in zip(sdots, section_steps(R, sdots)):
         want = R._section_step(sd)
         assert got[0] == want[0] and got[1] == want[1] and got[3] is want[3] is None, (sd, got[:2], want[:2])
         assert got[2].dtype == want[2].dtype and np.array_equal(got[2], want[2]), sd

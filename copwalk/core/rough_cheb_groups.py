@@ -4,8 +4,9 @@ Law 1's batch (:func:`copwalk.core.rough_groups.affine_groups`) with law 2's cor
 group of a batch by the kernels the map's Python path calls, in its order: the height's landing and the
 transitions from the section to it (:func:`copwalk.core.rough_groups.land`), the tail to s* and the
 corrected stretch by :func:`copwalk.core.rough_groups.run_live` with law 2's key (one step or the batch as
-RoughMap._segs takes them, the slip rule :func:`copwalk.core.rough_groups.slip_code` with a friction limit), the corrected table from Chebyshev nodes
-(:func:`copwalk.core.zd_cheb_table.cheb_cols_into`, into one table a batch) and the step's rows between its
+RoughMap._segs takes them, the slip rule :func:`copwalk.core.rough_groups.slip_code` with a friction limit),
+the corrected table from Chebyshev nodes (:func:`copwalk.core.zd_cheb_table.cheb_cols_into`, into one table a
+batch) and the step's rows between its
 points from the same interpolant (``ChebRows``) where its estimate is within the map's tolerance, else the
 exact one (:func:`copwalk.core.zd_table.build_table`) and the path's own rows, as
 :class:`copwalk.problem.rough_cheb.ChebTable` decides.

@@ -25,8 +25,8 @@ from copwalk.core.zd_table import (C_GL, C_PHASE, C_S, N_COLS, ROW0, ROW1, ROW2,
                                    _speed, has_branches, kernels_of, phased, tracks_cop)
 from copwalk.core.zd_cheb_table import path_scratch, row_at
 # the recorded step's columns and rows (copwalk.core.zd_record; its columns are read as zero_dynamics.RC_*)
-from copwalk.core.zd_record import (N_RC, N_RC_CURVE, RC_COP, RC_DRZ, RC_DSDD, RC_DZETA, RC_RX, RC_RZ, RC_S,  # noqa: F401
-                                    RC_SDDOT, RC_SDOT, RC_TIME, _record_rows)
+from copwalk.core.zd_record import (N_RC, N_RC_CURVE, RC_COP, RC_DRZ, RC_DSDD, RC_DZETA, RC_RX,  # noqa: F401
+                                    RC_RZ, RC_S, RC_SDDOT, RC_SDOT, RC_TIME, _record_rows)
 
 # The step's inner functions allocate nothing and take arrays: compiled without numba's reference
 # counting (see copwalk.core.closed_loop), a call costs no atomic increments and decrements per array.
@@ -376,8 +376,8 @@ def _advance(table, ra, zeta, zt, lp, law, l_min, l_max, p, coeffs, cop, R, row,
     accepted where nothing happens inside the interval, else its sub-steps (:func:`_interval`). Returns
     (code, s_event, zeta_b, zeta_m, duration, smallest R_z and where, the branch that goes on, zt_b, zt_m,
     dR_z there, the next interval's first stage: sddot and R_z, ``none`` where not carried); code -1
-    where the interval went through. The step's loop and the batch's (:func:`_lockstep`) both end an
-    interval here."""
+    where the interval went through. The step's loop and the batch's (copwalk.core.zd_batch._lockstep) both
+    end an interval here."""
     (code, s_ev, zeta_b, zeta_m, k0, k3, rz_a, rz_m, rz_b, nat_m, nat_b, zt_b, zt_m, dra, drm, drb,
      dt, sdd_b) = rk
     k0_next = none
@@ -463,4 +463,3 @@ def _step(table, lp, law, zeta0, l_min, l_max, record, var, p, coeffs, cop, rec,
         zeta = zeta_b
         zt = zt_b
     return status.COMPLETED, 1.0, zeta, t, min_rz, max_fric, max_tq, l_lo, l_hi, zt, 0.0 * wide
-

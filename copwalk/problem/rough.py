@@ -72,8 +72,9 @@ half of its transitions near a failure, where the fine table decides, so it cost
 **Law 1's batch compiled.** Where the closed form holds and the section is s_c, :meth:`RoughMap.transitions`
 hands every height group of a batch to one compiled call (:func:`copwalk.core.rough_groups.affine_groups`:
 the landing kernel, the tail's 2-knot table and its step, the ratio, the record on 48 nodes or 96, each
-sdot's verdict; the steps from the section as arrays, :func:`copwalk.problem.rough_parts.section_rows`), the kernels the Python path
-calls in its order, so bit for bit the same (tests/problem/test_rough_groups.py); the groups it leaves (a
+sdot's verdict; the steps from the section as arrays, :func:`copwalk.problem.rough_parts.section_rows`), the
+kernels the Python path calls in its order, so bit for bit the same (tests/problem/test_rough_groups.py); the
+groups it leaves (a
 record exact on neither grid, a scuff on the corrected stretch, a failed landing root) go the Python path
 (:meth:`RoughMap._group`), which ``transition`` always takes. The landing's guard on the corrected stretch is
 evaluated only where its sign is not proven by a bound on the swing sole's rate

@@ -38,8 +38,8 @@ def _same(table, lp, l_min, l_max, p, coeffs, cop, z0) -> np.ndarray:
     for k, z in enumerate(z0.tolist()):
         want = zd_laws.run_step(table, lp, z, l_min, l_max, False, p, coeffs, cop)[:4]
         got = (codes[k], s_ev[k], z1[k], dur[k])
-        assert np.array_equal(np.array(got[1:]), np.array(want[1:], dtype=float), equal_nan=True) and got[0] == want[0], \
-            (k, z, got, want)
+        assert got[0] == want[0], (k, z, got, want)
+        assert np.array_equal(np.array(got[1:]), np.array(want[1:], dtype=float), equal_nan=True), (k, z, got, want)
         rec = zd_laws.run_step(table, lp, z, l_min, l_max, True, p, coeffs, cop)[9]
         assert np.array_equal(ends[k], rec[2::3, zd.RC_SDOT], equal_nan=True), (k, z)
     return codes
